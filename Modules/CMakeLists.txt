@@ -1,0 +1,70 @@
+# The module's parts. Each part is a folder with include/ (headers, .hxx template bodies), src/
+# (compiled sources; CGAL and VTK live only here) and test/ (GoogleTest files, one executable each).
+set(SMSM_PARTS Core IO Phantoms Generation Registration)
+
+set(SMSM_SOURCES)
+set(SMSM_INCLUDE_DIRS)
+foreach(part ${SMSM_PARTS})
+  file(GLOB _src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/src/*.cxx)
+  list(APPEND SMSM_SOURCES ${_src})
+  list(APPEND SMSM_INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/include)
+endforeach()
+
+if(ITK_SOURCE_DIR)
+  # Inside an ITK build tree: let ITK's macros create, export and install the library.
+  include_directories(${SMSM_INCLUDE_DIRS})
+  itk_module_add_library(StableMassSpringModels ${SMSM_SOURCES})
+  target_link_libraries(StableMassSpringModels PRIVATE ${VTK_LIBRARIES} CGAL::CGAL Eigen3::Eigen)
+  return()
+endif()
+
+add_library(StableMassSpringModels SHARED ${SMSM_SOURCES})
+add_library(SMSM::StableMassSpringModels ALIAS StableMassSpringModels)
+set_target_properties(StableMassSpringModels PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+foreach(dir ${SMSM_INCLUDE_DIRS})
+  target_include_directories(StableMassSpringModels PUBLIC $<BUILD_INTERFACE:${dir}>)
+endforeach()
+target_include_directories(StableMassSpringModels PUBLIC
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/StableMassSpringModels>)
+target_link_libraries(StableMassSpringModels PUBLIC ${ITK_LIBRARIES}
+  PRIVATE ${VTK_LIBRARIES} CGAL::CGAL Eigen3::Eigen)
+target_compile_options(StableMassSpringModels PRIVATE ${SMSM_WARNING_FLAGS})
+# CGAL translation units are slow to compile; keep their optimisation but not their debug info.
+vtk_module_autoinit(TARGETS StableMassSpringModels MODULES ${VTK_LIBRARIES})
+
+install(TARGETS StableMassSpringModels EXPORT StableMassSpringModelsTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+foreach(dir ${SMSM_INCLUDE_DIRS})
+  install(DIRECTORY ${dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/StableMassSpringModels
+    FILES_MATCHING PATTERN "*.h" PATTERN "*.hxx")
+endforeach()
+
+# The command-line program.
+file(GLOB SMSM_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/CommandLine/src/*.cxx)
+add_executable(smsm ${SMSM_CLI_SOURCES})
+target_link_libraries(smsm PRIVATE StableMassSpringModels CLI11::CLI11 ${VTK_LIBRARIES})
+target_compile_options(smsm PRIVATE ${SMSM_WARNING_FLAGS})
+target_compile_definitions(smsm PRIVATE SMSM_VERSION="${PROJECT_VERSION}")
+vtk_module_autoinit(TARGETS smsm MODULES ${VTK_LIBRARIES})
+install(TARGETS smsm EXPORT StableMassSpringModelsTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+if(SMSM_BUILD_TESTING)
+  # Every test/*GTest.cxx is one test executable; its tests are registered one by one with CTest.
+  foreach(part ${SMSM_PARTS} CommandLine)
+    file(GLOB _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/test/*GTest.cxx)
+    foreach(test_source ${_tests})
+      get_filename_component(test_name ${test_source} NAME_WE)
+      add_executable(${test_name} ${test_source})
+      target_include_directories(${test_name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/Core/test)
+      target_link_libraries(${test_name} PRIVATE StableMassSpringModels GTest::gtest GTest::gtest_main)
+      target_compile_options(${test_name} PRIVATE ${SMSM_WARNING_FLAGS})
+      target_compile_definitions(${test_name} PRIVATE SMSM_EXECUTABLE="$<TARGET_FILE:smsm>"
+                                 SMSM_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/${part}/test/Input")
+      add_dependencies(${test_name} smsm)
+      gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900
+                           WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+    endforeach()
+  endforeach()
+endif()

@@ -1,0 +1,67 @@
+/*=========================================================================
+ *
+ *  StableMassSpringModels: the smsm command-line program
+ *  Licensed under the Apache License, Version 2.0.
+ *
+ *=========================================================================*/
+// Subcommands register themselves: each smsm*Command.cxx file defines one (or a few) with
+// SMSM_REGISTER_COMMAND, and main() adds them in their order.
+#ifndef smsmCommand_h
+#define smsmCommand_h
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+#include <iosfwd>
+#include <stdexcept>
+#include <string>
+
+namespace smsm
+{
+
+/** Options every subcommand understands. */
+struct GlobalOptions
+{
+  bool quiet{ false };
+  bool verbose{ false };
+  int  threads{ 0 };
+};
+
+/** A runtime error of a subcommand: main() prints its one-line message and exits with 1. */
+class CommandError : public std::runtime_error
+{
+public:
+  using std::runtime_error::runtime_error;
+};
+
+using CommandSetup = std::function<void(CLI::App & app, const GlobalOptions & global)>;
+
+/** Registers a subcommand; `order` decides where it appears in --help. */
+bool
+RegisterCommand(int order, CommandSetup setup);
+
+/** Prints unless --quiet. */
+std::ostream &
+Out(const GlobalOptions & global);
+/** Prints only with --verbose. */
+std::ostream &
+Verbose(const GlobalOptions & global);
+
+/** True when standard error is a terminal (progress bars are shown only then). */
+bool
+IsTerminal();
+
+/** JSON string literal for s. */
+std::string
+JsonString(const std::string & s);
+
+} // namespace smsm
+
+#define SMSM_REGISTER_COMMAND_CONCAT2(a, b) a##b
+#define SMSM_REGISTER_COMMAND_CONCAT(a, b) SMSM_REGISTER_COMMAND_CONCAT2(a, b)
+/** Usage at file scope: SMSM_REGISTER_COMMAND(20, [](CLI::App & app, const smsm::GlobalOptions & g) { ... }); */
+#define SMSM_REGISTER_COMMAND(order, ...)                                                                       \
+  static const bool SMSM_REGISTER_COMMAND_CONCAT(smsmRegistered, __LINE__) =                                  \
+    ::smsm::RegisterCommand(order, __VA_ARGS__)
+
+#endif

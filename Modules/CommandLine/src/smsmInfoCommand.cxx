@@ -1,0 +1,110 @@
+/*=========================================================================
+ *
+ *  StableMassSpringModels: smsm info
+ *  Licensed under the Apache License, Version 2.0.
+ *
+ *=========================================================================*/
+#include "smsmCommand.h"
+
+#include "itkStableMassSpringModelFileReader.h"
+
+#include <iomanip>
+#include <iostream>
+
+namespace
+{
+struct InfoOptions
+{
+  std::string model;
+  bool        json{ false };
+};
+
+void
+PrintInfo(const InfoOptions & options, const smsm::GlobalOptions & global)
+{
+  using ModelType = itk::StableMassSpringModel;
+  ModelType::Pointer         model = itk::ReadStableMassSpringModel(options.model);
+  const ModelType::Statistics stats = model->ComputeStatistics();
+  const ModelType::SurfaceCheck surface = model->CheckSurface();
+  const auto                    yesNo = [](bool b) { return b ? "yes" : "no"; };
+  std::ostream &                out = smsm::Out(global);
+  if (options.json)
+  {
+    out << "{\n  \"file\": " << smsm::JsonString(options.model) << ",\n";
+    out << "  \"sensors\": " << stats.sensors << ",\n  \"springs\": " << stats.springs << ",\n  \"faces\": "
+        << stats.faces << ",\n  \"groups\": " << stats.groups << ",\n  \"mean_degree\": " << stats.meanDegree
+        << ",\n  \"inter_group_springs\": " << stats.interGroupSprings << ",\n";
+    out << "  \"torsion_frame\": " << smsm::JsonString(itk::ToString(model->GetTorsionFrame())) << ",\n";
+    out << "  \"surface\": {\"closed\": " << (surface.closed ? "true" : "false")
+        << ", \"manifold\": " << (surface.manifold ? "true" : "false")
+        << ", \"consistently_oriented\": " << (surface.consistentlyOriented ? "true" : "false")
+        << ", \"components\": " << surface.components << ", \"euler_characteristic\": " << surface.eulerCharacteristic
+        << ", \"enclosed_volume_mm3\": " << surface.enclosedVolume << "},\n";
+    out << "  \"per_group\": [";
+    for (std::size_t g = 0; g < stats.perGroup.size(); ++g)
+    {
+      const auto &                  gs = stats.perGroup[g];
+      const ModelType::SurfaceCheck gsurface = model->CheckSurface(static_cast<ModelType::GroupIndexType>(g));
+      std::ostringstream            kind;
+      kind << gs.kind;
+      out << (g ? ",\n    " : "\n    ") << "{\"name\": " << smsm::JsonString(gs.name)
+          << ", \"kind\": " << smsm::JsonString(kind.str()) << ", \"label\": " << model->GetGroup(g).sourceLabel
+          << ", \"sensors\": " << gs.sensors << ", \"springs\": " << gs.springs << ", \"links\": " << gs.links
+          << ", \"faces\": " << gs.faces << ", \"mean_degree\": " << gs.meanDegree;
+      if (gs.faces > 0)
+      {
+        out << ", \"closed\": " << (gsurface.closed ? "true" : "false")
+            << ", \"manifold\": " << (gsurface.manifold ? "true" : "false");
+      }
+      out << "}";
+    }
+    out << "\n  ],\n  \"generation_parameters\": {";
+    bool first = true;
+    for (const auto & entry : model->GetGenerationParameters())
+    {
+      out << (first ? "\n    " : ",\n    ") << smsm::JsonString(entry.first) << ": " << smsm::JsonString(entry.second);
+      first = false;
+    }
+    out << "\n  }\n}\n";
+    return;
+  }
+  out << options.model << "\n";
+  out << "  sensors " << stats.sensors << ", springs " << stats.springs << ", faces " << stats.faces
+      << ", groups " << stats.groups << ", mean degree " << std::fixed << std::setprecision(2) << stats.meanDegree
+      << ", links between groups " << stats.interGroupSprings << "\n";
+  out << "  torsion frame: " << itk::ToString(model->GetTorsionFrame()) << "\n";
+  for (std::size_t g = 0; g < stats.perGroup.size(); ++g)
+  {
+    const auto & gs = stats.perGroup[g];
+    out << "  group " << g << " '" << gs.name << "' (" << gs.kind << ", label " << model->GetGroup(g).sourceLabel
+        << "): sensors " << gs.sensors << ", springs " << gs.springs << ", links " << gs.links << ", faces "
+        << gs.faces << ", mean degree " << gs.meanDegree;
+    if (gs.faces > 0)
+    {
+      const ModelType::SurfaceCheck gsurface = model->CheckSurface(static_cast<ModelType::GroupIndexType>(g));
+      out << ", surface closed " << yesNo(gsurface.closed) << ", manifold " << yesNo(gsurface.manifold)
+          << ", components " << gsurface.components << ", Euler characteristic " << gsurface.eulerCharacteristic;
+    }
+    out << "\n";
+  }
+  if (stats.faces > 0)
+  {
+    out << "  surface: closed " << yesNo(surface.closed) << ", manifold " << yesNo(surface.manifold)
+        << ", consistently oriented " << yesNo(surface.consistentlyOriented) << ", enclosed volume "
+        << surface.enclosedVolume << " mm^3\n";
+  }
+  for (const auto & entry : model->GetGenerationParameters())
+  {
+    smsm::Verbose(global) << "  parameter " << entry.first << " = " << entry.second << "\n";
+  }
+}
+} // namespace
+
+SMSM_REGISTER_COMMAND(90, [](CLI::App & app, const smsm::GlobalOptions & global) {
+  auto       options = std::make_shared<InfoOptions>();
+  CLI::App * sub = app.add_subcommand("info", "Print a model's statistics: sensors, springs, faces per group, mean "
+                                              "degree, and whether its surface is closed and manifold");
+  sub->add_option("MODEL", options->model, "Model file (.vtp)")->required();
+  sub->add_flag("--json", options->json, "Print the statistics as JSON");
+  sub->callback([options, &global]() { PrintInfo(*options, global); });
+});

@@ -1,0 +1,412 @@
+/*=========================================================================
+ *
+ *  StableMassSpringModels: automatic generation of Stable Mass-Spring Models
+ *  from one sample segmentation, and model-based segmentation with them.
+ *
+ *  Licensed under the Apache License, Version 2.0.
+ *
+ *=========================================================================*/
+#ifndef itkStableMassSpringModel_h
+#define itkStableMassSpringModel_h
+
+#include "itkDataObject.h"
+#include "itkObjectFactory.h"
+#include "itkPoint.h"
+#include "itkVector.h"
+
+#include <cstdint>
+#include <map>
+#include <ostream>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace itk
+{
+
+/** \class StableMassSpringModelEnums
+ * \brief Enumerations of the Stable Mass-Spring Model: sensor kinds, group kinds, torsion frames.
+ * \ingroup StableMassSpringModels
+ */
+class StableMassSpringModelEnums
+{
+public:
+  /** What a mass's sensor reacts to. */
+  enum class SensorKind : std::uint8_t
+  {
+    /** Attracted by voxels whose intensity is near a target value. */
+    Intensity = 0,
+    /** Attracted by edges whose gradient agrees with the local surface normal (active contour sensor). */
+    Contour = 1
+  };
+
+  /** How the masses of a sensor group are arranged. */
+  enum class GroupKind : std::uint8_t
+  {
+    /** Masses fill a region (intensity sensors). */
+    Volumetric = 0,
+    /** Masses form a closed surface with faces (contour sensors). */
+    Surface = 1
+  };
+
+  /** Reference system in which the rest directions of the springs are kept (torsion forces). */
+  enum class TorsionFrame : std::uint8_t
+  {
+    /** Rest directions are fixed in the world: the model resists being rotated. */
+    World = 0,
+    /** Rest directions follow the best rotation of the whole model (rotation invariant). */
+    Model = 1,
+    /** Rest directions follow the best rotation of each mass's neighbourhood (locally rotation invariant). */
+    Mass = 2
+  };
+};
+
+extern std::ostream &
+operator<<(std::ostream & out, StableMassSpringModelEnums::SensorKind value);
+extern std::ostream &
+operator<<(std::ostream & out, StableMassSpringModelEnums::GroupKind value);
+extern std::ostream &
+operator<<(std::ostream & out, StableMassSpringModelEnums::TorsionFrame value);
+
+/** Parses "world", "model" or "mass" (any case); throws an itk::ExceptionObject for anything else. */
+StableMassSpringModelEnums::TorsionFrame
+TorsionFrameFromString(const std::string & name);
+/** "world", "model" or "mass". */
+std::string
+ToString(StableMassSpringModelEnums::TorsionFrame frame);
+
+/** \class StableMassSpringModel
+ * \brief A Stable Mass-Spring Model (SMSM): masses carrying sensors, springs with rest lengths and rest
+ * directions, and faces that outline the modelled structure.
+ *
+ * Everything is in physical coordinates (millimetres, world space), so a model built on one image grid
+ * can segment an image on another grid.
+ *
+ * - A \em mass has a position, a mass value, a fixed flag, and a sensor. The sensor belongs to a sensor
+ *   group and is either an intensity sensor (target intensity and tolerance) or a contour sensor
+ *   (polarity and surface normal).
+ * - A \em spring joins two masses; it has a rest length, a rest direction (unit vector from the first to
+ *   the second mass in the rest shape, used by the torsion forces) and a stiffness. The groups it joins
+ *   are those of its two masses (GetSpringGroups()).
+ * - A \em face is a triangle over three masses of one surface group; the faces of a surface group form a
+ *   closed surface whose voxelisation is the segmentation.
+ * - A \em sensor group (also called submodel) has a name, a kind (volumetric or surface), the label of
+ *   the region it was generated from, and the parameters used to generate it.
+ *
+ * A submodel is a model with one sensor group, so the generation filters all exchange this one type.
+ *
+ * \par References
+ * Dornheim J., Seim H., Preim B., Hertel I., Strauss G.: "Automatic Generation of Dynamic 3D Models for
+ * Medical Segmentation Tasks", Proc. SPIE Medical Imaging 2006. Dornheim L., Toennies K.D., Dornheim J.:
+ * "Stable Dynamic 3D Shape Models", ICIP 2005.
+ *
+ * \ingroup StableMassSpringModels
+ */
+class StableMassSpringModel : public DataObject
+{
+public:
+  ITK_DISALLOW_COPY_AND_MOVE(StableMassSpringModel);
+
+  using Self = StableMassSpringModel;
+  using Superclass = DataObject;
+  using Pointer = SmartPointer<Self>;
+  using ConstPointer = SmartPointer<const Self>;
+
+  itkNewMacro(Self);
+  itkTypeMacro(StableMassSpringModel, DataObject);
+
+  static constexpr unsigned int Dimension = 3;
+
+  using PointType = Point<double, Dimension>;
+  using VectorType = Vector<double, Dimension>;
+  using MassIndexType = std::uint32_t;
+  using GroupIndexType = std::uint32_t;
+  using SensorKind = StableMassSpringModelEnums::SensorKind;
+  using GroupKind = StableMassSpringModelEnums::GroupKind;
+  using TorsionFrame = StableMassSpringModelEnums::TorsionFrame;
+  using ParameterMap = std::map<std::string, std::string>;
+
+  /** A mass and its sensor. */
+  struct Mass
+  {
+    /** Position in physical coordinates (mm). */
+    PointType position{ 0.0 };
+    /** Mass value (unit masses by default). */
+    double mass{ 1.0 };
+    /** A fixed mass never moves during adaptation. */
+    bool fixed{ false };
+    /** Index of the sensor group the mass (and its sensor) belongs to. */
+    GroupIndexType group{ 0 };
+    /** Sensor kind: intensity (volumetric groups) or contour (surface groups). */
+    SensorKind sensorKind{ SensorKind::Intensity };
+    /** Intensity sensor: the intensity the sensor is attracted to. */
+    double targetIntensity{ 0.0 };
+    /** Intensity sensor: the tolerance (standard deviation) of the attraction, > 0. */
+    double intensityTolerance{ 1.0 };
+    /** Contour sensor: +1 if the object is brighter than its outside, -1 if darker. */
+    int polarity{ 1 };
+    /** Contour sensor: the outward surface normal at the mass (unit length; zero for intensity sensors). */
+    VectorType normal{ 0.0 };
+  };
+
+  /** A spring between two masses. */
+  struct Spring
+  {
+    MassIndexType first{ 0 };
+    MassIndexType second{ 0 };
+    /** Rest length (mm). */
+    double restLength{ 0.0 };
+    /** Unit direction from the first to the second mass in the rest shape. */
+    VectorType restDirection{ 0.0 };
+    /** Stiffness (relative; multiplied by the spring weight of the registration). */
+    double stiffness{ 1.0 };
+  };
+
+  /** A triangle of a surface group, counter-clockwise seen from outside (normal points outward). */
+  struct Face
+  {
+    MassIndexType a{ 0 };
+    MassIndexType b{ 0 };
+    MassIndexType c{ 0 };
+  };
+
+  /** A sensor group (submodel). */
+  struct SensorGroup
+  {
+    std::string  name;
+    GroupKind    kind{ GroupKind::Volumetric };
+    /** Label of the region (see RegionMarkingFilter) the group was generated from; 0 if none. */
+    int          sourceLabel{ 0 };
+    /** The parameters used to generate the group, as key/value text. */
+    ParameterMap parameters;
+  };
+
+  /** Counts of one group. */
+  struct GroupStatistics
+  {
+    std::string   name;
+    GroupKind     kind{ GroupKind::Volumetric };
+    std::size_t   sensors{ 0 };
+    /** Springs with both masses in this group. */
+    std::size_t   springs{ 0 };
+    /** Springs joining this group to another group. */
+    std::size_t   links{ 0 };
+    std::size_t   faces{ 0 };
+    /** Mean number of springs (internal and links) per mass of the group. */
+    double        meanDegree{ 0.0 };
+  };
+
+  /** Counts of the whole model. */
+  struct Statistics
+  {
+    std::size_t                  sensors{ 0 };
+    std::size_t                  springs{ 0 };
+    std::size_t                  faces{ 0 };
+    std::size_t                  groups{ 0 };
+    /** Mean degree: springs per mass, counting each spring at both ends (2 springs / masses). */
+    double                       meanDegree{ 0.0 };
+    /** Springs joining two different groups. */
+    std::size_t                  interGroupSprings{ 0 };
+    std::vector<GroupStatistics> perGroup;
+  };
+
+  /** Surface checks of the faces: closed (every edge in exactly two faces), manifold and consistently
+   * oriented (every edge used once in each direction), and the Euler characteristic. */
+  struct SurfaceCheck
+  {
+    bool        closed{ false };
+    bool        manifold{ false };
+    bool        consistentlyOriented{ false };
+    std::size_t boundaryEdges{ 0 };
+    std::size_t nonManifoldEdges{ 0 };
+    std::size_t components{ 0 };
+    long        eulerCharacteristic{ 0 };
+    /** Signed volume enclosed by the faces (mm^3), positive when the normals point outward. */
+    double      enclosedVolume{ 0.0 };
+  };
+
+  /** \name Groups */
+  ///@{
+  GroupIndexType
+  AddGroup(const SensorGroup & group);
+  std::size_t
+  GetNumberOfGroups() const
+  {
+    return m_Groups.size();
+  }
+  const SensorGroup &
+  GetGroup(GroupIndexType index) const;
+  SensorGroup &
+  GetGroup(GroupIndexType index);
+  const std::vector<SensorGroup> &
+  GetGroups() const
+  {
+    return m_Groups;
+  }
+  /** Index of the first group with this name; throws when there is none. */
+  GroupIndexType
+  FindGroup(const std::string & name) const;
+  ///@}
+
+  /** \name Masses */
+  ///@{
+  MassIndexType
+  AddMass(const Mass & mass);
+  std::size_t
+  GetNumberOfMasses() const
+  {
+    return m_Masses.size();
+  }
+  const Mass &
+  GetMass(MassIndexType index) const;
+  Mass &
+  GetMass(MassIndexType index);
+  const std::vector<Mass> &
+  GetMasses() const
+  {
+    return m_Masses;
+  }
+  /** Direct access, for filters that update every mass; call Modified() afterwards. */
+  std::vector<Mass> &
+  GetMasses()
+  {
+    return m_Masses;
+  }
+  /** Indices of the masses of one group, ascending. */
+  std::vector<MassIndexType>
+  GetGroupMasses(GroupIndexType group) const;
+  ///@}
+
+  /** \name Springs */
+  ///@{
+  /** Adds a spring whose rest length and direction are taken from the current positions. */
+  std::size_t
+  AddSpring(MassIndexType first, MassIndexType second, double stiffness = 1.0);
+  /** Adds a spring as given (rest length and direction untouched). */
+  std::size_t
+  AddSpring(const Spring & spring);
+  std::size_t
+  GetNumberOfSprings() const
+  {
+    return m_Springs.size();
+  }
+  const Spring &
+  GetSpring(std::size_t index) const;
+  const std::vector<Spring> &
+  GetSprings() const
+  {
+    return m_Springs;
+  }
+  std::vector<Spring> &
+  GetSprings()
+  {
+    return m_Springs;
+  }
+  /** The groups of the spring's two masses. */
+  std::pair<GroupIndexType, GroupIndexType>
+  GetSpringGroups(std::size_t index) const;
+  ///@}
+
+  /** \name Faces */
+  ///@{
+  std::size_t
+  AddFace(MassIndexType a, MassIndexType b, MassIndexType c);
+  std::size_t
+  GetNumberOfFaces() const
+  {
+    return m_Faces.size();
+  }
+  const Face &
+  GetFace(std::size_t index) const;
+  const std::vector<Face> &
+  GetFaces() const
+  {
+    return m_Faces;
+  }
+  std::vector<Face> &
+  GetFaces()
+  {
+    return m_Faces;
+  }
+  ///@}
+
+  /** Reference frame of the torsion forces (default: model). */
+  itkSetEnumMacro(TorsionFrame, TorsionFrame);
+  itkGetEnumMacro(TorsionFrame, TorsionFrame);
+
+  /** Parameters the model was generated with (stored in the model file). */
+  void
+  SetGenerationParameter(const std::string & key, const std::string & value);
+  const ParameterMap &
+  GetGenerationParameters() const
+  {
+    return m_GenerationParameters;
+  }
+  void
+  SetGenerationParameters(const ParameterMap & parameters);
+
+  /** The current shape becomes the rest shape: every spring's rest length and rest direction are set from
+   * the current positions. Throws for a spring whose masses coincide. */
+  void
+  Anchor();
+
+  /** Sensors, springs and faces per group and in total, and the mean degree. */
+  Statistics
+  ComputeStatistics() const;
+
+  /** Topology checks of the faces (of all groups, or of one group). */
+  SurfaceCheck
+  CheckSurface() const;
+  SurfaceCheck
+  CheckSurface(GroupIndexType group) const;
+
+  /** Throws an itk::ExceptionObject naming the first defect found: a mass, spring or face index out of
+   * range, a mass in a group that does not exist, a non-finite position, a non-positive mass value, a
+   * self-spring, a duplicate spring, a zero-length spring, a non-finite or non-unit rest direction, a
+   * degenerate face (repeated mass or zero area) or a face over masses that are not in one surface group. */
+  void
+  Validate() const;
+
+  /** Appends all groups, masses, springs and faces of another model; group and mass indices of the
+   * other model are shifted. Returns the index of the other model's first mass in this model. */
+  MassIndexType
+  Append(const Self & other);
+
+  /** Deep copy of everything from another model. */
+  void
+  DeepCopy(const Self * other);
+
+  /** Axis-aligned bounding box of the mass positions: (minimum, maximum). Throws for an empty model. */
+  std::pair<PointType, PointType>
+  ComputeBoundingBox() const;
+
+  /** Area-weighted vertex normals from the faces (unit length, zero for masses in no face). */
+  std::vector<VectorType>
+  ComputeVertexNormals() const;
+
+  /** Clears the model. */
+  void
+  Initialize() override;
+
+  /** Makes this model share nothing but copy the data of another (models are small). */
+  void
+  Graft(const DataObject * data) override;
+
+protected:
+  StableMassSpringModel() = default;
+  ~StableMassSpringModel() override = default;
+  void
+  PrintSelf(std::ostream & os, Indent indent) const override;
+
+private:
+  std::vector<SensorGroup> m_Groups;
+  std::vector<Mass>        m_Masses;
+  std::vector<Spring>      m_Springs;
+  std::vector<Face>        m_Faces;
+  TorsionFrame             m_TorsionFrame{ TorsionFrame::Model };
+  ParameterMap             m_GenerationParameters;
+};
+
+} // end namespace itk
+
+#endif // itkStableMassSpringModel_h

@@ -1,0 +1,754 @@
+/*=========================================================================
+ *
+ *  StableMassSpringModels
+ *  Licensed under the Apache License, Version 2.0.
+ *
+ *=========================================================================*/
+#include "itkStableMassSpringModel.h"
+
+#include "itkMacro.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+#include <unordered_map>
+#include <unordered_set>
+
+namespace itk
+{
+
+std::ostream &
+operator<<(std::ostream & out, StableMassSpringModelEnums::SensorKind value)
+{
+  return out << (value == StableMassSpringModelEnums::SensorKind::Intensity ? "intensity" : "contour");
+}
+
+std::ostream &
+operator<<(std::ostream & out, StableMassSpringModelEnums::GroupKind value)
+{
+  return out << (value == StableMassSpringModelEnums::GroupKind::Volumetric ? "volumetric" : "surface");
+}
+
+std::ostream &
+operator<<(std::ostream & out, StableMassSpringModelEnums::TorsionFrame value)
+{
+  return out << ToString(value);
+}
+
+std::string
+ToString(StableMassSpringModelEnums::TorsionFrame frame)
+{
+  switch (frame)
+  {
+    case StableMassSpringModelEnums::TorsionFrame::World:
+      return "world";
+    case StableMassSpringModelEnums::TorsionFrame::Model:
+      return "model";
+    case StableMassSpringModelEnums::TorsionFrame::Mass:
+      return "mass";
+  }
+  return "unknown";
+}
+
+StableMassSpringModelEnums::TorsionFrame
+TorsionFrameFromString(const std::string & name)
+{
+  std::string lower(name);
+  std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (lower == "world")
+  {
+    return StableMassSpringModelEnums::TorsionFrame::World;
+  }
+  if (lower == "model")
+  {
+    return StableMassSpringModelEnums::TorsionFrame::Model;
+  }
+  if (lower == "mass")
+  {
+    return StableMassSpringModelEnums::TorsionFrame::Mass;
+  }
+  itkGenericExceptionMacro("Unknown torsion reference frame '" << name << "': use world, model or mass.");
+}
+
+namespace
+{
+using ModelType = StableMassSpringModel;
+
+bool
+IsFinite(const ModelType::PointType & p)
+{
+  return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
+}
+
+std::uint64_t
+EdgeKey(std::uint32_t a, std::uint32_t b)
+{
+  if (a > b)
+  {
+    std::swap(a, b);
+  }
+  return (static_cast<std::uint64_t>(a) << 32) | b;
+}
+} // namespace
+
+StableMassSpringModel::GroupIndexType
+StableMassSpringModel::AddGroup(const SensorGroup & group)
+{
+  m_Groups.push_back(group);
+  this->Modified();
+  return static_cast<GroupIndexType>(m_Groups.size() - 1);
+}
+
+const StableMassSpringModel::SensorGroup &
+StableMassSpringModel::GetGroup(GroupIndexType index) const
+{
+  if (index >= m_Groups.size())
+  {
+    itkExceptionMacro("Sensor group " << index << " does not exist: the model has " << m_Groups.size()
+                                      << " groups.");
+  }
+  return m_Groups[index];
+}
+
+StableMassSpringModel::SensorGroup &
+StableMassSpringModel::GetGroup(GroupIndexType index)
+{
+  return const_cast<SensorGroup &>(static_cast<const Self *>(this)->GetGroup(index));
+}
+
+StableMassSpringModel::GroupIndexType
+StableMassSpringModel::FindGroup(const std::string & name) const
+{
+  for (std::size_t g = 0; g < m_Groups.size(); ++g)
+  {
+    if (m_Groups[g].name == name)
+    {
+      return static_cast<GroupIndexType>(g);
+    }
+  }
+  std::ostringstream names;
+  for (const auto & group : m_Groups)
+  {
+    names << " '" << group.name << "'";
+  }
+  itkExceptionMacro("The model has no sensor group named '" << name << "'; its groups are:" << names.str());
+}
+
+StableMassSpringModel::MassIndexType
+StableMassSpringModel::AddMass(const Mass & mass)
+{
+  if (m_Masses.size() >= std::numeric_limits<MassIndexType>::max())
+  {
+    itkExceptionMacro("Too many masses for one model (limit " << std::numeric_limits<MassIndexType>::max() << ").");
+  }
+  m_Masses.push_back(mass);
+  this->Modified();
+  return static_cast<MassIndexType>(m_Masses.size() - 1);
+}
+
+const StableMassSpringModel::Mass &
+StableMassSpringModel::GetMass(MassIndexType index) const
+{
+  if (index >= m_Masses.size())
+  {
+    itkExceptionMacro("Mass " << index << " does not exist: the model has " << m_Masses.size() << " masses.");
+  }
+  return m_Masses[index];
+}
+
+StableMassSpringModel::Mass &
+StableMassSpringModel::GetMass(MassIndexType index)
+{
+  return const_cast<Mass &>(static_cast<const Self *>(this)->GetMass(index));
+}
+
+std::vector<StableMassSpringModel::MassIndexType>
+StableMassSpringModel::GetGroupMasses(GroupIndexType group) const
+{
+  std::vector<MassIndexType> result;
+  for (std::size_t i = 0; i < m_Masses.size(); ++i)
+  {
+    if (m_Masses[i].group == group)
+    {
+      result.push_back(static_cast<MassIndexType>(i));
+    }
+  }
+  return result;
+}
+
+std::size_t
+StableMassSpringModel::AddSpring(MassIndexType first, MassIndexType second, double stiffness)
+{
+  Spring spring;
+  spring.first = first;
+  spring.second = second;
+  spring.stiffness = stiffness;
+  if (first < m_Masses.size() && second < m_Masses.size())
+  {
+    const VectorType d = m_Masses[second].position - m_Masses[first].position;
+    spring.restLength = d.GetNorm();
+    if (spring.restLength > 0.0)
+    {
+      spring.restDirection = d / spring.restLength;
+    }
+  }
+  return this->AddSpring(spring);
+}
+
+std::size_t
+StableMassSpringModel::AddSpring(const Spring & spring)
+{
+  m_Springs.push_back(spring);
+  this->Modified();
+  return m_Springs.size() - 1;
+}
+
+const StableMassSpringModel::Spring &
+StableMassSpringModel::GetSpring(std::size_t index) const
+{
+  if (index >= m_Springs.size())
+  {
+    itkExceptionMacro("Spring " << index << " does not exist: the model has " << m_Springs.size() << " springs.");
+  }
+  return m_Springs[index];
+}
+
+std::pair<StableMassSpringModel::GroupIndexType, StableMassSpringModel::GroupIndexType>
+StableMassSpringModel::GetSpringGroups(std::size_t index) const
+{
+  const Spring & s = this->GetSpring(index);
+  return { this->GetMass(s.first).group, this->GetMass(s.second).group };
+}
+
+std::size_t
+StableMassSpringModel::AddFace(MassIndexType a, MassIndexType b, MassIndexType c)
+{
+  m_Faces.push_back(Face{ a, b, c });
+  this->Modified();
+  return m_Faces.size() - 1;
+}
+
+const StableMassSpringModel::Face &
+StableMassSpringModel::GetFace(std::size_t index) const
+{
+  if (index >= m_Faces.size())
+  {
+    itkExceptionMacro("Face " << index << " does not exist: the model has " << m_Faces.size() << " faces.");
+  }
+  return m_Faces[index];
+}
+
+void
+StableMassSpringModel::SetGenerationParameter(const std::string & key, const std::string & value)
+{
+  m_GenerationParameters[key] = value;
+  this->Modified();
+}
+
+void
+StableMassSpringModel::SetGenerationParameters(const ParameterMap & parameters)
+{
+  m_GenerationParameters = parameters;
+  this->Modified();
+}
+
+void
+StableMassSpringModel::Anchor()
+{
+  for (std::size_t s = 0; s < m_Springs.size(); ++s)
+  {
+    Spring & spring = m_Springs[s];
+    if (spring.first >= m_Masses.size() || spring.second >= m_Masses.size())
+    {
+      itkExceptionMacro("Cannot anchor: spring " << s << " (masses " << spring.first << "-" << spring.second
+                                                 << ") references a mass that does not exist (the model has "
+                                                 << m_Masses.size() << " masses).");
+    }
+    const VectorType d = m_Masses[spring.second].position - m_Masses[spring.first].position;
+    const double     length = d.GetNorm();
+    if (!(length > 0.0) || !std::isfinite(length))
+    {
+      itkExceptionMacro("Cannot anchor: spring " << s << " (masses " << spring.first << "-" << spring.second
+                                                 << ") has length " << length
+                                                 << "; its masses coincide. Remove the spring or merge the masses.");
+    }
+    spring.restLength = length;
+    spring.restDirection = d / length;
+  }
+  this->Modified();
+}
+
+StableMassSpringModel::Statistics
+StableMassSpringModel::ComputeStatistics() const
+{
+  Statistics stats;
+  stats.sensors = m_Masses.size();
+  stats.springs = m_Springs.size();
+  stats.faces = m_Faces.size();
+  stats.groups = m_Groups.size();
+  stats.meanDegree = m_Masses.empty() ? 0.0 : 2.0 * static_cast<double>(m_Springs.size()) / m_Masses.size();
+  stats.perGroup.resize(m_Groups.size());
+  std::vector<std::size_t> endpoints(m_Groups.size(), 0);
+  for (std::size_t g = 0; g < m_Groups.size(); ++g)
+  {
+    stats.perGroup[g].name = m_Groups[g].name;
+    stats.perGroup[g].kind = m_Groups[g].kind;
+  }
+  auto groupOf = [this](MassIndexType m) -> GroupIndexType {
+    return m < m_Masses.size() ? m_Masses[m].group : std::numeric_limits<GroupIndexType>::max();
+  };
+  for (const Mass & mass : m_Masses)
+  {
+    if (mass.group < m_Groups.size())
+    {
+      ++stats.perGroup[mass.group].sensors;
+    }
+  }
+  for (const Spring & spring : m_Springs)
+  {
+    const GroupIndexType ga = groupOf(spring.first);
+    const GroupIndexType gb = groupOf(spring.second);
+    if (ga != gb)
+    {
+      ++stats.interGroupSprings;
+    }
+    for (GroupIndexType g : { ga, gb })
+    {
+      if (g < m_Groups.size())
+      {
+        ++endpoints[g];
+      }
+    }
+    if (ga == gb && ga < m_Groups.size())
+    {
+      ++stats.perGroup[ga].springs;
+    }
+    else
+    {
+      if (ga < m_Groups.size())
+      {
+        ++stats.perGroup[ga].links;
+      }
+      if (gb < m_Groups.size())
+      {
+        ++stats.perGroup[gb].links;
+      }
+    }
+  }
+  for (const Face & face : m_Faces)
+  {
+    const GroupIndexType g = groupOf(face.a);
+    if (g < m_Groups.size())
+    {
+      ++stats.perGroup[g].faces;
+    }
+  }
+  for (std::size_t g = 0; g < m_Groups.size(); ++g)
+  {
+    const std::size_t n = stats.perGroup[g].sensors;
+    stats.perGroup[g].meanDegree = n == 0 ? 0.0 : static_cast<double>(endpoints[g]) / n;
+  }
+  return stats;
+}
+
+StableMassSpringModel::SurfaceCheck
+StableMassSpringModel::CheckSurface() const
+{
+  return this->CheckSurface(std::numeric_limits<GroupIndexType>::max());
+}
+
+StableMassSpringModel::SurfaceCheck
+StableMassSpringModel::CheckSurface(GroupIndexType group) const
+{
+  const bool        allGroups = group == std::numeric_limits<GroupIndexType>::max();
+  SurfaceCheck      check;
+  std::vector<Face> faces;
+  for (const Face & f : m_Faces)
+  {
+    if (f.a >= m_Masses.size() || f.b >= m_Masses.size() || f.c >= m_Masses.size())
+    {
+      continue;
+    }
+    if (allGroups || m_Masses[f.a].group == group)
+    {
+      faces.push_back(f);
+    }
+  }
+  if (faces.empty())
+  {
+    return check;
+  }
+  // Directed edge counts: a closed, consistently oriented manifold uses every edge once in each direction.
+  std::unordered_map<std::uint64_t, int> directed;
+  std::unordered_map<std::uint64_t, int> undirected;
+  directed.reserve(faces.size() * 3);
+  undirected.reserve(faces.size() * 3);
+  std::unordered_set<MassIndexType> vertices;
+  // Union-find over vertices for the component count.
+  std::unordered_map<MassIndexType, MassIndexType> parent;
+  auto find = [&parent](MassIndexType x) {
+    while (parent[x] != x)
+    {
+      parent[x] = parent[parent[x]];
+      x = parent[x];
+    }
+    return x;
+  };
+  for (const Face & f : faces)
+  {
+    const MassIndexType v[3] = { f.a, f.b, f.c };
+    for (MassIndexType x : v)
+    {
+      if (vertices.insert(x).second)
+      {
+        parent[x] = x;
+      }
+    }
+    for (int k = 0; k < 3; ++k)
+    {
+      const MassIndexType a = v[k];
+      const MassIndexType b = v[(k + 1) % 3];
+      ++directed[(static_cast<std::uint64_t>(a) << 32) | b];
+      ++undirected[EdgeKey(a, b)];
+      const MassIndexType ra = find(a);
+      const MassIndexType rb = find(b);
+      if (ra != rb)
+      {
+        parent[ra] = rb;
+      }
+    }
+    const VectorType p0 = m_Masses[f.a].position.GetVectorFromOrigin();
+    const VectorType p1 = m_Masses[f.b].position.GetVectorFromOrigin();
+    const VectorType p2 = m_Masses[f.c].position.GetVectorFromOrigin();
+    check.enclosedVolume += (p0 * CrossProduct(p1, p2)) / 6.0;
+  }
+  bool oriented = true;
+  for (const auto & entry : undirected)
+  {
+    if (entry.second == 1)
+    {
+      ++check.boundaryEdges;
+    }
+    else if (entry.second > 2)
+    {
+      ++check.nonManifoldEdges;
+    }
+  }
+  for (const auto & entry : directed)
+  {
+    // An edge used twice in the same direction means two neighbouring faces disagree on orientation.
+    if (entry.second != 1)
+    {
+      oriented = false;
+    }
+  }
+  // Manifold vertices: the faces around each vertex form a single fan.
+  std::unordered_map<MassIndexType, std::vector<std::pair<MassIndexType, MassIndexType>>> fans;
+  for (const Face & f : faces)
+  {
+    fans[f.a].emplace_back(f.b, f.c);
+    fans[f.b].emplace_back(f.c, f.a);
+    fans[f.c].emplace_back(f.a, f.b);
+  }
+  bool manifoldVertices = true;
+  for (auto & entry : fans)
+  {
+    // Walk the fan from the first face; a single closed or open fan covers all faces of the vertex.
+    auto &                                     ring = entry.second;
+    std::unordered_map<MassIndexType, MassIndexType> next;
+    for (const auto & e : ring)
+    {
+      next[e.first] = e.second;
+    }
+    MassIndexType start = ring.front().first;
+    // For open fans start at a vertex that is nobody's successor.
+    std::unordered_set<MassIndexType> successors;
+    for (const auto & e : ring)
+    {
+      successors.insert(e.second);
+    }
+    for (const auto & e : ring)
+    {
+      if (successors.count(e.first) == 0)
+      {
+        start = e.first;
+        break;
+      }
+    }
+    std::size_t   steps = 0;
+    MassIndexType x = start;
+    while (next.count(x) && steps <= ring.size())
+    {
+      x = next[x];
+      ++steps;
+      if (x == start)
+      {
+        break;
+      }
+    }
+    if (steps != ring.size())
+    {
+      manifoldVertices = false;
+      break;
+    }
+  }
+  std::unordered_set<MassIndexType> roots;
+  for (MassIndexType x : vertices)
+  {
+    roots.insert(find(x));
+  }
+  check.components = roots.size();
+  check.closed = check.boundaryEdges == 0 && check.nonManifoldEdges == 0;
+  check.manifold = check.nonManifoldEdges == 0 && manifoldVertices;
+  check.consistentlyOriented = oriented && check.manifold;
+  check.eulerCharacteristic = static_cast<long>(vertices.size()) - static_cast<long>(undirected.size()) +
+                              static_cast<long>(faces.size());
+  return check;
+}
+
+void
+StableMassSpringModel::Validate() const
+{
+  const std::size_t n = m_Masses.size();
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    const Mass & m = m_Masses[i];
+    if (m.group >= m_Groups.size())
+    {
+      itkExceptionMacro("Invalid model: mass " << i << " belongs to sensor group " << m.group << ", but the model has "
+                                               << m_Groups.size() << " groups.");
+    }
+    if (!IsFinite(m.position))
+    {
+      itkExceptionMacro("Invalid model: mass " << i << " has a non-finite position " << m.position << ".");
+    }
+    if (!(m.mass > 0.0) || !std::isfinite(m.mass))
+    {
+      itkExceptionMacro("Invalid model: mass " << i << " has mass value " << m.mass << "; it must be positive.");
+    }
+    if (m.sensorKind == SensorKind::Intensity && !(m.intensityTolerance > 0.0))
+    {
+      itkExceptionMacro("Invalid model: the intensity sensor of mass " << i << " has tolerance "
+                                                                       << m.intensityTolerance
+                                                                       << "; it must be positive.");
+    }
+  }
+  std::unordered_map<std::uint64_t, std::size_t> seen;
+  seen.reserve(m_Springs.size());
+  for (std::size_t s = 0; s < m_Springs.size(); ++s)
+  {
+    const Spring & spring = m_Springs[s];
+    if (spring.first >= n || spring.second >= n)
+    {
+      itkExceptionMacro("Invalid model: spring " << s << " (masses " << spring.first << "-" << spring.second
+                                                 << ") references a mass that does not exist (the model has " << n
+                                                 << " masses).");
+    }
+    if (spring.first == spring.second)
+    {
+      itkExceptionMacro("Invalid model: spring " << s << " joins mass " << spring.first << " to itself.");
+    }
+    const auto inserted = seen.emplace(EdgeKey(spring.first, spring.second), s);
+    if (!inserted.second)
+    {
+      itkExceptionMacro("Invalid model: spring " << s << " (masses " << spring.first << "-" << spring.second
+                                                 << ") duplicates spring " << inserted.first->second << ".");
+    }
+    if (!(spring.restLength > 0.0) || !std::isfinite(spring.restLength))
+    {
+      itkExceptionMacro("Invalid model: spring " << s << " (masses " << spring.first << "-" << spring.second
+                                                 << ") has rest length " << spring.restLength
+                                                 << "; zero-length springs are not allowed.");
+    }
+    const double directionNorm = spring.restDirection.GetNorm();
+    if (!std::isfinite(directionNorm) || std::abs(directionNorm - 1.0) > 1e-6)
+    {
+      itkExceptionMacro("Invalid model: spring " << s << " (masses " << spring.first << "-" << spring.second
+                                                 << ") has a rest direction of length " << directionNorm
+                                                 << "; call Anchor() to set rest directions.");
+    }
+    if (!(spring.stiffness >= 0.0) || !std::isfinite(spring.stiffness))
+    {
+      itkExceptionMacro("Invalid model: spring " << s << " has stiffness " << spring.stiffness
+                                                 << "; it must be finite and not negative.");
+    }
+  }
+  for (std::size_t f = 0; f < m_Faces.size(); ++f)
+  {
+    const Face & face = m_Faces[f];
+    if (face.a >= n || face.b >= n || face.c >= n)
+    {
+      itkExceptionMacro("Invalid model: face " << f << " (masses " << face.a << ", " << face.b << ", " << face.c
+                                               << ") references a mass that does not exist (the model has " << n
+                                               << " masses).");
+    }
+    if (face.a == face.b || face.b == face.c || face.a == face.c)
+    {
+      itkExceptionMacro("Invalid model: face " << f << " (masses " << face.a << ", " << face.b << ", " << face.c
+                                               << ") is degenerate: it repeats a mass.");
+    }
+    const VectorType e1 = m_Masses[face.b].position - m_Masses[face.a].position;
+    const VectorType e2 = m_Masses[face.c].position - m_Masses[face.a].position;
+    const double     area2 = CrossProduct(e1, e2).GetNorm();
+    const double     scale = std::max(e1.GetSquaredNorm(), e2.GetSquaredNorm());
+    if (!(area2 > 1e-12 * scale) || !(scale > 0.0))
+    {
+      itkExceptionMacro("Invalid model: face " << f << " (masses " << face.a << ", " << face.b << ", " << face.c
+                                               << ") is degenerate: its area is zero.");
+    }
+    const GroupIndexType g = m_Masses[face.a].group;
+    if (m_Masses[face.b].group != g || m_Masses[face.c].group != g)
+    {
+      itkExceptionMacro("Invalid model: face " << f << " (masses " << face.a << ", " << face.b << ", " << face.c
+                                               << ") spans several sensor groups; a face belongs to one surface "
+                                                  "group.");
+    }
+    if (m_Groups[g].kind != GroupKind::Surface)
+    {
+      itkExceptionMacro("Invalid model: face " << f << " lies in group '" << m_Groups[g].name
+                                               << "', which is not a surface group.");
+    }
+  }
+}
+
+StableMassSpringModel::MassIndexType
+StableMassSpringModel::Append(const Self & other)
+{
+  const auto massOffset = static_cast<MassIndexType>(m_Masses.size());
+  const auto groupOffset = static_cast<GroupIndexType>(m_Groups.size());
+  m_Groups.insert(m_Groups.end(), other.m_Groups.begin(), other.m_Groups.end());
+  m_Masses.reserve(m_Masses.size() + other.m_Masses.size());
+  for (Mass m : other.m_Masses)
+  {
+    m.group += groupOffset;
+    m_Masses.push_back(m);
+  }
+  m_Springs.reserve(m_Springs.size() + other.m_Springs.size());
+  for (Spring s : other.m_Springs)
+  {
+    s.first += massOffset;
+    s.second += massOffset;
+    m_Springs.push_back(s);
+  }
+  m_Faces.reserve(m_Faces.size() + other.m_Faces.size());
+  for (Face f : other.m_Faces)
+  {
+    f.a += massOffset;
+    f.b += massOffset;
+    f.c += massOffset;
+    m_Faces.push_back(f);
+  }
+  this->Modified();
+  return massOffset;
+}
+
+void
+StableMassSpringModel::DeepCopy(const Self * other)
+{
+  if (other == nullptr || other == this)
+  {
+    return;
+  }
+  m_Groups = other->m_Groups;
+  m_Masses = other->m_Masses;
+  m_Springs = other->m_Springs;
+  m_Faces = other->m_Faces;
+  m_TorsionFrame = other->m_TorsionFrame;
+  m_GenerationParameters = other->m_GenerationParameters;
+  this->Modified();
+}
+
+std::pair<StableMassSpringModel::PointType, StableMassSpringModel::PointType>
+StableMassSpringModel::ComputeBoundingBox() const
+{
+  if (m_Masses.empty())
+  {
+    itkExceptionMacro("The model has no masses, so it has no bounding box.");
+  }
+  PointType lo = m_Masses.front().position;
+  PointType hi = lo;
+  for (const Mass & m : m_Masses)
+  {
+    for (unsigned int d = 0; d < Dimension; ++d)
+    {
+      lo[d] = std::min(lo[d], m.position[d]);
+      hi[d] = std::max(hi[d], m.position[d]);
+    }
+  }
+  return { lo, hi };
+}
+
+std::vector<StableMassSpringModel::VectorType>
+StableMassSpringModel::ComputeVertexNormals() const
+{
+  std::vector<VectorType> normals(m_Masses.size(), VectorType(0.0));
+  for (const Face & f : m_Faces)
+  {
+    if (f.a >= m_Masses.size() || f.b >= m_Masses.size() || f.c >= m_Masses.size())
+    {
+      continue;
+    }
+    const VectorType n =
+      CrossProduct(m_Masses[f.b].position - m_Masses[f.a].position, m_Masses[f.c].position - m_Masses[f.a].position);
+    normals[f.a] += n;
+    normals[f.b] += n;
+    normals[f.c] += n;
+  }
+  for (VectorType & n : normals)
+  {
+    const double norm = n.GetNorm();
+    if (norm > 0.0)
+    {
+      n /= norm;
+    }
+  }
+  return normals;
+}
+
+void
+StableMassSpringModel::Initialize()
+{
+  Superclass::Initialize();
+  m_Groups.clear();
+  m_Masses.clear();
+  m_Springs.clear();
+  m_Faces.clear();
+  m_TorsionFrame = TorsionFrame::Model;
+  m_GenerationParameters.clear();
+}
+
+void
+StableMassSpringModel::Graft(const DataObject * data)
+{
+  Superclass::Graft(data);
+  const auto * other = dynamic_cast<const Self *>(data);
+  if (data != nullptr && other == nullptr)
+  {
+    itkExceptionMacro("Cannot graft a " << data->GetNameOfClass() << " onto a StableMassSpringModel.");
+  }
+  this->DeepCopy(other);
+}
+
+void
+StableMassSpringModel::PrintSelf(std::ostream & os, Indent indent) const
+{
+  Superclass::PrintSelf(os, indent);
+  os << indent << "Masses: " << m_Masses.size() << std::endl;
+  os << indent << "Springs: " << m_Springs.size() << std::endl;
+  os << indent << "Faces: " << m_Faces.size() << std::endl;
+  os << indent << "TorsionFrame: " << m_TorsionFrame << std::endl;
+  os << indent << "Groups: " << m_Groups.size() << std::endl;
+  for (const SensorGroup & g : m_Groups)
+  {
+    os << indent.GetNextIndent() << g.name << " (" << g.kind << ", label " << g.sourceLabel << ")" << std::endl;
+  }
+  os << indent << "GenerationParameters: " << m_GenerationParameters.size() << std::endl;
+  for (const auto & entry : m_GenerationParameters)
+  {
+    os << indent.GetNextIndent() << entry.first << " = " << entry.second << std::endl;
+  }
+}
+
+} // end namespace itk

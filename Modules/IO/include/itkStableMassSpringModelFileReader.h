@@ -1,0 +1,75 @@
+/*=========================================================================
+ *
+ *  StableMassSpringModels
+ *  Licensed under the Apache License, Version 2.0.
+ *
+ *=========================================================================*/
+#ifndef itkStableMassSpringModelFileReader_h
+#define itkStableMassSpringModelFileReader_h
+
+#include "itkProcessObject.h"
+#include "itkStableMassSpringModel.h"
+
+#include <string>
+
+namespace itk
+{
+
+/** \class StableMassSpringModelFileReader
+ * \brief Reads a StableMassSpringModel from a VTK XML PolyData file (.vtp) written by
+ * StableMassSpringModelFileWriter.
+ *
+ * A missing, truncated or corrupt file, a foreign .vtp (a plain surface without the model's arrays), a
+ * file from a newer format version, or a file whose springs or faces reference missing masses gives an
+ * itk::ExceptionObject that says what is wrong.
+ *
+ * \ingroup StableMassSpringModels
+ */
+class StableMassSpringModelFileReader : public ProcessObject
+{
+public:
+  ITK_DISALLOW_COPY_AND_MOVE(StableMassSpringModelFileReader);
+
+  using Self = StableMassSpringModelFileReader;
+  using Superclass = ProcessObject;
+  using Pointer = SmartPointer<Self>;
+  using ConstPointer = SmartPointer<const Self>;
+  using ModelType = StableMassSpringModel;
+
+  itkNewMacro(Self);
+  itkTypeMacro(StableMassSpringModelFileReader, ProcessObject);
+
+  /** The newest file format version this reader understands. */
+  static constexpr int FormatVersion = 1;
+
+  itkSetStringMacro(FileName);
+  itkGetStringMacro(FileName);
+
+  ModelType *
+  GetOutput();
+
+protected:
+  StableMassSpringModelFileReader();
+  ~StableMassSpringModelFileReader() override = default;
+  void
+  PrintSelf(std::ostream & os, Indent indent) const override;
+  void
+  GenerateData() override;
+  using Superclass::MakeOutput;
+  DataObjectPointer MakeOutput(DataObjectPointerArraySizeType) override;
+
+private:
+  std::string m_FileName;
+};
+
+/** Reads a model from a .vtp file (see StableMassSpringModelFileReader). */
+StableMassSpringModel::Pointer
+ReadStableMassSpringModel(const std::string & fileName);
+
+/** Parses a model from the text of a .vtp file held in memory (used by the fuzzing target). */
+StableMassSpringModel::Pointer
+ParseStableMassSpringModel(const std::string & fileContents, const std::string & sourceName = "<memory>");
+
+} // end namespace itk
+
+#endif
