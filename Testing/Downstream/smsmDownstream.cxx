@@ -29,8 +29,8 @@ main(int argc, char * argv[])
     for (; !it.IsAtEnd(); ++it)
     {
       const auto   idx = it.GetIndex();
-      const double r2 = (idx[0] - 20.0) * (idx[0] - 20.0) + (idx[1] - 20.0) * (idx[1] - 20.0) +
-                        (idx[2] - 20.0) * (idx[2] - 20.0);
+      const double r2 =
+        (idx[0] - 20.0) * (idx[0] - 20.0) + (idx[1] - 20.0) * (idx[1] - 20.0) + (idx[2] - 20.0) * (idx[2] - 20.0);
       it.Set(r2 <= 14 * 14 && r2 > 8 * 8 && idx[2] <= 24 ? 1 : 0);
     }
     using FilterType = itk::RegionMarkingFilter<MaskType>;
@@ -38,7 +38,7 @@ main(int argc, char * argv[])
     marking->SetInput(mask);
     marking->SetInnerRegionMethod(itk::RegionMarkingFilterEnums::InnerRegion::Hull);
     marking->Update();
-    std::size_t inner = 0;
+    std::size_t                             inner = 0;
     itk::ImageRegionConstIterator<MaskType> lt(marking->GetOutput(), region);
     for (; !lt.IsAtEnd(); ++lt)
     {
@@ -51,7 +51,7 @@ main(int argc, char * argv[])
       return EXIT_FAILURE;
     }
 
-    auto model = itk::StableMassSpringModel::New();
+    auto                                    model = itk::StableMassSpringModel::New();
     itk::StableMassSpringModel::SensorGroup group;
     group.name = "demo";
     model->AddGroup(group);

@@ -20,10 +20,8 @@
 #  define SMSM_VERSION "unknown"
 #endif
 
-namespace smsm
-{
-namespace
-{
+namespace smsm {
+namespace {
 std::multimap<int, CommandSetup> &
 Registry()
 {

@@ -16,8 +16,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace smsm
-{
+namespace smsm {
 
 /** Options every subcommand understands. */
 struct GlobalOptions
@@ -60,8 +59,7 @@ JsonString(const std::string & s);
 #define SMSM_REGISTER_COMMAND_CONCAT2(a, b) a##b
 #define SMSM_REGISTER_COMMAND_CONCAT(a, b) SMSM_REGISTER_COMMAND_CONCAT2(a, b)
 /** Usage at file scope: SMSM_REGISTER_COMMAND(20, [](CLI::App & app, const smsm::GlobalOptions & g) { ... }); */
-#define SMSM_REGISTER_COMMAND(order, ...)                                                                       \
-  static const bool SMSM_REGISTER_COMMAND_CONCAT(smsmRegistered, __LINE__) =                                  \
-    ::smsm::RegisterCommand(order, __VA_ARGS__)
+#define SMSM_REGISTER_COMMAND(order, ...)                                                                              \
+  static const bool SMSM_REGISTER_COMMAND_CONCAT(smsmRegistered, __LINE__) = ::smsm::RegisterCommand(order, __VA_ARGS__)
 
 #endif

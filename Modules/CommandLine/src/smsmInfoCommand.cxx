@@ -11,8 +11,7 @@
 #include <iomanip>
 #include <iostream>
 
-namespace
-{
+namespace {
 struct InfoOptions
 {
   std::string model;
@@ -23,17 +22,18 @@ void
 PrintInfo(const InfoOptions & options, const smsm::GlobalOptions & global)
 {
   using ModelType = itk::StableMassSpringModel;
-  ModelType::Pointer         model = itk::ReadStableMassSpringModel(options.model);
-  const ModelType::Statistics stats = model->ComputeStatistics();
+  ModelType::Pointer            model = itk::ReadStableMassSpringModel(options.model);
+  const ModelType::Statistics   stats = model->ComputeStatistics();
   const ModelType::SurfaceCheck surface = model->CheckSurface();
   const auto                    yesNo = [](bool b) { return b ? "yes" : "no"; };
   std::ostream &                out = smsm::Out(global);
   if (options.json)
   {
     out << "{\n  \"file\": " << smsm::JsonString(options.model) << ",\n";
-    out << "  \"sensors\": " << stats.sensors << ",\n  \"springs\": " << stats.springs << ",\n  \"faces\": "
-        << stats.faces << ",\n  \"groups\": " << stats.groups << ",\n  \"mean_degree\": " << stats.meanDegree
-        << ",\n  \"inter_group_springs\": " << stats.interGroupSprings << ",\n";
+    out << "  \"sensors\": " << stats.sensors << ",\n  \"springs\": " << stats.springs
+        << ",\n  \"faces\": " << stats.faces << ",\n  \"groups\": " << stats.groups
+        << ",\n  \"mean_degree\": " << stats.meanDegree << ",\n  \"inter_group_springs\": " << stats.interGroupSprings
+        << ",\n";
     out << "  \"torsion_frame\": " << smsm::JsonString(itk::ToString(model->GetTorsionFrame())) << ",\n";
     out << "  \"surface\": {\"closed\": " << (surface.closed ? "true" : "false")
         << ", \"manifold\": " << (surface.manifold ? "true" : "false")
@@ -69,16 +69,16 @@ PrintInfo(const InfoOptions & options, const smsm::GlobalOptions & global)
     return;
   }
   out << options.model << "\n";
-  out << "  sensors " << stats.sensors << ", springs " << stats.springs << ", faces " << stats.faces
-      << ", groups " << stats.groups << ", mean degree " << std::fixed << std::setprecision(2) << stats.meanDegree
+  out << "  sensors " << stats.sensors << ", springs " << stats.springs << ", faces " << stats.faces << ", groups "
+      << stats.groups << ", mean degree " << std::fixed << std::setprecision(2) << stats.meanDegree
       << ", links between groups " << stats.interGroupSprings << "\n";
   out << "  torsion frame: " << itk::ToString(model->GetTorsionFrame()) << "\n";
   for (std::size_t g = 0; g < stats.perGroup.size(); ++g)
   {
     const auto & gs = stats.perGroup[g];
     out << "  group " << g << " '" << gs.name << "' (" << gs.kind << ", label " << model->GetGroup(g).sourceLabel
-        << "): sensors " << gs.sensors << ", springs " << gs.springs << ", links " << gs.links << ", faces "
-        << gs.faces << ", mean degree " << gs.meanDegree;
+        << "): sensors " << gs.sensors << ", springs " << gs.springs << ", links " << gs.links << ", faces " << gs.faces
+        << ", mean degree " << gs.meanDegree;
     if (gs.faces > 0)
     {
       const ModelType::SurfaceCheck gsurface = model->CheckSurface(static_cast<ModelType::GroupIndexType>(g));
@@ -102,8 +102,9 @@ PrintInfo(const InfoOptions & options, const smsm::GlobalOptions & global)
 
 SMSM_REGISTER_COMMAND(90, [](CLI::App & app, const smsm::GlobalOptions & global) {
   auto       options = std::make_shared<InfoOptions>();
-  CLI::App * sub = app.add_subcommand("info", "Print a model's statistics: sensors, springs, faces per group, mean "
-                                              "degree, and whether its surface is closed and manifold");
+  CLI::App * sub = app.add_subcommand("info",
+                                      "Print a model's statistics: sensors, springs, faces per group, mean "
+                                      "degree, and whether its surface is closed and manifold");
   sub->add_option("MODEL", options->model, "Model file (.vtp)")->required();
   sub->add_flag("--json", options->json, "Print the statistics as JSON");
   sub->callback([options, &global]() { PrintInfo(*options, global); });

@@ -21,8 +21,7 @@
 #include <utility>
 #include <vector>
 
-namespace itk
-{
+namespace itk {
 
 /** \class StableMassSpringModelEnums
  * \brief Enumerations of the Stable Mass-Spring Model: sensor kinds, group kinds, torsion frames.
@@ -173,10 +172,10 @@ public:
   /** A sensor group (submodel). */
   struct SensorGroup
   {
-    std::string  name;
-    GroupKind    kind{ GroupKind::Volumetric };
+    std::string name;
+    GroupKind   kind{ GroupKind::Volumetric };
     /** Label of the region (see RegionMarkingFilter) the group was generated from; 0 if none. */
-    int          sourceLabel{ 0 };
+    int sourceLabel{ 0 };
     /** The parameters used to generate the group, as key/value text. */
     ParameterMap parameters;
   };
@@ -184,27 +183,27 @@ public:
   /** Counts of one group. */
   struct GroupStatistics
   {
-    std::string   name;
-    GroupKind     kind{ GroupKind::Volumetric };
-    std::size_t   sensors{ 0 };
+    std::string name;
+    GroupKind   kind{ GroupKind::Volumetric };
+    std::size_t sensors{ 0 };
     /** Springs with both masses in this group. */
-    std::size_t   springs{ 0 };
+    std::size_t springs{ 0 };
     /** Springs joining this group to another group. */
-    std::size_t   links{ 0 };
-    std::size_t   faces{ 0 };
+    std::size_t links{ 0 };
+    std::size_t faces{ 0 };
     /** Mean number of springs (internal and links) per mass of the group. */
-    double        meanDegree{ 0.0 };
+    double meanDegree{ 0.0 };
   };
 
   /** Counts of the whole model. */
   struct Statistics
   {
-    std::size_t                  sensors{ 0 };
-    std::size_t                  springs{ 0 };
-    std::size_t                  faces{ 0 };
-    std::size_t                  groups{ 0 };
+    std::size_t sensors{ 0 };
+    std::size_t springs{ 0 };
+    std::size_t faces{ 0 };
+    std::size_t groups{ 0 };
     /** Mean degree: springs per mass, counting each spring at both ends (2 springs / masses). */
-    double                       meanDegree{ 0.0 };
+    double meanDegree{ 0.0 };
     /** Springs joining two different groups. */
     std::size_t                  interGroupSprings{ 0 };
     std::vector<GroupStatistics> perGroup;
@@ -222,7 +221,7 @@ public:
     std::size_t components{ 0 };
     long        eulerCharacteristic{ 0 };
     /** Signed volume enclosed by the faces (mm^3), positive when the normals point outward. */
-    double      enclosedVolume{ 0.0 };
+    double enclosedVolume{ 0.0 };
   };
 
   /** \name Groups */

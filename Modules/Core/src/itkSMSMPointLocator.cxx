@@ -12,8 +12,7 @@
 #include <array>
 #include <cmath>
 
-namespace itk
-{
+namespace itk {
 
 void
 SMSMPointLocator::CellOf(const PointType & p, CellCoordinate c[3]) const
@@ -80,8 +79,8 @@ SMSMPointLocator::Build(const std::vector<PointType> & points, double cellSize)
   {
     if (m_Upper[d] - m_Lower[d] > limit)
     {
-      itkGenericExceptionMacro("SMSMPointLocator: the points span more than "
-                               << limit << " cells of " << cellSize << " mm; use a larger cell size.");
+      itkGenericExceptionMacro("SMSMPointLocator: the points span more than " << limit << " cells of " << cellSize
+                                                                              << " mm; use a larger cell size.");
     }
   }
   std::vector<std::pair<std::uint64_t, IndexType>> keyed(m_Points.size());
@@ -212,7 +211,8 @@ SMSMPointLocator::FindClosest(const PointType & p, const std::function<bool(Inde
           continue;
         }
         const bool onShell = std::abs(z - start[2]) == ring || std::abs(y - start[1]) == ring;
-        for (CellCoordinate x = start[0] - ring; x <= start[0] + ring; x += (onShell ? 1 : 2 * std::max<CellCoordinate>(ring, 1)))
+        for (CellCoordinate x = start[0] - ring; x <= start[0] + ring;
+             x += (onShell ? 1 : 2 * std::max<CellCoordinate>(ring, 1)))
         {
           if (x < m_Lower[0] || x > m_Upper[0])
           {

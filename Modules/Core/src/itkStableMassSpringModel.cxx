@@ -16,8 +16,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
-namespace itk
-{
+namespace itk {
 
 std::ostream &
 operator<<(std::ostream & out, StableMassSpringModelEnums::SensorKind value)
@@ -72,8 +71,7 @@ TorsionFrameFromString(const std::string & name)
   itkGenericExceptionMacro("Unknown torsion reference frame '" << name << "': use world, model or mass.");
 }
 
-namespace
-{
+namespace {
 using ModelType = StableMassSpringModel;
 
 bool
@@ -106,8 +104,7 @@ StableMassSpringModel::GetGroup(GroupIndexType index) const
 {
   if (index >= m_Groups.size())
   {
-    itkExceptionMacro("Sensor group " << index << " does not exist: the model has " << m_Groups.size()
-                                      << " groups.");
+    itkExceptionMacro("Sensor group " << index << " does not exist: the model has " << m_Groups.size() << " groups.");
   }
   return m_Groups[index];
 }
@@ -388,7 +385,7 @@ StableMassSpringModel::CheckSurface(GroupIndexType group) const
   std::unordered_set<MassIndexType> vertices;
   // Union-find over vertices for the component count.
   std::unordered_map<MassIndexType, MassIndexType> parent;
-  auto find = [&parent](MassIndexType x) {
+  auto                                             find = [&parent](MassIndexType x) {
     while (parent[x] != x)
     {
       parent[x] = parent[parent[x]];
@@ -456,7 +453,7 @@ StableMassSpringModel::CheckSurface(GroupIndexType group) const
   for (auto & entry : fans)
   {
     // Walk the fan from the first face; a single closed or open fan covers all faces of the vertex.
-    auto &                                     ring = entry.second;
+    auto &                                           ring = entry.second;
     std::unordered_map<MassIndexType, MassIndexType> next;
     for (const auto & e : ring)
     {
@@ -503,8 +500,8 @@ StableMassSpringModel::CheckSurface(GroupIndexType group) const
   check.closed = check.boundaryEdges == 0 && check.nonManifoldEdges == 0;
   check.manifold = check.nonManifoldEdges == 0 && manifoldVertices;
   check.consistentlyOriented = oriented && check.manifold;
-  check.eulerCharacteristic = static_cast<long>(vertices.size()) - static_cast<long>(undirected.size()) +
-                              static_cast<long>(faces.size());
+  check.eulerCharacteristic =
+    static_cast<long>(vertices.size()) - static_cast<long>(undirected.size()) + static_cast<long>(faces.size());
   return check;
 }
 
@@ -530,8 +527,7 @@ StableMassSpringModel::Validate() const
     }
     if (m.sensorKind == SensorKind::Intensity && !(m.intensityTolerance > 0.0))
     {
-      itkExceptionMacro("Invalid model: the intensity sensor of mass " << i << " has tolerance "
-                                                                       << m.intensityTolerance
+      itkExceptionMacro("Invalid model: the intensity sensor of mass " << i << " has tolerance " << m.intensityTolerance
                                                                        << "; it must be positive.");
     }
   }

@@ -20,8 +20,7 @@
 #include <string>
 #include <unistd.h>
 
-namespace itk
-{
+namespace itk {
 
 /** Reads the header of an image file and returns its number of dimensions; throws with a clear message
  * when the file is missing or not an image ITK can read. */

@@ -36,13 +36,11 @@
 #include <sstream>
 #include <unistd.h>
 
-namespace itk
-{
-namespace
-{
+namespace itk {
+namespace {
 using ModelType = StableMassSpringModel;
 
-constexpr const char * VersionArray = "SMSMFormatVersion";
+constexpr const char *  VersionArray = "SMSMFormatVersion";
 constexpr unsigned char RoleMass = 0;
 constexpr unsigned char RoleSpring = 1;
 constexpr unsigned char RoleFace = 2;
@@ -112,7 +110,7 @@ class ScopedOutputCapture
 {
 public:
   ScopedOutputCapture()
-    : m_Lock(g_OutputWindowMutex)
+      : m_Lock(g_OutputWindowMutex)
   {
     m_Previous = vtkOutputWindow::GetInstance();
     m_Capture = vtkSmartPointer<CapturingOutputWindow>::New();
@@ -157,19 +155,19 @@ SMSMModelToPolyData(const StableMassSpringModel & model)
   const auto ns = static_cast<vtkIdType>(model.GetNumberOfSprings());
   const auto nf = static_cast<vtkIdType>(model.GetNumberOfFaces());
 
-  auto      polyData = vtkSmartPointer<vtkPolyData>::New();
+  auto              polyData = vtkSmartPointer<vtkPolyData>::New();
   vtkNew<vtkPoints> points;
   points->SetDataTypeToDouble();
   points->SetNumberOfPoints(nm);
 
-  auto massValue = MakeArray<vtkDoubleArray>("Mass", 1, nm);
-  auto fixed = MakeArray<vtkUnsignedCharArray>("Fixed", 1, nm);
-  auto group = MakeArray<vtkIntArray>("SensorGroup", 1, nm);
-  auto kind = MakeArray<vtkUnsignedCharArray>("SensorKind", 1, nm);
-  auto target = MakeArray<vtkDoubleArray>("TargetIntensity", 1, nm);
-  auto tolerance = MakeArray<vtkDoubleArray>("IntensityTolerance", 1, nm);
-  auto polarity = MakeArray<vtkIntArray>("Polarity", 1, nm);
-  auto normals = MakeArray<vtkDoubleArray>("Normals", 3, nm);
+  auto                 massValue = MakeArray<vtkDoubleArray>("Mass", 1, nm);
+  auto                 fixed = MakeArray<vtkUnsignedCharArray>("Fixed", 1, nm);
+  auto                 group = MakeArray<vtkIntArray>("SensorGroup", 1, nm);
+  auto                 kind = MakeArray<vtkUnsignedCharArray>("SensorKind", 1, nm);
+  auto                 target = MakeArray<vtkDoubleArray>("TargetIntensity", 1, nm);
+  auto                 tolerance = MakeArray<vtkDoubleArray>("IntensityTolerance", 1, nm);
+  auto                 polarity = MakeArray<vtkIntArray>("Polarity", 1, nm);
+  auto                 normals = MakeArray<vtkDoubleArray>("Normals", 3, nm);
   vtkNew<vtkCellArray> verts;
   for (vtkIdType i = 0; i < nm; ++i)
   {
@@ -187,8 +185,8 @@ SMSMModelToPolyData(const StableMassSpringModel & model)
   }
   polyData->SetPoints(points);
   polyData->SetVerts(verts);
-  for (vtkAbstractArray * a : std::initializer_list<vtkAbstractArray *>{
-         massValue, fixed, group, kind, target, tolerance, polarity })
+  for (vtkAbstractArray * a :
+       std::initializer_list<vtkAbstractArray *>{ massValue, fixed, group, kind, target, tolerance, polarity })
   {
     polyData->GetPointData()->AddArray(a);
   }
@@ -244,8 +242,8 @@ SMSMModelToPolyData(const StableMassSpringModel & model)
   }
   polyData->SetLines(lines);
   polyData->SetPolys(polys);
-  for (vtkAbstractArray * a : std::initializer_list<vtkAbstractArray *>{
-         role, cellGroup, restLength, restDirection, stiffness, springGroups })
+  for (vtkAbstractArray * a :
+       std::initializer_list<vtkAbstractArray *>{ role, cellGroup, restLength, restDirection, stiffness, springGroups })
   {
     polyData->GetCellData()->AddArray(a);
   }
@@ -497,8 +495,7 @@ SMSMPolyDataToModel(vtkPolyData * polyData, const std::string & source)
   return model;
 }
 
-namespace
-{
+namespace {
 StableMassSpringModel::Pointer
 ReadWithVTK(vtkXMLPolyDataReader * reader, const std::string & source)
 {
@@ -645,7 +642,8 @@ StableMassSpringModelFileWriter::GenerateData()
   {
     itkExceptionMacro("No file name to write the model to: call SetFileName().");
   }
-  const std::string extension = itksys::SystemTools::LowerCase(itksys::SystemTools::GetFilenameLastExtension(m_FileName));
+  const std::string extension =
+    itksys::SystemTools::LowerCase(itksys::SystemTools::GetFilenameLastExtension(m_FileName));
   if (extension != ".vtp")
   {
     itkExceptionMacro("Model files are VTK XML PolyData files and must end in .vtp, not '" << m_FileName << "'.");
@@ -657,7 +655,7 @@ StableMassSpringModelFileWriter::GenerateData()
   vtkSmartPointer<vtkPolyData> polyData = SMSMModelToPolyData(*model);
 
   static std::atomic<unsigned long> counter{ 0 };
-  const std::string temporary =
+  const std::string                 temporary =
     m_FileName + ".writing-" + std::to_string(static_cast<long>(::getpid())) + "-" + std::to_string(counter++);
   vtkNew<vtkXMLPolyDataWriter> writer;
   writer->SetFileName(temporary.c_str());
@@ -674,10 +672,10 @@ StableMassSpringModelFileWriter::GenerateData()
   if (ok != 1 || writer->GetErrorCode() != 0)
   {
     std::remove(temporary.c_str());
-    itkExceptionMacro("Cannot write model file '" << m_FileName << "': "
-                                                  << (messages.empty() ? std::string("VTK's writer failed")
-                                                                       : FirstLine(messages))
-                                                  << " (is the folder there and writable?)");
+    itkExceptionMacro("Cannot write model file '"
+                      << m_FileName
+                      << "': " << (messages.empty() ? std::string("VTK's writer failed") : FirstLine(messages))
+                      << " (is the folder there and writable?)");
   }
   if (std::rename(temporary.c_str(), m_FileName.c_str()) != 0)
   {
