@@ -2,7 +2,7 @@
 # source tree, and by CMake/SMSMStandalone.cmake when it is built against an installed ITK.
 get_filename_component(_smsm_dir "${CMAKE_CURRENT_LIST_FILE}" PATH)
 file(READ "${_smsm_dir}/README.md" _smsm_readme)
-string(REGEX MATCH "<!-- description -->[^<]*" _smsm_description "${_smsm_readme}")
+string(REGEX MATCH "<!-- description -->\n[^\n]*" _smsm_description "${_smsm_readme}")
 string(REPLACE "<!-- description -->" "" _smsm_description "${_smsm_description}")
 string(STRIP "${_smsm_description}" _smsm_description)
 

@@ -1,0 +1,213 @@
+/*=========================================================================
+ *
+ *  StableMassSpringModels
+ *  Licensed under the Apache License, Version 2.0.
+ *
+ *=========================================================================*/
+#ifndef itkStableMassSpringModelGenerator_h
+#define itkStableMassSpringModelGenerator_h
+
+#include "itkImage.h"
+#include "itkProcessObject.h"
+#include "itkRegionMarkingFilter.h"
+#include "itkStableMassSpringModel.h"
+
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace itk
+{
+
+/** \class StableMassSpringModelGenerator
+ * \brief Builds a complete Stable Mass-Spring Model from one sample segmentation (and optionally the sample
+ * intensity image): the whole generation pipeline of the paper behind a few user-level parameters.
+ *
+ * Steps (each a filter of this module, usable on its own):
+ * -# RegionMarkingFilter: the object region (label 1) and, optionally, an inner region (label 2) by filling
+ *    holes or by the convex hull minus the object; small components removed.
+ * -# per region, SensorCentroidThinningFilter then DelaunaySpringFilter: a volumetric submodel with
+ *    evenly spread intensity sensors and local springs;
+ * -# SurfaceSensorMeshFilter on the object's boundary: a surface submodel of contour sensors, faces and
+ *    edge springs (unless GenerateSurface is off);
+ * -# ModelAssemblyFilter: the submodels linked into one model with its rest shape anchored.
+ *
+ * The main knob is the abstraction level: SensorSpacing (mm, the centroid neighbourhood radius of the
+ * volumetric groups) and SurfaceTargetNumberOfFaces or SurfaceEdgeLength (mm) for the surface. Presets give
+ * the paper's two cases: ApplyPreset("ventricle") (wall and blood pool volumetric, wall surface: inner region
+ * by convex hull; "white wall, black interior") and ApplyPreset("cartilage") (one volumetric group and its
+ * surface). All parameters used are stored in the model (and so in the model file).
+ *
+ * Target intensities: given per group (SetObjectIntensity / SetInnerIntensity; a NaN means "not given"), or
+ * sampled from the intensity image at each sensor. Without an image and without given intensities, the
+ * object targets 1 and the inner region 0 (the values of a binary image), and a warning says so.
+ *
+ * \par References
+ * Dornheim J., Seim H., Preim B., Hertel I., Strauss G.: "Automatic Generation of Dynamic 3D Models for
+ * Medical Segmentation Tasks", Proc. SPIE Medical Imaging 2006.
+ *
+ * \ingroup StableMassSpringModels
+ */
+template <typename TSegmentation, typename TIntensityImage = Image<float, 3>>
+class ITK_TEMPLATE_EXPORT StableMassSpringModelGenerator : public ProcessObject
+{
+public:
+  ITK_DISALLOW_COPY_AND_MOVE(StableMassSpringModelGenerator);
+
+  using Self = StableMassSpringModelGenerator;
+  using Superclass = ProcessObject;
+  using Pointer = SmartPointer<Self>;
+  using ConstPointer = SmartPointer<const Self>;
+
+  itkNewMacro(Self);
+  itkTypeMacro(StableMassSpringModelGenerator, ProcessObject);
+
+  static constexpr unsigned int ImageDimension = TSegmentation::ImageDimension;
+  static_assert(ImageDimension == 3, "StableMassSpringModelGenerator works on 3D images");
+
+  using SegmentationType = TSegmentation;
+  using IntensityImageType = TIntensityImage;
+  using LabelImageType = Image<unsigned char, 3>;
+  using ModelType = StableMassSpringModel;
+  using InnerRegionEnum = RegionMarkingFilterEnums::InnerRegion;
+  using TorsionFrame = ModelType::TorsionFrame;
+  using StepTimes = std::vector<std::pair<std::string, double>>;
+
+  /** The sample segmentation (binary or label image). */
+  itkSetInputMacro(Segmentation, SegmentationType);
+  itkGetInputMacro(Segmentation, SegmentationType);
+  void
+  SetInput(const SegmentationType * segmentation)
+  {
+    this->SetSegmentation(segmentation);
+  }
+
+  /** The optional sample intensity image (same grid as the segmentation). */
+  itkSetInputMacro(IntensityImage, IntensityImageType);
+  itkGetInputMacro(IntensityImage, IntensityImageType);
+
+  ModelType *
+  GetOutput();
+
+  /** The region label image made by the first step (available after Update()). */
+  itkGetConstObjectMacro(Regions, LabelImageType);
+
+  /** Sets the parameters of a named case: "ventricle" or "cartilage" (see the class description). Throws for
+   * another name. */
+  void
+  ApplyPreset(const std::string & name);
+
+  /** Which input value is the object (0: the segmentation must be binary). */
+  itkSetMacro(InputObjectLabel, double);
+  itkGetConstMacro(InputObjectLabel, double);
+
+  /** How the inner region is marked: none (default), fill holes, or convex hull minus object. */
+  itkSetEnumMacro(InnerRegionMethod, InnerRegionEnum);
+  itkGetEnumMacro(InnerRegionMethod, InnerRegionEnum);
+
+  /** Connected components smaller than this (mm^3) are removed from every region (default 10). */
+  itkSetClampMacro(MinimumComponentVolume, double, 0.0, NumericTraits<double>::max());
+  itkGetConstMacro(MinimumComponentVolume, double);
+
+  /** Abstraction level of the volumetric groups: the centroid neighbourhood radius (mm, default 8). */
+  itkSetClampMacro(SensorSpacing, double, 1e-3, NumericTraits<double>::max());
+  itkGetConstMacro(SensorSpacing, double);
+
+  /** Neighbourhood radius of the inner group (mm; 0 = same as SensorSpacing). */
+  itkSetClampMacro(InnerSensorSpacing, double, 0.0, NumericTraits<double>::max());
+  itkGetConstMacro(InnerSensorSpacing, double);
+
+  /** Given target intensities (NaN = sample them from the intensity image). */
+  itkSetMacro(ObjectIntensity, double);
+  itkGetConstMacro(ObjectIntensity, double);
+  itkSetMacro(InnerIntensity, double);
+  itkGetConstMacro(InnerIntensity, double);
+
+  /** Tolerance of the intensity sensors (0 = automatic, from the spread of the region's intensities). */
+  itkSetClampMacro(IntensityTolerance, double, 0.0, NumericTraits<double>::max());
+  itkGetConstMacro(IntensityTolerance, double);
+
+  /** Build the surface submodel of the object (default on). */
+  itkSetMacro(GenerateSurface, bool);
+  itkGetConstMacro(GenerateSurface, bool);
+  itkBooleanMacro(GenerateSurface);
+
+  /** Surface abstraction: a face count (0 = use SurfaceEdgeLength) or a target edge length (mm; 0 = the
+   * sensor spacing). */
+  itkSetMacro(SurfaceTargetNumberOfFaces, SizeValueType);
+  itkGetConstMacro(SurfaceTargetNumberOfFaces, SizeValueType);
+  itkSetClampMacro(SurfaceEdgeLength, double, 0.0, NumericTraits<double>::max());
+  itkGetConstMacro(SurfaceEdgeLength, double);
+
+  /** Largest surface edge after splitting (mm; 0 = automatic). */
+  itkSetClampMacro(SurfaceMaximumEdgeLength, double, 0.0, NumericTraits<double>::max());
+  itkGetConstMacro(SurfaceMaximumEdgeLength, double);
+
+  /** Contour sensor polarity: +1 object brighter than outside, -1 darker, 0 = from the image (default). */
+  itkSetClampMacro(SurfacePolarity, int, -1, 1);
+  itkGetConstMacro(SurfacePolarity, int);
+
+  /** Delaunay pruning: an edge longer than PruneFactor times the local sensor spacing is pruned (default 1.8). */
+  itkSetClampMacro(PruneFactor, double, 1.0, NumericTraits<double>::max());
+  itkGetConstMacro(PruneFactor, double);
+
+  /** Torsion reference frame stored in the model (default: model). */
+  itkSetEnumMacro(TorsionFrame, TorsionFrame);
+  itkGetEnumMacro(TorsionFrame, TorsionFrame);
+
+  /** Names of the object and inner groups (the surface group is named ObjectName + "-surface"). */
+  itkSetStringMacro(ObjectName);
+  itkGetStringMacro(ObjectName);
+  itkSetStringMacro(InnerName);
+  itkGetStringMacro(InnerName);
+
+  /** Wall-clock seconds of each step of the last Update(). */
+  const StepTimes &
+  GetStepTimes() const
+  {
+    return m_StepTimes;
+  }
+
+protected:
+  StableMassSpringModelGenerator();
+  ~StableMassSpringModelGenerator() override = default;
+  void
+  PrintSelf(std::ostream & os, Indent indent) const override;
+  void
+  GenerateData() override;
+  using Superclass::MakeOutput;
+  DataObjectPointer MakeOutput(DataObjectPointerArraySizeType) override;
+
+private:
+  void
+  RecordParameters(ModelType * model) const;
+
+  double                         m_InputObjectLabel{ 0.0 };
+  InnerRegionEnum                m_InnerRegionMethod{ InnerRegionEnum::None };
+  double                         m_MinimumComponentVolume{ 10.0 };
+  double                         m_SensorSpacing{ 8.0 };
+  double                         m_InnerSensorSpacing{ 0.0 };
+  double                         m_ObjectIntensity{ NumericTraits<double>::quiet_NaN() };
+  double                         m_InnerIntensity{ NumericTraits<double>::quiet_NaN() };
+  double                         m_IntensityTolerance{ 0.0 };
+  bool                           m_GenerateSurface{ true };
+  SizeValueType                  m_SurfaceTargetNumberOfFaces{ 0 };
+  double                         m_SurfaceEdgeLength{ 0.0 };
+  double                         m_SurfaceMaximumEdgeLength{ 0.0 };
+  int                            m_SurfacePolarity{ 0 };
+  double                         m_PruneFactor{ 1.8 };
+  TorsionFrame                   m_TorsionFrame{ TorsionFrame::Model };
+  std::string                    m_ObjectName{ "object" };
+  std::string                    m_InnerName{ "inner" };
+  std::string                    m_Preset{ "none" };
+  StepTimes                      m_StepTimes;
+  typename LabelImageType::Pointer m_Regions;
+};
+
+} // end namespace itk
+
+#ifndef ITK_MANUAL_INSTANTIATION
+#  include "itkStableMassSpringModelGenerator.hxx"
+#endif
+
+#endif

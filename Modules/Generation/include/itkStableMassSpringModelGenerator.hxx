@@ -1,0 +1,320 @@
+/*=========================================================================
+ *
+ *  StableMassSpringModels
+ *  Licensed under the Apache License, Version 2.0.
+ *
+ *=========================================================================*/
+#ifndef itkStableMassSpringModelGenerator_hxx
+#define itkStableMassSpringModelGenerator_hxx
+
+#include "itkStableMassSpringModelGenerator.h"
+
+#include "itkDelaunaySpringFilter.h"
+#include "itkImageRegionConstIterator.h"
+#include "itkModelAssemblyFilter.h"
+#include "itkProgressAccumulator.h"
+#include "itkSensorCentroidThinningFilter.h"
+#include "itkSurfaceSensorMeshFilter.h"
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+namespace itk
+{
+
+template <typename TSegmentation, typename TIntensityImage>
+StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::StableMassSpringModelGenerator()
+{
+  this->SetPrimaryInputName("Segmentation");
+  this->AddRequiredInputName("Segmentation");
+  this->AddOptionalInputName("IntensityImage");
+  this->SetNumberOfRequiredOutputs(1);
+  this->SetNthOutput(0, this->MakeOutput(0));
+}
+
+template <typename TSegmentation, typename TIntensityImage>
+ProcessObject::DataObjectPointer
+StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::MakeOutput(DataObjectPointerArraySizeType)
+{
+  return ModelType::New().GetPointer();
+}
+
+template <typename TSegmentation, typename TIntensityImage>
+auto
+StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GetOutput() -> ModelType *
+{
+  return static_cast<ModelType *>(this->ProcessObject::GetOutput(0));
+}
+
+template <typename TSegmentation, typename TIntensityImage>
+void
+StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::ApplyPreset(const std::string & name)
+{
+  if (name == "ventricle" || name == "lv")
+  {
+    // Left ventricle in perfusion SPECT (paper section 6.1): wall and blood pool volumetric, wall surface.
+    m_Preset = "ventricle";
+    m_InnerRegionMethod = InnerRegionEnum::Hull;
+    m_ObjectName = "wall";
+    m_InnerName = "blood-pool";
+    m_SensorSpacing = 9.0;
+    m_InnerSensorSpacing = 0.0;
+    m_GenerateSurface = true;
+    m_SurfaceTargetNumberOfFaces = 0;
+    m_SurfaceEdgeLength = 7.0;
+    m_PruneFactor = 1.8;
+  }
+  else if (name == "cartilage")
+  {
+    // Thyroid cartilage in CT (paper section 6.2): one volumetric group and its surface; thin plates and horns.
+    m_Preset = "cartilage";
+    m_InnerRegionMethod = InnerRegionEnum::None;
+    m_ObjectName = "cartilage";
+    m_InnerName = "inner";
+    m_SensorSpacing = 4.0;
+    m_InnerSensorSpacing = 0.0;
+    m_GenerateSurface = true;
+    m_SurfaceTargetNumberOfFaces = 0;
+    m_SurfaceEdgeLength = 3.0;
+    m_PruneFactor = 1.8;
+  }
+  else
+  {
+    itkExceptionMacro("Unknown preset '" << name << "': use ventricle or cartilage.");
+  }
+  this->Modified();
+}
+
+template <typename TSegmentation, typename TIntensityImage>
+void
+StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
+{
+  using Clock = std::chrono::steady_clock;
+  m_StepTimes.clear();
+  const auto total = Clock::now();
+  auto       timed = [this](const std::string & step, auto && run) {
+    const auto start = Clock::now();
+    run();
+    m_StepTimes.emplace_back(step, std::chrono::duration<double>(Clock::now() - start).count());
+  };
+
+  const SegmentationType *   segmentation = this->GetSegmentation();
+  const IntensityImageType * intensity = this->GetIntensityImage();
+  if (intensity != nullptr)
+  {
+    const auto & a = segmentation->GetLargestPossibleRegion();
+    const auto & b = intensity->GetLargestPossibleRegion();
+    const double tolerance = 1e-4 * segmentation->GetSpacing()[0];
+    bool         same = a == b;
+    for (unsigned int d = 0; d < 3 && same; ++d)
+    {
+      same = std::abs(segmentation->GetSpacing()[d] - intensity->GetSpacing()[d]) <= tolerance &&
+             std::abs(segmentation->GetOrigin()[d] - intensity->GetOrigin()[d]) <= tolerance;
+      for (unsigned int e = 0; e < 3 && same; ++e)
+      {
+        same = std::abs(segmentation->GetDirection()[d][e] - intensity->GetDirection()[d][e]) <= 1e-6;
+      }
+    }
+    if (!same)
+    {
+      itkExceptionMacro("The sample intensity image and the segmentation are on different grids (size, spacing, "
+                        "origin or direction differ); resample one onto the other first.");
+    }
+  }
+
+  auto progress = ProgressAccumulator::New();
+  progress->SetMiniPipelineFilter(this);
+
+  // 1. Region marking.
+  using MarkingType = RegionMarkingFilter<SegmentationType, LabelImageType>;
+  auto marking = MarkingType::New();
+  marking->SetInput(segmentation);
+  marking->SetInputObjectLabel(m_InputObjectLabel);
+  marking->SetInnerRegionMethod(m_InnerRegionMethod);
+  marking->SetMinimumComponentVolume(m_MinimumComponentVolume);
+  progress->RegisterInternalFilter(marking, 0.15f);
+  timed("region marking", [&]() { marking->Update(); });
+  m_Regions = marking->GetOutput();
+  m_Regions->DisconnectPipeline();
+
+  bool innerPresent = false;
+  if (m_InnerRegionMethod != InnerRegionEnum::None)
+  {
+    for (ImageRegionConstIterator<LabelImageType> it(m_Regions, m_Regions->GetLargestPossibleRegion());
+         !it.IsAtEnd() && !innerPresent;
+         ++it)
+    {
+      innerPresent = it.Get() == MarkingType::InnerLabel;
+    }
+    if (!innerPresent)
+    {
+      itkWarningMacro("No inner region was found by the " << m_InnerRegionMethod
+                                                          << " method; the model has no inner group.");
+    }
+  }
+
+  // 2. Volumetric submodels.
+  std::vector<typename ModelType::Pointer> submodels;
+  struct Region
+  {
+    unsigned char label;
+    std::string   name;
+    double        spacing;
+    double        givenIntensity;
+    double        binaryValue;
+  };
+  std::vector<Region> regions{ { MarkingType::ObjectLabel, m_ObjectName, m_SensorSpacing, m_ObjectIntensity, 1.0 } };
+  if (innerPresent)
+  {
+    regions.push_back({ MarkingType::InnerLabel,
+                        m_InnerName,
+                        m_InnerSensorSpacing > 0.0 ? m_InnerSensorSpacing : m_SensorSpacing,
+                        m_InnerIntensity,
+                        0.0 });
+  }
+  if (intensity == nullptr && (std::isnan(m_ObjectIntensity) || (innerPresent && std::isnan(m_InnerIntensity))))
+  {
+    itkWarningMacro("No sample intensity image and no given target intensities: the object's sensors target 1 "
+                    "and the inner region's 0, the values of a binary image. Give an image or the intensities.");
+  }
+  const float regionWeight = 0.55f / static_cast<float>(regions.size());
+  for (const Region & region : regions)
+  {
+    using ThinningType = SensorCentroidThinningFilter<LabelImageType, IntensityImageType>;
+    auto thinning = ThinningType::New();
+    thinning->SetRegionImage(m_Regions);
+    thinning->SetRegionLabel(region.label);
+    thinning->SetNeighbourhoodRadius(region.spacing);
+    thinning->SetIntensityTolerance(m_IntensityTolerance);
+    thinning->SetGroupName(region.name);
+    if (!std::isnan(region.givenIntensity))
+    {
+      thinning->SetTargetIntensity(region.givenIntensity);
+      thinning->UseGivenTargetIntensityOn();
+    }
+    else if (intensity != nullptr)
+    {
+      thinning->SetIntensityImage(intensity);
+    }
+    else
+    {
+      thinning->SetTargetIntensity(region.binaryValue);
+      thinning->UseGivenTargetIntensityOn();
+    }
+    progress->RegisterInternalFilter(thinning, regionWeight * 0.8f);
+    timed("sensor thinning (" + region.name + ")", [&]() { thinning->Update(); });
+
+    using DelaunayType = DelaunaySpringFilter<LabelImageType>;
+    auto delaunay = DelaunayType::New();
+    delaunay->SetInput(thinning->GetOutput());
+    delaunay->SetRegionImage(m_Regions);
+    delaunay->SetRegionLabel(region.label);
+    delaunay->SetPruneFactor(m_PruneFactor);
+    progress->RegisterInternalFilter(delaunay, regionWeight * 0.2f);
+    timed("Delaunay springs (" + region.name + ")", [&]() { delaunay->Update(); });
+    typename ModelType::Pointer submodel = delaunay->GetOutput();
+    submodel->DisconnectPipeline();
+    submodels.push_back(submodel);
+  }
+
+  // 3. Surface submodel of the object.
+  if (m_GenerateSurface)
+  {
+    using SurfaceType = SurfaceSensorMeshFilter<LabelImageType, IntensityImageType>;
+    auto surface = SurfaceType::New();
+    surface->SetInput(m_Regions);
+    surface->SetRegionLabel(MarkingType::ObjectLabel);
+    if (intensity != nullptr)
+    {
+      surface->SetIntensityImage(intensity);
+    }
+    surface->SetTargetNumberOfFaces(m_SurfaceTargetNumberOfFaces);
+    surface->SetTargetEdgeLength(m_SurfaceEdgeLength > 0.0 ? m_SurfaceEdgeLength : m_SensorSpacing);
+    surface->SetMaximumEdgeLength(m_SurfaceMaximumEdgeLength);
+    surface->SetPolarity(m_SurfacePolarity);
+    surface->SetGroupName(m_ObjectName + "-surface");
+    progress->RegisterInternalFilter(surface, 0.25f);
+    timed("surface mesh", [&]() { surface->Update(); });
+    typename ModelType::Pointer submodel = surface->GetOutput();
+    submodel->DisconnectPipeline();
+    submodels.push_back(submodel);
+  }
+
+  // 4. Assembly.
+  auto assembly = ModelAssemblyFilter::New();
+  for (const auto & submodel : submodels)
+  {
+    assembly->AddInput(submodel);
+  }
+  assembly->SetTorsionFrame(m_TorsionFrame);
+  progress->RegisterInternalFilter(assembly, 0.05f);
+  timed("assembly", [&]() { assembly->Update(); });
+
+  ModelType * output = this->GetOutput();
+  output->Graft(assembly->GetOutput());
+  this->RecordParameters(output);
+  m_StepTimes.emplace_back("total", std::chrono::duration<double>(Clock::now() - total).count());
+}
+
+template <typename TSegmentation, typename TIntensityImage>
+void
+StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::RecordParameters(ModelType * model) const
+{
+  auto text = [](double v) {
+    std::ostringstream out;
+    out.precision(17);
+    out << v;
+    return out.str();
+  };
+  model->SetGenerationParameter("generator.preset", m_Preset);
+  model->SetGenerationParameter("generator.input_object_label", text(m_InputObjectLabel));
+  model->SetGenerationParameter("generator.inner_region", ToString(m_InnerRegionMethod));
+  model->SetGenerationParameter("generator.minimum_component_volume_mm3", text(m_MinimumComponentVolume));
+  model->SetGenerationParameter("generator.sensor_spacing_mm", text(m_SensorSpacing));
+  model->SetGenerationParameter("generator.inner_sensor_spacing_mm", text(m_InnerSensorSpacing));
+  model->SetGenerationParameter("generator.object_intensity", text(m_ObjectIntensity));
+  model->SetGenerationParameter("generator.inner_intensity", text(m_InnerIntensity));
+  model->SetGenerationParameter("generator.intensity_tolerance", text(m_IntensityTolerance));
+  model->SetGenerationParameter("generator.surface", m_GenerateSurface ? "on" : "off");
+  model->SetGenerationParameter("generator.surface_target_faces", std::to_string(m_SurfaceTargetNumberOfFaces));
+  model->SetGenerationParameter("generator.surface_edge_length_mm", text(m_SurfaceEdgeLength));
+  model->SetGenerationParameter("generator.surface_maximum_edge_length_mm", text(m_SurfaceMaximumEdgeLength));
+  model->SetGenerationParameter("generator.surface_polarity", std::to_string(m_SurfacePolarity));
+  model->SetGenerationParameter("generator.prune_factor", text(m_PruneFactor));
+  model->SetGenerationParameter("generator.torsion_frame", ToString(m_TorsionFrame));
+  const SegmentationType * segmentation = this->GetSegmentation();
+  std::ostringstream       grid;
+  grid << segmentation->GetLargestPossibleRegion().GetSize() << " voxels, spacing " << segmentation->GetSpacing();
+  model->SetGenerationParameter("generator.sample_grid", grid.str());
+}
+
+template <typename TSegmentation, typename TIntensityImage>
+void
+StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::PrintSelf(std::ostream & os, Indent indent) const
+{
+  Superclass::PrintSelf(os, indent);
+  os << indent << "Preset: " << m_Preset << std::endl;
+  os << indent << "InputObjectLabel: " << m_InputObjectLabel << std::endl;
+  os << indent << "InnerRegionMethod: " << m_InnerRegionMethod << std::endl;
+  os << indent << "MinimumComponentVolume: " << m_MinimumComponentVolume << std::endl;
+  os << indent << "SensorSpacing: " << m_SensorSpacing << std::endl;
+  os << indent << "InnerSensorSpacing: " << m_InnerSensorSpacing << std::endl;
+  os << indent << "ObjectIntensity: " << m_ObjectIntensity << std::endl;
+  os << indent << "InnerIntensity: " << m_InnerIntensity << std::endl;
+  os << indent << "IntensityTolerance: " << m_IntensityTolerance << std::endl;
+  os << indent << "GenerateSurface: " << m_GenerateSurface << std::endl;
+  os << indent << "SurfaceTargetNumberOfFaces: " << m_SurfaceTargetNumberOfFaces << std::endl;
+  os << indent << "SurfaceEdgeLength: " << m_SurfaceEdgeLength << std::endl;
+  os << indent << "SurfaceMaximumEdgeLength: " << m_SurfaceMaximumEdgeLength << std::endl;
+  os << indent << "SurfacePolarity: " << m_SurfacePolarity << std::endl;
+  os << indent << "PruneFactor: " << m_PruneFactor << std::endl;
+  os << indent << "TorsionFrame: " << m_TorsionFrame << std::endl;
+  os << indent << "ObjectName: " << m_ObjectName << std::endl;
+  os << indent << "InnerName: " << m_InnerName << std::endl;
+  os << indent << "Regions: " << m_Regions.GetPointer() << std::endl;
+}
+
+} // end namespace itk
+
+#endif
