@@ -12,14 +12,27 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <sstream>
+#include <string>
 #include <vector>
 
-namespace itk
-{
-namespace
-{
+namespace itk {
+namespace {
 using MaskImageType = Image<unsigned char, 3>;
 using DistanceImageType = Image<float, 3>;
+
+std::string
+MatrixText(const MaskImageType::DirectionType & m)
+{
+  std::ostringstream out;
+  out << "[";
+  for (unsigned int r = 0; r < 3; ++r)
+  {
+    out << (r ? ", [" : "[") << m[r][0] << ", " << m[r][1] << ", " << m[r][2] << "]";
+  }
+  out << "]";
+  return out.str();
+}
 
 void
 CheckSameGrid(const MaskImageType * reference, const MaskImageType * segmentation)
@@ -30,8 +43,7 @@ CheckSameGrid(const MaskImageType * reference, const MaskImageType * segmentatio
   {
     itkGenericExceptionMacro("The reference and the segmentation are on different grids: the reference has "
                              << refRegion.GetSize() << " voxels starting at index " << refRegion.GetIndex()
-                             << ", the segmentation " << segRegion.GetSize() << " starting at "
-                             << segRegion.GetIndex()
+                             << ", the segmentation " << segRegion.GetSize() << " starting at " << segRegion.GetIndex()
                              << ". Resample the segmentation onto the reference's grid first (nearest neighbour).");
   }
   const auto & rs = reference->GetSpacing();
@@ -42,9 +54,10 @@ CheckSameGrid(const MaskImageType * reference, const MaskImageType * segmentatio
     minSpacing = std::min(minSpacing, rs[d]);
     if (std::abs(rs[d] - ss[d]) > 1e-4 * std::max(rs[d], ss[d]))
     {
-      itkGenericExceptionMacro("The reference and the segmentation are on different grids: their spacing differs (reference "
-                               << rs << " mm, segmentation " << ss
-                               << " mm). Resample the segmentation onto the reference's grid first (nearest neighbour).");
+      itkGenericExceptionMacro(
+        "The reference and the segmentation are on different grids: their spacing differs (reference "
+        << rs << " mm, segmentation " << ss
+        << " mm). Resample the segmentation onto the reference's grid first (nearest neighbour).");
     }
   }
   const auto & ro = reference->GetOrigin();
@@ -53,9 +66,10 @@ CheckSameGrid(const MaskImageType * reference, const MaskImageType * segmentatio
   {
     if (std::abs(ro[d] - so[d]) > 1e-4 * minSpacing)
     {
-      itkGenericExceptionMacro("The reference and the segmentation are on different grids: their origin differs (reference "
-                               << ro << ", segmentation " << so
-                               << "). Resample the segmentation onto the reference's grid first (nearest neighbour).");
+      itkGenericExceptionMacro(
+        "The reference and the segmentation are on different grids: their origin differs (reference "
+        << ro << ", segmentation " << so
+        << "). Resample the segmentation onto the reference's grid first (nearest neighbour).");
     }
   }
   const auto & rd = reference->GetDirection();
@@ -66,10 +80,11 @@ CheckSameGrid(const MaskImageType * reference, const MaskImageType * segmentatio
     {
       if (std::abs(rd[r][c] - sd[r][c]) > 1e-4)
       {
-        itkGenericExceptionMacro("The reference and the segmentation are on different grids: their direction cosines "
-                                 "differ (reference "
-                                 << rd << "segmentation " << sd
-                                 << "). Resample the segmentation onto the reference's grid first (nearest neighbour).");
+        itkGenericExceptionMacro(
+          "The reference and the segmentation are on different grids: their direction cosines "
+          "differ (reference "
+          << MatrixText(rd) << ", segmentation " << MatrixText(sd)
+          << "). Resample the segmentation onto the reference's grid first (nearest neighbour).");
       }
     }
   }
@@ -79,11 +94,11 @@ CheckSameGrid(const MaskImageType * reference, const MaskImageType * segmentatio
 std::vector<std::size_t>
 BoundaryVoxels(const MaskImageType * image)
 {
-  const auto              size = image->GetBufferedRegion().GetSize();
-  const std::size_t       nx = size[0];
-  const std::size_t       ny = size[1];
-  const std::size_t       nz = size[2];
-  const unsigned char *   buffer = image->GetBufferPointer();
+  const auto               size = image->GetBufferedRegion().GetSize();
+  const std::size_t        nx = size[0];
+  const std::size_t        ny = size[1];
+  const std::size_t        nz = size[2];
+  const unsigned char *    buffer = image->GetBufferPointer();
   std::vector<std::size_t> result;
   for (std::size_t z = 0; z < nz; ++z)
   {
@@ -97,8 +112,8 @@ BoundaryVoxels(const MaskImageType * image)
           continue;
         }
         const bool boundary = x == 0 || y == 0 || z == 0 || x + 1 == nx || y + 1 == ny || z + 1 == nz ||
-                              buffer[i - 1] == 0 || buffer[i + 1] == 0 || buffer[i - nx] == 0 ||
-                              buffer[i + nx] == 0 || buffer[i - nx * ny] == 0 || buffer[i + nx * ny] == 0;
+                              buffer[i - 1] == 0 || buffer[i + 1] == 0 || buffer[i - nx] == 0 || buffer[i + nx] == 0 ||
+                              buffer[i - nx * ny] == 0 || buffer[i + nx * ny] == 0;
         if (boundary)
         {
           result.push_back(i);
@@ -137,10 +152,10 @@ DistanceToVoxels(const MaskImageType * grid, const std::vector<std::size_t> & vo
 std::ostream &
 operator<<(std::ostream & os, const SMSMSegmentationMetrics & m)
 {
-  return os << "Dice " << m.dice << ", Jaccard " << m.jaccard << ", Hausdorff " << m.hausdorff
-            << " mm, 95% Hausdorff " << m.hausdorff95 << " mm, mean surface distance " << m.meanSurfaceDistance
-            << " mm (reference " << m.referenceVoxels << " voxels, segmentation " << m.segmentationVoxels
-            << ", both " << m.intersectionVoxels << ")";
+  return os << "Dice " << m.dice << ", Jaccard " << m.jaccard << ", Hausdorff " << m.hausdorff << " mm, 95% Hausdorff "
+            << m.hausdorff95 << " mm, mean surface distance " << m.meanSurfaceDistance << " mm (reference "
+            << m.referenceVoxels << " voxels, segmentation " << m.segmentationVoxels << ", both "
+            << m.intersectionVoxels << ")";
 }
 
 SMSMSegmentationMetrics
@@ -148,8 +163,8 @@ ComputeSMSMSegmentationMetrics(const Image<unsigned char, 3> * reference, const 
 {
   if (reference == nullptr || segmentation == nullptr)
   {
-    itkGenericExceptionMacro("ComputeSMSMSegmentationMetrics: the " << (reference == nullptr ? "reference" : "segmentation")
-                                                                    << " image is missing (null).");
+    itkGenericExceptionMacro("ComputeSMSMSegmentationMetrics: the "
+                             << (reference == nullptr ? "reference" : "segmentation") << " image is missing (null).");
   }
   CheckSameGrid(reference, segmentation);
   if (reference->GetBufferedRegion() != reference->GetLargestPossibleRegion() ||

@@ -1,0 +1,288 @@
+/*=========================================================================
+ *
+ *  StableMassSpringModels
+ *  Licensed under the Apache License, Version 2.0.
+ *
+ *=========================================================================*/
+#include "itkSMSMSegmentationMetrics.h"
+
+#include "itkEuler3DTransform.h"
+#include "itkImageRegionIteratorWithIndex.h"
+#include "itkLabelOverlapMeasuresImageFilter.h"
+
+#include "gtest/gtest.h"
+
+#include <cmath>
+#include <iostream>
+
+namespace {
+using MaskType = itk::Image<unsigned char, 3>;
+
+/** A grid of the given size and spacing, origin (-size*spacing/2) rotated by `direction`. */
+MaskType::Pointer
+MakeGrid(unsigned int n, const MaskType::SpacingType & spacing, const MaskType::DirectionType & direction)
+{
+  auto               image = MaskType::New();
+  MaskType::SizeType size;
+  size.Fill(n);
+  image->SetRegions(MaskType::RegionType(size));
+  image->SetSpacing(spacing);
+  image->SetDirection(direction);
+  MaskType::PointType origin;
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    origin[d] = 0.0;
+  }
+  image->SetOrigin(origin);
+  // Centre the grid on the world origin, whatever the direction.
+  MaskType::IndexType centre;
+  centre.Fill(static_cast<itk::IndexValueType>(n / 2));
+  MaskType::PointType c;
+  image->TransformIndexToPhysicalPoint(centre, c);
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    origin[d] = -c[d];
+  }
+  image->SetOrigin(origin);
+  image->Allocate(true);
+  return image;
+}
+
+MaskType::DirectionType
+Identity()
+{
+  MaskType::DirectionType d;
+  d.SetIdentity();
+  return d;
+}
+
+MaskType::SpacingType
+Isotropic(double s)
+{
+  MaskType::SpacingType spacing;
+  spacing.Fill(s);
+  return spacing;
+}
+
+/** Sets the voxels whose centre lies within `radius` mm of `centre` (physical space). */
+void
+PaintSphere(MaskType * image, const itk::Point<double, 3> & centre, double radius)
+{
+  itk::ImageRegionIteratorWithIndex<MaskType> it(image, image->GetLargestPossibleRegion());
+  for (; !it.IsAtEnd(); ++it)
+  {
+    MaskType::PointType p;
+    image->TransformIndexToPhysicalPoint(it.GetIndex(), p);
+    if (p.EuclideanDistanceTo(centre) <= radius)
+    {
+      it.Set(1);
+    }
+  }
+}
+
+itk::Point<double, 3>
+At(double x, double y, double z)
+{
+  itk::Point<double, 3> p;
+  p[0] = x;
+  p[1] = y;
+  p[2] = z;
+  return p;
+}
+
+double
+SphereVolume(double r)
+{
+  return 4.0 / 3.0 * itk::Math::pi * r * r * r;
+}
+
+/** Volume of the intersection of two spheres of radii r1, r2 whose centres are d apart. */
+double
+LensVolume(double r1, double r2, double d)
+{
+  if (d >= r1 + r2)
+  {
+    return 0.0;
+  }
+  if (d <= std::abs(r1 - r2))
+  {
+    return SphereVolume(std::min(r1, r2));
+  }
+  return itk::Math::pi * (r1 + r2 - d) * (r1 + r2 - d) *
+         (d * d + 2.0 * d * r2 - 3.0 * r2 * r2 + 2.0 * d * r1 + 6.0 * r1 * r2 - 3.0 * r1 * r1) / (12.0 * d);
+}
+} // namespace
+
+TEST(SMSMSegmentationMetrics, IdenticalImagesGiveDiceOneAndZeroDistances)
+{
+  auto a = MakeGrid(32, Isotropic(1.0), Identity());
+  PaintSphere(a, At(0, 0, 0), 9.0);
+  const itk::SMSMSegmentationMetrics m = itk::ComputeSMSMSegmentationMetrics(a, a);
+  std::cout << m << std::endl;
+  EXPECT_DOUBLE_EQ(m.dice, 1.0);
+  EXPECT_DOUBLE_EQ(m.jaccard, 1.0);
+  EXPECT_EQ(m.hausdorff, 0.0);
+  EXPECT_EQ(m.hausdorff95, 0.0);
+  EXPECT_EQ(m.meanSurfaceDistance, 0.0);
+  EXPECT_EQ(m.referenceVoxels, m.segmentationVoxels);
+  EXPECT_GT(m.referenceVoxels, 0u);
+}
+
+TEST(SMSMSegmentationMetrics, OverlappingSpheresMatchAnalyticDice)
+{
+  // Partly overlapping spheres: r1 = 10, r2 = 8, centres 6 mm apart.
+  const double r1 = 10.0;
+  const double r2 = 8.0;
+  const double d = 6.0;
+  auto         ref = MakeGrid(48, Isotropic(1.0), Identity());
+  auto         seg = MakeGrid(48, Isotropic(1.0), Identity());
+  PaintSphere(ref, At(0.3, -0.2, 0.1), r1);
+  PaintSphere(seg, At(0.3 + d, -0.2, 0.1), r2);
+  const itk::SMSMSegmentationMetrics m = itk::ComputeSMSMSegmentationMetrics(ref, seg);
+  const double                       lens = LensVolume(r1, r2, d);
+  const double                       dice = 2.0 * lens / (SphereVolume(r1) + SphereVolume(r2));
+  const double                       jaccard = lens / (SphereVolume(r1) + SphereVolume(r2) - lens);
+  std::cout << m << "\nanalytic Dice " << dice << ", Jaccard " << jaccard << std::endl;
+  EXPECT_NEAR(m.dice, dice, 0.015 * dice);
+  EXPECT_NEAR(m.jaccard, jaccard, 0.02 * jaccard);
+  EXPECT_NEAR(m.referenceVoxels, SphereVolume(r1), 0.02 * SphereVolume(r1));
+  // Farthest point of sphere 2's surface from sphere 1's surface: the pole at +x, d + r2 - r1 = 4 mm outside
+  // sphere 1; farthest of sphere 1's from sphere 2's: the pole at -x, d + r1 - r2 = 8 mm.
+  EXPECT_NEAR(m.hausdorff, d + r1 - r2, 1.0);
+
+  // Cross-check the overlap against ITK's LabelOverlapMeasuresImageFilter.
+  using OverlapType = itk::LabelOverlapMeasuresImageFilter<MaskType>;
+  auto overlap = OverlapType::New();
+  overlap->SetSourceImage(seg);
+  overlap->SetTargetImage(ref);
+  overlap->Update();
+  std::cout << "ITK Dice " << overlap->GetDiceCoefficient(1) << ", Jaccard " << overlap->GetJaccardCoefficient(1)
+            << std::endl;
+  EXPECT_NEAR(m.dice, overlap->GetDiceCoefficient(1), 1e-9);
+  EXPECT_NEAR(m.jaccard, overlap->GetJaccardCoefficient(1), 1e-9);
+}
+
+TEST(SMSMSegmentationMetrics, NestedSpheresGiveKnownHausdorff)
+{
+  // Sphere 2 lies inside sphere 1: the surface distances run from r1 - r2 - d to r1 - r2 + d; the
+  // Hausdorff distance is |r1 - r2| + d.
+  const double r1 = 12.0;
+  const double r2 = 8.0;
+  const double d = 2.0;
+  auto         ref = MakeGrid(40, Isotropic(1.0), Identity());
+  auto         seg = MakeGrid(40, Isotropic(1.0), Identity());
+  PaintSphere(ref, At(0, 0, 0), r1);
+  PaintSphere(seg, At(d, 0, 0), r2);
+  const itk::SMSMSegmentationMetrics m = itk::ComputeSMSMSegmentationMetrics(ref, seg);
+  std::cout << m << std::endl;
+  EXPECT_NEAR(m.hausdorff, r1 - r2 + d, 1.0);
+  EXPECT_LE(m.hausdorff95, m.hausdorff);
+  EXPECT_GT(m.hausdorff95, r1 - r2 - 1.0);
+  EXPECT_GT(m.meanSurfaceDistance, r1 - r2 - d - 1.0);
+  EXPECT_LT(m.meanSurfaceDistance, r1 - r2 + d);
+  EXPECT_NEAR(m.dice, 2.0 * SphereVolume(r2) / (SphereVolume(r1) + SphereVolume(r2)), 0.02);
+}
+
+TEST(SMSMSegmentationMetrics, ConcentricSpheresOnAnObliqueAnisotropicGrid)
+{
+  // Concentric spheres: every surface distance is r1 - r2, in physical mm, whatever the grid.
+  const double          r1 = 10.0;
+  const double          r2 = 6.0;
+  MaskType::SpacingType spacing;
+  spacing[0] = 0.8;
+  spacing[1] = 1.0;
+  spacing[2] = 1.25;
+  itk::Euler3DTransform<double>::Pointer rotation = itk::Euler3DTransform<double>::New();
+  rotation->SetRotation(0.3, -0.5, 0.7);
+  MaskType::DirectionType direction;
+  direction = rotation->GetMatrix();
+  auto ref = MakeGrid(36, spacing, direction);
+  auto seg = MakeGrid(36, spacing, direction);
+  PaintSphere(ref, At(0.2, 0.1, -0.3), r1);
+  PaintSphere(seg, At(0.2, 0.1, -0.3), r2);
+  const itk::SMSMSegmentationMetrics m = itk::ComputeSMSMSegmentationMetrics(ref, seg);
+  std::cout << m << std::endl;
+  EXPECT_NEAR(m.hausdorff, r1 - r2, 1.25);
+  EXPECT_NEAR(m.hausdorff95, r1 - r2, 1.0);
+  EXPECT_NEAR(m.meanSurfaceDistance, r1 - r2, 0.6);
+  const double dice = 2.0 * SphereVolume(r2) / (SphereVolume(r1) + SphereVolume(r2));
+  std::cout << "analytic Dice " << dice << std::endl;
+  EXPECT_NEAR(m.dice, dice, 0.02 * dice);
+  // Symmetric: swapping the images changes nothing but the voxel counts' roles.
+  const itk::SMSMSegmentationMetrics swapped = itk::ComputeSMSMSegmentationMetrics(seg, ref);
+  EXPECT_DOUBLE_EQ(swapped.dice, m.dice);
+  EXPECT_DOUBLE_EQ(swapped.hausdorff, m.hausdorff);
+  EXPECT_DOUBLE_EQ(swapped.hausdorff95, m.hausdorff95);
+  EXPECT_NEAR(swapped.meanSurfaceDistance, m.meanSurfaceDistance, 1e-9);
+}
+
+TEST(SMSMSegmentationMetrics, EmptyImagesGiveZeroDiceAndInfiniteDistances)
+{
+  auto full = MakeGrid(16, Isotropic(1.0), Identity());
+  auto empty = MakeGrid(16, Isotropic(1.0), Identity());
+  PaintSphere(full, At(0, 0, 0), 4.0);
+  for (const auto & m : { itk::ComputeSMSMSegmentationMetrics(full, empty),
+                          itk::ComputeSMSMSegmentationMetrics(empty, full),
+                          itk::ComputeSMSMSegmentationMetrics(empty, empty) })
+  {
+    std::cout << m << std::endl;
+    EXPECT_EQ(m.dice, 0.0);
+    EXPECT_EQ(m.jaccard, 0.0);
+    EXPECT_TRUE(std::isinf(m.hausdorff) && m.hausdorff > 0);
+    EXPECT_TRUE(std::isinf(m.hausdorff95));
+    EXPECT_TRUE(std::isinf(m.meanSurfaceDistance));
+  }
+}
+
+TEST(SMSMSegmentationMetrics, ObjectTouchingTheImageBorderHasABoundary)
+{
+  // A full image: its boundary is the image border, so identical full images give zero distances.
+  auto full = MakeGrid(8, Isotropic(1.0), Identity());
+  full->FillBuffer(1);
+  const auto m = itk::ComputeSMSMSegmentationMetrics(full, full);
+  EXPECT_EQ(m.hausdorff, 0.0);
+  EXPECT_EQ(m.dice, 1.0);
+}
+
+TEST(SMSMSegmentationMetrics, DifferentGridsThrowNamingTheProperty)
+{
+  auto a = MakeGrid(16, Isotropic(1.0), Identity());
+  PaintSphere(a, At(0, 0, 0), 4.0);
+  auto expectThrow = [&a](MaskType * b, const std::string & property) {
+    try
+    {
+      itk::ComputeSMSMSegmentationMetrics(a, b);
+      ADD_FAILURE() << "no exception for a different " << property;
+    }
+    catch (const itk::ExceptionObject & e)
+    {
+      const std::string what = e.GetDescription();
+      std::cout << what << std::endl;
+      EXPECT_NE(what.find(property), std::string::npos) << what;
+      EXPECT_NE(what.find("Resample"), std::string::npos) << what;
+    }
+  };
+  auto size = MakeGrid(17, Isotropic(1.0), Identity());
+  expectThrow(size, "voxels");
+  auto spacing = MakeGrid(16, Isotropic(1.0), Identity());
+  spacing->SetSpacing(Isotropic(1.1));
+  expectThrow(spacing, "spacing");
+  auto origin = MakeGrid(16, Isotropic(1.0), Identity());
+  auto o = origin->GetOrigin();
+  o[1] += 0.5;
+  origin->SetOrigin(o);
+  expectThrow(origin, "origin");
+  auto                    direction = MakeGrid(16, Isotropic(1.0), Identity());
+  MaskType::DirectionType flipped = Identity();
+  flipped[0][0] = -1.0;
+  direction->SetDirection(flipped);
+  direction->SetOrigin(a->GetOrigin());
+  expectThrow(direction, "direction");
+  // A tiny difference (float rounding in a file header) is accepted.
+  auto close = MakeGrid(16, Isotropic(1.0), Identity());
+  auto co = close->GetOrigin();
+  co[0] += 1e-6;
+  close->SetOrigin(co);
+  EXPECT_NO_THROW(itk::ComputeSMSMSegmentationMetrics(a, close));
+  EXPECT_THROW(itk::ComputeSMSMSegmentationMetrics(nullptr, a.GetPointer()), itk::ExceptionObject);
+}
