@@ -118,6 +118,15 @@ public:
   CanonicalToWorld(const PointType & canonical) const;
   PointType
   WorldToCanonical(const PointType & world) const;
+  /** S^-1(world): the canonical point without the deformation; it is within GetMaximumDisplacementBound() /
+   * scale of WorldToCanonical(world). */
+  PointType
+  SimilarityToCanonical(const PointType & world) const;
+  double
+  GetScale() const
+  {
+    return m_Scale;
+  }
   /** The displacement D at a world point. */
   VectorType
   Displacement(const PointType & world) const;

@@ -81,6 +81,7 @@ constexpr double PoolIntensity = 20.0;
 constexpr double OutsideIntensity = 10.0;
 constexpr double DefaultBlurFWHM = 8.0;
 constexpr double DefaultNoise = 0.1;
+constexpr double BoundingRadius = 40.0; // the whole shape is within this distance of the origin (the apex)
 } // namespace ventricle
 
 namespace cartilage {
@@ -103,6 +104,7 @@ constexpr double       TissueIntensity = 40.0;
 constexpr double       DefaultBlurFWHM = 1.0;
 constexpr double       DefaultNoise = 0.2;
 constexpr unsigned int MaximumGaps = 32;
+constexpr double       BoundingRadius = 34.0; // the horn tips are 33.4 mm from the origin, the rest nearer
 
 /** Unit vector along plate `side` (-1 left, +1 right) in the xy plane. */
 inline void
@@ -656,7 +658,13 @@ SMSMPhantomTransform::Displacement(const PointType & world) const
 SMSMPhantomTransform::PointType
 SMSMPhantomTransform::WorldToCanonical(const PointType & world) const
 {
-  const PointType shifted = (world - Displacement(world)) - m_Translation;
+  return SimilarityToCanonical(world - Displacement(world));
+}
+
+SMSMPhantomTransform::PointType
+SMSMPhantomTransform::SimilarityToCanonical(const PointType & world) const
+{
+  const PointType shifted = world - m_Translation;
   PointType       canonical;
   for (unsigned int r = 0; r < 3; ++r)
   {
@@ -760,6 +768,10 @@ MakeSMSMPhantom(const SMSMPhantomParameters & parameters)
   unsigned char *                   regionBuffer = phantom.regions->GetBufferPointer();
   unsigned char *                   segmentationBuffer = phantom.segmentation->GetBufferPointer();
   const SMSMPhantomLabelImageType * grid = phantom.regions.GetPointer();
+  const double                      farAway = (isVentricle ? ventricle::BoundingRadius : cartilage::BoundingRadius) +
+                         transform.GetMaximumDisplacementBound() / transform.GetScale() + 1.0;
+  const double farAway2 = farAway * farAway;
+  const double background = isVentricle ? ventricle::OutsideIntensity : cartilage::TissueIntensity;
   MultiThreaderBase::New()->ParallelizeArray(
     0,
     nz,
@@ -774,8 +786,16 @@ MakeSMSMPhantom(const SMSMPhantomParameters & parameters)
         {
           index[0] = static_cast<IndexValueType>(i);
           grid->TransformIndexToPhysicalPoint(index, world);
+          const SizeValueType offset = (k * ny + j) * nx + i;
+          // Far from the shape even with the largest displacement: background, without evaluating D.
+          if (transform.SimilarityToCanonical(world).GetVectorFromOrigin().GetSquaredNorm() > farAway2)
+          {
+            regionBuffer[offset] = 0;
+            segmentationBuffer[offset] = 0;
+            rawBuffer[offset] = static_cast<float>(background);
+            continue;
+          }
           const Point<double, 3> c = transform.WorldToCanonical(world);
-          const SizeValueType    offset = (k * ny + j) * nx + i;
           unsigned char          label;
           double                 value;
           if (isVentricle)

@@ -555,15 +555,15 @@ TEST(SMSMPhantom, CartilageGapsAreDarkButCartilage)
   EXPECT_EQ(itk::SMSMPhantomCanonicalLabel(p.kind, itk::Point<double, 3>(0.0)), 0);
 }
 
-TEST(SMSMPhantom, CartilageShape)
+TEST(SMSMPhantom, CanonicalShapes)
 {
   // Sample the canonical shape densely: thin plates, thin horns, all within +-35 mm.
   const double step = 0.25;
   std::size_t  count = 0;
-  double       extent = 0.0;
-  for (double z = -36.0; z <= 36.0; z += step)
-    for (double y = -36.0; y <= 36.0; y += step)
-      for (double x = -36.0; x <= 36.0; x += step)
+  double       extent = 0.0, radius = 0.0, ventricleRadius = 0.0;
+  for (double z = -42.0; z <= 42.0; z += step)
+    for (double y = -42.0; y <= 42.0; y += step)
+      for (double x = -42.0; x <= 42.0; x += step)
       {
         itk::Point<double, 3> c;
         c[0] = x;
@@ -573,11 +573,20 @@ TEST(SMSMPhantom, CartilageShape)
         {
           ++count;
           extent = std::max({ extent, std::abs(x), std::abs(y), std::abs(z) });
+          radius = std::max(radius, std::sqrt(x * x + y * y + z * z));
+        }
+        if (itk::SMSMPhantomCanonicalLabel(itk::SMSMPhantomKind::Ventricle, c) != 0)
+        {
+          ventricleRadius = std::max(ventricleRadius, std::sqrt(x * x + y * y + z * z));
         }
       }
   const double volume = count * step * step * step;
   // Two plates 27 x 22 x 2.5 (less the notch), two rods of ~15 mm x 3.5 mm, two of ~8 mm x 3 mm.
-  std::cout << "cartilage volume " << volume << " mm^3, extent " << extent << " mm" << std::endl;
+  std::cout << "cartilage volume " << volume << " mm^3, extent " << extent << " mm, radius " << radius
+            << " mm; ventricle radius " << ventricleRadius << " mm" << std::endl;
+  // The generator skips voxels beyond these radii (34 and 40 mm).
+  EXPECT_LE(radius, 34.0);
+  EXPECT_LE(ventricleRadius, 40.0);
   EXPECT_GT(volume, 2700.0);
   EXPECT_LT(volume, 3800.0);
   EXPECT_LE(extent, 35.0);
