@@ -31,6 +31,7 @@ itk_module(StableMassSpringModels
     ITKImageFilterBase
   TEST_DEPENDS
     ITKTestKernel
+    ITKIOPNG
     ITKDeformableMesh
     ITKLevelSets
     ITKMesh

@@ -1,0 +1,234 @@
+/*=========================================================================
+ *
+ *  StableMassSpringModels: smsm render, smsm render-slices
+ *  Licensed under the Apache License, Version 2.0.
+ *
+ *=========================================================================*/
+#include "smsmCommand.h"
+
+#include "itkSMSMImageIO.h"
+#include "itkSMSMRendering.h"
+#include "itkStableMassSpringModelFileReader.h"
+#include "itksys/SystemTools.hxx"
+
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <iterator>
+#include <unistd.h>
+#include <vector>
+
+namespace {
+constexpr const char * UnderXvfbVariable = "SMSM_UNDER_XVFB";
+
+struct RenderOptions
+{
+  std::string            input;
+  std::string            output;
+  std::string            segmentation;
+  std::string            reference;
+  std::string            seriesUID;
+  std::vector<double>    background;
+  itk::SMSMRenderOptions render;
+};
+
+/** Full path of an executable found in PATH, or empty. */
+std::string
+FindInPath(const std::string & program)
+{
+  const char * path = std::getenv("PATH");
+  if (path == nullptr)
+  {
+    return {};
+  }
+  std::vector<std::string> folders;
+  itksys::SystemTools::Split(path, folders, ':');
+  for (const std::string & folder : folders)
+  {
+    const std::string candidate = (folder.empty() ? std::string(".") : folder) + "/" + program;
+    if (::access(candidate.c_str(), X_OK) == 0 && !itksys::SystemTools::FileIsDirectory(candidate))
+    {
+      return candidate;
+    }
+  }
+  return {};
+}
+
+/** When no X display can be opened, runs this very command again under `xvfb-run -a` (never returns then);
+ * throws when that is impossible. */
+void
+EnsureDisplay(const itk::SMSMRenderOptions & options, const smsm::GlobalOptions & global)
+{
+  std::string why;
+  if (itk::SMSMRenderingDisplayAvailable(&why))
+  {
+    return;
+  }
+  if (std::getenv(UnderXvfbVariable) != nullptr)
+  {
+    itkGenericExceptionMacro("Cannot render: no X display even under xvfb-run (" << why
+                                                                                 << "); is Xvfb working (Debian "
+                                                                                    "packages xvfb and xauth)?");
+  }
+  const std::string xvfb = FindInPath("xvfb-run");
+  if (xvfb.empty())
+  {
+    itkGenericExceptionMacro("Cannot render: no X display ("
+                             << why
+                             << ") and xvfb-run is not in PATH: run under xvfb-run (Debian package xvfb), e.g. "
+                                "'xvfb-run -a smsm render ...', or set DISPLAY.");
+  }
+  // This process's own path and arguments, to run the same command under the virtual display.
+  std::vector<char> self(4096, '\0');
+  const ssize_t     length = ::readlink("/proc/self/exe", self.data(), self.size() - 1);
+  std::ifstream     cmdline("/proc/self/cmdline", std::ios::binary);
+  if (length <= 0 || !cmdline)
+  {
+    itkGenericExceptionMacro("Cannot render: no X display ("
+                             << why << "), and this program cannot find its own command line to rerun itself "
+                             << "under xvfb-run; run it as 'xvfb-run -a smsm render ...'.");
+  }
+  const std::string        text((std::istreambuf_iterator<char>(cmdline)), std::istreambuf_iterator<char>());
+  std::vector<std::string> arguments;
+  std::string              current;
+  for (const char c : text)
+  {
+    if (c == '\0')
+    {
+      arguments.push_back(current);
+      current.clear();
+    }
+    else
+    {
+      current += c;
+    }
+  }
+  const std::string screen = "-screen 0 " + std::to_string(std::max(1280u, options.width + 16)) + "x" +
+                             std::to_string(std::max(1024u, options.height + 16)) + "x24";
+  std::vector<std::string> command{ xvfb, "-a", "-s", screen, std::string(self.data()) };
+  command.insert(command.end(), arguments.begin() + (arguments.empty() ? 0 : 1), arguments.end());
+  std::vector<char *> argv;
+  for (std::string & a : command)
+  {
+    argv.push_back(a.data());
+  }
+  argv.push_back(nullptr);
+  smsm::Verbose(global) << "no X display (" << why << "): running again under " << xvfb << "\n";
+  std::cout.flush();
+  std::cerr.flush();
+  ::setenv(UnderXvfbVariable, "1", 1);
+  ::execv(xvfb.c_str(), argv.data());
+  itkGenericExceptionMacro("Cannot render: no X display (" << why << ") and running " << xvfb << " failed.");
+}
+
+void
+ApplyBackground(RenderOptions & options)
+{
+  if (options.background.empty())
+  {
+    return;
+  }
+  for (std::size_t i = 0; i < 3; ++i)
+  {
+    const double c = options.background[i];
+    options.render.background[i] = c > 1.0 ? c / 255.0 : c;
+  }
+}
+
+void
+RenderModel(RenderOptions & options, const smsm::GlobalOptions & global)
+{
+  ApplyBackground(options);
+  // Read the model first: a bad file is reported without starting a virtual display.
+  itk::StableMassSpringModel::Pointer model = itk::ReadStableMassSpringModel(options.input);
+  EnsureDisplay(options.render, global);
+  itk::RenderSMSMModel(*model, options.output, options.render);
+  smsm::Out(global) << "wrote " << options.output << " (" << options.render.width << " x " << options.render.height
+                    << ")\n";
+}
+
+itk::Image<unsigned char, 3>::Pointer
+ReadMask(const std::string & path)
+{
+  using FloatImageType = itk::Image<float, 3>;
+  using MaskType = itk::Image<unsigned char, 3>;
+  FloatImageType::Pointer image = itk::SMSMReadImage<FloatImageType>(path);
+  auto                    mask = MaskType::New();
+  mask->CopyInformation(image);
+  mask->SetRegions(image->GetLargestPossibleRegion());
+  mask->Allocate();
+  const std::size_t n = image->GetLargestPossibleRegion().GetNumberOfPixels();
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    mask->GetBufferPointer()[i] = image->GetBufferPointer()[i] != 0.0f ? 1 : 0;
+  }
+  return mask;
+}
+
+void
+RenderSlices(RenderOptions & options, const smsm::GlobalOptions & global)
+{
+  ApplyBackground(options);
+  using FloatImageType = itk::Image<float, 3>;
+  FloatImageType::Pointer               image = itk::SMSMReadImage<FloatImageType>(options.input, options.seriesUID);
+  itk::Image<unsigned char, 3>::Pointer segmentation;
+  itk::Image<unsigned char, 3>::Pointer reference;
+  if (!options.segmentation.empty())
+  {
+    segmentation = ReadMask(options.segmentation);
+  }
+  if (!options.reference.empty())
+  {
+    reference = ReadMask(options.reference);
+  }
+  // The slices are composed in memory: no display needed.
+  itk::RenderSMSMSlices(image, segmentation, reference, options.output, options.render);
+  smsm::Out(global) << "wrote " << options.output << " (" << options.render.width << " x " << options.render.height
+                    << ")\n";
+}
+
+void
+AddCommonOptions(CLI::App * sub, RenderOptions & options)
+{
+  sub->add_option("-o,--output", options.output, "PNG file to write")->required();
+  sub->add_option("--width", options.render.width, "Width in pixels")
+    ->capture_default_str()
+    ->check(CLI::Range(16, 8192));
+  sub->add_option("--height", options.render.height, "Height in pixels")
+    ->capture_default_str()
+    ->check(CLI::Range(16, 8192));
+  sub->add_option("--title", options.render.title, "Text at the top of the picture");
+  sub->add_option("--background", options.background, "Background colour R G B (0-1 or 0-255)")->expected(3);
+}
+} // namespace
+
+SMSM_REGISTER_COMMAND(60, [](CLI::App & app, const smsm::GlobalOptions & global) {
+  auto       options = std::make_shared<RenderOptions>();
+  CLI::App * sub = app.add_subcommand(
+    "render",
+    "Render a model to a PNG: masses coloured by sensor group, springs, translucent faces (uses an X "
+    "display, or reruns itself under xvfb-run when there is none)");
+  sub->add_option("MODEL", options->input, "Model file (.vtp)")->required();
+  AddCommonOptions(sub, *options);
+  sub->add_option("--view", options->render.view, "Named view: front, side, top or iso")
+    ->capture_default_str()
+    ->check(CLI::IsMember({ "front", "side", "top", "iso" }, CLI::ignore_case));
+  sub->add_option("--azimuth", options->render.azimuth, "Further camera turn about the model's up axis (degrees)");
+  sub->add_option("--elevation", options->render.elevation, "Further camera tilt (degrees)");
+  sub->callback([options, &global]() { RenderModel(*options, global); });
+});
+
+SMSM_REGISTER_COMMAND(60, [](CLI::App & app, const smsm::GlobalOptions & global) {
+  auto options = std::make_shared<RenderOptions>();
+  options->render.width = 1200;
+  options->render.height = 450;
+  CLI::App * sub = app.add_subcommand("render-slices",
+                                      "Write a PNG of three orthogonal slices of an image, with the outlines of a "
+                                      "segmentation (green) and a reference (magenta); needs no display");
+  sub->add_option("IMAGE", options->input, "Image (any ITK format or a DICOM folder)")->required();
+  AddCommonOptions(sub, *options);
+  sub->add_option("--segmentation", options->segmentation, "Segmentation whose outline is drawn in green");
+  sub->add_option("--reference", options->reference, "Reference segmentation whose outline is drawn in magenta");
+  sub->add_option("--series-uid", options->seriesUID, "DICOM series to read from an IMAGE folder");
+  sub->callback([options, &global]() { RenderSlices(*options, global); });
+});

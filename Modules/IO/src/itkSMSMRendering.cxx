@@ -1,0 +1,858 @@
+/*=========================================================================
+ *
+ *  StableMassSpringModels
+ *  Licensed under the Apache License, Version 2.0.
+ *
+ *=========================================================================*/
+#include "itkSMSMRendering.h"
+
+#include "itkContinuousIndex.h"
+#include "itkLinearInterpolateImageFunction.h"
+#include "itkMacro.h"
+#include "itksys/SystemTools.hxx"
+
+#include <vtkActor.h>
+#include <vtkCamera.h>
+#include <vtkCellArray.h>
+#include <vtkCellData.h>
+#include <vtkFreeTypeTools.h>
+#include <vtkGlyph3D.h>
+#include <vtkImageData.h>
+#include <vtkNew.h>
+#include <vtkOutputWindow.h>
+#include <vtkPNGWriter.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkPolyDataMapper.h>
+#include <vtkProperty.h>
+#include <vtkRenderWindow.h>
+#include <vtkRenderer.h>
+#include <vtkSmartPointer.h>
+#include <vtkSphereSource.h>
+#include <vtkTextActor.h>
+#include <vtkTextProperty.h>
+#include <vtkUnsignedCharArray.h>
+#include <vtkWindowToImageFilter.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <dlfcn.h>
+#include <sstream>
+#include <vector>
+
+namespace itk {
+namespace {
+using ModelType = StableMassSpringModel;
+using Colour = std::array<unsigned char, 3>;
+
+const Colour LinkColour{ { 128, 128, 128 } };
+const Colour SegmentationColour{ { 0, 220, 0 } };
+const Colour ReferenceColour{ { 230, 0, 230 } };
+
+void
+CheckSize(const SMSMRenderOptions & options)
+{
+  if (options.width < 16 || options.height < 16 || options.width > 8192 || options.height > 8192)
+  {
+    itkGenericExceptionMacro("Cannot render a picture of " << options.width << " x " << options.height
+                                                           << " pixels: width and height must be 16 to 8192.");
+  }
+}
+
+void
+CheckWritable(const std::string & pngFile)
+{
+  if (pngFile.empty())
+  {
+    itkGenericExceptionMacro("No PNG file name given to render into.");
+  }
+  const std::string directory = itksys::SystemTools::GetFilenamePath(pngFile);
+  if (!directory.empty() && !itksys::SystemTools::FileIsDirectory(directory))
+  {
+    itkGenericExceptionMacro("Cannot write '" << pngFile << "': the folder '" << directory << "' does not exist.");
+  }
+}
+
+/** Writes RGB bytes (rows top to bottom) as PNG. */
+void
+WritePNG(const std::vector<unsigned char> & rgb, unsigned int width, unsigned int height, const std::string & file)
+{
+  vtkNew<vtkImageData> image;
+  image->SetDimensions(static_cast<int>(width), static_cast<int>(height), 1);
+  image->AllocateScalars(VTK_UNSIGNED_CHAR, 3);
+  auto * out = static_cast<unsigned char *>(image->GetScalarPointer());
+  // VTK images start at the bottom row.
+  for (unsigned int y = 0; y < height; ++y)
+  {
+    std::copy_n(&rgb[3 * static_cast<std::size_t>(width) * (height - 1 - y)],
+                3 * width,
+                out + 3 * static_cast<std::size_t>(width) * y);
+  }
+  vtkNew<vtkPNGWriter> writer;
+  writer->SetFileName(file.c_str());
+  writer->SetInputData(image);
+  writer->Write();
+  if (writer->GetErrorCode() != 0 || !itksys::SystemTools::FileExists(file, true))
+  {
+    itkGenericExceptionMacro("Cannot write the PNG file '" << file << "' (is the folder writable?).");
+  }
+}
+
+/** Draws text with FreeType (no OpenGL) into an RGB canvas, top-left corner at (x, y). Returns the width. */
+int
+DrawText(std::vector<unsigned char> & canvas,
+         unsigned int                 width,
+         unsigned int                 height,
+         int                          x,
+         int                          y,
+         const std::string &          text,
+         int                          fontSize,
+         const Colour &               colour)
+{
+  if (text.empty())
+  {
+    return 0;
+  }
+  vtkNew<vtkTextProperty> property;
+  property->SetFontSize(fontSize);
+  property->SetFontFamilyToArial();
+  property->SetColor(colour[0] / 255.0, colour[1] / 255.0, colour[2] / 255.0);
+  property->SetJustificationToLeft();
+  property->SetVerticalJustificationToBottom();
+  vtkNew<vtkImageData> glyphs;
+  int                  dims[2] = { 0, 0 };
+  vtkFreeTypeTools *   tools = vtkFreeTypeTools::GetInstance();
+  tools->ScaleToPowerTwoOff();
+  if (!tools->RenderString(property, text, 72, glyphs, dims))
+  {
+    return 0;
+  }
+  int extent[6];
+  glyphs->GetExtent(extent);
+  for (int gy = 0; gy < dims[1]; ++gy)
+  {
+    for (int gx = 0; gx < dims[0]; ++gx)
+    {
+      const int cx = x + gx;
+      const int cy = y + (dims[1] - 1 - gy);
+      if (cx < 0 || cy < 0 || cx >= static_cast<int>(width) || cy >= static_cast<int>(height))
+      {
+        continue;
+      }
+      const int ix = extent[0] + gx;
+      const int iy = extent[2] + gy;
+      if (ix > extent[1] || iy > extent[3])
+      {
+        continue;
+      }
+      const auto *    texel = static_cast<const unsigned char *>(glyphs->GetScalarPointer(ix, iy, 0));
+      const double    alpha = texel[3] / 255.0;
+      unsigned char * pixel = &canvas[3 * (static_cast<std::size_t>(cy) * width + cx)];
+      for (int c = 0; c < 3; ++c)
+      {
+        pixel[c] = static_cast<unsigned char>(std::lround((1.0 - alpha) * pixel[c] + alpha * texel[c]));
+      }
+    }
+  }
+  return dims[0];
+}
+
+Colour
+TextColourOn(const std::array<double, 3> & background)
+{
+  const double luminance = 0.299 * background[0] + 0.587 * background[1] + 0.114 * background[2];
+  return luminance > 0.5 ? Colour{ { 0, 0, 0 } } : Colour{ { 255, 255, 255 } };
+}
+
+Colour
+BackgroundBytes(const std::array<double, 3> & background)
+{
+  Colour c;
+  for (int i = 0; i < 3; ++i)
+  {
+    c[i] = static_cast<unsigned char>(std::lround(255.0 * std::min(1.0, std::max(0.0, background[i]))));
+  }
+  return c;
+}
+
+using OpenDisplayFunction = void * (*)(const char *);
+using CloseDisplayFunction = int (*)(void *);
+} // namespace
+
+std::array<unsigned char, 3>
+SMSMGroupColour(unsigned int group)
+{
+  static const Colour    palette[] = { { { 31, 119, 180 } }, { { 255, 127, 14 } },  { { 44, 160, 44 } },
+                                       { { 214, 39, 40 } },  { { 148, 103, 189 } }, { { 23, 190, 207 } },
+                                       { { 188, 189, 34 } }, { { 227, 119, 194 } }, { { 140, 86, 75 } } };
+  constexpr unsigned int paletteSize = sizeof(palette) / sizeof(palette[0]);
+  if (group < paletteSize)
+  {
+    return palette[group];
+  }
+  // Further groups: hues spread by the golden angle, full saturation.
+  const double hue = std::fmod(group * 137.50776405, 360.0) / 60.0;
+  const double x = 1.0 - std::abs(std::fmod(hue, 2.0) - 1.0);
+  double       r = 0, g = 0, b = 0;
+  switch (static_cast<int>(hue))
+  {
+    case 0:
+      r = 1, g = x;
+      break;
+    case 1:
+      r = x, g = 1;
+      break;
+    case 2:
+      g = 1, b = x;
+      break;
+    case 3:
+      g = x, b = 1;
+      break;
+    case 4:
+      r = x, b = 1;
+      break;
+    default:
+      r = 1, b = x;
+  }
+  return Colour{ { static_cast<unsigned char>(40 + 200 * r),
+                   static_cast<unsigned char>(40 + 200 * g),
+                   static_cast<unsigned char>(40 + 200 * b) } };
+}
+
+namespace {
+/** A connection to the X server, opened through libX11 looked up at run time (VTK loads it already; this keeps
+ * X11 out of the module's link line). Xvfb resets itself whenever its last client disconnects and refuses
+ * connections for a moment, so opening is retried for up to two seconds. */
+class XDisplayConnection
+{
+public:
+  XDisplayConnection()
+  {
+    const char * display = std::getenv("DISPLAY");
+    if (display == nullptr || display[0] == '\0')
+    {
+      m_Reason = "the DISPLAY environment variable is not set";
+      return;
+    }
+    m_Library = ::dlopen("libX11.so.6", RTLD_LAZY | RTLD_LOCAL);
+    if (m_Library == nullptr)
+    {
+      m_Reason = "libX11.so.6 cannot be loaded";
+      return;
+    }
+    auto openDisplay = reinterpret_cast<OpenDisplayFunction>(::dlsym(m_Library, "XOpenDisplay"));
+    m_Close = reinterpret_cast<CloseDisplayFunction>(::dlsym(m_Library, "XCloseDisplay"));
+    if (openDisplay == nullptr || m_Close == nullptr)
+    {
+      m_Reason = "libX11.so.6 lacks XOpenDisplay";
+      return;
+    }
+    for (int attempt = 0; attempt < 20 && m_Display == nullptr; ++attempt)
+    {
+      if (attempt > 0)
+      {
+        itksys::SystemTools::Delay(100);
+      }
+      m_Display = openDisplay(nullptr);
+    }
+    if (m_Display == nullptr)
+    {
+      m_Reason = std::string("the X display '") + display + "' cannot be opened";
+    }
+  }
+  ~XDisplayConnection()
+  {
+    if (m_Display != nullptr)
+    {
+      m_Close(m_Display);
+    }
+    if (m_Library != nullptr)
+    {
+      ::dlclose(m_Library);
+    }
+  }
+  XDisplayConnection(const XDisplayConnection &) = delete;
+  XDisplayConnection &
+  operator=(const XDisplayConnection &) = delete;
+  void *
+  Get() const
+  {
+    return m_Display;
+  }
+  const std::string &
+  Reason() const
+  {
+    return m_Reason;
+  }
+
+private:
+  void *               m_Library{ nullptr };
+  void *               m_Display{ nullptr };
+  CloseDisplayFunction m_Close{ nullptr };
+  std::string          m_Reason;
+};
+} // namespace
+
+bool
+SMSMRenderingDisplayAvailable(std::string * reason)
+{
+  const XDisplayConnection connection;
+  if (connection.Get() == nullptr && reason != nullptr)
+  {
+    *reason = connection.Reason();
+  }
+  return connection.Get() != nullptr;
+}
+
+void
+RenderSMSMModel(const StableMassSpringModel & model, const std::string & pngFile, const SMSMRenderOptions & options)
+{
+  CheckSize(options);
+  CheckWritable(pngFile);
+  if (model.GetNumberOfMasses() == 0)
+  {
+    itkGenericExceptionMacro("Cannot render the model: it has no masses.");
+  }
+  const std::string view = itksys::SystemTools::LowerCase(options.view);
+  if (!view.empty() && view != "front" && view != "side" && view != "top" && view != "iso")
+  {
+    itkGenericExceptionMacro("Unknown view '" << options.view << "': use front, side, top or iso.");
+  }
+  if (!std::isfinite(options.azimuth) || !std::isfinite(options.elevation))
+  {
+    itkGenericExceptionMacro("The view angles must be finite (azimuth " << options.azimuth << ", elevation "
+                                                                        << options.elevation << ").");
+  }
+  // The connection outlives every VTK object below (declared first, destroyed last). VTK uses it instead of
+  // opening its own, because VTK's X render window aborts the program when XOpenDisplay fails.
+  const XDisplayConnection connection;
+  if (connection.Get() == nullptr)
+  {
+    itkGenericExceptionMacro("Cannot render: no X display (" << connection.Reason()
+                                                             << "): run under xvfb-run (Debian package xvfb), e.g. "
+                                                                "xvfb-run -a smsm render ...");
+  }
+  const std::size_t nm = model.GetNumberOfMasses();
+  const auto &      masses = model.GetMasses();
+  for (std::size_t i = 0; i < nm; ++i)
+  {
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      if (!std::isfinite(masses[i].position[d]))
+      {
+        itkGenericExceptionMacro("Cannot render the model: mass " << i << " has a non-finite position.");
+      }
+    }
+  }
+
+  // Masses: points coloured by group, drawn as spheres.
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  points->SetNumberOfPoints(static_cast<vtkIdType>(nm));
+  vtkNew<vtkUnsignedCharArray> massColours;
+  massColours->SetName("Colours");
+  massColours->SetNumberOfComponents(3);
+  massColours->SetNumberOfTuples(static_cast<vtkIdType>(nm));
+  for (std::size_t i = 0; i < nm; ++i)
+  {
+    points->SetPoint(static_cast<vtkIdType>(i), masses[i].position[0], masses[i].position[1], masses[i].position[2]);
+    const Colour c = SMSMGroupColour(masses[i].group);
+    massColours->SetTypedTuple(static_cast<vtkIdType>(i), c.data());
+  }
+  double                       meanLength = 0.0;
+  std::size_t                  validSprings = 0;
+  vtkNew<vtkCellArray>         lines;
+  vtkNew<vtkUnsignedCharArray> lineColours;
+  lineColours->SetName("Colours");
+  lineColours->SetNumberOfComponents(3);
+  for (const ModelType::Spring & s : model.GetSprings())
+  {
+    if (s.first >= nm || s.second >= nm)
+    {
+      continue;
+    }
+    const vtkIdType ids[2] = { s.first, s.second };
+    lines->InsertNextCell(2, ids);
+    const bool   sameGroup = masses[s.first].group == masses[s.second].group;
+    const Colour c = sameGroup ? SMSMGroupColour(masses[s.first].group) : LinkColour;
+    lineColours->InsertNextTypedTuple(c.data());
+    meanLength += masses[s.first].position.EuclideanDistanceTo(masses[s.second].position);
+    ++validSprings;
+  }
+  const auto   box = model.ComputeBoundingBox();
+  const double diagonal = box.first.EuclideanDistanceTo(box.second);
+  double       radius = options.massRadius;
+  if (!(radius > 0.0))
+  {
+    radius = validSprings > 0 ? 0.12 * meanLength / validSprings : 0.01 * diagonal;
+    if (!(radius > 0.0))
+    {
+      radius = 1.0;
+    }
+  }
+
+  vtkNew<vtkPolyData> massData;
+  massData->SetPoints(points);
+  massData->GetPointData()->SetScalars(massColours);
+  vtkNew<vtkSphereSource> sphere;
+  sphere->SetRadius(radius);
+  sphere->SetThetaResolution(16);
+  sphere->SetPhiResolution(12);
+  vtkNew<vtkGlyph3D> glyphs;
+  glyphs->SetInputData(massData);
+  glyphs->SetSourceConnection(sphere->GetOutputPort());
+  glyphs->SetScaleModeToDataScalingOff();
+  glyphs->SetColorModeToColorByScalar();
+  vtkNew<vtkPolyDataMapper> massMapper;
+  massMapper->SetInputConnection(glyphs->GetOutputPort());
+  massMapper->SetScalarModeToUsePointData();
+  massMapper->SetColorModeToDirectScalars();
+  vtkNew<vtkActor> massActor;
+  massActor->SetMapper(massMapper);
+
+  vtkNew<vtkPolyData> springData;
+  springData->SetPoints(points);
+  springData->SetLines(lines);
+  springData->GetCellData()->SetScalars(lineColours);
+  vtkNew<vtkPolyDataMapper> springMapper;
+  springMapper->SetInputData(springData);
+  springMapper->SetScalarModeToUseCellData();
+  springMapper->SetColorModeToDirectScalars();
+  vtkNew<vtkActor> springActor;
+  springActor->SetMapper(springMapper);
+  springActor->GetProperty()->SetLineWidth(1.5f);
+  springActor->GetProperty()->LightingOff();
+
+  vtkNew<vtkCellArray>         polys;
+  vtkNew<vtkUnsignedCharArray> faceColours;
+  faceColours->SetName("Colours");
+  faceColours->SetNumberOfComponents(3);
+  for (const ModelType::Face & f : model.GetFaces())
+  {
+    if (f.a >= nm || f.b >= nm || f.c >= nm)
+    {
+      continue;
+    }
+    const vtkIdType ids[3] = { f.a, f.b, f.c };
+    polys->InsertNextCell(3, ids);
+    const Colour c = SMSMGroupColour(masses[f.a].group);
+    faceColours->InsertNextTypedTuple(c.data());
+  }
+  vtkNew<vtkPolyData> faceData;
+  faceData->SetPoints(points);
+  faceData->SetPolys(polys);
+  faceData->GetCellData()->SetScalars(faceColours);
+  vtkNew<vtkPolyDataMapper> faceMapper;
+  faceMapper->SetInputData(faceData);
+  faceMapper->SetScalarModeToUseCellData();
+  faceMapper->SetColorModeToDirectScalars();
+  vtkNew<vtkActor> faceActor;
+  faceActor->SetMapper(faceMapper);
+  faceActor->GetProperty()->SetOpacity(std::min(1.0, std::max(0.0, options.faceOpacity)));
+  faceActor->GetProperty()->BackfaceCullingOff();
+
+  vtkNew<vtkRenderer> renderer;
+  renderer->SetBackground(options.background[0], options.background[1], options.background[2]);
+  renderer->AddActor(massActor);
+  renderer->AddActor(springActor);
+  if (polys->GetNumberOfCells() > 0 && options.faceOpacity > 0.0)
+  {
+    renderer->AddActor(faceActor);
+  }
+
+  // Text: the title at the top, the groups' legend at the bottom left.
+  const Colour         textColour = TextColourOn(options.background);
+  const int            fontSize = std::max(10, static_cast<int>(std::min(options.width, options.height) / 32));
+  vtkNew<vtkTextActor> title;
+  if (!options.title.empty())
+  {
+    title->SetInput(options.title.c_str());
+    title->GetTextProperty()->SetFontSize(fontSize + 4);
+    title->GetTextProperty()->SetColor(textColour[0] / 255.0, textColour[1] / 255.0, textColour[2] / 255.0);
+    title->GetTextProperty()->SetJustificationToCentered();
+    title->GetTextProperty()->SetVerticalJustificationToTop();
+    title->SetPosition(options.width / 2.0, options.height - 8.0);
+    renderer->AddActor2D(title);
+  }
+  std::vector<vtkSmartPointer<vtkTextActor>> legend;
+  const ModelType::Statistics                stats = model.ComputeStatistics();
+  for (std::size_t g = 0; g < model.GetNumberOfGroups(); ++g)
+  {
+    std::ostringstream text;
+    text << model.GetGroup(static_cast<ModelType::GroupIndexType>(g)).name << " (" << stats.perGroup[g].sensors
+         << " masses)";
+    auto         label = vtkSmartPointer<vtkTextActor>::New();
+    const Colour c = SMSMGroupColour(static_cast<unsigned int>(g));
+    label->SetInput(text.str().c_str());
+    label->GetTextProperty()->SetFontSize(fontSize);
+    label->GetTextProperty()->SetColor(c[0] / 255.0, c[1] / 255.0, c[2] / 255.0);
+    label->GetTextProperty()->BoldOn();
+    label->SetPosition(8.0, 8.0 + (model.GetNumberOfGroups() - 1 - g) * (fontSize + 4.0));
+    renderer->AddActor2D(label);
+    legend.push_back(label);
+  }
+
+  // Camera: named view, then azimuth and elevation.
+  vtkCamera *  camera = renderer->GetActiveCamera();
+  const double centre[3] = { 0.5 * (box.first[0] + box.second[0]),
+                             0.5 * (box.first[1] + box.second[1]),
+                             0.5 * (box.first[2] + box.second[2]) };
+  const double distance = std::max(diagonal, 1.0) * 3.0;
+  camera->SetFocalPoint(centre);
+  if (view == "side")
+  {
+    camera->SetPosition(centre[0] + distance, centre[1], centre[2]);
+    camera->SetViewUp(0.0, 0.0, 1.0);
+  }
+  else if (view == "top")
+  {
+    camera->SetPosition(centre[0], centre[1], centre[2] + distance);
+    camera->SetViewUp(0.0, -1.0, 0.0);
+  }
+  else
+  {
+    camera->SetPosition(centre[0], centre[1] - distance, centre[2]);
+    camera->SetViewUp(0.0, 0.0, 1.0);
+  }
+  if (view == "iso")
+  {
+    camera->Azimuth(45.0);
+    camera->Elevation(30.0);
+    camera->OrthogonalizeViewUp();
+  }
+  camera->Azimuth(options.azimuth);
+  camera->Elevation(options.elevation);
+  camera->OrthogonalizeViewUp();
+  renderer->ResetCamera();
+  renderer->ResetCameraClippingRange();
+
+  vtkSmartPointer<vtkRenderWindow> window = vtkSmartPointer<vtkRenderWindow>::New();
+  window->SetDisplayId(connection.Get());
+  window->SetOffScreenRendering(1);
+  window->SetMultiSamples(0);
+  window->SetSize(static_cast<int>(options.width), static_cast<int>(options.height));
+  window->AddRenderer(renderer);
+  renderer->SetUseDepthPeeling(polys->GetNumberOfCells() > 0);
+  window->SetAlphaBitPlanes(1);
+  window->Render();
+
+  vtkNew<vtkWindowToImageFilter> grab;
+  grab->SetInput(window);
+  grab->SetInputBufferTypeToRGB();
+  grab->ReadFrontBufferOff();
+  grab->Update();
+  vtkImageData * picture = grab->GetOutput();
+  int            dims[3];
+  picture->GetDimensions(dims);
+  if (dims[0] != static_cast<int>(options.width) || dims[1] != static_cast<int>(options.height))
+  {
+    itkGenericExceptionMacro("Rendering gave a picture of " << dims[0] << " x " << dims[1] << " pixels instead of "
+                                                            << options.width << " x " << options.height
+                                                            << "; the display may be too small.");
+  }
+  vtkNew<vtkPNGWriter> writer;
+  writer->SetFileName(pngFile.c_str());
+  writer->SetInputData(picture);
+  writer->Write();
+  // Release the OpenGL resources while the X connection is still open.
+  grab->SetInput(nullptr);
+  window->Finalize();
+  if (writer->GetErrorCode() != 0 || !itksys::SystemTools::FileExists(pngFile, true))
+  {
+    itkGenericExceptionMacro("Cannot write the PNG file '" << pngFile << "' (is the folder writable?).");
+  }
+}
+
+// ---------------------------------------------------------------------------------------------------
+namespace {
+using FloatImageType = Image<float, 3>;
+using MaskImageType = Image<unsigned char, 3>;
+
+/** Centroid (physical) of the non-zero voxels; false for an empty mask. */
+bool
+Centroid(const MaskImageType * mask, FloatImageType::PointType & centroid)
+{
+  const auto            region = mask->GetBufferedRegion();
+  const auto            size = region.GetSize();
+  const unsigned char * buffer = mask->GetBufferPointer();
+  double                sum[3] = { 0, 0, 0 };
+  std::size_t           count = 0;
+  std::size_t           i = 0;
+  for (std::size_t z = 0; z < size[2]; ++z)
+  {
+    for (std::size_t y = 0; y < size[1]; ++y)
+    {
+      for (std::size_t x = 0; x < size[0]; ++x, ++i)
+      {
+        if (buffer[i] != 0)
+        {
+          sum[0] += x;
+          sum[1] += y;
+          sum[2] += z;
+          ++count;
+        }
+      }
+    }
+  }
+  if (count == 0)
+  {
+    return false;
+  }
+  ContinuousIndex<double, 3> index;
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    index[d] = sum[d] / count + region.GetIndex()[d];
+  }
+  mask->TransformContinuousIndexToPhysicalPoint(index, centroid);
+  return true;
+}
+
+/** 1st and 99th percentile of the voxel values (a deterministic subsample of at most ~4 million voxels). */
+std::pair<double, double>
+Window(const FloatImageType * image)
+{
+  const std::size_t  n = image->GetBufferedRegion().GetNumberOfPixels();
+  const float *      buffer = image->GetBufferPointer();
+  const std::size_t  stride = std::max<std::size_t>(1, n / 4000000);
+  std::vector<float> values;
+  values.reserve(n / stride + 1);
+  for (std::size_t i = 0; i < n; i += stride)
+  {
+    if (std::isfinite(buffer[i]))
+    {
+      values.push_back(buffer[i]);
+    }
+  }
+  if (values.empty())
+  {
+    return { 0.0, 1.0 };
+  }
+  auto at = [&values](double q) {
+    const std::size_t k = static_cast<std::size_t>(std::lround(q * (values.size() - 1)));
+    std::nth_element(values.begin(), values.begin() + k, values.end());
+    return static_cast<double>(values[k]);
+  };
+  double lo = at(0.01);
+  double hi = at(0.99);
+  if (!(hi > lo))
+  {
+    // Nearly constant image: use the full range.
+    const auto mm = std::minmax_element(values.begin(), values.end());
+    lo = *mm.first;
+    hi = *mm.second;
+    if (!(hi > lo))
+    {
+      hi = lo + 1.0;
+    }
+  }
+  return { lo, hi };
+}
+
+bool
+Inside(const MaskImageType * mask, const FloatImageType::PointType & p)
+{
+  MaskImageType::IndexType index;
+  if (!mask->TransformPhysicalPointToIndex(p, index))
+  {
+    return false;
+  }
+  return mask->GetPixel(index) != 0;
+}
+} // namespace
+
+void
+RenderSMSMSlices(const Image<float, 3> *         image,
+                 const Image<unsigned char, 3> * segmentation,
+                 const Image<unsigned char, 3> * reference,
+                 const std::string &             pngFile,
+                 const SMSMRenderOptions &       options)
+{
+  if (image == nullptr)
+  {
+    itkGenericExceptionMacro("Cannot render slices: no image given.");
+  }
+  CheckSize(options);
+  CheckWritable(pngFile);
+  const auto region = image->GetBufferedRegion();
+  const auto size = region.GetSize();
+  if (region.GetNumberOfPixels() == 0)
+  {
+    itkGenericExceptionMacro("Cannot render slices: the image is empty.");
+  }
+  const auto & spacing = image->GetSpacing();
+
+  // Slice position: centroid of the segmentation, else of the reference, else the image centre.
+  ContinuousIndex<double, 3> centre;
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    centre[d] = region.GetIndex()[d] + 0.5 * (size[d] - 1.0);
+  }
+  FloatImageType::PointType centroid;
+  if ((segmentation && Centroid(segmentation, centroid)) || (reference && Centroid(reference, centroid)))
+  {
+    image->TransformPhysicalPointToContinuousIndex(centroid, centre);
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      centre[d] =
+        std::min<double>(std::max<double>(centre[d], region.GetIndex()[d]), region.GetIndex()[d] + size[d] - 1.0);
+    }
+  }
+  const std::pair<double, double> window = Window(image);
+
+  // Layout: title band, three panels side by side, legend band.
+  const unsigned int W = options.width;
+  const unsigned int H = options.height;
+  const int          fontSize = std::max(9, static_cast<int>(std::min(W / 3, H) / 28));
+  const int          titleBand = options.title.empty() ? 0 : fontSize * 2;
+  const int          labelBand = fontSize + 6;
+  const int          legendBand = (segmentation || reference) ? fontSize + 10 : 0;
+  const int          panelTop = titleBand + labelBand;
+  const int          panelHeight = static_cast<int>(H) - panelTop - legendBand;
+  const int          slotWidth = static_cast<int>(W) / 3;
+  if (panelHeight < 8 || slotWidth < 8)
+  {
+    itkGenericExceptionMacro("Cannot render slices: " << W << " x " << H << " pixels leave no room for the panels.");
+  }
+  // The panels' (u, v) image axes and the fixed axis.
+  const unsigned int uAxis[3] = { 0, 0, 1 };
+  const unsigned int vAxis[3] = { 1, 2, 2 };
+  const unsigned int fixedAxis[3] = { 2, 1, 0 };
+  const bool         vUp[3] = { false, true, true };
+  const char *       names[3] = { "axial", "coronal", "sagittal" };
+  double             mmPerPixel = 0.0;
+  for (int p = 0; p < 3; ++p)
+  {
+    const double extentU = size[uAxis[p]] * spacing[uAxis[p]];
+    const double extentV = size[vAxis[p]] * spacing[vAxis[p]];
+    mmPerPixel = std::max({ mmPerPixel, extentU / slotWidth, extentV / panelHeight });
+  }
+
+  const Colour               background = BackgroundBytes(options.background);
+  const Colour               textColour = TextColourOn(options.background);
+  std::vector<unsigned char> canvas(3 * static_cast<std::size_t>(W) * H);
+  for (std::size_t i = 0; i < canvas.size(); i += 3)
+  {
+    std::copy(background.begin(), background.end(), canvas.begin() + i);
+  }
+  auto interpolator = LinearInterpolateImageFunction<FloatImageType, double>::New();
+  interpolator->SetInputImage(image);
+
+  for (int p = 0; p < 3; ++p)
+  {
+    const unsigned int         u = uAxis[p];
+    const unsigned int         v = vAxis[p];
+    const int                  pw = std::max(1, static_cast<int>(std::floor(size[u] * spacing[u] / mmPerPixel)));
+    const int                  ph = std::max(1, static_cast<int>(std::floor(size[v] * spacing[v] / mmPerPixel)));
+    const int                  x0 = p * slotWidth + (slotWidth - pw) / 2;
+    const int                  y0 = panelTop + (panelHeight - ph) / 2;
+    std::vector<unsigned char> segMask(static_cast<std::size_t>(pw) * ph, 0);
+    std::vector<unsigned char> refMask(static_cast<std::size_t>(pw) * ph, 0);
+    for (int py = 0; py < ph; ++py)
+    {
+      for (int px = 0; px < pw; ++px)
+      {
+        ContinuousIndex<double, 3> index = centre;
+        const double               row = vUp[p] ? (ph - 1 - py) : py;
+        index[u] = region.GetIndex()[u] + (px + 0.5) * mmPerPixel / spacing[u] - 0.5;
+        index[v] = region.GetIndex()[v] + (row + 0.5) * mmPerPixel / spacing[v] - 0.5;
+        double value = window.first;
+        if (interpolator->IsInsideBuffer(index))
+        {
+          value = interpolator->EvaluateAtContinuousIndex(index);
+        }
+        else
+        {
+          // Near the border: nearest voxel.
+          FloatImageType::IndexType nearest;
+          for (unsigned int d = 0; d < 3; ++d)
+          {
+            nearest[d] = std::min<IndexValueType>(std::max<IndexValueType>(std::lround(index[d]), region.GetIndex()[d]),
+                                                  region.GetIndex()[d] + static_cast<IndexValueType>(size[d]) - 1);
+          }
+          value = image->GetPixel(nearest);
+        }
+        const double    t = (value - window.first) / (window.second - window.first);
+        const auto      grey = static_cast<unsigned char>(std::lround(255.0 * std::min(1.0, std::max(0.0, t))));
+        unsigned char * pixel = &canvas[3 * (static_cast<std::size_t>(y0 + py) * W + (x0 + px))];
+        pixel[0] = pixel[1] = pixel[2] = grey;
+        if (segmentation || reference)
+        {
+          FloatImageType::PointType point;
+          image->TransformContinuousIndexToPhysicalPoint(index, point);
+          if (segmentation)
+          {
+            segMask[static_cast<std::size_t>(py) * pw + px] = Inside(segmentation, point);
+          }
+          if (reference)
+          {
+            refMask[static_cast<std::size_t>(py) * pw + px] = Inside(reference, point);
+          }
+        }
+      }
+    }
+    // Outlines: mask pixels with a 4-neighbour outside the mask (reference first, segmentation on top).
+    const int thickness = std::max(1, static_cast<int>(std::min(W, H) / 500));
+    auto      outline = [&](const std::vector<unsigned char> & mask, const Colour & colour) {
+      for (int py = 0; py < ph; ++py)
+      {
+        for (int px = 0; px < pw; ++px)
+        {
+          if (!mask[static_cast<std::size_t>(py) * pw + px])
+          {
+            continue;
+          }
+          bool edge = false;
+          for (int k = 1; k <= thickness && !edge; ++k)
+          {
+            const int nx[4] = { px - k, px + k, px, px };
+            const int ny[4] = { py, py, py - k, py + k };
+            for (int j = 0; j < 4; ++j)
+            {
+              if (nx[j] < 0 || ny[j] < 0 || nx[j] >= pw || ny[j] >= ph ||
+                  !mask[static_cast<std::size_t>(ny[j]) * pw + nx[j]])
+              {
+                edge = true;
+              }
+            }
+          }
+          if (edge)
+          {
+            unsigned char * pixel = &canvas[3 * (static_cast<std::size_t>(y0 + py) * W + (x0 + px))];
+            std::copy(colour.begin(), colour.end(), pixel);
+          }
+        }
+      }
+    };
+    if (reference)
+    {
+      outline(refMask, ReferenceColour);
+    }
+    if (segmentation)
+    {
+      outline(segMask, SegmentationColour);
+    }
+    std::ostringstream label;
+    label << names[p] << " "
+          << "ijk"[fixedAxis[p]] << " = " << std::lround(centre[fixedAxis[p]]);
+    DrawText(canvas, W, H, p * slotWidth + 4, titleBand + 2, label.str(), fontSize, textColour);
+  }
+  if (!options.title.empty())
+  {
+    DrawText(canvas, W, H, 6, 4, options.title, fontSize + 4, textColour);
+  }
+  int       x = 6;
+  const int legendY = static_cast<int>(H) - legendBand + 4;
+  if (segmentation)
+  {
+    x += DrawText(canvas, W, H, x, legendY, "segmentation", fontSize, SegmentationColour) + 2 * fontSize;
+  }
+  if (reference)
+  {
+    DrawText(canvas, W, H, x, legendY, "reference", fontSize, ReferenceColour);
+  }
+  WritePNG(canvas, W, H, pngFile);
+}
+
+} // end namespace itk

@@ -1,0 +1,268 @@
+/*=========================================================================
+ *
+ *  StableMassSpringModels
+ *  Licensed under the Apache License, Version 2.0.
+ *
+ *=========================================================================*/
+#include "itkSMSMRendering.h"
+#include "itkSMSMTestModels.h"
+#include "itkSMSMTestUtilities.h"
+
+#include "itkImageRegionIteratorWithIndex.h"
+
+#include "gtest/gtest.h"
+
+#include <cstdlib>
+#include <iostream>
+#include <set>
+
+namespace {
+using FloatImageType = itk::Image<float, 3>;
+using MaskType = itk::Image<unsigned char, 3>;
+using itk::SMSMTest::CountColour;
+using itk::SMSMTest::CountDifferentPixels;
+using itk::SMSMTest::ReadPNG;
+
+/** Unsets DISPLAY for the scope of the object. */
+class ScopedNoDisplay
+{
+public:
+  ScopedNoDisplay()
+  {
+    const char * d = std::getenv("DISPLAY");
+    if (d)
+    {
+      m_Saved = d;
+      m_Had = true;
+    }
+    ::unsetenv("DISPLAY");
+  }
+  ~ScopedNoDisplay()
+  {
+    if (m_Had)
+    {
+      ::setenv("DISPLAY", m_Saved.c_str(), 1);
+    }
+  }
+
+private:
+  std::string m_Saved;
+  bool        m_Had{ false };
+};
+
+/** A 40 x 30 x 20 image (anisotropic spacing, non-zero origin) with a bright ball of radius 8 mm on a ramp. */
+FloatImageType::Pointer
+MakeBallImage()
+{
+  auto                     image = FloatImageType::New();
+  FloatImageType::SizeType size = { { 40, 30, 20 } };
+  image->SetRegions(FloatImageType::RegionType(size));
+  FloatImageType::SpacingType spacing;
+  spacing[0] = 0.8;
+  spacing[1] = 1.0;
+  spacing[2] = 1.6;
+  image->SetSpacing(spacing);
+  FloatImageType::PointType origin;
+  origin[0] = -16.0;
+  origin[1] = -15.0;
+  origin[2] = -16.0;
+  image->SetOrigin(origin);
+  image->Allocate();
+  itk::ImageRegionIteratorWithIndex<FloatImageType> it(image, image->GetLargestPossibleRegion());
+  for (; !it.IsAtEnd(); ++it)
+  {
+    FloatImageType::PointType p;
+    image->TransformIndexToPhysicalPoint(it.GetIndex(), p);
+    const double r = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+    it.Set(static_cast<float>((r < 8.0 ? 200.0 : 20.0) + 0.5 * it.GetIndex()[0]));
+  }
+  return image;
+}
+
+MaskType::Pointer
+MakeBallMask(const FloatImageType * grid, double cx, double radius)
+{
+  auto mask = MaskType::New();
+  mask->CopyInformation(grid);
+  mask->SetRegions(grid->GetLargestPossibleRegion());
+  mask->Allocate(true);
+  itk::ImageRegionIteratorWithIndex<MaskType> it(mask, mask->GetLargestPossibleRegion());
+  for (; !it.IsAtEnd(); ++it)
+  {
+    MaskType::PointType p;
+    mask->TransformIndexToPhysicalPoint(it.GetIndex(), p);
+    it.Set((p[0] - cx) * (p[0] - cx) + p[1] * p[1] + p[2] * p[2] <= radius * radius ? 1 : 0);
+  }
+  return mask;
+}
+} // namespace
+
+TEST(SMSMRendering, GroupColoursAreDistinct)
+{
+  std::set<std::array<unsigned char, 3>> seen;
+  for (unsigned int g = 0; g < 24; ++g)
+  {
+    const auto c = itk::SMSMGroupColour(g);
+    EXPECT_TRUE(seen.insert(c).second) << "group " << g << " repeats a colour";
+    EXPECT_FALSE(c[0] == 128 && c[1] == 128 && c[2] == 128) << "group " << g << " uses the link grey";
+  }
+}
+
+TEST(SMSMRendering, SlicesNeedNoDisplayAndShowBothOutlines)
+{
+  ScopedNoDisplay                noDisplay;
+  itk::SMSMTest::TemporaryFolder folder;
+  const FloatImageType::Pointer  image = MakeBallImage();
+  const MaskType::Pointer        segmentation = MakeBallMask(image, 0.0, 8.0);
+  const MaskType::Pointer        reference = MakeBallMask(image, 3.0, 7.0);
+  itk::SMSMRenderOptions         options;
+  options.width = 600;
+  options.height = 260;
+  options.title = "ball";
+  options.background = { { 0.0, 0.0, 0.0 } };
+  const std::string png = folder.File("slices.png");
+  ASSERT_NO_THROW(itk::RenderSMSMSlices(image, segmentation, reference, png, options));
+  const auto picture = ReadPNG(png);
+  const auto size = picture->GetLargestPossibleRegion().GetSize();
+  EXPECT_EQ(size[0], 600u);
+  EXPECT_EQ(size[1], 260u);
+  const std::size_t green = CountColour(picture, 0, 220, 0);
+  const std::size_t magenta = CountColour(picture, 230, 0, 230);
+  const std::size_t nonBackground =
+    CountDifferentPixels(picture, itk::RGBPixel<unsigned char>(static_cast<unsigned char>(0)));
+  std::cout << "non-background " << nonBackground << ", green outline " << green << ", magenta outline " << magenta
+            << std::endl;
+  EXPECT_GT(nonBackground, 600u * 260u / 4);
+  // Three circles of ~8 mm radius at ~0.3 mm per pixel: a few hundred outline pixels each.
+  EXPECT_GT(green, 300u);
+  EXPECT_GT(magenta, 200u);
+  // Bright ball and dark background: the windowed grey values span most of the range.
+  std::size_t       bright = 0;
+  std::size_t       dark = 0;
+  const std::size_t n = picture->GetLargestPossibleRegion().GetNumberOfPixels();
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    const auto & p = picture->GetBufferPointer()[i];
+    if (p[0] == p[1] && p[1] == p[2])
+    {
+      bright += p[0] > 200;
+      dark += (p[0] > 0 && p[0] < 60);
+    }
+  }
+  std::cout << "bright grey " << bright << ", dark grey " << dark << std::endl;
+  EXPECT_GT(bright, 1000u);
+  EXPECT_GT(dark, 1000u);
+
+  // Without outlines: no green or magenta at all.
+  ASSERT_NO_THROW(itk::RenderSMSMSlices(image, nullptr, nullptr, png, options));
+  const auto plain = ReadPNG(png);
+  EXPECT_EQ(CountColour(plain, 0, 220, 0), 0u);
+  EXPECT_EQ(CountColour(plain, 230, 0, 230), 0u);
+}
+
+TEST(SMSMRendering, SlicesRejectBadInput)
+{
+  itk::SMSMTest::TemporaryFolder folder;
+  itk::SMSMRenderOptions         options;
+  EXPECT_THROW(itk::RenderSMSMSlices(nullptr, nullptr, nullptr, folder.File("a.png"), options), itk::ExceptionObject);
+  const FloatImageType::Pointer image = MakeBallImage();
+  options.width = 4;
+  EXPECT_THROW(itk::RenderSMSMSlices(image, nullptr, nullptr, folder.File("a.png"), options), itk::ExceptionObject);
+  options.width = 300;
+  EXPECT_THROW(itk::RenderSMSMSlices(image, nullptr, nullptr, folder.File("missing/a.png"), options),
+               itk::ExceptionObject);
+}
+
+TEST(SMSMRendering, ModelWithoutDisplayThrowsInsteadOfAborting)
+{
+  ScopedNoDisplay                noDisplay;
+  itk::SMSMTest::TemporaryFolder folder;
+  const auto                     model = itk::SMSMTest::MakeOctahedronModel();
+  std::string                    why;
+  EXPECT_FALSE(itk::SMSMRenderingDisplayAvailable(&why));
+  std::cout << "reason: " << why << std::endl;
+  try
+  {
+    itk::RenderSMSMModel(*model, folder.File("model.png"), itk::SMSMRenderOptions());
+    ADD_FAILURE() << "no exception without a display";
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    const std::string what = e.GetDescription();
+    std::cout << what << std::endl;
+    EXPECT_NE(what.find("no X display"), std::string::npos);
+    EXPECT_NE(what.find("xvfb-run"), std::string::npos);
+  }
+  EXPECT_FALSE(itksys::SystemTools::FileExists(folder.File("model.png")));
+}
+
+// Runs only with a display; ModelRendersUnderVirtualDisplay runs it under xvfb-run when there is none.
+TEST(SMSMRendering, ModelRendersWithDisplay)
+{
+  std::string why;
+  if (!itk::SMSMRenderingDisplayAvailable(&why))
+  {
+    GTEST_SKIP() << "no X display (" << why << "); ModelRendersUnderVirtualDisplay runs this test under xvfb-run";
+  }
+  itk::SMSMTest::TemporaryFolder folder;
+  const auto                     model = itk::SMSMTest::MakeOctahedronModel();
+  struct Case
+  {
+    std::string  view;
+    unsigned int width;
+    unsigned int height;
+  };
+  for (const Case & c : { Case{ "iso", 320, 240 }, Case{ "front", 200, 300 }, Case{ "top", 256, 256 } })
+  {
+    itk::SMSMRenderOptions options;
+    options.view = c.view;
+    options.width = c.width;
+    options.height = c.height;
+    options.title = "octahedron " + c.view;
+    const std::string png = folder.File("model-" + c.view + ".png");
+    ASSERT_NO_THROW(itk::RenderSMSMModel(*model, png, options)) << c.view;
+    const auto picture = ReadPNG(png);
+    const auto size = picture->GetLargestPossibleRegion().GetSize();
+    EXPECT_EQ(size[0], c.width);
+    EXPECT_EQ(size[1], c.height);
+    const std::size_t drawn =
+      CountDifferentPixels(picture, itk::RGBPixel<unsigned char>(static_cast<unsigned char>(255)));
+    std::cout << c.view << " " << c.width << "x" << c.height << ": " << drawn << " non-background pixels" << std::endl;
+    EXPECT_GT(drawn, c.width * c.height / 20);
+    EXPECT_LT(drawn, c.width * c.height);
+  }
+  // A black background, turned view.
+  itk::SMSMRenderOptions options;
+  options.width = 160;
+  options.height = 120;
+  options.background = { { 0.0, 0.0, 0.0 } };
+  options.azimuth = 30.0;
+  options.elevation = -20.0;
+  ASSERT_NO_THROW(itk::RenderSMSMModel(*model, folder.File("black.png"), options));
+  const auto black = ReadPNG(folder.File("black.png"));
+  EXPECT_GT(CountDifferentPixels(black, itk::RGBPixel<unsigned char>(static_cast<unsigned char>(0))), 160u * 120u / 20);
+  options.view = "diagonal";
+  EXPECT_THROW(itk::RenderSMSMModel(*model, folder.File("bad.png"), options), itk::ExceptionObject);
+}
+
+TEST(SMSMRendering, ModelRendersUnderVirtualDisplay)
+{
+  if (itk::SMSMRenderingDisplayAvailable())
+  {
+    GTEST_SKIP() << "a display is available: ModelRendersWithDisplay renders directly";
+  }
+  if (!itk::SMSMTest::ProgramInPath("xvfb-run"))
+  {
+    GTEST_SKIP() << "neither an X display nor xvfb-run (Debian package xvfb) is available: cannot test rendering";
+  }
+  itk::SMSMTest::TemporaryFolder folder;
+  char                           self[4096] = { 0 };
+  ASSERT_GT(::readlink("/proc/self/exe", self, sizeof(self) - 1), 0);
+  const auto result = itk::SMSMTest::RunCommand(std::string("xvfb-run -a -s '-screen 0 1280x1024x24' '") + self +
+                                                  "' --gtest_filter=SMSMRendering.ModelRendersWithDisplay",
+                                                folder.Path());
+  std::cout << result.output << std::endl;
+  EXPECT_EQ(result.exitCode, 0);
+  EXPECT_NE(result.output.find("[  PASSED  ] 1 test"), std::string::npos);
+  EXPECT_EQ(result.output.find("SKIPPED"), std::string::npos);
+}
