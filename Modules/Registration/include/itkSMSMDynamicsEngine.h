@@ -1,0 +1,208 @@
+/*=========================================================================
+ *
+ *  StableMassSpringModels
+ *  Licensed under the Apache License, Version 2.0.
+ *
+ *=========================================================================*/
+#ifndef itkSMSMDynamicsEngine_h
+#define itkSMSMDynamicsEngine_h
+
+#include "itkMultiThreaderBase.h"
+#include "itkSMSMImageFeatures.h"
+#include "itkSMSMRigidFit.h"
+#include "itkStableMassSpringModel.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace itk {
+
+/** \class SMSMDynamicsEngine
+ * \brief The dynamics of a Stable Mass-Spring Model: spring, torsion, damping and sensor forces, and
+ * their semi-implicit Euler integration with a step cap (non-template; used by SMSMRegistrationFilter).
+ *
+ * Positions x_i, velocities v_i, masses m_i; the rest lengths L_ij and rest directions d_ij are the
+ * springs' own, and the rest shape X_i is the shape they describe: the model's mass positions when the
+ * model is anchored, otherwise the least-squares solution of X_j - X_i = L_ij d_ij.
+ * - Spring (i = first, j = second): r = x_j - x_i, l = |r|, u = r / l;
+ *   f_i += w_s k_ij (l - s L_ij) u, f_j -= the same, with s = 1 (absolute size) or, in size-invariant
+ *   mode, s = current RMS radius / rest RMS radius (mass-weighted, about the centroids).
+ * - Torsion: t = R d_ij with R the reference rotation of the spring (world: I; model: Kabsch fit of the
+ *   rest shape onto the current shape; mass: Kabsch fit over both ends' 1- and 2-ring neighbourhoods,
+ *   regularised towards the model rotation so that flat or collinear neighbourhoods stay determined);
+ *   theta = angle(u, t), p = unit component of t orthogonal to u; f_j += w_t theta s L_ij p and
+ *   f_i -= the same. The factor s L_ij (the arc length of the rotation, in mm) makes torsion forces
+ *   displacement-like, like the spring and sensor forces, so the weights are comparable and independent
+ *   of the model's size. Rigid motions produce no torsion in the model and mass frames.
+ * - Damping: f_i -= gamma m_i v_i.
+ * - Intensity sensor (target g*, tolerance sigma): over sample offsets o_k in a ball of radius rho,
+ *   phi_k = exp(-(I(x + o_k) - g*)^2 / 2 sigma^2); f_i += w_I w_g sum phi_k o_k / sum phi_k (the offset
+ *   to the phi-weighted centroid, in mm); no force when sum phi_k is negligible.
+ * - Active contour sensor (polarity P, current outward normal n from the current faces): candidates
+ *   s in [-L, L] along n score |G| a^p with a = max(0, -P (G . n) / |G|) (for P = +1 the object is
+ *   brighter inside, so its gradient points inward, against n), divided by (1 + c |s| / L); the best
+ *   candidate above the threshold is refined by a parabola, and f_i += w_C w_g s* n (mm).
+ * - Integration: v += dt f / m; dx = dt v, clamped to the step cap (and v = dx / dt when clamped);
+ *   fixed masses never move. Non-finite values raise an itk::ExceptionObject.
+ *
+ * Every mass's force is accumulated in a fixed order (its springs in ascending order, its faces in
+ * ascending order, its sensor samples in a fixed order) and written only by its own work item, so the
+ * result is bit-identical for any number of threads.
+ *
+ * \par References
+ * Dornheim L., Toennies K.D., Dornheim J.: "Stable Dynamic 3D Shape Models", ICIP 2005.
+ * \ingroup StableMassSpringModels
+ */
+class SMSMDynamicsEngine
+{
+public:
+  using ModelType = StableMassSpringModel;
+  using TorsionFrame = StableMassSpringModelEnums::TorsionFrame;
+
+  struct Parameters
+  {
+    double       springWeight{ 20.0 };
+    double       torsionWeight{ 25.0 };
+    double       damping{ 4.0 };
+    double       timeStep{ 0.02 };
+    TorsionFrame frame{ TorsionFrame::Model };
+    bool         sizeInvariant{ false };
+    /** mm per iteration, > 0. */
+    double maximumStepLength{ 0.5 };
+    /** Intensity sensors: radius of the sampled ball (mm) and spacing of its sample lattice (mm). */
+    double intensitySensorRadius{ 2.0 };
+    double intensitySampleSpacing{ 1.0 };
+    /** Contour sensors: search distance L (mm), sample step (mm), threshold, exponent p, penalty c. */
+    double contourSearchDistance{ 6.0 };
+    double contourSampleStep{ 0.5 };
+    double contourThreshold{ 0.0 };
+    double contourExponent{ 2.0 };
+    double contourDistancePenalty{ 0.25 };
+  };
+
+  struct StepResult
+  {
+    /** Largest displacement of a mass in this step (mm). */
+    double maximumDisplacement{ 0.0 };
+    /** Largest of the displacement and the damped drift a mass's net force would cause (mm). */
+    double      convergenceMeasure{ 0.0 };
+    std::size_t clampedMasses{ 0 };
+    std::size_t activeContourSensors{ 0 };
+    std::size_t activeIntensitySensors{ 0 };
+    double      springEnergy{ 0.0 };
+    double      torsionEnergy{ 0.0 };
+    double      intensityEnergy{ 0.0 };
+    double      contourEnergy{ 0.0 };
+    double      kineticEnergy{ 0.0 };
+  };
+
+  /** Sets up the engine. initialPositions: where the masses start (placement in the image); sensorWeights:
+   * per mass, the sensor weight (kind weight times group weight; 0 disables the sensor); features may be
+   * null or empty (no sensor forces). Throws for inconsistent sizes or non-finite input. */
+  void
+  Initialize(const ModelType &                model,
+             const std::vector<SMSMVector3> & initialPositions,
+             const std::vector<double> &      sensorWeights,
+             const Parameters &               parameters,
+             const SMSMImageFeatures *        features);
+
+  /** One integration step; threader may be null (serial). */
+  StepResult
+  Step(MultiThreaderBase * threader);
+
+  const std::vector<SMSMVector3> &
+  GetPositions() const
+  {
+    return m_Positions;
+  }
+  /** The model-frame rotation of the last step (identity in the world frame before any step). */
+  const SMSMMatrix3 &
+  GetModelRotation() const
+  {
+    return m_ModelRotation;
+  }
+  /** The current size factor s (1 unless size invariant). */
+  double
+  GetSizeFactor() const
+  {
+    return m_SizeFactor;
+  }
+
+private:
+  void
+  ReconstructRestShape();
+  void
+  ComputeFrames(MultiThreaderBase * threader);
+  void
+  ComputeMass(std::size_t i);
+
+  Parameters                m_Parameters;
+  const SMSMImageFeatures * m_Features{ nullptr };
+
+  // Masses.
+  std::vector<SMSMVector3>  m_Rest;
+  std::vector<SMSMVector3>  m_Positions;
+  std::vector<SMSMVector3>  m_NewPositions;
+  std::vector<SMSMVector3>  m_Velocities;
+  std::vector<SMSMVector3>  m_NewVelocities;
+  std::vector<double>       m_Mass;
+  std::vector<std::uint8_t> m_Fixed;
+  std::vector<std::uint8_t> m_Kind; // 0 intensity, 1 contour
+  std::vector<double>       m_Target;
+  std::vector<double>       m_Tolerance;
+  std::vector<double>       m_Polarity;
+  std::vector<SMSMVector3>  m_StoredNormal;
+  std::vector<double>       m_SensorWeight;
+
+  // Springs.
+  struct SpringData
+  {
+    std::uint32_t a;
+    std::uint32_t b;
+    double        restLength;
+    SMSMVector3   restDirection;
+    double        stiffness;
+  };
+  std::vector<SpringData>                   m_Springs;
+  std::vector<std::array<std::uint32_t, 3>> m_Faces;
+
+  // Per-mass adjacency (compressed rows, ascending).
+  std::vector<std::size_t>   m_SpringStart;
+  std::vector<std::uint32_t> m_SpringList;
+  std::vector<std::size_t>   m_FaceStart;
+  std::vector<std::uint32_t> m_FaceList;
+  std::vector<std::size_t>   m_RingStart;
+  std::vector<std::uint32_t> m_RingList;
+  std::vector<SMSMVector3>   m_RingRestCentroid;
+  std::vector<double>        m_RingRegularisation;
+
+  // Frames.
+  SMSMMatrix3              m_ModelRotation{ 1, 0, 0, 0, 1, 0, 0, 0, 1 };
+  std::vector<SMSMMatrix3> m_MassCovariance;
+  std::vector<SMSMMatrix3> m_SpringRotation;
+  SMSMVector3              m_RestCentroid{ 0, 0, 0 };
+  double                   m_RestRadius{ 0.0 };
+  double                   m_TotalMass{ 0.0 };
+  double                   m_SizeFactor{ 1.0 };
+
+  // Sensor sampling patterns.
+  std::vector<SMSMVector3> m_IntensityOffsets;
+  std::vector<double>      m_ContourSteps;
+
+  // Per-mass results of a step.
+  struct MassResult
+  {
+    double  displacement;
+    double  drift;
+    double  energy[4];
+    uint8_t clamped;
+    uint8_t contourActive;
+    uint8_t intensityActive;
+    uint8_t finite;
+  };
+  std::vector<MassResult> m_Results;
+};
+
+} // end namespace itk
+
+#endif

@@ -1,0 +1,346 @@
+/*=========================================================================
+ *
+ *  StableMassSpringModels
+ *  Licensed under the Apache License, Version 2.0.
+ *
+ *=========================================================================*/
+#ifndef itkSMSMRegistrationFilter_h
+#define itkSMSMRegistrationFilter_h
+
+#include "itkImage.h"
+#include "itkProcessObject.h"
+#include "itkSMSMDynamicsEngine.h"
+#include "itkStableMassSpringModel.h"
+#include "itkTransform.h"
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace itk {
+
+/** \class SMSMRegistrationFilter
+ * \brief Segments an image by letting a Stable Mass-Spring Model adapt to it: the model is placed in the
+ * image, its sensors turn image features into forces, springs and torsion keep its shape, and the
+ * deformed model's surface is voxelised into a binary segmentation on the image's grid.
+ *
+ * Inputs: the model (primary, "Model") and the image ("Image"). Outputs: 0, the deformed model
+ * (GetOutputModel(), with the input's springs, rest lengths, rest directions and faces; only the mass
+ * positions change), and 1, the binary segmentation (GetSegmentation(): 1 inside the model's surface, 0
+ * outside) on the input image's grid.
+ *
+ * \par Placement
+ * The model's mass positions are its rest shape (an Anchor()ed model) in model coordinates. The optional
+ * initial transform maps MODEL points to IMAGE (world) points: mass i starts at T(X_i). Optional landmark
+ * pairs (model points, image points; at least 4 pairs, not collinear) are applied after the transform: a
+ * similarity (rotation, isotropic scale, translation; Umeyama, no reflections) is fitted from the
+ * (transformed) model landmarks to the image landmarks, and a thin-plate spline interpolating the
+ * residuals at the landmarks corrects every mass elastically, so every model landmark lands exactly on
+ * its image landmark. Without either, the model is used where it is (identity).
+ *
+ * \par Adaptation
+ * The forces are those of SMSMDynamicsEngine (springs, torsion in the world, model or mass frame,
+ * damping, intensity sensors, active contour sensors), integrated with semi-implicit Euler and a step
+ * cap. The image features (Gaussian-smoothed intensity and its gradient, sigma = GradientSigma mm) are
+ * computed once, on the part of the image the model can reach: its bounding box after placement plus a
+ * margin (FeatureMargin, automatic by default), intersected with the image; a model partly or fully
+ * outside the image is fine (sensors see nothing outside). The adaptation stops when, for
+ * ConvergenceSteps consecutive steps, no mass moved more than ConvergenceTolerance mm (nor would its net
+ * force drift it that far at its damped terminal velocity), or after MaximumNumberOfIterations steps
+ * (0: place and voxelise only).
+ *
+ * \par Defaults (physical units: mm, image intensity units)
+ * Weights: springs 20, torsion 25, contour (gradient) sensors 9, intensity sensors 6, torsion constant 1
+ * (as reported by Dornheim et al. for neck lymph nodes in CT); time step 0.02, damping 4 (1/time unit),
+ * convergence 0.01 mm during 5 consecutive steps, at most 1000 iterations; step cap half the smallest
+ * voxel spacing; intensity sensor radius 2 mm; contour search distance 6 mm with a mild preference for
+ * near edges (penalty 0.25), alignment exponent 2; gradient sigma 1 mm; contour threshold automatic (5%
+ * of the 99th percentile of the gradient magnitude in the feature block). These suit structures 2-10 mm
+ * thick on 0.5-2 mm grids. Sensor forces are displacements in mm (to the weighted centroid, to the best
+ * edge), torsion forces are arc lengths in mm, so the weights are comparable.
+ *
+ * \par Events
+ * An IterationEvent after every step (GetCurrentIteration(), GetLastMaximumDisplacement() and the
+ * energies per force kind are then current), ProgressEvents, and at the end GetNumberOfIterationsRun(),
+ * GetConverged() and GetElapsedSeconds(). Warnings (iteration cap hit, step cap limiting many masses,
+ * model outside the image, no sensor response) go to itkWarningMacro and GetWarnings().
+ *
+ * Results are bit-identical for any number of threads.
+ *
+ * \par References
+ * Dornheim L., Toennies K.D., Dornheim J.: "Stable Dynamic 3D Shape Models", ICIP 2005. Dornheim J.,
+ * Seim H., Preim B., Hertel I., Strauss G.: "Automatic Generation of Dynamic 3D Models for Medical
+ * Segmentation Tasks", SPIE Medical Imaging 2006. Dornheim J., Dornheim L., Preim B., Hertel I.,
+ * Strauss G.: "Generation and Initialization of Stable 3D Mass-Spring Models for the Segmentation of the
+ * Thyroid Cartilage", DAGM 2005.
+ *
+ * \ingroup StableMassSpringModels
+ */
+template <typename TImage, typename TSegmentation = Image<unsigned char, 3>>
+class ITK_TEMPLATE_EXPORT SMSMRegistrationFilter : public ProcessObject
+{
+public:
+  ITK_DISALLOW_COPY_AND_MOVE(SMSMRegistrationFilter);
+
+  using Self = SMSMRegistrationFilter;
+  using Superclass = ProcessObject;
+  using Pointer = SmartPointer<Self>;
+  using ConstPointer = SmartPointer<const Self>;
+
+  itkNewMacro(Self);
+  itkTypeMacro(SMSMRegistrationFilter, ProcessObject);
+
+  static constexpr unsigned int Dimension = 3;
+  static_assert(TImage::ImageDimension == 3, "SMSMRegistrationFilter segments 3D images");
+  static_assert(TSegmentation::ImageDimension == 3, "The segmentation must be a 3D image");
+
+  using ImageType = TImage;
+  using SegmentationType = TSegmentation;
+  using ModelType = StableMassSpringModel;
+  using PointType = ModelType::PointType;
+  using PointListType = std::vector<PointType>;
+  using TransformType = Transform<double, 3, 3>;
+  using TorsionFrameType = StableMassSpringModelEnums::TorsionFrame;
+  using DataObjectPointerArraySizeType = ProcessObject::DataObjectPointerArraySizeType;
+
+  /** The model (primary input) and the image. */
+  itkSetInputMacro(Model, ModelType);
+  itkGetInputMacro(Model, ModelType);
+  itkSetInputMacro(Image, ImageType);
+  itkGetInputMacro(Image, ImageType);
+
+  /** Output 0: the deformed model. */
+  ModelType *
+  GetOutputModel();
+  /** Output 1: the binary segmentation on the image's grid. */
+  SegmentationType *
+  GetSegmentation();
+
+  /** Maps MODEL points to IMAGE (world) points; null: identity. */
+  void
+  SetInitialTransform(const TransformType * transform);
+  const TransformType *
+  GetInitialTransform() const
+  {
+    return m_InitialTransform.GetPointer();
+  }
+
+  /** Landmark pairs: modelPoints[i] (model coordinates) corresponds to imagePoints[i] (image world
+   * coordinates). At least 4 pairs, not collinear (checked when the filter runs). Empty lists: none. */
+  void
+  SetLandmarks(const PointListType & modelPoints, const PointListType & imagePoints);
+  void
+  ClearLandmarks();
+  const PointListType &
+  GetModelLandmarks() const
+  {
+    return m_ModelLandmarks;
+  }
+  const PointListType &
+  GetImageLandmarks() const
+  {
+    return m_ImageLandmarks;
+  }
+
+  /** \name Force weights */
+  ///@{
+  itkSetClampMacro(SpringWeight, double, 0.0, 1e6);
+  itkGetConstMacro(SpringWeight, double);
+  itkSetClampMacro(TorsionWeight, double, 0.0, 1e6);
+  itkGetConstMacro(TorsionWeight, double);
+  itkSetClampMacro(IntensitySensorWeight, double, 0.0, 1e6);
+  itkGetConstMacro(IntensitySensorWeight, double);
+  itkSetClampMacro(ContourSensorWeight, double, 0.0, 1e6);
+  itkGetConstMacro(ContourSensorWeight, double);
+  /** Extra weight of the sensors of one group (default 1; 0 switches the group's sensors off). The
+   * group must exist in the model when the filter runs. */
+  void
+  SetGroupWeight(const std::string & groupName, double weight);
+  double
+  GetGroupWeight(const std::string & groupName) const;
+  void
+  ClearGroupWeights();
+  ///@}
+
+  /** \name Dynamics */
+  ///@{
+  itkSetClampMacro(Damping, double, 0.0, 1e6);
+  itkGetConstMacro(Damping, double);
+  itkSetClampMacro(TimeStep, double, 1e-9, 1e6);
+  itkGetConstMacro(TimeStep, double);
+  /** Torsion frame; by default the model's own (ModelType::GetTorsionFrame()). */
+  void
+  SetTorsionFrame(TorsionFrameType frame);
+  /** The frame set with SetTorsionFrame(), or the model's when none was set (or after
+   * UseModelTorsionFrame()); without a model input: Model. */
+  TorsionFrameType
+  GetTorsionFrame() const;
+  void
+  UseModelTorsionFrame();
+  /** Rest lengths relative to the current model size (size invariance) instead of absolute. */
+  itkSetMacro(SizeInvariant, bool);
+  itkGetConstMacro(SizeInvariant, bool);
+  itkBooleanMacro(SizeInvariant);
+  /** Largest displacement of a mass per iteration (mm); 0: half the smallest voxel spacing. */
+  itkSetClampMacro(MaximumStepLength, double, 0.0, 1e6);
+  itkGetConstMacro(MaximumStepLength, double);
+  itkSetClampMacro(ConvergenceTolerance, double, 0.0, 1e6);
+  itkGetConstMacro(ConvergenceTolerance, double);
+  itkSetClampMacro(ConvergenceSteps, unsigned int, 1, 1000000);
+  itkGetConstMacro(ConvergenceSteps, unsigned int);
+  /** 0: place the model and voxelise it, without adaptation. */
+  itkSetClampMacro(MaximumNumberOfIterations, unsigned int, 0, 100000000);
+  itkGetConstMacro(MaximumNumberOfIterations, unsigned int);
+  ///@}
+
+  /** \name Sensors and image features */
+  ///@{
+  itkSetClampMacro(IntensitySensorRadius, double, 0.0, 1e4);
+  itkGetConstMacro(IntensitySensorRadius, double);
+  itkSetClampMacro(ContourSearchDistance, double, 0.0, 1e4);
+  itkGetConstMacro(ContourSearchDistance, double);
+  /** Sigma (mm) of the Gaussian smoothing before intensities and gradients are sampled; 0: none. */
+  itkSetClampMacro(GradientSigma, double, 0.0, 1e4);
+  itkGetConstMacro(GradientSigma, double);
+  /** Minimum contour score |G| a^p (intensity per mm); 0: automatic (5% of the 99th percentile of |G|). */
+  itkSetClampMacro(ContourThreshold, double, 0.0, NumericTraits<double>::max());
+  itkGetConstMacro(ContourThreshold, double);
+  /** Exponent p of the alignment a between the gradient and the normal in the contour score. */
+  itkSetClampMacro(ContourExponent, double, 0.0, 64.0);
+  itkGetConstMacro(ContourExponent, double);
+  /** Preference for near edges: scores are divided by 1 + penalty |s| / L. */
+  itkSetClampMacro(ContourDistancePenalty, double, 0.0, 1e6);
+  itkGetConstMacro(ContourDistancePenalty, double);
+  /** Margin (mm) around the placed model's bounding box in which features are computed; 0: automatic
+   * (contour search distance + sensor radius + 3 sigma + a travel allowance of a quarter of the model's
+   * bounding-box diagonal plus 5 mm, or less when the step cap times the iterations is less). */
+  itkSetClampMacro(FeatureMargin, double, 0.0, 1e6);
+  itkGetConstMacro(FeatureMargin, double);
+  ///@}
+
+  /** \name Results and state (current during IterationEvents, final after Update()) */
+  ///@{
+  itkGetConstMacro(CurrentIteration, unsigned int);
+  itkGetConstMacro(LastMaximumDisplacement, double);
+  itkGetConstMacro(SpringEnergy, double);
+  itkGetConstMacro(TorsionEnergy, double);
+  itkGetConstMacro(IntensityEnergy, double);
+  itkGetConstMacro(ContourEnergy, double);
+  itkGetConstMacro(KineticEnergy, double);
+  itkGetConstMacro(ActiveContourSensors, SizeValueType);
+  itkGetConstMacro(ActiveIntensitySensors, SizeValueType);
+  itkGetConstMacro(NumberOfIterationsRun, unsigned int);
+  itkGetConstMacro(Converged, bool);
+  itkGetConstMacro(ElapsedSeconds, double);
+  /** Seconds spent computing the image features. */
+  itkGetConstMacro(FeatureSeconds, double);
+  /** Number of voxels in the feature block. */
+  itkGetConstMacro(FeatureVoxels, SizeValueType);
+  /** Sum over iterations of the masses whose step was limited by the step cap. */
+  itkGetConstMacro(ClampedMassSteps, SizeValueType);
+  /** The step cap used (mm). */
+  itkGetConstMacro(EffectiveMaximumStepLength, double);
+  /** The contour threshold used. */
+  itkGetConstMacro(EffectiveContourThreshold, double);
+  /** Mass positions after placement, before adaptation. */
+  const PointListType &
+  GetInitialPositions() const
+  {
+    return m_InitialPositions;
+  }
+  /** The model-frame rotation of the last step (rest shape onto current shape). */
+  const SMSMMatrix3 &
+  GetModelRotation() const
+  {
+    return m_ModelRotation;
+  }
+  /** Warnings of the last run, one per line (empty: none). */
+  const std::string &
+  GetWarnings() const
+  {
+    return m_Warnings;
+  }
+  ///@}
+
+protected:
+  SMSMRegistrationFilter();
+  ~SMSMRegistrationFilter() override = default;
+  void
+  PrintSelf(std::ostream & os, Indent indent) const override;
+
+  using Superclass::MakeOutput;
+  DataObjectPointer
+  MakeOutput(DataObjectPointerArraySizeType idx) override;
+
+  void
+  GenerateOutputInformation() override;
+  void
+  GenerateInputRequestedRegion() override;
+  void
+  EnlargeOutputRequestedRegion(DataObject * output) override;
+  void
+  GenerateData() override;
+
+private:
+  std::vector<SMSMVector3>
+  PlaceModel(const ModelType & model) const;
+  void
+  ComputeFeatures(const ImageType * image, const std::vector<SMSMVector3> & positions, SMSMImageFeatures & features);
+  void
+  Warn(const std::string & message);
+
+  typename TransformType::ConstPointer m_InitialTransform;
+  PointListType                        m_ModelLandmarks;
+  PointListType                        m_ImageLandmarks;
+  std::map<std::string, double>        m_GroupWeights;
+
+  double           m_SpringWeight{ 20.0 };
+  double           m_TorsionWeight{ 25.0 };
+  double           m_IntensitySensorWeight{ 6.0 };
+  double           m_ContourSensorWeight{ 9.0 };
+  double           m_Damping{ 4.0 };
+  double           m_TimeStep{ 0.02 };
+  TorsionFrameType m_TorsionFrame{ TorsionFrameType::Model };
+  bool             m_TorsionFrameSet{ false };
+  bool             m_SizeInvariant{ false };
+  double           m_MaximumStepLength{ 0.0 };
+  double           m_ConvergenceTolerance{ 0.01 };
+  unsigned int     m_ConvergenceSteps{ 5 };
+  unsigned int     m_MaximumNumberOfIterations{ 1000 };
+  double           m_IntensitySensorRadius{ 2.0 };
+  double           m_ContourSearchDistance{ 6.0 };
+  double           m_GradientSigma{ 1.0 };
+  double           m_ContourThreshold{ 0.0 };
+  double           m_ContourExponent{ 2.0 };
+  double           m_ContourDistancePenalty{ 0.25 };
+  double           m_FeatureMargin{ 0.0 };
+
+  unsigned int  m_CurrentIteration{ 0 };
+  double        m_LastMaximumDisplacement{ 0.0 };
+  double        m_SpringEnergy{ 0.0 };
+  double        m_TorsionEnergy{ 0.0 };
+  double        m_IntensityEnergy{ 0.0 };
+  double        m_ContourEnergy{ 0.0 };
+  double        m_KineticEnergy{ 0.0 };
+  SizeValueType m_ActiveContourSensors{ 0 };
+  SizeValueType m_ActiveIntensitySensors{ 0 };
+  unsigned int  m_NumberOfIterationsRun{ 0 };
+  bool          m_Converged{ false };
+  double        m_ElapsedSeconds{ 0.0 };
+  double        m_FeatureSeconds{ 0.0 };
+  SizeValueType m_FeatureVoxels{ 0 };
+  SizeValueType m_ClampedMassSteps{ 0 };
+  double        m_EffectiveMaximumStepLength{ 0.0 };
+  double        m_EffectiveContourThreshold{ 0.0 };
+  PointListType m_InitialPositions;
+  SMSMMatrix3   m_ModelRotation{ 1, 0, 0, 0, 1, 0, 0, 0, 1 };
+  std::string   m_Warnings;
+};
+
+} // end namespace itk
+
+#ifndef ITK_MANUAL_INSTANTIATION
+#  include "itkSMSMRegistrationFilter.hxx"
+#endif
+
+#endif

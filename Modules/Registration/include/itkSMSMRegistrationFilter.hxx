@@ -1,0 +1,587 @@
+/*=========================================================================
+ *
+ *  StableMassSpringModels
+ *  Licensed under the Apache License, Version 2.0.
+ *
+ *=========================================================================*/
+#ifndef itkSMSMRegistrationFilter_hxx
+#define itkSMSMRegistrationFilter_hxx
+
+#include "itkSMSMRegistrationFilter.h"
+
+#include "itkImageRegionConstIterator.h"
+#include "itkImageRegionIterator.h"
+#include "itkSMSMModelPlacement.h"
+#include "itkSMSMVoxelizeSurface.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+namespace itk {
+
+template <typename TImage, typename TSegmentation>
+SMSMRegistrationFilter<TImage, TSegmentation>::SMSMRegistrationFilter()
+{
+  this->SetPrimaryInputName("Model");
+  this->AddRequiredInputName("Image");
+  this->SetNumberOfRequiredOutputs(2);
+  this->SetNthOutput(0, this->MakeOutput(0));
+  this->SetNthOutput(1, this->MakeOutput(1));
+}
+
+template <typename TImage, typename TSegmentation>
+ProcessObject::DataObjectPointer
+SMSMRegistrationFilter<TImage, TSegmentation>::MakeOutput(DataObjectPointerArraySizeType idx)
+{
+  if (idx == 1)
+  {
+    return SegmentationType::New().GetPointer();
+  }
+  return ModelType::New().GetPointer();
+}
+
+template <typename TImage, typename TSegmentation>
+auto
+SMSMRegistrationFilter<TImage, TSegmentation>::GetOutputModel() -> ModelType *
+{
+  return dynamic_cast<ModelType *>(this->ProcessObject::GetOutput(0));
+}
+
+template <typename TImage, typename TSegmentation>
+auto
+SMSMRegistrationFilter<TImage, TSegmentation>::GetSegmentation() -> SegmentationType *
+{
+  return dynamic_cast<SegmentationType *>(this->ProcessObject::GetOutput(1));
+}
+
+template <typename TImage, typename TSegmentation>
+void
+SMSMRegistrationFilter<TImage, TSegmentation>::SetInitialTransform(const TransformType * transform)
+{
+  if (m_InitialTransform.GetPointer() != transform)
+  {
+    m_InitialTransform = transform;
+    this->Modified();
+  }
+}
+
+template <typename TImage, typename TSegmentation>
+void
+SMSMRegistrationFilter<TImage, TSegmentation>::SetLandmarks(const PointListType & modelPoints,
+                                                            const PointListType & imagePoints)
+{
+  if (modelPoints.size() != imagePoints.size())
+  {
+    itkExceptionMacro("SetLandmarks: " << modelPoints.size() << " model landmarks but " << imagePoints.size()
+                                       << " image landmarks; give them in corresponding pairs.");
+  }
+  m_ModelLandmarks = modelPoints;
+  m_ImageLandmarks = imagePoints;
+  this->Modified();
+}
+
+template <typename TImage, typename TSegmentation>
+void
+SMSMRegistrationFilter<TImage, TSegmentation>::ClearLandmarks()
+{
+  m_ModelLandmarks.clear();
+  m_ImageLandmarks.clear();
+  this->Modified();
+}
+
+template <typename TImage, typename TSegmentation>
+void
+SMSMRegistrationFilter<TImage, TSegmentation>::SetGroupWeight(const std::string & groupName, double weight)
+{
+  if (!(weight >= 0.0) || !std::isfinite(weight))
+  {
+    itkExceptionMacro("The weight of sensor group '" << groupName << "' must be finite and >= 0, not " << weight
+                                                     << ".");
+  }
+  m_GroupWeights[groupName] = weight;
+  this->Modified();
+}
+
+template <typename TImage, typename TSegmentation>
+double
+SMSMRegistrationFilter<TImage, TSegmentation>::GetGroupWeight(const std::string & groupName) const
+{
+  const auto it = m_GroupWeights.find(groupName);
+  return it == m_GroupWeights.end() ? 1.0 : it->second;
+}
+
+template <typename TImage, typename TSegmentation>
+void
+SMSMRegistrationFilter<TImage, TSegmentation>::ClearGroupWeights()
+{
+  m_GroupWeights.clear();
+  this->Modified();
+}
+
+template <typename TImage, typename TSegmentation>
+void
+SMSMRegistrationFilter<TImage, TSegmentation>::SetTorsionFrame(TorsionFrameType frame)
+{
+  if (!m_TorsionFrameSet || m_TorsionFrame != frame)
+  {
+    m_TorsionFrame = frame;
+    m_TorsionFrameSet = true;
+    this->Modified();
+  }
+}
+
+template <typename TImage, typename TSegmentation>
+auto
+SMSMRegistrationFilter<TImage, TSegmentation>::GetTorsionFrame() const -> TorsionFrameType
+{
+  if (m_TorsionFrameSet)
+  {
+    return m_TorsionFrame;
+  }
+  const ModelType * model = dynamic_cast<const ModelType *>(this->ProcessObject::GetInput("Model"));
+  return model != nullptr ? model->GetTorsionFrame() : TorsionFrameType::Model;
+}
+
+template <typename TImage, typename TSegmentation>
+void
+SMSMRegistrationFilter<TImage, TSegmentation>::UseModelTorsionFrame()
+{
+  if (m_TorsionFrameSet)
+  {
+    m_TorsionFrameSet = false;
+    this->Modified();
+  }
+}
+
+template <typename TImage, typename TSegmentation>
+void
+SMSMRegistrationFilter<TImage, TSegmentation>::GenerateOutputInformation()
+{
+  // The default would copy the information of the primary input (a model) to the image output.
+  const ImageType *  image = this->GetImage();
+  SegmentationType * segmentation = this->GetSegmentation();
+  if (image == nullptr || segmentation == nullptr)
+  {
+    return;
+  }
+  segmentation->SetLargestPossibleRegion(image->GetLargestPossibleRegion());
+  segmentation->SetSpacing(image->GetSpacing());
+  segmentation->SetOrigin(image->GetOrigin());
+  segmentation->SetDirection(image->GetDirection());
+}
+
+template <typename TImage, typename TSegmentation>
+void
+SMSMRegistrationFilter<TImage, TSegmentation>::GenerateInputRequestedRegion()
+{
+  Superclass::GenerateInputRequestedRegion();
+  if (auto * image = const_cast<ImageType *>(this->GetImage()))
+  {
+    image->SetRequestedRegionToLargestPossibleRegion();
+  }
+}
+
+template <typename TImage, typename TSegmentation>
+void
+SMSMRegistrationFilter<TImage, TSegmentation>::EnlargeOutputRequestedRegion(DataObject * output)
+{
+  Superclass::EnlargeOutputRequestedRegion(output);
+  output->SetRequestedRegionToLargestPossibleRegion();
+}
+
+template <typename TImage, typename TSegmentation>
+void
+SMSMRegistrationFilter<TImage, TSegmentation>::Warn(const std::string & message)
+{
+  m_Warnings += message + "\n";
+  itkWarningMacro(<< message);
+}
+
+template <typename TImage, typename TSegmentation>
+void
+SMSMRegistrationFilter<TImage, TSegmentation>::ComputeFeatures(const ImageType *                image,
+                                                               const std::vector<SMSMVector3> & positions,
+                                                               SMSMImageFeatures &              features)
+{
+  using RegionType = typename ImageType::RegionType;
+  const RegionType imageRegion = image->GetBufferedRegion();
+  double lower[3] = { NumericTraits<double>::max(), NumericTraits<double>::max(), NumericTraits<double>::max() };
+  double upper[3] = { -NumericTraits<double>::max(), -NumericTraits<double>::max(), -NumericTraits<double>::max() };
+  for (const SMSMVector3 & p : positions)
+  {
+    for (unsigned int a = 0; a < 3; ++a)
+    {
+      lower[a] = std::min(lower[a], p[a]);
+      upper[a] = std::max(upper[a], p[a]);
+    }
+  }
+  const double diagonal = std::hypot(upper[0] - lower[0], upper[1] - lower[1], upper[2] - lower[2]);
+  double       margin = m_FeatureMargin;
+  if (!(margin > 0.0))
+  {
+    const double travel = std::min(m_EffectiveMaximumStepLength * m_MaximumNumberOfIterations, 0.25 * diagonal + 5.0);
+    margin = m_ContourSearchDistance + m_IntensitySensorRadius + 3.0 * m_GradientSigma + travel;
+  }
+  IndexValueType low[3];
+  IndexValueType high[3];
+  for (unsigned int a = 0; a < 3; ++a)
+  {
+    low[a] = NumericTraits<IndexValueType>::max();
+    high[a] = NumericTraits<IndexValueType>::NonpositiveMin();
+  }
+  for (unsigned int corner = 0; corner < 8; ++corner)
+  {
+    PointType p;
+    for (unsigned int a = 0; a < 3; ++a)
+    {
+      p[a] = ((corner >> a) & 1u) ? upper[a] + margin : lower[a] - margin;
+    }
+    const ContinuousIndex<double, 3> q = image->template TransformPhysicalPointToContinuousIndex<double, double>(p);
+    for (unsigned int a = 0; a < 3; ++a)
+    {
+      // Clamp before converting: a model far outside must not overflow the index type.
+      const double lo = std::clamp(std::floor(q[a]) - 1.0, -1e15, 1e15);
+      const double hi = std::clamp(std::ceil(q[a]) + 1.0, -1e15, 1e15);
+      low[a] = std::min(low[a], static_cast<IndexValueType>(lo));
+      high[a] = std::max(high[a], static_cast<IndexValueType>(hi));
+    }
+  }
+  typename RegionType::IndexType index;
+  typename RegionType::SizeType  size;
+  bool                           empty = false;
+  for (unsigned int a = 0; a < 3; ++a)
+  {
+    const IndexValueType first = std::max(low[a], imageRegion.GetIndex(a));
+    const IndexValueType last =
+      std::min(high[a], imageRegion.GetIndex(a) + static_cast<IndexValueType>(imageRegion.GetSize(a)) - 1);
+    if (last < first)
+    {
+      empty = true;
+      index[a] = imageRegion.GetIndex(a);
+      size[a] = 0;
+    }
+    else
+    {
+      index[a] = first;
+      size[a] = static_cast<SizeValueType>(last - first + 1);
+    }
+  }
+  SMSMMatrix3  physicalToIndex;
+  const auto & inverseDirection = image->GetInverseDirection();
+  const auto & spacing = image->GetSpacing();
+  for (unsigned int r = 0; r < 3; ++r)
+  {
+    for (unsigned int c = 0; c < 3; ++c)
+    {
+      physicalToIndex[3 * r + c] = inverseDirection[r][c] / spacing[r];
+    }
+  }
+  if (empty)
+  {
+    features.Compute({}, { { 0, 0, 0 } }, { 0, 0, 0 }, { spacing[0], spacing[1], spacing[2] }, physicalToIndex, 0.0);
+    return;
+  }
+  RegionType         crop(index, size);
+  std::vector<float> block;
+  block.reserve(crop.GetNumberOfPixels());
+  for (ImageRegionConstIterator<ImageType> it(image, crop); !it.IsAtEnd(); ++it)
+  {
+    block.push_back(static_cast<float>(it.Get()));
+  }
+  PointType origin;
+  image->TransformIndexToPhysicalPoint(index, origin);
+  this->GetMultiThreader()->SetNumberOfWorkUnits(this->GetNumberOfWorkUnits());
+  features.Compute(std::move(block),
+                   { { size[0], size[1], size[2] } },
+                   { origin[0], origin[1], origin[2] },
+                   { spacing[0], spacing[1], spacing[2] },
+                   physicalToIndex,
+                   m_GradientSigma,
+                   this->GetMultiThreader());
+}
+
+template <typename TImage, typename TSegmentation>
+void
+SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
+{
+  const auto        start = std::chrono::steady_clock::now();
+  const ModelType * input = this->GetModel();
+  const ImageType * image = this->GetImage();
+  if (input == nullptr || image == nullptr)
+  {
+    itkExceptionMacro("Both a model (SetModel) and an image (SetImage) are needed.");
+  }
+  m_Warnings.clear();
+  m_Converged = false;
+  m_NumberOfIterationsRun = 0;
+  m_CurrentIteration = 0;
+  m_ClampedMassSteps = 0;
+  m_LastMaximumDisplacement = 0.0;
+  m_SpringEnergy = m_TorsionEnergy = m_IntensityEnergy = m_ContourEnergy = m_KineticEnergy = 0.0;
+  m_ActiveContourSensors = m_ActiveIntensitySensors = 0;
+  if (input->GetNumberOfMasses() == 0)
+  {
+    itkExceptionMacro("The model has no masses; generate a model first.");
+  }
+  if (input->GetNumberOfFaces() == 0)
+  {
+    itkExceptionMacro("The model has no faces: the segmentation is the volume inside the model's surface, so the "
+                      "model needs a surface sensor group with faces.");
+  }
+  try
+  {
+    input->Validate();
+  }
+  catch (const ExceptionObject & e)
+  {
+    itkExceptionMacro("The model is not valid: " << e.GetDescription());
+  }
+  const auto & spacing = image->GetSpacing();
+  const double minimumSpacing = std::min(spacing[0], std::min(spacing[1], spacing[2]));
+  m_EffectiveMaximumStepLength = m_MaximumStepLength > 0.0 ? m_MaximumStepLength : 0.5 * minimumSpacing;
+
+  // Placement.
+  std::vector<SMSMVector3> positions =
+    SMSMPlaceModel(*input, m_InitialTransform.GetPointer(), m_ModelLandmarks, m_ImageLandmarks);
+  m_InitialPositions.resize(positions.size());
+  for (std::size_t i = 0; i < positions.size(); ++i)
+  {
+    m_InitialPositions[i] = PointType(positions[i].data());
+  }
+
+  // Sensor weights per mass.
+  std::vector<double> groupWeight(input->GetNumberOfGroups(), 1.0);
+  for (const auto & entry : m_GroupWeights)
+  {
+    groupWeight[input->FindGroup(entry.first)] = entry.second;
+  }
+  std::vector<double> sensorWeights(input->GetNumberOfMasses());
+  SizeValueType       contourSensors = 0;
+  for (std::size_t i = 0; i < sensorWeights.size(); ++i)
+  {
+    const ModelType::Mass & mass = input->GetMasses()[i];
+    const bool              contour = mass.sensorKind == StableMassSpringModelEnums::SensorKind::Contour;
+    contourSensors += contour ? 1 : 0;
+    sensorWeights[i] = (contour ? m_ContourSensorWeight : m_IntensitySensorWeight) * groupWeight[mass.group];
+  }
+
+  // Image features, once, where the model can reach.
+  SMSMImageFeatures features;
+  const bool        adapt = m_MaximumNumberOfIterations > 0;
+  if (adapt)
+  {
+    const auto featureStart = std::chrono::steady_clock::now();
+    this->ComputeFeatures(image, positions, features);
+    m_FeatureSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - featureStart).count();
+    m_FeatureVoxels = features.GetSize()[0] * features.GetSize()[1] * features.GetSize()[2];
+    if (features.IsEmpty())
+    {
+      this->Warn("The placed model lies entirely outside the image: no sensor sees the image, so the model only "
+                 "relaxes to its rest shape. Check the initial transform or the landmarks.");
+    }
+  }
+  this->UpdateProgress(0.1f);
+
+  SMSMDynamicsEngine::Parameters parameters;
+  parameters.springWeight = m_SpringWeight;
+  parameters.torsionWeight = m_TorsionWeight;
+  parameters.damping = m_Damping;
+  parameters.timeStep = m_TimeStep;
+  parameters.frame = this->GetTorsionFrame();
+  parameters.sizeInvariant = m_SizeInvariant;
+  parameters.maximumStepLength = m_EffectiveMaximumStepLength;
+  parameters.intensitySensorRadius = m_IntensitySensorRadius;
+  parameters.intensitySampleSpacing = std::max(0.5 * m_IntensitySensorRadius, 0.5 * minimumSpacing);
+  parameters.contourSearchDistance = m_ContourSearchDistance;
+  parameters.contourSampleStep = std::min(0.5 * minimumSpacing, std::max(m_ContourSearchDistance / 4.0, 1e-3));
+  m_EffectiveContourThreshold =
+    m_ContourThreshold > 0.0 ? m_ContourThreshold : 0.05 * features.GetGradientMagnitudePercentile99();
+  parameters.contourThreshold = m_EffectiveContourThreshold;
+  parameters.contourExponent = m_ContourExponent;
+  parameters.contourDistancePenalty = m_ContourDistancePenalty;
+
+  SMSMDynamicsEngine engine;
+  engine.Initialize(*input, positions, sensorWeights, parameters, adapt ? &features : nullptr);
+  MultiThreaderBase * threader = this->GetMultiThreader();
+  threader->SetNumberOfWorkUnits(this->GetNumberOfWorkUnits());
+
+  unsigned int  quiet = 0;
+  SizeValueType everActive = 0;
+  for (unsigned int iteration = 1; iteration <= m_MaximumNumberOfIterations; ++iteration)
+  {
+    const SMSMDynamicsEngine::StepResult step = engine.Step(threader);
+    m_CurrentIteration = iteration;
+    m_NumberOfIterationsRun = iteration;
+    m_LastMaximumDisplacement = step.maximumDisplacement;
+    m_SpringEnergy = step.springEnergy;
+    m_TorsionEnergy = step.torsionEnergy;
+    m_IntensityEnergy = step.intensityEnergy;
+    m_ContourEnergy = step.contourEnergy;
+    m_KineticEnergy = step.kineticEnergy;
+    m_ActiveContourSensors = step.activeContourSensors;
+    m_ActiveIntensitySensors = step.activeIntensitySensors;
+    m_ClampedMassSteps += step.clampedMasses;
+    m_ModelRotation = engine.GetModelRotation();
+    everActive += step.activeContourSensors + step.activeIntensitySensors;
+    this->InvokeEvent(IterationEvent());
+    this->UpdateProgress(static_cast<float>(0.1 + 0.8 * iteration / m_MaximumNumberOfIterations));
+    quiet = step.convergenceMeasure < m_ConvergenceTolerance ? quiet + 1 : 0;
+    if (quiet >= m_ConvergenceSteps)
+    {
+      m_Converged = true;
+      break;
+    }
+    if (this->GetAbortGenerateData())
+    {
+      break;
+    }
+  }
+  if (adapt)
+  {
+    if (!m_Converged && !this->GetAbortGenerateData())
+    {
+      std::ostringstream msg;
+      msg << "The adaptation did not converge within " << m_MaximumNumberOfIterations
+          << " iterations (last maximum displacement " << m_LastMaximumDisplacement
+          << " mm); raise the iteration cap or the damping.";
+      this->Warn(msg.str());
+    }
+    const double clampedShare =
+      static_cast<double>(m_ClampedMassSteps) /
+      std::max<double>(1.0, static_cast<double>(m_NumberOfIterationsRun) * input->GetNumberOfMasses());
+    if (clampedShare > 0.25)
+    {
+      std::ostringstream msg;
+      msg << "The step cap (" << m_EffectiveMaximumStepLength << " mm per iteration) limited "
+          << static_cast<int>(100.0 * clampedShare + 0.5)
+          << "% of the mass steps; the time step may be too large or the damping too small.";
+      this->Warn(msg.str());
+    }
+    if (everActive == 0 && !features.IsEmpty() && (m_ContourSensorWeight > 0.0 || m_IntensitySensorWeight > 0.0))
+    {
+      this->Warn("No sensor responded to the image (no edge above the contour threshold, no intensity near the "
+                 "sensors' targets): the model only kept its shape.");
+    }
+  }
+  (void)contourSensors;
+
+  // Output model.
+  ModelType * output = this->GetOutputModel();
+  output->DeepCopy(input);
+  const std::vector<SMSMVector3> & finalPositions = engine.GetPositions();
+  for (std::size_t i = 0; i < finalPositions.size(); ++i)
+  {
+    for (unsigned int a = 0; a < 3; ++a)
+    {
+      if (!std::isfinite(finalPositions[i][a]))
+      {
+        itkExceptionMacro("Mass " << i << " has a non-finite position after the adaptation.");
+      }
+      output->GetMasses()[i].position[a] = finalPositions[i][a];
+    }
+  }
+  // Normals of the deformed surface.
+  const std::vector<ModelType::VectorType> normals = output->ComputeVertexNormals();
+  for (std::size_t i = 0; i < normals.size(); ++i)
+  {
+    if (output->GetMasses()[i].sensorKind == StableMassSpringModelEnums::SensorKind::Contour &&
+        normals[i].GetNorm() > 0.0)
+    {
+      output->GetMasses()[i].normal = normals[i];
+    }
+  }
+  output->Modified();
+  this->UpdateProgress(0.9f);
+
+  // Segmentation on the image's grid.
+  SegmentationType * segmentation = this->GetSegmentation();
+  segmentation->SetRegions(segmentation->GetLargestPossibleRegion());
+  segmentation->Allocate();
+  const typename ImageType::RegionType region = image->GetLargestPossibleRegion();
+  SMSMVoxelGrid                        grid;
+  for (unsigned int a = 0; a < 3; ++a)
+  {
+    grid.size[a] = region.GetSize(a);
+  }
+  PointType origin;
+  image->TransformIndexToPhysicalPoint(region.GetIndex(), origin);
+  grid.origin = { origin[0], origin[1], origin[2] };
+  const auto & inverseDirection = image->GetInverseDirection();
+  for (unsigned int r = 0; r < 3; ++r)
+  {
+    for (unsigned int c = 0; c < 3; ++c)
+    {
+      grid.physicalToIndex[3 * r + c] = inverseDirection[r][c] / spacing[r];
+    }
+  }
+  std::vector<unsigned char> mask;
+  SMSMVoxelizeModel(*output, grid, mask);
+  ImageRegionIterator<SegmentationType> it(segmentation, region);
+  for (std::size_t v = 0; !it.IsAtEnd(); ++it, ++v)
+  {
+    it.Set(static_cast<typename SegmentationType::PixelType>(mask[v]));
+  }
+  m_ElapsedSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  this->UpdateProgress(1.0f);
+}
+
+template <typename TImage, typename TSegmentation>
+void
+SMSMRegistrationFilter<TImage, TSegmentation>::PrintSelf(std::ostream & os, Indent indent) const
+{
+  Superclass::PrintSelf(os, indent);
+  os << indent << "InitialTransform: " << (m_InitialTransform ? m_InitialTransform->GetNameOfClass() : "(none)")
+     << std::endl;
+  os << indent << "Landmarks: " << m_ModelLandmarks.size() << " pairs" << std::endl;
+  os << indent << "GroupWeights:";
+  for (const auto & entry : m_GroupWeights)
+  {
+    os << " " << entry.first << "=" << entry.second;
+  }
+  os << std::endl;
+  os << indent << "SpringWeight: " << m_SpringWeight << std::endl;
+  os << indent << "TorsionWeight: " << m_TorsionWeight << std::endl;
+  os << indent << "IntensitySensorWeight: " << m_IntensitySensorWeight << std::endl;
+  os << indent << "ContourSensorWeight: " << m_ContourSensorWeight << std::endl;
+  os << indent << "Damping: " << m_Damping << std::endl;
+  os << indent << "TimeStep: " << m_TimeStep << std::endl;
+  os << indent << "TorsionFrame: " << (m_TorsionFrameSet ? ToString(m_TorsionFrame) : std::string("(model's)"))
+     << std::endl;
+  os << indent << "SizeInvariant: " << m_SizeInvariant << std::endl;
+  os << indent << "MaximumStepLength: " << m_MaximumStepLength << std::endl;
+  os << indent << "ConvergenceTolerance: " << m_ConvergenceTolerance << std::endl;
+  os << indent << "ConvergenceSteps: " << m_ConvergenceSteps << std::endl;
+  os << indent << "MaximumNumberOfIterations: " << m_MaximumNumberOfIterations << std::endl;
+  os << indent << "IntensitySensorRadius: " << m_IntensitySensorRadius << std::endl;
+  os << indent << "ContourSearchDistance: " << m_ContourSearchDistance << std::endl;
+  os << indent << "GradientSigma: " << m_GradientSigma << std::endl;
+  os << indent << "ContourThreshold: " << m_ContourThreshold << std::endl;
+  os << indent << "ContourExponent: " << m_ContourExponent << std::endl;
+  os << indent << "ContourDistancePenalty: " << m_ContourDistancePenalty << std::endl;
+  os << indent << "FeatureMargin: " << m_FeatureMargin << std::endl;
+  os << indent << "CurrentIteration: " << m_CurrentIteration << std::endl;
+  os << indent << "LastMaximumDisplacement: " << m_LastMaximumDisplacement << std::endl;
+  os << indent << "Energies (spring, torsion, intensity, contour, kinetic): " << m_SpringEnergy << ", "
+     << m_TorsionEnergy << ", " << m_IntensityEnergy << ", " << m_ContourEnergy << ", " << m_KineticEnergy << std::endl;
+  os << indent << "ActiveContourSensors: " << m_ActiveContourSensors << std::endl;
+  os << indent << "ActiveIntensitySensors: " << m_ActiveIntensitySensors << std::endl;
+  os << indent << "NumberOfIterationsRun: " << m_NumberOfIterationsRun << std::endl;
+  os << indent << "Converged: " << m_Converged << std::endl;
+  os << indent << "ElapsedSeconds: " << m_ElapsedSeconds << std::endl;
+  os << indent << "FeatureSeconds: " << m_FeatureSeconds << std::endl;
+  os << indent << "FeatureVoxels: " << m_FeatureVoxels << std::endl;
+  os << indent << "ClampedMassSteps: " << m_ClampedMassSteps << std::endl;
+  os << indent << "EffectiveMaximumStepLength: " << m_EffectiveMaximumStepLength << std::endl;
+  os << indent << "EffectiveContourThreshold: " << m_EffectiveContourThreshold << std::endl;
+  os << indent << "InitialPositions: " << m_InitialPositions.size() << std::endl;
+  os << indent << "ModelRotation: [" << m_ModelRotation[0] << " " << m_ModelRotation[1] << " " << m_ModelRotation[2]
+     << "; " << m_ModelRotation[3] << " " << m_ModelRotation[4] << " " << m_ModelRotation[5] << "; "
+     << m_ModelRotation[6] << " " << m_ModelRotation[7] << " " << m_ModelRotation[8] << "]" << std::endl;
+  os << indent << "Warnings: " << m_Warnings << std::endl;
+}
+
+} // end namespace itk
+
+#endif

@@ -1,0 +1,96 @@
+/*=========================================================================
+ *
+ *  StableMassSpringModels
+ *  Licensed under the Apache License, Version 2.0.
+ *
+ *=========================================================================*/
+#ifndef itkSMSMRigidFit_h
+#define itkSMSMRigidFit_h
+
+// This header deliberately includes no ITK and no Eigen header: its implementation uses Eigen 3.4 and
+// must include it before any ITK header (Debian's ITK bundles an older Eigen).
+#include <array>
+#include <cstddef>
+#include <vector>
+
+namespace itk {
+
+/** A 3-vector and a row-major 3x3 matrix as plain arrays (millimetres for points). */
+using SMSMVector3 = std::array<double, 3>;
+using SMSMMatrix3 = std::array<double, 9>;
+
+/** The rotation R (det R = +1) that maximises trace(R^T H), i.e. the best rotation of a point set onto
+ * another when H = sum_i w_i (y_i - c_y)(x_i - c_x)^T is their cross-covariance (Kabsch; reflections are
+ * fixed by flipping the axis of the smallest singular value). singularValues, when given, receives the
+ * singular values of H in decreasing order. H must be finite; a zero H gives the identity.
+ *
+ * \par References
+ * Kabsch W.: "A solution for the best rotation to relate two sets of vectors", Acta Cryst. A32, 1976.
+ * \ingroup StableMassSpringModels */
+SMSMMatrix3
+SMSMNearestRotation(const SMSMMatrix3 & H, double * singularValues = nullptr);
+
+/** \class SMSMSimilarityTransform
+ * \brief y = scale * R x + translation.
+ * \ingroup StableMassSpringModels */
+struct SMSMSimilarityTransform
+{
+  SMSMMatrix3 rotation{ 1, 0, 0, 0, 1, 0, 0, 0, 1 };
+  double      scale{ 1.0 };
+  SMSMVector3 translation{ 0, 0, 0 };
+
+  SMSMVector3
+  Apply(const SMSMVector3 & x) const
+  {
+    SMSMVector3 y;
+    for (unsigned int r = 0; r < 3; ++r)
+    {
+      y[r] =
+        scale * (rotation[3 * r] * x[0] + rotation[3 * r + 1] * x[1] + rotation[3 * r + 2] * x[2]) + translation[r];
+    }
+    return y;
+  }
+};
+
+/** Least-squares similarity (or rigid motion when estimateScale is false) mapping source[i] onto target[i]
+ * (Umeyama's method, reflections excluded). Throws an itk::ExceptionObject for fewer than 3 pairs, for
+ * different counts, for non-finite coordinates, or when the source points are collinear (the rotation
+ * about their line would be undetermined).
+ *
+ * \par References
+ * Umeyama S.: "Least-squares estimation of transformation parameters between two point patterns",
+ * IEEE TPAMI 13(4), 1991.
+ * \ingroup StableMassSpringModels */
+SMSMSimilarityTransform
+SMSMFitSimilarity(const std::vector<SMSMVector3> & source,
+                  const std::vector<SMSMVector3> & target,
+                  bool                             estimateScale = true);
+
+/** \class SMSMThinPlateSpline
+ * \brief A 3D thin-plate spline (kernel |r|, with an affine part) that interpolates given displacements
+ * at given centres; used for the elastic correction after a landmark similarity fit.
+ *
+ * For coplanar centres the affine part is rank deficient; the minimum-norm solution is used then.
+ * \ingroup StableMassSpringModels */
+class SMSMThinPlateSpline
+{
+public:
+  /** Fits the spline so that Evaluate(centres[i]) == displacements[i]. Throws for different counts or
+   * coincident centres. */
+  void
+  Fit(const std::vector<SMSMVector3> & centres, const std::vector<SMSMVector3> & displacements);
+
+  /** The interpolated displacement at p (zero before Fit()). */
+  SMSMVector3
+  Evaluate(const SMSMVector3 & p) const;
+
+private:
+  std::vector<SMSMVector3> m_Centres;
+  std::vector<SMSMVector3> m_Weights;
+  /** Affine part: displacement = a0 + A p, stored as 4 rows of 3 (a0, then the rows for x, y, z). */
+  std::array<SMSMVector3, 4> m_Affine{};
+};
+
+} // end namespace itk
+
+#endif

@@ -1,0 +1,709 @@
+/*=========================================================================
+ *
+ *  StableMassSpringModels
+ *  Licensed under the Apache License, Version 2.0.
+ *
+ *=========================================================================*/
+#include "itkSMSMDynamicsEngine.h"
+
+#include "itkMacro.h"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <set>
+
+namespace itk {
+
+namespace {
+using V3 = SMSMVector3;
+using M3 = SMSMMatrix3;
+
+inline V3
+Sub(const V3 & a, const V3 & b)
+{
+  return { a[0] - b[0], a[1] - b[1], a[2] - b[2] };
+}
+inline double
+Dot(const V3 & a, const V3 & b)
+{
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+inline V3
+Cross(const V3 & a, const V3 & b)
+{
+  return { a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0] };
+}
+inline void
+AddScaled(V3 & a, const V3 & b, double s)
+{
+  a[0] += s * b[0];
+  a[1] += s * b[1];
+  a[2] += s * b[2];
+}
+inline double
+Norm(const V3 & a)
+{
+  return std::sqrt(Dot(a, a));
+}
+inline V3
+Mul(const M3 & R, const V3 & v)
+{
+  return { R[0] * v[0] + R[1] * v[1] + R[2] * v[2],
+           R[3] * v[0] + R[4] * v[1] + R[5] * v[2],
+           R[6] * v[0] + R[7] * v[1] + R[8] * v[2] };
+}
+inline bool
+Finite(const V3 & a)
+{
+  return std::isfinite(a[0]) && std::isfinite(a[1]) && std::isfinite(a[2]);
+}
+
+void
+Parallel(MultiThreaderBase * threader, std::size_t n, const std::function<void(std::size_t)> & f)
+{
+  // Small problems run serially: the thread pool's overhead would dominate. Either way every item is
+  // computed by the same code into its own slot, so the results do not depend on the choice.
+  if (threader == nullptr || n < 64 || threader->GetNumberOfWorkUnits() < 2)
+  {
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      f(i);
+    }
+    return;
+  }
+  threader->ParallelizeArray(
+    0, n, [&f](SizeValueType i) { f(i); }, nullptr);
+}
+
+void
+BuildRows(std::size_t                                                  n,
+          const std::vector<std::pair<std::uint32_t, std::uint32_t>> & pairs,
+          std::vector<std::size_t> &                                   start,
+          std::vector<std::uint32_t> &                                 list)
+{
+  // pairs: (row, value), appended in ascending value order per row by a stable counting sort.
+  start.assign(n + 1, 0);
+  for (const auto & p : pairs)
+  {
+    ++start[p.first + 1];
+  }
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    start[i + 1] += start[i];
+  }
+  list.assign(pairs.size(), 0);
+  std::vector<std::size_t> fill(start.begin(), start.end() - 1);
+  for (const auto & p : pairs)
+  {
+    list[fill[p.first]++] = p.second;
+  }
+}
+} // namespace
+
+void
+SMSMDynamicsEngine::Initialize(const ModelType &                model,
+                               const std::vector<SMSMVector3> & initialPositions,
+                               const std::vector<double> &      sensorWeights,
+                               const Parameters &               parameters,
+                               const SMSMImageFeatures *        features)
+{
+  const std::size_t n = model.GetNumberOfMasses();
+  if (initialPositions.size() != n || sensorWeights.size() != n)
+  {
+    itkGenericExceptionMacro("SMSMDynamicsEngine: " << n << " masses but " << initialPositions.size()
+                                                    << " initial positions and " << sensorWeights.size()
+                                                    << " sensor weights.");
+  }
+  if (!(parameters.timeStep > 0.0) || !(parameters.maximumStepLength > 0.0) || !(parameters.damping >= 0.0))
+  {
+    itkGenericExceptionMacro("SMSMDynamicsEngine: the time step and the step cap must be positive and the "
+                             "damping non-negative.");
+  }
+  m_Parameters = parameters;
+  m_Features = (features != nullptr && !features->IsEmpty()) ? features : nullptr;
+  m_Rest.resize(n);
+  m_Positions = initialPositions;
+  m_NewPositions = initialPositions;
+  m_Velocities.assign(n, V3{ 0, 0, 0 });
+  m_NewVelocities.assign(n, V3{ 0, 0, 0 });
+  m_Mass.resize(n);
+  m_Fixed.resize(n);
+  m_Kind.resize(n);
+  m_Target.resize(n);
+  m_Tolerance.resize(n);
+  m_Polarity.resize(n);
+  m_StoredNormal.resize(n);
+  m_SensorWeight = sensorWeights;
+  m_TotalMass = 0.0;
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    const ModelType::Mass & mass = model.GetMasses()[i];
+    m_Rest[i] = { mass.position[0], mass.position[1], mass.position[2] };
+    if (!Finite(m_Rest[i]) || !Finite(m_Positions[i]))
+    {
+      itkGenericExceptionMacro("SMSMDynamicsEngine: mass " << i << " has a non-finite position.");
+    }
+    if (!(mass.mass > 0.0) || !std::isfinite(mass.mass))
+    {
+      itkGenericExceptionMacro("SMSMDynamicsEngine: mass " << i << " has mass value " << mass.mass
+                                                           << "; mass values must be positive.");
+    }
+    m_Mass[i] = mass.mass;
+    m_TotalMass += mass.mass;
+    m_Fixed[i] = mass.fixed ? 1 : 0;
+    m_Kind[i] = mass.sensorKind == StableMassSpringModelEnums::SensorKind::Contour ? 1 : 0;
+    m_Target[i] = mass.targetIntensity;
+    m_Tolerance[i] = mass.intensityTolerance > 0.0 ? mass.intensityTolerance : 1.0;
+    m_Polarity[i] = mass.polarity < 0 ? -1.0 : 1.0;
+    m_StoredNormal[i] = { mass.normal[0], mass.normal[1], mass.normal[2] };
+    if (!std::isfinite(m_SensorWeight[i]))
+    {
+      m_SensorWeight[i] = 0.0;
+    }
+  }
+  // Springs and adjacency.
+  m_Springs.clear();
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
+  for (std::size_t s = 0; s < model.GetNumberOfSprings(); ++s)
+  {
+    const ModelType::Spring & spring = model.GetSprings()[s];
+    if (spring.first >= n || spring.second >= n || spring.first == spring.second)
+    {
+      itkGenericExceptionMacro("SMSMDynamicsEngine: spring " << s << " joins masses " << spring.first << " and "
+                                                             << spring.second << " (the model has " << n
+                                                             << " masses); validate the model.");
+    }
+    SpringData d;
+    d.a = spring.first;
+    d.b = spring.second;
+    d.restLength = spring.restLength;
+    d.restDirection = { spring.restDirection[0], spring.restDirection[1], spring.restDirection[2] };
+    d.stiffness = spring.stiffness;
+    const double dn = Norm(d.restDirection);
+    if (!(d.restLength > 0.0) || !std::isfinite(d.restLength) || !(dn > 0.0) || !std::isfinite(dn))
+    {
+      itkGenericExceptionMacro("SMSMDynamicsEngine: spring " << s << " has rest length " << d.restLength
+                                                             << " and a rest direction of length " << dn
+                                                             << "; anchor the model (Anchor()).");
+    }
+    d.restDirection = { d.restDirection[0] / dn, d.restDirection[1] / dn, d.restDirection[2] / dn };
+    m_Springs.push_back(d);
+    pairs.emplace_back(d.a, static_cast<std::uint32_t>(s));
+    pairs.emplace_back(d.b, static_cast<std::uint32_t>(s));
+  }
+  BuildRows(n, pairs, m_SpringStart, m_SpringList);
+  this->ReconstructRestShape();
+  // Rest centroid and radius.
+  m_RestCentroid = { 0, 0, 0 };
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    AddScaled(m_RestCentroid, m_Rest[i], m_Mass[i] / m_TotalMass);
+  }
+  double r2 = 0.0;
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    const V3 d = Sub(m_Rest[i], m_RestCentroid);
+    r2 += m_Mass[i] * Dot(d, d);
+  }
+  m_RestRadius = n > 0 ? std::sqrt(r2 / m_TotalMass) : 0.0;
+  m_SizeFactor = 1.0;
+
+
+  m_Faces.clear();
+  pairs.clear();
+  for (std::size_t f = 0; f < model.GetNumberOfFaces(); ++f)
+  {
+    const ModelType::Face & face = model.GetFaces()[f];
+    if (face.a >= n || face.b >= n || face.c >= n)
+    {
+      itkGenericExceptionMacro("SMSMDynamicsEngine: face " << f << " references a mass that does not exist.");
+    }
+    m_Faces.push_back({ face.a, face.b, face.c });
+    for (std::uint32_t v : { face.a, face.b, face.c })
+    {
+      pairs.emplace_back(v, static_cast<std::uint32_t>(f));
+    }
+  }
+  BuildRows(n, pairs, m_FaceStart, m_FaceList);
+
+  // 1- and 2-ring neighbourhoods for the mass frame.
+  m_RingStart.assign(1, 0);
+  m_RingList.clear();
+  m_RingRestCentroid.assign(n, V3{ 0, 0, 0 });
+  m_RingRegularisation.assign(n, 0.0);
+  m_MassCovariance.assign(n, M3{});
+  m_SpringRotation.assign(m_Springs.size(), M3{ 1, 0, 0, 0, 1, 0, 0, 0, 1 });
+  if (m_Parameters.frame == TorsionFrame::Mass)
+  {
+    auto neighbour = [this](std::size_t i, std::uint32_t s) {
+      return m_Springs[s].a == i ? m_Springs[s].b : m_Springs[s].a;
+    };
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      std::set<std::uint32_t> ring{ static_cast<std::uint32_t>(i) };
+      for (std::size_t k = m_SpringStart[i]; k < m_SpringStart[i + 1]; ++k)
+      {
+        const std::uint32_t j = neighbour(i, m_SpringList[k]);
+        ring.insert(j);
+        for (std::size_t l = m_SpringStart[j]; l < m_SpringStart[j + 1]; ++l)
+        {
+          ring.insert(neighbour(j, m_SpringList[l]));
+        }
+      }
+      double mass = 0.0;
+      V3     c{ 0, 0, 0 };
+      for (std::uint32_t k : ring)
+      {
+        m_RingList.push_back(k);
+        mass += m_Mass[k];
+        AddScaled(c, m_Rest[k], m_Mass[k]);
+      }
+      c = { c[0] / mass, c[1] / mass, c[2] / mass };
+      double spread = 0.0;
+      for (std::uint32_t k : ring)
+      {
+        const V3 d = Sub(m_Rest[k], c);
+        spread += m_Mass[k] * Dot(d, d);
+      }
+      m_RingRestCentroid[i] = c;
+      // Regularisation towards the model rotation: tiny for a well-spread neighbourhood, decisive for
+      // the undetermined rotation of a collinear one.
+      m_RingRegularisation[i] = 0.05 * spread + 1e-12;
+      m_RingStart.push_back(m_RingList.size());
+    }
+  }
+
+  // Sensor sampling patterns.
+  m_IntensityOffsets.clear();
+  const double rho = std::max(0.0, m_Parameters.intensitySensorRadius);
+  const double h = m_Parameters.intensitySampleSpacing > 0.0 ? m_Parameters.intensitySampleSpacing : rho;
+  if (rho > 0.0 && h > 0.0)
+  {
+    const int k = std::min(8, static_cast<int>(std::floor(rho / h + 1e-9)));
+    for (int z = -k; z <= k; ++z)
+    {
+      for (int y = -k; y <= k; ++y)
+      {
+        for (int x = -k; x <= k; ++x)
+        {
+          const V3 o{ x * h, y * h, z * h };
+          if (Dot(o, o) <= rho * rho * (1.0 + 1e-9))
+          {
+            m_IntensityOffsets.push_back(o);
+          }
+        }
+      }
+    }
+  }
+  m_ContourSteps.clear();
+  const double L = std::max(0.0, m_Parameters.contourSearchDistance);
+  const double ds = m_Parameters.contourSampleStep > 0.0 ? m_Parameters.contourSampleStep : std::max(L, 1.0);
+  const int    ks = std::min(400, static_cast<int>(std::floor(L / ds + 1e-9)));
+  for (int k = -ks; k <= ks; ++k)
+  {
+    m_ContourSteps.push_back(k * ds);
+  }
+  m_Results.assign(n, MassResult{});
+  m_ModelRotation = M3{ 1, 0, 0, 0, 1, 0, 0, 0, 1 };
+}
+
+void
+SMSMDynamicsEngine::ReconstructRestShape()
+{
+  // The rest shape is what the springs' rest vectors L_ij d_ij describe. For an anchored model it is the
+  // mass positions (kept exactly); otherwise (e.g. the deformed output of an earlier adaptation) it is the
+  // least-squares solution of X_j - X_i = L_ij d_ij, found by conjugate gradients on the graph Laplacian
+  // starting from the positions, which keeps each connected component's centroid.
+  const std::size_t n = m_Rest.size();
+  double            mismatch = 0.0;
+  double            scale = 0.0;
+  for (const SpringData & s : m_Springs)
+  {
+    const V3 r = Sub(m_Rest[s.b], m_Rest[s.a]);
+    const V3 e{ r[0] - s.restLength * s.restDirection[0],
+                r[1] - s.restLength * s.restDirection[1],
+                r[2] - s.restLength * s.restDirection[2] };
+    mismatch = std::max(mismatch, Norm(e));
+    scale = std::max(scale, s.restLength);
+  }
+  if (!(mismatch > 1e-9 * std::max(scale, 1.0)))
+  {
+    return;
+  }
+  std::vector<double> degree(n, 0.0);
+  std::vector<V3>     b(n, V3{ 0, 0, 0 });
+  for (const SpringData & s : m_Springs)
+  {
+    degree[s.a] += 1.0;
+    degree[s.b] += 1.0;
+    AddScaled(b[s.b], s.restDirection, s.restLength);
+    AddScaled(b[s.a], s.restDirection, -s.restLength);
+  }
+  auto apply = [&](const std::vector<V3> & x, std::vector<V3> & y) {
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      y[i] = { degree[i] * x[i][0], degree[i] * x[i][1], degree[i] * x[i][2] };
+    }
+    for (const SpringData & s : m_Springs)
+    {
+      AddScaled(y[s.a], x[s.b], -1.0);
+      AddScaled(y[s.b], x[s.a], -1.0);
+    }
+  };
+  std::vector<V3> x = m_Rest;
+  std::vector<V3> r(n), p(n), q(n);
+  apply(x, q);
+  double rr = 0.0;
+  double bb = 0.0;
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    r[i] = Sub(b[i], q[i]);
+    p[i] = r[i];
+    rr += Dot(r[i], r[i]);
+    bb += Dot(b[i], b[i]);
+  }
+  for (unsigned int iteration = 0; iteration < 10 * n + 100 && rr > 1e-28 * std::max(bb, 1e-30); ++iteration)
+  {
+    apply(p, q);
+    double pq = 0.0;
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      pq += Dot(p[i], q[i]);
+    }
+    if (!(pq > 0.0))
+    {
+      break;
+    }
+    const double alpha = rr / pq;
+    double       next = 0.0;
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      AddScaled(x[i], p[i], alpha);
+      AddScaled(r[i], q[i], -alpha);
+      next += Dot(r[i], r[i]);
+    }
+    const double beta = next / rr;
+    rr = next;
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      p[i] = { r[i][0] + beta * p[i][0], r[i][1] + beta * p[i][1], r[i][2] + beta * p[i][2] };
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    if (Finite(x[i]))
+    {
+      m_Rest[i] = x[i];
+    }
+  }
+}
+
+void
+SMSMDynamicsEngine::ComputeFrames(MultiThreaderBase * threader)
+{
+  const std::size_t n = m_Positions.size();
+  V3                c{ 0, 0, 0 };
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    AddScaled(c, m_Positions[i], m_Mass[i] / m_TotalMass);
+  }
+  if (m_Parameters.sizeInvariant && m_RestRadius > 0.0)
+  {
+    double r2 = 0.0;
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      const V3 d = Sub(m_Positions[i], c);
+      r2 += m_Mass[i] * Dot(d, d);
+    }
+    m_SizeFactor = std::sqrt(r2 / m_TotalMass) / m_RestRadius;
+    if (!(m_SizeFactor > 1e-6) || !std::isfinite(m_SizeFactor))
+    {
+      m_SizeFactor = 1.0;
+    }
+  }
+  else
+  {
+    m_SizeFactor = 1.0;
+  }
+  if (m_Parameters.frame == TorsionFrame::World || m_Parameters.torsionWeight == 0.0)
+  {
+    m_ModelRotation = M3{ 1, 0, 0, 0, 1, 0, 0, 0, 1 };
+    return;
+  }
+  M3 H{};
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    const V3     y = Sub(m_Positions[i], c);
+    const V3     x = Sub(m_Rest[i], m_RestCentroid);
+    const double m = m_Mass[i];
+    for (unsigned int r = 0; r < 3; ++r)
+    {
+      for (unsigned int q = 0; q < 3; ++q)
+      {
+        H[3 * r + q] += m * y[r] * x[q];
+      }
+    }
+  }
+  m_ModelRotation = SMSMNearestRotation(H);
+  if (m_Parameters.frame != TorsionFrame::Mass)
+  {
+    return;
+  }
+  Parallel(threader, n, [this](std::size_t i) {
+    double mass = 0.0;
+    V3     ci{ 0, 0, 0 };
+    for (std::size_t k = m_RingStart[i]; k < m_RingStart[i + 1]; ++k)
+    {
+      const std::uint32_t j = m_RingList[k];
+      mass += m_Mass[j];
+      AddScaled(ci, m_Positions[j], m_Mass[j]);
+    }
+    ci = { ci[0] / mass, ci[1] / mass, ci[2] / mass };
+    M3 Hi{};
+    for (std::size_t k = m_RingStart[i]; k < m_RingStart[i + 1]; ++k)
+    {
+      const std::uint32_t j = m_RingList[k];
+      const V3            y = Sub(m_Positions[j], ci);
+      const V3            x = Sub(m_Rest[j], m_RingRestCentroid[i]);
+      for (unsigned int r = 0; r < 3; ++r)
+      {
+        for (unsigned int q = 0; q < 3; ++q)
+        {
+          Hi[3 * r + q] += m_Mass[j] * y[r] * x[q];
+        }
+      }
+    }
+    for (unsigned int e = 0; e < 9; ++e)
+    {
+      Hi[e] += m_RingRegularisation[i] * m_ModelRotation[e];
+    }
+    m_MassCovariance[i] = Hi;
+  });
+  Parallel(threader, m_Springs.size(), [this](std::size_t s) {
+    const M3 & Ha = m_MassCovariance[m_Springs[s].a];
+    const M3 & Hb = m_MassCovariance[m_Springs[s].b];
+    M3         H2;
+    for (unsigned int e = 0; e < 9; ++e)
+    {
+      H2[e] = Ha[e] + Hb[e];
+    }
+    m_SpringRotation[s] = SMSMNearestRotation(H2);
+  });
+}
+
+void
+SMSMDynamicsEngine::ComputeMass(std::size_t i)
+{
+  MassResult & result = m_Results[i];
+  result = MassResult{};
+  result.finite = 1;
+  const V3 & x = m_Positions[i];
+  if (m_Fixed[i])
+  {
+    m_NewPositions[i] = x;
+    m_NewVelocities[i] = V3{ 0, 0, 0 };
+    return;
+  }
+  const Parameters & P = m_Parameters;
+  const double       s = m_SizeFactor;
+  V3                 f{ 0, 0, 0 };
+  // Springs and torsion, in ascending spring order.
+  for (std::size_t k = m_SpringStart[i]; k < m_SpringStart[i + 1]; ++k)
+  {
+    const std::uint32_t si = m_SpringList[k];
+    const SpringData &  spring = m_Springs[si];
+    const double        sign = spring.a == i ? 1.0 : -1.0; // +1: this mass is the first end
+    const M3 &          R = P.frame == TorsionFrame::Mass ? m_SpringRotation[si] : m_ModelRotation;
+    const V3            t = Mul(R, spring.restDirection);
+    const V3            r = Sub(m_Positions[spring.b], m_Positions[spring.a]);
+    const double        l = Norm(r);
+    const V3            u = l > 1e-12 ? V3{ r[0] / l, r[1] / l, r[2] / l } : t;
+    const double        L = s * spring.restLength;
+    const double        ks = P.springWeight * spring.stiffness;
+    // Spring force on the first end: ks (l - L) u.
+    AddScaled(f, u, sign * ks * (l - L));
+    // Torsion force on the second end: w_t theta L p (opposite on the first).
+    if (P.torsionWeight != 0.0)
+    {
+      const double cosine = std::clamp(Dot(u, t), -1.0, 1.0);
+      const double theta = std::acos(cosine);
+      V3           p{ t[0] - cosine * u[0], t[1] - cosine * u[1], t[2] - cosine * u[2] };
+      const double pn = Norm(p);
+      if (pn > 1e-12)
+      {
+        AddScaled(f, p, -sign * P.torsionWeight * theta * L / pn);
+      }
+      if (sign > 0.0)
+      {
+        result.energy[1] += 0.5 * P.torsionWeight * theta * theta * L * L;
+      }
+    }
+    if (sign > 0.0)
+    {
+      result.energy[0] += 0.5 * ks * (l - L) * (l - L);
+    }
+  }
+  // Sensors.
+  const double w = m_SensorWeight[i];
+  if (m_Features != nullptr && w != 0.0)
+  {
+    if (m_Kind[i] == 0)
+    {
+      double       sumPhi = 0.0;
+      V3           acc{ 0, 0, 0 };
+      const double inv2s2 = 0.5 / (m_Tolerance[i] * m_Tolerance[i]);
+      for (const V3 & o : m_IntensityOffsets)
+      {
+        double value;
+        if (m_Features->SampleIntensity(V3{ x[0] + o[0], x[1] + o[1], x[2] + o[2] }, value))
+        {
+          const double d = value - m_Target[i];
+          const double phi = std::exp(-d * d * inv2s2);
+          sumPhi += phi;
+          AddScaled(acc, o, phi);
+        }
+      }
+      if (sumPhi > 1e-3)
+      {
+        const V3 delta{ acc[0] / sumPhi, acc[1] / sumPhi, acc[2] / sumPhi };
+        AddScaled(f, delta, w);
+        result.energy[2] = 0.5 * w * Dot(delta, delta);
+        result.intensityActive = 1;
+      }
+    }
+    else if (!m_ContourSteps.empty())
+    {
+      V3 n{ 0, 0, 0 };
+      for (std::size_t k = m_FaceStart[i]; k < m_FaceStart[i + 1]; ++k)
+      {
+        const auto & face = m_Faces[m_FaceList[k]];
+        const V3     c =
+          Cross(Sub(m_Positions[face[1]], m_Positions[face[0]]), Sub(m_Positions[face[2]], m_Positions[face[0]]));
+        AddScaled(n, c, 1.0);
+      }
+      double nn = Norm(n);
+      if (!(nn > 0.0))
+      {
+        // Not on a face: the stored normal, turned with the model.
+        n = Mul(m_ModelRotation, m_StoredNormal[i]);
+        nn = Norm(n);
+      }
+      if (nn > 0.0)
+      {
+        n = { n[0] / nn, n[1] / nn, n[2] / nn };
+        const double      Ls = std::max(P.contourSearchDistance, 1e-12);
+        const std::size_t K = m_ContourSteps.size();
+        double            best = P.contourThreshold;
+        std::size_t       bestK = K;
+        double            scores[801];
+        for (std::size_t k = 0; k < K; ++k)
+        {
+          const double sk = m_ContourSteps[k];
+          V3           g;
+          scores[k] = -1.0;
+          if (!m_Features->SampleGradient(V3{ x[0] + sk * n[0], x[1] + sk * n[1], x[2] + sk * n[2] }, g))
+          {
+            continue;
+          }
+          const double gm = Norm(g);
+          double       score = 0.0;
+          if (gm > 0.0)
+          {
+            const double align = -m_Polarity[i] * Dot(g, n) / gm;
+            if (align > 0.0)
+            {
+              score = gm * std::pow(align, P.contourExponent) / (1.0 + P.contourDistancePenalty * std::abs(sk) / Ls);
+            }
+          }
+          scores[k] = score;
+          if (score > best)
+          {
+            best = score;
+            bestK = k;
+          }
+        }
+        if (bestK < K)
+        {
+          double target = m_ContourSteps[bestK];
+          if (bestK > 0 && bestK + 1 < K && scores[bestK - 1] >= 0.0 && scores[bestK + 1] >= 0.0)
+          {
+            const double denominator = scores[bestK - 1] - 2.0 * scores[bestK] + scores[bestK + 1];
+            if (denominator < 0.0)
+            {
+              const double delta = std::clamp(0.5 * (scores[bestK - 1] - scores[bestK + 1]) / denominator, -0.5, 0.5);
+              target += delta * (m_ContourSteps[1] - m_ContourSteps[0]);
+            }
+          }
+          AddScaled(f, n, w * target);
+          result.energy[3] = 0.5 * w * target * target;
+          result.contourActive = 1;
+        }
+      }
+    }
+  }
+  // Damping and semi-implicit Euler with the step cap.
+  const V3 & v = m_Velocities[i];
+  AddScaled(f, v, -P.damping * m_Mass[i]);
+  const double dt = P.timeStep;
+  V3           vn{ v[0] + dt * f[0] / m_Mass[i], v[1] + dt * f[1] / m_Mass[i], v[2] + dt * f[2] / m_Mass[i] };
+  V3           dx{ dt * vn[0], dt * vn[1], dt * vn[2] };
+  const double step = Norm(dx);
+  if (!std::isfinite(step) || !Finite(f))
+  {
+    result.finite = 0;
+    m_NewPositions[i] = x;
+    m_NewVelocities[i] = V3{ 0, 0, 0 };
+    return;
+  }
+  if (step > P.maximumStepLength)
+  {
+    const double scale = P.maximumStepLength / step;
+    dx = { dx[0] * scale, dx[1] * scale, dx[2] * scale };
+    vn = { dx[0] / dt, dx[1] / dt, dx[2] / dt };
+    result.clamped = 1;
+  }
+  m_NewPositions[i] = { x[0] + dx[0], x[1] + dx[1], x[2] + dx[2] };
+  m_NewVelocities[i] = vn;
+  result.displacement = std::min(step, P.maximumStepLength);
+  // Drift a net force would cause per step at its damped terminal velocity (guards against declaring
+  // convergence while masses are still accelerating from rest).
+  const double force =
+    Norm(Sub(f, V3{ -P.damping * m_Mass[i] * v[0], -P.damping * m_Mass[i] * v[1], -P.damping * m_Mass[i] * v[2] }));
+  result.drift = dt * force / (m_Mass[i] * std::max(P.damping, 1.0 / (5.0 * dt)));
+}
+
+SMSMDynamicsEngine::StepResult
+SMSMDynamicsEngine::Step(MultiThreaderBase * threader)
+{
+  this->ComputeFrames(threader);
+  const std::size_t n = m_Positions.size();
+  Parallel(threader, n, [this](std::size_t i) { this->ComputeMass(i); });
+  StepResult result;
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    const MassResult & r = m_Results[i];
+    if (!r.finite)
+    {
+      itkGenericExceptionMacro("The adaptation produced a non-finite force or position at mass "
+                               << i
+                               << "; the model stays at its last finite state. Check the model (Validate()) "
+                                  "and the image for non-finite values.");
+    }
+    result.maximumDisplacement = std::max(result.maximumDisplacement, r.displacement);
+    result.convergenceMeasure = std::max(result.convergenceMeasure, std::max(r.displacement, r.drift));
+    result.clampedMasses += r.clamped;
+    result.activeContourSensors += r.contourActive;
+    result.activeIntensitySensors += r.intensityActive;
+    result.springEnergy += r.energy[0];
+    result.torsionEnergy += r.energy[1];
+    result.intensityEnergy += r.energy[2];
+    result.contourEnergy += r.energy[3];
+    result.kineticEnergy += 0.5 * m_Mass[i] * Dot(m_NewVelocities[i], m_NewVelocities[i]);
+  }
+  std::swap(m_Positions, m_NewPositions);
+  std::swap(m_Velocities, m_NewVelocities);
+  return result;
+}
+
+} // end namespace itk

@@ -1,0 +1,105 @@
+/*=========================================================================
+ *
+ *  StableMassSpringModels
+ *  Licensed under the Apache License, Version 2.0.
+ *
+ *=========================================================================*/
+#include "itkSMSMModelPlacement.h"
+
+#include "itkMacro.h"
+
+#include <cmath>
+
+namespace itk {
+
+std::vector<SMSMVector3>
+SMSMPlaceModel(const StableMassSpringModel &         model,
+               const Transform<double, 3, 3> *       transform,
+               const std::vector<Point<double, 3>> & modelLandmarks,
+               const std::vector<Point<double, 3>> & imageLandmarks,
+               SMSMSimilarityTransform *             fittedSimilarity)
+{
+  auto apply = [transform](const Point<double, 3> & p) -> SMSMVector3 {
+    const Point<double, 3> q = transform != nullptr ? transform->TransformPoint(p) : p;
+    return { q[0], q[1], q[2] };
+  };
+  std::vector<SMSMVector3> positions(model.GetNumberOfMasses());
+  for (std::size_t i = 0; i < positions.size(); ++i)
+  {
+    positions[i] = apply(model.GetMasses()[i].position);
+  }
+  if (modelLandmarks.size() != imageLandmarks.size())
+  {
+    itkGenericExceptionMacro("Cannot place the model: " << modelLandmarks.size() << " model landmarks but "
+                                                        << imageLandmarks.size()
+                                                        << " image landmarks; give them in corresponding pairs.");
+  }
+  if (!modelLandmarks.empty())
+  {
+    if (modelLandmarks.size() < 4)
+    {
+      itkGenericExceptionMacro("Cannot place the model from " << modelLandmarks.size()
+                                                              << " landmark pairs: at least 4 pairs are needed "
+                                                                 "(a similarity plus an elastic correction).");
+    }
+    std::vector<SMSMVector3> source(modelLandmarks.size());
+    std::vector<SMSMVector3> target(imageLandmarks.size());
+    for (std::size_t i = 0; i < source.size(); ++i)
+    {
+      source[i] = apply(modelLandmarks[i]);
+      target[i] = { imageLandmarks[i][0], imageLandmarks[i][1], imageLandmarks[i][2] };
+    }
+    SMSMSimilarityTransform similarity;
+    try
+    {
+      similarity = SMSMFitSimilarity(source, target, true);
+    }
+    catch (const ExceptionObject & e)
+    {
+      itkGenericExceptionMacro("Cannot place the model from the landmarks: " << e.GetDescription());
+    }
+    if (fittedSimilarity != nullptr)
+    {
+      *fittedSimilarity = similarity;
+    }
+    std::vector<SMSMVector3> centres(source.size());
+    std::vector<SMSMVector3> residuals(source.size());
+    double                   largest = 0.0;
+    for (std::size_t i = 0; i < source.size(); ++i)
+    {
+      centres[i] = similarity.Apply(source[i]);
+      for (unsigned int c = 0; c < 3; ++c)
+      {
+        residuals[i][c] = target[i][c] - centres[i][c];
+        largest = std::max(largest, std::abs(residuals[i][c]));
+      }
+    }
+    SMSMThinPlateSpline spline;
+    const bool          elastic = largest > 1e-9;
+    if (elastic)
+    {
+      spline.Fit(centres, residuals);
+    }
+    for (SMSMVector3 & p : positions)
+    {
+      p = similarity.Apply(p);
+      if (elastic)
+      {
+        const SMSMVector3 d = spline.Evaluate(p);
+        p = { p[0] + d[0], p[1] + d[1], p[2] + d[2] };
+      }
+    }
+  }
+  for (std::size_t i = 0; i < positions.size(); ++i)
+  {
+    if (!std::isfinite(positions[i][0]) || !std::isfinite(positions[i][1]) || !std::isfinite(positions[i][2]))
+    {
+      itkGenericExceptionMacro("Cannot place the model: mass " << i
+                                                               << " maps to a non-finite position; check the "
+                                                                  "initial transform and the landmarks.");
+    }
+  }
+  return positions;
+}
+
+} // end namespace itk
