@@ -29,13 +29,15 @@ itk_module(StableMassSpringModels
     ITKTransform
     ITKDistanceMap
     ITKImageFilterBase
+    ITKConnectedComponents
+    ITKStatistics
+    ITKImageLabel
+    ITKIOPNG
   TEST_DEPENDS
     ITKTestKernel
-    ITKIOPNG
     ITKDeformableMesh
     ITKLevelSets
     ITKMesh
-    ITKConnectedComponents
   EXCLUDE_FROM_DEFAULT
   DESCRIPTION "${_smsm_description}"
 )
