@@ -155,11 +155,11 @@ public:
   itkSetEnumMacro(TorsionFrame, TorsionFrame);
   itkGetEnumMacro(TorsionFrame, TorsionFrame);
 
-  /** Names of the object and inner groups (the surface group is named ObjectName + "-surface"). */
-  itkSetStringMacro(ObjectName);
-  itkGetStringMacro(ObjectName);
-  itkSetStringMacro(InnerName);
-  itkGetStringMacro(InnerName);
+  /** Names of the object and inner groups (the surface group is named ObjectGroupName + "-surface"). */
+  itkSetStringMacro(ObjectGroupName);
+  itkGetStringMacro(ObjectGroupName);
+  itkSetStringMacro(InnerGroupName);
+  itkGetStringMacro(InnerGroupName);
 
   /** Wall-clock seconds of each step of the last Update(). */
   const StepTimes &
@@ -182,25 +182,25 @@ private:
   void
   RecordParameters(ModelType * model) const;
 
-  double                         m_InputObjectLabel{ 0.0 };
-  InnerRegionEnum                m_InnerRegionMethod{ InnerRegionEnum::None };
-  double                         m_MinimumComponentVolume{ 10.0 };
-  double                         m_SensorSpacing{ 8.0 };
-  double                         m_InnerSensorSpacing{ 0.0 };
-  double                         m_ObjectIntensity{ NumericTraits<double>::quiet_NaN() };
-  double                         m_InnerIntensity{ NumericTraits<double>::quiet_NaN() };
-  double                         m_IntensityTolerance{ 0.0 };
-  bool                           m_GenerateSurface{ true };
-  SizeValueType                  m_SurfaceTargetNumberOfFaces{ 0 };
-  double                         m_SurfaceEdgeLength{ 0.0 };
-  double                         m_SurfaceMaximumEdgeLength{ 0.0 };
-  int                            m_SurfacePolarity{ 0 };
-  double                         m_PruneFactor{ 1.8 };
-  TorsionFrame                   m_TorsionFrame{ TorsionFrame::Model };
-  std::string                    m_ObjectName{ "object" };
-  std::string                    m_InnerName{ "inner" };
-  std::string                    m_Preset{ "none" };
-  StepTimes                      m_StepTimes;
+  double                           m_InputObjectLabel{ 0.0 };
+  InnerRegionEnum                  m_InnerRegionMethod{ InnerRegionEnum::None };
+  double                           m_MinimumComponentVolume{ 10.0 };
+  double                           m_SensorSpacing{ 8.0 };
+  double                           m_InnerSensorSpacing{ 0.0 };
+  double                           m_ObjectIntensity{ NumericTraits<double>::quiet_NaN() };
+  double                           m_InnerIntensity{ NumericTraits<double>::quiet_NaN() };
+  double                           m_IntensityTolerance{ 0.0 };
+  bool                             m_GenerateSurface{ true };
+  SizeValueType                    m_SurfaceTargetNumberOfFaces{ 0 };
+  double                           m_SurfaceEdgeLength{ 0.0 };
+  double                           m_SurfaceMaximumEdgeLength{ 0.0 };
+  int                              m_SurfacePolarity{ 0 };
+  double                           m_PruneFactor{ 1.8 };
+  TorsionFrame                     m_TorsionFrame{ TorsionFrame::Model };
+  std::string                      m_ObjectGroupName{ "object" };
+  std::string                      m_InnerGroupName{ "inner" };
+  std::string                      m_Preset{ "none" };
+  StepTimes                        m_StepTimes;
   typename LabelImageType::Pointer m_Regions;
 };
 

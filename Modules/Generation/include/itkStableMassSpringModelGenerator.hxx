@@ -56,8 +56,8 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::ApplyPreset(cons
     // Left ventricle in perfusion SPECT (paper section 6.1): wall and blood pool volumetric, wall surface.
     m_Preset = "ventricle";
     m_InnerRegionMethod = InnerRegionEnum::Hull;
-    m_ObjectName = "wall";
-    m_InnerName = "blood-pool";
+    m_ObjectGroupName = "wall";
+    m_InnerGroupName = "blood-pool";
     m_SensorSpacing = 9.0;
     m_InnerSensorSpacing = 0.0;
     m_GenerateSurface = true;
@@ -70,8 +70,8 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::ApplyPreset(cons
     // Thyroid cartilage in CT (paper section 6.2): one volumetric group and its surface; thin plates and horns.
     m_Preset = "cartilage";
     m_InnerRegionMethod = InnerRegionEnum::None;
-    m_ObjectName = "cartilage";
-    m_InnerName = "inner";
+    m_ObjectGroupName = "cartilage";
+    m_InnerGroupName = "inner";
     m_SensorSpacing = 4.0;
     m_InnerSensorSpacing = 0.0;
     m_GenerateSurface = true;
@@ -164,11 +164,13 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
     double        givenIntensity;
     double        binaryValue;
   };
-  std::vector<Region> regions{ { MarkingType::ObjectLabel, m_ObjectName, m_SensorSpacing, m_ObjectIntensity, 1.0 } };
+  std::vector<Region> regions{
+    { MarkingType::ObjectLabel, m_ObjectGroupName, m_SensorSpacing, m_ObjectIntensity, 1.0 }
+  };
   if (innerPresent)
   {
     regions.push_back({ MarkingType::InnerLabel,
-                        m_InnerName,
+                        m_InnerGroupName,
                         m_InnerSensorSpacing > 0.0 ? m_InnerSensorSpacing : m_SensorSpacing,
                         m_InnerIntensity,
                         0.0 });
@@ -233,7 +235,7 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
     surface->SetTargetEdgeLength(m_SurfaceEdgeLength > 0.0 ? m_SurfaceEdgeLength : m_SensorSpacing);
     surface->SetMaximumEdgeLength(m_SurfaceMaximumEdgeLength);
     surface->SetPolarity(m_SurfacePolarity);
-    surface->SetGroupName(m_ObjectName + "-surface");
+    surface->SetGroupName(m_ObjectGroupName + "-surface");
     progress->RegisterInternalFilter(surface, 0.25f);
     timed("surface mesh", [&]() { surface->Update(); });
     typename ModelType::Pointer submodel = surface->GetOutput();
@@ -310,8 +312,8 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::PrintSelf(std::o
   os << indent << "SurfacePolarity: " << m_SurfacePolarity << std::endl;
   os << indent << "PruneFactor: " << m_PruneFactor << std::endl;
   os << indent << "TorsionFrame: " << m_TorsionFrame << std::endl;
-  os << indent << "ObjectName: " << m_ObjectName << std::endl;
-  os << indent << "InnerName: " << m_InnerName << std::endl;
+  os << indent << "ObjectGroupName: " << m_ObjectGroupName << std::endl;
+  os << indent << "InnerGroupName: " << m_InnerGroupName << std::endl;
   os << indent << "Regions: " << m_Regions.GetPointer() << std::endl;
 }
 
