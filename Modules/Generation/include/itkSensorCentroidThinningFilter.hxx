@@ -1,0 +1,1027 @@
+/*=========================================================================
+ *
+ *  StableMassSpringModels
+ *  Licensed under the Apache License, Version 2.0.
+ *
+ *=========================================================================*/
+#ifndef itkSensorCentroidThinningFilter_hxx
+#define itkSensorCentroidThinningFilter_hxx
+
+#include "itkSensorCentroidThinningFilter.h"
+
+#include "itkMultiThreaderBase.h"
+#include "itkSMSMPointLocator.h"
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <set>
+#include <sstream>
+#include <unordered_map>
+
+namespace itk {
+
+namespace SensorCentroidThinningDetail {
+inline std::string
+ToText(double value)
+{
+  std::ostringstream os;
+  os << std::setprecision(10) << value;
+  return os.str();
+}
+
+/** Median of the values (the mean of the two middle values for an even count); reorders the values. */
+inline double
+Median(std::vector<double> & values)
+{
+  if (values.empty())
+  {
+    return 0.0;
+  }
+  const std::size_t half = values.size() / 2;
+  std::nth_element(values.begin(), values.begin() + half, values.end());
+  const double upper = values[half];
+  if (values.size() % 2 == 1)
+  {
+    return upper;
+  }
+  const double lower = *std::max_element(values.begin(), values.begin() + half);
+  return 0.5 * (lower + upper);
+}
+
+inline std::size_t
+Find(std::vector<std::size_t> & parent, std::size_t i)
+{
+  while (parent[i] != i)
+  {
+    parent[i] = parent[parent[i]];
+    i = parent[i];
+  }
+  return i;
+}
+
+inline void
+Unite(std::vector<std::size_t> & parent, std::size_t a, std::size_t b)
+{
+  a = Find(parent, a);
+  b = Find(parent, b);
+  if (a != b)
+  {
+    // The smaller index becomes the root: deterministic.
+    if (a < b)
+    {
+      parent[b] = a;
+    }
+    else
+    {
+      parent[a] = b;
+    }
+  }
+}
+/** A uniform grid of cubic cells that points can be added to, for the greedy thinning. */
+class GrowingGrid
+{
+public:
+  using PointType = Point<double, 3>;
+  explicit GrowingGrid(double cellSize)
+      : m_CellSize(cellSize)
+  {}
+  void
+  Clear()
+  {
+    m_Cells.clear();
+  }
+  void
+  Insert(const PointType & p)
+  {
+    m_Cells[CellOf(p)].push_back(p);
+  }
+  /** True when a point is within the radius (<= the cell size) of p. */
+  bool
+  AnyWithin(const PointType & p, double radius) const
+  {
+    const Key    c = CellOf(p);
+    const double r2 = radius * radius;
+    for (std::int64_t dz = -1; dz <= 1; ++dz)
+    {
+      for (std::int64_t dy = -1; dy <= 1; ++dy)
+      {
+        for (std::int64_t dx = -1; dx <= 1; ++dx)
+        {
+          const auto it = m_Cells.find(Key{ c.x + dx, c.y + dy, c.z + dz });
+          if (it == m_Cells.end())
+          {
+            continue;
+          }
+          for (const PointType & q : it->second)
+          {
+            if (p.SquaredEuclideanDistanceTo(q) <= r2)
+            {
+              return true;
+            }
+          }
+        }
+      }
+    }
+    return false;
+  }
+
+private:
+  struct Key
+  {
+    std::int64_t x;
+    std::int64_t y;
+    std::int64_t z;
+    bool
+    operator==(const Key & other) const
+    {
+      return x == other.x && y == other.y && z == other.z;
+    }
+  };
+  struct KeyHash
+  {
+    std::size_t
+    operator()(const Key & k) const
+    {
+      std::uint64_t h = static_cast<std::uint64_t>(k.x) * 0x9E3779B97F4A7C15ULL;
+      h ^= static_cast<std::uint64_t>(k.y) * 0xC2B2AE3D27D4EB4FULL + (h << 6) + (h >> 2);
+      h ^= static_cast<std::uint64_t>(k.z) * 0x165667B19E3779F9ULL + (h << 6) + (h >> 2);
+      return static_cast<std::size_t>(h);
+    }
+  };
+  Key
+  CellOf(const PointType & p) const
+  {
+    return Key{ static_cast<std::int64_t>(std::floor(p[0] / m_CellSize)),
+                static_cast<std::int64_t>(std::floor(p[1] / m_CellSize)),
+                static_cast<std::int64_t>(std::floor(p[2] / m_CellSize)) };
+  }
+  double                                                   m_CellSize;
+  std::unordered_map<Key, std::vector<PointType>, KeyHash> m_Cells;
+};
+} // namespace SensorCentroidThinningDetail
+
+template <typename TLabelImage, typename TIntensityImage>
+SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::SensorCentroidThinningFilter()
+{
+  this->AddRequiredInputName("RegionImage", 0);
+  this->AddOptionalInputName("IntensityImage", 1);
+  this->SetNumberOfRequiredOutputs(1);
+  this->SetNthOutput(0, this->MakeOutput(0));
+}
+
+template <typename TLabelImage, typename TIntensityImage>
+DataObject::Pointer
+SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::MakeOutput(DataObjectPointerArraySizeType)
+{
+  return ModelType::New().GetPointer();
+}
+
+template <typename TLabelImage, typename TIntensityImage>
+auto
+SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::GetOutput() -> ModelType *
+{
+  return itkDynamicCastInDebugMode<ModelType *>(this->ProcessObject::GetOutput(0));
+}
+
+template <typename TLabelImage, typename TIntensityImage>
+auto
+SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::GetOutput() const -> const ModelType *
+{
+  return itkDynamicCastInDebugMode<const ModelType *>(this->ProcessObject::GetOutput(0));
+}
+
+template <typename TLabelImage, typename TIntensityImage>
+void
+SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::VerifyInputsAndParameters() const
+{
+  const LabelImageType * image = this->GetRegionImage();
+  if (image == nullptr)
+  {
+    itkExceptionMacro("No region image: call SetRegionImage() (or SetInput()) first.");
+  }
+  if (!(m_NeighbourhoodRadius > 0.0) || !std::isfinite(m_NeighbourhoodRadius))
+  {
+    itkExceptionMacro("NeighbourhoodRadius is " << m_NeighbourhoodRadius
+                                                << " mm; it must be positive and finite (it sets the sensor "
+                                                   "spacing, e.g. 8 mm).");
+  }
+  const auto region = image->GetBufferedRegion();
+  if (region.GetNumberOfPixels() == 0)
+  {
+    itkExceptionMacro("The region image is empty (size " << region.GetSize() << ").");
+  }
+  const auto spacing = image->GetSpacing();
+  for (unsigned int d = 0; d < ImageDimension; ++d)
+  {
+    if (!(spacing[d] > 0.0) || !std::isfinite(spacing[d]))
+    {
+      itkExceptionMacro("The region image has spacing " << spacing << "; every spacing must be positive.");
+    }
+  }
+  const IntensityImageType * intensity = this->GetIntensityImage();
+  if (intensity != nullptr)
+  {
+    const double tolerance = 1e-6;
+    bool same = intensity->GetLargestPossibleRegion().GetSize() == image->GetLargestPossibleRegion().GetSize() &&
+                intensity->GetLargestPossibleRegion().GetIndex() == image->GetLargestPossibleRegion().GetIndex();
+    for (unsigned int d = 0; d < ImageDimension && same; ++d)
+    {
+      same = std::abs(intensity->GetSpacing()[d] - spacing[d]) <= tolerance * spacing[d] &&
+             std::abs(intensity->GetOrigin()[d] - image->GetOrigin()[d]) <= tolerance * spacing[d];
+      for (unsigned int k = 0; k < ImageDimension && same; ++k)
+      {
+        same = std::abs(intensity->GetDirection()(d, k) - image->GetDirection()(d, k)) <= tolerance;
+      }
+    }
+    if (!same)
+    {
+      itkExceptionMacro("The intensity image is not on the grid of the region image (region image: region "
+                        << image->GetLargestPossibleRegion() << " spacing " << spacing << " origin "
+                        << image->GetOrigin() << " direction " << image->GetDirection() << "; intensity image: region "
+                        << intensity->GetLargestPossibleRegion() << " spacing " << intensity->GetSpacing() << " origin "
+                        << intensity->GetOrigin() << " direction " << intensity->GetDirection()
+                        << "). Resample it onto the region image's grid first.");
+    }
+  }
+}
+
+template <typename TLabelImage, typename TIntensityImage>
+void
+SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::ExtractRuns(std::vector<Run> &         runs,
+                                                                        std::vector<std::size_t> & rowStart,
+                                                                        std::size_t &              regionVoxels) const
+{
+  const LabelImageType * image = this->GetRegionImage();
+  const auto             size = image->GetBufferedRegion().GetSize();
+  const auto             nx = static_cast<std::int64_t>(size[0]);
+  const std::size_t      rows = size[1] * size[2];
+  const LabelPixelType * buffer = image->GetBufferPointer();
+  runs.clear();
+  rowStart.assign(rows + 1, 0);
+  regionVoxels = 0;
+  for (std::size_t row = 0; row < rows; ++row)
+  {
+    rowStart[row] = runs.size();
+    const LabelPixelType * line = buffer + row * static_cast<std::size_t>(nx);
+    std::int64_t           x = 0;
+    while (x < nx)
+    {
+      if (line[x] != m_RegionLabel)
+      {
+        ++x;
+        continue;
+      }
+      const std::int64_t begin = x;
+      while (x < nx && line[x] == m_RegionLabel)
+      {
+        ++x;
+      }
+      runs.push_back(Run{ begin, x - 1 });
+      regionVoxels += static_cast<std::size_t>(x - begin);
+    }
+  }
+  rowStart[rows] = runs.size();
+}
+
+template <typename TLabelImage, typename TIntensityImage>
+auto
+SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::Seed(const std::vector<Run> &         runs,
+                                                                 const std::vector<std::size_t> & rowStart,
+                                                                 std::size_t                      regionVoxels) const
+  -> std::vector<PointType>
+{
+  using namespace SensorCentroidThinningDetail;
+  const LabelImageType * image = this->GetRegionImage();
+  const auto             region = image->GetBufferedRegion();
+  const auto             spacing = image->GetSpacing();
+  std::int64_t           n[3];
+  std::int64_t           stride[3];
+  std::int64_t           blocks[3];
+  double                 blockVoxels = 1.0;
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    n[d] = static_cast<std::int64_t>(region.GetSize(d));
+    stride[d] = std::max<std::int64_t>(1, std::llround(m_EffectiveSeedSpacing / spacing[d]));
+    stride[d] = std::min(stride[d], n[d]);
+    blocks[d] = (n[d] + stride[d] - 1) / stride[d];
+    blockVoxels *= static_cast<double>(stride[d]);
+  }
+  const double regionVolume = static_cast<double>(regionVoxels) * spacing[0] * spacing[1] * spacing[2];
+  const auto   refuse = [&](double atLeast) {
+    const double suggestion = 1.25 * std::cbrt(regionVolume / static_cast<double>(m_MaximumNumberOfSeeds));
+    itkExceptionMacro("Seeding region label "
+                      << static_cast<typename NumericTraits<LabelPixelType>::PrintType>(m_RegionLabel)
+                      << " with a seed spacing of " << m_EffectiveSeedSpacing << " mm (blocks of " << stride[0] << "x"
+                      << stride[1] << "x" << stride[2] << " voxels) makes at least " << atLeast
+                      << " seeds, more than MaximumNumberOfSeeds = " << m_MaximumNumberOfSeeds
+                      << ". Use SetSeedSpacing(" << ToText(suggestion) << ") or larger (mm), a larger "
+                      << "NeighbourhoodRadius, or raise MaximumNumberOfSeeds (about 100 MB per million seeds).");
+  };
+  // Every block holds at most blockVoxels region voxels: a lower bound of the seed count, checked before
+  // any seed is stored.
+  if (static_cast<double>(regionVoxels) / blockVoxels > static_cast<double>(m_MaximumNumberOfSeeds))
+  {
+    refuse(std::ceil(static_cast<double>(regionVoxels) / blockVoxels));
+  }
+
+  struct Candidate
+  {
+    double       d2{ 0.0 };
+    std::int64_t x{ -1 };
+    std::int64_t y{ 0 };
+    std::int64_t z{ 0 };
+    std::size_t  run{ 0 };
+  };
+  std::vector<PointType>   seeds;
+  std::vector<std::size_t> seedRuns;
+  std::vector<Candidate>   best(static_cast<std::size_t>(blocks[0]));
+  const auto               start = region.GetIndex();
+  const auto               toPoint = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
+    typename LabelImageType::IndexType index;
+    index[0] = start[0] + x;
+    index[1] = start[1] + y;
+    index[2] = start[2] + z;
+    PointType p;
+    image->TransformIndexToPhysicalPoint(index, p);
+    return p;
+  };
+  const auto blockCentre = [&](unsigned int d, std::int64_t b) {
+    const std::int64_t first = b * stride[d];
+    return static_cast<double>(first) + 0.5 * static_cast<double>(std::min(stride[d], n[d] - first) - 1);
+  };
+  for (std::int64_t bz = 0; bz < blocks[2]; ++bz)
+  {
+    const double cz = blockCentre(2, bz);
+    for (std::int64_t by = 0; by < blocks[1]; ++by)
+    {
+      const double cy = blockCentre(1, by);
+      std::fill(best.begin(), best.end(), Candidate{});
+      for (std::int64_t z = bz * stride[2]; z < std::min(n[2], (bz + 1) * stride[2]); ++z)
+      {
+        for (std::int64_t y = by * stride[1]; y < std::min(n[1], (by + 1) * stride[1]); ++y)
+        {
+          const std::size_t row = static_cast<std::size_t>(y + n[1] * z);
+          const double      dyz =
+            ((y - cy) * spacing[1]) * ((y - cy) * spacing[1]) + ((z - cz) * spacing[2]) * ((z - cz) * spacing[2]);
+          for (std::size_t r = rowStart[row]; r < rowStart[row + 1]; ++r)
+          {
+            for (std::int64_t bx = runs[r].x0 / stride[0]; bx <= runs[r].x1 / stride[0]; ++bx)
+            {
+              const std::int64_t lo = std::max(runs[r].x0, bx * stride[0]);
+              const std::int64_t hi = std::min(runs[r].x1, bx * stride[0] + stride[0] - 1);
+              const double       cx = blockCentre(0, bx);
+              const std::int64_t x = std::min(hi, std::max(lo, static_cast<std::int64_t>(std::ceil(cx - 0.5))));
+              const double       dx = (x - cx) * spacing[0];
+              const double       d2 = dx * dx + dyz;
+              Candidate &        c = best[static_cast<std::size_t>(bx)];
+              if (c.x < 0 || d2 < c.d2)
+              {
+                c = Candidate{ d2, x, y, z, r };
+              }
+            }
+          }
+        }
+      }
+      for (const Candidate & c : best)
+      {
+        if (c.x >= 0)
+        {
+          if (seeds.size() >= m_MaximumNumberOfSeeds)
+          {
+            refuse(static_cast<double>(seeds.size() + 1));
+          }
+          seeds.push_back(toPoint(c.x, c.y, c.z));
+          seedRuns.push_back(c.run);
+        }
+      }
+    }
+  }
+
+  // 26-connected components of the runs (union-find); a component without a seed gets one at its voxel
+  // nearest to its centroid.
+  std::vector<std::size_t> parent(runs.size());
+  std::iota(parent.begin(), parent.end(), std::size_t{ 0 });
+  for (std::int64_t z = 0; z < n[2]; ++z)
+  {
+    for (std::int64_t y = 0; y < n[1]; ++y)
+    {
+      const std::size_t row = static_cast<std::size_t>(y + n[1] * z);
+      // Neighbouring rows scanned before this one: (y-1, z) and (y-1..y+1, z-1).
+      const std::int64_t neighbours[4][2] = { { y - 1, z }, { y - 1, z - 1 }, { y, z - 1 }, { y + 1, z - 1 } };
+      for (const auto & nb : neighbours)
+      {
+        if (nb[0] < 0 || nb[0] >= n[1] || nb[1] < 0)
+        {
+          continue;
+        }
+        const std::size_t other = static_cast<std::size_t>(nb[0] + n[1] * nb[1]);
+        std::size_t       i = rowStart[row];
+        std::size_t       j = rowStart[other];
+        while (i < rowStart[row + 1] && j < rowStart[other + 1])
+        {
+          if (runs[i].x0 <= runs[j].x1 + 1 && runs[j].x0 <= runs[i].x1 + 1)
+          {
+            Unite(parent, i, j);
+          }
+          if (runs[i].x1 < runs[j].x1)
+          {
+            ++i;
+          }
+          else
+          {
+            ++j;
+          }
+        }
+      }
+    }
+  }
+  std::vector<char> seeded(runs.size(), 0);
+  for (const std::size_t r : seedRuns)
+  {
+    seeded[Find(parent, r)] = 1;
+  }
+  struct Component
+  {
+    double    sum[3]{ 0.0, 0.0, 0.0 };
+    double    count{ 0.0 };
+    Candidate best;
+  };
+  std::vector<std::size_t>         rootOfRun(runs.size());
+  std::vector<std::size_t>         rowOfRun(runs.size());
+  std::map<std::size_t, Component> unseeded;
+  for (std::size_t row = 0; row + 1 < rowStart.size(); ++row)
+  {
+    for (std::size_t r = rowStart[row]; r < rowStart[row + 1]; ++r)
+    {
+      rowOfRun[r] = row;
+      rootOfRun[r] = Find(parent, r);
+      if (seeded[rootOfRun[r]])
+      {
+        continue;
+      }
+      Component &  c = unseeded[rootOfRun[r]];
+      const double length = static_cast<double>(runs[r].x1 - runs[r].x0 + 1);
+      c.sum[0] += 0.5 * static_cast<double>(runs[r].x0 + runs[r].x1) * length;
+      c.sum[1] += static_cast<double>(row % static_cast<std::size_t>(n[1])) * length;
+      c.sum[2] += static_cast<double>(row / static_cast<std::size_t>(n[1])) * length;
+      c.count += length;
+    }
+  }
+  if (!unseeded.empty())
+  {
+    for (std::size_t r = 0; r < runs.size(); ++r)
+    {
+      const auto it = unseeded.find(rootOfRun[r]);
+      if (it == unseeded.end())
+      {
+        continue;
+      }
+      Component &        c = it->second;
+      const double       cx = c.sum[0] / c.count;
+      const double       cy = c.sum[1] / c.count;
+      const double       cz = c.sum[2] / c.count;
+      const std::int64_t y = static_cast<std::int64_t>(rowOfRun[r] % static_cast<std::size_t>(n[1]));
+      const std::int64_t z = static_cast<std::int64_t>(rowOfRun[r] / static_cast<std::size_t>(n[1]));
+      const std::int64_t x = std::min(runs[r].x1, std::max(runs[r].x0, static_cast<std::int64_t>(std::ceil(cx - 0.5))));
+      const double       dx = (x - cx) * spacing[0];
+      const double       dy = (y - cy) * spacing[1];
+      const double       dz = (z - cz) * spacing[2];
+      const double       d2 = dx * dx + dy * dy + dz * dz;
+      if (c.best.x < 0 || d2 < c.best.d2)
+      {
+        c.best = Candidate{ d2, x, y, z, r };
+      }
+    }
+    // In the order of the components' first runs (the roots are the smallest run indices).
+    for (const auto & entry : unseeded)
+    {
+      if (seeds.size() >= m_MaximumNumberOfSeeds)
+      {
+        refuse(static_cast<double>(seeds.size() + 1));
+      }
+      seeds.push_back(toPoint(entry.second.best.x, entry.second.best.y, entry.second.best.z));
+    }
+  }
+  return seeds;
+}
+
+template <typename TLabelImage, typename TIntensityImage>
+bool
+SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::IsInRegion(const PointType & p) const
+{
+  const LabelImageType *             image = this->GetRegionImage();
+  typename LabelImageType::IndexType index = image->TransformPhysicalPointToIndex(p);
+  return image->GetBufferedRegion().IsInside(index) && image->GetPixel(index) == m_RegionLabel;
+}
+
+template <typename TLabelImage, typename TIntensityImage>
+bool
+SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::NearestRegionVoxel(const PointType & p,
+                                                                               double            maximumDistance,
+                                                                               PointType &       result) const
+{
+  const LabelImageType * image = this->GetRegionImage();
+  const auto             region = image->GetBufferedRegion();
+  const auto             spacing = image->GetSpacing();
+  const auto             continuous = image->template TransformPhysicalPointToContinuousIndex<double>(p);
+  double                 minimumSpacing = spacing[0];
+  std::int64_t           centre[3];
+  std::int64_t           lower[3];
+  std::int64_t           upper[3];
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    minimumSpacing = std::min(minimumSpacing, spacing[d]);
+    centre[d] = std::llround(continuous[d]);
+    lower[d] = region.GetIndex(d);
+    upper[d] = lower[d] + static_cast<std::int64_t>(region.GetSize(d)) - 1;
+  }
+  const auto maximumRing = static_cast<std::int64_t>(std::ceil(maximumDistance / minimumSpacing)) + 1;
+  double     bestD2 = std::numeric_limits<double>::infinity();
+  typename LabelImageType::IndexType bestIndex;
+  bestIndex.Fill(0);
+  typename LabelImageType::IndexType index;
+  for (std::int64_t ring = 0; ring <= maximumRing; ++ring)
+  {
+    // Every voxel of ring k is at least k - 1/2 voxels away from p along one axis.
+    const double inner = (static_cast<double>(ring) - 0.5) * minimumSpacing;
+    if (ring > 0 && inner > 0.0 && inner * inner > bestD2)
+    {
+      break;
+    }
+    for (std::int64_t dz = -ring; dz <= ring; ++dz)
+    {
+      const std::int64_t z = centre[2] + dz;
+      if (z < lower[2] || z > upper[2])
+      {
+        continue;
+      }
+      for (std::int64_t dy = -ring; dy <= ring; ++dy)
+      {
+        const std::int64_t y = centre[1] + dy;
+        if (y < lower[1] || y > upper[1])
+        {
+          continue;
+        }
+        const bool         face = std::abs(dz) == ring || std::abs(dy) == ring;
+        const std::int64_t step = face ? 1 : std::max<std::int64_t>(1, 2 * ring);
+        for (std::int64_t dx = -ring; dx <= ring; dx += step)
+        {
+          const std::int64_t x = centre[0] + dx;
+          if (x < lower[0] || x > upper[0])
+          {
+            continue;
+          }
+          index[0] = x;
+          index[1] = y;
+          index[2] = z;
+          if (image->GetPixel(index) != m_RegionLabel)
+          {
+            continue;
+          }
+          const double ex = (x - continuous[0]) * spacing[0];
+          const double ey = (y - continuous[1]) * spacing[1];
+          const double ez = (z - continuous[2]) * spacing[2];
+          const double d2 = ex * ex + ey * ey + ez * ez;
+          if (d2 < bestD2)
+          {
+            bestD2 = d2;
+            bestIndex = index;
+          }
+        }
+      }
+    }
+  }
+  if (!(bestD2 <= maximumDistance * maximumDistance))
+  {
+    return false;
+  }
+  image->TransformIndexToPhysicalPoint(bestIndex, result);
+  return true;
+}
+
+template <typename TLabelImage, typename TIntensityImage>
+void
+SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::AssignIntensities(std::vector<ModelType::Mass> &   masses,
+                                                                              const std::vector<Run> &         runs,
+                                                                              const std::vector<std::size_t> & rowStart,
+                                                                              std::size_t regionVoxels)
+{
+  using namespace SensorCentroidThinningDetail;
+  const IntensityImageType * intensity = this->GetIntensityImage();
+  const LabelImageType *     image = this->GetRegionImage();
+  double                     tolerance = m_IntensityTolerance;
+  if (intensity != nullptr && !(tolerance > 0.0))
+  {
+    // A robust spread of the region's intensities, from at most about a million voxels.
+    const std::size_t   every = std::max<std::size_t>(1, regionVoxels / 1000000);
+    std::vector<double> values;
+    values.reserve(regionVoxels / every + 1);
+    const auto                             start = image->GetBufferedRegion().GetIndex();
+    const auto                             ny = static_cast<std::size_t>(image->GetBufferedRegion().GetSize(1));
+    std::size_t                            counter = 0;
+    typename IntensityImageType::IndexType index;
+    for (std::size_t row = 0; row + 1 < rowStart.size(); ++row)
+    {
+      index[1] = start[1] + static_cast<IndexValueType>(row % ny);
+      index[2] = start[2] + static_cast<IndexValueType>(row / ny);
+      for (std::size_t r = rowStart[row]; r < rowStart[row + 1]; ++r)
+      {
+        for (std::int64_t x = runs[r].x0; x <= runs[r].x1; ++x, ++counter)
+        {
+          if (counter % every == 0)
+          {
+            index[0] = start[0] + x;
+            values.push_back(static_cast<double>(intensity->GetPixel(index)));
+          }
+        }
+      }
+    }
+    double mean = 0.0;
+    for (const double v : values)
+    {
+      mean += v;
+    }
+    mean /= static_cast<double>(values.size());
+    double variance = 0.0;
+    for (const double v : values)
+    {
+      variance += (v - mean) * (v - mean);
+    }
+    variance /= static_cast<double>(values.size());
+    const double median = Median(values);
+    for (double & v : values)
+    {
+      v = std::abs(v - median);
+    }
+    tolerance = 1.4826 * Median(values);
+    if (!(tolerance > 0.0))
+    {
+      tolerance = std::sqrt(variance);
+    }
+    tolerance = std::max(tolerance, 1e-3 * std::max(1.0, std::abs(median)));
+  }
+  else if (!(tolerance > 0.0))
+  {
+    tolerance = 1.0;
+  }
+  m_EffectiveIntensityTolerance = tolerance;
+
+  const bool   sample = intensity != nullptr && !m_UseGivenTargetIntensity;
+  const auto   intensityRegion = sample ? intensity->GetBufferedRegion() : typename IntensityImageType::RegionType();
+  const double fallback = m_UseGivenTargetIntensity ? m_TargetIntensity : 0.0;
+  this->GetMultiThreader()->SetNumberOfWorkUnits(this->GetNumberOfWorkUnits());
+  this->GetMultiThreader()->ParallelizeArray(
+    0,
+    masses.size(),
+    [&](SizeValueType i) {
+      ModelType::Mass & mass = masses[i];
+      mass.intensityTolerance = tolerance;
+      mass.targetIntensity = fallback;
+      if (!sample)
+      {
+        return;
+      }
+      const auto          centre = intensity->TransformPhysicalPointToIndex(mass.position);
+      std::vector<double> inside;
+      std::vector<double> all;
+      inside.reserve(27);
+      all.reserve(27);
+      typename IntensityImageType::IndexType index;
+      for (int dz = -1; dz <= 1; ++dz)
+      {
+        for (int dy = -1; dy <= 1; ++dy)
+        {
+          for (int dx = -1; dx <= 1; ++dx)
+          {
+            index[0] = centre[0] + dx;
+            index[1] = centre[1] + dy;
+            index[2] = centre[2] + dz;
+            if (!intensityRegion.IsInside(index))
+            {
+              continue;
+            }
+            const double v = static_cast<double>(intensity->GetPixel(index));
+            all.push_back(v);
+            if (image->GetPixel(index) == m_RegionLabel)
+            {
+              inside.push_back(v);
+            }
+          }
+        }
+      }
+      if (!inside.empty())
+      {
+        mass.targetIntensity = Median(inside);
+      }
+      else if (!all.empty())
+      {
+        mass.targetIntensity = Median(all);
+      }
+    },
+    nullptr);
+}
+
+template <typename TLabelImage, typename TIntensityImage>
+void
+SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::GenerateData()
+{
+  using namespace SensorCentroidThinningDetail;
+  this->VerifyInputsAndParameters();
+  const LabelImageType * image = this->GetRegionImage();
+  const auto             spacing = image->GetSpacing();
+  const double           radius = m_NeighbourhoodRadius;
+  const double           minimumSpacing = std::min({ spacing[0], spacing[1], spacing[2] });
+  m_EffectiveSeedSpacing = m_SeedSpacing > 0.0 ? m_SeedSpacing : std::max(radius / 4.0, minimumSpacing);
+  m_EffectiveMergeDistance = m_MergeDistance > 0.0 ? m_MergeDistance : radius / 10.0;
+  m_EffectiveTolerance = m_Tolerance > 0.0 ? m_Tolerance : radius / 100.0;
+  m_NumberOfSeeds = 0;
+  m_NumberOfInitialSensors = 0;
+  m_NumberOfIterations = 0;
+  m_Converged = false;
+  this->UpdateProgress(0.0f);
+
+  std::vector<Run>         runs;
+  std::vector<std::size_t> rowStart;
+  std::size_t              regionVoxels = 0;
+  this->ExtractRuns(runs, rowStart, regionVoxels);
+  if (regionVoxels == 0)
+  {
+    std::set<LabelPixelType> present;
+    const LabelPixelType *   buffer = image->GetBufferPointer();
+    const std::size_t        count = image->GetBufferedRegion().GetNumberOfPixels();
+    for (std::size_t i = 0; i < count; ++i)
+    {
+      if (i == 0 || buffer[i] != buffer[i - 1])
+      {
+        present.insert(buffer[i]);
+      }
+    }
+    std::ostringstream list;
+    std::size_t        listed = 0;
+    for (const LabelPixelType label : present)
+    {
+      if (listed == 20)
+      {
+        list << ", ... (" << present.size() << " labels)";
+        break;
+      }
+      list << (listed++ > 0 ? ", " : "") << static_cast<typename NumericTraits<LabelPixelType>::PrintType>(label);
+    }
+    itkExceptionMacro("Region label " << static_cast<typename NumericTraits<LabelPixelType>::PrintType>(m_RegionLabel)
+                                      << " is not in the region image; labels present: " << list.str()
+                                      << ". Set the RegionLabel to one of them.");
+  }
+
+  const std::vector<PointType> seedPoints = this->Seed(runs, rowStart, regionVoxels);
+  m_NumberOfSeeds = seedPoints.size();
+  this->UpdateProgress(0.1f);
+
+  // The seeds stay as a dense, fixed sample of the region; the sensors are a thinned subset that moves.
+  const std::vector<PointType> & seeds = seedPoints;
+  const std::size_t              numberOfSeeds = seeds.size();
+  std::vector<PointType>         positions;
+  MultiThreaderBase *            threader = this->GetMultiThreader();
+  threader->SetNumberOfWorkUnits(this->GetNumberOfWorkUnits());
+  const double mergeDistance = m_EffectiveMergeDistance;
+
+  // Greedy thinning in seed order: a seed farther than the radius from every sensor so far (or from every
+  // sensor of `existing`) becomes a sensor. Returns the number of sensors added.
+  SensorCentroidThinningDetail::GrowingGrid grid(radius);
+  const auto                                addUncovered = [&](const std::vector<char> & covered) {
+    std::size_t added = 0;
+    grid.Clear();
+    for (std::size_t s = 0; s < numberOfSeeds; ++s)
+    {
+      if (covered[s] || grid.AnyWithin(seeds[s], radius))
+      {
+        continue;
+      }
+      grid.Insert(seeds[s]);
+      positions.push_back(seeds[s]);
+      ++added;
+    }
+    return added;
+  };
+  addUncovered(std::vector<char>(numberOfSeeds, 0));
+  m_NumberOfInitialSensors = positions.size();
+
+  // Lloyd iterations restricted to the neighbourhood: every seed belongs to its nearest sensor within the
+  // radius; every sensor moves to the centroid of its seeds.
+  SMSMPointLocator           locator;
+  SMSMPointLocator           mergeLocator;
+  std::vector<std::uint32_t> owner(numberOfSeeds);
+  constexpr std::uint32_t    none = std::numeric_limits<std::uint32_t>::max();
+  for (unsigned int iteration = 0; iteration < m_MaximumNumberOfIterations; ++iteration)
+  {
+    if (this->GetAbortGenerateData())
+    {
+      ProcessAborted e(__FILE__, __LINE__);
+      e.SetDescription("SensorCentroidThinningFilter: aborted.");
+      throw e;
+    }
+    const std::size_t n = positions.size();
+    locator.Build(positions, radius);
+    threader->ParallelizeArray(
+      0,
+      numberOfSeeds,
+      [&](SizeValueType s) {
+        std::uint32_t best = none;
+        double        bestD2 = std::numeric_limits<double>::infinity();
+        locator.ForEachWithinRadius(seeds[s], radius, [&](SMSMPointLocator::IndexType j, double d2) {
+          if (d2 < bestD2 || (d2 == bestD2 && j < best))
+          {
+            best = j;
+            bestD2 = d2;
+          }
+        });
+        owner[s] = best;
+      },
+      nullptr);
+    m_NumberOfIterations = iteration + 1;
+    this->UpdateProgress(0.1f + 0.8f * static_cast<float>(iteration + 1) / m_MaximumNumberOfIterations);
+
+    // Seeds that no sensor covers (after sensors moved apart) get new sensors; then reassign.
+    std::vector<char> covered(numberOfSeeds);
+    bool              allCovered = true;
+    for (std::size_t s = 0; s < numberOfSeeds; ++s)
+    {
+      covered[s] = owner[s] != none;
+      allCovered = allCovered && covered[s];
+    }
+    if (!allCovered)
+    {
+      // Existing sensors are more than a radius away from every uncovered seed.
+      addUncovered(covered);
+      continue;
+    }
+
+    // Centroids, summed in seed order (deterministic).
+    std::vector<double> sums(3 * n, 0.0);
+    std::vector<double> counts(n, 0.0);
+    for (std::size_t s = 0; s < numberOfSeeds; ++s)
+    {
+      const std::uint32_t o = owner[s];
+      sums[3 * o] += seeds[s][0];
+      sums[3 * o + 1] += seeds[s][1];
+      sums[3 * o + 2] += seeds[s][2];
+      counts[o] += 1.0;
+    }
+    std::vector<PointType> next(positions);
+    std::vector<double>    moved(n, 0.0);
+    threader->ParallelizeArray(
+      0,
+      n,
+      [&](SizeValueType i) {
+        if (!(counts[i] > 0.0))
+        {
+          return;
+        }
+        PointType centroid;
+        for (unsigned int d = 0; d < 3; ++d)
+        {
+          centroid[d] = sums[3 * i + d] / counts[i];
+        }
+        if (!this->IsInRegion(centroid))
+        {
+          // The centroid of a cell of a thin curved wall may lie off the wall: back to the nearest region
+          // voxel (the cell's seeds are in the region, within the radius of the centroid).
+          PointType projected;
+          centroid = this->NearestRegionVoxel(centroid, 2.0 * radius, projected) ? projected : positions[i];
+        }
+        next[i] = centroid;
+        moved[i] = centroid.EuclideanDistanceTo(positions[i]);
+      },
+      nullptr);
+    const double maximumMove = n > 0 ? *std::max_element(moved.begin(), moved.end()) : 0.0;
+
+    // Merge sensors closer than the merge distance, in index order, to their mean.
+    mergeLocator.Build(next, mergeDistance);
+    std::vector<char> merged(n, 0);
+    positions.clear();
+    std::size_t merges = 0;
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      if (merged[i])
+      {
+        continue;
+      }
+      double sum[3] = { next[i][0], next[i][1], next[i][2] };
+      double total = 1.0;
+      mergeLocator.ForEachWithinRadius(next[i], mergeDistance, [&](SMSMPointLocator::IndexType j, double d2) {
+        if (j > i && !merged[j] && d2 < mergeDistance * mergeDistance)
+        {
+          merged[j] = 1;
+          sum[0] += next[j][0];
+          sum[1] += next[j][1];
+          sum[2] += next[j][2];
+          total += 1.0;
+          ++merges;
+        }
+      });
+      PointType p;
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        p[d] = sum[d] / total;
+      }
+      positions.push_back(p);
+    }
+    if (merges == 0 && maximumMove <= m_EffectiveTolerance)
+    {
+      m_Converged = true;
+      break;
+    }
+  }
+
+  // Every final sensor in the region (a merged mean in a thin curved wall may have left it), in a
+  // deterministic order, without duplicates.
+  for (PointType & p : positions)
+  {
+    PointType projected;
+    if (!this->IsInRegion(p) && this->NearestRegionVoxel(p, 2.0 * radius, projected))
+    {
+      p = projected;
+    }
+  }
+  const auto lexicographic = [](const PointType & a, const PointType & b) {
+    return std::lexicographical_compare(a.Begin(), a.End(), b.Begin(), b.End());
+  };
+  std::sort(positions.begin(), positions.end(), lexicographic);
+  positions.erase(std::unique(positions.begin(), positions.end()), positions.end());
+
+  std::vector<ModelType::Mass> masses(positions.size());
+  for (std::size_t i = 0; i < positions.size(); ++i)
+  {
+    masses[i].position = positions[i];
+    masses[i].group = 0;
+    masses[i].sensorKind = ModelType::SensorKind::Intensity;
+  }
+  this->AssignIntensities(masses, runs, rowStart, regionVoxels);
+
+  ModelType *            output = this->GetOutput();
+  ModelType::SensorGroup group;
+  const auto labelText = std::to_string(static_cast<typename NumericTraits<LabelPixelType>::PrintType>(m_RegionLabel));
+  group.name = m_GroupName.empty() ? "volumetric-" + labelText : m_GroupName;
+  group.kind = ModelType::GroupKind::Volumetric;
+  group.sourceLabel = static_cast<int>(m_RegionLabel);
+  auto & parameters = group.parameters;
+  parameters["Generator"] = "SensorCentroidThinningFilter";
+  parameters["RegionLabel"] = labelText;
+  parameters["NeighbourhoodRadius"] = ToText(radius);
+  parameters["SeedSpacing"] = ToText(m_EffectiveSeedSpacing);
+  parameters["MergeDistance"] = ToText(m_EffectiveMergeDistance);
+  parameters["Tolerance"] = ToText(m_EffectiveTolerance);
+  parameters["MaximumNumberOfIterations"] = std::to_string(m_MaximumNumberOfIterations);
+  parameters["MaximumNumberOfSeeds"] = std::to_string(m_MaximumNumberOfSeeds);
+  parameters["IntensitySource"] =
+    m_UseGivenTargetIntensity ? "given" : (this->GetIntensityImage() != nullptr ? "image" : "none");
+  parameters["UseGivenTargetIntensity"] = m_UseGivenTargetIntensity ? "1" : "0";
+  parameters["TargetIntensity"] = ToText(m_UseGivenTargetIntensity ? m_TargetIntensity : 0.0);
+  parameters["IntensityTolerance"] = ToText(m_EffectiveIntensityTolerance);
+  parameters["Seeds"] = std::to_string(m_NumberOfSeeds);
+  parameters["InitialSensors"] = std::to_string(m_NumberOfInitialSensors);
+  parameters["Iterations"] = std::to_string(m_NumberOfIterations);
+  parameters["Converged"] = m_Converged ? "1" : "0";
+  parameters["Sensors"] = std::to_string(masses.size());
+  output->Initialize();
+  output->AddGroup(group);
+  for (const auto & mass : masses)
+  {
+    output->AddMass(mass);
+  }
+  this->UpdateProgress(1.0f);
+}
+
+template <typename TLabelImage, typename TIntensityImage>
+void
+SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::PrintSelf(std::ostream & os, Indent indent) const
+{
+  Superclass::PrintSelf(os, indent);
+  os << indent << "RegionLabel: " << static_cast<typename NumericTraits<LabelPixelType>::PrintType>(m_RegionLabel)
+     << std::endl;
+  os << indent << "NeighbourhoodRadius: " << m_NeighbourhoodRadius << std::endl;
+  os << indent << "SeedSpacing: " << m_SeedSpacing << std::endl;
+  os << indent << "MergeDistance: " << m_MergeDistance << std::endl;
+  os << indent << "Tolerance: " << m_Tolerance << std::endl;
+  os << indent << "MaximumNumberOfIterations: " << m_MaximumNumberOfIterations << std::endl;
+  os << indent << "MaximumNumberOfSeeds: " << m_MaximumNumberOfSeeds << std::endl;
+  os << indent << "TargetIntensity: " << m_TargetIntensity << std::endl;
+  os << indent << "UseGivenTargetIntensity: " << (m_UseGivenTargetIntensity ? "On" : "Off") << std::endl;
+  os << indent << "IntensityTolerance: " << m_IntensityTolerance << std::endl;
+  os << indent << "GroupName: " << m_GroupName << std::endl;
+  os << indent << "NumberOfSeeds: " << m_NumberOfSeeds << std::endl;
+  os << indent << "NumberOfInitialSensors: " << m_NumberOfInitialSensors << std::endl;
+  os << indent << "NumberOfIterations: " << m_NumberOfIterations << std::endl;
+  os << indent << "Converged: " << (m_Converged ? "true" : "false") << std::endl;
+  os << indent << "EffectiveSeedSpacing: " << m_EffectiveSeedSpacing << std::endl;
+  os << indent << "EffectiveMergeDistance: " << m_EffectiveMergeDistance << std::endl;
+  os << indent << "EffectiveTolerance: " << m_EffectiveTolerance << std::endl;
+  os << indent << "EffectiveIntensityTolerance: " << m_EffectiveIntensityTolerance << std::endl;
+}
+
+} // end namespace itk
+
+#endif
