@@ -20,6 +20,37 @@
 
 namespace itk {
 
+/**
+ * \file itkSMSMPhantom.h
+ * \brief Synthetic phantoms with exact, analytic ground truth: the test and demo data of the module.
+ *
+ * Canonical shapes (mm, centred near the origin; LPS-like axes: +y posterior, +z superior):
+ * - Ventricle: outer ellipsoid with semi-axes (25, 25, 40), inner (16, 16, 32), both centred at the origin,
+ *   cut at z = 12 (open base; apex at z = -40). Wall (label 1): inside the outer, outside the inner,
+ *   z <= 12; blood pool (label 2): inside the inner, z <= 12. The perfusion defect is the wall sector with
+ *   azimuth atan2(y, x) in [0, 2 pi defectFraction): its intensity is the outside one (before the blur),
+ *   while the ground truth keeps it as wall.
+ * - Cartilage: two plates 2.5 mm thick, 27 mm wide and 22 mm high (z in [-11, 11]) leaving the anterior
+ *   midline (0, -18) at 45 degrees each (90 between them, opening posteriorly), with a 4 mm deep V notch at
+ *   the top midline; at the posterior border of each plate an upper horn (rod of 3.5 mm diameter reaching
+ *   z = 26) and a lower horn (3 mm diameter, reaching z = -19). Gaps are disks of radius 3 to 4 mm across a
+ *   plate, away from its edges, that the image shows as soft tissue.
+ *
+ * A world point p belongs to the label of the canonical point S^-1(p - D(p)) (S: similarity; D: smooth
+ * deformation), evaluated at every voxel centre; so the ground truth is exact on any grid (anisotropic
+ * spacing, rotated direction cosines) and the same physical shape on every grid. The image is the
+ * piecewise-constant intensity of the labels, blurred with a Gaussian of the given FWHM in physical space,
+ * plus noise from the seed in a fixed voxel order (the same bytes for the same parameters, whatever the
+ * number of threads).
+ *
+ * \par References
+ * "Automatic Generation of Dynamic 3D Models for Medical Segmentation Tasks" (Dornheim et al., Proc. SPIE
+ * Medical Imaging 2006), section 6: the two cases these phantoms imitate (left ventricle in myocardial
+ * perfusion SPECT with perfusion gaps, thyroid cartilage in CT with holes and inhomogeneities).
+ *
+ * \ingroup StableMassSpringModels
+ */
+
 /** Intensity image of a phantom. */
 using SMSMPhantomImageType = Image<float, 3>;
 /** Label image of a phantom: segmentation 0/1, regions 0/1/2. */
@@ -160,7 +191,15 @@ private:
   double               m_GradientBound{ 0.0 };
 };
 
-/** A phantom: images, exact ground truth, and the parameters that made it. */
+/** \class SMSMPhantom
+ * \brief A phantom: intensity image, exact ground truth (segmentation and regions on the same grid), the
+ * parameters that made it, and the map from its canonical shape to world coordinates.
+ *
+ * Make one with MakeSMSMPhantom(); SMSMPhantomLandmarks() gives six landmarks for an initial placement,
+ * WriteSMSMPhantom() writes it as NIfTI files and a JSON record.
+ *
+ * \ingroup StableMassSpringModels
+ */
 struct SMSMPhantom
 {
   /** Intensities. */

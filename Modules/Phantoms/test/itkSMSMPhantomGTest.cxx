@@ -7,6 +7,7 @@
 #include "itkSMSMPhantom.h"
 
 #include "itkImageFileReader.h"
+#include "itkLinearInterpolateImageFunction.h"
 #include "itkMultiThreaderBase.h"
 #include "itksys/SystemTools.hxx"
 
@@ -387,6 +388,60 @@ TEST(SMSMPhantom, SameShapeOnAnisotropicRotatedGrid)
   EXPECT_GT(agreement, 0.97);
   EXPECT_GT(dice, 0.85);
   EXPECT_NEAR(volumeB / volumeA, 1.0, 0.03);
+}
+
+TEST(SMSMPhantom, BlurIsPhysical)
+{
+  // Noise-free, blurred images of one shape on two grids (isotropic; anisotropic and rotated) agree at common
+  // points, for the recursive (sigma >= spacing) and the sampled-kernel (finer) blur.
+  for (const double fwhm : { 8.0, 2.0 })
+  {
+    itk::SMSMPhantomParameters a = SmallVentricle();
+    a.noise = 0.0;
+    a.blurFWHM = fwhm;
+    a.defectFraction = 0.3;
+    itk::SMSMPhantomParameters b = a;
+    b.size = { { 72, 56, 48 } };
+    b.spacing = { { 1.3, 1.7, 2.0 } };
+    const double angle = 40.0 * Pi / 180.0;
+    b.gridDirection[0][0] = std::cos(angle);
+    b.gridDirection[0][1] = -std::sin(angle);
+    b.gridDirection[1][0] = std::sin(angle);
+    b.gridDirection[1][1] = std::cos(angle);
+    const itk::SMSMPhantom pa = itk::MakeSMSMPhantom(a);
+    const itk::SMSMPhantom pb = itk::MakeSMSMPhantom(b);
+    auto                   interpolator = itk::LinearInterpolateImageFunction<itk::SMSMPhantomImageType, double>::New();
+    interpolator->SetInputImage(pb.image);
+    const float * ia = pa.image->GetBufferPointer();
+    double        sumDifference = 0.0, sumA = 0.0;
+    std::size_t   count = 0;
+    ForEachVoxel(pa.image.GetPointer(), [&](std::size_t i, const itk::Point<double, 3> & world) {
+      if (pa.segmentation->GetBufferPointer()[i] != 1 || !interpolator->IsInsideBuffer(world))
+      {
+        return;
+      }
+      sumDifference += std::abs(interpolator->Evaluate(world) - ia[i]);
+      sumA += ia[i];
+      ++count;
+    });
+    // The blur keeps the total intensity (a normalised kernel; the phantom is far from the border).
+    double                     rawTotal = 0.0, blurredTotal = 0.0;
+    itk::SMSMPhantomParameters unblurred = a;
+    unblurred.blurFWHM = 0.0;
+    const itk::SMSMPhantom raw = itk::MakeSMSMPhantom(unblurred);
+    for (std::size_t i = 0; i < pa.image->GetLargestPossibleRegion().GetNumberOfPixels(); ++i)
+    {
+      rawTotal += raw.image->GetBufferPointer()[i];
+      blurredTotal += ia[i];
+    }
+    const double meanDifference = sumDifference / count;
+    std::cout << "blur " << fwhm << " mm: mean |difference| between grids in the wall " << meanDifference
+              << " (mean wall intensity " << sumA / count << ", " << count << " points); total intensity ratio "
+              << blurredTotal / rawTotal << std::endl;
+    ASSERT_GT(count, 5000u);
+    EXPECT_LT(meanDifference, (fwhm > 4.0 ? 0.04 : 0.12) * sumA / count);
+    EXPECT_NEAR(blurredTotal / rawTotal, 1.0, 0.005);
+  }
 }
 
 TEST(SMSMPhantom, CanonicalToWorldRoundTrip)
