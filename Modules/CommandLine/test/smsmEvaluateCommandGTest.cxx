@@ -37,7 +37,7 @@ Ball(double cx, double radius, unsigned int n = 32, double spacing = 1.0)
   {
     MaskType::PointType p;
     image->TransformIndexToPhysicalPoint(it.GetIndex(), p);
-    it.Set((p[0] - cx) * (p[0] - cx) + p[1] * p[1] + p[2] * p[2] <= radius * radius ? 255 : 0);
+    it.Set(radius >= 0.0 && (p[0] - cx) * (p[0] - cx) + p[1] * p[1] + p[2] * p[2] <= radius * radius ? 255 : 0);
   }
   return image;
 }
