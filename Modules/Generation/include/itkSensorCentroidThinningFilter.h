@@ -31,13 +31,22 @@ namespace itk {
  *    seed, at its region voxel nearest to the block centre (so a plate or rod one voxel thick is always
  *    seeded), and every 26-connected component of the region gets at least one seed (at its voxel
  *    nearest to its centroid).
- * -# \b Thinning: in Jacobi iterations every sensor moves to the centroid of all sensors within
- *    NeighbourhoodRadius of it (itself included). A centroid whose nearest voxel is not in the region (in
- *    a thin curved wall) is moved to the centre of the nearest region voxel. Then sensors closer than
- *    MergeDistance are merged (in index order, to their mean). The iterations stop when no sensor moved
- *    more than Tolerance and none merged, or after MaximumNumberOfIterations. Sensors closer than the
- *    radius keep attracting each other until they merge, so the final sensors are roughly one radius
- *    apart: the density depends on the radius alone, not on the seed spacing or the voxel grid.
+ * -# \b Thinning. The seeds are thinned greedily, in seed order: a seed farther than NeighbourhoodRadius
+ *    from every sensor so far becomes a sensor. Then, in iterations, every seed belongs to its nearest
+ *    sensor within NeighbourhoodRadius, and every sensor moves to the centroid of its seeds (a centroidal
+ *    Voronoi iteration restricted to the fixed-size neighbourhood). A centroid whose nearest voxel is not in
+ *    the region (in a thin curved wall) moves to the centre of the nearest region voxel. Seeds left farther
+ *    than the radius from every sensor get new sensors (greedily, as above), and sensors closer than
+ *    MergeDistance merge (in index order, to their mean). The iterations stop when every seed is covered,
+ *    no sensor moved more than Tolerance and none merged, or after MaximumNumberOfIterations.
+ *    The result: every region point is within about one radius of a sensor, and the sensors are evenly
+ *    spaced about one radius apart (nearest-neighbour distances within about +-10% of their median), so
+ *    the density is set by the radius.
+ *    \note The literal iteration of the paper (every sensor moves to the centroid of the \em sensors
+ *    within the radius, coincident ones merged) is a blurring mean shift: on a solid region it contracts
+ *    the whole set from the boundary inwards until a few sensors are left (measured: 5485 seeds of an
+ *    ellipsoid of 30 x 22 x 16 mm collapse to 11 sensors at a radius of 6 mm). Averaging over the fixed
+ *    seeds of each sensor's own neighbourhood instead keeps the region covered.
  * -# \b Sensors: every sensor becomes a mass (intensity sensor, group 0). Its target intensity is either
  *    the given TargetIntensity (UseGivenTargetIntensity on: the paper's "white wall, black interior") or
  *    sampled from the intensity image: the median of the region voxels of the 3x3x3 neighbourhood of the
