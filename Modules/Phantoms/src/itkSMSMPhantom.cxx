@@ -18,6 +18,7 @@
 #include <cmath>
 #include <fstream>
 #include <iomanip>
+#include <new>
 #include <random>
 #include <sstream>
 
@@ -570,6 +571,13 @@ SMSMPhantomTransform::SMSMPhantomTransform(const SMSMPhantomParameters & p)
     itkGenericExceptionMacro("Phantom deformation " << p.deformation
                                                     << " is invalid: give an amplitude >= 0 mm (0: none).");
   }
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    if (!Finite(p.translation[d]))
+    {
+      itkGenericExceptionMacro("Phantom translation " << p.translation << " is not finite.");
+    }
+  }
   m_Scale = p.scale;
   m_Translation = p.translation;
   // Rodrigues' formula: R = cos a I + sin a [k]x + (1 - cos a) k k^T.
@@ -741,10 +749,10 @@ SMSMPhantomCanonicalLabel(SMSMPhantomKind kind, const Point<double, 3> & c)
   return cartilage::Inside(c[0], c[1], c[2]) ? 1 : 0;
 }
 
+namespace {
 SMSMPhantom
-MakeSMSMPhantom(const SMSMPhantomParameters & parameters)
+MakePhantom(const SMSMPhantomParameters & parameters)
 {
-  Validate(parameters);
   SMSMPhantom phantom;
   phantom.configuration = parameters;
   phantom.transform = SMSMPhantomTransform(parameters);
@@ -908,6 +916,34 @@ MakeSMSMPhantom(const SMSMPhantomParameters & parameters)
   text["labels"] = isVentricle ? "regions: 0 background, 1 wall, 2 blood pool; segmentation: 1 wall"
                                : "regions: 0 background, 1 cartilage; segmentation: 1 cartilage";
   return phantom;
+}
+[[noreturn]] void
+ReportOutOfMemory(const SMSMPhantomParameters & parameters)
+{
+  const double voxels = static_cast<double>(parameters.size[0]) * parameters.size[1] * parameters.size[2];
+  itkGenericExceptionMacro("Not enough memory for a phantom of "
+                           << parameters.size[0] << "x" << parameters.size[1] << "x" << parameters.size[2]
+                           << " voxels (it needs about " << voxels * 14.0 / 1e9 << " GB): give a smaller size.");
+}
+} // namespace
+
+SMSMPhantom
+MakeSMSMPhantom(const SMSMPhantomParameters & parameters)
+{
+  Validate(parameters);
+  try
+  {
+    return MakePhantom(parameters);
+  }
+  catch (const std::bad_alloc &)
+  {
+    ReportOutOfMemory(parameters);
+  }
+  catch (const MemoryAllocationError &)
+  {
+    ReportOutOfMemory(parameters);
+  }
+  return {};
 }
 
 std::vector<std::string>
