@@ -162,6 +162,85 @@ private:
   double                                                   m_CellSize;
   std::unordered_map<Key, std::vector<PointType>, KeyHash> m_Cells;
 };
+/** A dense grid of cubic cells, at least `minimumCellSize` wide, over the bounding box of some points
+ * (grown by a cell on every side); points outside are clamped into the border cells, which keeps
+ * neighbour searches of radius <= minimumCellSize exact for query points inside the box. */
+class CellGrid
+{
+public:
+  using PointType = Point<double, 3>;
+  CellGrid(const std::vector<PointType> & points, double minimumCellSize)
+  {
+    PointType lower = points.front();
+    PointType upper = points.front();
+    for (const PointType & p : points)
+    {
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        lower[d] = std::min(lower[d], p[d]);
+        upper[d] = std::max(upper[d], p[d]);
+      }
+    }
+    m_CellSize = minimumCellSize;
+    // At most about 4 million cells.
+    while (true)
+    {
+      double cellsTotal = 1.0;
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        m_Lower[d] = lower[d] - m_CellSize;
+        m_Size[d] = static_cast<std::int64_t>(std::floor((upper[d] - lower[d]) / m_CellSize)) + 3;
+        cellsTotal *= static_cast<double>(m_Size[d]);
+      }
+      if (cellsTotal <= 4.0e6)
+      {
+        break;
+      }
+      m_CellSize *= 1.25;
+    }
+  }
+  std::size_t
+  GetNumberOfCells() const
+  {
+    return static_cast<std::size_t>(m_Size[0] * m_Size[1] * m_Size[2]);
+  }
+  std::size_t
+  LinearCell(const PointType & p) const
+  {
+    std::int64_t c[3];
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      const double t = std::floor((p[d] - m_Lower[d]) / m_CellSize);
+      c[d] = t < 0.0 ? 0 : std::min(m_Size[d] - 1, static_cast<std::int64_t>(t));
+    }
+    return static_cast<std::size_t>(c[0] + m_Size[0] * (c[1] + m_Size[1] * c[2]));
+  }
+  /** Calls visit(linear cell) for the (up to) 27 cells around a cell, in a fixed order. */
+  template <typename TVisit>
+  void
+  ForEachNeighbourCell(std::size_t cell, TVisit visit) const
+  {
+    const auto         linear = static_cast<std::int64_t>(cell);
+    const std::int64_t x = linear % m_Size[0];
+    const std::int64_t y = (linear / m_Size[0]) % m_Size[1];
+    const std::int64_t z = linear / (m_Size[0] * m_Size[1]);
+    for (std::int64_t k = std::max<std::int64_t>(0, z - 1); k <= std::min(m_Size[2] - 1, z + 1); ++k)
+    {
+      for (std::int64_t j = std::max<std::int64_t>(0, y - 1); j <= std::min(m_Size[1] - 1, y + 1); ++j)
+      {
+        for (std::int64_t i = std::max<std::int64_t>(0, x - 1); i <= std::min(m_Size[0] - 1, x + 1); ++i)
+        {
+          visit(static_cast<std::size_t>(i + m_Size[0] * (j + m_Size[1] * k)));
+        }
+      }
+    }
+  }
+
+private:
+  double       m_CellSize{ 1.0 };
+  double       m_Lower[3]{ 0.0, 0.0, 0.0 };
+  std::int64_t m_Size[3]{ 1, 1, 1 };
+};
 } // namespace SensorCentroidThinningDetail
 
 template <typename TLabelImage, typename TIntensityImage>
@@ -811,8 +890,38 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::GenerateData()
 
   // Lloyd iterations restricted to the neighbourhood: every seed belongs to its nearest sensor within the
   // radius; every sensor moves to the centroid of its seeds.
-  SMSMPointLocator           locator;
-  SMSMPointLocator           mergeLocator;
+  SMSMPointLocator mergeLocator;
+  const double     radius2 = radius * radius;
+  // A dense grid of cells (at least a radius wide) over the seeds; the seeds are sorted into it once.
+  const SensorCentroidThinningDetail::CellGrid cells(seeds, radius);
+  struct SeedCell
+  {
+    std::size_t cell;
+    std::size_t begin;
+    std::size_t end;
+  };
+  std::vector<std::uint32_t> seedsByCell(numberOfSeeds);
+  std::vector<SeedCell>      seedCells;
+  {
+    std::vector<std::pair<std::size_t, std::uint32_t>> keyed(numberOfSeeds);
+    for (std::size_t q = 0; q < numberOfSeeds; ++q)
+    {
+      keyed[q] = { cells.LinearCell(seeds[q]), static_cast<std::uint32_t>(q) };
+    }
+    std::sort(keyed.begin(), keyed.end());
+    for (std::size_t q = 0; q < numberOfSeeds; ++q)
+    {
+      seedsByCell[q] = keyed[q].second;
+      if (q == 0 || keyed[q].first != keyed[q - 1].first)
+      {
+        seedCells.push_back(SeedCell{ keyed[q].first, q, q });
+      }
+      seedCells.back().end = q + 1;
+    }
+  }
+  std::vector<std::uint32_t> sensorCellStart(cells.GetNumberOfCells() + 1, 0);
+  std::vector<std::size_t>   sensorCell;
+  std::vector<std::uint32_t> sensorsByCell;
   std::vector<std::uint32_t> owner(numberOfSeeds);
   constexpr std::uint32_t    none = std::numeric_limits<std::uint32_t>::max();
   for (unsigned int iteration = 0; iteration < m_MaximumNumberOfIterations; ++iteration)
@@ -824,21 +933,54 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::GenerateData()
       throw e;
     }
     const std::size_t n = positions.size();
-    locator.Build(positions, radius);
+    // Sensors sorted into the cells (counting sort: ascending index within a cell).
+    std::fill(sensorCellStart.begin(), sensorCellStart.end(), 0);
+    sensorCell.resize(n);
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      sensorCell[i] = cells.LinearCell(positions[i]);
+      ++sensorCellStart[sensorCell[i] + 1];
+    }
+    std::partial_sum(sensorCellStart.begin(), sensorCellStart.end(), sensorCellStart.begin());
+    sensorsByCell.resize(n);
+    {
+      std::vector<std::uint32_t> fill(sensorCellStart.begin(), sensorCellStart.end() - 1);
+      for (std::size_t i = 0; i < n; ++i)
+      {
+        sensorsByCell[fill[sensorCell[i]]++] = static_cast<std::uint32_t>(i);
+      }
+    }
+    // Every seed to its nearest sensor within the radius (ties to the lowest index), one cell of seeds at a
+    // time against the sensors of the 27 cells around it.
     threader->ParallelizeArray(
       0,
-      numberOfSeeds,
-      [&](SizeValueType s) {
-        std::uint32_t best = none;
-        double        bestD2 = std::numeric_limits<double>::infinity();
-        locator.ForEachWithinRadius(seeds[s], radius, [&](SMSMPointLocator::IndexType j, double d2) {
-          if (d2 < bestD2 || (d2 == bestD2 && j < best))
+      seedCells.size(),
+      [&](SizeValueType k) {
+        const auto &               cell = seedCells[k];
+        std::vector<std::uint32_t> candidates;
+        cells.ForEachNeighbourCell(cell.cell, [&](std::size_t c) {
+          for (std::uint32_t m = sensorCellStart[c]; m < sensorCellStart[c + 1]; ++m)
           {
-            best = j;
-            bestD2 = d2;
+            candidates.push_back(sensorsByCell[m]);
           }
         });
-        owner[s] = best;
+        for (std::size_t q = cell.begin; q < cell.end; ++q)
+        {
+          const std::uint32_t s = seedsByCell[q];
+          const PointType &   p = seeds[s];
+          std::uint32_t       best = none;
+          double              bestD2 = radius2;
+          for (const std::uint32_t j : candidates)
+          {
+            const double d2 = p.SquaredEuclideanDistanceTo(positions[j]);
+            if (d2 < bestD2 || (d2 == bestD2 && j < best))
+            {
+              best = j;
+              bestD2 = d2;
+            }
+          }
+          owner[s] = best;
+        }
       },
       nullptr);
     m_NumberOfIterations = iteration + 1;
