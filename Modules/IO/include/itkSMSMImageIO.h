@@ -19,6 +19,7 @@
 #include <cstdio>
 #include <string>
 #include <unistd.h>
+#include <vector>
 
 namespace itk {
 
@@ -66,12 +67,37 @@ SMSMReadImage(const std::string & path, const std::string & seriesUID = "")
     {
       itkGenericExceptionMacro("Cannot read image folder '" << path << "': it holds no DICOM series.");
     }
+    // With series details on, GDCM's identifiers are the SeriesInstanceUID followed by further tags (series
+    // number, ...), so a series is named either by its identifier or by the SeriesInstanceUID of its files.
     std::string chosen;
     std::size_t mostSlices = 0;
+    std::string known;
     for (const std::string & uid : uids)
     {
-      const std::size_t n = names->GetFileNames(uid).size();
-      if ((seriesUID.empty() && n > mostSlices) || uid == seriesUID)
+      const std::vector<std::string> & files = names->GetFileNames(uid);
+      const std::size_t                n = files.size();
+      std::string                      instanceUID;
+      if (!files.empty())
+      {
+        auto header = GDCMImageIO::New();
+        header->SetFileName(files.front());
+        try
+        {
+          header->ReadImageInformation();
+          header->GetValueFromTag("0020|000e", instanceUID);
+        }
+        catch (const ExceptionObject &)
+        {
+          instanceUID.clear();
+        }
+        while (!instanceUID.empty() && (instanceUID.back() == ' ' || instanceUID.back() == '\0'))
+        {
+          instanceUID.pop_back();
+        }
+      }
+      known += " " + (instanceUID.empty() ? uid : instanceUID) + " (" + std::to_string(n) + " slices)";
+      const bool named = !seriesUID.empty() && (uid == seriesUID || instanceUID == seriesUID);
+      if ((seriesUID.empty() || named) && n > mostSlices)
       {
         chosen = uid;
         mostSlices = n;
@@ -79,11 +105,6 @@ SMSMReadImage(const std::string & path, const std::string & seriesUID = "")
     }
     if (chosen.empty())
     {
-      std::string known;
-      for (const std::string & uid : uids)
-      {
-        known += " " + uid;
-      }
       itkGenericExceptionMacro("DICOM folder '" << path << "' has no series with UID '" << seriesUID
                                                 << "'; its series are:" << known);
     }
