@@ -28,13 +28,19 @@
 #include <vtkXMLPolyDataReader.h>
 #include <vtkXMLPolyDataWriter.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <mutex>
 #include <sstream>
 #include <unistd.h>
+#include <vector>
+#include <zlib.h>
 
 namespace itk {
 namespace {
@@ -496,6 +502,558 @@ SMSMPolyDataToModel(vtkPolyData * polyData, const std::string & source)
 }
 
 namespace {
+// VTK 9.1's XML reader trusts the sizes and types the file declares. Found by fuzzing: an array element with an
+// unknown type attribute (type="Ynt32") makes vtkXMLReader::ReadXMLInformation dereference a null array, and a
+// compressed-data header declaring a huge block makes vtkXMLDataParser::ReadBlock allocate gigabytes from a
+// few bytes of input. CheckDeclaredSizes() checks these before VTK sees the text, so a corrupt file is refused
+// with a message instead.
+struct SMSMXMLTag
+{
+  std::string                        name;
+  std::map<std::string, std::string> attributes;
+  std::size_t                        contentStart{ 0 }; // just after the tag's '>'
+};
+
+bool
+IsXMLSpace(char c)
+{
+  return c == ' ' || c == '\t' || c == '\n' || c == '\r';
+}
+
+/** The start tags in [0, end): name and attributes (malformed attribute syntax stops the tag: expat rejects it). */
+std::vector<SMSMXMLTag>
+ScanStartTags(const std::string & text, std::size_t end)
+{
+  std::vector<SMSMXMLTag> tags;
+  for (std::size_t pos = text.find('<'); pos < end; pos = text.find('<', pos + 1))
+  {
+    SMSMXMLTag  tag;
+    std::size_t i = pos + 1;
+    while (i < end && !IsXMLSpace(text[i]) && text[i] != '>' && text[i] != '/')
+    {
+      ++i;
+    }
+    tag.name = text.substr(pos + 1, i - pos - 1);
+    while (i < end)
+    {
+      while (i < end && IsXMLSpace(text[i]))
+      {
+        ++i;
+      }
+      if (i >= end || text[i] == '>' || text[i] == '/')
+      {
+        break;
+      }
+      const std::size_t nameStart = i;
+      while (i < end && !IsXMLSpace(text[i]) && text[i] != '=' && text[i] != '>')
+      {
+        ++i;
+      }
+      const std::string attribute = text.substr(nameStart, i - nameStart);
+      while (i < end && IsXMLSpace(text[i]))
+      {
+        ++i;
+      }
+      if (i >= end || text[i] != '=')
+      {
+        break;
+      }
+      ++i;
+      while (i < end && IsXMLSpace(text[i]))
+      {
+        ++i;
+      }
+      if (i >= end || (text[i] != '"' && text[i] != '\''))
+      {
+        break;
+      }
+      const char        quote = text[i++];
+      const std::size_t valueEnd = text.find(quote, i);
+      if (valueEnd == std::string::npos || valueEnd >= end)
+      {
+        break;
+      }
+      tag.attributes[attribute] = text.substr(i, valueEnd - i);
+      i = valueEnd + 1;
+    }
+    const std::size_t close = text.find('>', i);
+    tag.contentStart = close == std::string::npos ? text.size() : close + 1;
+    tags.push_back(std::move(tag));
+  }
+  return tags;
+}
+
+/** Decodes `bytes` bytes of base64 starting at text[pos] (blanks skipped); false when the text ends first. */
+bool
+DecodeBase64Prefix(const std::string & text, std::size_t pos, std::size_t bytes, std::vector<unsigned char> & out)
+{
+  out.clear();
+  unsigned int value = 0;
+  int          bits = 0;
+  for (; pos < text.size() && out.size() < bytes; ++pos)
+  {
+    const char c = text[pos];
+    int        d = -1;
+    if (c >= 'A' && c <= 'Z')
+      d = c - 'A';
+    else if (c >= 'a' && c <= 'z')
+      d = c - 'a' + 26;
+    else if (c >= '0' && c <= '9')
+      d = c - '0' + 52;
+    else if (c == '+')
+      d = 62;
+    else if (c == '/')
+      d = 63;
+    else if (IsXMLSpace(c))
+      continue;
+    else
+      return false;
+    value = (value << 6) | static_cast<unsigned int>(d);
+    bits += 6;
+    if (bits >= 8)
+    {
+      bits -= 8;
+      out.push_back(static_cast<unsigned char>((value >> bits) & 0xFF));
+    }
+  }
+  return out.size() == bytes;
+}
+
+/** Decodes one base64 stream of `bytes` bytes starting at text[pos] (blanks skipped): reads the 4 * ceil(bytes / 3)
+ * characters that encode it, padding included. Returns the position after them, or npos when the text ends or
+ * holds another character first. */
+std::size_t
+DecodeBase64Stream(const std::string & text, std::size_t pos, std::size_t bytes, std::vector<unsigned char> & out)
+{
+  out.clear();
+  const std::size_t characters = 4 * ((bytes + 2) / 3);
+  unsigned int      value = 0;
+  int               bits = 0;
+  std::size_t       used = 0;
+  for (; pos < text.size() && used < characters; ++pos)
+  {
+    const char c = text[pos];
+    if (IsXMLSpace(c))
+    {
+      continue;
+    }
+    int d = -1;
+    if (c >= 'A' && c <= 'Z')
+      d = c - 'A';
+    else if (c >= 'a' && c <= 'z')
+      d = c - 'a' + 26;
+    else if (c >= '0' && c <= '9')
+      d = c - '0' + 52;
+    else if (c == '+')
+      d = 62;
+    else if (c == '/')
+      d = 63;
+    else if (c != '=')
+      return std::string::npos;
+    ++used;
+    if (d < 0)
+    {
+      continue; // padding
+    }
+    value = (value << 6) | static_cast<unsigned int>(d);
+    bits += 6;
+    if (bits >= 8)
+    {
+      bits -= 8;
+      if (out.size() < bytes)
+      {
+        out.push_back(static_cast<unsigned char>((value >> bits) & 0xFF));
+      }
+    }
+  }
+  return used == characters && out.size() == bytes ? pos : std::string::npos;
+}
+
+std::uint64_t
+ReadWord(const unsigned char * p, std::size_t wordBytes, bool bigEndian)
+{
+  std::uint64_t v = 0;
+  for (std::size_t b = 0; b < wordBytes; ++b)
+  {
+    v = (v << 8) | p[bigEndian ? b : wordBytes - 1 - b];
+  }
+  return v;
+}
+
+/** How a file's binary data is laid out (from the VTKFile and AppendedData elements). */
+struct SMSMBinaryLayout
+{
+  std::size_t headerBytes{ 4 };
+  bool        compressed{ false };
+  bool        zlib{ false };
+  bool        bigEndian{ false };
+  std::size_t appendedStart{ std::string::npos };
+  bool        appendedBase64{ true };
+  double      limit{ 0.0 };
+};
+
+/** Counts the strings of a binary string array (NUL-terminated, a final unterminated one counted too), decoding
+ * and decompressing its data as VTK does. Returns false when the data cannot be located or decoded (VTK then
+ * reports an error itself without overrunning anything). */
+bool
+CountBinaryStrings(const std::string &      text,
+                   std::size_t              pos,
+                   bool                     base64,
+                   const SMSMBinaryLayout & layout,
+                   std::size_t &            strings)
+{
+  const std::size_t          hb = layout.headerBytes;
+  std::vector<unsigned char> data;
+  if (!layout.compressed)
+  {
+    std::vector<unsigned char> header;
+    std::uint64_t              count = 0;
+    if (base64)
+    {
+      // Header and data form one base64 stream: decode the header's word first, then the whole stream.
+      if (!DecodeBase64Prefix(text, pos, hb, header))
+      {
+        return false;
+      }
+      count = ReadWord(header.data(), hb, layout.bigEndian);
+      if (static_cast<double>(count) > layout.limit)
+      {
+        return false;
+      }
+      std::vector<unsigned char> all;
+      if (DecodeBase64Stream(text, pos, hb + count, all) == std::string::npos)
+      {
+        return false;
+      }
+      data.assign(all.begin() + static_cast<std::ptrdiff_t>(hb), all.end());
+    }
+    else
+    {
+      if (pos + hb > text.size())
+      {
+        return false;
+      }
+      count = ReadWord(reinterpret_cast<const unsigned char *>(text.data() + pos), hb, layout.bigEndian);
+      if (pos + hb + count > text.size())
+      {
+        return false;
+      }
+      data.assign(text.begin() + static_cast<std::ptrdiff_t>(pos + hb),
+                  text.begin() + static_cast<std::ptrdiff_t>(pos + hb + count));
+    }
+  }
+  else
+  {
+    if (!layout.zlib)
+    {
+      return false;
+    }
+    // Header: block count, block size, last block size, then each block's compressed size.
+    std::vector<unsigned char> first;
+    if (!(base64 ? DecodeBase64Prefix(text, pos, 3 * hb, first) : pos + 3 * hb <= text.size()))
+    {
+      return false;
+    }
+    const unsigned char * f = base64 ? first.data() : reinterpret_cast<const unsigned char *>(text.data() + pos);
+    const std::uint64_t   blocks = ReadWord(f, hb, layout.bigEndian);
+    const std::uint64_t   blockSize = ReadWord(f + hb, hb, layout.bigEndian);
+    const std::uint64_t   lastSize = ReadWord(f + 2 * hb, hb, layout.bigEndian);
+    if (static_cast<double>(blocks) * static_cast<double>(hb) > layout.limit ||
+        static_cast<double>(blocks) * static_cast<double>(blockSize) > layout.limit)
+    {
+      return false;
+    }
+    const std::size_t          headerSize = static_cast<std::size_t>((3 + blocks) * hb);
+    std::vector<unsigned char> header;
+    std::size_t                dataPos = 0;
+    if (base64)
+    {
+      dataPos = DecodeBase64Stream(text, pos, headerSize, header);
+      if (dataPos == std::string::npos)
+      {
+        return false;
+      }
+    }
+    else
+    {
+      if (pos + headerSize > text.size())
+      {
+        return false;
+      }
+      header.assign(text.begin() + static_cast<std::ptrdiff_t>(pos),
+                    text.begin() + static_cast<std::ptrdiff_t>(pos + headerSize));
+      dataPos = pos + headerSize;
+    }
+    std::uint64_t compressedTotal = 0;
+    for (std::uint64_t b = 0; b < blocks; ++b)
+    {
+      const std::uint64_t packedSize = ReadWord(header.data() + (3 + b) * hb, hb, layout.bigEndian);
+      if (packedSize > text.size())
+      {
+        return false;
+      }
+      compressedTotal += packedSize;
+    }
+    if (static_cast<double>(compressedTotal) > static_cast<double>(text.size()))
+    {
+      return false;
+    }
+    std::vector<unsigned char> packed;
+    if (base64)
+    {
+      if (DecodeBase64Stream(text, dataPos, compressedTotal, packed) == std::string::npos)
+      {
+        return false;
+      }
+    }
+    else
+    {
+      if (dataPos + compressedTotal > text.size())
+      {
+        return false;
+      }
+      packed.assign(text.begin() + static_cast<std::ptrdiff_t>(dataPos),
+                    text.begin() + static_cast<std::ptrdiff_t>(dataPos + compressedTotal));
+    }
+    std::size_t offset = 0;
+    for (std::uint64_t b = 0; b < blocks; ++b)
+    {
+      const std::size_t          packedSize = ReadWord(header.data() + (3 + b) * hb, hb, layout.bigEndian);
+      const std::size_t          size = (b + 1 == blocks && lastSize != 0) ? lastSize : blockSize;
+      std::vector<unsigned char> block(size);
+      uLongf                     produced = static_cast<uLongf>(size);
+      if (size > 0 &&
+          (::uncompress(block.data(), &produced, packed.data() + offset, static_cast<uLong>(packedSize)) != Z_OK ||
+           produced != size))
+      {
+        return false;
+      }
+      data.insert(data.end(), block.begin(), block.end());
+      offset += packedSize;
+    }
+  }
+  strings = static_cast<std::size_t>(std::count(data.begin(), data.end(), 0));
+  if (!data.empty() && data.back() != 0)
+  {
+    ++strings;
+  }
+  return true;
+}
+
+std::string
+ArrayName(const SMSMXMLTag & tag)
+{
+  const auto name = tag.attributes.find("Name");
+  return name == tag.attributes.end() ? std::string("(unnamed)") : name->second.substr(0, 60);
+}
+
+bool
+ParseCount(const std::string & text, double & value)
+{
+  char * end = nullptr;
+  value = std::strtod(text.c_str(), &end);
+  return end != text.c_str() && std::isfinite(value);
+}
+
+void
+CheckDeclaredSizes(const std::string & contents, const std::string & source)
+{
+  auto corrupt = [&source](const std::string & what) {
+    itkGenericExceptionMacro("Cannot read model file '" << source << "': " << what << "; the file is corrupt.");
+  };
+  // Data that a file of this size can hold: zlib expands at most about 1032 times, so this bounds every
+  // allocation VTK makes from the declared sizes to a small multiple of what a real file needs.
+  const double                  limit = 1100.0 * static_cast<double>(contents.size()) + 65536.0;
+  const std::size_t             appended = std::min(contents.find("<AppendedData"), contents.size());
+  const std::vector<SMSMXMLTag> tags = ScanStartTags(contents, appended);
+
+  std::size_t headerBytes = 4;
+  bool        compressed = false;
+  bool        zlibCompressed = false;
+  bool        bigEndian = false;
+  for (const SMSMXMLTag & tag : tags)
+  {
+    if (tag.name == "VTKFile")
+    {
+      const auto header = tag.attributes.find("header_type");
+      headerBytes = header != tag.attributes.end() && header->second == "UInt64" ? 8 : 4;
+      const auto compressor = tag.attributes.find("compressor");
+      compressed = compressor != tag.attributes.end() && !compressor->second.empty();
+      zlibCompressed = compressed && compressor->second == "vtkZLibDataCompressor";
+      const auto order = tag.attributes.find("byte_order");
+      bigEndian = order != tag.attributes.end() && order->second == "BigEndian";
+    }
+  }
+  // Where appended data starts (after the '_' that opens it) and how it is encoded.
+  std::size_t appendedStart = std::string::npos;
+  bool        appendedBase64 = true;
+  if (appended < contents.size())
+  {
+    const std::vector<SMSMXMLTag> appendedTag = ScanStartTags(contents, contents.find('>', appended) + 1);
+    if (!appendedTag.empty())
+    {
+      const auto encoding = appendedTag.back().attributes.find("encoding");
+      appendedBase64 = encoding == appendedTag.back().attributes.end() || encoding->second != "raw";
+      appendedStart = contents.find('_', appendedTag.back().contentStart);
+      if (appendedStart != std::string::npos)
+      {
+        ++appendedStart;
+      }
+    }
+  }
+
+  static const char * const knownTypes[] = { "Int8",  "UInt8",  "Int16",   "UInt16",  "Int32",  "UInt32",
+                                             "Int64", "UInt64", "Float32", "Float64", "String", "Bit" };
+  static const char * const pieceCounts[] = { "NumberOfPoints", "NumberOfVerts", "NumberOfLines",
+                                              "NumberOfStrips", "NumberOfPolys", "NumberOfCells" };
+  for (const SMSMXMLTag & tag : tags)
+  {
+    for (const char * count : pieceCounts)
+    {
+      const auto it = tag.attributes.find(count);
+      double     value = 0.0;
+      if (it != tag.attributes.end() && ParseCount(it->second, value) && (value < 0.0 || 8.0 * value > limit))
+      {
+        corrupt(std::string("it declares ") + count + "=\"" + it->second.substr(0, 30) +
+                "\", more than a file of this size can hold");
+      }
+    }
+    if (tag.name != "DataArray" && tag.name != "Array")
+    {
+      continue;
+    }
+    const auto type = tag.attributes.find("type");
+    bool       known = false;
+    for (const char * name : knownTypes)
+    {
+      known = known || (type != tag.attributes.end() && type->second == name);
+    }
+    if (!known)
+    {
+      corrupt("an array element <" + tag.name + "> has " +
+              (type == tag.attributes.end() ? std::string("no type")
+                                            : "the unknown type '" + type->second.substr(0, 40) + "'") +
+              " (VTK array types are Int8 to UInt64, Float32, Float64, String and Bit)");
+    }
+    double     tuples = 0.0;
+    double     components = 1.0;
+    const auto t = tag.attributes.find("NumberOfTuples");
+    const auto c = tag.attributes.find("NumberOfComponents");
+    if (c != tag.attributes.end() && ParseCount(c->second, components) && (components < 0.0 || components > 4096.0))
+    {
+      corrupt("an array declares NumberOfComponents=\"" + c->second.substr(0, 30) + "\"");
+    }
+    if (t != tag.attributes.end() && ParseCount(t->second, tuples) &&
+        (tuples < 0.0 || tuples * std::max(components, 1.0) > limit))
+    {
+      corrupt("an array declares NumberOfTuples=\"" + t->second.substr(0, 30) +
+              "\", more than a file of this size can hold");
+    }
+
+    // Binary data starts with a header of sizes (header_type words): uncompressed, the byte count; compressed,
+    // the block count, the block size, the last block's size, then each block's compressed size.
+    const auto  format = tag.attributes.find("format");
+    std::size_t headerPos = std::string::npos;
+    bool        base64 = true;
+    if (format != tag.attributes.end() && format->second == "binary")
+    {
+      headerPos = tag.contentStart;
+    }
+    else if (format != tag.attributes.end() && format->second == "appended" && appendedStart != std::string::npos)
+    {
+      double     offset = 0.0;
+      const auto o = tag.attributes.find("offset");
+      if (o == tag.attributes.end() || !ParseCount(o->second, offset) || offset < 0.0 ||
+          offset >= static_cast<double>(contents.size() - appendedStart))
+      {
+        corrupt("an appended array has a missing or out-of-range offset");
+      }
+      headerPos = appendedStart + static_cast<std::size_t>(offset);
+      base64 = appendedBase64;
+    }
+    if (headerPos == std::string::npos)
+    {
+      if (type->second == "String" && (format == tag.attributes.end() || format->second == "ascii"))
+      {
+        // ASCII string arrays are character codes; each 0 ends a string.
+        std::istringstream codes(
+          contents.substr(tag.contentStart, contents.find('<', tag.contentStart) - tag.contentStart));
+        double      code = 0.0;
+        std::size_t strings = 0;
+        bool        open = false;
+        while (codes >> code)
+        {
+          open = code != 0.0;
+          strings += open ? 0 : 1;
+        }
+        strings += open ? 1 : 0;
+        if (static_cast<double>(strings) > tuples * std::max(components, 1.0))
+        {
+          corrupt("the string array '" + ArrayName(tag) + "' holds " + std::to_string(strings) +
+                  " strings, more than its NumberOfTuples");
+        }
+      }
+      continue;
+    }
+    const std::size_t          words = compressed ? 3 : 1;
+    std::vector<unsigned char> bytes;
+    if (base64)
+    {
+      if (!DecodeBase64Prefix(contents, headerPos, words * headerBytes, bytes))
+      {
+        continue; // too short or not base64: VTK reports it
+      }
+    }
+    else
+    {
+      if (headerPos + words * headerBytes > contents.size())
+      {
+        corrupt("an appended array's header lies past the end of the file");
+      }
+      bytes.assign(contents.begin() + static_cast<std::ptrdiff_t>(headerPos),
+                   contents.begin() + static_cast<std::ptrdiff_t>(headerPos + words * headerBytes));
+    }
+    double header[3] = { 0.0, 0.0, 0.0 };
+    for (std::size_t w = 0; w < words; ++w)
+    {
+      std::uint64_t v = 0;
+      for (std::size_t b = 0; b < headerBytes; ++b)
+      {
+        const std::size_t k = bigEndian ? b : headerBytes - 1 - b;
+        v = (v << 8) | bytes[w * headerBytes + k];
+      }
+      header[w] = static_cast<double>(v);
+    }
+    const bool tooLarge = compressed ? (header[0] > limit || header[1] > limit || header[2] > limit ||
+                                        header[0] * header[1] > limit || header[2] > std::max(header[1], 0.0))
+                                     : header[0] > limit;
+    if (tooLarge)
+    {
+      corrupt("the binary header of an array declares more data than a file of this size can hold");
+    }
+    // VTK 9.1 writes past the end of a string array whose data holds more strings than the array's tuples.
+    if (type->second == "String")
+    {
+      SMSMBinaryLayout layout;
+      layout.headerBytes = headerBytes;
+      layout.compressed = compressed;
+      layout.zlib = zlibCompressed;
+      layout.bigEndian = bigEndian;
+      layout.limit = limit;
+      std::size_t strings = 0;
+      if (!CountBinaryStrings(contents, headerPos, base64, layout, strings))
+      {
+        corrupt("the data of the string array '" + ArrayName(tag) + "' cannot be decoded");
+      }
+      if (static_cast<double>(strings) > tuples * std::max(components, 1.0))
+      {
+        corrupt("the string array '" + ArrayName(tag) + "' holds " + std::to_string(strings) +
+                " strings, more than its NumberOfTuples");
+      }
+    }
+  }
+}
+
 StableMassSpringModel::Pointer
 ReadWithVTK(vtkXMLPolyDataReader * reader, const std::string & source)
 {
@@ -561,6 +1119,7 @@ ParseStableMassSpringModel(const std::string & fileContents, const std::string &
     itkGenericExceptionMacro("Cannot read model file '" << sourceName
                                                         << "': it ends before </VTKFile>; the file is truncated.");
   }
+  CheckDeclaredSizes(fileContents, sourceName);
   vtkNew<vtkXMLPolyDataReader> reader;
   reader->ReadFromInputStringOn();
   reader->SetInputString(fileContents);

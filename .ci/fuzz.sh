@@ -1,0 +1,85 @@
+#!/usr/bin/env bash
+# Bounded libFuzzer run of the module's file parsers (Testing/Fuzzing): builds the fuzz targets with clang,
+# replays the regression inputs (Testing/Fuzzing/Regression), then fuzzes each target for SMSM_FUZZ_SECONDS
+# (default 40) from a seed corpus. Any crash, sanitizer report, leak, time-out (> 10 s for one input) or
+# out-of-memory (> 2 GB) fails the stage; the input that caused it is kept in BUILD_DIR/artifacts.
+# Usage: bash .ci/fuzz.sh [BUILD_DIR]   (default: build-fuzz)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+src=$PWD
+build_dir=${1:-build-fuzz}
+seconds=${SMSM_FUZZ_SECONDS:-40}
+stage_start=$(date +%s)
+
+missing=()
+for p in clang libclang-rt-14-dev cmake ninja-build; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  sudo_cmd=""
+  [ "$(id -u)" -eq 0 ] || sudo_cmd="sudo"
+  $sudo_cmd apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+cmake -S Testing/Fuzzing -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
+  -DCMAKE_C_COMPILER=clang >"$build_dir.configure.log" 2>&1 || {
+  cat "$build_dir.configure.log"
+  exit 1
+}
+grep "Landmark CSV parser" "$build_dir.configure.log" || true
+cmake --build "$build_dir" -j "$(nproc)"
+build_end=$(date +%s)
+
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:suppressions=$src/.ci/asan.supp"
+export LSAN_OPTIONS="suppressions=$src/.ci/lsan.supp:print_suppressions=0"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$src/.ci/ubsan.supp"
+export TMPDIR=${TMPDIR:-/tmp}
+
+# Seed corpora: model files written by the library at build time, plus the committed text seeds; the
+# regression inputs join the corpora so the fuzzer starts from every input that once broke something.
+corpus=$build_dir/corpus
+rm -rf "$corpus" "$build_dir/artifacts"
+mkdir -p "$corpus/model" "$corpus/transform" "$corpus/landmarks" "$build_dir/artifacts"
+"$build_dir/smsmFuzzSeeds" "$corpus/model"
+cp Testing/Fuzzing/Seeds/transforms/* "$corpus/transform/"
+cp Testing/Fuzzing/Seeds/landmarks/* "$corpus/landmarks/"
+
+declare -A regression=([smsmModelFileFuzzer]=model [smsmTransformFileFuzzer]=transform [smsmLandmarkFileFuzzer]=landmarks)
+declare -A max_len=([smsmModelFileFuzzer]=16384 [smsmTransformFileFuzzer]=2048 [smsmLandmarkFileFuzzer]=2048)
+failed=()
+for target in smsmModelFileFuzzer smsmTransformFileFuzzer smsmLandmarkFileFuzzer; do
+  exe=$build_dir/$target
+  if [ ! -x "$exe" ]; then
+    echo "fuzz: $target not built (see the configure note above), skipped"
+    continue
+  fi
+  kind=${regression[$target]}
+  inputs=(Testing/Fuzzing/Regression/"$kind"/*)
+  if [ -e "${inputs[0]}" ]; then
+    echo "--- $target: replaying ${#inputs[@]} regression inputs"
+    if ! "$exe" -timeout=10 -rss_limit_mb=2048 "${inputs[@]}" >"$build_dir/$target.regression.log" 2>&1; then
+      tail -n 60 "$build_dir/$target.regression.log"
+      failed+=("$target (regression)")
+      continue
+    fi
+    cp "${inputs[@]}" "$corpus/$kind/"
+  fi
+  echo "--- $target: fuzzing for $seconds s"
+  if ! "$exe" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len="${max_len[$target]}" \
+    -print_final_stats=1 -artifact_prefix="$build_dir/artifacts/$target-" "$corpus/$kind" \
+    >"$build_dir/$target.log" 2>&1; then
+    tail -n 80 "$build_dir/$target.log"
+    ls -l "$build_dir/artifacts"
+    failed+=("$target")
+  else
+    grep -E "^(stat::number_of_executed_units|stat::peak_rss_mb)|cov: .* ft: " "$build_dir/$target.log" | tail -n 3
+  fi
+done
+end=$(date +%s)
+echo "fuzz: build $((build_end - stage_start)) s, fuzzing $((end - build_end)) s"
+if [ ${#failed[@]} -gt 0 ]; then
+  echo "fuzz: FAILED: ${failed[*]}; add the input from $build_dir/artifacts to Testing/Fuzzing/Regression/ once fixed"
+  exit 1
+fi
+echo "fuzz: no crash, leak, time-out or sanitizer report"

@@ -1,0 +1,62 @@
+/*=========================================================================
+ *
+ *  StableMassSpringModels: libFuzzer target for the model file reader
+ *  Licensed under the Apache License, Version 2.0.
+ *
+ *=========================================================================*/
+// The contract checked here: itk::ParseStableMassSpringModel() on any bytes either returns a model that
+// passes Validate() and survives a conversion round trip, or throws itk::ExceptionObject. Any other exception,
+// a crash, a sanitizer report, a hang (-timeout) or a leak fails.
+#include "itkSMSMPolyDataConversion.h"
+#include "itkStableMassSpringModelFileReader.h"
+
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <iostream>
+#include <string>
+
+extern "C" int
+LLVMFuzzerTestOneInput(const std::uint8_t * data, std::size_t size)
+{
+  const std::string                   contents(reinterpret_cast<const char *>(data), size);
+  itk::StableMassSpringModel::Pointer model;
+  try
+  {
+    model = itk::ParseStableMassSpringModel(contents, "<fuzz input>");
+  }
+  catch (const itk::ExceptionObject &)
+  {
+    return 0; // a clear refusal is the expected answer for most inputs
+  }
+  if (model.IsNull())
+  {
+    std::cerr << "ParseStableMassSpringModel returned a null model without throwing" << std::endl;
+    std::abort();
+  }
+  // A model the reader accepted is valid: Validate() throwing here escapes and fails the run.
+  model->Validate();
+  const auto statistics = model->ComputeStatistics();
+  (void)model->CheckSurface();
+  for (const auto & normal : model->ComputeVertexNormals())
+  {
+    if (!std::isfinite(normal[0]) || !std::isfinite(normal[1]) || !std::isfinite(normal[2]))
+    {
+      std::cerr << "accepted model gives a non-finite vertex normal" << std::endl;
+      std::abort();
+    }
+  }
+  if (model->GetNumberOfMasses() > 0)
+  {
+    (void)model->ComputeBoundingBox();
+  }
+  // What was read converts back to the file's data model and reads again to the same counts.
+  auto again = itk::SMSMPolyDataToModel(itk::SMSMModelToPolyData(*model), "<round trip>");
+  if (again->GetNumberOfMasses() != statistics.sensors || again->GetNumberOfSprings() != statistics.springs ||
+      again->GetNumberOfFaces() != statistics.faces || again->GetNumberOfGroups() != statistics.groups)
+  {
+    std::cerr << "round trip of an accepted model changed its size" << std::endl;
+    std::abort();
+  }
+  return 0;
+}
