@@ -20,8 +20,7 @@
 #include <cmath>
 #include <sstream>
 
-namespace itk
-{
+namespace itk {
 
 template <typename TSegmentation, typename TIntensityImage>
 StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::StableMassSpringModelGenerator()
@@ -61,8 +60,9 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::ApplyPreset(cons
     m_SensorSpacing = 9.0;
     m_InnerSensorSpacing = 0.0;
     m_GenerateSurface = true;
-    m_SurfaceTargetNumberOfFaces = 0;
-    m_SurfaceEdgeLength = 7.0;
+    // The paper's model had 124 faces; a few more keep the thin wall's inner and outer surfaces apart.
+    m_SurfaceTargetNumberOfFaces = 300;
+    m_SurfaceEdgeLength = 0.0;
     m_PruneFactor = 1.8;
   }
   else if (name == "cartilage")

@@ -1,0 +1,215 @@
+/*=========================================================================
+ *
+ *  StableMassSpringModels: smsm generate
+ *  Licensed under the Apache License, Version 2.0.
+ *
+ *=========================================================================*/
+#include "smsmCommand.h"
+
+#include "itkSMSMImageIO.h"
+#include "itkStableMassSpringModelFileWriter.h"
+#include "itkStableMassSpringModelGenerator.h"
+
+#include <chrono>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+
+namespace {
+struct GenerateOptions
+{
+  std::string   segmentation;
+  std::string   output;
+  std::string   image;
+  std::string   regions;
+  std::string   seriesUID;
+  std::string   preset;
+  std::string   inner{ "none" };
+  std::string   frame{ "model" };
+  double        label{ 0.0 };
+  double        sensorSpacing{ 8.0 };
+  double        innerSpacing{ 0.0 };
+  double        intensity{ 0.0 };
+  double        innerIntensity{ 0.0 };
+  double        tolerance{ 0.0 };
+  double        pruneFactor{ 1.8 };
+  double        minComponent{ 10.0 };
+  std::size_t   surfaceFaces{ 0 };
+  double        surfaceEdge{ 0.0 };
+  int           polarity{ 0 };
+  bool          noSurface{ false };
+  bool          json{ false };
+  CLI::Option * innerOption{ nullptr };
+  CLI::Option * spacingOption{ nullptr };
+  CLI::Option * innerSpacingOption{ nullptr };
+  CLI::Option * intensityOption{ nullptr };
+  CLI::Option * innerIntensityOption{ nullptr };
+  CLI::Option * pruneOption{ nullptr };
+  CLI::Option * facesOption{ nullptr };
+  CLI::Option * edgeOption{ nullptr };
+  CLI::Option * frameOption{ nullptr };
+};
+
+void
+RunGenerate(const GenerateOptions & o, const smsm::GlobalOptions & global)
+{
+  using SegmentationType = itk::Image<float, 3>;
+  using GeneratorType = itk::StableMassSpringModelGenerator<SegmentationType, itk::Image<float, 3>>;
+  const auto                    start = std::chrono::steady_clock::now();
+  auto                          segmentation = itk::SMSMReadImage<SegmentationType>(o.segmentation, o.seriesUID);
+  itk::Image<float, 3>::Pointer image;
+  if (!o.image.empty())
+  {
+    image = itk::SMSMReadImage<itk::Image<float, 3>>(o.image, o.seriesUID);
+  }
+  const double readSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  auto generator = GeneratorType::New();
+  if (!o.preset.empty())
+  {
+    generator->ApplyPreset(o.preset);
+  }
+  generator->SetSegmentation(segmentation);
+  if (image)
+  {
+    generator->SetIntensityImage(image);
+  }
+  generator->SetInputObjectLabel(o.label);
+  generator->SetMinimumComponentVolume(o.minComponent);
+  if (o.innerOption->count() > 0 || o.preset.empty())
+  {
+    generator->SetInnerRegionMethod(itk::InnerRegionFromString(o.inner));
+  }
+  if (o.spacingOption->count() > 0 || o.preset.empty())
+  {
+    generator->SetSensorSpacing(o.sensorSpacing);
+  }
+  if (o.innerSpacingOption->count() > 0)
+  {
+    generator->SetInnerSensorSpacing(o.innerSpacing);
+  }
+  if (o.intensityOption->count() > 0)
+  {
+    generator->SetObjectIntensity(o.intensity);
+  }
+  if (o.innerIntensityOption->count() > 0)
+  {
+    generator->SetInnerIntensity(o.innerIntensity);
+  }
+  generator->SetIntensityTolerance(o.tolerance);
+  if (o.pruneOption->count() > 0)
+  {
+    generator->SetPruneFactor(o.pruneFactor);
+  }
+  if (o.facesOption->count() > 0)
+  {
+    generator->SetSurfaceTargetNumberOfFaces(o.surfaceFaces);
+  }
+  if (o.edgeOption->count() > 0)
+  {
+    generator->SetSurfaceEdgeLength(o.surfaceEdge);
+    generator->SetSurfaceTargetNumberOfFaces(0);
+  }
+  if (o.frameOption->count() > 0)
+  {
+    generator->SetTorsionFrame(itk::TorsionFrameFromString(o.frame));
+  }
+  generator->SetSurfacePolarity(o.polarity);
+  if (o.noSurface)
+  {
+    generator->GenerateSurfaceOff();
+  }
+  generator->Update();
+  itk::StableMassSpringModel * model = generator->GetOutput();
+  model->SetGenerationParameter("generator.segmentation_file", o.segmentation);
+  if (!o.image.empty())
+  {
+    model->SetGenerationParameter("generator.image_file", o.image);
+  }
+  itk::WriteStableMassSpringModel(model, o.output);
+  if (!o.regions.empty())
+  {
+    itk::SMSMWriteImage(generator->GetRegions(), o.regions);
+  }
+
+  const auto     stats = model->ComputeStatistics();
+  std::ostream & out = smsm::Out(global);
+  if (o.json)
+  {
+    out << "{\"model\": " << smsm::JsonString(o.output) << ", \"sensors\": " << stats.sensors
+        << ", \"springs\": " << stats.springs << ", \"faces\": " << stats.faces
+        << ", \"mean_degree\": " << stats.meanDegree << ", \"groups\": [";
+    for (std::size_t g = 0; g < stats.perGroup.size(); ++g)
+    {
+      out << (g ? ", " : "") << "{\"name\": " << smsm::JsonString(stats.perGroup[g].name)
+          << ", \"sensors\": " << stats.perGroup[g].sensors << ", \"springs\": " << stats.perGroup[g].springs
+          << ", \"faces\": " << stats.perGroup[g].faces << "}";
+    }
+    out << "], \"seconds\": {\"read\": " << readSeconds;
+    for (const auto & step : generator->GetStepTimes())
+    {
+      out << ", " << smsm::JsonString(step.first) << ": " << step.second;
+    }
+    out << "}}" << std::endl;
+    return;
+  }
+  out << "model " << o.output << ": " << stats.sensors << " sensors, " << stats.springs << " springs, " << stats.faces
+      << " faces, mean degree " << std::fixed << std::setprecision(2) << stats.meanDegree << "\n";
+  for (const auto & g : stats.perGroup)
+  {
+    out << "  " << std::left << std::setw(22) << g.name << std::right << " " << std::setw(5) << g.sensors << " sensors "
+        << std::setw(5) << g.springs << " springs " << std::setw(5) << g.links << " links " << std::setw(5) << g.faces
+        << " faces\n";
+  }
+  out << "time per step (s): read " << std::setprecision(3) << readSeconds;
+  for (const auto & step : generator->GetStepTimes())
+  {
+    out << ", " << step.first << " " << step.second;
+  }
+  out << std::endl;
+}
+} // namespace
+
+SMSM_REGISTER_COMMAND(30, [](CLI::App & app, const smsm::GlobalOptions & global) {
+  auto       o = std::make_shared<GenerateOptions>();
+  CLI::App * sub = app.add_subcommand(
+    "generate", "Generate a Stable Mass-Spring Model from one sample segmentation (and optionally its image)");
+  sub->add_option("SEGMENTATION", o->segmentation, "Sample segmentation: binary or label image, or a DICOM folder")
+    ->required();
+  sub->add_option("-o,--output", o->output, "Output model file (.vtp)")->required();
+  sub->add_option("--image", o->image, "Sample intensity image on the same grid (target intensities, polarity)");
+  sub->add_option("--label", o->label, "Label value of the object in a label image (default: binary input)");
+  sub->add_option("--preset", o->preset, "Parameters of a named case; explicit options override them")
+    ->check(CLI::IsMember({ "ventricle", "lv", "cartilage" }));
+  o->innerOption = sub->add_option("--inner", o->inner, "Inner region: none, fill (holes) or hull (convex hull)")
+                     ->check(CLI::IsMember({ "none", "fill", "hull" }));
+  o->spacingOption =
+    sub->add_option("--sensor-spacing", o->sensorSpacing, "Abstraction level: centroid neighbourhood radius (mm)")
+      ->check(CLI::PositiveNumber);
+  o->innerSpacingOption =
+    sub->add_option("--inner-spacing", o->innerSpacing, "Neighbourhood radius of the inner group (mm)")
+      ->check(CLI::PositiveNumber);
+  o->intensityOption = sub->add_option("--intensity", o->intensity, "Given target intensity of the object sensors");
+  o->innerIntensityOption =
+    sub->add_option("--inner-intensity", o->innerIntensity, "Given target intensity of the inner sensors");
+  sub->add_option("--tolerance", o->tolerance, "Intensity sensor tolerance (0: from the image)")
+    ->check(CLI::NonNegativeNumber);
+  o->pruneOption =
+    sub->add_option("--prune-factor", o->pruneFactor, "Prune Delaunay edges longer than this times the local spacing")
+      ->check(CLI::Range(1.0, 100.0));
+  sub->add_option("--min-component", o->minComponent, "Remove region components smaller than this (mm^3)")
+    ->check(CLI::NonNegativeNumber);
+  o->facesOption =
+    sub->add_option("--surface-faces", o->surfaceFaces, "Target face count of the surface")->check(CLI::PositiveNumber);
+  o->edgeOption = sub->add_option("--surface-edge", o->surfaceEdge, "Target edge length of the surface (mm)")
+                    ->check(CLI::PositiveNumber);
+  sub->add_option("--polarity", o->polarity, "Contour polarity: 1 object brighter, -1 darker, 0 from the image")
+    ->check(CLI::Range(-1, 1));
+  sub->add_flag("--no-surface", o->noSurface, "Volumetric submodels only");
+  o->frameOption = sub->add_option("--frame", o->frame, "Torsion reference frame stored in the model")
+                     ->check(CLI::IsMember({ "world", "model", "mass" }));
+  sub->add_option("--regions", o->regions, "Also write the marked region label image");
+  sub->add_option("--series-uid", o->seriesUID, "DICOM series to read from a folder with several");
+  sub->add_flag("--json", o->json, "Print the summary as JSON");
+  sub->callback([o, &global]() { RunGenerate(*o, global); });
+});

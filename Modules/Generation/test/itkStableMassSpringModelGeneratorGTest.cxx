@@ -1,0 +1,272 @@
+/*=========================================================================
+ *
+ *  StableMassSpringModels
+ *  Licensed under the Apache License, Version 2.0.
+ *
+ *=========================================================================*/
+#include "itkStableMassSpringModelGenerator.h"
+
+#include "itkSMSMPhantom.h"
+#include "itkSMSMPointLocator.h"
+#include "itkStableMassSpringModelFileReader.h"
+#include "itkStableMassSpringModelFileWriter.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <numeric>
+
+namespace {
+using ModelType = itk::StableMassSpringModel;
+using LabelImageType = itk::SMSMPhantomLabelImageType;
+using ImageType = itk::SMSMPhantomImageType;
+using GeneratorType = itk::StableMassSpringModelGenerator<LabelImageType, ImageType>;
+
+std::size_t
+CountSpringComponents(const ModelType & model)
+{
+  std::vector<std::size_t> parent(model.GetNumberOfMasses());
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&parent](std::size_t x) {
+    while (parent[x] != x)
+    {
+      x = parent[x] = parent[parent[x]];
+    }
+    return x;
+  };
+  for (const auto & s : model.GetSprings())
+  {
+    parent[find(s.first)] = find(s.second);
+  }
+  std::size_t components = 0;
+  for (std::size_t i = 0; i < parent.size(); ++i)
+  {
+    components += find(i) == i;
+  }
+  return components;
+}
+
+ModelType::Pointer
+Generate(const itk::SMSMPhantom & phantom, const std::string & preset, GeneratorType::Pointer * keep = nullptr)
+{
+  auto generator = GeneratorType::New();
+  generator->ApplyPreset(preset);
+  generator->SetSegmentation(phantom.segmentation);
+  generator->SetIntensityImage(phantom.image);
+  generator->Update();
+  ModelType::Pointer model = generator->GetOutput();
+  std::cout << preset << " model: " << model->GetNumberOfMasses() << " sensors, " << model->GetNumberOfSprings()
+            << " springs, " << model->GetNumberOfFaces() << " faces, mean degree "
+            << model->ComputeStatistics().meanDegree << std::endl;
+  for (const auto & g : model->ComputeStatistics().perGroup)
+  {
+    std::cout << "  " << g.name << ": " << g.sensors << " sensors, " << g.springs << " springs, " << g.links
+              << " links, " << g.faces << " faces" << std::endl;
+  }
+  for (const auto & step : generator->GetStepTimes())
+  {
+    std::cout << "  " << step.first << ": " << step.second << " s" << std::endl;
+  }
+  if (keep != nullptr)
+  {
+    *keep = generator;
+  }
+  return model;
+}
+
+std::vector<ModelType::PointType>
+GroupPositions(const ModelType & model, const std::string & name)
+{
+  std::vector<ModelType::PointType> points;
+  const auto                        g = model.FindGroup(name);
+  for (const auto & m : model.GetMasses())
+  {
+    if (m.group == g)
+    {
+      points.push_back(m.position);
+    }
+  }
+  return points;
+}
+
+/** Mean distance from every point of a to the closest point of b. */
+double
+MeanClosestDistance(const std::vector<ModelType::PointType> & a, const std::vector<ModelType::PointType> & b)
+{
+  itk::SMSMPointLocator locator;
+  locator.Build(b, 5.0);
+  double sum = 0.0;
+  for (const auto & p : a)
+  {
+    sum += p.EuclideanDistanceTo(b[locator.FindClosest(p)]);
+  }
+  return sum / a.size();
+}
+} // namespace
+
+TEST(StableMassSpringModelGenerator, VentriclePhantomModelOfThePapersOrder)
+{
+  itk::SMSMPhantomParameters parameters;
+  parameters.kind = itk::SMSMPhantomKind::Ventricle;
+  parameters.size = { { 64, 64, 64 } };
+  parameters.spacing = { { 1.6, 1.6, 1.6 } };
+  const auto             phantom = itk::MakeSMSMPhantom(parameters);
+  GeneratorType::Pointer generator;
+  auto                   model = Generate(phantom, "ventricle", &generator);
+  ASSERT_NO_THROW(model->Validate());
+  const auto stats = model->ComputeStatistics();
+  ASSERT_EQ(stats.groups, 3u);
+  // The paper's ventricle model: 153 sensors, 630 springs, 124 faces, mean degree 8.7.
+  EXPECT_GT(stats.sensors, 80u);
+  EXPECT_LT(stats.sensors, 400u);
+  EXPECT_GT(stats.faces, 60u);
+  EXPECT_LT(stats.faces, 600u);
+  EXPECT_GT(stats.meanDegree, 4.0);
+  EXPECT_LT(stats.meanDegree, 14.0);
+  EXPECT_EQ(CountSpringComponents(*model), 1u);
+  const auto surface = model->CheckSurface();
+  EXPECT_TRUE(surface.closed);
+  EXPECT_TRUE(surface.manifold);
+  EXPECT_TRUE(surface.consistentlyOriented);
+  EXPECT_GT(surface.enclosedVolume, 0.0);
+  // Wall and blood pool volumetric, wall surface, linked to each other.
+  const auto wall = model->FindGroup("wall");
+  const auto pool = model->FindGroup("blood-pool");
+  const auto wallSurface = model->FindGroup("wall-surface");
+  EXPECT_EQ(model->GetGroup(wall).kind, ModelType::GroupKind::Volumetric);
+  EXPECT_EQ(model->GetGroup(pool).kind, ModelType::GroupKind::Volumetric);
+  EXPECT_EQ(model->GetGroup(wallSurface).kind, ModelType::GroupKind::Surface);
+  EXPECT_GT(stats.perGroup[pool].links, 0u);
+  EXPECT_EQ(stats.perGroup[wallSurface].links, stats.perGroup[wallSurface].sensors);
+  // Sampled target intensities: the wall is bright, the blood pool dark.
+  double wallTarget = 0.0;
+  double poolTarget = 0.0;
+  for (const auto & m : model->GetMasses())
+  {
+    wallTarget += m.group == wall ? m.targetIntensity / stats.perGroup[wall].sensors : 0.0;
+    poolTarget += m.group == pool ? m.targetIntensity / stats.perGroup[pool].sensors : 0.0;
+  }
+  std::cout << "mean target intensity: wall " << wallTarget << ", blood pool " << poolTarget << std::endl;
+  EXPECT_GT(wallTarget, poolTarget + 20.0);
+
+  // Generation parameters are stored in the model file.
+  const std::string file = ::testing::TempDir() + "/generator-ventricle.vtp";
+  itk::WriteStableMassSpringModel(model, file);
+  auto read = itk::ReadStableMassSpringModel(file);
+  EXPECT_EQ(read->GetGenerationParameters().at("generator.preset"), "ventricle");
+  EXPECT_EQ(read->GetGenerationParameters().at("generator.inner_region"), "hull");
+  EXPECT_EQ(read->GetNumberOfSprings(), model->GetNumberOfSprings());
+  std::remove(file.c_str());
+}
+
+TEST(StableMassSpringModelGenerator, CartilageHornsKeepSensorsAndFaces)
+{
+  itk::SMSMPhantomParameters parameters;
+  parameters.kind = itk::SMSMPhantomKind::Cartilage;
+  parameters.size = { { 96, 96, 96 } };
+  parameters.spacing = { { 0.8, 0.8, 0.8 } };
+  const auto phantom = itk::MakeSMSMPhantom(parameters);
+  auto       model = Generate(phantom, "cartilage");
+  ASSERT_NO_THROW(model->Validate());
+  ASSERT_EQ(model->GetNumberOfGroups(), 2u);
+  const auto volumetric = GroupPositions(*model, "cartilage");
+  const auto surface = GroupPositions(*model, "cartilage-surface");
+  const auto landmarks = itk::SMSMPhantomLandmarks(phantom);
+  ASSERT_EQ(landmarks.size(), 6u);
+  // Landmarks 1-4 are the tips of the upper and lower horns; each horn keeps volumetric sensors near its tip
+  // and surface vertices at its tip.
+  itk::SMSMPointLocator volumetricLocator;
+  volumetricLocator.Build(volumetric, 4.0);
+  itk::SMSMPointLocator surfaceLocator;
+  surfaceLocator.Build(surface, 4.0);
+  for (unsigned int k = 1; k <= 4; ++k)
+  {
+    const auto & tip = landmarks[k];
+    const double dv = tip.EuclideanDistanceTo(volumetric[volumetricLocator.FindClosest(tip)]);
+    const double ds = tip.EuclideanDistanceTo(surface[surfaceLocator.FindClosest(tip)]);
+    std::cout << "horn tip " << k << ": closest volumetric sensor " << dv << " mm, closest surface vertex " << ds
+              << " mm" << std::endl;
+    EXPECT_LT(dv, 6.0) << "horn " << k;
+    EXPECT_LT(ds, 3.0) << "horn " << k;
+  }
+  EXPECT_TRUE(model->CheckSurface().closed);
+  EXPECT_EQ(CountSpringComponents(*model), 1u);
+}
+
+TEST(StableMassSpringModelGenerator, SameModelOnAnisotropicRotatedGrid)
+{
+  itk::SMSMPhantomParameters iso;
+  iso.kind = itk::SMSMPhantomKind::Ventricle;
+  iso.size = { { 72, 72, 72 } };
+  iso.spacing = { { 1.4, 1.4, 1.4 } };
+  iso.noise = 0.0;
+  itk::SMSMPhantomParameters aniso = iso;
+  aniso.size = { { 84, 72, 56 } };
+  aniso.spacing = { { 1.2, 1.4, 1.8 } };
+  // Grid direction: a 25-degree rotation about a tilted axis.
+  itk::Vector<double, 3> axis;
+  axis[0] = 1.0;
+  axis[1] = 2.0;
+  axis[2] = 0.5;
+  axis.Normalize();
+  const double c = std::cos(25.0 * M_PI / 180.0);
+  const double s = std::sin(25.0 * M_PI / 180.0);
+  for (unsigned int i = 0; i < 3; ++i)
+  {
+    for (unsigned int j = 0; j < 3; ++j)
+    {
+      aniso.gridDirection[i][j] = (i == j ? c : 0.0) + (1.0 - c) * axis[i] * axis[j];
+    }
+  }
+  aniso.gridDirection[0][1] -= s * axis[2];
+  aniso.gridDirection[1][0] += s * axis[2];
+  aniso.gridDirection[0][2] += s * axis[1];
+  aniso.gridDirection[2][0] -= s * axis[1];
+  aniso.gridDirection[1][2] -= s * axis[0];
+  aniso.gridDirection[2][1] += s * axis[0];
+  auto a = Generate(itk::MakeSMSMPhantom(iso), "ventricle");
+  auto b = Generate(itk::MakeSMSMPhantom(aniso), "ventricle");
+  for (const std::string & group : { "wall", "blood-pool", "wall-surface" })
+  {
+    const auto   pa = GroupPositions(*a, group);
+    const auto   pb = GroupPositions(*b, group);
+    const double countRatio = static_cast<double>(pb.size()) / pa.size();
+    const double distance = 0.5 * (MeanClosestDistance(pa, pb) + MeanClosestDistance(pb, pa));
+    std::cout << group << ": " << pa.size() << " vs " << pb.size() << " sensors, mean closest distance " << distance
+              << " mm" << std::endl;
+    EXPECT_NEAR(countRatio, 1.0, 0.2) << group;
+    // Within half the sensor spacing (9 mm): the same clusters, shifted by the other grid.
+    EXPECT_LT(distance, 4.5) << group;
+  }
+  const double va = a->CheckSurface().enclosedVolume;
+  const double vb = b->CheckSurface().enclosedVolume;
+  std::cout << "enclosed volume " << va << " vs " << vb << " mm^3" << std::endl;
+  // A 300-face surface of a 9 mm wall: decimation on another grid moves the volume by a few percent.
+  EXPECT_NEAR(vb / va, 1.0, 0.10);
+}
+
+TEST(StableMassSpringModelGenerator, BadInput)
+{
+  auto generator = GeneratorType::New();
+  EXPECT_THROW(generator->ApplyPreset("liver"), itk::ExceptionObject);
+  EXPECT_THROW(generator->Update(), itk::ExceptionObject);
+  // An empty segmentation.
+  auto empty = LabelImageType::New();
+  empty->SetRegions(LabelImageType::SizeType{ { 16, 16, 16 } });
+  empty->Allocate(true);
+  generator->SetSegmentation(empty);
+  EXPECT_THROW(generator->Update(), itk::ExceptionObject);
+  // An intensity image on another grid.
+  itk::SMSMPhantomParameters parameters;
+  parameters.size = { { 40, 40, 40 } };
+  parameters.spacing = { { 2.5, 2.5, 2.5 } };
+  const auto phantom = itk::MakeSMSMPhantom(parameters);
+  auto       other = ImageType::New();
+  other->SetRegions(ImageType::SizeType{ { 16, 16, 16 } });
+  other->Allocate(true);
+  generator->SetSegmentation(phantom.segmentation);
+  generator->SetIntensityImage(other);
+  EXPECT_THROW(generator->Update(), itk::ExceptionObject);
+}
