@@ -22,12 +22,13 @@ if [ ${#missing[@]} -gt 0 ]; then
   DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 fi
 
+mkdir -p "$build_dir"
 cmake -S Testing/Fuzzing -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
-  -DCMAKE_C_COMPILER=clang >"$build_dir.configure.log" 2>&1 || {
-  cat "$build_dir.configure.log"
+  -DCMAKE_C_COMPILER=clang >"$build_dir/configure.log" 2>&1 || {
+  cat "$build_dir/configure.log"
   exit 1
 }
-grep "Landmark CSV parser" "$build_dir.configure.log" || true
+grep "Landmark CSV parser" "$build_dir/configure.log" || true
 cmake --build "$build_dir" -j "$(nproc)"
 build_end=$(date +%s)
 

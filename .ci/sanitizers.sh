@@ -7,6 +7,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 src=$PWD
 build_dir=${1:-build-asan}
+case "$build_dir" in /*) ;; *) build_dir=$src/$build_dir ;; esac
 stage_start=$(date +%s)
 
 # The sanitizer runtimes normally come with g++ 12; install them when missing (CI runs as root).
@@ -55,13 +56,14 @@ fi
 
 # -O1 keeps the instrumented code reasonably fast; -g1 (line tables only) is enough for symbolised stacks and
 # keeps the CGAL translation units' compile time and memory down.
+mkdir -p "$build_dir"
 san="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all"
 cmake -S "$src" -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" \
   -DCMAKE_C_FLAGS_DEBUG="-O1 -g1" -DCMAKE_CXX_FLAGS="$san" -DCMAKE_EXE_LINKER_FLAGS="$san" \
   -DCMAKE_SHARED_LINKER_FLAGS="$san" -DSMSM_BUILD_EXAMPLES=OFF -DSMSM_BUILD_BENCHMARKS=OFF \
-  -DCMAKE_CXX_COMPILER=g++ -DCMAKE_C_COMPILER=gcc >"$build_dir.configure.log" 2>&1 ||
+  -DCMAKE_CXX_COMPILER=g++ -DCMAKE_C_COMPILER=gcc >"$build_dir/configure.log" 2>&1 ||
   {
-    cat "$build_dir.configure.log"
+    cat "$build_dir/configure.log"
     exit 1
   }
 # gtest_discover_tests runs each new executable once after linking: that run is instrumented too.
@@ -78,7 +80,7 @@ failed=()
 for t in "${targets[@]}"; do
   exe=$(find "$build_dir" -name "$t" -type f -perm -u+x | head -n 1)
   echo "--- $t"
-  if ! (cd "$work" && "$src/$exe" --gtest_brief=1 >"$work/$t.log" 2>&1); then
+  if ! (cd "$work" && "$exe" --gtest_brief=1 >"$work/$t.log" 2>&1); then
     tail -n 80 "$work/$t.log"
     failed+=("$t")
   else

@@ -6,13 +6,15 @@
  *=========================================================================*/
 // The fuzz input is written to a temporary .tfm (ITK's text transform format), read the way an initial
 // transform is read (itk::TransformFileReaderTemplate<double>), and every 3-D transform read is applied to
-// a point. Reading must either succeed or throw itk::ExceptionObject; no crash, hang or leak.
+// a point. Reading must either succeed or throw (itk::ExceptionObject, or a std::exception from ITK 5.2's
+// text reader); no crash, hang or leak.
 #include "itkTransformFileReader.h"
 #include "itkTransformFactoryBase.h"
 #include "itkTransformIOFactory.h"
 #include "itkTransform.h"
 
 #include <cstdint>
+#include <exception>
 #include <cstdio>
 #include <fstream>
 #include <string>
@@ -47,6 +49,14 @@ LLVMFuzzerTestOneInput(const std::uint8_t * data, std::size_t size)
   }
   catch (const itk::ExceptionObject &)
   {
+    return 0;
+  }
+  catch (const std::exception &)
+  {
+    // ITK 5.2's text transform reader throws std::out_of_range (not itk::ExceptionObject) for some malformed
+    // lines (found by this target: "Transform: AffineTransforodm_uble_3_3" followed by a bad "Parameter3:"
+    // line, see Testing/Fuzzing/Regression/transform). smsm's main() reports any std::exception as an error;
+    // library code that reads transforms must catch std::exception as well.
     return 0;
   }
   using Transform3D = itk::Transform<double, 3, 3>;

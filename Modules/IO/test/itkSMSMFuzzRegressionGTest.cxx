@@ -17,6 +17,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <exception>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -170,7 +171,8 @@ TEST(SMSMFuzzRegression, EveryModelInputGivesAValidModelOrAnException)
 TEST(SMSMFuzzRegression, KnownCrashInputsAreRefusedAsCorrupt)
 {
   const std::string dir = RegressionDirectory("model");
-  for (const char * name : { "crash-unknown-array-type.vtp", "timeout-huge-compressed-block.vtp" })
+  for (const char * name :
+       { "crash-unknown-array-type.vtp", "timeout-huge-compressed-block.vtp", "crash-string-array-overrun.vtp" })
   {
     const std::string outcome = ParseOutcome(ReadText(dir + "/" + name), name);
     std::cout << name << ": " << outcome << std::endl;
@@ -231,6 +233,11 @@ TEST(SMSMFuzzRegression, TransformInputsReadOrThrow)
     catch (const itk::ExceptionObject & e)
     {
       std::cout << itksys::SystemTools::GetFilenameName(file) << ": " << e.GetDescription() << std::endl;
+    }
+    catch (const std::exception & e)
+    {
+      // ITK 5.2's text transform reader throws std::out_of_range for some malformed lines.
+      std::cout << itksys::SystemTools::GetFilenameName(file) << ": std::exception: " << e.what() << std::endl;
     }
   }
 }

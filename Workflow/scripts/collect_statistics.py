@@ -1,0 +1,148 @@
+"""Writes the cohort table (one row per image) from the outputs of the segment and evaluate rules.
+
+Run by Snakemake (rule statistics, `snakemake.input` / `snakemake.params` / `snakemake.output`), or by hand:
+    python3 collect_statistics.py OUTPUT_DIR NAME...   (writes OUTPUT_DIR/statistics.csv)
+Columns: image, iterations, converged, seconds, voxels, volume_mm3, dice, hausdorff95_mm (the last two empty
+for images without a reference).
+"""
+import csv
+import gzip
+import json
+import math
+import os
+import struct
+import sys
+
+COLUMNS = ["image", "iterations", "converged", "seconds", "voxels", "volume_mm3", "dice", "hausdorff95_mm"]
+
+
+def read_json(path):
+    with open(path, encoding="utf-8") as f:
+        text = f.read().strip()
+    if not text:
+        raise ValueError(path + " is empty: the smsm command printed no JSON (see the logs folder)")
+    return json.loads(text)
+
+
+def first(mapping, *keys):
+    """The first of the keys present in the (possibly nested, dot-separated) mapping, or None."""
+    for key in keys:
+        value = mapping
+        for part in key.split("."):
+            value = value.get(part) if isinstance(value, dict) else None
+        if value is not None:
+            return value
+    return None
+
+
+def nifti_foreground(path):
+    """(voxels, volume in mm^3) of the non-zero voxels of a NIfTI-1 image (.nii or .nii.gz)."""
+    opener = gzip.open if path.endswith(".gz") else open
+    with opener(path, "rb") as f:
+        data = f.read()
+    if len(data) < 352:
+        raise ValueError(path + " is not a NIfTI-1 file")
+    endian = "<" if struct.unpack("<i", data[0:4])[0] == 348 else ">"
+    if struct.unpack(endian + "i", data[0:4])[0] != 348:
+        raise ValueError(path + " is not a NIfTI-1 file")
+    dims = struct.unpack(endian + "8h", data[40:56])
+    datatype = struct.unpack(endian + "h", data[70:72])[0]
+    pixdim = struct.unpack(endian + "8f", data[76:108])
+    offset = int(struct.unpack(endian + "f", data[108:112])[0])
+    formats = {2: "B", 4: "h", 8: "i", 16: "f", 64: "d", 256: "b", 512: "H", 768: "I"}
+    if datatype not in formats:
+        raise ValueError("%s: NIfTI datatype %d is not supported here" % (path, datatype))
+    count = 1
+    for d in range(1, dims[0] + 1):
+        count *= max(dims[d], 1)
+    values = struct.unpack_from("%s%d%s" % (endian, count, formats[datatype]), data, offset)
+    voxels = sum(1 for v in values if v != 0)
+    voxel_volume = abs(pixdim[1] * pixdim[2] * pixdim[3]) if dims[0] >= 3 else float("nan")
+    return voxels, voxels * voxel_volume
+
+
+def benchmark_seconds(path):
+    if not path or not os.path.exists(path):
+        return None
+    with open(path, encoding="utf-8") as f:
+        rows = list(csv.DictReader(f, delimiter="\t"))
+    return float(rows[0]["s"]) if rows and rows[0].get("s") not in (None, "", "NA") else None
+
+
+def number(value):
+    if value is None:
+        return ""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return "inf" if math.isinf(value) else ("%.6g" % value)
+    return str(value)
+
+
+def row(name, summary_path, segmentation_path, benchmark_path, evaluation_path):
+    summary = read_json(summary_path)
+    seconds = first(summary, "seconds.total", "seconds.registration", "elapsed_seconds", "seconds")
+    if isinstance(seconds, dict) or seconds is None:
+        seconds = benchmark_seconds(benchmark_path)
+    voxels = first(summary, "segmentation.voxels", "voxels")
+    volume = first(summary, "segmentation.volume_mm3", "volume_mm3", "volume")
+    if (voxels is None or volume is None) and segmentation_path.endswith((".nii", ".nii.gz")):
+        voxels, volume = nifti_foreground(segmentation_path)
+    result = {
+        "image": name,
+        "iterations": first(summary, "iterations", "iterations_run", "registration.iterations"),
+        "converged": first(summary, "converged", "registration.converged"),
+        "seconds": seconds,
+        "voxels": voxels,
+        "volume_mm3": volume,
+        "dice": None,
+        "hausdorff95_mm": None,
+    }
+    if evaluation_path:
+        evaluation = read_json(evaluation_path)
+        result["dice"] = first(evaluation, "dice")
+        h95 = first(evaluation, "hausdorff95_mm", "hausdorff95")
+        # smsm evaluate prints an infinite distance (an empty segmentation) as null.
+        result["hausdorff95_mm"] = h95 if h95 is not None else float("inf")
+    return {k: number(v) for k, v in result.items()}
+
+
+def write_table(path, rows):
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    temporary = path + ".writing"
+    with open(temporary, "w", newline="", encoding="utf-8") as f:
+        writer = csv.DictWriter(f, fieldnames=COLUMNS)
+        writer.writeheader()
+        writer.writerows(rows)
+    os.replace(temporary, path)
+
+
+def main_snakemake(sm):
+    names = list(sm.params.names)
+    evaluated = set(sm.params.evaluated)
+    evaluations = dict(zip(sm.params.evaluated, sm.input.evaluations))
+    rows = []
+    for i, name in enumerate(names):
+        rows.append(row(name, sm.input.summaries[i], sm.input.segmentations[i], sm.input.benchmarks[i],
+                        evaluations.get(name) if name in evaluated else None))
+    write_table(sm.output[0], rows)
+
+
+def main_command_line(argv):
+    if len(argv) < 3:
+        sys.exit(__doc__)
+    out, names = argv[1], argv[2:]
+    rows = []
+    for name in names:
+        evaluation = os.path.join(out, "evaluation", name + ".json")
+        rows.append(row(name, os.path.join(out, "segmentations", name + ".json"),
+                        os.path.join(out, "segmentations", name + ".nii.gz"),
+                        os.path.join(out, "benchmarks", "segment-" + name + ".tsv"),
+                        evaluation if os.path.exists(evaluation) else None))
+    write_table(os.path.join(out, "statistics.csv"), rows)
+
+
+if "snakemake" in globals():
+    main_snakemake(snakemake)  # noqa: F821 (defined by Snakemake's script directive)
+elif __name__ == "__main__":
+    main_command_line(sys.argv)
