@@ -150,8 +150,10 @@ SMSMComputeSurfaceMesh(const std::uint8_t *                mask,
                        const std::function<void(double)> & progress = std::function<void(double)>());
 
 /** Connected components (6-connectivity) and Euler characteristic of the foreground of a 0/1 mask, with the
- * (6,26) digital topology: voxels - face adjacencies + 2x2 squares - 2x2x2 cubes. A closed surface bounding
- * the foreground has twice this Euler characteristic. */
+ * (6,26) digital topology: voxels - face adjacencies + 2x2 squares - 2x2x2 cubes. Used to check that
+ * downsampling kept the topology (both resolutions are counted the same way). The marching-cubes surface has
+ * the same components; its Euler characteristic is twice this value for masks without ambiguous voxel
+ * configurations (e.g. smooth shapes), but VTK's case table resolves some ambiguous configurations differently. */
 void
 SMSMMaskTopology(const std::uint8_t *               mask,
                  const std::array<std::size_t, 3> & size,

@@ -1049,17 +1049,13 @@ SMSMComputeSurfaceMesh(const std::uint8_t *                mask,
             << Describe(denseCheck) << "); ";
       continue;
     }
-    long denseEuler = 0;
-    for (long e : denseCheck.componentEulerCharacteristics)
+    // The components of the dense surface are the 6-connected components of the meshed mask; its Euler
+    // characteristic follows the marching-cubes case table, which resolves ambiguous configurations differently
+    // from the (6,26) count, so only the components are compared here.
+    if (maskTopologyKnown && denseCheck.components != result.maskComponents)
     {
-      denseEuler += e;
-    }
-    if (maskTopologyKnown &&
-        (denseEuler != 2 * result.maskEulerCharacteristic || denseCheck.components != result.maskComponents))
-    {
-      notes << "the dense surface has " << denseCheck.components << " components and Euler characteristic "
-            << denseEuler << ", the mask " << result.maskComponents << " and 2 x " << result.maskEulerCharacteristic
-            << "; ";
+      notes << "the dense surface has " << denseCheck.components << " components, the full-resolution mask "
+            << result.maskComponents << "; ";
     }
     const auto denseSignature = Signature(denseCheck);
     result.denseFaces = dense.triangles.size();

@@ -628,3 +628,77 @@ TEST(SurfaceSensorMeshFilter, CheckTriangleMeshDetectsDefects)
   EXPECT_EQ(components, 1U);
   EXPECT_EQ(euler, 0);
 }
+
+TEST(SurfaceSensorMeshFilter, DenseSurfaceHasTheTopologyOfTheMask)
+{
+  // Random masks (fixed seed): the unsimplified, unsmoothed surface is a closed manifold with the 6-connected
+  // components of the mask. (Its Euler characteristic follows VTK's marching-cubes case table, which differs
+  // from the (6,26) count in ambiguous configurations; both are printed.)
+  std::uint32_t state = 12345U;
+  auto          next = [&state]() {
+    state = state * 1664525U + 1013904223U;
+    return state >> 8;
+  };
+  itk::SMSMSurfaceMeshParameters parameters;
+  parameters.targetNumberOfFaces = 1000000000;
+  parameters.maximumEdgeLength = 1000.0;
+  parameters.smoothingIterations = 0;
+  parameters.allowDownsampling = false;
+  const std::array<double, 9> identity{ { 1, 0, 0, 0, 1, 0, 0, 0, 1 } };
+  const std::array<double, 3> origin{ { 0, 0, 0 } };
+  for (double density : { 0.2, 0.4, 0.6 })
+  {
+    const std::array<std::size_t, 3> size{ { 14, 13, 12 } };
+    std::vector<std::uint8_t>        mask(size[0] * size[1] * size[2]);
+    for (auto & v : mask)
+    {
+      v = (next() % 1000U) < density * 1000.0 ? 1 : 0;
+    }
+    std::size_t components = 0;
+    long        euler = 0;
+    itk::SMSMMaskTopology(mask.data(), size, components, euler);
+    const auto result = itk::SMSMComputeSurfaceMesh(mask.data(), size, identity, origin, parameters);
+    long       surfaceEuler = 0;
+    for (long e : result.check.componentEulerCharacteristics)
+    {
+      surfaceEuler += e;
+    }
+    std::cout << "random mask, density " << density << ": mask components " << components << ", (6,26) Euler " << euler
+              << "; surface " << result.finalFaces << " faces, components " << result.check.components << ", Euler "
+              << surfaceEuler << std::endl;
+    EXPECT_TRUE(result.check.IsValidClosedSurface());
+    EXPECT_EQ(result.check.components, components);
+    EXPECT_EQ(result.finalFaces, result.denseFaces);
+  }
+  // Smooth shapes have no ambiguous configurations: surface Euler = 2 x (6,26) Euler of the mask.
+  const std::array<std::size_t, 3> size{ { 40, 40, 20 } };
+  for (int shape = 0; shape < 2; ++shape)
+  {
+    std::vector<std::uint8_t> mask(size[0] * size[1] * size[2], 0);
+    for (std::size_t z = 0; z < size[2]; ++z)
+    {
+      for (std::size_t y = 0; y < size[1]; ++y)
+      {
+        for (std::size_t x = 0; x < size[0]; ++x)
+        {
+          const double dx = x - 19.5;
+          const double dy = y - 19.5;
+          const double dz = z - 9.5;
+          const double rho = std::sqrt(dx * dx + dy * dy);
+          const bool   inside =
+            shape == 0 ? (rho * rho + dz * dz < 81.0) : ((rho - 12.0) * (rho - 12.0) + dz * dz < 25.0);
+          mask[(z * size[1] + y) * size[0] + x] = inside ? 1 : 0;
+        }
+      }
+    }
+    std::size_t components = 0;
+    long        euler = 0;
+    itk::SMSMMaskTopology(mask.data(), size, components, euler);
+    const auto result = itk::SMSMComputeSurfaceMesh(mask.data(), size, identity, origin, parameters);
+    std::cout << (shape == 0 ? "ball" : "torus") << ": mask (6,26) Euler " << euler << ", surface Euler "
+              << result.check.componentEulerCharacteristics.at(0) << std::endl;
+    EXPECT_EQ(components, 1U);
+    EXPECT_EQ(euler, shape == 0 ? 1 : 0);
+    EXPECT_EQ(result.check.componentEulerCharacteristics.at(0), 2 * euler);
+  }
+}
