@@ -1,0 +1,324 @@
+/*=========================================================================
+ *
+ *  StableMassSpringModels: smsm demo, the README's main job
+ *  Licensed under the Apache License, Version 2.0.
+ *
+ *=========================================================================*/
+#include "smsmCommand.h"
+
+#include "itkSMSMImageIO.h"
+#include "itkSMSMOtsuBaseline.h"
+#include "itkSMSMPhantom.h"
+#include "itkSMSMRegistrationFilter.h"
+#include "itkSMSMRendering.h"
+#include "itkSMSMSegmentationMetrics.h"
+#include "itkStableMassSpringModelFileWriter.h"
+#include "itkStableMassSpringModelGenerator.h"
+
+#include "itkCommand.h"
+#include "itkImageRegionConstIterator.h"
+#include "itkImageRegionIterator.h"
+#include "itksys/SystemTools.hxx"
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <unistd.h>
+
+namespace {
+using ImageType = itk::Image<float, 3>;
+using MaskType = itk::Image<unsigned char, 3>;
+
+struct DemoOptions
+{
+  std::string  output{ "smsm-demo" };
+  std::string  kind{ "ventricle" };
+  unsigned int size{ 0 };
+  double       spacing{ 0.0 };
+  unsigned int seed{ 1 };
+  std::string  sampleSegmentation;
+  std::string  sampleImage;
+  std::string  patientImage;
+  std::string  patientReference;
+  bool         noPictures{ false };
+  bool         json{ false };
+};
+
+double
+Seconds(std::chrono::steady_clock::time_point start)
+{
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+/** 0/1 mask of the non-zero voxels of a segmentation read from a file. */
+MaskType::Pointer
+Binarize(const ImageType * image)
+{
+  auto mask = MaskType::New();
+  mask->CopyInformation(image);
+  mask->SetRegions(image->GetLargestPossibleRegion());
+  mask->Allocate();
+  itk::ImageRegionConstIterator<ImageType> in(image, image->GetLargestPossibleRegion());
+  itk::ImageRegionIterator<MaskType>       out(mask, mask->GetLargestPossibleRegion());
+  for (; !in.IsAtEnd(); ++in, ++out)
+  {
+    out.Set(in.Get() != 0.0f ? 1 : 0);
+  }
+  return mask;
+}
+
+/** Renders the model through `smsm render` in a child process: it finds or starts a virtual display. */
+bool
+RenderModelPicture(const std::string & model, const std::string & png, std::string & message)
+{
+  std::string self = itksys::SystemTools::GetRealPath("/proc/self/exe");
+  if (self.empty())
+  {
+    message = "cannot locate the smsm program";
+    return false;
+  }
+  const std::string command = "\"" + self + "\" --quiet render \"" + model + "\" -o \"" + png +
+                              "\" --width 900 --height 800 > /dev/null 2> \"" + png + ".log\"";
+  const int     status = std::system(command.c_str());
+  std::ifstream log(png + ".log");
+  std::getline(log, message);
+  std::remove((png + ".log").c_str());
+  return status == 0;
+}
+
+void
+RunDemo(const DemoOptions & o, const smsm::GlobalOptions & global)
+{
+  const bool     cartilage = o.kind == "cartilage";
+  std::ostream & out = smsm::Out(global);
+  itksys::SystemTools::MakeDirectory(o.output);
+  const std::string                           dir = o.output + "/";
+  std::vector<std::pair<std::string, double>> times;
+  auto                                        start = std::chrono::steady_clock::now();
+
+  // 1. The sample and the "patient": phantoms, or files given on the command line.
+  ImageType::Pointer sampleImage;
+  MaskType::Pointer  sampleSegmentation;
+  ImageType::Pointer patientImage;
+  MaskType::Pointer  patientReference;
+  if (!o.sampleSegmentation.empty())
+  {
+    if (o.patientImage.empty())
+    {
+      throw smsm::CommandError("--sample-segmentation needs --patient-image (and optionally --sample-image and "
+                               "--patient-reference)");
+    }
+    sampleSegmentation = Binarize(itk::SMSMReadImage<ImageType>(o.sampleSegmentation));
+    if (!o.sampleImage.empty())
+    {
+      sampleImage = itk::SMSMReadImage<ImageType>(o.sampleImage);
+    }
+    patientImage = itk::SMSMReadImage<ImageType>(o.patientImage);
+    if (!o.patientReference.empty())
+    {
+      patientReference = Binarize(itk::SMSMReadImage<ImageType>(o.patientReference));
+    }
+  }
+  else
+  {
+    itk::SMSMPhantomParameters sample;
+    sample.kind = cartilage ? itk::SMSMPhantomKind::Cartilage : itk::SMSMPhantomKind::Ventricle;
+    const unsigned int size = o.size > 0 ? o.size : (cartilage ? 112 : 96);
+    const double       spacing = o.spacing > 0.0 ? o.spacing : (cartilage ? 0.7 : 1.5);
+    sample.size = { { size, size, size } };
+    sample.spacing = { { spacing, spacing, spacing } };
+    sample.seed = o.seed;
+    itk::SMSMPhantomParameters patient = sample;
+    patient.seed = o.seed + 6;
+    if (cartilage)
+    {
+      // Another larynx: a little larger and turned, with unossified gaps in the plates.
+      patient.scale = 1.05;
+      patient.rotationDegrees = 6.0;
+      patient.rotationAxis = itk::SMSMPhantomVector(0.0, 0.0, 1.0);
+      patient.translation = itk::SMSMPhantomVector(1.5, -1.0, 1.0);
+      patient.deformation = 1.0;
+      patient.gaps = 4;
+    }
+    else
+    {
+      // Another heart: larger, shifted, turned, deformed, with a perfusion defect of a quarter of the wall.
+      patient.scale = 1.1;
+      patient.rotationDegrees = 10.0;
+      patient.rotationAxis = itk::SMSMPhantomVector(1.0, 1.0, 0.0);
+      patient.translation = itk::SMSMPhantomVector(4.0, 0.0, 0.0);
+      patient.deformation = 2.0;
+      patient.defectFraction = 0.25;
+    }
+    const auto samplePhantom = itk::MakeSMSMPhantom(sample);
+    const auto patientPhantom = itk::MakeSMSMPhantom(patient);
+    itk::WriteSMSMPhantom(samplePhantom, dir + "sample");
+    itk::WriteSMSMPhantom(patientPhantom, dir + "patient");
+    sampleImage = samplePhantom.image;
+    sampleSegmentation = samplePhantom.segmentation;
+    patientImage = patientPhantom.image;
+    patientReference = patientPhantom.segmentation;
+  }
+  times.emplace_back("phantoms / input", Seconds(start));
+
+  // 2. The model, from the sample.
+  start = std::chrono::steady_clock::now();
+  using GeneratorType = itk::StableMassSpringModelGenerator<MaskType, ImageType>;
+  auto generator = GeneratorType::New();
+  generator->ApplyPreset(cartilage ? "cartilage" : "ventricle");
+  generator->SetSegmentation(sampleSegmentation);
+  if (sampleImage)
+  {
+    generator->SetIntensityImage(sampleImage);
+  }
+  generator->Update();
+  itk::StableMassSpringModel::Pointer model = generator->GetOutput();
+  itk::WriteStableMassSpringModel(model, dir + "model.vtp");
+  times.emplace_back("model generation", Seconds(start));
+
+  // 3. The segmentation of the patient: the model placed where it was in the sample, then adapted.
+  start = std::chrono::steady_clock::now();
+  using RegistrationType = itk::SMSMRegistrationFilter<ImageType, MaskType>;
+  auto registration = RegistrationType::New();
+  registration->SetModel(model);
+  registration->SetImage(patientImage);
+  registration->Update();
+  MaskType::Pointer segmentation = registration->GetSegmentation();
+  itk::WriteStableMassSpringModel(registration->GetOutputModel(), dir + "deformed-model.vtp");
+  itk::SMSMWriteImage(segmentation.GetPointer(), dir + "segmentation.nii.gz");
+  times.emplace_back("segmentation", Seconds(start));
+
+  // 4. The simple method on the same image, and the evaluation.
+  start = std::chrono::steady_clock::now();
+  MaskType::Pointer otsu = itk::SMSMOtsuLargestComponent(patientImage, true);
+  itk::SMSMWriteImage(otsu.GetPointer(), dir + "otsu.nii.gz");
+  itk::SMSMSegmentationMetrics smsmMetrics;
+  itk::SMSMSegmentationMetrics otsuMetrics;
+  if (patientReference)
+  {
+    smsmMetrics = itk::ComputeSMSMSegmentationMetrics(patientReference, segmentation);
+    otsuMetrics = itk::ComputeSMSMSegmentationMetrics(patientReference, otsu);
+  }
+  times.emplace_back("evaluation", Seconds(start));
+
+  // 5. Pictures.
+  std::string pictures;
+  if (!o.noPictures)
+  {
+    start = std::chrono::steady_clock::now();
+    itk::SMSMRenderOptions slices;
+    slices.width = 1200;
+    slices.height = 420;
+    slices.title = "green: SMSM segmentation, magenta: ground truth";
+    itk::RenderSMSMSlices(patientImage, segmentation, patientReference, dir + "overlay.png", slices);
+    std::string message;
+    if (!RenderModelPicture(dir + "model.vtp", dir + "model.png", message))
+    {
+      pictures = "model picture skipped: " + message;
+    }
+    times.emplace_back("pictures", Seconds(start));
+  }
+
+  const auto    stats = model->ComputeStatistics();
+  std::ofstream report(dir + "report.json");
+  report << "{\n  \"case\": " << smsm::JsonString(o.kind) << ",\n  \"model\": {\"sensors\": " << stats.sensors
+         << ", \"springs\": " << stats.springs << ", \"faces\": " << stats.faces
+         << ", \"mean_degree\": " << stats.meanDegree
+         << "},\n  \"segmentation\": {\"iterations\": " << registration->GetNumberOfIterationsRun()
+         << ", \"converged\": " << (registration->GetConverged() ? "true" : "false") << "},\n";
+  if (patientReference)
+  {
+    report << "  \"smsm\": {\"dice\": " << smsmMetrics.dice << ", \"hausdorff95_mm\": " << smsmMetrics.hausdorff95
+           << ", \"mean_surface_distance_mm\": " << smsmMetrics.meanSurfaceDistance << "},\n";
+    report << "  \"otsu\": {\"dice\": " << otsuMetrics.dice << ", \"hausdorff95_mm\": " << otsuMetrics.hausdorff95
+           << ", \"mean_surface_distance_mm\": " << otsuMetrics.meanSurfaceDistance << "},\n";
+  }
+  report << "  \"seconds\": {";
+  for (std::size_t i = 0; i < times.size(); ++i)
+  {
+    report << (i ? ", " : "") << smsm::JsonString(times[i].first) << ": " << times[i].second;
+  }
+  report << "}\n}\n";
+  report.close();
+  if (o.json)
+  {
+    std::ifstream in(dir + "report.json");
+    out << in.rdbuf();
+    return;
+  }
+
+  out << "SMSM demo (" << o.kind << "), results in " << o.output << "/\n";
+  out << "  model: " << stats.sensors << " sensors, " << stats.springs << " springs, " << stats.faces
+      << " faces, mean degree " << std::fixed << std::setprecision(2) << stats.meanDegree << " (";
+  for (std::size_t g = 0; g < stats.perGroup.size(); ++g)
+  {
+    out << (g ? ", " : "") << stats.perGroup[g].name << " " << stats.perGroup[g].sensors;
+  }
+  out << ")\n";
+  out << "  generation steps (s):";
+  for (const auto & step : generator->GetStepTimes())
+  {
+    out << " " << step.first << " " << std::setprecision(3) << step.second << ";";
+  }
+  out << "\n  segmentation: " << registration->GetNumberOfIterationsRun() << " iterations, "
+      << (registration->GetConverged() ? "converged" : "not converged") << ", " << std::setprecision(3)
+      << registration->GetElapsedSeconds() << " s\n";
+  if (patientReference)
+  {
+    out << "  " << std::left << std::setw(20) << "method" << std::right << std::setw(8) << "Dice" << std::setw(16)
+        << "95% Hausdorff" << std::setw(18) << "mean surface dist\n";
+    out << "  " << std::left << std::setw(20) << "SMSM" << std::right << std::setw(8) << std::setprecision(3)
+        << smsmMetrics.dice << std::setw(13) << std::setprecision(2) << smsmMetrics.hausdorff95 << " mm"
+        << std::setw(14) << smsmMetrics.meanSurfaceDistance << " mm\n";
+    out << "  " << std::left << std::setw(20) << "Otsu + largest comp." << std::right << std::setw(8)
+        << std::setprecision(3) << otsuMetrics.dice << std::setw(13) << std::setprecision(2) << otsuMetrics.hausdorff95
+        << " mm" << std::setw(14) << otsuMetrics.meanSurfaceDistance << " mm\n";
+  }
+  out << "  time per step (s):";
+  for (const auto & t : times)
+  {
+    out << " " << t.first << " " << std::setprecision(3) << t.second << ";";
+  }
+  out << "\n";
+  if (!pictures.empty())
+  {
+    out << "  " << pictures << "\n";
+  }
+  out << "  files: model.vtp, deformed-model.vtp, segmentation.nii.gz, otsu.nii.gz, report.json"
+      << (o.noPictures ? "" : ", overlay.png") << (o.noPictures || !pictures.empty() ? "" : ", model.png")
+      << (o.sampleSegmentation.empty() ? ", sample/, patient/" : "") << std::endl;
+}
+} // namespace
+
+SMSM_REGISTER_COMMAND(5, [](CLI::App & app, const smsm::GlobalOptions & global) {
+  auto       o = std::make_shared<DemoOptions>();
+  CLI::App * sub = app.add_subcommand(
+    "demo",
+    "Run the whole method on a built-in example: make a sample and a different patient, generate the "
+    "model, segment the patient, compare with Otsu");
+  sub->add_option("-o,--output", o->output, "Output folder")->capture_default_str();
+  sub->add_option("--case", o->kind, "Which example: ventricle (with a perfusion defect) or cartilage (with gaps)")
+    ->check(CLI::IsMember({ "ventricle", "lv", "cartilage" }))
+    ->capture_default_str();
+  sub->add_option("--size", o->size, "Phantom grid size (voxels per axis)")->check(CLI::Range(16u, 512u));
+  sub->add_option("--spacing", o->spacing, "Phantom voxel spacing (mm)")->check(CLI::PositiveNumber);
+  sub->add_option("--seed", o->seed, "Seed of the sample phantom (the patient uses seed + 6)");
+  sub->add_option("--sample-segmentation", o->sampleSegmentation, "Use this sample segmentation instead");
+  sub->add_option("--sample-image", o->sampleImage, "... and this sample image");
+  sub->add_option("--patient-image", o->patientImage, "... and segment this image");
+  sub->add_option("--patient-reference", o->patientReference, "... and compare with this reference segmentation");
+  sub->add_flag("--no-pictures", o->noPictures, "Do not render pictures");
+  sub->add_flag("--json", o->json, "Print the report as JSON");
+  sub->callback([o, &global]() {
+    DemoOptions options = *o;
+    if (options.kind == "lv")
+    {
+      options.kind = "ventricle";
+    }
+    RunDemo(options, global);
+  });
+});
