@@ -63,8 +63,8 @@ public:
   {
     double       springWeight{ 20.0 };
     double       torsionWeight{ 25.0 };
-    double       damping{ 4.0 };
-    double       timeStep{ 0.02 };
+    double       damping{ 6.0 };
+    double       timeStep{ 0.05 };
     TorsionFrame frame{ TorsionFrame::Model };
     bool         sizeInvariant{ false };
     /** mm per iteration, > 0. */

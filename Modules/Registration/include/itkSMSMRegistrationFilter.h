@@ -30,7 +30,8 @@ namespace itk {
  * outside) on the input image's grid.
  *
  * \par Placement
- * The model's mass positions are its rest shape (an Anchor()ed model) in model coordinates. The optional
+ * The model's mass positions are where it starts, in model coordinates (for an Anchor()ed model they are
+ * also its rest shape; otherwise the rest shape is the one its springs describe). The optional
  * initial transform maps MODEL points to IMAGE (world) points: mass i starts at T(X_i). Optional landmark
  * pairs (model points, image points; at least 4 pairs, not collinear) are applied after the transform: a
  * similarity (rotation, isotropic scale, translation; Umeyama, no reflections) is fitted from the
@@ -51,11 +52,15 @@ namespace itk {
  *
  * \par Defaults (physical units: mm, image intensity units)
  * Weights: springs 20, torsion 25, contour (gradient) sensors 9, intensity sensors 6, torsion constant 1
- * (as reported by Dornheim et al. for neck lymph nodes in CT); time step 0.02, damping 4 (1/time unit),
- * convergence 0.01 mm during 5 consecutive steps, at most 1000 iterations; step cap half the smallest
- * voxel spacing; intensity sensor radius 2 mm; contour search distance 6 mm with a mild preference for
- * near edges (penalty 0.25), alignment exponent 2; gradient sigma 1 mm; contour threshold automatic (5%
- * of the 99th percentile of the gradient magnitude in the feature block). These suit structures 2-10 mm
+ * (as reported by Dornheim et al. for neck lymph nodes in CT). Departures from the reported values,
+ * chosen on synthetic mm-scale images: time step 0.05 instead of 0.02 and convergence 0.005 mm instead of
+ * 0.01 mm during 5 consecutive steps (with 0.02 / 0.01 the adaptation stops while still creeping, about
+ * 0.6 mm short of the edges); damping 6 (about critical for the sensor forces); at most 1000 iterations;
+ * step cap half the smallest voxel spacing; intensity sensor radius 2 mm; contour search distance 6 mm
+ * with a mild preference for near edges (penalty 0.25); alignment exponent 8 and an automatic contour
+ * threshold of 20% of the 99th percentile of the gradient magnitude in the feature block, so contour
+ * sensors only accept edges within about 35 degrees of their normal (more lenient settings let the
+ * sides of a dark gap pull the surface in). These suit structures 2-10 mm
  * thick on 0.5-2 mm grids. Sensor forces are displacements in mm (to the weighted centroid, to the best
  * edge), torsion forces are arc lengths in mm, so the weights are comparable.
  *
@@ -202,7 +207,7 @@ public:
   /** Sigma (mm) of the Gaussian smoothing before intensities and gradients are sampled; 0: none. */
   itkSetClampMacro(GradientSigma, double, 0.0, 1e4);
   itkGetConstMacro(GradientSigma, double);
-  /** Minimum contour score |G| a^p (intensity per mm); 0: automatic (5% of the 99th percentile of |G|). */
+  /** Minimum contour score |G| a^p (intensity per mm); 0: automatic (20% of the 99th percentile of |G|). */
   itkSetClampMacro(ContourThreshold, double, 0.0, NumericTraits<double>::max());
   itkGetConstMacro(ContourThreshold, double);
   /** Exponent p of the alignment a between the gradient and the normal in the contour score. */
@@ -212,8 +217,8 @@ public:
   itkSetClampMacro(ContourDistancePenalty, double, 0.0, 1e6);
   itkGetConstMacro(ContourDistancePenalty, double);
   /** Margin (mm) around the placed model's bounding box in which features are computed; 0: automatic
-   * (contour search distance + sensor radius + 3 sigma + a travel allowance of a quarter of the model's
-   * bounding-box diagonal plus 5 mm, or less when the step cap times the iterations is less). */
+   * (contour search distance + sensor radius + 3 sigma + a travel allowance of a tenth of the model's
+   * bounding-box diagonal plus 2 mm, or less when the step cap times the iterations is less). */
   itkSetClampMacro(FeatureMargin, double, 0.0, 1e6);
   itkGetConstMacro(FeatureMargin, double);
   ///@}
@@ -298,20 +303,20 @@ private:
   double           m_TorsionWeight{ 25.0 };
   double           m_IntensitySensorWeight{ 6.0 };
   double           m_ContourSensorWeight{ 9.0 };
-  double           m_Damping{ 4.0 };
-  double           m_TimeStep{ 0.02 };
+  double           m_Damping{ 6.0 };
+  double           m_TimeStep{ 0.05 };
   TorsionFrameType m_TorsionFrame{ TorsionFrameType::Model };
   bool             m_TorsionFrameSet{ false };
   bool             m_SizeInvariant{ false };
   double           m_MaximumStepLength{ 0.0 };
-  double           m_ConvergenceTolerance{ 0.01 };
+  double           m_ConvergenceTolerance{ 0.005 };
   unsigned int     m_ConvergenceSteps{ 5 };
   unsigned int     m_MaximumNumberOfIterations{ 1000 };
   double           m_IntensitySensorRadius{ 2.0 };
   double           m_ContourSearchDistance{ 6.0 };
   double           m_GradientSigma{ 1.0 };
   double           m_ContourThreshold{ 0.0 };
-  double           m_ContourExponent{ 2.0 };
+  double           m_ContourExponent{ 8.0 };
   double           m_ContourDistancePenalty{ 0.25 };
   double           m_FeatureMargin{ 0.0 };
 

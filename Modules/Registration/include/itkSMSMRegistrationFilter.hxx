@@ -221,7 +221,7 @@ SMSMRegistrationFilter<TImage, TSegmentation>::ComputeFeatures(const ImageType *
   double       margin = m_FeatureMargin;
   if (!(margin > 0.0))
   {
-    const double travel = std::min(m_EffectiveMaximumStepLength * m_MaximumNumberOfIterations, 0.25 * diagonal + 5.0);
+    const double travel = std::min(m_EffectiveMaximumStepLength * m_MaximumNumberOfIterations, 0.1 * diagonal + 2.0);
     margin = m_ContourSearchDistance + m_IntensitySensorRadius + 3.0 * m_GradientSigma + travel;
   }
   IndexValueType low[3];
@@ -397,7 +397,7 @@ SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
   parameters.contourSearchDistance = m_ContourSearchDistance;
   parameters.contourSampleStep = std::min(0.5 * minimumSpacing, std::max(m_ContourSearchDistance / 4.0, 1e-3));
   m_EffectiveContourThreshold =
-    m_ContourThreshold > 0.0 ? m_ContourThreshold : 0.05 * features.GetGradientMagnitudePercentile99();
+    m_ContourThreshold > 0.0 ? m_ContourThreshold : 0.2 * features.GetGradientMagnitudePercentile99();
   parameters.contourThreshold = m_EffectiveContourThreshold;
   parameters.contourExponent = m_ContourExponent;
   parameters.contourDistancePenalty = m_ContourDistancePenalty;
@@ -459,7 +459,12 @@ SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
           << "% of the mass steps; the time step may be too large or the damping too small.";
       this->Warn(msg.str());
     }
-    if (everActive == 0 && !features.IsEmpty() && (m_ContourSensorWeight > 0.0 || m_IntensitySensorWeight > 0.0))
+    if (!features.IsEmpty() && !(features.GetGradientMagnitudePercentile99() > 0.0))
+    {
+      this->Warn("The image has no contrast where the model is (constant intensity): no sensor sees an edge, so "
+                 "the model only kept its shape.");
+    }
+    else if (everActive == 0 && !features.IsEmpty() && (m_ContourSensorWeight > 0.0 || m_IntensitySensorWeight > 0.0))
     {
       this->Warn("No sensor responded to the image (no edge above the contour threshold, no intensity near the "
                  "sensors' targets): the model only kept its shape.");

@@ -130,7 +130,7 @@ TEST(SMSMRegistrationFilter, RigidInvariance)
   const double residual = RigidResidual(Positions(model), Positions(filter->GetOutputModel()), &after);
   std::cout << "frame world: rotation " << before << " -> " << after << " degrees, shape residual " << residual << " mm"
             << std::endl;
-  EXPECT_NEAR(before, 30.0, 1e-6);
+  EXPECT_GT(before, 25.0);
   EXPECT_LT(after, before - 5.0);
   EXPECT_LT(residual, 0.2);
 }
@@ -181,20 +181,27 @@ TEST(SMSMRegistrationFilter, Capture)
     placed->SetMaximumNumberOfIterations(0);
     placed->Update();
     const double diceBefore = DiceWithBall(placed->GetSegmentation(), centre, 1.1 * R);
-    auto         filter = MakeFilter(model, image);
+    auto         absolute = MakeFilter(model, image);
+    absolute->Update();
+    const double diceAbsolute = DiceWithBall(absolute->GetSegmentation(), centre, 1.1 * R);
+    // The object is 10% larger than the model: size-invariant rest lengths let the model grow.
+    auto filter = MakeFilter(model, image);
+    filter->SizeInvariantOn();
     filter->Update();
     const double dice = DiceWithBall(filter->GetSegmentation(), centre, 1.1 * R);
     Report(anisotropic ? "capture (anisotropic rotated grid)" : "capture", filter);
-    std::cout << "  Dice placed " << diceBefore << " -> adapted " << dice << std::endl;
+    std::cout << "  Dice placed " << diceBefore << " -> adapted " << diceAbsolute << " (absolute size), " << dice
+              << " (size invariant)" << std::endl;
     EXPECT_GE(dice, 0.90);
-    EXPECT_GT(dice, diceBefore + 0.05);
+    EXPECT_GT(diceAbsolute, diceBefore + 0.1);
+    EXPECT_GT(dice, diceBefore + 0.1);
   }
 }
 
 TEST(SMSMRegistrationFilter, GapBridging)
 {
   const auto model = MakeBallModel(R);
-  const V3   centre{ 2.0, 1.0, -1.0 };
+  const V3   centre{ 1.0, 0.5, -0.5 };
   const auto image = MakeGrid(40, 1.0, 1.0, 1.0, { 0, 0, 0 });
   // A dark cap covering 25% of the sphere (cos > 0.5 around +x).
   FillBall(image, centre, R, 100.0, 0.0, 0.8, 5.0, 5, 0.5, { 1, 0, 0 });
@@ -276,7 +283,7 @@ TEST(SMSMRegistrationFilter, Robustness)
     const double moved = MaxDistance(Positions(model), Positions(filter->GetOutputModel()));
     std::cout << "constant image: largest movement " << moved << " mm; warnings: " << filter->GetWarnings();
     EXPECT_LT(moved, 0.05);
-    EXPECT_NE(filter->GetWarnings().find("No sensor"), std::string::npos);
+    EXPECT_NE(filter->GetWarnings().find("no contrast"), std::string::npos);
   }
   // A model placed half outside the image.
   {

@@ -89,14 +89,15 @@ MakeIcosphere(double                                      radius,
 /** A ball model: an icosphere surface group ("surface": contour sensors, polarity +1, edge springs,
  * faces) and a volumetric group ("interior": intensity sensors with the given target on a cubic lattice
  * inside 0.65 R, springs between lattice neighbours up to the diagonal), each surface mass linked to its
- * closest interior mass; anchored. */
+ * closest interior mass by a spring of stiffness linkStiffness; anchored. */
 inline ModelType::Pointer
 MakeBallModel(double       radius,
               const V3 &   centre = { 0, 0, 0 },
               unsigned int subdivisions = 2,
               double       insideIntensity = 100.0,
               double       tolerance = 25.0,
-              bool         withInterior = true)
+              bool         withInterior = true,
+              double       linkStiffness = 0.25)
 {
   auto                   model = ModelType::New();
   ModelType::SensorGroup surfaceGroup;
@@ -189,7 +190,7 @@ MakeBallModel(double       radius,
           closest = i;
         }
       }
-      model->AddSpring(s, closest, 1.0);
+      model->AddSpring(s, closest, linkStiffness);
     }
   }
   model->Anchor();
