@@ -150,6 +150,14 @@ public:
   /** The polarity used in the last update (after derivation from the image). */
   itkGetConstMacro(ComputedPolarity, int);
 
+  /** Wall-clock seconds of the meshing steps of the last update, as text (kept out of the model so the model
+   * stays deterministic). */
+  const std::string &
+  GetTimings() const
+  {
+    return m_Timings;
+  }
+
   /** The surface submodel. */
   ModelType *
   GetOutput();
@@ -187,6 +195,7 @@ private:
   bool          m_AllowDownsampling{ true };
   std::string   m_GroupName;
   int           m_ComputedPolarity{ 1 };
+  std::string   m_Timings;
 };
 
 } // end namespace itk

@@ -346,7 +346,7 @@ SurfaceSensorMeshFilter<TLabelImage, TIntensityImage>::GenerateData()
   }
   p["euler-characteristic"] = std::to_string(euler);
   p["enclosed-volume"] = ToText(surface.check.volume);
-  p["timings"] = surface.timings;
+  m_Timings = surface.timings;
   if (!surface.notes.empty())
   {
     p["notes"] = surface.notes;
@@ -406,6 +406,7 @@ SurfaceSensorMeshFilter<TLabelImage, TIntensityImage>::PrintSelf(std::ostream & 
   os << indent << "AllowDownsampling: " << (m_AllowDownsampling ? "On" : "Off") << std::endl;
   os << indent << "GroupName: " << (m_GroupName.empty() ? "(default)" : m_GroupName) << std::endl;
   os << indent << "ComputedPolarity: " << m_ComputedPolarity << std::endl;
+  os << indent << "Timings: " << m_Timings << std::endl;
 }
 
 } // end namespace itk

@@ -161,7 +161,7 @@ RunFilter(FilterType * filter, const SignedDistance & truth, const std::string &
             << result.maxDistance << " mean " << result.meanDistance << " mm, edge length mean "
             << result.check.meanEdgeLength << " max " << result.check.maximumEdgeLength << " mm, " << result.seconds
             << " s" << std::endl;
-  std::cout << "  timings: " << group.parameters.at("timings") << std::endl;
+  std::cout << "  timings: " << filter->GetTimings() << std::endl;
   if (group.parameters.count("notes"))
   {
     std::cout << "  notes: " << group.parameters.at("notes") << std::endl;
