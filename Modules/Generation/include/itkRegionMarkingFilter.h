@@ -219,8 +219,11 @@ protected:
   GenerateData() override;
 
 private:
+  // The label buffers below are padded: one guard voxel (GuardValue) on every side of the image, so that
+  // neighbour offsets never leave the buffer and need no bounds checks.
+
   /** Removes the components of `label` smaller than the minimum volume; returns {kept, removed components,
-   * removed voxels}. */
+   * removed voxels, largest component}. */
   struct ComponentCount
   {
     SizeValueType kept{ 0 };
@@ -237,7 +240,17 @@ private:
 
   /** Hull: marks background voxels whose centre lies inside the object's convex hull as inner. */
   void
-  MarkHullRegion(std::uint8_t * labels, const MaskImageType * mask);
+  MarkHullRegion(std::uint8_t * labels, const ImageBase<3> * geometry);
+
+  /** Index of grid position (i, j, k) of the image in the padded buffer. */
+  SizeValueType
+  PaddedIndex(SizeValueType i, SizeValueType j, SizeValueType k) const
+  {
+    return (i + 1) + m_PaddedStride[1] * (j + 1) + m_PaddedStride[2] * (k + 1);
+  }
+
+  static constexpr std::uint8_t GuardValue = 0xFF;
+  static constexpr std::uint8_t VisitedBit = 0x80;
 
   double          m_InputObjectLabel{ 0.0 };
   InnerRegionEnum m_InnerRegionMethod{ InnerRegionEnum::None };
@@ -257,6 +270,8 @@ private:
 
   // Grid of the current update.
   SizeValueType m_Size[3]{ 0, 0, 0 };
+  SizeValueType m_PaddedStride[3]{ 1, 0, 0 };
+  SizeValueType m_PaddedTotal{ 0 };
 };
 
 } // end namespace itk

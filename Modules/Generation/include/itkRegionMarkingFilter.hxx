@@ -52,14 +52,11 @@ RegionMarkingFilter<TInputImage, TOutputImage>::RemoveSmallComponents(std::uint8
                                                                       double         progressEnd) -> ComponentCount
 {
   ComponentCount      count;
-  const SizeValueType n0 = m_Size[0];
-  const SizeValueType n1 = m_Size[1];
-  const SizeValueType n2 = m_Size[2];
-  const SizeValueType slice = n0 * n1;
-  const SizeValueType total = slice * n2;
+  const SizeValueType total = m_PaddedTotal;
+  const auto          visited = static_cast<std::uint8_t>(label | VisitedBit);
 
-  // Neighbour offsets: the 6 face neighbours, or all 26.
-  std::vector<std::array<int, 3>> offsets;
+  // Neighbour offsets in the padded buffer: the 6 face neighbours, or all 26.
+  std::vector<std::ptrdiff_t> offsets;
   for (int dk = -1; dk <= 1; ++dk)
   {
     for (int dj = -1; dj <= 1; ++dj)
@@ -69,14 +66,16 @@ RegionMarkingFilter<TInputImage, TOutputImage>::RemoveSmallComponents(std::uint8
         const int manhattan = std::abs(di) + std::abs(dj) + std::abs(dk);
         if (manhattan == 1 || (m_FullyConnected && manhattan > 1))
         {
-          offsets.push_back({ di, dj, dk });
+          offsets.push_back(di + dj * static_cast<std::ptrdiff_t>(m_PaddedStride[1]) +
+                            dk * static_cast<std::ptrdiff_t>(m_PaddedStride[2]));
         }
       }
     }
   }
 
-  std::vector<std::uint8_t>  visited(total, 0);
-  std::vector<std::uint32_t> component; // voxels of the current component, also the BFS queue
+  // Breadth-first labelling in memory order; a visited voxel of the component carries VisitedBit. The list of
+  // the current component's voxels is also the queue. Guard voxels never equal a label.
+  std::vector<std::uint32_t> component;
   const double               voxelVolume = m_VoxelVolume;
   const double               minimumVolume = m_MinimumComponentVolume;
   SizeValueType              nextProgress = 0;
@@ -89,34 +88,22 @@ RegionMarkingFilter<TInputImage, TOutputImage>::RemoveSmallComponents(std::uint8
         progressStart + (progressEnd - progressStart) * static_cast<double>(seed) / static_cast<double>(total)));
       nextProgress += progressStep;
     }
-    if (labels[seed] != label || visited[seed])
+    if (labels[seed] != label)
     {
       continue;
     }
     component.clear();
     component.push_back(static_cast<std::uint32_t>(seed));
-    visited[seed] = 1;
+    labels[seed] = visited;
     for (std::size_t head = 0; head < component.size(); ++head)
     {
-      const SizeValueType v = component[head];
-      const auto          k = static_cast<long>(v / slice);
-      const SizeValueType r = v % slice;
-      const auto          j = static_cast<long>(r / n0);
-      const auto          i = static_cast<long>(r % n0);
-      for (const auto & o : offsets)
+      const std::ptrdiff_t v = component[head];
+      for (const std::ptrdiff_t o : offsets)
       {
-        const long ni = i + o[0];
-        const long nj = j + o[1];
-        const long nk = k + o[2];
-        if (ni < 0 || nj < 0 || nk < 0 || ni >= static_cast<long>(n0) || nj >= static_cast<long>(n1) ||
-            nk >= static_cast<long>(n2))
+        const std::ptrdiff_t w = v + o;
+        if (labels[w] == label)
         {
-          continue;
-        }
-        const SizeValueType w = static_cast<SizeValueType>(ni) + n0 * (static_cast<SizeValueType>(nj) + n1 * nk);
-        if (labels[w] == label && !visited[w])
-        {
-          visited[w] = 1;
+          labels[w] = visited;
           component.push_back(static_cast<std::uint32_t>(w));
         }
       }
@@ -136,6 +123,13 @@ RegionMarkingFilter<TInputImage, TOutputImage>::RemoveSmallComponents(std::uint8
       ++count.kept;
     }
   }
+  for (SizeValueType v = 0; v < total; ++v)
+  {
+    if (labels[v] == visited)
+    {
+      labels[v] = label;
+    }
+  }
   return count;
 }
 
@@ -143,20 +137,26 @@ template <typename TInputImage, typename TOutputImage>
 void
 RegionMarkingFilter<TInputImage, TOutputImage>::MarkFilledRegion(std::uint8_t * labels)
 {
-  const SizeValueType n0 = m_Size[0];
-  const SizeValueType n1 = m_Size[1];
-  const SizeValueType n2 = m_Size[2];
-  const SizeValueType slice = n0 * n1;
-  const SizeValueType total = slice * n2;
-  const auto          background = static_cast<std::uint8_t>(BackgroundLabel);
+  const SizeValueType  n0 = m_Size[0];
+  const SizeValueType  n1 = m_Size[1];
+  const SizeValueType  n2 = m_Size[2];
+  const SizeValueType  total = m_PaddedTotal;
+  const auto           background = static_cast<std::uint8_t>(BackgroundLabel);
+  const auto           outside = static_cast<std::uint8_t>(BackgroundLabel | VisitedBit);
+  const std::ptrdiff_t offsets[6] = { -1,
+                                      1,
+                                      -static_cast<std::ptrdiff_t>(m_PaddedStride[1]),
+                                      static_cast<std::ptrdiff_t>(m_PaddedStride[1]),
+                                      -static_cast<std::ptrdiff_t>(m_PaddedStride[2]),
+                                      static_cast<std::ptrdiff_t>(m_PaddedStride[2]) };
 
-  // Flood the background from the image border (the border counts as outside), face connectivity.
-  std::vector<std::uint8_t>  outside(total, 0);
+  // Flood the background from the image border (the border counts as outside) with face connectivity;
+  // flooded voxels carry VisitedBit.
   std::vector<std::uint32_t> queue;
   const auto                 push = [&](SizeValueType v) {
-    if (labels[v] == background && !outside[v])
+    if (labels[v] == background)
     {
-      outside[v] = 1;
+      labels[v] = outside;
       queue.push_back(static_cast<std::uint32_t>(v));
     }
   };
@@ -164,60 +164,46 @@ RegionMarkingFilter<TInputImage, TOutputImage>::MarkFilledRegion(std::uint8_t * 
   {
     for (SizeValueType j = 0; j < n1; ++j)
     {
-      const bool borderLine = (k == 0 || k + 1 == n2 || j == 0 || j + 1 == n1);
-      for (SizeValueType i = 0; i < n0; ++i)
+      const bool          borderLine = (k == 0 || k + 1 == n2 || j == 0 || j + 1 == n1);
+      const SizeValueType line = this->PaddedIndex(0, j, k);
+      if (borderLine)
       {
-        if (borderLine || i == 0 || i + 1 == n0)
+        for (SizeValueType i = 0; i < n0; ++i)
         {
-          push(i + n0 * (j + n1 * k));
+          push(line + i);
         }
+      }
+      else
+      {
+        push(line);
+        push(line + n0 - 1);
       }
     }
   }
   for (std::size_t head = 0; head < queue.size(); ++head)
   {
-    const SizeValueType v = queue[head];
-    const SizeValueType k = v / slice;
-    const SizeValueType r = v % slice;
-    const SizeValueType j = r / n0;
-    const SizeValueType i = r % n0;
-    if (i > 0)
+    const std::ptrdiff_t v = queue[head];
+    for (const std::ptrdiff_t o : offsets)
     {
-      push(v - 1);
-    }
-    if (i + 1 < n0)
-    {
-      push(v + 1);
-    }
-    if (j > 0)
-    {
-      push(v - n0);
-    }
-    if (j + 1 < n1)
-    {
-      push(v + n0);
-    }
-    if (k > 0)
-    {
-      push(v - slice);
-    }
-    if (k + 1 < n2)
-    {
-      push(v + slice);
+      push(static_cast<SizeValueType>(v + o));
     }
   }
   for (SizeValueType v = 0; v < total; ++v)
   {
-    if (labels[v] == background && !outside[v])
+    if (labels[v] == background)
     {
       labels[v] = static_cast<std::uint8_t>(InnerLabel);
+    }
+    else if (labels[v] == outside)
+    {
+      labels[v] = background;
     }
   }
 }
 
 template <typename TInputImage, typename TOutputImage>
 void
-RegionMarkingFilter<TInputImage, TOutputImage>::MarkHullRegion(std::uint8_t * labels, const MaskImageType * mask)
+RegionMarkingFilter<TInputImage, TOutputImage>::MarkHullRegion(std::uint8_t * labels, const ImageBase<3> * geometry)
 {
   const SizeValueType n0 = m_Size[0];
   const SizeValueType n1 = m_Size[1];
@@ -225,12 +211,12 @@ RegionMarkingFilter<TInputImage, TOutputImage>::MarkHullRegion(std::uint8_t * la
   const auto          object = static_cast<std::uint8_t>(ObjectLabel);
   const auto          background = static_cast<std::uint8_t>(BackgroundLabel);
 
-  // Voxel centre of grid position (i, j, k) of the buffer: origin + D * diag(spacing) * (start + (i, j, k)).
-  const auto &                            direction = mask->GetDirection();
-  const auto &                            spacing = mask->GetSpacing();
-  const auto &                            origin = mask->GetOrigin();
-  const typename MaskImageType::IndexType start = mask->GetBufferedRegion().GetIndex();
-  std::array<std::array<double, 3>, 3>    m; // m[row][column]
+  // Voxel centre of grid position (i, j, k): origin + D * diag(spacing) * (start + (i, j, k)).
+  const auto &                         direction = geometry->GetDirection();
+  const auto &                         spacing = geometry->GetSpacing();
+  const auto &                         origin = geometry->GetOrigin();
+  const ImageBase<3>::IndexType        start = geometry->GetLargestPossibleRegion().GetIndex();
+  std::array<std::array<double, 3>, 3> m; // m[row][column]
   for (unsigned int r = 0; r < 3; ++r)
   {
     for (unsigned int c = 0; c < 3; ++c)
@@ -257,7 +243,7 @@ RegionMarkingFilter<TInputImage, TOutputImage>::MarkHullRegion(std::uint8_t * la
   {
     for (SizeValueType j = 0; j < n1; ++j)
     {
-      const std::uint8_t * line = labels + n0 * (j + n1 * k);
+      const std::uint8_t * line = labels + this->PaddedIndex(0, j, k);
       SizeValueType        first = 0;
       while (first < n0 && line[first] != object)
       {
@@ -283,9 +269,10 @@ RegionMarkingFilter<TInputImage, TOutputImage>::MarkHullRegion(std::uint8_t * la
       kMax = std::max(kMax, k);
     }
   }
-  this->UpdateProgress(0.6f);
+  this->UpdateProgress(0.5f);
   const SMSMConvexHull3D hull = SMSMComputeConvexHull3D(points);
   m_NumberOfHullPlanes = hull.planes.size();
+  this->UpdateProgress(0.6f);
   if (hull.dimension < 3 || hull.planes.empty())
   {
     return; // A flat (or thinner) object encloses no volume.
@@ -293,7 +280,7 @@ RegionMarkingFilter<TInputImage, TOutputImage>::MarkHullRegion(std::uint8_t * la
 
   // Each line of voxels along the first index axis, p(t) = p0 + t d (t: first index), is inside the hull for
   // t in the intersection of the intervals n.(p0 + t d) <= c + tolerance over all facet planes. The hull of
-  // voxel centres lies within the object's bounding lines [jMin, jMax] x [kMin, kMax].
+  // voxel centres lies within the object's lines [jMin, jMax] x [kMin, kMax] (j and k are affine in space).
   const double                       tolerance = 1e-6 * std::min({ spacing[0], spacing[1], spacing[2] });
   const std::array<double, 3>        d{ m[0][0], m[1][0], m[2][0] };
   std::vector<std::array<double, 2>> planeDirection(hull.planes.size()); // {n.d, c + tolerance}
@@ -330,14 +317,14 @@ RegionMarkingFilter<TInputImage, TOutputImage>::MarkHullRegion(std::uint8_t * la
           tMin = std::max(tMin, b / a);
         }
       }
-      if (!(tMin <= tMax))
+      if (!(tMin <= tMax) || tMax < 0.0)
       {
         continue;
       }
-      const auto     first = static_cast<SizeValueType>(std::max(0.0, std::ceil(tMin)));
-      const double   lastReal = std::floor(tMax);
-      std::uint8_t * line = labels + n0 * (j + n1 * k);
-      for (SizeValueType i = first; lastReal >= 0.0 && i <= static_cast<SizeValueType>(lastReal) && i < n0; ++i)
+      const auto     first = static_cast<SizeValueType>(std::ceil(tMin));
+      const auto     last = std::min<SizeValueType>(n0 - 1, static_cast<SizeValueType>(std::floor(tMax)));
+      std::uint8_t * line = labels + this->PaddedIndex(0, j, k);
+      for (SizeValueType i = first; i <= last; ++i)
       {
         if (line[i] == background)
         {
@@ -378,23 +365,41 @@ RegionMarkingFilter<TInputImage, TOutputImage>::GenerateData()
     SMSMExtractObjectMask<TInputImage, MaskImageType>(input, m_InputObjectLabel, who);
   const typename MaskImageType::RegionType region = mask->GetBufferedRegion();
   const SizeValueType                      total = region.GetNumberOfPixels();
-  if (total >= static_cast<SizeValueType>(std::numeric_limits<std::uint32_t>::max()))
-  {
-    itkExceptionMacro("The image has " << total << " voxels; region marking handles fewer than 2^32 voxels. "
-                                       << "Crop or resample the segmentation.");
-  }
   for (unsigned int d = 0; d < 3; ++d)
   {
     m_Size[d] = region.GetSize(d);
   }
+  m_PaddedStride[0] = 1;
+  m_PaddedStride[1] = m_Size[0] + 2;
+  m_PaddedStride[2] = m_PaddedStride[1] * (m_Size[1] + 2);
+  m_PaddedTotal = m_PaddedStride[2] * (m_Size[2] + 2);
+  if (m_PaddedTotal >= static_cast<SizeValueType>(std::numeric_limits<std::uint32_t>::max()))
+  {
+    itkExceptionMacro("The image has " << total << " voxels; region marking handles up to about 4 * 10^9 voxels. "
+                                       << "Crop or resample the segmentation.");
+  }
   const auto & spacing = mask->GetSpacing();
   m_VoxelVolume = spacing[0] * spacing[1] * spacing[2];
-  std::uint8_t * labels = mask->GetBufferPointer();
+
+  // The padded label buffer: guard voxels around the object mask.
+  std::vector<std::uint8_t> labels(m_PaddedTotal, GuardValue);
+  {
+    const std::uint8_t * in = mask->GetBufferPointer();
+    for (SizeValueType k = 0; k < m_Size[2]; ++k)
+    {
+      for (SizeValueType j = 0; j < m_Size[1]; ++j)
+      {
+        std::copy(in, in + m_Size[0], labels.data() + this->PaddedIndex(0, j, k));
+        in += m_Size[0];
+      }
+    }
+  }
+  mask = nullptr;
   this->UpdateProgress(0.1f);
 
   // Object specks go first: they must neither shape the hull nor leave holes in a filled region.
   const ComponentCount objectCount =
-    this->RemoveSmallComponents(labels, static_cast<std::uint8_t>(ObjectLabel), 0.1, 0.4);
+    this->RemoveSmallComponents(labels.data(), static_cast<std::uint8_t>(ObjectLabel), 0.1, 0.4);
   m_NumberOfObjectComponents = objectCount.kept;
   m_NumberOfRemovedObjectComponents = objectCount.removed;
   m_NumberOfRemovedObjectVoxels = objectCount.removedVoxels;
@@ -412,17 +417,17 @@ RegionMarkingFilter<TInputImage, TOutputImage>::GenerateData()
     case InnerRegionEnum::None:
       break;
     case InnerRegionEnum::Fill:
-      this->MarkFilledRegion(labels);
+      this->MarkFilledRegion(labels.data());
       break;
     case InnerRegionEnum::Hull:
-      this->MarkHullRegion(labels, mask);
+      this->MarkHullRegion(labels.data(), input);
       break;
   }
   this->UpdateProgress(0.7f);
   if (m_InnerRegionMethod != InnerRegionEnum::None)
   {
     const ComponentCount innerCount =
-      this->RemoveSmallComponents(labels, static_cast<std::uint8_t>(InnerLabel), 0.7, 0.95);
+      this->RemoveSmallComponents(labels.data(), static_cast<std::uint8_t>(InnerLabel), 0.7, 0.95);
     m_NumberOfInnerComponents = innerCount.kept;
     m_NumberOfRemovedInnerComponents = innerCount.removed;
     m_NumberOfRemovedInnerVoxels = innerCount.removedVoxels;
@@ -438,17 +443,18 @@ RegionMarkingFilter<TInputImage, TOutputImage>::GenerateData()
                                                            << " differs from the input region " << region);
   }
   OutputPixelType * out = output->GetBufferPointer();
-  for (SizeValueType v = 0; v < total; ++v)
+  for (SizeValueType k = 0; k < m_Size[2]; ++k)
   {
-    const std::uint8_t l = labels[v];
-    out[v] = static_cast<OutputPixelType>(l);
-    if (l == static_cast<std::uint8_t>(ObjectLabel))
+    for (SizeValueType j = 0; j < m_Size[1]; ++j)
     {
-      ++m_NumberOfObjectVoxels;
-    }
-    else if (l == static_cast<std::uint8_t>(InnerLabel))
-    {
-      ++m_NumberOfInnerVoxels;
+      const std::uint8_t * line = labels.data() + this->PaddedIndex(0, j, k);
+      for (SizeValueType i = 0; i < m_Size[0]; ++i, ++out)
+      {
+        const std::uint8_t l = line[i];
+        *out = static_cast<OutputPixelType>(l);
+        m_NumberOfObjectVoxels += (l == static_cast<std::uint8_t>(ObjectLabel));
+        m_NumberOfInnerVoxels += (l == static_cast<std::uint8_t>(InnerLabel));
+      }
     }
   }
   this->UpdateProgress(1.0f);

@@ -266,6 +266,57 @@ TEST(RegionMarkingFilter, OpenCupFillMarksNothingHullMarksTheCavity)
   EXPECT_EQ(raw->GetNumberOfInnerVoxels(), marked + hull->GetNumberOfRemovedInnerVoxels());
 }
 
+TEST(RegionMarkingFilter, HullArtefactsAtNonConvexPartsAreRemoved)
+{
+  // The cup with two knobs on its outside: the hull bridges the concave creases around them, which leaves
+  // background pockets inside the hull outside the object (the paper's figure 1b artefacts).
+  const double cut = 5.0;
+  auto         image = MakeCentredImage(56);
+  const auto   cup = ShellShape(cut);
+  const auto   knob = [](const PointType & p, double x, double y, double z, double radius) {
+    return (p[0] - x) * (p[0] - x) + (p[1] - y) * (p[1] - y) + (p[2] - z) * (p[2] - z) <= radius * radius;
+  };
+  Voxelise(image.GetPointer(), [&](const PointType & p) -> unsigned char {
+    return (cup(p) || knob(p, 20.5, 0.0, -4.0, 2.0) || knob(p, -11.5, 14.0, -10.5, 2.0)) ? 1 : 0;
+  });
+
+  FilterType::Pointer raw, cleaned;
+  Mark(image, InnerRegion::Hull, 0.0, false, &raw);
+  auto                                              output = Mark(image, InnerRegion::Hull, 10.0, false, &cleaned);
+  std::size_t                                       both = 0, marked = 0, analytic = 0;
+  itk::ImageRegionIteratorWithIndex<LabelImageType> it(output, output->GetBufferedRegion());
+  for (; !it.IsAtEnd(); ++it)
+  {
+    PointType p;
+    output->TransformIndexToPhysicalPoint(it.GetIndex(), p);
+    const bool expected = Radius(p) < 12.0 && p[2] < cut;
+    const bool got = it.Get() == 2;
+    both += (expected && got);
+    marked += got;
+    analytic += expected;
+  }
+  const double dice = 2.0 * static_cast<double>(both) / static_cast<double>(marked + analytic);
+  std::cout << "without removal: inner components " << raw->GetNumberOfInnerComponents() << ", inner voxels "
+            << raw->GetNumberOfInnerVoxels() << "; with 10 mm^3: inner components "
+            << cleaned->GetNumberOfInnerComponents() << ", removed " << cleaned->GetNumberOfRemovedInnerComponents()
+            << " (" << cleaned->GetNumberOfRemovedInnerVoxels() << " voxels), Dice " << dice << std::endl;
+  // 10 mm^3 removes the many small artefacts; the two creases around the knobs (about 90 mm^3 each) stay.
+  EXPECT_GE(raw->GetNumberOfInnerComponents(), 10u);
+  EXPECT_EQ(cleaned->GetNumberOfInnerComponents(), 3u);
+  EXPECT_EQ(cleaned->GetNumberOfRemovedInnerComponents(), raw->GetNumberOfInnerComponents() - 3);
+  EXPECT_EQ(cleaned->GetNumberOfInnerVoxels() + cleaned->GetNumberOfRemovedInnerVoxels(),
+            raw->GetNumberOfInnerVoxels());
+  EXPECT_LE(cleaned->GetNumberOfRemovedInnerVoxels(), 10u * cleaned->GetNumberOfRemovedInnerComponents());
+  // A threshold between the crease and the cavity volume leaves the cavity alone.
+  FilterType::Pointer strict;
+  Mark(image, InnerRegion::Hull, 500.0, false, &strict);
+  std::cout << "with 500 mm^3: inner components " << strict->GetNumberOfInnerComponents() << ", inner voxels "
+            << strict->GetNumberOfInnerVoxels() << " (analytic cavity " << analytic << ")" << std::endl;
+  EXPECT_EQ(strict->GetNumberOfInnerComponents(), 1u);
+  EXPECT_NEAR(static_cast<double>(strict->GetNumberOfInnerVoxels()), static_cast<double>(analytic), 0.02 * analytic);
+  EXPECT_GE(dice, 0.95);
+}
+
 TEST(RegionMarkingFilter, SmallSpecksAreRemovedLargePartsKept)
 {
   DirectionType identity;
