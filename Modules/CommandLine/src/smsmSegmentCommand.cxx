@@ -1,0 +1,298 @@
+/*=========================================================================
+ *
+ *  StableMassSpringModels: smsm segment
+ *  Licensed under the Apache License, Version 2.0.
+ *
+ *=========================================================================*/
+#include "smsmCommand.h"
+
+#include "itkHDF5TransformIOFactory.h"
+#include "itkMatlabTransformIOFactory.h"
+#include "itkSMSMImageIO.h"
+#include "itkSMSMRegistrationFilter.h"
+#include "itkStableMassSpringModelFileReader.h"
+#include "itkStableMassSpringModelFileWriter.h"
+#include "itkTransformFactoryBase.h"
+#include "itkTransformFileReader.h"
+#include "itkTxtTransformIOFactory.h"
+
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+namespace {
+using ImageType = itk::Image<float, 3>;
+using SegmentationType = itk::Image<unsigned char, 3>;
+using FilterType = itk::SMSMRegistrationFilter<ImageType, SegmentationType>;
+
+struct SegmentOptions
+{
+  std::string              model;
+  std::string              image;
+  std::string              output;
+  std::string              outputModel;
+  std::string              initialTransform;
+  std::vector<std::string> landmarks;
+  std::string              frame;
+  int                      iterations{ -1 };
+  double                   springWeight{ -1.0 };
+  double                   torsionWeight{ -1.0 };
+  double                   intensityWeight{ -1.0 };
+  double                   contourWeight{ -1.0 };
+  double                   damping{ -1.0 };
+  double                   timeStep{ -1.0 };
+  bool                     sizeInvariant{ false };
+  bool                     json{ false };
+};
+
+/** Reads "x,y,z" lines (mm); an optional first header line; blank lines and lines starting with # are
+ * skipped. */
+FilterType::PointListType
+ReadLandmarks(const std::string & fileName)
+{
+  std::ifstream in(fileName);
+  if (!in)
+  {
+    itkGenericExceptionMacro("Cannot read landmark file '" << fileName << "': no such file or not readable.");
+  }
+  FilterType::PointListType points;
+  std::string               line;
+  unsigned int              lineNumber = 0;
+  bool                      firstContent = true;
+  while (std::getline(in, line))
+  {
+    ++lineNumber;
+    if (!line.empty() && line.back() == '\r')
+    {
+      line.pop_back();
+    }
+    const auto start = line.find_first_not_of(" \t");
+    if (start == std::string::npos || line[start] == '#')
+    {
+      continue;
+    }
+    std::string fields = line;
+    for (char & c : fields)
+    {
+      if (c == ',' || c == ';' || c == '\t')
+      {
+        c = ' ';
+      }
+    }
+    std::istringstream parse(fields);
+    double             x, y, z;
+    std::string        rest;
+    const bool         ok = static_cast<bool>(parse >> x >> y >> z) && !(parse >> rest) && std::isfinite(x) &&
+                    std::isfinite(y) && std::isfinite(z);
+    if (!ok)
+    {
+      if (firstContent)
+      {
+        firstContent = false; // a header line
+        continue;
+      }
+      itkGenericExceptionMacro("Landmark file '" << fileName << "', line " << lineNumber << ": expected three numbers "
+                                                 << "x,y,z (mm), found '" << line << "'.");
+    }
+    firstContent = false;
+    FilterType::PointType p;
+    p[0] = x;
+    p[1] = y;
+    p[2] = z;
+    points.push_back(p);
+  }
+  if (points.empty())
+  {
+    itkGenericExceptionMacro("Landmark file '" << fileName << "' holds no landmarks (x,y,z lines).");
+  }
+  return points;
+}
+
+FilterType::TransformType::ConstPointer
+ReadTransform(const std::string & fileName)
+{
+  static const bool registered = []() {
+    itk::TransformFactoryBase::RegisterDefaultTransforms();
+    itk::TxtTransformIOFactory::RegisterOneFactory();
+    itk::MatlabTransformIOFactory::RegisterOneFactory();
+    itk::HDF5TransformIOFactory::RegisterOneFactory();
+    return true;
+  }();
+  (void)registered;
+  if (!itksys::SystemTools::FileExists(fileName, true))
+  {
+    itkGenericExceptionMacro("Cannot read transform file '" << fileName << "': no such file.");
+  }
+  auto reader = itk::TransformFileReaderTemplate<double>::New();
+  reader->SetFileName(fileName);
+  reader->Update();
+  const auto * list = reader->GetTransformList();
+  if (list->size() != 1)
+  {
+    itkGenericExceptionMacro("Transform file '" << fileName << "' holds " << list->size()
+                                                << " transforms; give one (a composite transform counts as one).");
+  }
+  const auto * transform = dynamic_cast<const FilterType::TransformType *>(list->front().GetPointer());
+  if (transform == nullptr)
+  {
+    itkGenericExceptionMacro("Transform file '" << fileName << "' does not hold a 3D transform of doubles.");
+  }
+  return transform;
+}
+
+void
+Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
+{
+  auto model = itk::ReadStableMassSpringModel(options.model);
+  auto image = itk::SMSMReadImage<ImageType>(options.image);
+  auto filter = FilterType::New();
+  filter->SetModel(model);
+  filter->SetImage(image);
+  if (!options.initialTransform.empty())
+  {
+    filter->SetInitialTransform(ReadTransform(options.initialTransform));
+  }
+  if (!options.landmarks.empty())
+  {
+    const auto modelPoints = ReadLandmarks(options.landmarks[0]);
+    const auto imagePoints = ReadLandmarks(options.landmarks[1]);
+    if (modelPoints.size() != imagePoints.size())
+    {
+      itkGenericExceptionMacro("The landmark files hold different numbers of points: "
+                               << modelPoints.size() << " in '" << options.landmarks[0] << "', " << imagePoints.size()
+                               << " in '" << options.landmarks[1] << "'.");
+    }
+    filter->SetLandmarks(modelPoints, imagePoints);
+  }
+  if (!options.frame.empty())
+  {
+    filter->SetTorsionFrame(itk::TorsionFrameFromString(options.frame));
+  }
+  if (options.iterations >= 0)
+  {
+    filter->SetMaximumNumberOfIterations(static_cast<unsigned int>(options.iterations));
+  }
+  if (options.springWeight >= 0.0)
+  {
+    filter->SetSpringWeight(options.springWeight);
+  }
+  if (options.torsionWeight >= 0.0)
+  {
+    filter->SetTorsionWeight(options.torsionWeight);
+  }
+  if (options.intensityWeight >= 0.0)
+  {
+    filter->SetIntensitySensorWeight(options.intensityWeight);
+  }
+  if (options.contourWeight >= 0.0)
+  {
+    filter->SetContourSensorWeight(options.contourWeight);
+  }
+  if (options.damping >= 0.0)
+  {
+    filter->SetDamping(options.damping);
+  }
+  if (options.timeStep > 0.0)
+  {
+    filter->SetTimeStep(options.timeStep);
+  }
+  filter->SetSizeInvariant(options.sizeInvariant);
+  filter->SetGlobalWarningDisplay(false); // warnings are printed in the summary
+  const bool   progress = smsm::IsTerminal() && !global.quiet;
+  FilterType * raw = filter;
+  if (progress)
+  {
+    filter->AddObserver(itk::IterationEvent(), [raw](const itk::EventObject &) {
+      if (raw->GetCurrentIteration() % 5 != 1)
+      {
+        return;
+      }
+      const unsigned int cap = std::max(1u, raw->GetMaximumNumberOfIterations());
+      const int          filled = static_cast<int>(30.0 * raw->GetCurrentIteration() / cap);
+      std::cerr << "\rsegment [" << std::string(filled, '#') << std::string(30 - std::min(30, filled), ' ')
+                << "] iteration " << raw->GetCurrentIteration() << ", max displacement " << std::setprecision(3)
+                << raw->GetLastMaximumDisplacement() << " mm   " << std::flush;
+    });
+  }
+  filter->Update();
+  if (progress)
+  {
+    std::cerr << "\r" << std::string(90, ' ') << "\r" << std::flush;
+  }
+  itk::SMSMWriteImage(filter->GetSegmentation(), options.output);
+  if (!options.outputModel.empty())
+  {
+    itk::WriteStableMassSpringModel(filter->GetOutputModel(), options.outputModel);
+  }
+  std::size_t voxels = 0;
+  for (itk::ImageRegionConstIterator<SegmentationType> it(filter->GetSegmentation(),
+                                                          filter->GetSegmentation()->GetLargestPossibleRegion());
+       !it.IsAtEnd();
+       ++it)
+  {
+    voxels += it.Get() ? 1 : 0;
+  }
+  const auto &   spacing = image->GetSpacing();
+  const double   volume = voxels * spacing[0] * spacing[1] * spacing[2];
+  std::ostream & out = smsm::Out(global);
+  if (options.json)
+  {
+    out << "{\n  \"segmentation\": " << smsm::JsonString(options.output)
+        << ",\n  \"output_model\": " << smsm::JsonString(options.outputModel)
+        << ",\n  \"iterations\": " << filter->GetNumberOfIterationsRun()
+        << ",\n  \"converged\": " << (filter->GetConverged() ? "true" : "false")
+        << ",\n  \"seconds\": " << filter->GetElapsedSeconds()
+        << ",\n  \"max_displacement_mm\": " << filter->GetLastMaximumDisplacement()
+        << ",\n  \"torsion_frame\": " << smsm::JsonString(itk::ToString(filter->GetTorsionFrame()))
+        << ",\n  \"segmented_voxels\": " << voxels << ",\n  \"segmented_volume_mm3\": " << volume
+        << ",\n  \"warnings\": " << smsm::JsonString(filter->GetWarnings()) << "\n}\n";
+    return;
+  }
+  std::istringstream warnings(filter->GetWarnings());
+  for (std::string line; std::getline(warnings, line);)
+  {
+    if (!global.quiet)
+    {
+      std::cerr << "smsm: warning: " << line << std::endl;
+    }
+  }
+  out << "segment: " << filter->GetNumberOfIterationsRun() << " iterations, "
+      << (filter->GetConverged() ? "converged" : "not converged") << ", " << std::fixed << std::setprecision(3)
+      << filter->GetElapsedSeconds() << " s, max displacement " << std::setprecision(4)
+      << filter->GetLastMaximumDisplacement() << " mm, " << voxels << " voxels (" << std::setprecision(1) << volume
+      << " mm^3) -> " << options.output << "\n";
+}
+} // namespace
+
+SMSM_REGISTER_COMMAND(40, [](CLI::App & app, const smsm::GlobalOptions & global) {
+  auto       options = std::make_shared<SegmentOptions>();
+  CLI::App * sub = app.add_subcommand("segment",
+                                      "Segment an image by letting a model adapt to it; writes a binary segmentation "
+                                      "on the image's grid (and optionally the deformed model)");
+  sub->add_option("MODEL", options->model, "Model file (.vtp)")->required();
+  sub->add_option("IMAGE", options->image, "Image (NIfTI, NRRD, MetaImage, ... or a DICOM folder)")->required();
+  sub->add_option("-o,--output", options->output, "Output segmentation image")->required();
+  sub->add_option("--output-model", options->outputModel, "Write the deformed model (.vtp)");
+  sub->add_option(
+    "--initial-transform", options->initialTransform, "ITK transform file mapping model points to image points");
+  sub->add_option("--landmarks", options->landmarks, "Landmark pairs: MODEL.csv IMAGE.csv (x,y,z per line, mm)")
+    ->expected(2);
+  sub->add_option("--frame", options->frame, "Torsion reference frame (default: the model's)")
+    ->check(CLI::IsMember({ "world", "model", "mass" }, CLI::ignore_case));
+  sub->add_option("--iterations", options->iterations, "Maximum number of iterations (0: place only; default 1000)")
+    ->check(CLI::Range(0, 100000000));
+  sub->add_option("--spring-weight", options->springWeight, "Spring weight (default 20)")
+    ->check(CLI::NonNegativeNumber);
+  sub->add_option("--torsion-weight", options->torsionWeight, "Torsion weight (default 25)")
+    ->check(CLI::NonNegativeNumber);
+  sub->add_option("--intensity-weight", options->intensityWeight, "Intensity sensor weight (default 6)")
+    ->check(CLI::NonNegativeNumber);
+  sub->add_option("--contour-weight", options->contourWeight, "Contour sensor weight (default 9)")
+    ->check(CLI::NonNegativeNumber);
+  sub->add_option("--damping", options->damping, "Damping (default 6)")->check(CLI::NonNegativeNumber);
+  sub->add_option("--time-step", options->timeStep, "Time step (default 0.05)")->check(CLI::PositiveNumber);
+  sub->add_flag("--size-invariant", options->sizeInvariant, "Rest lengths relative to the current model size");
+  sub->add_flag("--json", options->json, "Print the summary as JSON");
+  sub->callback([options, &global]() { Segment(*options, global); });
+});
