@@ -480,6 +480,9 @@ RegionMarkingFilter<TInputImage, TOutputImage>::PrintSelf(std::ostream & os, Ind
   os << indent << "NumberOfHullPlanes: " << m_NumberOfHullPlanes << std::endl;
   os << indent << "VoxelVolume: " << m_VoxelVolume << " mm^3" << std::endl;
   os << indent << "Size: " << m_Size[0] << " " << m_Size[1] << " " << m_Size[2] << std::endl;
+  os << indent << "PaddedStride: " << m_PaddedStride[0] << " " << m_PaddedStride[1] << " " << m_PaddedStride[2]
+     << std::endl;
+  os << indent << "PaddedTotal: " << m_PaddedTotal << std::endl;
 }
 
 } // end namespace itk
