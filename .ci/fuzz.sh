@@ -55,6 +55,18 @@ for target in smsmModelFileFuzzer smsmTransformFileFuzzer smsmLandmarkFileFuzzer
     echo "fuzz: $target not built (see the configure note above), skipped"
     continue
   fi
+  if [ "$target" = smsmTransformFileFuzzer ] && [ "${SMSM_FUZZ_TRANSFORMS:-0}" != 1 ]; then
+    # ITK 5.2's own text transform reader crashes on malformed parameter lines within seconds of fuzzing
+    # (Testing/Fuzzing/ITKDefects): fuzzing it here would only re-find that. Replay the regression inputs only;
+    # fuzz it with SMSM_FUZZ_TRANSFORMS=1, or point the target at the module's own validating reader.
+    inputs=(Testing/Fuzzing/Regression/transform/*)
+    if [ -e "${inputs[0]}" ] && ! "$exe" -timeout=10 -rss_limit_mb=2048 "${inputs[@]}" >"$build_dir/$target.regression.log" 2>&1; then
+      tail -n 60 "$build_dir/$target.regression.log"
+      failed+=("$target (regression)")
+    fi
+    echo "--- $target: replayed ${#inputs[@]} regression inputs; not fuzzed (ITK defect, see Testing/Fuzzing/ITKDefects)"
+    continue
+  fi
   kind=${regression[$target]}
   inputs=(Testing/Fuzzing/Regression/"$kind"/*)
   if [ -e "${inputs[0]}" ]; then
