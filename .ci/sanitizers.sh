@@ -28,11 +28,14 @@ fi
 # regression inputs, the generation filters: region marking, thinning, Delaunay springs, surface mesh,
 # assembly) on small grids in a few seconds each even when instrumented. Left out: the registration and
 # whole-pipeline tests (minutes under ASan; the same code paths are reached by these smaller tests) and the
-# command-line tests (they start many processes).
+# command-line tests (they start many processes). Also left out: itkSMSMSegmentationMetricsGTest, because ITK
+# 5.2's own BinaryContourImageFilter (used by SignedMaurerDistanceMapImageFilter) builds a neighbourhood
+# iterator over an image without a buffer, and UBSan reports that ITK header code ("applying non-zero offset
+# to null pointer", itkConstNeighborhoodIterator.hxx:705). It is made recoverable and suppressed for that ITK
+# file (.ci/ubsan.supp) so the test can return to the list once that is confirmed to work.
 subset=(
   itkStableMassSpringModelGTest
   itkSMSMPointLocatorGTest
-  itkSMSMSegmentationMetricsGTest
   itkStableMassSpringModelFileIOGTest
   itkSMSMFuzzRegressionGTest
   itkRegionMarkingFilterGTest
@@ -57,7 +60,7 @@ fi
 # -O1 keeps the instrumented code reasonably fast; -g1 (line tables only) is enough for symbolised stacks and
 # keeps the CGAL translation units' compile time and memory down.
 mkdir -p "$build_dir"
-san="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all"
+san="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all -fsanitize-recover=pointer-overflow"
 cmake -S "$src" -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" \
   -DCMAKE_C_FLAGS_DEBUG="-O1 -g1" -DCMAKE_CXX_FLAGS="$san" -DCMAKE_EXE_LINKER_FLAGS="$san" \
   -DCMAKE_SHARED_LINKER_FLAGS="$san" -DSMSM_BUILD_EXAMPLES=OFF -DSMSM_BUILD_BENCHMARKS=OFF \
