@@ -84,8 +84,8 @@ def row(name, summary_path, segmentation_path, benchmark_path, evaluation_path):
     seconds = first(summary, "seconds.total", "seconds.registration", "elapsed_seconds", "seconds")
     if isinstance(seconds, dict) or seconds is None:
         seconds = benchmark_seconds(benchmark_path)
-    voxels = first(summary, "segmentation.voxels", "voxels")
-    volume = first(summary, "segmentation.volume_mm3", "volume_mm3", "volume")
+    voxels = first(summary, "segmented_voxels", "segmentation.voxels", "voxels")
+    volume = first(summary, "segmented_volume_mm3", "segmentation.volume_mm3", "volume_mm3", "volume")
     if (voxels is None or volume is None) and segmentation_path.endswith((".nii", ".nii.gz")):
         voxels, volume = nifti_foreground(segmentation_path)
     result = {

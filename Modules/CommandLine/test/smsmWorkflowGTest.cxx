@@ -104,11 +104,6 @@ TEST_F(Workflow, SegmentsAndEvaluatesThreePhantoms)
   }
   std::cout << "snakemake " << ReadText(m_Directory + "/snakemake-version.txt");
   const std::string smsm = std::string("\"") + SMSM_EXECUTABLE + "\"";
-  // TEMPORARY (remove once smsm segment has landed): the workflow needs the segment subcommand.
-  if (RunShell(smsm + " segment --help", m_Directory + "/segment-help.txt") != 0)
-  {
-    GTEST_SKIP() << "this smsm has no 'segment' subcommand yet: " << ReadText(m_Directory + "/segment-help.txt");
-  }
   const std::string snakefile = SourceDirectory() + "/Workflow/Snakefile";
   ASSERT_TRUE(itksys::SystemTools::FileExists(snakefile, true)) << snakefile;
 
