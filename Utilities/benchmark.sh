@@ -1,0 +1,97 @@
+#!/usr/bin/env bash
+# The benchmark suite, one command: builds the benchmark programs, runs them (model generation at 64^3 to 512^3
+# with its peers, one process per case and size so the memory peak is per size; registration speed; the ITK
+# segmentation peers) and writes Documentation/benchmarks/results.md, results.csv and time-vs-size.png.
+#
+# Usage: bash Utilities/benchmark.sh [BUILD_DIR] [--mesh3] [--sizes "64 128 256 512"] [--repeats R]
+#   BUILD_DIR   build directory (default: build-bench); configured here when needed
+#   --mesh3     also build and run the CGAL Mesh_3 peer (-DSMSM_BENCHMARK_MESH3=ON; ~3 GB of compiler memory)
+#   --sizes     grid sizes (voxels per axis) of the scaling study
+#   --repeats   runs per measurement below 256^3 (default 5; 3 at 256^3, 1 at 512^3 and above)
+# Installs nothing beyond what Utilities/setup.sh installs (it runs setup.sh when one of those packages is missing).
+# Not run by CI or ctest: it takes minutes, and its times depend on the machine's load.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root=$(pwd)
+
+build_dir=build-bench
+mesh3=""
+sizes="64 128 256 512"
+repeats=5
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --mesh3) mesh3=ON ;;
+    --sizes) sizes=$2; shift ;;
+    --repeats) repeats=$2; shift ;;
+    -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
+    -*) echo "unknown option $1" >&2; exit 2 ;;
+    *) build_dir=$1 ;;
+  esac
+  shift
+done
+case "$build_dir" in /*) ;; *) build_dir="$root/$build_dir" ;; esac
+out="$root/Documentation/benchmarks"
+mkdir -p "$out" "$build_dir"
+
+# 1. Build (only the benchmark targets).
+missing=0
+for p in cmake ninja-build g++ libinsighttoolkit5-dev libvtk9-dev libcgal-dev libeigen3-dev libcli11-dev \
+  libgtest-dev libbenchmark-dev xvfb xauth; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing=1
+done
+if [ "$missing" -eq 1 ]; then
+  echo "Some packages of Utilities/setup.sh are missing: running it first."
+  bash Utilities/setup.sh "$build_dir"
+fi
+cmake_args=(-S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DSMSM_BUILD_BENCHMARKS=ON)
+[ -n "$mesh3" ] && cmake_args+=(-DSMSM_BENCHMARK_MESH3=ON)
+cmake "${cmake_args[@]}" > "$build_dir/benchmark-configure.log" 2>&1 ||
+  { cat "$build_dir/benchmark-configure.log"; exit 1; }
+echo "Building the benchmark programs in $build_dir ..."
+# The Mesh_3 translation unit alone needs ~3 GB: build it on one job.
+jobs=$(nproc)
+grep -q "SMSM_BENCHMARK_MESH3:BOOL=ON" "$build_dir/CMakeCache.txt" && jobs=1
+cmake --build "$build_dir" -j "$jobs" --target smsmSuiteBenchmark smsmBenchmarkPlot
+bench="$build_dir/Testing/Benchmarks/smsmSuiteBenchmark"
+plotter="$build_dir/Testing/Benchmarks/smsmBenchmarkPlot"
+
+# 2. Run: one child process per preset and size.
+raw="$build_dir/benchmark-raw.csv"
+log="$build_dir/benchmark.log"
+: > "$raw"
+: > "$log"
+load_before=$(cut -d' ' -f1-3 /proc/loadavg)
+started=$(date -u +"%Y-%m-%d %H:%M UTC")
+for preset in ventricle cartilage; do
+  for n in $sizes; do
+    r=$repeats
+    [ "$n" -ge 256 ] && r=$((repeats < 3 ? repeats : 3))
+    [ "$n" -ge 512 ] && r=1
+    echo "generation $preset ${n}^3 ($r runs) ..."
+    "$bench" generation --preset "$preset" --size "$n" --repeats "$r" >> "$raw" 2>> "$log" ||
+      echo "  failed (see $log)"
+  done
+done
+echo "segmentation (registration and ITK peers) ..."
+"$bench" segmentation --repeats "$repeats" >> "$raw" 2>> "$log" || echo "  failed (see $log)"
+load_after=$(cut -d' ' -f1-3 /proc/loadavg)
+
+# 3. Report and plot.
+cpu=$(grep -m1 "model name" /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//')
+commit=$(git rev-parse --short HEAD 2>/dev/null || echo unknown)
+mesh3_state="not built"
+grep -q "SMSM_BENCHMARK_MESH3:BOOL=ON" "$build_dir/CMakeCache.txt" && mesh3_state="built"
+"$bench" report "$raw" "$out" \
+  --note "Run $started on commit $commit: $cpu, $(nproc) cores, $(free -g | awk '/Mem:/ {print $2}') GB, Release build, ITK default thread count." \
+  --note "Machine load (1/5/15-min load average) before: $load_before; after: $load_after. The machine is shared: absolute times are noisy, compare the ratios." \
+  --note "CGAL Mesh_3 peer: $mesh3_state (configure option SMSM_BENCHMARK_MESH3)."
+if [ -x "$plotter" ]; then
+  if [ -n "${DISPLAY:-}" ]; then
+    "$plotter" "$out/plot-data.tsv" "$out/time-vs-size.png"
+  elif command -v xvfb-run > /dev/null; then
+    xvfb-run -a -s "-screen 0 1600x1000x24" "$plotter" "$out/plot-data.tsv" "$out/time-vs-size.png"
+  else
+    echo "No X display and no xvfb-run (install xvfb, see Utilities/setup.sh): plot skipped."
+  fi
+fi
+echo "Results: $out/results.md, $out/results.csv, $out/time-vs-size.png (raw rows: $raw, log: $log)"
