@@ -42,7 +42,7 @@ struct SegmentOptions
   double                   contourWeight{ -1.0 };
   double                   damping{ -1.0 };
   double                   timeStep{ -1.0 };
-  bool                     absoluteSize{ false };
+  bool                     sizeInvariant{ false };
   bool                     json{ false };
 };
 
@@ -197,7 +197,7 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
   {
     filter->SetTimeStep(options.timeStep);
   }
-  filter->SetSizeInvariant(!options.absoluteSize);
+  filter->SetSizeInvariant(options.sizeInvariant);
   filter->SetGlobalWarningDisplay(false); // warnings are printed in the summary
   const bool   progress = smsm::IsTerminal() && !global.quiet;
   FilterType * raw = filter;
@@ -288,14 +288,11 @@ SMSM_REGISTER_COMMAND(40, [](CLI::App & app, const smsm::GlobalOptions & global)
     ->check(CLI::NonNegativeNumber);
   sub->add_option("--intensity-weight", options->intensityWeight, "Intensity sensor weight (default 6)")
     ->check(CLI::NonNegativeNumber);
-  sub->add_option("--contour-weight", options->contourWeight, "Contour sensor weight (default 30)")
+  sub->add_option("--contour-weight", options->contourWeight, "Contour sensor weight (default 9)")
     ->check(CLI::NonNegativeNumber);
   sub->add_option("--damping", options->damping, "Damping (default 6)")->check(CLI::NonNegativeNumber);
   sub->add_option("--time-step", options->timeStep, "Time step (default 0.05)")->check(CLI::PositiveNumber);
-  sub->add_flag("--absolute-size",
-                options->absoluteSize,
-                "Absolute rest lengths: the model keeps the sample's size (default: size invariant, rest lengths "
-                "relative to the current model size)");
+  sub->add_flag("--size-invariant", options->sizeInvariant, "Rest lengths relative to the current model size");
   sub->add_flag("--json", options->json, "Print the summary as JSON");
   sub->callback([options, &global]() { Segment(*options, global); });
 });

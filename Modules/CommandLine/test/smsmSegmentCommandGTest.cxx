@@ -112,7 +112,7 @@ TEST(SmsmSegmentCommand, HappyPath)
   ASSERT_EQ(RunSmsm("segment " + f + "/ball.vtp " + f + "/ball.nii.gz -o " + f + "/landmarks.nii.gz --landmarks " + f +
                     "/model.csv " + f +
                     "/image.csv --frame mass --iterations 50 --spring-weight 20 --torsion-weight 25 " +
-                    "--intensity-weight 6 --contour-weight 9 --damping 6 --time-step 0.05 --absolute-size"),
+                    "--intensity-weight 6 --contour-weight 9 --damping 6 --time-step 0.05 --size-invariant"),
             0);
   const double diceLandmarks = DiceWithShiftedBall(f + "/landmarks.nii.gz");
   std::cout << "Dice (landmarks) " << diceLandmarks << std::endl;

@@ -228,7 +228,7 @@ TEST(StableMassSpringModelGenerator, SameModelOnAnisotropicRotatedGrid)
   aniso.gridDirection[2][1] += s * axis[0];
   auto a = Generate(itk::MakeSMSMPhantom(iso), "ventricle");
   auto b = Generate(itk::MakeSMSMPhantom(aniso), "ventricle");
-  for (const std::string & group : { "wall", "blood-pool", "wall-surface" })
+  for (const char * group : { "wall", "blood-pool", "wall-surface" })
   {
     const auto   pa = GroupPositions(*a, group);
     const auto   pb = GroupPositions(*b, group);

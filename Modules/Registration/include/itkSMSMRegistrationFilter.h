@@ -51,11 +51,9 @@ namespace itk {
  * (0: place and voxelise only).
  *
  * \par Defaults (physical units: mm, image intensity units)
- * Weights: springs 20, torsion 25, contour (gradient) sensors 30, intensity sensors 6, torsion constant 1
- * (Dornheim et al. reported 20, 25, 9 and 6 for neck lymph nodes in CT). Departures from the reported values,
- * chosen on synthetic mm-scale images and the ventricle phantom: contour weight 30 instead of 9 (Dice 0.91-0.92
- * instead of 0.90 on a ventricle 10% larger than the model, with and without a perfusion defect); size-invariant
- * rest lengths by default (absolute ones hold a 10% larger ventricle at Dice 0.77-0.87); time step 0.05 instead of 0.02 and convergence 0.005 mm instead of
+ * Weights: springs 20, torsion 25, contour (gradient) sensors 9, intensity sensors 6, torsion constant 1
+ * (as reported by Dornheim et al. for neck lymph nodes in CT). Departures from the reported values,
+ * chosen on synthetic mm-scale images: time step 0.05 instead of 0.02 and convergence 0.005 mm instead of
  * 0.01 mm during 5 consecutive steps (with 0.02 / 0.01 the adaptation stops while still creeping, about
  * 0.6 mm short of the edges); damping 6 (about critical for the sensor forces); at most 1000 iterations;
  * step cap half the smallest voxel spacing; intensity sensor radius 2 mm; contour search distance 6 mm
@@ -184,8 +182,7 @@ public:
   GetTorsionFrame() const;
   void
   UseModelTorsionFrame();
-  /** Rest lengths relative to the current model size (size invariance, default on) instead of absolute (off:
-   * the model keeps the sample's size). */
+  /** Rest lengths relative to the current model size (size invariance) instead of absolute. */
   itkSetMacro(SizeInvariant, bool);
   itkGetConstMacro(SizeInvariant, bool);
   itkBooleanMacro(SizeInvariant);
@@ -305,12 +302,12 @@ private:
   double           m_SpringWeight{ 20.0 };
   double           m_TorsionWeight{ 25.0 };
   double           m_IntensitySensorWeight{ 6.0 };
-  double           m_ContourSensorWeight{ 30.0 };
+  double           m_ContourSensorWeight{ 9.0 };
   double           m_Damping{ 6.0 };
   double           m_TimeStep{ 0.05 };
   TorsionFrameType m_TorsionFrame{ TorsionFrameType::Model };
   bool             m_TorsionFrameSet{ false };
-  bool             m_SizeInvariant{ true };
+  bool             m_SizeInvariant{ false };
   double           m_MaximumStepLength{ 0.0 };
   double           m_ConvergenceTolerance{ 0.005 };
   unsigned int     m_ConvergenceSteps{ 5 };

@@ -182,7 +182,6 @@ TEST(SMSMRegistrationFilter, Capture)
     placed->Update();
     const double diceBefore = DiceWithBall(placed->GetSegmentation(), centre, 1.1 * R);
     auto         absolute = MakeFilter(model, image);
-    absolute->SizeInvariantOff();
     absolute->Update();
     const double diceAbsolute = DiceWithBall(absolute->GetSegmentation(), centre, 1.1 * R);
     // The object is 10% larger than the model: size-invariant rest lengths let the model grow.
