@@ -47,6 +47,11 @@ SplitCSV(const std::string & line)
   std::string              field;
   while (std::getline(in, field, ','))
   {
+    // CSV files may end their lines with \r\n (Python's csv module does by default).
+    if (!field.empty() && field.back() == '\r')
+    {
+      field.pop_back();
+    }
     fields.push_back(field);
   }
   if (!line.empty() && line.back() == ',')
