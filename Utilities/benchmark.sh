@@ -48,10 +48,9 @@ cmake_args=(-S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DSMSM_BUIL
 cmake "${cmake_args[@]}" > "$build_dir/benchmark-configure.log" 2>&1 ||
   { cat "$build_dir/benchmark-configure.log"; exit 1; }
 echo "Building the benchmark programs in $build_dir ..."
-# The Mesh_3 translation unit alone needs ~3 GB: build it on one job.
-jobs=$(nproc)
-grep -q "SMSM_BENCHMARK_MESH3:BOOL=ON" "$build_dir/CMakeCache.txt" && jobs=1
-cmake --build "$build_dir" -j "$jobs" --target smsmSuiteBenchmark smsmBenchmarkPlot
+cmake --build "$build_dir" -j "$(nproc)" --target StableMassSpringModels smsmBenchmarkPlot
+# The suite's translation units are heavy (the Mesh_3 one alone needs ~3 GB): build them one at a time.
+cmake --build "$build_dir" -j 1 --target smsmSuiteBenchmark
 bench="$build_dir/Testing/Benchmarks/smsmSuiteBenchmark"
 plotter="$build_dir/Testing/Benchmarks/smsmBenchmarkPlot"
 
@@ -77,13 +76,14 @@ echo "segmentation (registration and ITK peers) ..."
 load_after=$(cut -d' ' -f1-3 /proc/loadavg)
 
 # 3. Report and plot.
+busy=$(awk -v c="$(nproc)" '{ if ($1 > 0.5 * c) print "busy"; else print "quiet" }' /proc/loadavg)
 cpu=$(grep -m1 "model name" /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//')
 commit=$(git rev-parse --short HEAD 2>/dev/null || echo unknown)
 mesh3_state="not built"
 grep -q "SMSM_BENCHMARK_MESH3:BOOL=ON" "$build_dir/CMakeCache.txt" && mesh3_state="built"
 "$bench" report "$raw" "$out" \
   --note "Run $started on commit $commit: $cpu, $(nproc) cores, $(free -g | awk '/Mem:/ {print $2}') GB, Release build, ITK default thread count." \
-  --note "Machine load (1/5/15-min load average) before: $load_before; after: $load_after. The machine is shared: absolute times are noisy, compare the ratios." \
+  --note "Machine load (1/5/15-min load average) before: $load_before; after: $load_after. The machine was $busy during the run (shared with other people's builds and tests): absolute times are noisy, compare the ratios." \
   --note "CGAL Mesh_3 peer: $mesh3_state (configure option SMSM_BENCHMARK_MESH3)."
 if [ -x "$plotter" ]; then
   if [ -n "${DISPLAY:-}" ]; then

@@ -143,6 +143,12 @@ main(int argc, char * argv[])
       plot->SetColor(c[0], c[1], c[2], 255);
       plot->SetWidth(series.first == "whole generation" ? 4.0f : 2.0f);
       plot->GetPen()->SetLineType(peer ? vtkPen::DASH_LINE : vtkPen::SOLID_LINE);
+      if (series.first.rfind("reference", 0) == 0)
+      {
+        plot->SetColor(150, 150, 150, 255);
+        plot->GetPen()->SetLineType(vtkPen::DOT_LINE);
+        plot->SetWidth(2.0f);
+      }
       ++index;
     }
     vtkAxis * x = chart->GetAxis(vtkAxis::BOTTOM);

@@ -25,7 +25,8 @@
 #include <stdexcept>
 #include <vector>
 
-namespace {
+namespace
+{
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Domain = CGAL::Labeled_mesh_domain_3<Kernel>;
 using Triangulation = CGAL::Mesh_triangulation_3<Domain, CGAL::Default, CGAL::Sequential_tag>::type;
@@ -75,7 +76,8 @@ MeshOnce(const unsigned char *              labels,
 }
 } // namespace
 
-namespace smsmBenchmark {
+namespace smsmBenchmark
+{
 
 Mesh3Result
 RunMesh3(const unsigned char *              labels,

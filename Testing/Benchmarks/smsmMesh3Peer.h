@@ -15,7 +15,8 @@
 #include <cstddef>
 #include <string>
 
-namespace smsmBenchmark {
+namespace smsmBenchmark
+{
 
 /** What one tuned Mesh_3 run gave. */
 struct Mesh3Result

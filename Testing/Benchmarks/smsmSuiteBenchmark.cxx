@@ -60,7 +60,8 @@
 #include <string>
 #include <vector>
 
-namespace {
+namespace
+{
 using ImageType = itk::Image<float, 3>;
 using MaskType = itk::Image<unsigned char, 3>;
 using GeneratorType = itk::StableMassSpringModelGenerator<MaskType, ImageType>;
@@ -842,7 +843,8 @@ RunReport(const std::string & rawPath, const std::string & outDir, const std::ve
   md << "Written by `Utilities/benchmark.sh` (program `Testing/Benchmarks/smsmSuiteBenchmark.cxx`). Times are "
         "wall-clock "
         "medians of the repeats (ms unless stated); every size runs in its own process, so the memory peak is per "
-        "size.\n\n";
+        "size. Reproduce with `bash Utilities/benchmark.sh --mesh3` (without `--mesh3` the CGAL Mesh_3 peer is not "
+        "built).\n\n";
   for (const auto & note : notes)
   {
     md << "- " << note << "\n";
@@ -875,23 +877,36 @@ RunReport(const std::string & rawPath, const std::string & outDir, const std::ve
       md << ".\n\n| step (ms) |";
       for (auto n : sizes)
         md << " " << n << "^3 |";
-      md << " k (time ~ voxels^k) |\n|---|";
+      md << " k (time ~ voxels^k), all sizes | k, two largest sizes |\n|---|";
       for (std::size_t i = 0; i < sizes.size(); ++i)
         md << "---:|";
-      md << "---:|\n";
+      md << "---:|---:|\n";
       for (const auto & step : steps)
       {
         std::vector<double> t;
         for (auto n : sizes)
           t.push_back(raw.Get("gen", preset, n, "time " + step));
         const double k = GrowthExponent(voxels, t);
+        // The local exponent between the two largest grids, where fixed costs no longer hide the growth.
+        const double kLarge = sizes.size() >= 2 ? GrowthExponent({ voxels[sizes.size() - 2], voxels.back() },
+                                                                 { t[sizes.size() - 2], t.back() })
+                                                : NaN;
         if (step == "whole generation")
+        {
           wholeExponent[preset] = k;
+          wholeExponent[preset + ", two largest sizes"] = kLarge;
+          if (std::isfinite(t.back()))
+            for (std::size_t i = 0; i < sizes.size(); ++i)
+              plot << preset << "\treference: time ~ voxels\t" << voxels[i] << '\t'
+                   << t.back() * voxels[i] / voxels.back() << '\n';
+        }
         md << "| " << (step == "whole generation" ? "**whole generation**" : step) << " |";
         for (double v : t)
           md << " " << Ms(v) << " |";
-        md << " " << Fmt(k, 3) << " |\n";
+        md << " " << Fmt(k, 3) << " | " << Fmt(kLarge, 3) << " |\n";
         csv << "fit," << preset << ",0,exponent " << step << ',' << std::setprecision(6) << k << '\n';
+        csv << "fit," << preset << ",0,exponent two largest sizes " << step << ',' << std::setprecision(6) << kLarge
+            << '\n';
         for (std::size_t i = 0; i < sizes.size(); ++i)
           if (std::isfinite(t[i]))
             plot << preset << '\t' << step << '\t' << voxels[i] << '\t' << t[i] << '\n';

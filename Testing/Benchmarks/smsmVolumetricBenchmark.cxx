@@ -28,7 +28,8 @@
 #include <cstring>
 #include <string>
 
-namespace {
+namespace
+{
 using namespace smsmTest;
 using ThinningFilterType = itk::SensorCentroidThinningFilter<LabelImageType, FloatImageType>;
 using SpringFilterType = itk::DelaunaySpringFilter<LabelImageType>;

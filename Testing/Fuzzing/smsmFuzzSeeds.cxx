@@ -18,7 +18,8 @@
 #include <iostream>
 #include <string>
 
-namespace {
+namespace
+{
 itk::StableMassSpringModel::Pointer
 MakeModel()
 {

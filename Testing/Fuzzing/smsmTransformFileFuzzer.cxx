@@ -20,7 +20,8 @@
 #include <string>
 #include <unistd.h>
 
-namespace {
+namespace
+{
 const std::string &
 TemporaryFile()
 {

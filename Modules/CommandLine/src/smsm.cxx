@@ -20,8 +20,10 @@
 #  define SMSM_VERSION "unknown"
 #endif
 
-namespace smsm {
-namespace {
+namespace smsm
+{
+namespace
+{
 std::multimap<int, CommandSetup> &
 Registry()
 {

@@ -16,7 +16,8 @@
 #include <stdexcept>
 #include <string>
 
-namespace smsm {
+namespace smsm
+{
 
 /** Options every subcommand understands. */
 struct GlobalOptions

@@ -29,7 +29,8 @@
 #include <sstream>
 #include <unistd.h>
 
-namespace {
+namespace
+{
 using ImageType = itk::Image<float, 3>;
 using MaskType = itk::Image<unsigned char, 3>;
 

@@ -14,7 +14,8 @@
 #include <iostream>
 #include <sstream>
 
-namespace {
+namespace
+{
 using MaskType = itk::Image<unsigned char, 3>;
 
 struct EvaluateOptions

@@ -15,7 +15,8 @@
 #include <iostream>
 #include <memory>
 
-namespace {
+namespace
+{
 struct GenerateOptions
 {
   std::string   segmentation;

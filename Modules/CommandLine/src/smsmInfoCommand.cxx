@@ -11,7 +11,8 @@
 #include <iomanip>
 #include <iostream>
 
-namespace {
+namespace
+{
 struct InfoOptions
 {
   std::string model;

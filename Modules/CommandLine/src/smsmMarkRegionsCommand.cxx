@@ -17,7 +17,8 @@
 #include <memory>
 #include <sstream>
 
-namespace {
+namespace
+{
 struct MarkRegionsOptions
 {
   std::string segmentation;

@@ -16,7 +16,8 @@
 #include <sstream>
 #include <vector>
 
-namespace {
+namespace
+{
 struct PhantomOptions
 {
   std::string   kind;

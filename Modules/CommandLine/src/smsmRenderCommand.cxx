@@ -18,7 +18,8 @@
 #include <unistd.h>
 #include <vector>
 
-namespace {
+namespace
+{
 constexpr const char * UnderXvfbVariable = "SMSM_UNDER_XVFB";
 
 struct RenderOptions

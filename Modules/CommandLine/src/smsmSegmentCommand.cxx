@@ -21,7 +21,8 @@
 #include <iostream>
 #include <sstream>
 
-namespace {
+namespace
+{
 using ImageType = itk::Image<float, 3>;
 using SegmentationType = itk::Image<unsigned char, 3>;
 using FilterType = itk::SMSMRegistrationFilter<ImageType, SegmentationType>;

@@ -14,7 +14,8 @@
 
 #include <iostream>
 
-namespace {
+namespace
+{
 using MaskType = itk::Image<unsigned char, 3>;
 using itk::SMSMTest::RunCommand;
 

@@ -22,7 +22,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-namespace {
+namespace
+{
 using LabelImageType = itk::Image<unsigned char, 3>;
 using FloatImageType = itk::Image<float, 3>;
 

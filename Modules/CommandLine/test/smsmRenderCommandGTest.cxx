@@ -15,7 +15,8 @@
 
 #include <iostream>
 
-namespace {
+namespace
+{
 using itk::SMSMTest::CountDifferentPixels;
 using itk::SMSMTest::ReadPNG;
 using itk::SMSMTest::RunCommand;

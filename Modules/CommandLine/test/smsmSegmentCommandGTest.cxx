@@ -17,7 +17,8 @@
 #include <iostream>
 #include <sys/wait.h>
 
-namespace {
+namespace
+{
 std::string
 Folder()
 {

@@ -21,7 +21,8 @@
 #include <unistd.h>
 #include <vector>
 
-namespace {
+namespace
+{
 int
 RunShell(const std::string & command, const std::string & log)
 {

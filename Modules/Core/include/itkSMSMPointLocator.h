@@ -16,7 +16,8 @@
 #include <utility>
 #include <vector>
 
-namespace itk {
+namespace itk
+{
 
 /** \class SMSMPointLocator
  * \brief Spatial hash (a uniform grid of cubic cells) over a fixed set of 3D points, for radius and

@@ -12,7 +12,8 @@
 #include <cstddef>
 #include <ostream>
 
-namespace itk {
+namespace itk
+{
 
 /** \brief Overlap and surface-distance measures of a segmentation against a reference.
  *

@@ -21,7 +21,8 @@
 #include <utility>
 #include <vector>
 
-namespace itk {
+namespace itk
+{
 
 /** \class StableMassSpringModelEnums
  * \brief Enumerations of the Stable Mass-Spring Model: sensor kinds, group kinds, torsion frames.

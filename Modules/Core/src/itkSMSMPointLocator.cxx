@@ -12,7 +12,8 @@
 #include <array>
 #include <cmath>
 
-namespace itk {
+namespace itk
+{
 
 void
 SMSMPointLocator::CellOf(const PointType & p, CellCoordinate c[3]) const

@@ -16,8 +16,10 @@
 #include <string>
 #include <vector>
 
-namespace itk {
-namespace {
+namespace itk
+{
+namespace
+{
 using MaskImageType = Image<unsigned char, 3>;
 using DistanceImageType = Image<float, 3>;
 

@@ -16,7 +16,8 @@
 #include <unordered_map>
 #include <unordered_set>
 
-namespace itk {
+namespace itk
+{
 
 std::ostream &
 operator<<(std::ostream & out, StableMassSpringModelEnums::SensorKind value)
@@ -71,7 +72,8 @@ TorsionFrameFromString(const std::string & name)
   itkGenericExceptionMacro("Unknown torsion reference frame '" << name << "': use world, model or mass.");
 }
 
-namespace {
+namespace
+{
 using ModelType = StableMassSpringModel;
 
 bool

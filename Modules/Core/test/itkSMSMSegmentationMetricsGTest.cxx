@@ -15,7 +15,8 @@
 #include <cmath>
 #include <iostream>
 
-namespace {
+namespace
+{
 using MaskType = itk::Image<unsigned char, 3>;
 
 /** A grid of the given size and spacing, origin (-size*spacing/2) rotated by `direction`. */

@@ -10,8 +10,10 @@
 
 #include "itkStableMassSpringModel.h"
 
-namespace itk {
-namespace SMSMTest {
+namespace itk
+{
+namespace SMSMTest
+{
 
 inline StableMassSpringModel::PointType
 Point3(double x, double y, double z)

@@ -22,8 +22,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-namespace itk {
-namespace SMSMTest {
+namespace itk
+{
+namespace SMSMTest
+{
 
 /** A fresh folder under the system's temporary folder, removed by the destructor. */
 class TemporaryFolder

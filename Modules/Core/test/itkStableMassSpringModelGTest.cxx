@@ -15,7 +15,8 @@
 #include <limits>
 #include <random>
 
-namespace {
+namespace
+{
 using ModelType = itk::StableMassSpringModel;
 using itk::SMSMTest::MakeOctahedronModel;
 using itk::SMSMTest::Point3;

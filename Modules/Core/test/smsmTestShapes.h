@@ -26,7 +26,8 @@
 #include <limits>
 #include <vector>
 
-namespace smsmTest {
+namespace smsmTest
+{
 
 using PointType = itk::Point<double, 3>;
 using VectorType = itk::Vector<double, 3>;

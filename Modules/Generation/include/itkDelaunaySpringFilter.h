@@ -15,7 +15,8 @@
 #include <utility>
 #include <vector>
 
-namespace itk {
+namespace itk
+{
 
 /** \class DelaunaySpringFilter
  * \brief Links the sensors of a volumetric submodel with springs: the edges of their 3D Delaunay

@@ -20,9 +20,11 @@
 #include <sstream>
 #include <tuple>
 
-namespace itk {
+namespace itk
+{
 
-namespace DelaunaySpringDetail {
+namespace DelaunaySpringDetail
+{
 inline std::string
 ToText(double value)
 {

@@ -12,7 +12,8 @@
 
 #include <vector>
 
-namespace itk {
+namespace itk
+{
 
 /** \class ModelAssemblyFilter
  * \brief Assembles volumetric and surface submodels into one Stable Mass-Spring Model (paper section 5.4).

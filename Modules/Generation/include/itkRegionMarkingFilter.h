@@ -18,7 +18,8 @@
 #include <string>
 #include <vector>
 
-namespace itk {
+namespace itk
+{
 
 /** \class RegionMarkingFilterEnums
  * \brief Enumerations of RegionMarkingFilter.

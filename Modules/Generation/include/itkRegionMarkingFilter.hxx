@@ -17,7 +17,8 @@
 #include <cstdlib>
 #include <limits>
 
-namespace itk {
+namespace itk
+{
 
 template <typename TInputImage, typename TOutputImage>
 RegionMarkingFilter<TInputImage, TOutputImage>::RegionMarkingFilter()

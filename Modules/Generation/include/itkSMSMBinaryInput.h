@@ -21,9 +21,11 @@
 #include <string>
 #include <vector>
 
-namespace itk {
+namespace itk
+{
 
-namespace SMSMBinaryInputDetail {
+namespace SMSMBinaryInputDetail
+{
 /** "1, 2, 3" for the first values of a list, with ", ..." when the list was cut. */
 inline std::string
 JoinValues(const std::vector<double> & values, std::size_t maxShown, bool more)

@@ -11,7 +11,8 @@
 #include <cstddef>
 #include <vector>
 
-namespace itk {
+namespace itk
+{
 
 /** \brief The 3D convex hull of a point set, as triangles and as the planes of its facets.
  *

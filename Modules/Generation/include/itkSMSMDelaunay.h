@@ -13,7 +13,8 @@
 #include <utility>
 #include <vector>
 
-namespace itk {
+namespace itk
+{
 
 /** The edges of the 3D Delaunay triangulation of a point set (CGAL's Delaunay_triangulation_3 with the
  * exact-predicates, inexact-constructions kernel; CGAL stays inside the library).

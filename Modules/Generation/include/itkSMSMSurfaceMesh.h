@@ -19,7 +19,8 @@
 #include <string>
 #include <vector>
 
-namespace itk {
+namespace itk
+{
 
 /** A triangle mesh in physical coordinates: points and triangles (indices into points). */
 struct SMSMTriangleMesh

@@ -14,7 +14,8 @@
 #include <string>
 #include <vector>
 
-namespace itk {
+namespace itk
+{
 
 /** \class SensorCentroidThinningFilter
  * \brief Spreads intensity sensors evenly over one region of a label image (the volumetric submodel of

@@ -22,9 +22,11 @@
 #include <sstream>
 #include <unordered_map>
 
-namespace itk {
+namespace itk
+{
 
-namespace SensorCentroidThinningDetail {
+namespace SensorCentroidThinningDetail
+{
 inline std::string
 ToText(double value)
 {

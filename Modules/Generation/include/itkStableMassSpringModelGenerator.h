@@ -16,7 +16,8 @@
 #include <utility>
 #include <vector>
 
-namespace itk {
+namespace itk
+{
 
 /** \class StableMassSpringModelGenerator
  * \brief Builds a complete Stable Mass-Spring Model from one sample segmentation (and optionally the sample

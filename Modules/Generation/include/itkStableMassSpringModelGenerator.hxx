@@ -20,7 +20,8 @@
 #include <cmath>
 #include <sstream>
 
-namespace itk {
+namespace itk
+{
 
 template <typename TSegmentation, typename TIntensityImage>
 StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::StableMassSpringModelGenerator()

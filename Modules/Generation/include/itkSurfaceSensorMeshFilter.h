@@ -17,7 +17,8 @@
 #include <string>
 #include <vector>
 
-namespace itk {
+namespace itk
+{
 
 /** \class SurfaceSensorMeshFilter
  * \brief Builds the surface submodel of one region: a closed triangle mesh of contour sensors on the region's

@@ -20,9 +20,11 @@
 #include <set>
 #include <sstream>
 
-namespace itk {
+namespace itk
+{
 
-namespace SurfaceSensorMeshFilterDetail {
+namespace SurfaceSensorMeshFilterDetail
+{
 inline std::string
 ToText(double value)
 {

@@ -13,9 +13,11 @@
 #include <set>
 #include <sstream>
 
-namespace itk {
+namespace itk
+{
 
-namespace {
+namespace
+{
 using ModelType = StableMassSpringModel;
 using PointType = ModelType::PointType;
 using IndexType = ModelType::MassIndexType;

@@ -15,9 +15,11 @@
 #include <iterator>
 #include <map>
 
-namespace itk {
+namespace itk
+{
 
-namespace {
+namespace
+{
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using CGALPoint = Kernel::Point_3;
 using Triangulation = CGAL::Triangulation_3<Kernel>;

@@ -17,8 +17,10 @@
 #include <cmath>
 #include <limits>
 
-namespace itk {
-namespace {
+namespace itk
+{
+namespace
+{
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using VertexBase = CGAL::Triangulation_vertex_base_with_info_3<std::uint32_t, Kernel>;
 using DataStructure = CGAL::Triangulation_data_structure_3<VertexBase>;

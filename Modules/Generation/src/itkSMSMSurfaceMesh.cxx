@@ -52,9 +52,11 @@
 #include <sstream>
 #include <utility>
 
-namespace itk {
+namespace itk
+{
 
-namespace {
+namespace
+{
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using CgalPoint = Kernel::Point_3;
 using CgalMesh = CGAL::Surface_mesh<CgalPoint>;

@@ -17,7 +17,8 @@
 #include <iostream>
 #include <numeric>
 
-namespace {
+namespace
+{
 using namespace smsmTest;
 using ThinningFilterType = itk::SensorCentroidThinningFilter<LabelImageType, FloatImageType>;
 using SpringFilterType = itk::DelaunaySpringFilter<LabelImageType>;

@@ -12,7 +12,8 @@
 #include <iostream>
 #include <numeric>
 
-namespace {
+namespace
+{
 using ModelType = itk::StableMassSpringModel;
 
 /** Lattice points (spacing h, centred on the origin) with rMin <= |p| < rMax, springs between lattice neighbours. */

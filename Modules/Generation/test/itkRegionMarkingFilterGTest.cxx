@@ -20,7 +20,8 @@
 #include <sstream>
 #include <string>
 
-namespace {
+namespace
+{
 using LabelImageType = itk::Image<unsigned char, 3>;
 using FloatImageType = itk::Image<float, 3>;
 using PointType = LabelImageType::PointType;

@@ -15,7 +15,8 @@
 #include <iostream>
 #include <numeric>
 
-namespace {
+namespace
+{
 using namespace smsmTest;
 using ThinningFilterType = itk::SensorCentroidThinningFilter<LabelImageType, FloatImageType>;
 using ModelType = itk::StableMassSpringModel;

@@ -18,7 +18,8 @@
 #include <iostream>
 #include <numeric>
 
-namespace {
+namespace
+{
 using ModelType = itk::StableMassSpringModel;
 using LabelImageType = itk::SMSMPhantomLabelImageType;
 using ImageType = itk::SMSMPhantomImageType;

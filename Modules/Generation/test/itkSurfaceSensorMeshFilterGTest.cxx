@@ -15,7 +15,8 @@
 #include <functional>
 #include <iostream>
 
-namespace {
+namespace
+{
 using smsmTest::LabelImageType;
 using smsmTest::PointType;
 using FloatImageType = itk::Image<float, 3>;

@@ -21,7 +21,8 @@
 #include <unistd.h>
 #include <vector>
 
-namespace itk {
+namespace itk
+{
 
 /** Reads the header of an image file and returns its number of dimensions; throws with a clear message
  * when the file is missing or not an image ITK can read. */

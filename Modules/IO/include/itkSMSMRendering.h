@@ -13,7 +13,8 @@
 #include <array>
 #include <string>
 
-namespace itk {
+namespace itk
+{
 
 /** \brief Options of RenderSMSMModel() and RenderSMSMSlices().
  * \ingroup StableMassSpringModels

@@ -12,7 +12,8 @@
 
 #include <string>
 
-namespace itk {
+namespace itk
+{
 
 /** \class StableMassSpringModelFileReader
  * \brief Reads a StableMassSpringModel from a VTK XML PolyData file (.vtp) written by

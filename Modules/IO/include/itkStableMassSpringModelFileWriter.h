@@ -12,7 +12,8 @@
 
 #include <string>
 
-namespace itk {
+namespace itk
+{
 
 /** \class StableMassSpringModelFileWriter
  * \brief Writes a StableMassSpringModel as a VTK XML PolyData file (.vtp) that opens in ParaView and

@@ -16,7 +16,8 @@
 
 #include <string>
 
-namespace itk {
+namespace itk
+{
 /** The model as PolyData: masses as points (with vertex cells), springs as lines, faces as triangles. */
 vtkSmartPointer<vtkPolyData>
 SMSMModelToPolyData(const StableMassSpringModel & model);

@@ -42,8 +42,10 @@
 #include <sstream>
 #include <vector>
 
-namespace itk {
-namespace {
+namespace itk
+{
+namespace
+{
 using ModelType = StableMassSpringModel;
 using Colour = std::array<unsigned char, 3>;
 
@@ -221,7 +223,8 @@ SMSMGroupColour(unsigned int group)
                    static_cast<unsigned char>(40 + 200 * b) } };
 }
 
-namespace {
+namespace
+{
 /** A connection to the X server, opened through libX11 looked up at run time (VTK loads it already; this keeps
  * X11 out of the module's link line). Xvfb resets itself whenever its last client disconnects and refuses
  * connections for a moment, so opening is retried for up to two seconds. */
@@ -566,7 +569,8 @@ RenderSMSMModel(const StableMassSpringModel & model, const std::string & pngFile
 }
 
 // ---------------------------------------------------------------------------------------------------
-namespace {
+namespace
+{
 using FloatImageType = Image<float, 3>;
 using MaskImageType = Image<unsigned char, 3>;
 

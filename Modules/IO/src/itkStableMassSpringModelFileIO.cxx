@@ -42,8 +42,10 @@
 #include <vector>
 #include <zlib.h>
 
-namespace itk {
-namespace {
+namespace itk
+{
+namespace
+{
 using ModelType = StableMassSpringModel;
 
 constexpr const char *  VersionArray = "SMSMFormatVersion";
@@ -501,7 +503,8 @@ SMSMPolyDataToModel(vtkPolyData * polyData, const std::string & source)
   return model;
 }
 
-namespace {
+namespace
+{
 // VTK 9.1's XML reader trusts the sizes and types the file declares. Found by fuzzing: an array element with an
 // unknown type attribute (type="Ynt32") makes vtkXMLReader::ReadXMLInformation dereference a null array, and a
 // compressed-data header declaring a huge block makes vtkXMLDataParser::ReadBlock allocate gigabytes from a

@@ -20,7 +20,8 @@
 #include <iostream>
 #include <sstream>
 
-namespace {
+namespace
+{
 using ImageType = itk::Image<short, 3>;
 using SliceType = itk::Image<short, 2>;
 

@@ -24,7 +24,8 @@
 #include <unistd.h>
 #include <vector>
 
-namespace {
+namespace
+{
 using ModelType = itk::StableMassSpringModel;
 
 std::string

@@ -16,7 +16,8 @@
 #include <iostream>
 #include <set>
 
-namespace {
+namespace
+{
 using FloatImageType = itk::Image<float, 3>;
 using MaskType = itk::Image<unsigned char, 3>;
 using itk::SMSMTest::CountColour;

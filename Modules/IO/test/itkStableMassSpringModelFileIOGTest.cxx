@@ -18,7 +18,8 @@
 #include <iostream>
 #include <regex>
 
-namespace {
+namespace
+{
 using ModelType = itk::StableMassSpringModel;
 using itk::SMSMTest::ReadTextFile;
 

@@ -18,7 +18,8 @@
 #include <string>
 #include <vector>
 
-namespace itk {
+namespace itk
+{
 
 /**
  * \file itkSMSMPhantom.h

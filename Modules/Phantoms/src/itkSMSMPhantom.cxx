@@ -22,8 +22,10 @@
 #include <random>
 #include <sstream>
 
-namespace itk {
-namespace {
+namespace itk
+{
+namespace
+{
 constexpr double Pi = 3.14159265358979323846;
 
 // ---------------------------------------------------------------------------------------------------------
@@ -71,7 +73,8 @@ NormalPair(std::mt19937 & engine, double & n0, double & n1)
 
 // ---------------------------------------------------------------------------------------------------------
 // Canonical shapes (mm).
-namespace ventricle {
+namespace ventricle
+{
 constexpr double OuterRadius = 25.0;
 constexpr double OuterHalfLength = 40.0;
 constexpr double InnerRadius = 16.0;
@@ -85,7 +88,8 @@ constexpr double DefaultNoise = 0.1;
 constexpr double BoundingRadius = 40.0; // the whole shape is within this distance of the origin (the apex)
 } // namespace ventricle
 
-namespace cartilage {
+namespace cartilage
+{
 // The shield opens posteriorly (+y; anterior is -y as in LPS world coordinates); superior is +z.
 constexpr double       ApexY = -18.0;          // anterior midline, centre of the plate thickness
 constexpr double       HalfAngle = Pi / 4.0;   // each plate leaves the midline at 45 degrees (90 between them)
@@ -749,7 +753,8 @@ SMSMPhantomCanonicalLabel(SMSMPhantomKind kind, const Point<double, 3> & c)
   return cartilage::Inside(c[0], c[1], c[2]) ? 1 : 0;
 }
 
-namespace {
+namespace
+{
 SMSMPhantom
 MakePhantom(const SMSMPhantomParameters & parameters)
 {

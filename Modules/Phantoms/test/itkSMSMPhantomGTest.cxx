@@ -21,7 +21,8 @@
 #include <sstream>
 #include <unistd.h>
 
-namespace {
+namespace
+{
 constexpr double Pi = 3.14159265358979323846;
 
 itk::SMSMPhantomParameters

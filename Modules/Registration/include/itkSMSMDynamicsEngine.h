@@ -15,7 +15,8 @@
 #include <cstdint>
 #include <vector>
 
-namespace itk {
+namespace itk
+{
 
 /** \class SMSMDynamicsEngine
  * \brief The dynamics of a Stable Mass-Spring Model: spring, torsion, damping and sensor forces, and

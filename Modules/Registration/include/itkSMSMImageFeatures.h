@@ -14,7 +14,8 @@
 #include <cstddef>
 #include <vector>
 
-namespace itk {
+namespace itk
+{
 
 /** \class SMSMImageFeatures
  * \brief The image features the sensors of a Stable Mass-Spring Model read: the Gaussian-smoothed

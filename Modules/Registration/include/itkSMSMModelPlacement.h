@@ -13,7 +13,8 @@
 
 #include <vector>
 
-namespace itk {
+namespace itk
+{
 
 /** Places a model's masses in an image: each mass position X_i (model coordinates) goes to T(X_i)
  * (transform may be null: identity); then, when landmark pairs are given (modelLandmarks in model

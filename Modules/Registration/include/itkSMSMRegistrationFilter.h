@@ -17,7 +17,8 @@
 #include <string>
 #include <vector>
 
-namespace itk {
+namespace itk
+{
 
 /** \class SMSMRegistrationFilter
  * \brief Segments an image by letting a Stable Mass-Spring Model adapt to it: the model is placed in the

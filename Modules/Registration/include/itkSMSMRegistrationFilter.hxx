@@ -19,7 +19,8 @@
 #include <cmath>
 #include <sstream>
 
-namespace itk {
+namespace itk
+{
 
 template <typename TImage, typename TSegmentation>
 SMSMRegistrationFilter<TImage, TSegmentation>::SMSMRegistrationFilter()

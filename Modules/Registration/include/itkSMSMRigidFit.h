@@ -13,7 +13,8 @@
 #include <cstddef>
 #include <vector>
 
-namespace itk {
+namespace itk
+{
 
 /** A 3-vector and a row-major 3x3 matrix as plain arrays (millimetres for points). */
 using SMSMVector3 = std::array<double, 3>;

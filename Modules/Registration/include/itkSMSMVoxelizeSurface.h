@@ -14,7 +14,8 @@
 #include <cstdint>
 #include <vector>
 
-namespace itk {
+namespace itk
+{
 
 /** The geometry of a voxel grid: size, the physical position of voxel (0,0,0), and the matrix that maps
  * a physical offset to a continuous index offset (the inverse of direction * diag(spacing)). */

@@ -13,9 +13,11 @@
 #include <functional>
 #include <set>
 
-namespace itk {
+namespace itk
+{
 
-namespace {
+namespace
+{
 using V3 = SMSMVector3;
 using M3 = SMSMMatrix3;
 

@@ -11,9 +11,11 @@
 #include <algorithm>
 #include <cmath>
 
-namespace itk {
+namespace itk
+{
 
-namespace {
+namespace
+{
 void
 Parallel(MultiThreaderBase * threader, std::size_t n, const std::function<void(std::size_t)> & f)
 {

@@ -10,7 +10,8 @@
 
 #include <cmath>
 
-namespace itk {
+namespace itk
+{
 
 std::vector<SMSMVector3>
 SMSMPlaceModel(const StableMassSpringModel &         model,

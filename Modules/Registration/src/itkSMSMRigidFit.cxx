@@ -13,9 +13,11 @@
 
 #include <cmath>
 
-namespace itk {
+namespace itk
+{
 
-namespace {
+namespace
+{
 Eigen::Matrix3d
 ToEigen(const SMSMMatrix3 & m)
 {

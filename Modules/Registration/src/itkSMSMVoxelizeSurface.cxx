@@ -11,9 +11,11 @@
 #include <algorithm>
 #include <cmath>
 
-namespace itk {
+namespace itk
+{
 
-namespace {
+namespace
+{
 // Ray offsets in index units: small, irrational, different on the two axes.
 constexpr double RayOffsetY = 1.4142135623730951e-5 * 0.7071;
 constexpr double RayOffsetZ = 1.7320508075688772e-5 * 0.5773;

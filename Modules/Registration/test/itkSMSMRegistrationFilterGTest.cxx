@@ -16,7 +16,8 @@
 #include <cmath>
 #include <iostream>
 
-namespace {
+namespace
+{
 using namespace smsmtest;
 using FilterType = itk::SMSMRegistrationFilter<ImageType, MaskType>;
 

@@ -19,7 +19,8 @@
 #include <functional>
 #include <iostream>
 
-namespace {
+namespace
+{
 using ImageType = itk::SMSMPhantomImageType;
 using MaskType = itk::SMSMPhantomLabelImageType;
 using ModelType = itk::StableMassSpringModel;

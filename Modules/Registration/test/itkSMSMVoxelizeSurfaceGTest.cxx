@@ -12,7 +12,8 @@
 
 #include <iostream>
 
-namespace {
+namespace
+{
 using namespace smsmtest;
 
 itk::SMSMVoxelGrid

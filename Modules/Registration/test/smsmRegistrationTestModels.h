@@ -19,7 +19,8 @@
 #include <random>
 #include <vector>
 
-namespace smsmtest {
+namespace smsmtest
+{
 using ModelType = itk::StableMassSpringModel;
 using ImageType = itk::Image<float, 3>;
 using MaskType = itk::Image<unsigned char, 3>;
