@@ -13,6 +13,7 @@
 #include "itkStableMassSpringModelFileReader.h"
 #include "itkStableMassSpringModelFileWriter.h"
 #include "itkTransformFactoryBase.h"
+#include "itkSMSMTransformFileCheck.h"
 #include "itkTransformFileReader.h"
 #include "itkTxtTransformIOFactory.h"
 
@@ -125,9 +126,27 @@ ReadTransform(const std::string & fileName)
   {
     itkGenericExceptionMacro("Cannot read transform file '" << fileName << "': no such file.");
   }
+  // ITK 5.2's text transform reader crashes on some malformed files: check them first.
+  {
+    std::ifstream      in(fileName, std::ios::binary);
+    std::ostringstream text;
+    text << in.rdbuf();
+    itk::SMSMCheckTextTransformFile(text.str(), fileName);
+  }
   auto reader = itk::TransformFileReaderTemplate<double>::New();
   reader->SetFileName(fileName);
-  reader->Update();
+  try
+  {
+    reader->Update();
+  }
+  catch (const itk::ExceptionObject &)
+  {
+    throw;
+  }
+  catch (const std::exception & e)
+  {
+    itkGenericExceptionMacro("Cannot read transform file '" << fileName << "': " << e.what());
+  }
   const auto * list = reader->GetTransformList();
   if (list->size() != 1)
   {
