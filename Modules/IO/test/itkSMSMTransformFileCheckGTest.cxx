@@ -54,9 +54,10 @@ TEST(SMSMTransformFileCheck, RefusesWhatCrashesITK)
 {
   // The input the fuzzer found (Testing/Fuzzing/ITKDefects): a control character after "Parameters:" makes
   // ITK 5.2's reader call Euler3DTransform::SetParameters with an empty array.
-  std::ifstream      in(std::string(SMSM_TEST_DATA_DIR) +
-                     "/../../../Testing/Fuzzing/ITKDefects/euler-unparsable-parameters.tfm",
-                   std::ios::binary);
+  // The repository's root is the part of the test data folder before /Modules/ (that folder need not exist).
+  const std::string  dataDir = SMSM_TEST_DATA_DIR;
+  const std::string  root = dataDir.substr(0, dataDir.rfind("/Modules/"));
+  std::ifstream      in(root + "/Testing/Fuzzing/ITKDefects/euler-unparsable-parameters.tfm", std::ios::binary);
   std::ostringstream text;
   text << in.rdbuf();
   ASSERT_FALSE(text.str().empty());
