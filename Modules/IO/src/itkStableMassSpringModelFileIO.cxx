@@ -17,6 +17,7 @@
 #include <vtkFieldData.h>
 #include <vtkIdList.h>
 #include <vtkIntArray.h>
+#include <vtkLogger.h>
 #include <vtkNew.h>
 #include <vtkOutputWindow.h>
 #include <vtkPointData.h>
@@ -123,8 +124,15 @@ public:
     m_Previous = vtkOutputWindow::GetInstance();
     m_Capture = vtkSmartPointer<CapturingOutputWindow>::New();
     vtkOutputWindow::SetInstance(m_Capture);
+    // VTK 9 also logs errors to stderr through vtkLogger; the message we throw says it all, in one line.
+    m_PreviousVerbosity = vtkLogger::GetCurrentVerbosityCutoff();
+    vtkLogger::SetStderrVerbosity(vtkLogger::VERBOSITY_OFF);
   }
-  ~ScopedOutputCapture() { vtkOutputWindow::SetInstance(m_Previous); }
+  ~ScopedOutputCapture()
+  {
+    vtkLogger::SetStderrVerbosity(m_PreviousVerbosity);
+    vtkOutputWindow::SetInstance(m_Previous);
+  }
   ScopedOutputCapture(const ScopedOutputCapture &) = delete;
   ScopedOutputCapture &
   operator=(const ScopedOutputCapture &) = delete;
@@ -138,6 +146,7 @@ private:
   std::lock_guard<std::mutex>            m_Lock;
   vtkSmartPointer<vtkOutputWindow>       m_Previous;
   vtkSmartPointer<CapturingOutputWindow> m_Capture;
+  vtkLogger::Verbosity                   m_PreviousVerbosity{ vtkLogger::VERBOSITY_INFO };
 };
 
 std::string
