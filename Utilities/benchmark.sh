@@ -7,7 +7,7 @@
 #   BUILD_DIR   build directory (default: build-bench); configured here when needed
 #   --mesh3     also build and run the CGAL Mesh_3 peer (-DSMSM_BENCHMARK_MESH3=ON; ~3 GB of compiler memory)
 #   --sizes     grid sizes (voxels per axis) of the scaling study
-#   --repeats   runs per measurement below 256^3 (default 5; 3 at 256^3, 1 at 512^3 and above)
+#   --repeats   runs per measurement below 256^3 (default 5; 3 from 256^3 on; the peers run once from 512^3 on)
 # Installs nothing beyond what Utilities/setup.sh installs (it runs setup.sh when one of those packages is missing).
 # Not run by CI or ctest: it takes minutes, and its times depend on the machine's load.
 set -euo pipefail
@@ -64,10 +64,11 @@ started=$(date -u +"%Y-%m-%d %H:%M UTC")
 for preset in ventricle cartilage; do
   for n in $sizes; do
     r=$repeats
-    [ "$n" -ge 256 ] && r=$((repeats < 3 ? repeats : 3))
-    [ "$n" -ge 512 ] && r=1
-    echo "generation $preset ${n}^3 ($r runs) ..."
-    "$bench" generation --preset "$preset" --size "$n" --repeats "$r" >> "$raw" 2>> "$log" ||
+    peer_r=$repeats
+    [ "$n" -ge 256 ] && r=$((repeats < 3 ? repeats : 3)) && peer_r=$r
+    [ "$n" -ge 512 ] && peer_r=1
+    echo "generation $preset ${n}^3 ($r runs, peers $peer_r) ..."
+    "$bench" generation --preset "$preset" --size "$n" --repeats "$r" --peer-repeats "$peer_r" >> "$raw" 2>> "$log" ||
       echo "  failed (see $log)"
   done
 done

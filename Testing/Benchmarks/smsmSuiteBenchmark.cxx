@@ -290,6 +290,7 @@ RunGeneration(const std::string & preset, unsigned int n, unsigned int repeats, 
   }
   const double peak = StatusMegabytes("VmHWM");
   Row(section, preset, n, "repeats", repeats);
+  Row(section, preset, n, "peer repeats", peerRepeats);
   for (const auto & s : steps)
   {
     Row(section, preset, n, "time " + s.first, Median(s.second));
@@ -871,9 +872,10 @@ RunReport(const std::string & rawPath, const std::string & outDir, const std::ve
          << ", the same physical shape on every grid; the phantom itself is not timed). Spacing (mm):";
       for (auto n : sizes)
         md << " " << n << "^3: " << Fmt(raw.Get("gen", preset, n, "spacing mm"), 4) << ";";
-      md << " repeats:";
+      md << " runs (generation / peers):";
       for (auto n : sizes)
-        md << " " << Fmt(raw.Get("gen", preset, n, "repeats"), 2);
+        md << " " << Fmt(raw.Get("gen", preset, n, "repeats"), 2) << " / "
+           << Fmt(raw.Get("gen", preset, n, "peer repeats"), 2) << ";";
       md << ".\n\n| step (ms) |";
       for (auto n : sizes)
         md << " " << n << "^3 |";
