@@ -875,7 +875,7 @@ RunReport(const std::string & rawPath, const std::string & outDir, const std::ve
       md << " runs (generation / peers):";
       for (auto n : sizes)
         md << " " << Fmt(raw.Get("gen", preset, n, "repeats"), 2) << " / "
-           << Fmt(raw.Get("gen", preset, n, "peer repeats"), 2) << ";";
+           << Fmt(raw.Get("gen", preset, n, "peer repeats"), 2) << (n == sizes.back() ? "" : ";");
       md << ".\n\n| step (ms) |";
       for (auto n : sizes)
         md << " " << n << "^3 |";
@@ -897,10 +897,6 @@ RunReport(const std::string & rawPath, const std::string & outDir, const std::ve
         {
           wholeExponent[preset] = k;
           wholeExponent[preset + ", two largest sizes"] = kLarge;
-          if (std::isfinite(t.back()))
-            for (std::size_t i = 0; i < sizes.size(); ++i)
-              plot << preset << "\treference: time ~ voxels\t" << voxels[i] << '\t'
-                   << t.back() * voxels[i] / voxels.back() << '\n';
         }
         md << "| " << (step == "whole generation" ? "**whole generation**" : step) << " |";
         for (double v : t)
@@ -912,6 +908,13 @@ RunReport(const std::string & rawPath, const std::string & outDir, const std::ve
         for (std::size_t i = 0; i < sizes.size(); ++i)
           if (std::isfinite(t[i]))
             plot << preset << '\t' << step << '\t' << voxels[i] << '\t' << t[i] << '\n';
+        if (step == "whole generation")
+        {
+          if (std::isfinite(t.back()))
+            for (std::size_t i = 0; i < sizes.size(); ++i)
+              plot << preset << "\treference: time ~ voxels\t" << voxels[i] << '\t'
+                   << t.back() * voxels[i] / voxels.back() << '\n';
+        }
       }
       md << "\nModel: ";
       for (auto n : sizes)
