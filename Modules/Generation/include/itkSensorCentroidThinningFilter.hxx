@@ -716,10 +716,21 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::AssignIntensities(st
           if (counter % every == 0)
           {
             index[0] = start[0] + x;
-            values.push_back(static_cast<double>(intensity->GetPixel(index)));
+            // NaN or infinite voxels (corrupt or masked images) say nothing about the region's intensities.
+            const double v = static_cast<double>(intensity->GetPixel(index));
+            if (std::isfinite(v))
+            {
+              values.push_back(v);
+            }
           }
         }
       }
+    }
+    if (values.empty())
+    {
+      itkExceptionMacro("The sample intensity image has no finite intensity inside region label "
+                        << static_cast<typename NumericTraits<LabelPixelType>::PrintType>(m_RegionLabel)
+                        << " (NaN or infinite voxels only); give a valid image or a target intensity.");
     }
     double mean = 0.0;
     for (const double v : values)
@@ -786,6 +797,10 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::AssignIntensities(st
               continue;
             }
             const double v = static_cast<double>(intensity->GetPixel(index));
+            if (!std::isfinite(v))
+            {
+              continue;
+            }
             all.push_back(v);
             if (image->GetPixel(index) == m_RegionLabel)
             {

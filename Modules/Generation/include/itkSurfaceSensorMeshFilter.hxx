@@ -236,6 +236,19 @@ SurfaceSensorMeshFilter<TLabelImage, TIntensityImage>::GenerateData()
     itkExceptionMacro("The label image is empty (no voxels); there is no region to mesh.");
   }
 
+  // Edges far below the voxel size cannot be resolved and would only multiply the faces (a 0.005 mm target on a
+  // 1 mm grid asks for billions): refuse them up front.
+  const double smallestSpacing = std::min({ input->GetSpacing()[0], input->GetSpacing()[1], input->GetSpacing()[2] });
+  for (const double length : { m_TargetNumberOfFaces == 0 ? m_TargetEdgeLength : 0.0, m_MaximumEdgeLength })
+  {
+    if (length > 0.0 && length < 0.25 * smallestSpacing)
+    {
+      itkExceptionMacro("A surface edge length of "
+                        << length << " mm is below a quarter of the smallest voxel spacing (" << smallestSpacing
+                        << " mm); the surface cannot resolve it. Use at least " << 0.25 * smallestSpacing << " mm.");
+    }
+  }
+
   // The 0/1 mask of the region, in buffer order.
   std::vector<std::uint8_t> mask(n, 0);
   const LabelType *         buffer = input->GetBufferPointer();
