@@ -274,7 +274,8 @@ RunDemo(const DemoOptions & o, const smsm::GlobalOptions & global)
   if (patientReference)
   {
     out << "  " << std::left << std::setw(20) << "method" << std::right << std::setw(8) << "Dice" << std::setw(16)
-        << "95% Hausdorff" << std::setw(20) << "mean surface dist" << "\n";
+        << "95% Hausdorff" << std::setw(20) << "mean surface dist"
+        << "\n";
     out << "  " << std::left << std::setw(20) << "SMSM" << std::right << std::setw(8) << std::setprecision(3)
         << smsmMetrics.dice << std::setw(13) << std::setprecision(2) << smsmMetrics.hausdorff95 << " mm"
         << std::setw(14) << smsmMetrics.meanSurfaceDistance << " mm\n";
