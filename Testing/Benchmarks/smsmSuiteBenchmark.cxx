@@ -170,26 +170,7 @@ SegmentationPhantoms(const std::string &          preset,
   sample.size = { { n, n, n } };
   sample.spacing = { { s, s, s } };
   sample.seed = 1;
-  patient = sample;
-  patient.seed = 7;
-  if (cartilage)
-  {
-    patient.scale = 1.05;
-    patient.rotationDegrees = 6.0;
-    patient.rotationAxis = itk::SMSMPhantomVector(0.0, 0.0, 1.0);
-    patient.translation = itk::SMSMPhantomVector(1.5, -1.0, 1.0);
-    patient.deformation = 1.0;
-    patient.gaps = 4;
-  }
-  else
-  {
-    patient.scale = 1.1;
-    patient.rotationDegrees = 10.0;
-    patient.rotationAxis = itk::SMSMPhantomVector(1.0, 1.0, 0.0);
-    patient.translation = itk::SMSMPhantomVector(4.0, 0.0, 0.0);
-    patient.deformation = 2.0;
-    patient.defectFraction = 0.25;
-  }
+  patient = itk::SMSMAnotherPatient(sample);
 }
 
 MaskType::Pointer

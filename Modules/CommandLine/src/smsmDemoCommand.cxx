@@ -133,30 +133,10 @@ RunDemo(const DemoOptions & o, const smsm::GlobalOptions & global)
     sample.size = { { size, size, size } };
     sample.spacing = { { spacing, spacing, spacing } };
     sample.seed = o.seed;
-    itk::SMSMPhantomParameters patient = sample;
-    patient.seed = o.seed + 6;
-    if (cartilage)
-    {
-      // Another larynx: a little larger and turned, with unossified gaps in the plates.
-      patient.scale = 1.05;
-      patient.rotationDegrees = 6.0;
-      patient.rotationAxis = itk::SMSMPhantomVector(0.0, 0.0, 1.0);
-      patient.translation = itk::SMSMPhantomVector(1.5, -1.0, 1.0);
-      patient.deformation = 1.0;
-      patient.gaps = 4;
-    }
-    else
-    {
-      // Another heart: larger, shifted, turned, deformed, with a perfusion defect of a quarter of the wall.
-      patient.scale = 1.1;
-      patient.rotationDegrees = 10.0;
-      patient.rotationAxis = itk::SMSMPhantomVector(1.0, 1.0, 0.0);
-      patient.translation = itk::SMSMPhantomVector(4.0, 0.0, 0.0);
-      patient.deformation = 2.0;
-      patient.defectFraction = 0.25;
-    }
-    const auto samplePhantom = itk::MakeSMSMPhantom(sample);
-    const auto patientPhantom = itk::MakeSMSMPhantom(patient);
+    // Another patient: larger, shifted, turned and deformed, with a perfusion defect or unossified gaps.
+    const itk::SMSMPhantomParameters patient = itk::SMSMAnotherPatient(sample);
+    const auto                       samplePhantom = itk::MakeSMSMPhantom(sample);
+    const auto                       patientPhantom = itk::MakeSMSMPhantom(patient);
     itk::WriteSMSMPhantom(samplePhantom, dir + "sample");
     itk::WriteSMSMPhantom(patientPhantom, dir + "patient");
     sampleImage = samplePhantom.image;

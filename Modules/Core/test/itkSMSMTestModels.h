@@ -10,6 +10,9 @@
 
 #include "itkStableMassSpringModel.h"
 
+#include <numeric>
+#include <vector>
+
 namespace itk
 {
 namespace SMSMTest
@@ -123,6 +126,31 @@ MakeOctahedronModel(double radius = 10.0, const StableMassSpringModel::PointType
   model->SetGenerationParameter("sensorSpacing", "5.5");
   model->SetGenerationParameter("input", "octahedron");
   return model;
+}
+
+/** Number of connected components of a model's spring graph (1 for a connected model). */
+inline std::size_t
+CountSpringComponents(const StableMassSpringModel & model)
+{
+  std::vector<std::size_t> parent(model.GetNumberOfMasses());
+  std::iota(parent.begin(), parent.end(), std::size_t{ 0 });
+  auto find = [&parent](std::size_t x) {
+    while (parent[x] != x)
+    {
+      x = parent[x] = parent[parent[x]];
+    }
+    return x;
+  };
+  for (const auto & s : model.GetSprings())
+  {
+    parent[find(s.first)] = find(s.second);
+  }
+  std::size_t components = 0;
+  for (std::size_t i = 0; i < parent.size(); ++i)
+  {
+    components += find(i) == i;
+  }
+  return components;
 }
 
 } // namespace SMSMTest

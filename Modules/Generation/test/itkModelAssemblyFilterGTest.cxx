@@ -6,6 +6,8 @@
  *=========================================================================*/
 #include "itkModelAssemblyFilter.h"
 
+#include "itkSMSMTestModels.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -90,30 +92,6 @@ MakeSphereSurfaceGroup(const std::string & name, int label, double radius, unsig
   return model;
 }
 
-/** Number of connected components of the spring graph. */
-std::size_t
-CountComponents(const ModelType & model)
-{
-  std::vector<std::size_t> parent(model.GetNumberOfMasses());
-  std::iota(parent.begin(), parent.end(), 0);
-  auto find = [&parent](std::size_t x) {
-    while (parent[x] != x)
-    {
-      x = parent[x] = parent[parent[x]];
-    }
-    return x;
-  };
-  for (const auto & s : model.GetSprings())
-  {
-    parent[find(s.first)] = find(s.second);
-  }
-  std::size_t components = 0;
-  for (std::size_t i = 0; i < parent.size(); ++i)
-  {
-    components += find(i) == i;
-  }
-  return components;
-}
 } // namespace
 
 TEST(ModelAssemblyFilter, VentricleLikeAssembly)
@@ -179,7 +157,7 @@ TEST(ModelAssemblyFilter, VentricleLikeAssembly)
     }
   }
   EXPECT_EQ(assembly->GetNumberOfSurfaceLinks(), surface->GetNumberOfMasses());
-  EXPECT_EQ(CountComponents(*model), 1u);
+  EXPECT_EQ(itk::SMSMTest::CountSpringComponents(*model), 1u);
   // The rest state is the assembled shape.
   for (const auto & spring : model->GetSprings())
   {

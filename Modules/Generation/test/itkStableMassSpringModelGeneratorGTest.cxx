@@ -11,6 +11,8 @@
 #include "itkStableMassSpringModelFileReader.h"
 #include "itkStableMassSpringModelFileWriter.h"
 
+#include "itkSMSMTestModels.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -25,29 +27,6 @@ using LabelImageType = itk::SMSMPhantomLabelImageType;
 using ImageType = itk::SMSMPhantomImageType;
 using GeneratorType = itk::StableMassSpringModelGenerator<LabelImageType, ImageType>;
 
-std::size_t
-CountSpringComponents(const ModelType & model)
-{
-  std::vector<std::size_t> parent(model.GetNumberOfMasses());
-  std::iota(parent.begin(), parent.end(), 0);
-  auto find = [&parent](std::size_t x) {
-    while (parent[x] != x)
-    {
-      x = parent[x] = parent[parent[x]];
-    }
-    return x;
-  };
-  for (const auto & s : model.GetSprings())
-  {
-    parent[find(s.first)] = find(s.second);
-  }
-  std::size_t components = 0;
-  for (std::size_t i = 0; i < parent.size(); ++i)
-  {
-    components += find(i) == i;
-  }
-  return components;
-}
 
 ModelType::Pointer
 Generate(const itk::SMSMPhantom & phantom, const std::string & preset, GeneratorType::Pointer * keep = nullptr)
@@ -126,7 +105,7 @@ TEST(StableMassSpringModelGenerator, VentriclePhantomModelOfThePapersOrder)
   EXPECT_LT(stats.faces, 600u);
   EXPECT_GT(stats.meanDegree, 4.0);
   EXPECT_LT(stats.meanDegree, 14.0);
-  EXPECT_EQ(CountSpringComponents(*model), 1u);
+  EXPECT_EQ(itk::SMSMTest::CountSpringComponents(*model), 1u);
   const auto surface = model->CheckSurface();
   EXPECT_TRUE(surface.closed);
   EXPECT_TRUE(surface.manifold);
@@ -193,7 +172,7 @@ TEST(StableMassSpringModelGenerator, CartilageHornsKeepSensorsAndFaces)
     EXPECT_LT(ds, 3.0) << "horn " << k;
   }
   EXPECT_TRUE(model->CheckSurface().closed);
-  EXPECT_EQ(CountSpringComponents(*model), 1u);
+  EXPECT_EQ(itk::SMSMTest::CountSpringComponents(*model), 1u);
 }
 
 TEST(StableMassSpringModelGenerator, SameModelOnAnisotropicRotatedGrid)

@@ -255,6 +255,13 @@ SMSMPhantomGapCentres(const SMSMPhantom & phantom);
 void
 WriteSMSMPhantom(const SMSMPhantom & phantom, const std::string & directory);
 
+/** The recipe of "another patient" for a sample phantom, used by the demo, the tests and the benchmarks: the
+ * same grid, seed + 6, and for the ventricle scale 1.1, rotated 10 degrees about (1, 1, 0), shifted 4 mm along
+ * x, deformed by 2 mm, with a perfusion defect of a quarter of the wall; for the cartilage scale 1.05, rotated
+ * 6 degrees about z, shifted (1.5, -1, 1) mm from the sample, deformed by 1 mm, with 4 unossified gaps. */
+SMSMPhantomParameters
+SMSMAnotherPatient(const SMSMPhantomParameters & sample);
+
 } // end namespace itk
 
 #endif

@@ -1062,4 +1062,30 @@ WriteSMSMPhantom(const SMSMPhantom & phantom, const std::string & directory)
   }
 }
 
+SMSMPhantomParameters
+SMSMAnotherPatient(const SMSMPhantomParameters & sample)
+{
+  SMSMPhantomParameters patient = sample;
+  patient.seed = sample.seed + 6;
+  if (sample.kind == SMSMPhantomKind::Cartilage)
+  {
+    patient.scale = 1.05;
+    patient.rotationDegrees = 6.0;
+    patient.rotationAxis = SMSMPhantomVector(0.0, 0.0, 1.0);
+    patient.translation = sample.translation + SMSMPhantomVector(1.5, -1.0, 1.0);
+    patient.deformation = 1.0;
+    patient.gaps = 4;
+  }
+  else
+  {
+    patient.scale = 1.1;
+    patient.rotationDegrees = 10.0;
+    patient.rotationAxis = SMSMPhantomVector(1.0, 1.0, 0.0);
+    patient.translation = sample.translation + SMSMPhantomVector(4.0, 0.0, 0.0);
+    patient.deformation = 2.0;
+    patient.defectFraction = 0.25;
+  }
+  return patient;
+}
+
 } // end namespace itk

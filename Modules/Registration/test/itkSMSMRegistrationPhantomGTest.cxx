@@ -42,13 +42,7 @@ VentricleSample()
 itk::SMSMPhantomParameters
 VentriclePatient(double defect)
 {
-  itk::SMSMPhantomParameters p = VentricleSample();
-  p.seed = 7;
-  p.scale = 1.1;
-  p.translation = itk::SMSMPhantomVector(4.0, 0.0, 0.0);
-  p.rotationDegrees = 10.0;
-  p.rotationAxis = itk::SMSMPhantomVector(1.0, 1.0, 0.0);
-  p.deformation = 2.0;
+  itk::SMSMPhantomParameters p = itk::SMSMAnotherPatient(VentricleSample());
   p.defectFraction = defect;
   return p;
 }
