@@ -26,4 +26,9 @@ else()
   set(StableMassSpringModels_NO_SRC 1)
   itk_module_impl()
   add_subdirectory(Modules)
+  # ITK looks for wrapping descriptors in a lower-case wrapping/ folder; ours are in Wrapping/ (one folder, so
+  # that checkouts on case-insensitive file systems work).
+  if(ITK_WRAPPING)
+    add_subdirectory(Wrapping)
+  endif()
 endif()

@@ -596,6 +596,25 @@ ScanStartTags(const std::string & text, std::size_t end)
 }
 
 /** Decodes `bytes` bytes of base64 starting at text[pos] (blanks skipped); false when the text ends first. */
+/** The value of a base64 digit, or -1 for any other character. */
+int
+Base64Digit(char c)
+{
+  if (c >= 'A' && c <= 'Z')
+  {
+    return c - 'A';
+  }
+  if (c >= 'a' && c <= 'z')
+  {
+    return c - 'a' + 26;
+  }
+  if (c >= '0' && c <= '9')
+  {
+    return c - '0' + 52;
+  }
+  return c == '+' ? 62 : (c == '/' ? 63 : -1);
+}
+
 bool
 DecodeBase64Prefix(const std::string & text, std::size_t pos, std::size_t bytes, std::vector<unsigned char> & out)
 {
@@ -605,21 +624,15 @@ DecodeBase64Prefix(const std::string & text, std::size_t pos, std::size_t bytes,
   for (; pos < text.size() && out.size() < bytes; ++pos)
   {
     const char c = text[pos];
-    int        d = -1;
-    if (c >= 'A' && c <= 'Z')
-      d = c - 'A';
-    else if (c >= 'a' && c <= 'z')
-      d = c - 'a' + 26;
-    else if (c >= '0' && c <= '9')
-      d = c - '0' + 52;
-    else if (c == '+')
-      d = 62;
-    else if (c == '/')
-      d = 63;
-    else if (IsXMLSpace(c))
+    if (IsXMLSpace(c))
+    {
       continue;
-    else
+    }
+    const int d = Base64Digit(c);
+    if (d < 0)
+    {
       return false;
+    }
     value = (value << 6) | static_cast<unsigned int>(d);
     bits += 6;
     if (bits >= 8)
@@ -649,19 +662,11 @@ DecodeBase64Stream(const std::string & text, std::size_t pos, std::size_t bytes,
     {
       continue;
     }
-    int d = -1;
-    if (c >= 'A' && c <= 'Z')
-      d = c - 'A';
-    else if (c >= 'a' && c <= 'z')
-      d = c - 'a' + 26;
-    else if (c >= '0' && c <= '9')
-      d = c - '0' + 52;
-    else if (c == '+')
-      d = 62;
-    else if (c == '/')
-      d = 63;
-    else if (c != '=')
+    const int d = Base64Digit(c);
+    if (d < 0 && c != '=')
+    {
       return std::string::npos;
+    }
     ++used;
     if (d < 0)
     {
