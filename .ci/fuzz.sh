@@ -79,7 +79,8 @@ for target in smsmModelFileFuzzer smsmTransformFileFuzzer smsmLandmarkFileFuzzer
     cp "${inputs[@]}" "$corpus/$kind/"
   fi
   echo "--- $target: fuzzing for $seconds s"
-  if ! "$exe" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len="${max_len[$target]}" \
+  # A fixed seed (SMSM_FUZZ_SEED, default 1) makes the CI run reproducible; set another one to explore further.
+  if ! "$exe" -seed="${SMSM_FUZZ_SEED:-1}" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len="${max_len[$target]}" \
     -print_final_stats=1 -artifact_prefix="$build_dir/artifacts/$target-" "$corpus/$kind" \
     >"$build_dir/$target.log" 2>&1; then
     tail -n 80 "$build_dir/$target.log"
