@@ -9,6 +9,7 @@
 #include "itkHDF5TransformIOFactory.h"
 #include "itkMatlabTransformIOFactory.h"
 #include "itkSMSMImageIO.h"
+#include "itkSMSMLandmarkFile.h"
 #include "itkSMSMRegistrationFilter.h"
 #include "itkStableMassSpringModelFileReader.h"
 #include "itkStableMassSpringModelFileWriter.h"
@@ -47,69 +48,6 @@ struct SegmentOptions
   bool                     sizeInvariant{ false };
   bool                     json{ false };
 };
-
-/** Reads "x,y,z" lines (mm); an optional first header line; blank lines and lines starting with # are
- * skipped. */
-FilterType::PointListType
-ReadLandmarks(const std::string & fileName)
-{
-  std::ifstream in(fileName);
-  if (!in)
-  {
-    itkGenericExceptionMacro("Cannot read landmark file '" << fileName << "': no such file or not readable.");
-  }
-  FilterType::PointListType points;
-  std::string               line;
-  unsigned int              lineNumber = 0;
-  bool                      firstContent = true;
-  while (std::getline(in, line))
-  {
-    ++lineNumber;
-    if (!line.empty() && line.back() == '\r')
-    {
-      line.pop_back();
-    }
-    const auto start = line.find_first_not_of(" \t");
-    if (start == std::string::npos || line[start] == '#')
-    {
-      continue;
-    }
-    std::string fields = line;
-    for (char & c : fields)
-    {
-      if (c == ',' || c == ';' || c == '\t')
-      {
-        c = ' ';
-      }
-    }
-    std::istringstream parse(fields);
-    double             x, y, z;
-    std::string        rest;
-    const bool         ok = static_cast<bool>(parse >> x >> y >> z) && !(parse >> rest) && std::isfinite(x) &&
-                    std::isfinite(y) && std::isfinite(z);
-    if (!ok)
-    {
-      if (firstContent)
-      {
-        firstContent = false; // a header line
-        continue;
-      }
-      itkGenericExceptionMacro("Landmark file '" << fileName << "', line " << lineNumber << ": expected three numbers "
-                                                 << "x,y,z (mm), found '" << line << "'.");
-    }
-    firstContent = false;
-    FilterType::PointType p;
-    p[0] = x;
-    p[1] = y;
-    p[2] = z;
-    points.push_back(p);
-  }
-  if (points.empty())
-  {
-    itkGenericExceptionMacro("Landmark file '" << fileName << "' holds no landmarks (x,y,z lines).");
-  }
-  return points;
-}
 
 FilterType::TransformType::ConstPointer
 ReadTransform(const std::string & fileName)
@@ -175,8 +113,8 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
   }
   if (!options.landmarks.empty())
   {
-    const auto modelPoints = ReadLandmarks(options.landmarks[0]);
-    const auto imagePoints = ReadLandmarks(options.landmarks[1]);
+    const auto modelPoints = itk::ReadSMSMLandmarks(options.landmarks[0]);
+    const auto imagePoints = itk::ReadSMSMLandmarks(options.landmarks[1]);
     if (modelPoints.size() != imagePoints.size())
     {
       itkGenericExceptionMacro("The landmark files hold different numbers of points: "
