@@ -222,6 +222,11 @@ public:
    * bounding-box diagonal plus 2 mm, or less when the step cap times the iterations is less). */
   itkSetClampMacro(FeatureMargin, double, 0.0, 1e6);
   itkGetConstMacro(FeatureMargin, double);
+  /** Rounds of curved subdivision (SMSMRefineSurface) of the deformed surface before it is voxelised:
+   * the masses sample the boundary, and flat faces between them would cut inside convex parts by the
+   * sagitta of their edges (a few percent of the volume of a thin wall). 0: voxelise the flat faces. */
+  itkSetClampMacro(SurfaceRefinementLevels, unsigned int, 0, 4);
+  itkGetConstMacro(SurfaceRefinementLevels, unsigned int);
   ///@}
 
   /** \name Results and state (current during IterationEvents, final after Update()) */
@@ -320,6 +325,7 @@ private:
   double           m_ContourExponent{ 8.0 };
   double           m_ContourDistancePenalty{ 0.25 };
   double           m_FeatureMargin{ 0.0 };
+  unsigned int     m_SurfaceRefinementLevels{ 2 };
 
   unsigned int  m_CurrentIteration{ 0 };
   double        m_LastMaximumDisplacement{ 0.0 };

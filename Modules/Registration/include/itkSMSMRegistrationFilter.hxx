@@ -523,7 +523,7 @@ SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
     }
   }
   std::vector<unsigned char> mask;
-  SMSMVoxelizeModel(*output, grid, mask);
+  SMSMVoxelizeModel(*output, grid, mask, m_SurfaceRefinementLevels);
   ImageRegionIterator<SegmentationType> it(segmentation, region);
   for (std::size_t v = 0; !it.IsAtEnd(); ++it, ++v)
   {
@@ -567,6 +567,7 @@ SMSMRegistrationFilter<TImage, TSegmentation>::PrintSelf(std::ostream & os, Inde
   os << indent << "ContourExponent: " << m_ContourExponent << std::endl;
   os << indent << "ContourDistancePenalty: " << m_ContourDistancePenalty << std::endl;
   os << indent << "FeatureMargin: " << m_FeatureMargin << std::endl;
+  os << indent << "SurfaceRefinementLevels: " << m_SurfaceRefinementLevels << std::endl;
   os << indent << "CurrentIteration: " << m_CurrentIteration << std::endl;
   os << indent << "LastMaximumDisplacement: " << m_LastMaximumDisplacement << std::endl;
   os << indent << "Energies (spring, torsion, intensity, contour, kinetic): " << m_SpringEnergy << ", "

@@ -43,10 +43,31 @@ SMSMVoxelizeSurface(const std::vector<SMSMVector3> &                  vertices,
                     const SMSMVoxelGrid &                             grid,
                     std::vector<unsigned char> &                      mask);
 
-/** Voxelises the faces of a model (all surface groups). Throws an itk::ExceptionObject when the model
- * has no faces: a segmentation needs a closed surface group. */
+/** Refines a triangle surface towards the smooth surface its vertices sample, keeping every vertex where
+ * it is: each round splits every triangle into four, and the new vertex on an edge (a, b) is the
+ * midpoint of the cubic Hermite curve from a to b whose tangents lie in the tangent planes of the unit
+ * normals n_a and n_b: (a + b) / 2 + ((b - a).n_b n_b - (b - a).n_a n_a) / 8. On a sphere of radius R
+ * this moves an edge's midpoint outward by the sagitta |b - a|^2 / (8 R) (to second order), so a coarse
+ * mesh whose vertices lie on a curved boundary no longer cuts inside convex parts and bulges outside
+ * concave ones; on flat parts nothing moves. The offset is capped at a quarter of the edge length
+ * (creases and noisy normals cannot fold the surface). The normals are the area-weighted vertex normals
+ * of the triangles (so the triangles must be consistently oriented, as a model's faces are); the new
+ * vertices get the normalised mean of their edge's end normals. Deterministic; vertices is extended and
+ * triangles replaced. levels = 0 leaves the surface unchanged.
+ * \ingroup StableMassSpringModels */
 void
-SMSMVoxelizeModel(const StableMassSpringModel & model, const SMSMVoxelGrid & grid, std::vector<unsigned char> & mask);
+SMSMRefineSurface(std::vector<SMSMVector3> &                  vertices,
+                  std::vector<std::array<std::uint32_t, 3>> & triangles,
+                  unsigned int                                levels);
+
+/** Voxelises the faces of a model (all surface groups), after refinementLevels rounds of
+ * SMSMRefineSurface (0: the flat faces as they are). Throws an itk::ExceptionObject when the model has
+ * no faces: a segmentation needs a closed surface group. */
+void
+SMSMVoxelizeModel(const StableMassSpringModel & model,
+                  const SMSMVoxelGrid &         grid,
+                  std::vector<unsigned char> &  mask,
+                  unsigned int                  refinementLevels = 0);
 
 } // end namespace itk
 

@@ -139,7 +139,120 @@ SMSMVoxelizeSurface(const std::vector<SMSMVector3> &                  vertices,
 }
 
 void
-SMSMVoxelizeModel(const StableMassSpringModel & model, const SMSMVoxelGrid & grid, std::vector<unsigned char> & mask)
+SMSMRefineSurface(std::vector<SMSMVector3> &                  vertices,
+                  std::vector<std::array<std::uint32_t, 3>> & triangles,
+                  unsigned int                                levels)
+{
+  if (levels == 0 || triangles.empty())
+  {
+    return;
+  }
+  for (const auto & t : triangles)
+  {
+    if (std::max({ t[0], t[1], t[2] }) >= vertices.size())
+    {
+      itkGenericExceptionMacro("Cannot refine the surface: a triangle references vertex "
+                               << std::max({ t[0], t[1], t[2] }) << " but there are " << vertices.size()
+                               << " vertices.");
+    }
+  }
+  auto sub = [](const SMSMVector3 & a, const SMSMVector3 & b) -> SMSMVector3 {
+    return { a[0] - b[0], a[1] - b[1], a[2] - b[2] };
+  };
+  auto dot = [](const SMSMVector3 & a, const SMSMVector3 & b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; };
+  auto unit = [&dot](SMSMVector3 v) -> SMSMVector3 {
+    const double n = std::sqrt(dot(v, v));
+    return n > 0.0 ? SMSMVector3{ v[0] / n, v[1] / n, v[2] / n } : SMSMVector3{ 0, 0, 0 };
+  };
+  // Area-weighted vertex normals of the input triangles.
+  std::vector<SMSMVector3> normals(vertices.size(), SMSMVector3{ 0, 0, 0 });
+  for (const auto & t : triangles)
+  {
+    const SMSMVector3 u = sub(vertices[t[1]], vertices[t[0]]);
+    const SMSMVector3 v = sub(vertices[t[2]], vertices[t[0]]);
+    const SMSMVector3 c{ u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0] };
+    for (const std::uint32_t k : t)
+    {
+      for (unsigned int a = 0; a < 3; ++a)
+      {
+        normals[k][a] += c[a];
+      }
+    }
+  }
+  for (SMSMVector3 & n : normals)
+  {
+    n = unit(n);
+  }
+  for (unsigned int level = 0; level < levels; ++level)
+  {
+    // Edges in a canonical (sorted) order so that the new vertices are numbered deterministically.
+    std::vector<std::array<std::uint32_t, 3>> edges; // (low, high, triangle * 3 + side)
+    edges.reserve(3 * triangles.size());
+    for (std::size_t f = 0; f < triangles.size(); ++f)
+    {
+      for (unsigned int side = 0; side < 3; ++side)
+      {
+        const std::uint32_t a = triangles[f][side];
+        const std::uint32_t b = triangles[f][(side + 1) % 3];
+        edges.push_back({ std::min(a, b), std::max(a, b), static_cast<std::uint32_t>(3 * f + side) });
+      }
+    }
+    std::sort(edges.begin(), edges.end());
+    std::vector<std::uint32_t> midpoint(3 * triangles.size(), 0);
+    for (std::size_t e = 0; e < edges.size();)
+    {
+      const std::uint32_t a = edges[e][0];
+      const std::uint32_t b = edges[e][1];
+      const SMSMVector3 & pa = vertices[a];
+      const SMSMVector3 & pb = vertices[b];
+      const SMSMVector3 & na = normals[a];
+      const SMSMVector3 & nb = normals[b];
+      const SMSMVector3   d = sub(pb, pa);
+      const double        da = dot(d, na);
+      const double        db = dot(d, nb);
+      SMSMVector3         offset{ (db * nb[0] - da * na[0]) / 8.0,
+                          (db * nb[1] - da * na[1]) / 8.0,
+                          (db * nb[2] - da * na[2]) / 8.0 };
+      const double        length = std::sqrt(dot(offset, offset));
+      const double        cap = 0.25 * std::sqrt(dot(d, d));
+      if (length > cap)
+      {
+        for (double & o : offset)
+        {
+          o *= cap / length;
+        }
+      }
+      const auto index = static_cast<std::uint32_t>(vertices.size());
+      vertices.push_back(
+        { 0.5 * (pa[0] + pb[0]) + offset[0], 0.5 * (pa[1] + pb[1]) + offset[1], 0.5 * (pa[2] + pb[2]) + offset[2] });
+      normals.push_back(unit({ na[0] + nb[0], na[1] + nb[1], na[2] + nb[2] }));
+      for (; e < edges.size() && edges[e][0] == a && edges[e][1] == b; ++e)
+      {
+        midpoint[edges[e][2]] = index;
+      }
+    }
+    std::vector<std::array<std::uint32_t, 3>> refined;
+    refined.reserve(4 * triangles.size());
+    for (std::size_t f = 0; f < triangles.size(); ++f)
+    {
+      const auto &        t = triangles[f];
+      const std::uint32_t m01 = midpoint[3 * f];
+      const std::uint32_t m12 = midpoint[3 * f + 1];
+      const std::uint32_t m20 = midpoint[3 * f + 2];
+      refined.push_back({ t[0], m01, m20 });
+      refined.push_back({ m01, t[1], m12 });
+      refined.push_back({ m20, m12, t[2] });
+      refined.push_back({ m01, m12, m20 });
+    }
+    triangles.swap(refined);
+  }
+}
+
+void
+SMSMVoxelizeModel(const StableMassSpringModel & model,
+                  const SMSMVoxelGrid &         grid,
+                  std::vector<unsigned char> &  mask,
+                  unsigned int                  refinementLevels)
 {
   if (model.GetNumberOfFaces() == 0)
   {
@@ -158,6 +271,7 @@ SMSMVoxelizeModel(const StableMassSpringModel & model, const SMSMVoxelGrid & gri
   {
     triangles.push_back({ f.a, f.b, f.c });
   }
+  SMSMRefineSurface(vertices, triangles, refinementLevels);
   SMSMVoxelizeSurface(vertices, triangles, grid, mask);
 }
 
