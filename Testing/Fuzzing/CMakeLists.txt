@@ -73,28 +73,14 @@ find_package(ZLIB REQUIRED)
 
 set(SMSM_FUZZ_SANITIZERS -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
 
-# The module's parser code, instrumented for coverage (fuzzer-no-link) and checked by the sanitizers.
+# The module's parser code, instrumented for coverage (fuzzer-no-link) and checked by the sanitizers: the Core
+# sources, the model file reader and the landmark file parser.
 file(GLOB SMSM_FUZZ_CORE_SOURCES CONFIGURE_DEPENDS ${SMSM_SOURCE_DIR}/Modules/Core/src/*.cxx)
-set(SMSM_FUZZ_SOURCES ${SMSM_FUZZ_CORE_SOURCES} ${SMSM_SOURCE_DIR}/Modules/IO/src/itkStableMassSpringModelFileIO.cxx)
-
-# The landmark CSV parser (Modules/Registration): used when a header there declares ParseSMSMLandmarks.
-set(SMSM_FUZZ_LANDMARK_PARSER OFF)
-file(GLOB _registration_headers ${SMSM_SOURCE_DIR}/Modules/Registration/include/*.h)
-foreach(header ${_registration_headers})
-  file(STRINGS ${header} _declares REGEX "ParseSMSMLandmarks")
-  if(_declares)
-    get_filename_component(SMSM_FUZZ_LANDMARK_HEADER ${header} NAME)
-    get_filename_component(_base ${header} NAME_WE)
-    set(SMSM_FUZZ_LANDMARK_PARSER ON)
-    if(EXISTS ${SMSM_SOURCE_DIR}/Modules/Registration/src/${_base}.cxx)
-      list(APPEND SMSM_FUZZ_SOURCES ${SMSM_SOURCE_DIR}/Modules/Registration/src/${_base}.cxx)
-    endif()
-  endif()
-endforeach()
-message(STATUS "Landmark CSV parser (ParseSMSMLandmarks) found: ${SMSM_FUZZ_LANDMARK_PARSER} ${SMSM_FUZZ_LANDMARK_HEADER}")
+set(SMSM_FUZZ_SOURCES ${SMSM_FUZZ_CORE_SOURCES} ${SMSM_SOURCE_DIR}/Modules/IO/src/itkStableMassSpringModelFileIO.cxx
+  ${SMSM_SOURCE_DIR}/Modules/IO/src/itkSMSMLandmarkFile.cxx)
 
 add_library(smsm_fuzz_code STATIC ${SMSM_FUZZ_SOURCES})
-foreach(part Core IO Registration)
+foreach(part Core IO)
   target_include_directories(smsm_fuzz_code PUBLIC ${SMSM_SOURCE_DIR}/Modules/${part}/include)
 endforeach()
 target_include_directories(smsm_fuzz_code PUBLIC ${SMSM_SOURCE_DIR}/Modules/IO/src)
@@ -102,19 +88,13 @@ target_compile_options(smsm_fuzz_code PUBLIC ${SMSM_FUZZ_SANITIZERS} PRIVATE -fs
 target_link_libraries(smsm_fuzz_code PUBLIC ${ITK_LIBRARIES} ${VTK_LIBRARIES} Eigen3::Eigen ZLIB::ZLIB)
 target_link_options(smsm_fuzz_code PUBLIC ${SMSM_FUZZ_SANITIZERS})
 
-set(_targets smsmModelFileFuzzer smsmTransformFileFuzzer)
-if(SMSM_FUZZ_LANDMARK_PARSER)
-  list(APPEND _targets smsmLandmarkFileFuzzer)
-endif()
+set(_targets smsmModelFileFuzzer smsmTransformFileFuzzer smsmLandmarkFileFuzzer)
 foreach(target ${_targets})
   add_executable(${target} ${target}.cxx)
   target_link_libraries(${target} PRIVATE smsm_fuzz_code)
   target_compile_options(${target} PRIVATE -fsanitize=fuzzer)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)
 endforeach()
-if(SMSM_FUZZ_LANDMARK_PARSER)
-  target_compile_definitions(smsmLandmarkFileFuzzer PRIVATE SMSM_LANDMARK_HEADER="${SMSM_FUZZ_LANDMARK_HEADER}")
-endif()
 
 # Writes the seed corpus for the model-file fuzzer: real model files written by the library.
 add_executable(smsmFuzzSeeds smsmFuzzSeeds.cxx)

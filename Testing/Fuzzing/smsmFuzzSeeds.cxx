@@ -17,6 +17,7 @@
 
 #include <iostream>
 #include <string>
+#include <vector>
 
 namespace
 {
@@ -97,38 +98,66 @@ main(int argc, char * argv[])
     auto model = MakeModel();
     itk::WriteStableMassSpringModel(model, dir + "/model-binary-zlib.vtp");
     auto polyData = itk::SMSMModelToPolyData(*model);
-    for (int mode = 0; mode < 3; ++mode)
+    // Every encoding VTK 9.1's XML writer produces: ASCII; inline binary (base64); appended raw and base64;
+    // without and with zlib; 32- and 64-bit headers.
+    struct Variant
+    {
+      const char * name;
+      int          mode; // 0 ASCII, 1 binary, 2 appended
+      bool         encodeAppended;
+      bool         zlib;
+      bool         header64;
+    };
+    const Variant variants[] = {
+      { "model-ascii.vtp", 0, false, false, false },
+      { "model-binary.vtp", 1, false, false, false },
+      { "model-binary-uint64.vtp", 1, false, false, true },
+      { "model-binary-zlib-uint64.vtp", 1, false, true, true },
+      { "model-appended-raw.vtp", 2, false, false, false },
+      { "model-appended-base64.vtp", 2, true, false, false },
+      { "model-appended-raw-zlib.vtp", 2, false, true, false },
+      { "model-appended-base64-zlib-uint64.vtp", 2, true, true, true },
+    };
+    std::vector<std::string> names = { "model-binary-zlib.vtp" };
+    for (const Variant & variant : variants)
     {
       vtkNew<vtkXMLPolyDataWriter> writer;
       writer->SetInputData(polyData);
-      writer->SetCompressorTypeToNone();
-      std::string name;
-      if (mode == 0)
+      if (variant.zlib)
+      {
+        writer->SetCompressorTypeToZLib();
+      }
+      else
+      {
+        writer->SetCompressorTypeToNone();
+      }
+      if (variant.header64)
+      {
+        writer->SetHeaderTypeToUInt64();
+      }
+      if (variant.mode == 0)
       {
         writer->SetDataModeToAscii();
-        name = "model-ascii.vtp";
       }
-      else if (mode == 1)
+      else if (variant.mode == 1)
       {
         writer->SetDataModeToBinary();
-        name = "model-binary.vtp";
       }
       else
       {
         writer->SetDataModeToAppended();
-        writer->EncodeAppendedDataOff();
-        name = "model-appended-raw.vtp";
+        writer->SetEncodeAppendedData(variant.encodeAppended);
       }
-      writer->SetFileName((dir + "/" + name).c_str());
+      writer->SetFileName((dir + "/" + variant.name).c_str());
       if (writer->Write() != 1)
       {
-        std::cerr << "cannot write " << name << std::endl;
+        std::cerr << "cannot write " << variant.name << std::endl;
         return 1;
       }
+      names.push_back(variant.name);
     }
     // Every seed is a valid model file: each reads back to the same model size.
-    for (const char * name :
-         { "model-binary-zlib.vtp", "model-ascii.vtp", "model-binary.vtp", "model-appended-raw.vtp" })
+    for (const std::string & name : names)
     {
       auto back = itk::ReadStableMassSpringModel(dir + "/" + name);
       if (back->GetNumberOfMasses() != model->GetNumberOfMasses() ||

@@ -36,6 +36,7 @@
 #include <cstdlib>
 #include <cstdio>
 #include <fstream>
+#include <locale>
 #include <map>
 #include <mutex>
 #include <sstream>
@@ -514,16 +515,29 @@ SMSMPolyDataToModel(vtkPolyData * polyData, const std::string & source)
 
 namespace
 {
-// VTK 9.1's XML reader trusts the sizes and types the file declares. Found by fuzzing: an array element with an
-// unknown type attribute (type="Ynt32") makes vtkXMLReader::ReadXMLInformation dereference a null array, and a
-// compressed-data header declaring a huge block makes vtkXMLDataParser::ReadBlock allocate gigabytes from a
-// few bytes of input. CheckDeclaredSizes() checks these before VTK sees the text, so a corrupt file is refused
-// with a message instead.
+// VTK 9.1's XML reader trusts the sizes, types, names and positions the file declares. Found by fuzzing:
+// - an array element with an unknown type attribute (type="Ynt32") makes vtkXMLReader::ReadXMLInformation
+//   dereference a null array;
+// - a compressed-data header declaring a huge block makes vtkXMLDataParser::ReadBlock allocate gigabytes;
+// - a string array whose data holds more strings than the array has values: the string reader of
+//   vtkXMLReader::ReadArrayValues stores every string of each 1024-byte chunk it reads, past the array's end;
+// - the same overrun where our check looked at other bytes than VTK reads: VTK's appended data starts at the
+//   first non-blank character after the first '>' following "<AppendedData", skipping it only when it is '_'
+//   (vtkXMLDataParser::FindAppendedDataPosition), so "<AppendedData encoding="raw">8   _..." moved every
+//   appended array 5 bytes earlier for VTK than for a check that starts after the '_';
+// - two arrays with one name in <CellData> (or <PointData>): vtkXMLDataReader::SetupOutputData allocates one
+//   output array per distinct name, ReadPieceData then fetches the output array by the element's position,
+//   gets a null array for the extra element, and vtkXMLPolyDataReader::ReadArrayForCells dereferences it.
+// CheckDeclaredSizes() checks these before VTK sees the text, locating every array's data exactly as VTK does,
+// so a corrupt file is refused with a message instead.
 struct SMSMXMLTag
 {
   std::string                        name;
-  std::map<std::string, std::string> attributes;
-  std::size_t                        contentStart{ 0 }; // just after the tag's '>'
+  std::map<std::string, std::string> attributes;              // values with entity references decoded
+  std::size_t                        start{ 0 };              // the '<'
+  std::size_t                        contentStart{ 0 };       // after the first '>' following the '<' (as VTK finds it)
+  std::ptrdiff_t                     parent{ -1 };            // index of the enclosing element, -1 at the top
+  bool                               greaterInValue{ false }; // an attribute value holds a raw '>'
 };
 
 bool
@@ -532,13 +546,121 @@ IsXMLSpace(char c)
   return c == ' ' || c == '\t' || c == '\n' || c == '\r';
 }
 
-/** The start tags in [0, end): name and attributes (malformed attribute syntax stops the tag: expat rejects it). */
-std::vector<SMSMXMLTag>
-ScanStartTags(const std::string & text, std::size_t end)
+std::size_t
+SkipXMLSpace(const std::string & text, std::size_t pos)
 {
-  std::vector<SMSMXMLTag> tags;
-  for (std::size_t pos = text.find('<'); pos < end; pos = text.find('<', pos + 1))
+  while (pos < text.size() && IsXMLSpace(text[pos]))
   {
+    ++pos;
+  }
+  return pos;
+}
+
+/** An attribute value as expat hands it over: blanks normalised to spaces, the predefined entities and character
+ * references decoded (others are left as they are: expat refuses them, and VTK then reads nothing). */
+std::string
+DecodeAttributeValue(const std::string & raw)
+{
+  std::string value;
+  for (std::size_t i = 0; i < raw.size(); ++i)
+  {
+    const char c = raw[i];
+    if (c == '\t' || c == '\n' || c == '\r')
+    {
+      value += ' ';
+      continue;
+    }
+    if (c != '&')
+    {
+      value += c;
+      continue;
+    }
+    const auto semicolon = raw.find(';', i);
+    if (semicolon == std::string::npos || semicolon - i > 12)
+    {
+      value += c;
+      continue;
+    }
+    const std::string                        entity = raw.substr(i + 1, semicolon - i - 1);
+    static const std::map<std::string, char> named = {
+      { "lt", '<' }, { "gt", '>' }, { "amp", '&' }, { "quot", '"' }, { "apos", '\'' }
+    };
+    const auto known = named.find(entity);
+    long       code = -1;
+    if (known != named.end())
+    {
+      code = known->second;
+    }
+    else if (entity.size() > 1 && entity[0] == '#')
+    {
+      const bool   hex = entity[1] == 'x';
+      const char * digits = entity.c_str() + (hex ? 2 : 1);
+      char *       end = nullptr;
+      code = *digits != '\0' ? std::strtol(digits, &end, hex ? 16 : 10) : -1;
+      if (end == nullptr || *end != '\0')
+      {
+        code = -1;
+      }
+    }
+    if (code < 0 || code > 0x7f)
+    {
+      value += raw.substr(i, semicolon - i + 1); // a character beyond ASCII, or no reference: kept as written
+    }
+    else
+    {
+      value += static_cast<char>(code);
+    }
+    i = semicolon;
+  }
+  return value;
+}
+
+/** The start tags in [0, end) with their nesting (comments, processing instructions and CDATA skipped);
+ * malformed attribute syntax stops the tag (expat rejects it, and VTK then reads nothing). Sets `doctype` when
+ * the text holds a document type declaration. */
+std::vector<SMSMXMLTag>
+ScanStartTags(const std::string & text, std::size_t end, bool & doctype)
+{
+  std::vector<SMSMXMLTag>     tags;
+  std::vector<std::ptrdiff_t> open;
+  doctype = false;
+  std::size_t pos = text.find('<');
+  while (pos < end)
+  {
+    const auto skipTo = [&](const char * terminator, std::size_t from) {
+      const auto stop = text.find(terminator, from);
+      return stop == std::string::npos ? std::string::npos : text.find('<', stop);
+    };
+    if (text.compare(pos, 4, "<!--") == 0)
+    {
+      pos = skipTo("-->", pos + 4);
+      continue;
+    }
+    if (text.compare(pos, 9, "<![CDATA[") == 0)
+    {
+      pos = skipTo("]]>", pos + 9);
+      continue;
+    }
+    if (text.compare(pos, 2, "<?") == 0)
+    {
+      pos = skipTo("?>", pos + 2);
+      continue;
+    }
+    if (text.compare(pos, 2, "<!") == 0)
+    {
+      doctype = true;
+      pos = text.find('<', pos + 2);
+      continue;
+    }
+    if (text.compare(pos, 2, "</") == 0)
+    {
+      if (!open.empty())
+      {
+        open.pop_back();
+      }
+      pos = text.find('<', pos + 2);
+      continue;
+    }
     SMSMXMLTag  tag;
     std::size_t i = pos + 1;
     while (i < end && !IsXMLSpace(text[i]) && text[i] != '>' && text[i] != '/')
@@ -546,12 +668,10 @@ ScanStartTags(const std::string & text, std::size_t end)
       ++i;
     }
     tag.name = text.substr(pos + 1, i - pos - 1);
+    tag.start = pos;
     while (i < end)
     {
-      while (i < end && IsXMLSpace(text[i]))
-      {
-        ++i;
-      }
+      i = std::min(SkipXMLSpace(text, i), end);
       if (i >= end || text[i] == '>' || text[i] == '/')
       {
         break;
@@ -562,19 +682,12 @@ ScanStartTags(const std::string & text, std::size_t end)
         ++i;
       }
       const std::string attribute = text.substr(nameStart, i - nameStart);
-      while (i < end && IsXMLSpace(text[i]))
-      {
-        ++i;
-      }
+      i = std::min(SkipXMLSpace(text, i), end);
       if (i >= end || text[i] != '=')
       {
         break;
       }
-      ++i;
-      while (i < end && IsXMLSpace(text[i]))
-      {
-        ++i;
-      }
+      i = std::min(SkipXMLSpace(text, i + 1), end);
       if (i >= end || (text[i] != '"' && text[i] != '\''))
       {
         break;
@@ -585,17 +698,26 @@ ScanStartTags(const std::string & text, std::size_t end)
       {
         break;
       }
-      tag.attributes[attribute] = text.substr(i, valueEnd - i);
+      const std::string raw = text.substr(i, valueEnd - i);
+      tag.greaterInValue = tag.greaterInValue || raw.find('>') != std::string::npos;
+      tag.attributes[attribute] = DecodeAttributeValue(raw);
       i = valueEnd + 1;
     }
     const std::size_t close = text.find('>', i);
-    tag.contentStart = close == std::string::npos ? text.size() : close + 1;
+    const bool        selfClosing = close != std::string::npos && close > pos && text[close - 1] == '/';
+    const std::size_t firstClose = text.find('>', pos);
+    tag.contentStart = firstClose == std::string::npos ? text.size() : firstClose + 1;
+    tag.parent = open.empty() ? -1 : open.back();
+    if (!selfClosing)
+    {
+      open.push_back(static_cast<std::ptrdiff_t>(tags.size()));
+    }
     tags.push_back(std::move(tag));
+    pos = close == std::string::npos ? std::string::npos : text.find('<', close + 1);
   }
   return tags;
 }
 
-/** Decodes `bytes` bytes of base64 starting at text[pos] (blanks skipped); false when the text ends first. */
 /** The value of a base64 digit, or -1 for any other character. */
 int
 Base64Digit(char c)
@@ -615,6 +737,9 @@ Base64Digit(char c)
   return c == '+' ? 62 : (c == '/' ? 63 : -1);
 }
 
+/** Decodes the first `bytes` bytes of the base64 stream starting at text[pos]. Like vtkBase64InputStream, which
+ * reads groups of four characters as they are, no blank is skipped inside a stream. False when the stream ends
+ * ('=' padding) or holds another character first. */
 bool
 DecodeBase64Prefix(const std::string & text, std::size_t pos, std::size_t bytes, std::vector<unsigned char> & out)
 {
@@ -623,12 +748,7 @@ DecodeBase64Prefix(const std::string & text, std::size_t pos, std::size_t bytes,
   int          bits = 0;
   for (; pos < text.size() && out.size() < bytes; ++pos)
   {
-    const char c = text[pos];
-    if (IsXMLSpace(c))
-    {
-      continue;
-    }
-    const int d = Base64Digit(c);
+    const int d = Base64Digit(text[pos]);
     if (d < 0)
     {
       return false;
@@ -644,33 +764,31 @@ DecodeBase64Prefix(const std::string & text, std::size_t pos, std::size_t bytes,
   return out.size() == bytes;
 }
 
-/** Decodes one base64 stream of `bytes` bytes starting at text[pos] (blanks skipped): reads the 4 * ceil(bytes / 3)
- * characters that encode it, padding included. Returns the position after them, or npos when the text ends or
- * holds another character first. */
+/** Decodes one base64 stream of `bytes` bytes starting at text[pos]: the 4 * ceil(bytes / 3) characters that
+ * encode it, '=' padding only in the last group, no blanks. Returns the position after them, or npos when the
+ * text ends or holds another character first. */
 std::size_t
 DecodeBase64Stream(const std::string & text, std::size_t pos, std::size_t bytes, std::vector<unsigned char> & out)
 {
   out.clear();
   const std::size_t characters = 4 * ((bytes + 2) / 3);
-  unsigned int      value = 0;
-  int               bits = 0;
-  std::size_t       used = 0;
-  for (; pos < text.size() && used < characters; ++pos)
+  if (pos > text.size() || text.size() - pos < characters)
+  {
+    return std::string::npos;
+  }
+  unsigned int value = 0;
+  int          bits = 0;
+  for (std::size_t used = 0; used < characters; ++used, ++pos)
   {
     const char c = text[pos];
-    if (IsXMLSpace(c))
-    {
-      continue;
-    }
-    const int d = Base64Digit(c);
-    if (d < 0 && c != '=')
-    {
-      return std::string::npos;
-    }
-    ++used;
+    const int  d = Base64Digit(c);
     if (d < 0)
     {
-      continue; // padding
+      if (c != '=' || used + 4 < characters)
+      {
+        return std::string::npos;
+      }
+      continue; // padding of the last group
     }
     value = (value << 6) | static_cast<unsigned int>(d);
     bits += 6;
@@ -683,7 +801,7 @@ DecodeBase64Stream(const std::string & text, std::size_t pos, std::size_t bytes,
       }
     }
   }
-  return used == characters && out.size() == bytes ? pos : std::string::npos;
+  return out.size() == bytes ? pos : std::string::npos;
 }
 
 std::uint64_t
@@ -864,12 +982,40 @@ ArrayName(const SMSMXMLTag & tag)
   return name == tag.attributes.end() ? std::string("(unnamed)") : name->second.substr(0, 60);
 }
 
+/** A count or offset attribute: a plain decimal whole number (blanks around it allowed), as VTK's writer writes
+ * it. VTK reads such attributes with operator>>, which stops at the first other character ("1e3" is 1 for VTK),
+ * so anything else is refused rather than read differently. False when it is not one; value may be negative. */
 bool
 ParseCount(const std::string & text, double & value)
 {
-  char * end = nullptr;
-  value = std::strtod(text.c_str(), &end);
-  return end != text.c_str() && std::isfinite(value);
+  std::size_t i = 0;
+  while (i < text.size() && text[i] == ' ')
+  {
+    ++i;
+  }
+  bool negative = false;
+  if (i < text.size() && (text[i] == '-' || text[i] == '+'))
+  {
+    negative = text[i] == '-';
+    ++i;
+  }
+  const std::size_t digitsStart = i;
+  value = 0.0;
+  while (i < text.size() && text[i] >= '0' && text[i] <= '9')
+  {
+    value = 10.0 * value + (text[i] - '0');
+    ++i;
+  }
+  const bool digits = i > digitsStart;
+  while (i < text.size() && text[i] == ' ')
+  {
+    ++i;
+  }
+  if (negative)
+  {
+    value = -value;
+  }
+  return digits && i == text.size();
 }
 
 void
@@ -882,12 +1028,39 @@ CheckDeclaredSizes(const std::string & contents, const std::string & source)
   // allocation VTK makes from the declared sizes to a small multiple of what a real file needs.
   const double                  limit = 1100.0 * static_cast<double>(contents.size()) + 65536.0;
   const std::size_t             appended = std::min(contents.find("<AppendedData"), contents.size());
-  const std::vector<SMSMXMLTag> tags = ScanStartTags(contents, appended);
+  bool                          doctype = false;
+  const std::vector<SMSMXMLTag> tags = ScanStartTags(contents, appended, doctype);
+  if (doctype)
+  {
+    corrupt("it holds a document type declaration (<!DOCTYPE ...>), which VTK XML files do not have");
+  }
+
+  // One of each structural element: VTK reads the first VTKFile, PolyData and FieldData, the last PointData and
+  // CellData of a piece, and allocates the output from the first piece only.
+  static const char * const single[] = { "VTKFile", "PolyData", "FieldData", "Piece",  "PointData", "CellData",
+                                         "Points",  "Verts",    "Lines",     "Strips", "Polys" };
+  for (const char * name : single)
+  {
+    const auto n = std::count_if(tags.begin(), tags.end(), [name](const SMSMXMLTag & t) { return t.name == name; });
+    if (n > 1)
+    {
+      corrupt("it has " + std::to_string(n) + " <" + name + "> elements (a model file has at most one)");
+    }
+  }
+  for (const SMSMXMLTag & tag : tags)
+  {
+    if (tag.greaterInValue)
+    {
+      // VTK finds an element's data after the first '>' of its tag, even one inside an attribute value.
+      corrupt("an attribute value of the element <" + tag.name.substr(0, 40) + "> holds '>'");
+    }
+  }
 
   std::size_t headerBytes = 4;
   bool        compressed = false;
-  bool        zlibCompressed = false;
   bool        bigEndian = false;
+  double      numberOfPoints = 0.0;
+  double      numberOfCells = 0.0;
   for (const SMSMXMLTag & tag : tags)
   {
     if (tag.name == "VTKFile")
@@ -895,28 +1068,42 @@ CheckDeclaredSizes(const std::string & contents, const std::string & source)
       const auto header = tag.attributes.find("header_type");
       headerBytes = header != tag.attributes.end() && header->second == "UInt64" ? 8 : 4;
       const auto compressor = tag.attributes.find("compressor");
-      compressed = compressor != tag.attributes.end() && !compressor->second.empty();
-      zlibCompressed = compressed && compressor->second == "vtkZLibDataCompressor";
+      if (compressor != tag.attributes.end() && compressor->second != "vtkZLibDataCompressor")
+      {
+        // Without a compressor it knows, VTK reads compressed data as if it were not compressed.
+        corrupt("it names the compressor '" + compressor->second.substr(0, 40) +
+                "' (model files are written uncompressed or with vtkZLibDataCompressor)");
+      }
+      compressed = compressor != tag.attributes.end();
       const auto order = tag.attributes.find("byte_order");
       bigEndian = order != tag.attributes.end() && order->second == "BigEndian";
     }
   }
-  // Where appended data starts (after the '_' that opens it) and how it is encoded.
+
+  // Where VTK's appended data starts: the first non-blank character after the first '>' that follows
+  // "<AppendedData", skipped when it is the '_' that VTK's writer puts there. A file without that '_' is not
+  // one VTK wrote, and refusing it keeps the check and VTK reading the same bytes.
   std::size_t appendedStart = std::string::npos;
   bool        appendedBase64 = true;
   if (appended < contents.size())
   {
-    const std::vector<SMSMXMLTag> appendedTag = ScanStartTags(contents, contents.find('>', appended) + 1);
-    if (!appendedTag.empty())
+    const char after = appended + 13 < contents.size() ? contents[appended + 13] : '\0';
+    if (!(IsXMLSpace(after) || after == '>' || after == '/'))
     {
-      const auto encoding = appendedTag.back().attributes.find("encoding");
-      appendedBase64 = encoding == appendedTag.back().attributes.end() || encoding->second != "raw";
-      appendedStart = contents.find('_', appendedTag.back().contentStart);
-      if (appendedStart != std::string::npos)
-      {
-        ++appendedStart;
-      }
+      corrupt("it has an element whose name starts with AppendedData but is not <AppendedData>");
     }
+    const std::size_t             close = contents.find('>', appended);
+    bool                          unused = false;
+    const std::vector<SMSMXMLTag> appendedTag =
+      ScanStartTags(contents, close == std::string::npos ? contents.size() : close + 1, unused);
+    const std::size_t first = close == std::string::npos ? contents.size() : SkipXMLSpace(contents, close + 1);
+    if (appendedTag.empty() || appendedTag.back().greaterInValue || first >= contents.size() || contents[first] != '_')
+    {
+      corrupt("its <AppendedData> section does not start with '_'");
+    }
+    const auto encoding = appendedTag.back().attributes.find("encoding");
+    appendedBase64 = encoding == appendedTag.back().attributes.end() || encoding->second != "raw";
+    appendedStart = first + 1;
   }
 
   static const char * const knownTypes[] = { "Int8",  "UInt8",  "Int16",   "UInt16",  "Int32",  "UInt32",
@@ -929,21 +1116,50 @@ CheckDeclaredSizes(const std::string & contents, const std::string & source)
     {
       const auto it = tag.attributes.find(count);
       double     value = 0.0;
-      if (it != tag.attributes.end() && ParseCount(it->second, value) && (value < 0.0 || 8.0 * value > limit))
+      if (it == tag.attributes.end())
+      {
+        continue;
+      }
+      if (!ParseCount(it->second, value))
+      {
+        corrupt(std::string("it declares ") + count + "=\"" + it->second.substr(0, 30) + "\", not a whole number");
+      }
+      if (value < 0.0 || 8.0 * value > limit)
       {
         corrupt(std::string("it declares ") + count + "=\"" + it->second.substr(0, 30) +
                 "\", more than a file of this size can hold");
       }
+      // PolyData cells are verts, lines, strips and polys (NumberOfCells belongs to other data sets).
+      if (tag.name == "Piece" && std::string(count) == "NumberOfPoints")
+      {
+        numberOfPoints = value;
+      }
+      else if (tag.name == "Piece" && std::string(count) != "NumberOfCells")
+      {
+        numberOfCells += value;
+      }
     }
+  }
+
+  std::map<std::pair<std::ptrdiff_t, std::string>, int> arrayNames;
+  for (const SMSMXMLTag & tag : tags)
+  {
     if (tag.name != "DataArray" && tag.name != "Array")
     {
       continue;
     }
+    const std::string container = tag.parent >= 0 ? tags[static_cast<std::size_t>(tag.parent)].name : "";
+    const auto        name = tag.attributes.find("Name");
+    if (name != tag.attributes.end() && ++arrayNames[{ tag.parent, name->second }] == 2)
+    {
+      // VTK allocates one output array per name, then reads each element into the array at its position.
+      corrupt("two arrays in <" + container.substr(0, 40) + "> are named '" + name->second.substr(0, 60) + "'");
+    }
     const auto type = tag.attributes.find("type");
     bool       known = false;
-    for (const char * name : knownTypes)
+    for (const char * typeName : knownTypes)
     {
-      known = known || (type != tag.attributes.end() && type->second == name);
+      known = known || (type != tag.attributes.end() && type->second == typeName);
     }
     if (!known)
     {
@@ -956,31 +1172,50 @@ CheckDeclaredSizes(const std::string & contents, const std::string & source)
     double     components = 1.0;
     const auto t = tag.attributes.find("NumberOfTuples");
     const auto c = tag.attributes.find("NumberOfComponents");
-    if (c != tag.attributes.end() && ParseCount(c->second, components) && (components < 0.0 || components > 4096.0))
+    if (c != tag.attributes.end() && (!ParseCount(c->second, components) || components < 0.0 || components > 4096.0))
     {
       corrupt("an array declares NumberOfComponents=\"" + c->second.substr(0, 30) + "\"");
     }
-    if (t != tag.attributes.end() && ParseCount(t->second, tuples) &&
-        (tuples < 0.0 || tuples * std::max(components, 1.0) > limit))
+    if (t != tag.attributes.end() &&
+        (!ParseCount(t->second, tuples) || tuples < 0.0 || tuples * std::max(components, 1.0) > limit))
     {
       corrupt("an array declares NumberOfTuples=\"" + t->second.substr(0, 30) +
-              "\", more than a file of this size can hold");
+              "\", not a whole number a file of this size can hold");
+    }
+    // The values VTK allocates for the array: field data arrays by their NumberOfTuples, point and cell data
+    // arrays by the piece's counts.
+    double allocated = tuples;
+    if (container == "PointData")
+    {
+      allocated = numberOfPoints;
+    }
+    else if (container == "CellData")
+    {
+      allocated = numberOfCells;
+    }
+    allocated *= std::max(components, 1.0);
+    if (type->second == "String" && container != "FieldData" && container != "PointData" && container != "CellData")
+    {
+      corrupt("the string array '" + ArrayName(tag) + "' is in <" + container.substr(0, 40) +
+              ">, where VTK expects numbers");
     }
 
+    // Where VTK reads the data (vtkXMLReader::ReadArrayValues): appended when the element has an offset,
+    // whatever its format says; else inline, binary (base64) for format="binary" and ASCII otherwise.
     // Binary data starts with a header of sizes (header_type words): uncompressed, the byte count; compressed,
     // the block count, the block size, the last block's size, then each block's compressed size.
     const auto  format = tag.attributes.find("format");
     std::size_t headerPos = std::string::npos;
     bool        base64 = true;
-    if (format != tag.attributes.end() && format->second == "binary")
+    const auto  o = tag.attributes.find("offset");
+    if (o != tag.attributes.end())
     {
-      headerPos = tag.contentStart;
-    }
-    else if (format != tag.attributes.end() && format->second == "appended" && appendedStart != std::string::npos)
-    {
-      double     offset = 0.0;
-      const auto o = tag.attributes.find("offset");
-      if (o == tag.attributes.end() || !ParseCount(o->second, offset) || offset < 0.0 ||
+      if (appendedStart == std::string::npos)
+      {
+        corrupt("the array '" + ArrayName(tag) + "' has an offset into appended data, but there is no <AppendedData>");
+      }
+      double offset = 0.0;
+      if (!ParseCount(o->second, offset) || offset < 0.0 ||
           offset >= static_cast<double>(contents.size() - appendedStart))
       {
         corrupt("an appended array has a missing or out-of-range offset");
@@ -988,26 +1223,33 @@ CheckDeclaredSizes(const std::string & contents, const std::string & source)
       headerPos = appendedStart + static_cast<std::size_t>(offset);
       base64 = appendedBase64;
     }
+    else if (format != tag.attributes.end() && format->second == "binary")
+    {
+      headerPos = SkipXMLSpace(contents, tag.contentStart); // VTK skips the blanks before inline data
+    }
     if (headerPos == std::string::npos)
     {
-      if (type->second == "String" && (format == tag.attributes.end() || format->second == "ascii"))
+      if (type->second == "String")
       {
-        // ASCII string arrays are character codes; each 0 ends a string.
-        std::istringstream codes(
-          contents.substr(tag.contentStart, contents.find('<', tag.contentStart) - tag.contentStart));
-        double      code = 0.0;
+        // ASCII string arrays are character codes, read as VTK reads them (operator>> into a short, C locale,
+        // stopping at the first failure); each 0 ends a string.
+        const std::size_t  dataStart = SkipXMLSpace(contents, tag.contentStart);
+        const std::size_t  dataEnd = std::min(contents.find('<', dataStart), contents.size());
+        std::istringstream codes(contents.substr(dataStart, dataEnd - dataStart));
+        codes.imbue(std::locale::classic());
+        short       code = 0;
         std::size_t strings = 0;
         bool        open = false;
         while (codes >> code)
         {
-          open = code != 0.0;
+          open = code != 0;
           strings += open ? 0 : 1;
         }
         strings += open ? 1 : 0;
-        if (static_cast<double>(strings) > tuples * std::max(components, 1.0))
+        if (static_cast<double>(strings) > allocated)
         {
           corrupt("the string array '" + ArrayName(tag) + "' holds " + std::to_string(strings) +
-                  " strings, more than its NumberOfTuples");
+                  " strings, more than its " + std::to_string(static_cast<long long>(allocated)) + " values");
         }
       }
       continue;
@@ -1018,7 +1260,7 @@ CheckDeclaredSizes(const std::string & contents, const std::string & source)
     {
       if (!DecodeBase64Prefix(contents, headerPos, words * headerBytes, bytes))
       {
-        continue; // too short or not base64: VTK reports it
+        corrupt("the binary data of the array '" + ArrayName(tag) + "' does not start with a base64 header");
       }
     }
     else
@@ -1033,13 +1275,7 @@ CheckDeclaredSizes(const std::string & contents, const std::string & source)
     double header[3] = { 0.0, 0.0, 0.0 };
     for (std::size_t w = 0; w < words; ++w)
     {
-      std::uint64_t v = 0;
-      for (std::size_t b = 0; b < headerBytes; ++b)
-      {
-        const std::size_t k = bigEndian ? b : headerBytes - 1 - b;
-        v = (v << 8) | bytes[w * headerBytes + k];
-      }
-      header[w] = static_cast<double>(v);
+      header[w] = static_cast<double>(ReadWord(bytes.data() + w * headerBytes, headerBytes, bigEndian));
     }
     const bool tooLarge = compressed ? (header[0] > limit || header[1] > limit || header[2] > limit ||
                                         header[0] * header[1] > limit || header[2] > std::max(header[1], 0.0))
@@ -1048,13 +1284,13 @@ CheckDeclaredSizes(const std::string & contents, const std::string & source)
     {
       corrupt("the binary header of an array declares more data than a file of this size can hold");
     }
-    // VTK 9.1 writes past the end of a string array whose data holds more strings than the array's tuples.
+    // VTK 9.1 writes past the end of a string array whose data holds more strings than the array's values.
     if (type->second == "String")
     {
       SMSMBinaryLayout layout;
       layout.headerBytes = headerBytes;
       layout.compressed = compressed;
-      layout.zlib = zlibCompressed;
+      layout.zlib = compressed;
       layout.bigEndian = bigEndian;
       layout.limit = limit;
       std::size_t strings = 0;
@@ -1062,10 +1298,10 @@ CheckDeclaredSizes(const std::string & contents, const std::string & source)
       {
         corrupt("the data of the string array '" + ArrayName(tag) + "' cannot be decoded");
       }
-      if (static_cast<double>(strings) > tuples * std::max(components, 1.0))
+      if (static_cast<double>(strings) > allocated)
       {
         corrupt("the string array '" + ArrayName(tag) + "' holds " + std::to_string(strings) +
-                " strings, more than its NumberOfTuples");
+                " strings, more than its " + std::to_string(static_cast<long long>(allocated)) + " values");
       }
     }
   }

@@ -29,15 +29,21 @@ namespace
 using ModelType = itk::StableMassSpringModel;
 
 std::string
-RegressionDirectory(const std::string & kind)
+FuzzingDirectory()
 {
-  // SMSM_TEST_DATA_DIR is Modules/IO/test/Input; the regression inputs live in Testing/Fuzzing/Regression.
+  // SMSM_TEST_DATA_DIR is Modules/IO/test/Input; the fuzzing inputs live in Testing/Fuzzing.
   std::string root = itksys::SystemTools::CollapseFullPath(std::string(SMSM_TEST_DATA_DIR) + "/../../../..");
   if (!itksys::SystemTools::FileIsDirectory(root + "/Testing/Fuzzing/Regression"))
   {
     root = itksys::SystemTools::CollapseFullPath(itksys::SystemTools::GetFilenamePath(__FILE__) + "/../../..");
   }
-  return root + "/Testing/Fuzzing/Regression/" + kind;
+  return root + "/Testing/Fuzzing";
+}
+
+std::string
+RegressionDirectory(const std::string & kind)
+{
+  return FuzzingDirectory() + "/Regression/" + kind;
 }
 
 std::vector<std::string>
@@ -171,14 +177,135 @@ TEST(SMSMFuzzRegression, EveryModelInputGivesAValidModelOrAnException)
 
 TEST(SMSMFuzzRegression, KnownCrashInputsAreRefusedAsCorrupt)
 {
-  const std::string dir = RegressionDirectory("model");
-  for (const char * name :
-       { "crash-unknown-array-type.vtp", "timeout-huge-compressed-block.vtp", "crash-string-array-overrun.vtp" })
+  const std::string                           dir = RegressionDirectory("model");
+  const std::pair<const char *, const char *> expected[] = {
+    { "crash-unknown-array-type.vtp", "unknown type 'Ynt32'" },
+    { "timeout-huge-compressed-block.vtp", "binary header of an array declares more data" },
+    { "crash-string-array-overrun.vtp", "the data of the string array 'SMSMGroupNames' cannot be decoded" },
+    // VTK's appended data starts at the '8' before the '_': the string array SMSMGroupNames holds 154 strings.
+    { "crash-appended-start-string-overrun.vtp", "its <AppendedData> section does not start with '_'" },
+    // Group, RestLength and RestDirection twice in <CellData>: vtkXMLPolyDataReader::ReadArrayForCells got a
+    // null array.
+    { "crash-duplicate-cell-array-name.vtp", "two arrays in <CellData> are named 'Group'" },
+  };
+  for (const auto & entry : expected)
   {
-    const std::string outcome = ParseOutcome(ReadText(dir + "/" + name), name);
-    std::cout << name << ": " << outcome << std::endl;
-    EXPECT_NE(outcome.find("corrupt"), std::string::npos) << name;
+    const std::string outcome = ParseOutcome(ReadText(dir + "/" + entry.first), entry.first);
+    std::cout << entry.first << ": " << outcome << std::endl;
+    EXPECT_NE(outcome.find("corrupt"), std::string::npos) << entry.first;
+    EXPECT_NE(outcome.find(entry.second), std::string::npos) << entry.first << ": " << outcome;
   }
+}
+
+TEST(SMSMFuzzRegression, EveryEncodingOfVTKsWriterReads)
+{
+  // Testing/Fuzzing/Seeds/model: one small model written by smsmFuzzSeeds in every encoding VTK 9.1's XML
+  // writer has (ASCII; inline base64; appended raw and base64; with and without zlib; 32- and 64-bit headers).
+  const std::vector<std::string> files = FilesIn(FuzzingDirectory() + "/Seeds/model");
+  ASSERT_GE(files.size(), 9u);
+  const auto reference = itk::ReadStableMassSpringModel(FuzzingDirectory() + "/Seeds/model/model-binary-zlib.vtp");
+  for (const std::string & file : files)
+  {
+    const std::string name = itksys::SystemTools::GetFilenameName(file);
+    EXPECT_EQ(ParseOutcome(ReadText(file), name), "") << name;
+    if (name == "model-empty-ascii.vtp")
+    {
+      continue;
+    }
+    const auto model = itk::ReadStableMassSpringModel(file);
+    std::cout << name << ": " << model->GetNumberOfMasses() << " masses, " << model->GetNumberOfSprings()
+              << " springs, " << model->GetNumberOfFaces() << " faces" << std::endl;
+    EXPECT_EQ(model->GetNumberOfMasses(), reference->GetNumberOfMasses()) << name;
+    EXPECT_EQ(model->GetNumberOfSprings(), reference->GetNumberOfSprings()) << name;
+    EXPECT_EQ(model->GetNumberOfFaces(), reference->GetNumberOfFaces()) << name;
+    EXPECT_EQ(model->GetNumberOfGroups(), reference->GetNumberOfGroups()) << name;
+  }
+}
+
+TEST(SMSMFuzzRegression, DataIsLocatedAsVTKLocatesIt)
+{
+  // The appended regression input with its two mutations undone is the valid raw appended seed.
+  std::string appended = ReadText(RegressionDirectory("model") + "/crash-appended-start-string-overrun.vtp");
+  std::string restored = appended;
+  ASSERT_TRUE(ReplaceOnce(restored, "encoding=\"raw\">8   _", "encoding=\"raw\">\n   _"));
+  ASSERT_TRUE(ReplaceOnce(restored, "offset=\"1286\"", "offset=\"1689\""));
+  EXPECT_EQ(ParseOutcome(restored, "restored"), "");
+  // No '_' at all: VTK then reads from the first character.
+  std::string bad = restored;
+  ASSERT_TRUE(ReplaceOnce(bad, "encoding=\"raw\">\n   _", "encoding=\"raw\">\n   "));
+  EXPECT_NE(ParseOutcome(bad, "no underscore").find("does not start with '_'"), std::string::npos);
+  bad = restored;
+  ASSERT_TRUE(ReplaceOnce(bad, "<AppendedData encoding", "<AppendedDataX encoding"));
+  EXPECT_NE(ParseOutcome(bad, "other name").find("not <AppendedData>"), std::string::npos);
+
+  const std::string good = WriteSmallModel();
+  // An offset makes VTK read an array from appended data whatever its format says.
+  bad = good;
+  ASSERT_TRUE(ReplaceOnce(bad, "Name=\"SMSMGroupNames\"", "Name=\"SMSMGroupNames\" offset=\"0\""));
+  std::string outcome = ParseOutcome(bad, "offset without appended data");
+  std::cout << outcome << std::endl;
+  EXPECT_NE(outcome.find("has an offset into appended data, but there is no <AppendedData>"), std::string::npos);
+  // VTK's base64 reader takes groups of four characters as they are: no blanks inside the data.
+  bad = good;
+  const auto data = bad.find('>', bad.find("Name=\"SMSMGroupNames\"")) + 1;
+  const auto first = bad.find_first_not_of(" \t\r\n", data);
+  bad.insert(first + 2, " ");
+  outcome = ParseOutcome(bad, "blank in base64");
+  std::cout << outcome << std::endl;
+  EXPECT_NE(outcome.find("does not start with a base64 header"), std::string::npos);
+  // VTK finds inline data after the first '>' of the tag, even inside an attribute value.
+  bad = good;
+  ASSERT_TRUE(ReplaceOnce(bad, "Name=\"SMSMGroupNames\"", "Name=\"SMSM>GroupNames\""));
+  EXPECT_NE(ParseOutcome(bad, "> in a value").find("holds '>'"), std::string::npos);
+}
+
+TEST(SMSMFuzzRegression, AmbiguousStructureIsRefused)
+{
+  const std::string good = WriteSmallModel();
+  // A second array of one name in <PointData> (VTK reads it into a null array, as in <CellData>).
+  std::string bad = good;
+  const auto  start = bad.find("<DataArray type=\"Float64\" Name=\"Mass\"");
+  ASSERT_NE(start, std::string::npos);
+  const auto        end = bad.find("</DataArray>", start) + 12;
+  const std::string element = bad.substr(start, end - start);
+  bad.insert(end, element);
+  std::string outcome = ParseOutcome(bad, "duplicate point array");
+  std::cout << outcome << std::endl;
+  EXPECT_NE(outcome.find("two arrays in <PointData> are named 'Mass'"), std::string::npos);
+  // The same name in two containers is fine: a point array named like a cell array.
+  bad = good;
+  ASSERT_TRUE(ReplaceOnce(bad, "Name=\"Fixed\"", "Name=\"Group\""));
+  EXPECT_EQ(ParseOutcome(bad, "shared name").find("two arrays"), std::string::npos);
+  // Two pieces: VTK allocates the output from the first piece's arrays only.
+  bad = good;
+  const auto pieceStart = bad.find("<Piece");
+  const auto pieceEnd = bad.find("</Piece>") + 8;
+  bad.insert(pieceEnd, bad.substr(pieceStart, pieceEnd - pieceStart));
+  EXPECT_NE(ParseOutcome(bad, "two pieces").find("2 <Piece> elements"), std::string::npos);
+  // Counts VTK's operator>> would read differently ("1e3" is 1 for VTK).
+  bad = good;
+  ASSERT_TRUE(
+    ReplaceOnce(bad, "Name=\"SMSMGroupNames\" NumberOfTuples=\"2\"", "Name=\"SMSMGroupNames\" NumberOfTuples=\"2e3\""));
+  EXPECT_NE(ParseOutcome(bad, "exponent").find("not a whole number"), std::string::npos);
+  bad = good;
+  ASSERT_TRUE(ReplaceOnce(bad, "NumberOfPoints=\"5\"", "NumberOfPoints=\"5.5\""));
+  EXPECT_NE(ParseOutcome(bad, "fraction").find("not a whole number"), std::string::npos);
+  // A compressor VTK does not know: it would read the compressed data as plain data.
+  bad = good;
+  ASSERT_TRUE(ReplaceOnce(bad, "compressor=\"vtkZLibDataCompressor\"", "compressor=\"vtkLZ5DataCompressor\""));
+  EXPECT_NE(ParseOutcome(bad, "compressor").find("names the compressor 'vtkLZ5DataCompressor'"), std::string::npos);
+  // A document type declaration could define entities that expand attribute values.
+  bad = good;
+  ASSERT_TRUE(ReplaceOnce(bad, "<VTKFile", "<!DOCTYPE VTKFile [<!ENTITY t \"2\">]>\n<VTKFile"));
+  EXPECT_NE(ParseOutcome(bad, "doctype").find("document type declaration"), std::string::npos);
+  // Entity references in attribute values are decoded as expat decodes them.
+  bad = good;
+  ASSERT_TRUE(ReplaceOnce(bad, "format=\"binary\"", "format=\"&#98;inary\""));
+  EXPECT_EQ(ParseOutcome(bad, "character reference"), "");
+  // A comment is no element.
+  bad = good;
+  ASSERT_TRUE(ReplaceOnce(bad, "<PolyData>", "<PolyData><!-- <Piece> -->"));
+  EXPECT_EQ(ParseOutcome(bad, "comment"), "");
 }
 
 TEST(SMSMFuzzRegression, UnknownArrayTypeIsRefusedBeforeVTKReadsIt)
