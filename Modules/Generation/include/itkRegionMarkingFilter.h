@@ -99,7 +99,8 @@ InnerRegionFromString(const std::string & name)
  * BackgroundLabel (0), ObjectLabel (1) and InnerLabel (2).
  *
  * Steps, each linear in the number of voxels:
- * -# extract the object mask;
+ * -# check the input and find the object's bounding box (one pass over the image); the steps below work on
+ *    the bounding box grown by one voxel (outside it everything is background connected to the border);
  * -# remove object components smaller than MinimumComponentVolume (mm^3) (before inner marking, so specks
  *    neither shape the hull nor leave holes in the filled region);
  * -# mark the inner region (InnerRegionMethod): None; Fill (background components that do not reach the
@@ -110,12 +111,15 @@ InnerRegionFromString(const std::string & name)
  * -# remove inner components smaller than MinimumComponentVolume.
  *
  * Components are face-connected (6-neighbourhood), or 26-connected with FullyConnected on; their volume is
- * voxels times the voxel volume, so the threshold means the same on any grid. Component labelling uses
- * 32-bit counters (any number of components). Removed voxels become background. The result does not depend
- * on the number of threads. Statistics of the last update: GetNumberOfObjectVoxels(),
- * GetNumberOfInnerVoxels(), GetNumberOfRemovedObjectComponents(), GetNumberOfRemovedInnerComponents(), ...
+ * voxels times the voxel volume, so the threshold means the same on any grid. Component labelling joins runs
+ * of voxels along the first axis with a union-find (32-bit run indices, any number of components). Removed voxels
+ * become background. The result does not depend on the number of threads. Statistics of the last update:
+ * GetNumberOfObjectVoxels(), GetNumberOfInnerVoxels(), GetNumberOfRemovedObjectComponents(),
+ * GetNumberOfRemovedInnerComponents(), ...
  *
  * Throws when the object vanishes because all its components are smaller than MinimumComponentVolume.
+ * Honours AbortGenerateData: the filter checks it at every progress step (at least every 2% of the work) and
+ * throws itk::ProcessAborted, leaving no output.
  *
  * \par References
  * Dornheim J., Seim H., Preim B., Hertel I., Strauss G.: "Automatic Generation of Dynamic 3D Models for
@@ -220,8 +224,9 @@ protected:
   GenerateData() override;
 
 private:
-  // The label buffers below are padded: one guard voxel (GuardValue) on every side of the image, so that
-  // neighbour offsets never leave the buffer and need no bounds checks.
+  // The label buffer covers the crop: the object's bounding box grown by one voxel on every side (within the
+  // image). Outside it every voxel is background connected to the image border, so the crop gives the result
+  // of the whole image.
 
   /** Removes the components of `label` smaller than the minimum volume; returns {kept, removed components,
    * removed voxels, largest component}. */
@@ -243,15 +248,16 @@ private:
   void
   MarkHullRegion(std::uint8_t * labels, const ImageBase<3> * geometry);
 
-  /** Index of grid position (i, j, k) of the image in the padded buffer. */
+  /** Index of crop position (i, j, k) in the label buffer. */
   SizeValueType
-  PaddedIndex(SizeValueType i, SizeValueType j, SizeValueType k) const
+  CropIndex(SizeValueType i, SizeValueType j, SizeValueType k) const
   {
-    return (i + 1) + m_PaddedStride[1] * (j + 1) + m_PaddedStride[2] * (k + 1);
+    return i + m_CropStride[1] * j + m_CropStride[2] * k;
   }
 
-  static constexpr std::uint8_t GuardValue = 0xFF;
-  static constexpr std::uint8_t VisitedBit = 0x80;
+  /** UpdateProgress, then throws ProcessAborted when AbortGenerateData is on. */
+  void
+  ProgressOrAbort(double progress);
 
   double          m_InputObjectLabel{ 0.0 };
   InnerRegionEnum m_InnerRegionMethod{ InnerRegionEnum::None };
@@ -269,10 +275,12 @@ private:
   SizeValueType m_NumberOfHullPlanes{ 0 };
   double        m_VoxelVolume{ 0.0 };
 
-  // Grid of the current update.
+  // Grid of the current update: the image size, and the crop (start in the image, size, strides).
   SizeValueType m_Size[3]{ 0, 0, 0 };
-  SizeValueType m_PaddedStride[3]{ 1, 0, 0 };
-  SizeValueType m_PaddedTotal{ 0 };
+  SizeValueType m_CropStart[3]{ 0, 0, 0 };
+  SizeValueType m_CropSize[3]{ 0, 0, 0 };
+  SizeValueType m_CropStride[3]{ 1, 0, 0 };
+  SizeValueType m_CropTotal{ 0 };
 };
 
 } // end namespace itk

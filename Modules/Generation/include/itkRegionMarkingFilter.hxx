@@ -11,8 +11,12 @@
 #include "itkSMSMBinaryInput.h"
 #include "itkSMSMConvexHull.h"
 #include "itkMultiThreaderBase.h"
+#include "itkSMSMAbort.h"
+#include "itkSMSMImageBuffer.h"
 
+#include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
@@ -45,6 +49,166 @@ RegionMarkingFilter<TInputImage, TOutputImage>::EnlargeOutputRequestedRegion(Dat
   output->SetRequestedRegionToLargestPossibleRegion();
 }
 
+namespace RegionMarkingDetail
+{
+/** A run of equal voxels along the first axis of one grid line: first and last position (inclusive). */
+struct Run
+{
+  std::uint32_t x0;
+  std::uint32_t x1;
+};
+
+/** Connected components of the voxels equal to one value, as runs joined by a union-find. */
+struct RunComponents
+{
+  std::vector<Run>           runs;
+  std::vector<std::size_t>   rowStart; // first run of line j + size[1] * k; one entry more than lines
+  std::vector<std::uint32_t> root;     // per run: the smallest run index of its component
+};
+
+inline std::uint32_t
+FindRoot(std::vector<std::uint32_t> & parent, std::uint32_t x)
+{
+  while (parent[x] != x)
+  {
+    parent[x] = parent[parent[x]];
+    x = parent[x];
+  }
+  return x;
+}
+
+/** Components of the voxels equal to `value` in a dense grid (memory order, first index fastest), face
+ * connected or (fullyConnected) 26-connected. `perSlice(fraction)` is called after every slice of each of the
+ * two passes (runs, then joins); it may throw to stop. */
+template <typename TPerSlice>
+RunComponents
+FindComponents(const std::uint8_t * labels,
+               const std::size_t    size[3],
+               std::uint8_t         value,
+               bool                 fullyConnected,
+               TPerSlice &&         perSlice)
+{
+  const std::size_t n0 = size[0];
+  const std::size_t n1 = size[1];
+  const std::size_t n2 = size[2];
+  RunComponents     c;
+  c.rowStart.assign(n1 * n2 + 1, 0);
+  for (std::size_t k = 0; k < n2; ++k)
+  {
+    for (std::size_t j = 0; j < n1; ++j)
+    {
+      const std::size_t    row = j + n1 * k;
+      const std::uint8_t * line = labels + n0 * row;
+      c.rowStart[row] = c.runs.size();
+      for (std::size_t i = 0; i < n0;)
+      {
+        if (line[i] != value)
+        {
+          ++i;
+          continue;
+        }
+        const std::size_t i0 = i;
+        while (i < n0 && line[i] == value)
+        {
+          ++i;
+        }
+        c.runs.push_back({ static_cast<std::uint32_t>(i0), static_cast<std::uint32_t>(i - 1) });
+      }
+    }
+    perSlice(0.5 * static_cast<double>(k + 1) / static_cast<double>(n2));
+  }
+  c.rowStart[n1 * n2] = c.runs.size();
+
+  // Join overlapping runs of neighbouring lines: the lines before this one in (j, k) order, so every pair of
+  // neighbouring lines is met once. 26-connectivity also joins runs that touch diagonally (gap 1).
+  std::vector<std::uint32_t> & parent = c.root;
+  parent.resize(c.runs.size());
+  for (std::size_t r = 0; r < parent.size(); ++r)
+  {
+    parent[r] = static_cast<std::uint32_t>(r);
+  }
+  const std::uint32_t gap = fullyConnected ? 1 : 0;
+  const auto          join = [&](std::size_t a, std::size_t b) {
+    std::size_t       i = c.rowStart[a];
+    std::size_t       j = c.rowStart[b];
+    const std::size_t iEnd = c.rowStart[a + 1];
+    const std::size_t jEnd = c.rowStart[b + 1];
+    while (i < iEnd && j < jEnd)
+    {
+      const Run & p = c.runs[i];
+      const Run & q = c.runs[j];
+      if (p.x0 <= q.x1 + gap && q.x0 <= p.x1 + gap)
+      {
+        std::uint32_t x = FindRoot(parent, static_cast<std::uint32_t>(i));
+        std::uint32_t y = FindRoot(parent, static_cast<std::uint32_t>(j));
+        if (x != y)
+        {
+          if (x < y)
+          {
+            parent[y] = x;
+          }
+          else
+          {
+            parent[x] = y;
+          }
+        }
+      }
+      if (p.x1 < q.x1)
+      {
+        ++i;
+      }
+      else
+      {
+        ++j;
+      }
+    }
+  };
+  for (std::size_t k = 0; k < n2; ++k)
+  {
+    for (std::size_t j = 0; j < n1; ++j)
+    {
+      const std::size_t row = j + n1 * k;
+      if (c.rowStart[row] == c.rowStart[row + 1])
+      {
+        continue;
+      }
+      if (j > 0)
+      {
+        join(row, row - 1);
+      }
+      if (k > 0)
+      {
+        join(row, row - n1);
+        if (fullyConnected)
+        {
+          if (j > 0)
+          {
+            join(row, row - n1 - 1);
+          }
+          if (j + 1 < n1)
+          {
+            join(row, row - n1 + 1);
+          }
+        }
+      }
+    }
+    perSlice(0.5 + 0.5 * static_cast<double>(k + 1) / static_cast<double>(n2));
+  }
+  for (std::size_t r = 0; r < parent.size(); ++r)
+  {
+    parent[r] = FindRoot(parent, static_cast<std::uint32_t>(r));
+  }
+  return c;
+}
+} // namespace RegionMarkingDetail
+
+template <typename TInputImage, typename TOutputImage>
+void
+RegionMarkingFilter<TInputImage, TOutputImage>::ProgressOrAbort(double progress)
+{
+  SMSMUpdateProgressOrAbort(this, progress);
+}
+
 template <typename TInputImage, typename TOutputImage>
 auto
 RegionMarkingFilter<TInputImage, TOutputImage>::RemoveSmallComponents(std::uint8_t * labels,
@@ -52,83 +216,64 @@ RegionMarkingFilter<TInputImage, TOutputImage>::RemoveSmallComponents(std::uint8
                                                                       double         progressStart,
                                                                       double         progressEnd) -> ComponentCount
 {
-  ComponentCount      count;
-  const SizeValueType total = m_PaddedTotal;
-  const auto          visited = static_cast<std::uint8_t>(label | VisitedBit);
-
-  // Neighbour offsets in the padded buffer: the 6 face neighbours, or all 26.
-  std::vector<std::ptrdiff_t> offsets;
-  for (int dk = -1; dk <= 1; ++dk)
-  {
-    for (int dj = -1; dj <= 1; ++dj)
+  ComponentCount count;
+  double         reported = progressStart;
+  const auto     perSlice = [&](double fraction) {
+    const double p = progressStart + (progressEnd - progressStart) * fraction;
+    if (p >= reported + 0.02 || fraction >= 1.0)
     {
-      for (int di = -1; di <= 1; ++di)
-      {
-        const int manhattan = std::abs(di) + std::abs(dj) + std::abs(dk);
-        if (manhattan == 1 || (m_FullyConnected && manhattan > 1))
-        {
-          offsets.push_back(di + dj * static_cast<std::ptrdiff_t>(m_PaddedStride[1]) +
-                            dk * static_cast<std::ptrdiff_t>(m_PaddedStride[2]));
-        }
-      }
+      reported = p;
+      this->ProgressOrAbort(p);
     }
+    else
+    {
+      SMSMThrowIfAborted(this);
+    }
+  };
+  const RegionMarkingDetail::RunComponents components =
+    RegionMarkingDetail::FindComponents(labels, m_CropSize, label, m_FullyConnected, perSlice);
+  const std::size_t          numberOfRuns = components.runs.size();
+  std::vector<SizeValueType> voxels(numberOfRuns, 0);
+  for (std::size_t r = 0; r < numberOfRuns; ++r)
+  {
+    voxels[components.root[r]] += components.runs[r].x1 - components.runs[r].x0 + 1;
   }
-
-  // Breadth-first labelling in memory order; a visited voxel of the component carries VisitedBit. The list of
-  // the current component's voxels is also the queue. Guard voxels never equal a label.
-  std::vector<std::uint32_t> component;
-  const double               voxelVolume = m_VoxelVolume;
-  const double               minimumVolume = m_MinimumComponentVolume;
-  SizeValueType              nextProgress = 0;
-  const SizeValueType        progressStep = std::max<SizeValueType>(1, total / 50);
-  for (SizeValueType seed = 0; seed < total; ++seed)
+  const double      voxelVolume = m_VoxelVolume;
+  const double      minimumVolume = m_MinimumComponentVolume;
+  std::vector<bool> removed(numberOfRuns, false);
+  for (std::size_t r = 0; r < numberOfRuns; ++r)
   {
-    if (seed >= nextProgress)
-    {
-      this->UpdateProgress(static_cast<float>(
-        progressStart + (progressEnd - progressStart) * static_cast<double>(seed) / static_cast<double>(total)));
-      nextProgress += progressStep;
-    }
-    if (labels[seed] != label)
+    if (components.root[r] != r)
     {
       continue;
     }
-    component.clear();
-    component.push_back(static_cast<std::uint32_t>(seed));
-    labels[seed] = visited;
-    for (std::size_t head = 0; head < component.size(); ++head)
+    count.largestVoxels = std::max<SizeValueType>(count.largestVoxels, voxels[r]);
+    if (static_cast<double>(voxels[r]) * voxelVolume < minimumVolume)
     {
-      const std::ptrdiff_t v = component[head];
-      for (const std::ptrdiff_t o : offsets)
-      {
-        const std::ptrdiff_t w = v + o;
-        if (labels[w] == label)
-        {
-          labels[w] = visited;
-          component.push_back(static_cast<std::uint32_t>(w));
-        }
-      }
-    }
-    count.largestVoxels = std::max<SizeValueType>(count.largestVoxels, component.size());
-    if (static_cast<double>(component.size()) * voxelVolume < minimumVolume)
-    {
-      for (const std::uint32_t v : component)
-      {
-        labels[v] = static_cast<std::uint8_t>(BackgroundLabel);
-      }
+      removed[r] = true;
       ++count.removed;
-      count.removedVoxels += component.size();
+      count.removedVoxels += voxels[r];
     }
     else
     {
       ++count.kept;
     }
   }
-  for (SizeValueType v = 0; v < total; ++v)
+  if (count.removed > 0)
   {
-    if (labels[v] == visited)
+    const std::size_t lines = m_CropSize[1] * m_CropSize[2];
+    for (std::size_t line = 0; line < lines; ++line)
     {
-      labels[v] = label;
+      for (std::size_t r = components.rowStart[line]; r < components.rowStart[line + 1]; ++r)
+      {
+        if (removed[components.root[r]])
+        {
+          const RegionMarkingDetail::Run & run = components.runs[r];
+          std::fill(labels + m_CropSize[0] * line + run.x0,
+                    labels + m_CropSize[0] * line + run.x1 + 1,
+                    static_cast<std::uint8_t>(BackgroundLabel));
+        }
+      }
     }
   }
   return count;
@@ -138,66 +283,41 @@ template <typename TInputImage, typename TOutputImage>
 void
 RegionMarkingFilter<TInputImage, TOutputImage>::MarkFilledRegion(std::uint8_t * labels)
 {
-  const SizeValueType  n0 = m_Size[0];
-  const SizeValueType  n1 = m_Size[1];
-  const SizeValueType  n2 = m_Size[2];
-  const SizeValueType  total = m_PaddedTotal;
-  const auto           background = static_cast<std::uint8_t>(BackgroundLabel);
-  const auto           outside = static_cast<std::uint8_t>(BackgroundLabel | VisitedBit);
-  const std::ptrdiff_t offsets[6] = { -1,
-                                      1,
-                                      -static_cast<std::ptrdiff_t>(m_PaddedStride[1]),
-                                      static_cast<std::ptrdiff_t>(m_PaddedStride[1]),
-                                      -static_cast<std::ptrdiff_t>(m_PaddedStride[2]),
-                                      static_cast<std::ptrdiff_t>(m_PaddedStride[2]) };
-
-  // Flood the background from the image border (the border counts as outside) with face connectivity;
-  // flooded voxels carry VisitedBit.
-  std::vector<std::uint32_t> queue;
-  const auto                 push = [&](SizeValueType v) {
-    if (labels[v] == background)
-    {
-      labels[v] = outside;
-      queue.push_back(static_cast<std::uint32_t>(v));
-    }
-  };
-  for (SizeValueType k = 0; k < n2; ++k)
+  // Background components (face connectivity) of the crop; those that touch the crop's border reach the image
+  // border (outside the crop all is background), the others are enclosed: inner.
+  const SizeValueType                      n0 = m_CropSize[0];
+  const SizeValueType                      n1 = m_CropSize[1];
+  const SizeValueType                      n2 = m_CropSize[2];
+  const auto                               background = static_cast<std::uint8_t>(BackgroundLabel);
+  const RegionMarkingDetail::RunComponents components = RegionMarkingDetail::FindComponents(
+    labels, m_CropSize, background, false, [this](double) { SMSMThrowIfAborted(this); });
+  const std::size_t numberOfRuns = components.runs.size();
+  std::vector<bool> outside(numberOfRuns, false);
+  const std::size_t lines = n1 * n2;
+  for (std::size_t line = 0; line < lines; ++line)
   {
-    for (SizeValueType j = 0; j < n1; ++j)
+    const SizeValueType j = line % n1;
+    const SizeValueType k = line / n1;
+    const bool          borderLine = (k == 0 || k + 1 == n2 || j == 0 || j + 1 == n1);
+    for (std::size_t r = components.rowStart[line]; r < components.rowStart[line + 1]; ++r)
     {
-      const bool          borderLine = (k == 0 || k + 1 == n2 || j == 0 || j + 1 == n1);
-      const SizeValueType line = this->PaddedIndex(0, j, k);
-      if (borderLine)
+      const RegionMarkingDetail::Run & run = components.runs[r];
+      if (borderLine || run.x0 == 0 || run.x1 + 1 == n0)
       {
-        for (SizeValueType i = 0; i < n0; ++i)
-        {
-          push(line + i);
-        }
-      }
-      else
-      {
-        push(line);
-        push(line + n0 - 1);
+        outside[components.root[r]] = true;
       }
     }
   }
-  for (std::size_t head = 0; head < queue.size(); ++head)
+  SMSMThrowIfAborted(this);
+  for (std::size_t line = 0; line < lines; ++line)
   {
-    const std::ptrdiff_t v = queue[head];
-    for (const std::ptrdiff_t o : offsets)
+    for (std::size_t r = components.rowStart[line]; r < components.rowStart[line + 1]; ++r)
     {
-      push(static_cast<SizeValueType>(v + o));
-    }
-  }
-  for (SizeValueType v = 0; v < total; ++v)
-  {
-    if (labels[v] == background)
-    {
-      labels[v] = static_cast<std::uint8_t>(InnerLabel);
-    }
-    else if (labels[v] == outside)
-    {
-      labels[v] = background;
+      if (!outside[components.root[r]])
+      {
+        const RegionMarkingDetail::Run & run = components.runs[r];
+        std::fill(labels + n0 * line + run.x0, labels + n0 * line + run.x1 + 1, static_cast<std::uint8_t>(InnerLabel));
+      }
     }
   }
 }
@@ -207,12 +327,16 @@ void
 RegionMarkingFilter<TInputImage, TOutputImage>::MarkHullRegion(std::uint8_t * labels, const ImageBase<3> * geometry)
 {
   const SizeValueType n0 = m_Size[0];
-  const SizeValueType n1 = m_Size[1];
-  const SizeValueType n2 = m_Size[2];
   const auto          object = static_cast<std::uint8_t>(ObjectLabel);
   const auto          background = static_cast<std::uint8_t>(BackgroundLabel);
+  const SizeValueType c0 = m_CropSize[0];
+  const SizeValueType c1 = m_CropSize[1];
+  const SizeValueType c2 = m_CropSize[2];
+  const SizeValueType s0 = m_CropStart[0];
+  const SizeValueType s1 = m_CropStart[1];
+  const SizeValueType s2 = m_CropStart[2];
 
-  // Voxel centre of grid position (i, j, k): origin + D * diag(spacing) * (start + (i, j, k)).
+  // Voxel centre of grid position (i, j, k) of the image: origin + D * diag(spacing) * (start + (i, j, k)).
   const auto &                         direction = geometry->GetDirection();
   const auto &                         spacing = geometry->GetSpacing();
   const auto &                         origin = geometry->GetOrigin();
@@ -237,43 +361,46 @@ RegionMarkingFilter<TInputImage, TOutputImage>::MarkHullRegion(std::uint8_t * la
     return p;
   };
 
-  // The hull of all object voxel centres is the hull of the first and last object voxel of each grid line.
+  // The hull of all object voxel centres is the hull of the first and last object voxel of each grid line
+  // (all object voxels lie in the crop). j and k below are image positions.
   std::vector<std::array<double, 3>> points;
-  SizeValueType                      jMin = n1, jMax = 0, kMin = n2, kMax = 0;
-  for (SizeValueType k = 0; k < n2; ++k)
+  SizeValueType                      jMin = s1 + c1, jMax = 0, kMin = s2 + c2, kMax = 0;
+  for (SizeValueType k = 0; k < c2; ++k)
   {
-    for (SizeValueType j = 0; j < n1; ++j)
+    for (SizeValueType j = 0; j < c1; ++j)
     {
-      const std::uint8_t * line = labels + this->PaddedIndex(0, j, k);
+      const std::uint8_t * line = labels + this->CropIndex(0, j, k);
       SizeValueType        first = 0;
-      while (first < n0 && line[first] != object)
+      while (first < c0 && line[first] != object)
       {
         ++first;
       }
-      if (first == n0)
+      if (first == c0)
       {
         continue;
       }
-      SizeValueType last = n0 - 1;
+      SizeValueType last = c0 - 1;
       while (line[last] != object)
       {
         --last;
       }
-      points.push_back(centre(static_cast<double>(first), static_cast<double>(j), static_cast<double>(k)));
+      points.push_back(
+        centre(static_cast<double>(s0 + first), static_cast<double>(s1 + j), static_cast<double>(s2 + k)));
       if (last != first)
       {
-        points.push_back(centre(static_cast<double>(last), static_cast<double>(j), static_cast<double>(k)));
+        points.push_back(
+          centre(static_cast<double>(s0 + last), static_cast<double>(s1 + j), static_cast<double>(s2 + k)));
       }
-      jMin = std::min(jMin, j);
-      jMax = std::max(jMax, j);
-      kMin = std::min(kMin, k);
-      kMax = std::max(kMax, k);
+      jMin = std::min(jMin, s1 + j);
+      jMax = std::max(jMax, s1 + j);
+      kMin = std::min(kMin, s2 + k);
+      kMax = std::max(kMax, s2 + k);
     }
   }
-  this->UpdateProgress(0.5f);
+  this->ProgressOrAbort(0.5);
   const SMSMConvexHull3D hull = SMSMComputeConvexHull3D(points);
   m_NumberOfHullPlanes = hull.planes.size();
-  this->UpdateProgress(0.6f);
+  this->ProgressOrAbort(0.6);
   if (hull.dimension < 3 || hull.planes.empty())
   {
     return; // A flat (or thinner) object encloses no volume.
@@ -281,7 +408,8 @@ RegionMarkingFilter<TInputImage, TOutputImage>::MarkHullRegion(std::uint8_t * la
 
   // Each line of voxels along the first index axis, p(t) = p0 + t d (t: first index), is inside the hull for
   // t in the intersection of the intervals n.(p0 + t d) <= c + tolerance over all facet planes. The hull of
-  // voxel centres lies within the object's lines [jMin, jMax] x [kMin, kMax] (j and k are affine in space).
+  // voxel centres lies within the object's lines [jMin, jMax] x [kMin, kMax] (j and k are affine in space),
+  // and within the crop along the first axis.
   const double                       tolerance = 1e-6 * std::min({ spacing[0], spacing[1], spacing[2] });
   const std::array<double, 3>        d{ m[0][0], m[1][0], m[2][0] };
   std::vector<std::array<double, 2>> planeDirection(hull.planes.size()); // {n.d, c + tolerance}
@@ -290,46 +418,108 @@ RegionMarkingFilter<TInputImage, TOutputImage>::MarkHullRegion(std::uint8_t * la
     const auto & q = hull.planes[p];
     planeDirection[p] = { q[0] * d[0] + q[1] * d[1] + q[2] * d[2], q[3] + tolerance };
   }
-  const double parallel = 1e-12 * spacing[0];
-  const auto   markSlice = [&](SizeValueType k) {
-    for (SizeValueType j = jMin; j <= jMax; ++j)
+  const double      parallel = 1e-12 * spacing[0];
+  std::atomic<bool> stopped{ false };
+  const auto        markSlice = [&](SizeValueType k) {
+    if (stopped.load(std::memory_order_relaxed) || this->GetAbortGenerateData())
     {
-      const std::array<double, 3> p0 = centre(0.0, static_cast<double>(j), static_cast<double>(k));
-      double                      tMin = 0.0;
-      double                      tMax = static_cast<double>(n0 - 1);
-      for (std::size_t p = 0; p < hull.planes.size() && tMin <= tMax; ++p)
+      stopped = true;
+      return;
+    }
+    // The planes that can bound a line: over a block of lines, each plane's bound b/a is affine in j, so it
+    // lies between its values at the block's first and last line (up to rounding, covered by a wide margin). A
+    // plane whose smallest bound in the block exceeds the largest value of the tightest upper bound never sets
+    // the minimum (and likewise for lower bounds): the lines below evaluate only the other planes, with the same
+    // arithmetic, so the intervals are exactly those of all planes.
+    constexpr SizeValueType    blockLines = 16;
+    const std::size_t          numberOfPlanes = hull.planes.size();
+    std::vector<std::uint32_t> candidates;
+    std::vector<double>        lower(numberOfPlanes), upper(numberOfPlanes);
+    const auto                 bound = [&](std::size_t p, const std::array<double, 3> & p0, double & scale) {
+      const auto & q = hull.planes[p];
+      scale = std::abs(planeDirection[p][1]) + std::abs(q[0] * p0[0]) + std::abs(q[1] * p0[1]) + std::abs(q[2] * p0[2]);
+      return (planeDirection[p][1] - (q[0] * p0[0] + q[1] * p0[1] + q[2] * p0[2])) / planeDirection[p][0];
+    };
+    for (SizeValueType jBlock = jMin; jBlock <= jMax; jBlock += blockLines)
+    {
+      const SizeValueType         jLast = std::min(jMax, jBlock + blockLines - 1);
+      const std::array<double, 3> pFirst = centre(0.0, static_cast<double>(jBlock), static_cast<double>(k));
+      const std::array<double, 3> pLast = centre(0.0, static_cast<double>(jLast), static_cast<double>(k));
+      double                      upperLimit = static_cast<double>(n0 - 1);
+      double                      lowerLimit = 0.0;
+      for (std::size_t p = 0; p < numberOfPlanes; ++p)
       {
-        const auto & q = hull.planes[p];
         const double a = planeDirection[p][0];
-        const double b = planeDirection[p][1] - (q[0] * p0[0] + q[1] * p0[1] + q[2] * p0[2]);
         if (std::abs(a) <= parallel)
         {
-          if (b < 0.0)
-          {
-            tMax = -1.0; // The line runs outside this plane.
-          }
+          continue;
         }
-        else if (a > 0.0)
+        double       scaleFirst = 0.0, scaleLast = 0.0;
+        const double first = bound(p, pFirst, scaleFirst);
+        const double last = bound(p, pLast, scaleLast);
+        const double margin = 1e-9 * ((std::max(scaleFirst, scaleLast) + 1.0) / std::abs(a) +
+                                      std::max(std::abs(first), std::abs(last)) + 1.0);
+        lower[p] = std::min(first, last) - margin;
+        upper[p] = std::max(first, last) + margin;
+        if (a > 0.0)
         {
-          tMax = std::min(tMax, b / a);
+          upperLimit = std::min(upperLimit, upper[p]);
         }
         else
         {
-          tMin = std::max(tMin, b / a);
+          lowerLimit = std::max(lowerLimit, lower[p]);
         }
       }
-      if (!(tMin <= tMax) || tMax < 0.0)
+      candidates.clear();
+      for (std::size_t p = 0; p < numberOfPlanes; ++p)
       {
-        continue;
-      }
-      const auto     first = static_cast<SizeValueType>(std::ceil(tMin));
-      const auto     last = std::min<SizeValueType>(n0 - 1, static_cast<SizeValueType>(std::floor(tMax)));
-      std::uint8_t * line = labels + this->PaddedIndex(0, j, k);
-      for (SizeValueType i = first; i <= last; ++i)
-      {
-        if (line[i] == background)
+        const double a = planeDirection[p][0];
+        if (std::abs(a) <= parallel || (a > 0.0 && lower[p] <= upperLimit) || (a < 0.0 && upper[p] >= lowerLimit))
         {
-          line[i] = static_cast<std::uint8_t>(InnerLabel);
+          candidates.push_back(static_cast<std::uint32_t>(p));
+        }
+      }
+      for (SizeValueType j = jBlock; j <= jLast; ++j)
+      {
+        const std::array<double, 3> p0 = centre(0.0, static_cast<double>(j), static_cast<double>(k));
+        double                      tMin = 0.0;
+        double                      tMax = static_cast<double>(n0 - 1);
+        for (std::size_t c = 0; c < candidates.size() && tMin <= tMax; ++c)
+        {
+          const std::size_t p = candidates[c];
+          const auto &      q = hull.planes[p];
+          const double      a = planeDirection[p][0];
+          const double      b = planeDirection[p][1] - (q[0] * p0[0] + q[1] * p0[1] + q[2] * p0[2]);
+          if (std::abs(a) <= parallel)
+          {
+            if (b < 0.0)
+            {
+              tMax = -1.0; // The line runs outside this plane.
+            }
+          }
+          else if (a > 0.0)
+          {
+            tMax = std::min(tMax, b / a);
+          }
+          else
+          {
+            tMin = std::max(tMin, b / a);
+          }
+        }
+        if (!(tMin <= tMax) || tMax < 0.0)
+        {
+          continue;
+        }
+        const auto first = std::max<SizeValueType>(s0, static_cast<SizeValueType>(std::ceil(tMin)));
+        const auto last =
+          std::min<SizeValueType>({ n0 - 1, s0 + c0 - 1, static_cast<SizeValueType>(std::floor(tMax)) });
+        std::uint8_t * line = labels + this->CropIndex(0, j - s1, k - s2);
+        for (SizeValueType i = first; i <= last; ++i)
+        {
+          if (line[i - s0] == background)
+          {
+            line[i - s0] = static_cast<std::uint8_t>(InnerLabel);
+          }
         }
       }
     }
@@ -338,12 +528,14 @@ RegionMarkingFilter<TInputImage, TOutputImage>::MarkHullRegion(std::uint8_t * la
   this->GetMultiThreader()->SetNumberOfWorkUnits(this->GetNumberOfWorkUnits());
   this->GetMultiThreader()->ParallelizeArray(
     kMin, kMax + 1, [&](SizeValueType k) { markSlice(k); }, nullptr);
+  SMSMThrowIfAborted(this);
 }
 
 template <typename TInputImage, typename TOutputImage>
 void
 RegionMarkingFilter<TInputImage, TOutputImage>::GenerateData()
 {
+  using InputPixelType = typename TInputImage::PixelType;
   const std::string who = "RegionMarkingFilter";
   m_NumberOfObjectVoxels = 0;
   m_NumberOfInnerVoxels = 0;
@@ -354,51 +546,66 @@ RegionMarkingFilter<TInputImage, TOutputImage>::GenerateData()
   m_NumberOfRemovedObjectVoxels = 0;
   m_NumberOfRemovedInnerVoxels = 0;
   m_NumberOfHullPlanes = 0;
-  this->UpdateProgress(0.0f);
+  this->ProgressOrAbort(0.0);
 
   if (!(m_MinimumComponentVolume >= 0.0))
   {
     itkExceptionMacro("The minimum component volume must be a number >= 0 mm^3, not " << m_MinimumComponentVolume
                                                                                       << ".");
   }
-  const TInputImage *             input = this->GetInput();
-  typename MaskImageType::Pointer mask =
-    SMSMExtractObjectMask<TInputImage, MaskImageType>(input, m_InputObjectLabel, who);
-  const typename MaskImageType::RegionType region = mask->GetBufferedRegion();
-  const SizeValueType                      total = region.GetNumberOfPixels();
+  // 1. Checks, the object's label and bounding box.
+  const TInputImage * input = this->GetInput();
+  this->GetMultiThreader()->SetNumberOfWorkUnits(this->GetNumberOfWorkUnits());
+  const auto scan = SMSMScanSegmentation(
+    input,
+    m_InputObjectLabel,
+    who,
+    [&](double fraction) { this->ProgressOrAbort(0.1 * fraction); },
+    this->GetMultiThreader());
+  const typename TInputImage::RegionType region = input->GetLargestPossibleRegion();
   for (unsigned int d = 0; d < 3; ++d)
   {
     m_Size[d] = region.GetSize(d);
+    m_CropStart[d] = scan.lower[d] > 0 ? scan.lower[d] - 1 : 0;
+    m_CropSize[d] = std::min<SizeValueType>(m_Size[d] - 1, scan.upper[d] + 1) - m_CropStart[d] + 1;
   }
-  m_PaddedStride[0] = 1;
-  m_PaddedStride[1] = m_Size[0] + 2;
-  m_PaddedStride[2] = m_PaddedStride[1] * (m_Size[1] + 2);
-  m_PaddedTotal = m_PaddedStride[2] * (m_Size[2] + 2);
-  if (m_PaddedTotal >= static_cast<SizeValueType>(std::numeric_limits<std::uint32_t>::max()))
+  m_CropStride[0] = 1;
+  m_CropStride[1] = m_CropSize[0];
+  m_CropStride[2] = m_CropSize[0] * m_CropSize[1];
+  m_CropTotal = m_CropStride[2] * m_CropSize[2];
+  if (m_CropTotal >= static_cast<SizeValueType>(std::numeric_limits<std::uint32_t>::max()))
   {
-    itkExceptionMacro("The image has " << total << " voxels; region marking handles up to about 4 * 10^9 voxels. "
-                                       << "Crop or resample the segmentation.");
+    itkExceptionMacro("The object's bounding box has " << m_CropTotal
+                                                       << " voxels; region marking handles up to about 4 * 10^9 "
+                                                          "voxels. Crop or resample the segmentation.");
   }
-  const auto & spacing = mask->GetSpacing();
+  const auto & spacing = input->GetSpacing();
   m_VoxelVolume = spacing[0] * spacing[1] * spacing[2];
 
-  // The padded label buffer: guard voxels around the object mask.
-  std::vector<std::uint8_t> labels(m_PaddedTotal, GuardValue);
+  // The label buffer of the crop: 1 on the object, 0 elsewhere.
+  std::vector<std::uint8_t> labels(m_CropTotal);
   {
-    const std::uint8_t * in = mask->GetBufferPointer();
-    for (SizeValueType k = 0; k < m_Size[2]; ++k)
+    const auto objectValue = static_cast<InputPixelType>(scan.label); // a value of the image, so exact
+    for (SizeValueType k = 0; k < m_CropSize[2]; ++k)
     {
-      for (SizeValueType j = 0; j < m_Size[1]; ++j)
+      for (SizeValueType j = 0; j < m_CropSize[1]; ++j)
       {
-        std::copy(in, in + m_Size[0], labels.data() + this->PaddedIndex(0, j, k));
-        in += m_Size[0];
+        typename TInputImage::IndexType index = region.GetIndex();
+        index[0] += static_cast<IndexValueType>(m_CropStart[0]);
+        index[1] += static_cast<IndexValueType>(m_CropStart[1] + j);
+        index[2] += static_cast<IndexValueType>(m_CropStart[2] + k);
+        const InputPixelType * row = input->GetBufferPointer() + input->ComputeOffset(index);
+        std::uint8_t *         out = labels.data() + this->CropIndex(0, j, k);
+        for (SizeValueType i = 0; i < m_CropSize[0]; ++i)
+        {
+          out[i] = static_cast<std::uint8_t>(row[i] == objectValue);
+        }
       }
+      SMSMThrowIfAborted(this);
     }
   }
-  mask = nullptr;
-  this->UpdateProgress(0.1f);
-
-  // Object specks go first: they must neither shape the hull nor leave holes in a filled region.
+  this->ProgressOrAbort(0.1);
+  // 2. Object specks go first: they must neither shape the hull nor leave holes in a filled region.
   const ComponentCount objectCount =
     this->RemoveSmallComponents(labels.data(), static_cast<std::uint8_t>(ObjectLabel), 0.1, 0.4);
   m_NumberOfObjectComponents = objectCount.kept;
@@ -411,8 +618,8 @@ RegionMarkingFilter<TInputImage, TOutputImage>::GenerateData()
                       << static_cast<double>(objectCount.largestVoxels) * m_VoxelVolume
                       << " mm^3), so nothing is left; lower SetMinimumComponentVolume / --min-component.");
   }
-  this->UpdateProgress(0.4f);
-
+  this->ProgressOrAbort(0.4);
+  // 3. The inner region.
   switch (m_InnerRegionMethod)
   {
     case InnerRegionEnum::None:
@@ -424,7 +631,8 @@ RegionMarkingFilter<TInputImage, TOutputImage>::GenerateData()
       this->MarkHullRegion(labels.data(), input);
       break;
   }
-  this->UpdateProgress(0.7f);
+  this->ProgressOrAbort(0.7);
+  // 4. Inner specks.
   if (m_InnerRegionMethod != InnerRegionEnum::None)
   {
     const ComponentCount innerCount =
@@ -433,29 +641,44 @@ RegionMarkingFilter<TInputImage, TOutputImage>::GenerateData()
     m_NumberOfRemovedInnerComponents = innerCount.removed;
     m_NumberOfRemovedInnerVoxels = innerCount.removedVoxels;
   }
-
-  // The output: same grid as the input.
+  this->ProgressOrAbort(0.95);
+  // The output: same grid as the input, background outside the crop; every voxel is written once, in memory
+  // order.
   TOutputImage * output = this->GetOutput();
   output->SetBufferedRegion(output->GetRequestedRegion());
-  output->Allocate();
   if (output->GetBufferedRegion() != region)
   {
     itkExceptionMacro("Internal error: the output region " << output->GetBufferedRegion()
                                                            << " differs from the input region " << region);
   }
+  SMSMAllocateUninitialised(output);
   OutputPixelType * out = output->GetBufferPointer();
-  for (SizeValueType k = 0; k < m_Size[2]; ++k)
+  const auto        zero = static_cast<OutputPixelType>(BackgroundLabel);
+  for (SizeValueType z = 0; z < m_Size[2]; ++z)
   {
-    for (SizeValueType j = 0; j < m_Size[1]; ++j)
+    for (SizeValueType y = 0; y < m_Size[1]; ++y, out += m_Size[0])
     {
-      const std::uint8_t * line = labels.data() + this->PaddedIndex(0, j, k);
-      for (SizeValueType i = 0; i < m_Size[0]; ++i, ++out)
+      if (z < m_CropStart[2] || z >= m_CropStart[2] + m_CropSize[2] || y < m_CropStart[1] ||
+          y >= m_CropStart[1] + m_CropSize[1])
+      {
+        std::fill(out, out + m_Size[0], zero);
+        continue;
+      }
+      const std::uint8_t * line = labels.data() + this->CropIndex(0, y - m_CropStart[1], z - m_CropStart[2]);
+      std::fill(out, out + m_CropStart[0], zero);
+      std::fill(out + m_CropStart[0] + m_CropSize[0], out + m_Size[0], zero);
+      OutputPixelType * row = out + m_CropStart[0];
+      SizeValueType     objectVoxels = 0;
+      SizeValueType     innerVoxels = 0;
+      for (SizeValueType i = 0; i < m_CropSize[0]; ++i)
       {
         const std::uint8_t l = line[i];
-        *out = static_cast<OutputPixelType>(l);
-        m_NumberOfObjectVoxels += (l == static_cast<std::uint8_t>(ObjectLabel));
-        m_NumberOfInnerVoxels += (l == static_cast<std::uint8_t>(InnerLabel));
+        row[i] = static_cast<OutputPixelType>(l);
+        objectVoxels += (l == static_cast<std::uint8_t>(ObjectLabel));
+        innerVoxels += (l == static_cast<std::uint8_t>(InnerLabel));
       }
+      m_NumberOfObjectVoxels += objectVoxels;
+      m_NumberOfInnerVoxels += innerVoxels;
     }
   }
   this->UpdateProgress(1.0f);
@@ -481,9 +704,10 @@ RegionMarkingFilter<TInputImage, TOutputImage>::PrintSelf(std::ostream & os, Ind
   os << indent << "NumberOfHullPlanes: " << m_NumberOfHullPlanes << std::endl;
   os << indent << "VoxelVolume: " << m_VoxelVolume << " mm^3" << std::endl;
   os << indent << "Size: " << m_Size[0] << " " << m_Size[1] << " " << m_Size[2] << std::endl;
-  os << indent << "PaddedStride: " << m_PaddedStride[0] << " " << m_PaddedStride[1] << " " << m_PaddedStride[2]
-     << std::endl;
-  os << indent << "PaddedTotal: " << m_PaddedTotal << std::endl;
+  os << indent << "CropStart: " << m_CropStart[0] << " " << m_CropStart[1] << " " << m_CropStart[2] << std::endl;
+  os << indent << "CropSize: " << m_CropSize[0] << " " << m_CropSize[1] << " " << m_CropSize[2] << std::endl;
+  os << indent << "CropStride: " << m_CropStride[0] << " " << m_CropStride[1] << " " << m_CropStride[2] << std::endl;
+  os << indent << "CropTotal: " << m_CropTotal << std::endl;
 }
 
 } // end namespace itk

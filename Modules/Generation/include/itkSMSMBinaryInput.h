@@ -11,11 +11,13 @@
 #include "itkImageRegionConstIterator.h"
 #include "itkImageRegionIterator.h"
 #include "itkMacro.h"
+#include "itkMultiThreaderBase.h"
 #include "itkNumericTraits.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <functional>
 #include <set>
 #include <sstream>
 #include <string>
@@ -104,6 +106,275 @@ SMSMDistinctValues(const TImage * image, std::size_t maxCount)
   return std::vector<double>(values.begin(), values.end());
 }
 
+/** What SMSMScanSegmentation() found: the object's label and its bounding box.
+ *
+ * \ingroup StableMassSpringModels */
+struct SMSMSegmentationScan
+{
+  /** The object's value in the input (the one non-zero value of a binary input, or the given label). */
+  double label{ 0.0 };
+  /** Object voxels. */
+  std::size_t objectVoxels{ 0 };
+  /** Bounding box of the object voxels: first and last grid position per axis, relative to the start of the
+   * image's largest possible region. */
+  std::size_t lower[3]{ 0, 0, 0 };
+  std::size_t upper[3]{ 0, 0, 0 };
+};
+
+/** Validates a binary or label segmentation (see SMSMExtractObjectMask(), whose checks and messages it makes)
+ * and returns the object's label and bounding box. One pass over the image with flat row loops; a row of one
+ * value costs a vectorised comparison. Slices are scanned in parallel with `threader` (a default one when
+ * null) and merged in order, so the result and the messages do not depend on the number of threads.
+ * `progress` (may be empty) is called on the calling thread about every 10% with the fraction done; it may
+ * throw (an abort) to stop the scan.
+ *
+ * \ingroup StableMassSpringModels */
+template <typename TImage>
+SMSMSegmentationScan
+SMSMScanSegmentation(const TImage *                      input,
+                     double                              objectLabel,
+                     const std::string &                 who,
+                     const std::function<void(double)> & progress = {},
+                     MultiThreaderBase *                 threader = nullptr)
+{
+  static_assert(TImage::ImageDimension == 3, "SMSMScanSegmentation works on 3D images");
+  using PixelType = typename TImage::PixelType;
+  const typename TImage::RegionType region = SMSMBinaryInputDetail::CheckedRegion(input, who);
+  if (std::isnan(objectLabel) || std::isinf(objectLabel))
+  {
+    itkGenericExceptionMacro(<< who << ": the object label " << objectLabel
+                             << " is not a number; give the integer label of the object (0: binary input).");
+  }
+  const std::size_t nx = region.GetSize(0);
+  const std::size_t ny = region.GetSize(1);
+  const std::size_t nz = region.GetSize(2);
+  const auto        indexOf = [&](std::size_t x, std::size_t y, std::size_t z) {
+    typename TImage::IndexType index = region.GetIndex();
+    index[0] += static_cast<IndexValueType>(x);
+    index[1] += static_cast<IndexValueType>(y);
+    index[2] += static_cast<IndexValueType>(z);
+    return index;
+  };
+
+  // Each slice on its own (in parallel), then the slices in order: the result is that of one pass in memory
+  // order. A slice keeps its first invalid voxel (NaN, infinite or non-integer), the first maxLabels + 1
+  // distinct non-zero values in the order they appear (enough: merging slice after slice needs at most
+  // maxLabels + 1 values not seen before, and at most that many of a slice's first values were seen before),
+  // its counts and its bounding boxes. A voxel equal to the previous one needs no check.
+  constexpr std::size_t maxLabels = 64;
+  struct Slice
+  {
+    bool                invalid{ false };
+    double              invalidValue{ 0.0 };
+    std::size_t         invalidAt[2]{ 0, 0 }; // x, y
+    std::vector<double> values;
+    std::size_t         nonZero{ 0 };
+    std::size_t         object{ 0 };
+    std::size_t         nonZeroLower[2]{ 0, 0 }, nonZeroUpper[2]{ 0, 0 }; // x, y
+    std::size_t         labelLower[2]{ 0, 0 }, labelUpper[2]{ 0, 0 };
+  };
+  std::vector<Slice> slices(nz);
+  const auto         scanSlice = [&](std::size_t z) {
+    Slice &     out = slices[z];
+    bool        haveLast = false;
+    double      last = 0.0;
+    std::size_t nzLower[2]{ nx, ny }, nzUpper[2]{ 0, 0 }, lLower[2]{ nx, ny }, lUpper[2]{ 0, 0 };
+    const auto  extend = [](std::size_t * lower, std::size_t * upper, std::size_t x0, std::size_t x1, std::size_t y) {
+      lower[0] = std::min(lower[0], x0);
+      upper[0] = std::max(upper[0], x1);
+      lower[1] = std::min(lower[1], y);
+      upper[1] = std::max(upper[1], y);
+    };
+    // Returns false at the slice's first invalid voxel.
+    const auto check = [&](double v, std::size_t x, std::size_t y) {
+      if (std::isnan(v) || std::isinf(v) || v != std::floor(v))
+      {
+        out.invalid = true;
+        out.invalidValue = v;
+        out.invalidAt[0] = x;
+        out.invalidAt[1] = y;
+        return false;
+      }
+      haveLast = true;
+      last = v;
+      if (v != 0.0 && out.values.size() <= maxLabels &&
+          std::find(out.values.begin(), out.values.end(), v) == out.values.end())
+      {
+        out.values.push_back(v);
+      }
+      return true;
+    };
+    for (std::size_t y = 0; y < ny && !out.invalid; ++y)
+    {
+      const PixelType * row = input->GetBufferPointer() + input->ComputeOffset(indexOf(0, y, z));
+      const PixelType   first = row[0];
+      bool              differs = false;
+      for (std::size_t x = 1; x < nx; ++x)
+      {
+        differs |= (row[x] != first);
+      }
+      if (!differs && !std::isnan(static_cast<double>(first)))
+      {
+        // One value on the whole row.
+        const double v = static_cast<double>(first);
+        if (!(haveLast && v == last) && !check(v, 0, y))
+        {
+          break;
+        }
+        if (v != 0.0)
+        {
+          out.nonZero += nx;
+          extend(nzLower, nzUpper, 0, nx - 1, y);
+        }
+        if (objectLabel != 0.0 && v == objectLabel)
+        {
+          out.object += nx;
+          extend(lLower, lUpper, 0, nx - 1, y);
+        }
+        continue;
+      }
+      std::size_t nonZeroFirst = nx, nonZeroLast = 0, labelFirst = nx, labelLast = 0;
+      for (std::size_t x = 0; x < nx; ++x)
+      {
+        const double v = static_cast<double>(row[x]);
+        if (!(haveLast && v == last) && !check(v, x, y))
+        {
+          break;
+        }
+        if (v != 0.0)
+        {
+          ++out.nonZero;
+          nonZeroFirst = std::min(nonZeroFirst, x);
+          nonZeroLast = x;
+        }
+        if (objectLabel != 0.0 && v == objectLabel)
+        {
+          ++out.object;
+          labelFirst = std::min(labelFirst, x);
+          labelLast = x;
+        }
+      }
+      if (nonZeroFirst < nx)
+      {
+        extend(nzLower, nzUpper, nonZeroFirst, nonZeroLast, y);
+      }
+      if (labelFirst < nx)
+      {
+        extend(lLower, lUpper, labelFirst, labelLast, y);
+      }
+    }
+    std::copy(nzLower, nzLower + 2, out.nonZeroLower);
+    std::copy(nzUpper, nzUpper + 2, out.nonZeroUpper);
+    std::copy(lLower, lLower + 2, out.labelLower);
+    std::copy(lUpper, lUpper + 2, out.labelUpper);
+  };
+
+  // Chunks of slices in parallel; the progress callback (which may throw) runs on this thread between chunks.
+  MultiThreaderBase::Pointer localThreader;
+  if (threader == nullptr)
+  {
+    localThreader = MultiThreaderBase::New();
+    threader = localThreader;
+  }
+  const std::size_t chunk = std::max<std::size_t>(1, (nz + 9) / 10);
+  for (std::size_t z0 = 0; z0 < nz; z0 += chunk)
+  {
+    const std::size_t z1 = std::min(nz, z0 + chunk);
+    threader->ParallelizeArray(
+      z0, z1, [&](SizeValueType z) { scanSlice(z); }, nullptr);
+    if (progress)
+    {
+      progress(static_cast<double>(z1) / static_cast<double>(nz));
+    }
+  }
+
+  std::set<double> labels;
+  bool             moreLabels = false;
+  std::size_t      numberOfObjectVoxels = 0;
+  std::size_t      numberOfNonZero = 0;
+  std::size_t      nonZeroLower[3]{ nx, ny, nz }, nonZeroUpper[3]{ 0, 0, 0 };
+  std::size_t      labelLower[3]{ nx, ny, nz }, labelUpper[3]{ 0, 0, 0 };
+  const auto       merge = [](std::size_t *       lower,
+                        std::size_t *       upper,
+                        const std::size_t * sliceLower,
+                        const std::size_t * sliceUpper,
+                        std::size_t         z) {
+    lower[0] = std::min(lower[0], sliceLower[0]);
+    upper[0] = std::max(upper[0], sliceUpper[0]);
+    lower[1] = std::min(lower[1], sliceLower[1]);
+    upper[1] = std::max(upper[1], sliceUpper[1]);
+    lower[2] = std::min(lower[2], z);
+    upper[2] = std::max(upper[2], z);
+  };
+  for (std::size_t z = 0; z < nz; ++z)
+  {
+    const Slice & slice = slices[z];
+    if (slice.invalid)
+    {
+      const double v = slice.invalidValue;
+      const auto   index = indexOf(slice.invalidAt[0], slice.invalidAt[1], z);
+      if (std::isnan(v))
+      {
+        itkGenericExceptionMacro(<< who << ": the segmentation holds NaN voxels (first at index " << index
+                                 << "), so it is not a binary or label image. Give a segmentation with integer "
+                                    "labels (0 = background).");
+      }
+      itkGenericExceptionMacro(<< who << ": the segmentation holds the value " << v << " at index " << index
+                               << ", so it is not a binary or label image (labels are integers, 0 = background)."
+                                  " Threshold it into a mask first.");
+    }
+    for (std::size_t i = 0; i < slice.values.size() && !moreLabels; ++i)
+    {
+      labels.insert(slice.values[i]);
+      moreLabels = labels.size() > maxLabels;
+    }
+    numberOfNonZero += slice.nonZero;
+    numberOfObjectVoxels += slice.object;
+    if (slice.nonZero > 0)
+    {
+      merge(nonZeroLower, nonZeroUpper, slice.nonZeroLower, slice.nonZeroUpper, z);
+    }
+    if (slice.object > 0)
+    {
+      merge(labelLower, labelUpper, slice.labelLower, slice.labelUpper, z);
+    }
+  }
+  const std::vector<double> labelList(labels.begin(), labels.end());
+  if (numberOfNonZero == 0)
+  {
+    itkGenericExceptionMacro(<< who << ": the segmentation is empty (all " << region.GetNumberOfPixels()
+                             << " voxels are 0); give a segmentation that contains the object.");
+  }
+  SMSMSegmentationScan scan;
+  scan.label = objectLabel;
+  if (objectLabel == 0.0)
+  {
+    if (labelList.size() > 1)
+    {
+      itkGenericExceptionMacro(<< who << ": the segmentation has " << (moreLabels ? "more than " : "")
+                               << (moreLabels ? maxLabels : labelList.size()) << " labels ("
+                               << SMSMBinaryInputDetail::JoinValues(labelList, 12, moreLabels)
+                               << "); choose one with SetInputObjectLabel / --label.");
+    }
+    scan.label = labelList.front();
+    scan.objectVoxels = numberOfNonZero;
+    std::copy(nonZeroLower, nonZeroLower + 3, scan.lower);
+    std::copy(nonZeroUpper, nonZeroUpper + 3, scan.upper);
+  }
+  else if (numberOfObjectVoxels == 0)
+  {
+    itkGenericExceptionMacro(<< who << ": label " << objectLabel << " is not in the segmentation; its labels are "
+                             << SMSMBinaryInputDetail::JoinValues(labelList, 12, moreLabels) << ".");
+  }
+  else
+  {
+    scan.objectVoxels = numberOfObjectVoxels;
+    std::copy(labelLower, labelLower + 3, scan.lower);
+    std::copy(labelUpper, labelUpper + 3, scan.upper);
+  }
+  return scan;
+}
+
 /** Validates a binary or label segmentation and returns the mask of its object: an image of type TMask with
  * the input's geometry (region, spacing, origin, direction), 1 on the object's voxels and 0 elsewhere.
  *
@@ -114,7 +385,8 @@ SMSMDistinctValues(const TImage * image, std::size_t maxCount)
  * Throws an itk::ExceptionObject whose message starts with `who` and says what is wrong and what to do:
  * the image has no voxels; the segmentation is empty (no non-zero voxel); the label is not in the
  * segmentation (the message lists the labels that are); objectLabel 0 but several labels (listed); NaN
- * voxels; non-integer values ("not a binary or label image"). Linear in voxels (two passes).
+ * voxels; non-integer values ("not a binary or label image"). Linear in voxels (two passes; the checks are
+ * those of SMSMScanSegmentation()).
  *
  * \ingroup StableMassSpringModels */
 template <typename TImage, typename TMask>
@@ -124,85 +396,10 @@ SMSMExtractObjectMask(const TImage * input, double objectLabel, const std::strin
   static_assert(TImage::ImageDimension == TMask::ImageDimension,
                 "SMSMExtractObjectMask: the mask must have the input's dimension");
   using MaskPixelType = typename TMask::PixelType;
-  const typename TImage::RegionType region = SMSMBinaryInputDetail::CheckedRegion(input, who);
-  if (std::isnan(objectLabel) || std::isinf(objectLabel))
-  {
-    itkGenericExceptionMacro(<< who << ": the object label " << objectLabel
-                             << " is not a number; give the integer label of the object (0: binary input).");
-  }
+  const SMSMSegmentationScan        scan = SMSMScanSegmentation(input, objectLabel, who);
+  const double                      label = scan.label;
+  const typename TImage::RegionType region = input->GetLargestPossibleRegion();
 
-  // First pass: NaN, non-integer values and the distinct labels (a few suffice for the messages).
-  constexpr std::size_t maxLabels = 64;
-  std::set<double>      labels;
-  bool                  moreLabels = false;
-  bool                  haveLast = false;
-  double                last = 0.0;
-  std::size_t           numberOfObjectVoxels = 0;
-  std::size_t           numberOfNonZero = 0;
-  for (ImageRegionConstIterator<TImage> it(input, region); !it.IsAtEnd(); ++it)
-  {
-    const double v = static_cast<double>(it.Get());
-    if (v != 0.0)
-    {
-      ++numberOfNonZero;
-    }
-    if (objectLabel != 0.0 && v == objectLabel)
-    {
-      ++numberOfObjectVoxels;
-    }
-    if (haveLast && v == last)
-    {
-      continue;
-    }
-    if (std::isnan(v))
-    {
-      itkGenericExceptionMacro(<< who << ": the segmentation holds NaN voxels (first at index " << it.GetIndex()
-                               << "), so it is not a binary or label image. Give a segmentation with integer "
-                                  "labels (0 = background).");
-    }
-    if (std::isinf(v) || v != std::floor(v))
-    {
-      itkGenericExceptionMacro(<< who << ": the segmentation holds the value " << v << " at index " << it.GetIndex()
-                               << ", so it is not a binary or label image (labels are integers, 0 = background)."
-                                  " Threshold it into a mask first.");
-    }
-    haveLast = true;
-    last = v;
-    if (v != 0.0 && !moreLabels)
-    {
-      labels.insert(v);
-      if (labels.size() > maxLabels)
-      {
-        moreLabels = true;
-      }
-    }
-  }
-  const std::vector<double> labelList(labels.begin(), labels.end());
-  if (numberOfNonZero == 0)
-  {
-    itkGenericExceptionMacro(<< who << ": the segmentation is empty (all " << region.GetNumberOfPixels()
-                             << " voxels are 0); give a segmentation that contains the object.");
-  }
-  double label = objectLabel;
-  if (objectLabel == 0.0)
-  {
-    if (labelList.size() > 1)
-    {
-      itkGenericExceptionMacro(<< who << ": the segmentation has " << (moreLabels ? "more than " : "")
-                               << (moreLabels ? maxLabels : labelList.size()) << " labels ("
-                               << SMSMBinaryInputDetail::JoinValues(labelList, 12, moreLabels)
-                               << "); choose one with SetInputObjectLabel / --label.");
-    }
-    label = labelList.front();
-    numberOfObjectVoxels = numberOfNonZero;
-  }
-  else if (numberOfObjectVoxels == 0)
-  {
-    itkGenericExceptionMacro(<< who << ": label " << objectLabel << " is not in the segmentation; its labels are "
-                             << SMSMBinaryInputDetail::JoinValues(labelList, 12, moreLabels) << ".");
-  }
-
-  // Second pass: the mask.
   typename TMask::Pointer mask = TMask::New();
   mask->CopyInformation(input);
   mask->SetRegions(region);

@@ -150,6 +150,19 @@ SMSMComputeSurfaceMesh(const std::uint8_t *                mask,
                        const SMSMSurfaceMeshParameters &   parameters,
                        const std::function<void(double)> & progress = std::function<void(double)>());
 
+/** The same for a mask that is a box of a larger grid: `mask` holds size voxels starting at grid position
+ * maskStart, and indexToPhysical and origin map the larger grid's index to physical space. The result equals
+ * that of meshing the whole grid (all zero outside the box). `progress` is also called (with the last value
+ * again) inside long steps, so a callback that throws (an abort) stops the meshing there. */
+SMSMSurfaceMeshResult
+SMSMComputeSurfaceMesh(const std::uint8_t *                mask,
+                       const std::array<std::size_t, 3> &  size,
+                       const std::array<std::size_t, 3> &  maskStart,
+                       const std::array<double, 9> &       indexToPhysical,
+                       const std::array<double, 3> &       origin,
+                       const SMSMSurfaceMeshParameters &   parameters,
+                       const std::function<void(double)> & progress = std::function<void(double)>());
+
 /** Connected components (6-connectivity) and Euler characteristic of the foreground of a 0/1 mask, with the
  * (6,26) digital topology: voxels - face adjacencies + 2x2 squares - 2x2x2 cubes. Used to check that
  * downsampling kept the topology (both resolutions are counted the same way). The marching-cubes surface has

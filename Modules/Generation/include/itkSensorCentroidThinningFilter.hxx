@@ -341,6 +341,7 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::ExtractRuns(std::vec
   const auto             nx = static_cast<std::int64_t>(size[0]);
   const std::size_t      rows = size[1] * size[2];
   const LabelPixelType * buffer = image->GetBufferPointer();
+  const LabelPixelType   label = m_RegionLabel;
   runs.clear();
   rowStart.assign(rows + 1, 0);
   regionVoxels = 0;
@@ -348,16 +349,26 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::ExtractRuns(std::vec
   {
     rowStart[row] = runs.size();
     const LabelPixelType * line = buffer + row * static_cast<std::size_t>(nx);
-    std::int64_t           x = 0;
+    // Most lines of a large image miss the region: a vectorised test skips them.
+    bool any = false;
+    for (std::int64_t i = 0; i < nx; ++i)
+    {
+      any |= (line[i] == label);
+    }
+    if (!any)
+    {
+      continue;
+    }
+    std::int64_t x = 0;
     while (x < nx)
     {
-      if (line[x] != m_RegionLabel)
+      if (line[x] != label)
       {
         ++x;
         continue;
       }
       const std::int64_t begin = x;
-      while (x < nx && line[x] == m_RegionLabel)
+      while (x < nx && line[x] == label)
       {
         ++x;
       }
@@ -701,29 +712,35 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::AssignIntensities(st
     const std::size_t   every = std::max<std::size_t>(1, regionVoxels / 1000000);
     std::vector<double> values;
     values.reserve(regionVoxels / every + 1);
-    const auto                             start = image->GetBufferedRegion().GetIndex();
-    const auto                             ny = static_cast<std::size_t>(image->GetBufferedRegion().GetSize(1));
-    std::size_t                            counter = 0;
+    const auto start = image->GetBufferedRegion().GetIndex();
+    const auto ny = static_cast<std::size_t>(image->GetBufferedRegion().GetSize(1));
+    // Every `every`-th region voxel in memory order (the first one included); `skip` carries the voxels to
+    // pass over from one run to the next.
+    std::int64_t                           skip = 0;
+    const auto                             step = static_cast<std::int64_t>(every);
     typename IntensityImageType::IndexType index;
     for (std::size_t row = 0; row + 1 < rowStart.size(); ++row)
     {
+      if (rowStart[row] == rowStart[row + 1])
+      {
+        continue;
+      }
       index[1] = start[1] + static_cast<IndexValueType>(row % ny);
       index[2] = start[2] + static_cast<IndexValueType>(row / ny);
       for (std::size_t r = rowStart[row]; r < rowStart[row + 1]; ++r)
       {
-        for (std::int64_t x = runs[r].x0; x <= runs[r].x1; ++x, ++counter)
+        std::int64_t x = runs[r].x0 + skip;
+        for (; x <= runs[r].x1; x += step)
         {
-          if (counter % every == 0)
+          index[0] = start[0] + x;
+          // NaN or infinite voxels (corrupt or masked images) say nothing about the region's intensities.
+          const double v = static_cast<double>(intensity->GetPixel(index));
+          if (std::isfinite(v))
           {
-            index[0] = start[0] + x;
-            // NaN or infinite voxels (corrupt or masked images) say nothing about the region's intensities.
-            const double v = static_cast<double>(intensity->GetPixel(index));
-            if (std::isfinite(v))
-            {
-              values.push_back(v);
-            }
+            values.push_back(v);
           }
         }
+        skip = x - (runs[r].x1 + 1);
       }
     }
     if (values.empty())

@@ -139,15 +139,9 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
   m_Regions = marking->GetOutput();
   m_Regions->DisconnectPipeline();
 
-  bool innerPresent = false;
+  const bool innerPresent = marking->GetNumberOfInnerVoxels() > 0;
   if (m_InnerRegionMethod != InnerRegionEnum::None)
   {
-    for (ImageRegionConstIterator<LabelImageType> it(m_Regions, m_Regions->GetLargestPossibleRegion());
-         !it.IsAtEnd() && !innerPresent;
-         ++it)
-    {
-      innerPresent = it.Get() == MarkingType::InnerLabel;
-    }
     if (!innerPresent)
     {
       itkWarningMacro("No inner region was found by the " << m_InnerRegionMethod

@@ -13,6 +13,7 @@
 #include "itkProcessObject.h"
 #include "itkStableMassSpringModel.h"
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -181,9 +182,14 @@ protected:
   void
   GenerateData() override;
 
-  /** Mean intensity inside vs. outside the region boundary: +1, -1, or 0 when the image does not tell. */
+  /** Mean intensity inside vs. outside the region boundary: +1, -1, or 0 when the image does not tell. `mask`
+   * is the 0/1 region on a box of the label image's buffered region (start and size, in voxels from the
+   * buffered region's start) that holds the region grown by two voxels (or reaches the border). */
   int
-  DerivePolarity(const std::vector<std::uint8_t> & mask, std::string & source) const;
+  DerivePolarity(const std::vector<std::uint8_t> &  mask,
+                 const std::array<std::size_t, 3> & boxStart,
+                 const std::array<std::size_t, 3> & boxSize,
+                 std::string &                      source) const;
 
 private:
   LabelType     m_RegionLabel{ 1 };

@@ -12,6 +12,7 @@
 #include "itkSurfaceSensorMeshFilter.h"
 
 #include "itkNumericTraits.h"
+#include "itkSMSMAbort.h"
 #include "itkSMSMSurfaceMesh.h"
 
 #include <algorithm>
@@ -82,8 +83,10 @@ SurfaceSensorMeshFilter<TLabelImage, TIntensityImage>::GenerateInputRequestedReg
 
 template <typename TLabelImage, typename TIntensityImage>
 int
-SurfaceSensorMeshFilter<TLabelImage, TIntensityImage>::DerivePolarity(const std::vector<std::uint8_t> & mask,
-                                                                      std::string &                     source) const
+SurfaceSensorMeshFilter<TLabelImage, TIntensityImage>::DerivePolarity(const std::vector<std::uint8_t> &  mask,
+                                                                      const std::array<std::size_t, 3> & boxStart,
+                                                                      const std::array<std::size_t, 3> & boxSize,
+                                                                      std::string &                      source) const
 {
   const IntensityImageType * intensity = this->GetIntensityImage();
   if (intensity == nullptr)
@@ -93,11 +96,13 @@ SurfaceSensorMeshFilter<TLabelImage, TIntensityImage>::DerivePolarity(const std:
   }
   const LabelImageType * label = this->GetLabelImage();
   const auto             region = label->GetBufferedRegion();
-  const auto             size = region.GetSize();
-  const std::size_t      nx = size[0];
-  const std::size_t      ny = size[1];
-  const std::size_t      nz = size[2];
-  const std::size_t      nxy = nx * ny;
+  // Voxels are visited in memory order of the box, which is the memory order of the whole image restricted to
+  // the box; the box holds every voxel within two voxels of the region, so the layers below are those of the
+  // whole image.
+  const std::size_t nx = boxSize[0];
+  const std::size_t ny = boxSize[1];
+  const std::size_t nz = boxSize[2];
+  const std::size_t nxy = nx * ny;
   // Layers: 1 = inner boundary voxels, 2 = second inner layer, 3 = outer shell voxels, 4 = second outer layer.
   std::vector<std::uint8_t> layer(mask.size(), 0);
   auto                      forNeighbours = [&](std::size_t i, auto && f) {
@@ -160,21 +165,37 @@ SurfaceSensorMeshFilter<TLabelImage, TIntensityImage>::DerivePolarity(const std:
       }
     });
   }
-  auto meanOf = [&](const std::vector<std::size_t> & voxels, std::size_t & count) {
+  // Same grid (size, spacing, origin, direction) for both images: the intensity voxel of a label voxel has
+  // the same index (the physical round trip below gives it too), so it is read directly.
+  const bool sameGrid = intensity->GetLargestPossibleRegion() == label->GetLargestPossibleRegion() &&
+                        intensity->GetSpacing() == label->GetSpacing() &&
+                        intensity->GetOrigin() == label->GetOrigin() &&
+                        intensity->GetDirection() == label->GetDirection();
+  const auto intensityRegion = intensity->GetBufferedRegion();
+  auto       meanOf = [&](const std::vector<std::size_t> & voxels, std::size_t & count) {
     double                                   sum = 0.0;
     const typename LabelImageType::IndexType start = region.GetIndex();
     count = 0;
     for (std::size_t i : voxels)
     {
       typename LabelImageType::IndexType index;
-      index[0] = start[0] + static_cast<IndexValueType>(i % nx);
-      index[1] = start[1] + static_cast<IndexValueType>((i / nx) % ny);
-      index[2] = start[2] + static_cast<IndexValueType>(i / nxy);
-      typename LabelImageType::PointType point;
-      label->TransformIndexToPhysicalPoint(index, point);
+      index[0] = start[0] + static_cast<IndexValueType>(boxStart[0] + i % nx);
+      index[1] = start[1] + static_cast<IndexValueType>(boxStart[1] + (i / nx) % ny);
+      index[2] = start[2] + static_cast<IndexValueType>(boxStart[2] + i / nxy);
       typename IntensityImageType::IndexType sampleIndex;
-      if (intensity->TransformPhysicalPointToIndex(point, sampleIndex) &&
-          intensity->GetBufferedRegion().IsInside(sampleIndex))
+      bool                                   inside = false;
+      if (sameGrid)
+      {
+        sampleIndex = index;
+        inside = intensityRegion.IsInside(sampleIndex);
+      }
+      else
+      {
+        typename LabelImageType::PointType point;
+        label->TransformIndexToPhysicalPoint(index, point);
+        inside = intensity->TransformPhysicalPointToIndex(point, sampleIndex) && intensityRegion.IsInside(sampleIndex);
+      }
+      if (inside)
       {
         const double v = static_cast<double>(intensity->GetPixel(sampleIndex));
         if (std::isfinite(v))
@@ -249,19 +270,48 @@ SurfaceSensorMeshFilter<TLabelImage, TIntensityImage>::GenerateData()
     }
   }
 
-  // The 0/1 mask of the region, in buffer order.
-  std::vector<std::uint8_t> mask(n, 0);
-  const LabelType *         buffer = input->GetBufferPointer();
-  std::size_t               count = 0;
-  for (std::size_t i = 0; i < n; ++i)
+  // The region's bounding box (one pass with flat row loops), then the 0/1 mask of the box grown by two voxels
+  // (the polarity's outer layers), within the image.
+  const LabelType *          buffer = input->GetBufferPointer();
+  const std::size_t          nx = size[0];
+  const std::size_t          ny = size[1];
+  const std::size_t          nz = size[2];
+  std::array<std::size_t, 3> lower{ { nx, ny, nz } };
+  std::array<std::size_t, 3> upper{ { 0, 0, 0 } };
+  const LabelType            regionLabel = m_RegionLabel;
+  for (std::size_t z = 0; z < nz; ++z)
   {
-    if (buffer[i] == m_RegionLabel)
+    for (std::size_t y = 0; y < ny; ++y)
     {
-      mask[i] = 1;
-      ++count;
+      const LabelType * row = buffer + (z * ny + y) * nx;
+      bool              any = false;
+      for (std::size_t x = 0; x < nx; ++x)
+      {
+        any |= (row[x] == regionLabel);
+      }
+      if (!any)
+      {
+        continue;
+      }
+      std::size_t first = 0;
+      while (row[first] != regionLabel)
+      {
+        ++first;
+      }
+      std::size_t last = nx - 1;
+      while (row[last] != regionLabel)
+      {
+        --last;
+      }
+      lower = { { std::min(lower[0], first), std::min(lower[1], y), std::min(lower[2], z) } };
+      upper = { { std::max(upper[0], last), std::max(upper[1], y), std::max(upper[2], z) } };
+    }
+    if ((z & 15U) == 15U)
+    {
+      SMSMThrowIfAborted(this);
     }
   }
-  if (count == 0)
+  if (lower[0] == nx)
   {
     std::set<LabelType> present;
     for (std::size_t i = 0; i < n && present.size() < 16; ++i)
@@ -278,7 +328,27 @@ SurfaceSensorMeshFilter<TLabelImage, TIntensityImage>::GenerateData()
                                       << labels.str() << (present.size() >= 16 ? " ..." : "")
                                       << ". Set RegionLabel to one of them.");
   }
-  this->UpdateProgress(0.05F);
+  std::array<std::size_t, 3> boxStart{};
+  std::array<std::size_t, 3> boxSize{};
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    boxStart[d] = lower[d] >= 2 ? lower[d] - 2 : 0;
+    boxSize[d] = std::min<std::size_t>(size[d] - 1, upper[d] + 2) - boxStart[d] + 1;
+  }
+  std::vector<std::uint8_t> mask(boxSize[0] * boxSize[1] * boxSize[2], 0);
+  for (std::size_t z = 0; z < boxSize[2]; ++z)
+  {
+    for (std::size_t y = 0; y < boxSize[1]; ++y)
+    {
+      const LabelType * row = buffer + ((z + boxStart[2]) * ny + (y + boxStart[1])) * nx + boxStart[0];
+      std::uint8_t *    out = mask.data() + (z * boxSize[1] + y) * boxSize[0];
+      for (std::size_t x = 0; x < boxSize[0]; ++x)
+      {
+        out[x] = static_cast<std::uint8_t>(row[x] == regionLabel);
+      }
+    }
+  }
+  SMSMUpdateProgressOrAbort(this, 0.05);
 
   // Geometry: index step -> physical step (direction cosines times spacing), and the buffer's first voxel.
   std::array<double, 9> matrix{};
@@ -293,8 +363,7 @@ SurfaceSensorMeshFilter<TLabelImage, TIntensityImage>::GenerateData()
   }
   typename LabelImageType::PointType first;
   input->TransformIndexToPhysicalPoint(region.GetIndex(), first);
-  const std::array<double, 3>      origin{ { first[0], first[1], first[2] } };
-  const std::array<std::size_t, 3> dims{ { size[0], size[1], size[2] } };
+  const std::array<double, 3> origin{ { first[0], first[1], first[2] } };
 
   SMSMSurfaceMeshParameters parameters;
   parameters.targetNumberOfFaces = static_cast<std::size_t>(m_TargetNumberOfFaces);
@@ -302,21 +371,23 @@ SurfaceSensorMeshFilter<TLabelImage, TIntensityImage>::GenerateData()
   parameters.maximumEdgeLength = m_MaximumEdgeLength;
   parameters.smoothingIterations = m_SmoothingIterations;
   parameters.allowDownsampling = m_AllowDownsampling;
-  const SMSMSurfaceMeshResult surface = SMSMComputeSurfaceMesh(
-    mask.data(), dims, matrix, origin, parameters, [this](double v) { this->UpdateProgress(0.05F + 0.85F * v); });
+  const SMSMSurfaceMeshResult surface =
+    SMSMComputeSurfaceMesh(mask.data(), boxSize, boxStart, matrix, origin, parameters, [this](double v) {
+      SMSMUpdateProgressOrAbort(this, 0.05 + 0.85 * v);
+    });
 
   std::string polaritySource = "parameter";
   int         polarity = m_Polarity;
   if (polarity == 0)
   {
-    polarity = this->DerivePolarity(mask, polaritySource);
+    polarity = this->DerivePolarity(mask, boxStart, boxSize, polaritySource);
     if (polarity == 0)
     {
       polarity = 1;
     }
   }
   m_ComputedPolarity = polarity;
-  this->UpdateProgress(0.95F);
+  SMSMUpdateProgressOrAbort(this, 0.95);
 
   // The surface submodel.
   ModelType * output = this->GetOutput();

@@ -202,9 +202,15 @@ MakeGrid(const std::vector<std::uint8_t> &   crop,
         const std::size_t    by = y / factors[1];
         const std::uint8_t * row = &crop[z * cxy + y * cx];
         std::uint32_t *      countRow = &counts[(bz * coarse[1] + by) * coarse[0]];
-        for (std::size_t x = 0; x < cx; ++x)
+        for (std::size_t bx = 0, x = 0; bx < coarse[0]; ++bx)
         {
-          countRow[x / factors[0]] += row[x];
+          const std::size_t xEnd = std::min(cx, x + factors[0]);
+          std::uint32_t     c = 0;
+          for (; x < xEnd; ++x)
+          {
+            c += row[x];
+          }
+          countRow[bx] += c;
         }
       }
     }
@@ -395,8 +401,34 @@ FromCgal(CgalMesh & mesh)
   return out;
 }
 
+/** Count_stop_predicate that also calls `tick` every 1024 collapses (the progress callback, which may throw to
+ * abort; the mesh being simplified is a local copy). */
+class CountStopAndTick
+{
+public:
+  CountStopAndTick(std::size_t edges, const std::function<void()> & tick)
+      : m_Count(edges)
+      , m_Tick(tick)
+  {}
+  template <typename F, typename Profile>
+  bool
+  operator()(const F & cost, const Profile & profile, std::size_t initial, std::size_t current) const
+  {
+    if (m_Tick && (++m_Calls & 1023U) == 0)
+    {
+      m_Tick();
+    }
+    return m_Count(cost, profile, initial, current);
+  }
+
+private:
+  CGAL::Surface_mesh_simplification::Count_stop_predicate<CgalMesh> m_Count;
+  const std::function<void()> &                                     m_Tick;
+  mutable std::size_t                                               m_Calls{ 0 };
+};
+
 void
-Decimate(CgalMesh & mesh, std::size_t targetFaces)
+Decimate(CgalMesh & mesh, std::size_t targetFaces, const std::function<void()> & tick)
 {
   namespace SMS = CGAL::Surface_mesh_simplification;
   if (mesh.number_of_faces() <= targetFaces)
@@ -404,7 +436,7 @@ Decimate(CgalMesh & mesh, std::size_t targetFaces)
     return;
   }
   // A closed triangle mesh has 3/2 edges per face.
-  SMS::Count_stop_predicate<CgalMesh>                   stop(3 * targetFaces / 2);
+  CountStopAndTick                                      stop(3 * targetFaces / 2, tick);
   SMS::GarlandHeckbert_plane_policies<CgalMesh, Kernel> policies(mesh);
   SMS::Bounded_normal_change_filter<>                   filter;
   SMS::edge_collapse(
@@ -845,10 +877,31 @@ SMSMComputeSurfaceMesh(const std::uint8_t *                mask,
                        const SMSMSurfaceMeshParameters &   parameters,
                        const std::function<void(double)> & progress)
 {
-  auto report = [&progress](double value) {
+  return SMSMComputeSurfaceMesh(mask, size, { { 0, 0, 0 } }, indexToPhysical, origin, parameters, progress);
+}
+
+SMSMSurfaceMeshResult
+SMSMComputeSurfaceMesh(const std::uint8_t *                mask,
+                       const std::array<std::size_t, 3> &  size,
+                       const std::array<std::size_t, 3> &  maskStart,
+                       const std::array<double, 9> &       indexToPhysical,
+                       const std::array<double, 3> &       origin,
+                       const SMSMSurfaceMeshParameters &   parameters,
+                       const std::function<void(double)> & progress)
+{
+  double     lastReported = 0.0;
+  const auto report = [&progress, &lastReported](double value) {
+    lastReported = value;
     if (progress)
     {
       progress(value);
+    }
+  };
+  // Called inside long steps: repeats the last progress value, so an abort request is seen there too.
+  const std::function<void()> tick = [&progress, &lastReported]() {
+    if (progress)
+    {
+      progress(lastReported);
     }
   };
   if (mask == nullptr || size[0] == 0 || size[1] == 0 || size[2] == 0)
@@ -943,6 +996,11 @@ SMSMComputeSurfaceMesh(const std::uint8_t *                mask,
       }
     }
   }
+  // From here on, lo is the crop's position on the grid of indexToPhysical and origin.
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    lo[d] += maskStart[d];
+  }
   lap("crop");
   report(0.05);
 
@@ -1004,6 +1062,7 @@ SMSMComputeSurfaceMesh(const std::uint8_t *                mask,
     SMSMMaskTopology(crop.data(), cropSize, result.maskComponents, result.maskEulerCharacteristic);
     maskTopologyKnown = true;
     lap("mask topology");
+    report(0.1);
   }
   MeshGrid grid;
   while (true)
@@ -1020,6 +1079,7 @@ SMSMComputeSurfaceMesh(const std::uint8_t *                mask,
     {
       break;
     }
+    tick();
     notes << "downsampling by " << factors[0] << "x" << factors[1] << "x" << factors[2]
           << " changed the topology (components " << components << ", Euler " << euler << "); ";
     for (unsigned int & f : factors)
@@ -1105,13 +1165,14 @@ SMSMComputeSurfaceMesh(const std::uint8_t *                mask,
       lap("halfedge mesh");
       if (decimate)
       {
-        Decimate(mesh, target);
+        Decimate(mesh, target, tick);
       }
       lap("simplification");
       a.decimatedFaces = mesh.number_of_faces();
       SplitLongEdges(mesh, result.maximumEdgeLength);
       a.mesh = FromCgal(mesh);
       lap("splitting");
+      tick();
       a.check = SMSMCheckTriangleMesh(a.mesh, true);
       lap("checks");
       const bool topologyKept = a.check.components == denseCheck.components && Signature(a.check) == denseSignature;
