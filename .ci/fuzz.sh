@@ -1,14 +1,16 @@
 #!/usr/bin/env bash
 # Bounded libFuzzer run of the module's file parsers (Testing/Fuzzing): builds the fuzz targets with clang,
 # replays the regression inputs (Testing/Fuzzing/Regression), then fuzzes each target for SMSM_FUZZ_SECONDS
-# (default 40) from a seed corpus. Any crash, sanitizer report, leak, time-out (> 10 s for one input) or
-# out-of-memory (> 2 GB) fails the stage; the input that caused it is kept in BUILD_DIR/artifacts.
+# (default 60) from a seed corpus with a fixed seed (SMSM_FUZZ_SEED, default 1), so the CI run is bounded and
+# reproducible. Any crash, sanitizer report, leak, time-out (> 10 s for one input) or out-of-memory (> 2 GB)
+# fails the stage, a new find as much as a regression replay; the input that caused it is kept in
+# BUILD_DIR/artifacts. SMSM_FUZZ_STRICT=0 reports new finds without failing (for exploring with other seeds).
 # Usage: bash .ci/fuzz.sh [BUILD_DIR]   (default: build-fuzz)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 src=$PWD
 build_dir=${1:-build-fuzz}
-seconds=${SMSM_FUZZ_SECONDS:-40}
+seconds=${SMSM_FUZZ_SECONDS:-60}
 stage_start=$(date +%s)
 
 missing=()
@@ -28,7 +30,6 @@ cmake -S Testing/Fuzzing -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebI
   cat "$build_dir/configure.log"
   exit 1
 }
-grep "Landmark CSV parser" "$build_dir/configure.log" || true
 cmake --build "$build_dir" -j "$(nproc)"
 build_end=$(date +%s)
 
@@ -37,8 +38,10 @@ export LSAN_OPTIONS="suppressions=$src/.ci/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$src/.ci/ubsan.supp"
 export TMPDIR=${TMPDIR:-/tmp}
 
-# Seed corpora: model files written by the library at build time, plus the committed text seeds; the
-# regression inputs join the corpora so the fuzzer starts from every input that once broke something.
+# Seed corpora: model files written at build time by smsmFuzzSeeds in every encoding of VTK's writer (it fails
+# when one does not read back; Testing/Fuzzing/Seeds/model holds the same files for the GoogleTest), plus the
+# committed text seeds; the regression inputs join the corpora so the fuzzer starts from every input that once
+# broke something.
 corpus=$build_dir/corpus
 rm -rf "$corpus" "$build_dir/artifacts"
 mkdir -p "$corpus/model" "$corpus/transform" "$corpus/landmarks" "$build_dir/artifacts"
@@ -52,7 +55,8 @@ failed=()
 for target in smsmModelFileFuzzer smsmTransformFileFuzzer smsmLandmarkFileFuzzer; do
   exe=$build_dir/$target
   if [ ! -x "$exe" ]; then
-    echo "fuzz: $target not built (see the configure note above), skipped"
+    echo "fuzz: $target was not built"
+    failed+=("$target (not built)")
     continue
   fi
   if [ "$target" = smsmTransformFileFuzzer ] && [ "${SMSM_FUZZ_TRANSFORMS:-0}" != 1 ]; then
@@ -85,12 +89,11 @@ for target in smsmModelFileFuzzer smsmTransformFileFuzzer smsmLandmarkFileFuzzer
     >"$build_dir/$target.log" 2>&1; then
     tail -n 80 "$build_dir/$target.log"
     ls -l "$build_dir/artifacts"
-    # New finds inside VTK's XML reader are still open (Testing/Fuzzing/OpenDefects): report them, and fail the
-    # stage only when SMSM_FUZZ_STRICT=1. Regression replays above always fail the stage.
-    if [ "${SMSM_FUZZ_STRICT:-0}" = "1" ]; then
+    # Regression replays above always fail the stage; a new find does too unless SMSM_FUZZ_STRICT=0.
+    if [ "${SMSM_FUZZ_STRICT:-1}" = "1" ]; then
       failed+=("$target")
     else
-      echo "fuzz: $target found a new crashing input (kept in $build_dir/artifacts); not fatal without SMSM_FUZZ_STRICT=1"
+      echo "fuzz: $target found a new crashing input (kept in $build_dir/artifacts); not fatal with SMSM_FUZZ_STRICT=0"
     fi
   else
     grep -E "^(stat::number_of_executed_units|stat::peak_rss_mb)|cov: .* ft: " "$build_dir/$target.log" | tail -n 3

@@ -36,6 +36,7 @@
 #include <cstdlib>
 #include <cstdio>
 #include <fstream>
+#include <iomanip>
 #include <locale>
 #include <map>
 #include <mutex>
@@ -827,18 +828,17 @@ struct SMSMBinaryLayout
   double      limit{ 0.0 };
 };
 
-/** Counts the strings of a binary string array (NUL-terminated, a final unterminated one counted too), decoding
- * and decompressing its data as VTK does. Returns false when the data cannot be located or decoded (VTK then
- * reports an error itself without overrunning anything). */
+/** The bytes of one array's binary data (after its header), decoded and decompressed as VTK does. Returns false
+ * when the data cannot be located or decoded. */
 bool
-CountBinaryStrings(const std::string &      text,
-                   std::size_t              pos,
-                   bool                     base64,
-                   const SMSMBinaryLayout & layout,
-                   std::size_t &            strings)
+DecodeBinaryArray(const std::string &          text,
+                  std::size_t                  pos,
+                  bool                         base64,
+                  const SMSMBinaryLayout &     layout,
+                  std::vector<unsigned char> & data)
 {
-  const std::size_t          hb = layout.headerBytes;
-  std::vector<unsigned char> data;
+  const std::size_t hb = layout.headerBytes;
+  data.clear();
   if (!layout.compressed)
   {
     std::vector<unsigned char> header;
@@ -967,12 +967,47 @@ CountBinaryStrings(const std::string &      text,
       offset += packedSize;
     }
   }
+  return true;
+}
+
+/** Counts the strings of a binary string array (NUL-terminated, a final unterminated one counted too). */
+bool
+CountBinaryStrings(const std::string &      text,
+                   std::size_t              pos,
+                   bool                     base64,
+                   const SMSMBinaryLayout & layout,
+                   std::size_t &            strings)
+{
+  std::vector<unsigned char> data;
+  if (!DecodeBinaryArray(text, pos, base64, layout, data))
+  {
+    return false;
+  }
   strings = static_cast<std::size_t>(std::count(data.begin(), data.end(), 0));
   if (!data.empty() && data.back() != 0)
   {
     ++strings;
   }
   return true;
+}
+
+/** The size in bytes of the integer array types, 0 for the others. */
+std::size_t
+IntegerTypeBytes(const std::string & type)
+{
+  if (type == "Int8" || type == "UInt8")
+  {
+    return 1;
+  }
+  if (type == "Int16" || type == "UInt16")
+  {
+    return 2;
+  }
+  if (type == "Int32" || type == "UInt32")
+  {
+    return 4;
+  }
+  return type == "Int64" || type == "UInt64" ? 8 : 0;
 }
 
 std::string
@@ -1141,6 +1176,16 @@ CheckDeclaredSizes(const std::string & contents, const std::string & source)
     }
   }
 
+  // Where each array's data is, for the checks of values below.
+  struct ArrayLocation
+  {
+    bool        found{ false };
+    bool        ascii{ false };
+    std::size_t pos{ 0 };
+    bool        base64{ true };
+  };
+  std::vector<ArrayLocation> locations(tags.size());
+
   std::map<std::pair<std::ptrdiff_t, std::string>, int> arrayNames;
   for (const SMSMXMLTag & tag : tags)
   {
@@ -1148,6 +1193,7 @@ CheckDeclaredSizes(const std::string & contents, const std::string & source)
     {
       continue;
     }
+    ArrayLocation &   location = locations[static_cast<std::size_t>(&tag - tags.data())];
     const std::string container = tag.parent >= 0 ? tags[static_cast<std::size_t>(tag.parent)].name : "";
     const auto        name = tag.attributes.find("Name");
     if (name != tag.attributes.end() && ++arrayNames[{ tag.parent, name->second }] == 2)
@@ -1227,6 +1273,10 @@ CheckDeclaredSizes(const std::string & contents, const std::string & source)
     {
       headerPos = SkipXMLSpace(contents, tag.contentStart); // VTK skips the blanks before inline data
     }
+    location.found = true;
+    location.ascii = headerPos == std::string::npos;
+    location.pos = location.ascii ? SkipXMLSpace(contents, tag.contentStart) : headerPos;
+    location.base64 = base64;
     if (headerPos == std::string::npos)
     {
       if (type->second == "String")
@@ -1284,6 +1334,37 @@ CheckDeclaredSizes(const std::string & contents, const std::string & source)
     {
       corrupt("the binary header of an array declares more data than a file of this size can hold");
     }
+    if (compressed)
+    {
+      // vtkXMLDataParser::ReadBlock allocates each block's compressed size as declared: every one must lie in
+      // the file, and so must the list of them.
+      if (header[0] * static_cast<double>(headerBytes) > static_cast<double>(contents.size()))
+      {
+        corrupt("the compression header of the array '" + ArrayName(tag) + "' lists more blocks than the file holds");
+      }
+      const std::size_t          headerSize = (3 + static_cast<std::size_t>(header[0])) * headerBytes;
+      std::vector<unsigned char> sizes;
+      if (base64 ? DecodeBase64Stream(contents, headerPos, headerSize, sizes) == std::string::npos
+                 : headerPos + headerSize > contents.size())
+      {
+        corrupt("the compression header of the array '" + ArrayName(tag) + "' is cut short");
+      }
+      if (!base64)
+      {
+        sizes.assign(contents.begin() + static_cast<std::ptrdiff_t>(headerPos),
+                     contents.begin() + static_cast<std::ptrdiff_t>(headerPos + headerSize));
+      }
+      double total = 0.0;
+      for (std::size_t b = 3; b * headerBytes < headerSize; ++b)
+      {
+        total += static_cast<double>(ReadWord(sizes.data() + b * headerBytes, headerBytes, bigEndian));
+      }
+      if (total > static_cast<double>(contents.size()))
+      {
+        corrupt("the compression header of the array '" + ArrayName(tag) +
+                "' declares more compressed data than the file holds");
+      }
+    }
     // VTK 9.1 writes past the end of a string array whose data holds more strings than the array's values.
     if (type->second == "String")
     {
@@ -1303,6 +1384,110 @@ CheckDeclaredSizes(const std::string & contents, const std::string & source)
         corrupt("the string array '" + ArrayName(tag) + "' holds " + std::to_string(strings) +
                 " strings, more than its " + std::to_string(static_cast<long long>(allocated)) + " values");
       }
+    }
+  }
+
+  // VTK allocates each cell block's connectivity from the last value of its "offsets" array
+  // (vtkXMLUnstructuredDataReader::ReadCellArray) before it reads the connectivity: an offset beyond the
+  // connectivity data the file holds would allocate that much.
+  SMSMBinaryLayout layout;
+  layout.headerBytes = headerBytes;
+  layout.compressed = compressed;
+  layout.zlib = compressed;
+  layout.bigEndian = bigEndian;
+  layout.limit = limit;
+  // The values of an integer array: all of them, or the first maximumValues.
+  auto readValues = [&](std::size_t index, const std::string & what, std::size_t maximumValues) {
+    const SMSMXMLTag &    tag = tags[index];
+    const ArrayLocation & location = locations[index];
+    const std::string     type = tag.attributes.at("type");
+    const std::size_t     word = IntegerTypeBytes(type);
+    if (word == 0)
+    {
+      corrupt("the " + what + " are of type " + type.substr(0, 20) + ", not integers");
+    }
+    std::vector<double> values;
+    if (location.ascii)
+    {
+      const std::size_t  dataEnd = std::min(contents.find('<', location.pos), contents.size());
+      std::istringstream in(contents.substr(location.pos, dataEnd - location.pos));
+      in.imbue(std::locale::classic());
+      double value = 0.0;
+      while (values.size() < maximumValues && in >> value)
+      {
+        values.push_back(value);
+      }
+      return values;
+    }
+    std::vector<unsigned char> bytes;
+    if (!DecodeBinaryArray(contents, location.pos, location.base64, layout, bytes))
+    {
+      corrupt("the " + what + " cannot be decoded");
+    }
+    const bool signedType = type[0] == 'I';
+    for (std::size_t k = 0; k + word <= bytes.size() && values.size() < maximumValues; k += word)
+    {
+      const std::uint64_t raw = ReadWord(bytes.data() + k, word, bigEndian);
+      double              value = static_cast<double>(raw);
+      if (signedType && word < 8 && (raw >> (8 * word - 1)) != 0)
+      {
+        value -= std::ldexp(1.0, static_cast<int>(8 * word));
+      }
+      else if (signedType && word == 8)
+      {
+        value = static_cast<double>(static_cast<std::int64_t>(raw));
+      }
+      values.push_back(value);
+    }
+    return values;
+  };
+  const SMSMXMLTag * piece = nullptr;
+  for (const SMSMXMLTag & tag : tags)
+  {
+    piece = tag.name == "Piece" ? &tag : piece;
+  }
+  for (const char * block : { "Verts", "Lines", "Strips", "Polys" })
+  {
+    double cellCount = 0.0;
+    if (piece == nullptr || piece->attributes.count(std::string("NumberOf") + block) == 0 ||
+        !ParseCount(piece->attributes.at(std::string("NumberOf") + block), cellCount) || cellCount <= 0.0)
+    {
+      continue;
+    }
+    std::ptrdiff_t container = -1;
+    std::ptrdiff_t offsets = -1;
+    std::ptrdiff_t connectivity = -1;
+    for (std::size_t i = 0; i < tags.size(); ++i)
+    {
+      container = tags[i].name == block ? static_cast<std::ptrdiff_t>(i) : container;
+    }
+    for (std::size_t i = 0; i < tags.size() && container >= 0; ++i)
+    {
+      const auto name = tags[i].attributes.find("Name");
+      if (tags[i].parent != container || !locations[i].found || name == tags[i].attributes.end())
+      {
+        continue;
+      }
+      offsets = offsets < 0 && name->second == "offsets" ? static_cast<std::ptrdiff_t>(i) : offsets;
+      connectivity = connectivity < 0 && name->second == "connectivity" ? static_cast<std::ptrdiff_t>(i) : connectivity;
+    }
+    if (offsets < 0 || connectivity < 0)
+    {
+      continue; // VTK reports the missing array before it allocates anything
+    }
+    const std::string where = std::string("<") + block + ">";
+    const auto        offsetValues =
+      readValues(static_cast<std::size_t>(offsets), "offsets of " + where, static_cast<std::size_t>(cellCount) + 1);
+    const double largest = offsetValues.empty() ? 0.0 : *std::max_element(offsetValues.begin(), offsetValues.end());
+    const auto   connectivityValues = readValues(static_cast<std::size_t>(connectivity),
+                                               "connectivity of " + where,
+                                               static_cast<std::size_t>(std::min(largest, limit)) + 1);
+    if (largest > static_cast<double>(connectivityValues.size()))
+    {
+      std::ostringstream reach;
+      reach << std::setprecision(15) << largest;
+      corrupt("the offsets of " + where + " reach " + reach.str() + ", beyond its " +
+              std::to_string(connectivityValues.size()) + " connectivity values");
     }
   }
 }

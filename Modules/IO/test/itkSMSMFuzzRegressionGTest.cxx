@@ -187,6 +187,12 @@ TEST(SMSMFuzzRegression, KnownCrashInputsAreRefusedAsCorrupt)
     // Group, RestLength and RestDirection twice in <CellData>: vtkXMLPolyDataReader::ReadArrayForCells got a
     // null array.
     { "crash-duplicate-cell-array-name.vtp", "two arrays in <CellData> are named 'Group'" },
+    // The last line offset rewritten to 2.3e18: VTK allocated that many connectivity values.
+    { "oom-cell-offsets-beyond-connectivity.vtp",
+      "the offsets of <Lines> reach 2.30595574385082e+18, beyond its "
+      "20 connectivity values" },
+    // A compressed block of 4 GB declared: vtkXMLDataParser::ReadBlock allocated it.
+    { "oom-compressed-block-size-beyond-file.vtp", "declares more compressed data than the file holds" },
   };
   for (const auto & entry : expected)
   {
