@@ -10,9 +10,11 @@
 #include "itkDelaunaySpringFilter.h"
 
 #include "itkMultiThreaderBase.h"
+#include "itkSMSMAbort.h"
 #include "itkSMSMDelaunay.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <iomanip>
 #include <limits>
@@ -161,7 +163,7 @@ DelaunaySpringFilter<TLabelImage>::GenerateData()
   m_NumberOfOutsideEdgesPruned = 0;
   m_NumberOfEdgesRestored = 0;
   m_NumberOfEdgesAddedForDegree = 0;
-  this->UpdateProgress(0.0f);
+  SMSMUpdateProgressOrAbort(this, 0.0);
 
   std::vector<PointType> points(n);
   for (std::size_t i = 0; i < n; ++i)
@@ -220,7 +222,7 @@ DelaunaySpringFilter<TLabelImage>::GenerateData()
   const std::vector<EdgeType> edges = SMSMDelaunayEdges(points);
   const std::size_t           m = edges.size();
   m_NumberOfDelaunayEdges = m;
-  this->UpdateProgress(0.4f);
+  SMSMUpdateProgressOrAbort(this, 0.4);
   std::vector<double> length(m);
   std::vector<double> localSpacing(n, std::numeric_limits<double>::infinity());
   for (std::size_t e = 0; e < m; ++e)
@@ -230,6 +232,7 @@ DelaunaySpringFilter<TLabelImage>::GenerateData()
     localSpacing[edges[e].second] = std::min(localSpacing[edges[e].second], length[e]);
   }
   std::vector<char> outside(m, 0);
+  std::atomic<bool> aborted{ false };
   if (regionImage != nullptr)
   {
     this->GetMultiThreader()->SetNumberOfWorkUnits(this->GetNumberOfWorkUnits());
@@ -237,12 +240,20 @@ DelaunaySpringFilter<TLabelImage>::GenerateData()
       0,
       m,
       [&](SizeValueType e) {
+        if ((e & 255U) == 0 && this->GetAbortGenerateData())
+        {
+          aborted = true;
+        }
+        if (aborted.load(std::memory_order_relaxed))
+        {
+          return;
+        }
         outside[e] =
           this->SegmentInRegion(regionImage, label, step, points[edges[e].first], points[edges[e].second]) ? 0 : 1;
       },
       nullptr);
   }
-  this->UpdateProgress(0.7f);
+  SMSMUpdateProgressOrAbort(this, 0.7);
 
   std::vector<char> kept(m, 0);
   const bool        absolute = m_MaximumSpringLength > 0.0;
@@ -345,7 +356,7 @@ DelaunaySpringFilter<TLabelImage>::GenerateData()
       ++m_NumberOfEdgesAddedForDegree;
     }
   }
-  this->UpdateProgress(0.9f);
+  SMSMUpdateProgressOrAbort(this, 0.9);
 
   // Output: the input's masses and group, plus the springs, anchored.
   ModelType * output = this->GetOutput();

@@ -215,7 +215,7 @@ private:
 
   /** The region voxels as runs per row (row = y + ny * z); counts the region voxels. */
   void
-  ExtractRuns(std::vector<Run> & runs, std::vector<std::size_t> & rowStart, std::size_t & regionVoxels) const;
+  ExtractRuns(std::vector<Run> & runs, std::vector<std::size_t> & rowStart, std::size_t & regionVoxels);
 
   /** Block seeding plus one seed for every seedless 26-connected component; positions in mm. */
   std::vector<PointType>

@@ -10,6 +10,7 @@
 #include "itkSensorCentroidThinningFilter.h"
 
 #include "itkMultiThreaderBase.h"
+#include "itkSMSMAbort.h"
 #include "itkSMSMPointLocator.h"
 
 #include <algorithm>
@@ -334,49 +335,85 @@ template <typename TLabelImage, typename TIntensityImage>
 void
 SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::ExtractRuns(std::vector<Run> &         runs,
                                                                         std::vector<std::size_t> & rowStart,
-                                                                        std::size_t &              regionVoxels) const
+                                                                        std::size_t &              regionVoxels)
 {
   const LabelImageType * image = this->GetRegionImage();
   const auto             size = image->GetBufferedRegion().GetSize();
   const auto             nx = static_cast<std::int64_t>(size[0]);
-  const std::size_t      rows = size[1] * size[2];
+  const std::size_t      ny = size[1];
+  const std::size_t      nz = size[2];
   const LabelPixelType * buffer = image->GetBufferPointer();
   const LabelPixelType   label = m_RegionLabel;
   runs.clear();
-  rowStart.assign(rows + 1, 0);
+  rowStart.assign(ny * nz + 1, 0);
   regionVoxels = 0;
-  for (std::size_t row = 0; row < rows; ++row)
-  {
-    rowStart[row] = runs.size();
-    const LabelPixelType * line = buffer + row * static_cast<std::size_t>(nx);
-    // Most lines of a large image miss the region: a vectorised test skips them.
-    bool any = false;
-    for (std::int64_t i = 0; i < nx; ++i)
+  // Slices in parallel, each into its own list (rowStart first holds the index within the slice's list), then
+  // joined in slice order: the same runs in the same order for any number of threads.
+  std::vector<std::vector<Run>> sliceRuns(nz);
+  std::vector<std::size_t>      sliceVoxels(nz, 0);
+  const auto                    extractSlice = [&](std::size_t z) {
+    std::vector<Run> & out = sliceRuns[z];
+    for (std::size_t y = 0; y < ny; ++y)
     {
-      any |= (line[i] == label);
-    }
-    if (!any)
-    {
-      continue;
-    }
-    std::int64_t x = 0;
-    while (x < nx)
-    {
-      if (line[x] != label)
+      const std::size_t row = y + ny * z;
+      rowStart[row] = out.size();
+      const LabelPixelType * line = buffer + row * static_cast<std::size_t>(nx);
+      // Most lines of a large image miss the region: a vectorised test skips them.
+      bool any = false;
+      for (std::int64_t i = 0; i < nx; ++i)
       {
-        ++x;
+        any |= (line[i] == label);
+      }
+      if (!any)
+      {
         continue;
       }
-      const std::int64_t begin = x;
-      while (x < nx && line[x] == label)
+      std::int64_t x = 0;
+      while (x < nx)
       {
-        ++x;
+        if (line[x] != label)
+        {
+          ++x;
+          continue;
+        }
+        const std::int64_t begin = x;
+        while (x < nx && line[x] == label)
+        {
+          ++x;
+        }
+        out.push_back(Run{ begin, x - 1 });
+        sliceVoxels[z] += static_cast<std::size_t>(x - begin);
       }
-      runs.push_back(Run{ begin, x - 1 });
-      regionVoxels += static_cast<std::size_t>(x - begin);
     }
+  };
+  MultiThreaderBase * threader = this->GetMultiThreader();
+  threader->SetNumberOfWorkUnits(this->GetNumberOfWorkUnits());
+  const std::size_t chunk = std::max<std::size_t>(1, (nz + 9) / 10);
+  for (std::size_t z0 = 0; z0 < nz; z0 += chunk)
+  {
+    const std::size_t z1 = std::min(nz, z0 + chunk);
+    threader->ParallelizeArray(
+      z0, z1, [&](SizeValueType z) { extractSlice(z); }, nullptr);
+    SMSMUpdateProgressOrAbort(this, 0.05 * static_cast<double>(z1) / static_cast<double>(nz));
   }
-  rowStart[rows] = runs.size();
+  std::size_t total = 0;
+  for (std::size_t z = 0; z < nz; ++z)
+  {
+    total += sliceRuns[z].size();
+  }
+  runs.reserve(total);
+  for (std::size_t z = 0; z < nz; ++z)
+  {
+    const std::size_t offset = runs.size();
+    for (std::size_t y = 0; y < ny; ++y)
+    {
+      rowStart[y + ny * z] += offset;
+    }
+    runs.insert(runs.end(), sliceRuns[z].begin(), sliceRuns[z].end());
+    std::vector<Run>().swap(sliceRuns[z]);
+    regionVoxels += sliceVoxels[z];
+  }
+  rowStart[ny * nz] = runs.size();
 }
 
 template <typename TLabelImage, typename TIntensityImage>
@@ -891,7 +928,7 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::GenerateData()
 
   const std::vector<PointType> seedPoints = this->Seed(runs, rowStart, regionVoxels);
   m_NumberOfSeeds = seedPoints.size();
-  this->UpdateProgress(0.1f);
+  SMSMUpdateProgressOrAbort(this, 0.1);
 
   // The seeds stay as a dense, fixed sample of the region; the sensors are a thinned subset that moves.
   const std::vector<PointType> & seeds = seedPoints;
@@ -960,12 +997,7 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::GenerateData()
   constexpr std::uint32_t    none = std::numeric_limits<std::uint32_t>::max();
   for (unsigned int iteration = 0; iteration < m_MaximumNumberOfIterations; ++iteration)
   {
-    if (this->GetAbortGenerateData())
-    {
-      ProcessAborted e(__FILE__, __LINE__);
-      e.SetDescription("SensorCentroidThinningFilter: aborted.");
-      throw e;
-    }
+    SMSMThrowIfAborted(this);
     const std::size_t n = positions.size();
     // Sensors sorted into the cells (counting sort: ascending index within a cell).
     std::fill(sensorCellStart.begin(), sensorCellStart.end(), 0);
@@ -1018,7 +1050,7 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::GenerateData()
       },
       nullptr);
     m_NumberOfIterations = iteration + 1;
-    this->UpdateProgress(0.1f + 0.8f * static_cast<float>(iteration + 1) / m_MaximumNumberOfIterations);
+    SMSMUpdateProgressOrAbort(this, 0.1 + 0.8 * static_cast<double>(iteration + 1) / m_MaximumNumberOfIterations);
 
     // Seeds that no sensor covers (after sensors moved apart) get new sensors; then reassign.
     std::vector<char> covered(numberOfSeeds);
@@ -1135,7 +1167,9 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::GenerateData()
     masses[i].group = 0;
     masses[i].sensorKind = ModelType::SensorKind::Intensity;
   }
+  SMSMUpdateProgressOrAbort(this, 0.92);
   this->AssignIntensities(masses, runs, rowStart, regionVoxels);
+  SMSMUpdateProgressOrAbort(this, 0.98);
 
   ModelType *            output = this->GetOutput();
   ModelType::SensorGroup group;

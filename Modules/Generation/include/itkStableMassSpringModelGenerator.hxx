@@ -13,6 +13,7 @@
 #include "itkImageRegionConstIterator.h"
 #include "itkModelAssemblyFilter.h"
 #include "itkProgressAccumulator.h"
+#include "itkSMSMAbort.h"
 #include "itkSensorCentroidThinningFilter.h"
 #include "itkSurfaceSensorMeshFilter.h"
 
@@ -93,6 +94,7 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
 {
   using Clock = std::chrono::steady_clock;
   m_StepTimes.clear();
+  m_Regions = nullptr;
   const auto total = Clock::now();
   auto       timed = [this](const std::string & step, auto && run) {
     const auto start = Clock::now();
@@ -126,6 +128,18 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
 
   auto progress = ProgressAccumulator::New();
   progress->SetMiniPipelineFilter(this);
+  // Abort: an observer of this generator's progress may set its AbortGenerateData; every progress event of the
+  // step running passes the request on to the step, which stops at its next check (itk::ProcessAborted).
+  // Between steps the generator checks its own flag. Either way Update() throws and no output is left.
+  const auto forwardAbort = [this](ProcessObject * step) {
+    step->AddObserver(ProgressEvent(), [this, step](const EventObject &) {
+      if (this->GetAbortGenerateData())
+      {
+        step->AbortGenerateDataOn();
+      }
+    });
+  };
+  SMSMUpdateProgressOrAbort(this, 0.0);
 
   // 1. Region marking.
   using MarkingType = RegionMarkingFilter<SegmentationType, LabelImageType>;
@@ -135,7 +149,9 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
   marking->SetInnerRegionMethod(m_InnerRegionMethod);
   marking->SetMinimumComponentVolume(m_MinimumComponentVolume);
   progress->RegisterInternalFilter(marking, 0.15f);
+  forwardAbort(marking);
   timed("region marking", [&]() { marking->Update(); });
+  SMSMThrowIfAborted(this);
   m_Regions = marking->GetOutput();
   m_Regions->DisconnectPipeline();
 
@@ -200,7 +216,9 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
       thinning->UseGivenTargetIntensityOn();
     }
     progress->RegisterInternalFilter(thinning, regionWeight * 0.8f);
+    forwardAbort(thinning);
     timed("sensor thinning (" + region.name + ")", [&]() { thinning->Update(); });
+    SMSMThrowIfAborted(this);
 
     using DelaunayType = DelaunaySpringFilter<LabelImageType>;
     auto delaunay = DelaunayType::New();
@@ -209,7 +227,9 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
     delaunay->SetRegionLabel(region.label);
     delaunay->SetPruneFactor(m_PruneFactor);
     progress->RegisterInternalFilter(delaunay, regionWeight * 0.2f);
+    forwardAbort(delaunay);
     timed("Delaunay springs (" + region.name + ")", [&]() { delaunay->Update(); });
+    SMSMThrowIfAborted(this);
     typename ModelType::Pointer submodel = delaunay->GetOutput();
     submodel->DisconnectPipeline();
     submodels.push_back(submodel);
@@ -232,7 +252,9 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
     surface->SetPolarity(m_SurfacePolarity);
     surface->SetGroupName(m_ObjectGroupName + "-surface");
     progress->RegisterInternalFilter(surface, 0.25f);
+    forwardAbort(surface);
     timed("surface mesh", [&]() { surface->Update(); });
+    SMSMThrowIfAborted(this);
     typename ModelType::Pointer submodel = surface->GetOutput();
     submodel->DisconnectPipeline();
     submodels.push_back(submodel);
@@ -246,7 +268,9 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
   }
   assembly->SetTorsionFrame(m_TorsionFrame);
   progress->RegisterInternalFilter(assembly, 0.05f);
+  forwardAbort(assembly);
   timed("assembly", [&]() { assembly->Update(); });
+  SMSMThrowIfAborted(this);
 
   ModelType * output = this->GetOutput();
   output->Graft(assembly->GetOutput());

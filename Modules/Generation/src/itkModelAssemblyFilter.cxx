@@ -6,6 +6,7 @@
  *=========================================================================*/
 #include "itkModelAssemblyFilter.h"
 
+#include "itkSMSMAbort.h"
 #include "itkSMSMPointLocator.h"
 
 #include <algorithm>
@@ -131,6 +132,7 @@ ModelAssemblyFilter::GenerateData()
 {
   ModelType * output = this->GetOutput();
   output->Initialize();
+  SMSMUpdateProgressOrAbort(this, 0.0);
   m_NumberOfVolumetricLinks = 0;
   m_NumberOfSurfaceLinks = 0;
 
@@ -184,13 +186,13 @@ ModelAssemblyFilter::GenerateData()
   };
 
   // Volumetric groups: border sensors and their closest partners, for every adjacent pair, in group order.
-  const std::size_t steps = numberOfGroups * numberOfGroups + 1;
+  const std::size_t steps = numberOfGroups * (numberOfGroups - 1) / 2 + numberOfGroups + 1;
   std::size_t       step = 0;
   for (ModelType::GroupIndexType ga = 0; ga < numberOfGroups; ++ga)
   {
     for (ModelType::GroupIndexType gb = ga + 1; gb < numberOfGroups; ++gb)
     {
-      this->UpdateProgress(static_cast<float>(++step) / steps);
+      SMSMUpdateProgressOrAbort(this, static_cast<double>(++step) / static_cast<double>(steps));
       if (!volumetric[ga] || !volumetric[gb] || groups[ga].masses.empty() || groups[gb].masses.empty())
       {
         continue;
@@ -264,6 +266,7 @@ ModelAssemblyFilter::GenerateData()
         }
       }
     }
+    SMSMUpdateProgressOrAbort(this, static_cast<double>(++step) / static_cast<double>(steps));
     if (partner == numberOfGroups)
     {
       // A surface on its own (no volumetric group): nothing to link it to.
