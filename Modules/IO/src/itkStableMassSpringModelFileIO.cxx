@@ -1082,8 +1082,19 @@ CheckDeclaredSizes(const std::string & contents, const std::string & source)
       corrupt("it has " + std::to_string(n) + " <" + name + "> elements (a model file has at most one)");
     }
   }
+  static const char * const containers[] = { "FieldData", "PointData", "CellData", "Points",
+                                             "Verts",     "Lines",     "Strips",   "Polys" };
   for (const SMSMXMLTag & tag : tags)
   {
+    const std::string parent = tag.parent >= 0 ? tags[static_cast<std::size_t>(tag.parent)].name : "";
+    if (std::find(std::begin(containers), std::end(containers), parent) != std::end(containers) &&
+        tag.name != "DataArray" && tag.name != "Array")
+    {
+      // VTK takes every element in these as an array (vtkXMLReader::ReadXMLInformation creates one for each
+      // named element of <FieldData> and dereferences it).
+      corrupt("the element <" + tag.name.substr(0, 40) + "> in <" + parent +
+              "> is not an array (<DataArray> or <Array>)");
+    }
     if (tag.greaterInValue)
     {
       // VTK finds an element's data after the first '>' of its tag, even one inside an attribute value.

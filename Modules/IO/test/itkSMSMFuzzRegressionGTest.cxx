@@ -191,6 +191,8 @@ TEST(SMSMFuzzRegression, KnownCrashInputsAreRefusedAsCorrupt)
     { "oom-cell-offsets-beyond-connectivity.vtp",
       "the offsets of <Lines> reach 2.30595574385082e+18, beyond its "
       "20 connectivity values" },
+    // "<Arrayep ty=..." in <FieldData>: vtkXMLReader::ReadXMLInformation created a null array for it.
+    { "crash-field-data-element-not-an-array.vtp", "the element <Arrayep> in <FieldData> is not an array" },
     // A compressed block of 4 GB declared: vtkXMLDataParser::ReadBlock allocated it.
     { "oom-compressed-block-size-beyond-file.vtp", "declares more compressed data than the file holds" },
   };
