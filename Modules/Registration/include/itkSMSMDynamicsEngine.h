@@ -39,12 +39,24 @@ namespace itk
  * - Intensity sensor (target g*, tolerance sigma): over sample offsets o_k in a ball of radius rho,
  *   phi_k = exp(-(I(x + o_k) - g*)^2 / 2 sigma^2); f_i += w_I w_g sum phi_k o_k / sum phi_k (the offset
  *   to the phi-weighted centroid, in mm); no force when sum phi_k is negligible.
- * - Active contour sensor (polarity P, current outward normal n from the current faces): candidates
+ * - Active contour sensor (polarity P, outward normal n = R n0 with n0 the mass's normal in the rest
+ *   shape and R the Kabsch rotation of the rest shape onto the current one): candidates
  *   s in [-L, L] along n score |G| a^p with a = max(0, -P (G . n) / |G|) (for P = +1 the object is
  *   brighter inside, so its gradient points inward, against n), divided by (1 + c |s| / L); the best
- *   candidate above the threshold is refined by a parabola, and f_i += w_C w_g s* n (mm).
- * - Integration: v += dt f / m; dx = dt v, clamped to the step cap (and v = dx / dt when clamped);
- *   fixed masses never move. Non-finite values raise an itk::ExceptionObject.
+ *   candidate above the threshold T is refined by a parabola, and f_i += w_C w_g r s* n (mm), where
+ *   r = min(1, (score - T) / T) ramps the response in over edges between T and 2T, so that an edge
+ *   whose score hovers around the threshold does not switch the force on and off. The normal follows
+ *   the model's pose but not its local shape: a normal taken from the current faces makes the sensor a
+ *   follower force that depends on the neighbours' positions, and that feedback sustained limit cycles
+ *   (a thin cartilage model kept fluttering by 0.3 mm and never converged).
+ * - Integration: semi-implicit Euler with implicit damping, v = (v + dt f' / M_i) / (1 + gamma dt)
+ *   where f' is f without the damping term; dx = dt v, clamped to the step cap (and v = dx / dt when
+ *   clamped); fixed masses never move. Non-finite values raise an itk::ExceptionObject.
+ * - Stability by mass scaling: M_i = max(m_i, dt^2 K_i), with K_i = sum over the mass's springs of
+ *   (w_s k_ij + w_t) plus its sensor weight, a bound on the stiffness acting on it. This keeps
+ *   omega dt <= sqrt(2) < 2 for every mode, so no time step, weight or damping (including 0) makes the
+ *   integration blow up; only stiff masses are affected, and the equilibrium (the result) does not
+ *   depend on the inertia. The damping is implicit, so it is stable for any gamma dt.
  *
  * Every mass's force is accumulated in a fixed order (its springs in ascending order, its faces in
  * ascending order, its sensor samples in a fixed order) and written only by its own work item, so the
@@ -85,7 +97,7 @@ public:
   {
     /** Largest displacement of a mass in this step (mm). */
     double maximumDisplacement{ 0.0 };
-    /** Largest of the displacement and the damped drift a mass's net force would cause (mm). */
+    /** Largest of the displacement and the distance from equilibrium (net force / stiffness bound) of a mass (mm). */
     double      convergenceMeasure{ 0.0 };
     std::size_t clampedMasses{ 0 };
     std::size_t activeContourSensors{ 0 };
@@ -135,6 +147,8 @@ private:
   void
   ComputeFrames(MultiThreaderBase * threader);
   void
+  ComputeSpring(std::size_t s);
+  void
   ComputeMass(std::size_t i);
 
   Parameters                m_Parameters;
@@ -152,8 +166,15 @@ private:
   std::vector<double>       m_Target;
   std::vector<double>       m_Tolerance;
   std::vector<double>       m_Polarity;
-  std::vector<SMSMVector3>  m_StoredNormal;
-  std::vector<double>       m_SensorWeight;
+  /** Outward unit normal of each mass in the rest shape (from the rest shape's faces; the model's stored
+   * normal for masses on no face). */
+  std::vector<SMSMVector3> m_RestNormal;
+  std::vector<double>      m_SensorWeight;
+  /** Inertia used in the integration: max(m_i, dt^2 K_i) with K_i a bound on the stiffness acting on the
+   * mass (mass scaling; the rest state does not depend on it). */
+  std::vector<double> m_Inertia;
+  /** K_i: the stiffness bound itself (residual force / K_i = distance from the mass's equilibrium). */
+  std::vector<double> m_Stiffness;
 
   // Springs.
   struct SpringData
@@ -164,21 +185,25 @@ private:
     SMSMVector3   restDirection;
     double        stiffness;
   };
-  std::vector<SpringData>                   m_Springs;
-  std::vector<std::array<std::uint32_t, 3>> m_Faces;
+  std::vector<SpringData> m_Springs;
+  /** Per spring, the spring and torsion force on its first end (the second end gets the opposite), and
+   * its spring and torsion energies: computed once per step. */
+  std::vector<SMSMVector3>           m_SpringForce;
+  std::vector<std::array<double, 2>> m_SpringEnergy;
 
   // Per-mass adjacency (compressed rows, ascending).
   std::vector<std::size_t>   m_SpringStart;
   std::vector<std::uint32_t> m_SpringList;
-  std::vector<std::size_t>   m_FaceStart;
-  std::vector<std::uint32_t> m_FaceList;
   std::vector<std::size_t>   m_RingStart;
   std::vector<std::uint32_t> m_RingList;
   std::vector<SMSMVector3>   m_RingRestCentroid;
   std::vector<double>        m_RingRegularisation;
 
-  // Frames.
+  // Frames. m_ModelRotation is the torsion reference of the model frame (identity in the world frame);
+  // m_NormalRotation, the Kabsch rotation of the rest shape onto the current one, turns the normals.
   SMSMMatrix3              m_ModelRotation{ 1, 0, 0, 0, 1, 0, 0, 0, 1 };
+  SMSMMatrix3              m_NormalRotation{ 1, 0, 0, 0, 1, 0, 0, 0, 1 };
+  bool                     m_HasContourSensors{ false };
   std::vector<SMSMMatrix3> m_MassCovariance;
   std::vector<SMSMMatrix3> m_SpringRotation;
   SMSMVector3              m_RestCentroid{ 0, 0, 0 };

@@ -47,8 +47,9 @@ namespace itk
  * computed once, on the part of the image the model can reach: its bounding box after placement plus a
  * margin (FeatureMargin, automatic by default), intersected with the image; a model partly or fully
  * outside the image is fine (sensors see nothing outside). The adaptation stops when, for
- * ConvergenceSteps consecutive steps, no mass moved more than ConvergenceTolerance mm (nor would its net
- * force drift it that far at its damped terminal velocity), or after MaximumNumberOfIterations steps
+ * ConvergenceSteps consecutive steps, no mass moved more than ConvergenceTolerance mm (nor is further than
+ * that from the equilibrium of its forces: net force over the stiffness acting on it), or after
+ * MaximumNumberOfIterations steps
  * (0: place and voxelise only).
  *
  * \par Defaults (physical units: mm, image intensity units)

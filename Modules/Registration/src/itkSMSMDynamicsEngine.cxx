@@ -61,6 +61,29 @@ Finite(const V3 & a)
   return std::isfinite(a[0]) && std::isfinite(a[1]) && std::isfinite(a[2]);
 }
 
+/** a^p for a in [0, 1]: repeated squaring when p is a small whole number (the usual case), else std::pow. */
+inline double
+AlignmentPower(double a, double p)
+{
+  if (p >= 0.0 && p <= 64.0 && p == std::floor(p))
+  {
+    auto   e = static_cast<unsigned int>(p);
+    double result = 1.0;
+    double base = a;
+    while (e != 0)
+    {
+      if (e & 1u)
+      {
+        result *= base;
+      }
+      base *= base;
+      e >>= 1u;
+    }
+    return result;
+  }
+  return std::pow(a, p);
+}
+
 void
 Parallel(MultiThreaderBase * threader, std::size_t n, const std::function<void(std::size_t)> & f)
 {
@@ -135,7 +158,7 @@ SMSMDynamicsEngine::Initialize(const ModelType &                model,
   m_Target.resize(n);
   m_Tolerance.resize(n);
   m_Polarity.resize(n);
-  m_StoredNormal.resize(n);
+  m_RestNormal.assign(n, V3{ 0, 0, 0 });
   m_SensorWeight = sensorWeights;
   m_TotalMass = 0.0;
   for (std::size_t i = 0; i < n; ++i)
@@ -158,7 +181,6 @@ SMSMDynamicsEngine::Initialize(const ModelType &                model,
     m_Target[i] = mass.targetIntensity;
     m_Tolerance[i] = mass.intensityTolerance > 0.0 ? mass.intensityTolerance : 1.0;
     m_Polarity[i] = mass.polarity < 0 ? -1.0 : 1.0;
-    m_StoredNormal[i] = { mass.normal[0], mass.normal[1], mass.normal[2] };
     if (!std::isfinite(m_SensorWeight[i]))
     {
       m_SensorWeight[i] = 0.0;
@@ -195,6 +217,32 @@ SMSMDynamicsEngine::Initialize(const ModelType &                model,
     pairs.emplace_back(d.b, static_cast<std::uint32_t>(s));
   }
   BuildRows(n, pairs, m_SpringStart, m_SpringList);
+  m_SpringForce.assign(m_Springs.size(), V3{ 0, 0, 0 });
+  m_SpringEnergy.assign(m_Springs.size(), { 0.0, 0.0 });
+  // Mass scaling: a bound on the stiffness acting on each mass (springs, torsion, sensor) sets the
+  // smallest inertia for which the explicit step stays stable.
+  m_Inertia.resize(n);
+  m_Stiffness.resize(n);
+  {
+    const double dt2 = m_Parameters.timeStep * m_Parameters.timeStep;
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      double stiffness = std::abs(m_SensorWeight[i]);
+      for (std::size_t k = m_SpringStart[i]; k < m_SpringStart[i + 1]; ++k)
+      {
+        stiffness += std::abs(m_Parameters.springWeight * m_Springs[m_SpringList[k]].stiffness) +
+                     std::abs(m_Parameters.torsionWeight);
+      }
+      m_Stiffness[i] = stiffness;
+      m_Inertia[i] = std::max(m_Mass[i], dt2 * stiffness);
+      if (!std::isfinite(m_Inertia[i]))
+      {
+        itkGenericExceptionMacro("SMSMDynamicsEngine: mass " << i
+                                                             << " gets a non-finite inertia; the weights, the spring "
+                                                                "stiffnesses and the time step must be finite.");
+      }
+    }
+  }
   this->ReconstructRestShape();
   // Rest centroid and radius.
   m_RestCentroid = { 0, 0, 0 };
@@ -212,8 +260,8 @@ SMSMDynamicsEngine::Initialize(const ModelType &                model,
   m_SizeFactor = 1.0;
 
 
-  m_Faces.clear();
-  pairs.clear();
+  // Rest normals: area-weighted normals of the rest shape's faces; the model's stored normal for masses
+  // on no face.
   for (std::size_t f = 0; f < model.GetNumberOfFaces(); ++f)
   {
     const ModelType::Face & face = model.GetFaces()[f];
@@ -221,13 +269,27 @@ SMSMDynamicsEngine::Initialize(const ModelType &                model,
     {
       itkGenericExceptionMacro("SMSMDynamicsEngine: face " << f << " references a mass that does not exist.");
     }
-    m_Faces.push_back({ face.a, face.b, face.c });
+    const V3 c = Cross(Sub(m_Rest[face.b], m_Rest[face.a]), Sub(m_Rest[face.c], m_Rest[face.a]));
     for (std::uint32_t v : { face.a, face.b, face.c })
     {
-      pairs.emplace_back(v, static_cast<std::uint32_t>(f));
+      AddScaled(m_RestNormal[v], c, 1.0);
     }
   }
-  BuildRows(n, pairs, m_FaceStart, m_FaceList);
+  m_HasContourSensors = false;
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    double length = Norm(m_RestNormal[i]);
+    if (!(length > 0.0))
+    {
+      const auto & stored = model.GetMasses()[i].normal;
+      m_RestNormal[i] = { stored[0], stored[1], stored[2] };
+      length = Norm(m_RestNormal[i]);
+    }
+    m_RestNormal[i] = length > 0.0 && std::isfinite(length)
+                        ? V3{ m_RestNormal[i][0] / length, m_RestNormal[i][1] / length, m_RestNormal[i][2] / length }
+                        : V3{ 0, 0, 0 };
+    m_HasContourSensors = m_HasContourSensors || (m_Kind[i] == 1 && m_SensorWeight[i] != 0.0);
+  }
 
   // 1- and 2-ring neighbourhoods for the mass frame.
   m_RingStart.assign(1, 0);
@@ -308,6 +370,7 @@ SMSMDynamicsEngine::Initialize(const ModelType &                model,
   }
   m_Results.assign(n, MassResult{});
   m_ModelRotation = M3{ 1, 0, 0, 0, 1, 0, 0, 0, 1 };
+  m_NormalRotation = m_ModelRotation;
 }
 
 void
@@ -428,10 +491,14 @@ SMSMDynamicsEngine::ComputeFrames(MultiThreaderBase * threader)
   {
     m_SizeFactor = 1.0;
   }
-  if (m_Parameters.frame == TorsionFrame::World || m_Parameters.torsionWeight == 0.0)
+  const bool modelTorsion = m_Parameters.frame != TorsionFrame::World && m_Parameters.torsionWeight != 0.0;
+  if (!modelTorsion)
   {
     m_ModelRotation = M3{ 1, 0, 0, 0, 1, 0, 0, 0, 1 };
-    return;
+    if (!m_HasContourSensors || m_Features == nullptr)
+    {
+      return;
+    }
   }
   M3 H{};
   for (std::size_t i = 0; i < n; ++i)
@@ -447,7 +514,12 @@ SMSMDynamicsEngine::ComputeFrames(MultiThreaderBase * threader)
       }
     }
   }
-  m_ModelRotation = SMSMNearestRotation(H);
+  m_NormalRotation = SMSMNearestRotation(H);
+  if (!modelTorsion)
+  {
+    return;
+  }
+  m_ModelRotation = m_NormalRotation;
   if (m_Parameters.frame != TorsionFrame::Mass)
   {
     return;
@@ -495,6 +567,39 @@ SMSMDynamicsEngine::ComputeFrames(MultiThreaderBase * threader)
 }
 
 void
+SMSMDynamicsEngine::ComputeSpring(std::size_t si)
+{
+  const Parameters & P = m_Parameters;
+  const SpringData & spring = m_Springs[si];
+  const M3 &         R = P.frame == TorsionFrame::Mass ? m_SpringRotation[si] : m_ModelRotation;
+  const V3           t = Mul(R, spring.restDirection);
+  const V3           r = Sub(m_Positions[spring.b], m_Positions[spring.a]);
+  const double       l = Norm(r);
+  const V3           u = l > 1e-12 ? V3{ r[0] / l, r[1] / l, r[2] / l } : t;
+  const double       L = m_SizeFactor * spring.restLength;
+  const double       ks = P.springWeight * spring.stiffness;
+  // Spring force on the first end: ks (l - L) u; torsion force on the second end w_t theta L p (so
+  // -w_t theta L p on the first).
+  V3 f{ 0, 0, 0 };
+  AddScaled(f, u, ks * (l - L));
+  double torsionEnergy = 0.0;
+  if (P.torsionWeight != 0.0)
+  {
+    const double cosine = std::clamp(Dot(u, t), -1.0, 1.0);
+    const double theta = std::acos(cosine);
+    V3           p{ t[0] - cosine * u[0], t[1] - cosine * u[1], t[2] - cosine * u[2] };
+    const double pn = Norm(p);
+    if (pn > 1e-12)
+    {
+      AddScaled(f, p, -P.torsionWeight * theta * L / pn);
+    }
+    torsionEnergy = 0.5 * P.torsionWeight * theta * theta * L * L;
+  }
+  m_SpringForce[si] = f;
+  m_SpringEnergy[si] = { 0.5 * ks * (l - L) * (l - L), torsionEnergy };
+}
+
+void
 SMSMDynamicsEngine::ComputeMass(std::size_t i)
 {
   MassResult & result = m_Results[i];
@@ -508,42 +613,20 @@ SMSMDynamicsEngine::ComputeMass(std::size_t i)
     return;
   }
   const Parameters & P = m_Parameters;
-  const double       s = m_SizeFactor;
   V3                 f{ 0, 0, 0 };
-  // Springs and torsion, in ascending spring order.
+  // Springs and torsion, in ascending spring order; each spring's energy is counted at its first end.
   for (std::size_t k = m_SpringStart[i]; k < m_SpringStart[i + 1]; ++k)
   {
     const std::uint32_t si = m_SpringList[k];
-    const SpringData &  spring = m_Springs[si];
-    const double        sign = spring.a == i ? 1.0 : -1.0; // +1: this mass is the first end
-    const M3 &          R = P.frame == TorsionFrame::Mass ? m_SpringRotation[si] : m_ModelRotation;
-    const V3            t = Mul(R, spring.restDirection);
-    const V3            r = Sub(m_Positions[spring.b], m_Positions[spring.a]);
-    const double        l = Norm(r);
-    const V3            u = l > 1e-12 ? V3{ r[0] / l, r[1] / l, r[2] / l } : t;
-    const double        L = s * spring.restLength;
-    const double        ks = P.springWeight * spring.stiffness;
-    // Spring force on the first end: ks (l - L) u.
-    AddScaled(f, u, sign * ks * (l - L));
-    // Torsion force on the second end: w_t theta L p (opposite on the first).
-    if (P.torsionWeight != 0.0)
+    if (m_Springs[si].a == i)
     {
-      const double cosine = std::clamp(Dot(u, t), -1.0, 1.0);
-      const double theta = std::acos(cosine);
-      V3           p{ t[0] - cosine * u[0], t[1] - cosine * u[1], t[2] - cosine * u[2] };
-      const double pn = Norm(p);
-      if (pn > 1e-12)
-      {
-        AddScaled(f, p, -sign * P.torsionWeight * theta * L / pn);
-      }
-      if (sign > 0.0)
-      {
-        result.energy[1] += 0.5 * P.torsionWeight * theta * theta * L * L;
-      }
+      AddScaled(f, m_SpringForce[si], 1.0);
+      result.energy[0] += m_SpringEnergy[si][0];
+      result.energy[1] += m_SpringEnergy[si][1];
     }
-    if (sign > 0.0)
+    else
     {
-      result.energy[0] += 0.5 * ks * (l - L) * (l - L);
+      AddScaled(f, m_SpringForce[si], -1.0);
     }
   }
   // Sensors.
@@ -576,21 +659,8 @@ SMSMDynamicsEngine::ComputeMass(std::size_t i)
     }
     else if (!m_ContourSteps.empty())
     {
-      V3 n{ 0, 0, 0 };
-      for (std::size_t k = m_FaceStart[i]; k < m_FaceStart[i + 1]; ++k)
-      {
-        const auto & face = m_Faces[m_FaceList[k]];
-        const V3     c =
-          Cross(Sub(m_Positions[face[1]], m_Positions[face[0]]), Sub(m_Positions[face[2]], m_Positions[face[0]]));
-        AddScaled(n, c, 1.0);
-      }
-      double nn = Norm(n);
-      if (!(nn > 0.0))
-      {
-        // Not on a face: the stored normal, turned with the model.
-        n = Mul(m_ModelRotation, m_StoredNormal[i]);
-        nn = Norm(n);
-      }
+      V3           n = Mul(m_NormalRotation, m_RestNormal[i]);
+      const double nn = Norm(n);
       if (nn > 0.0)
       {
         n = { n[0] / nn, n[1] / nn, n[2] / nn };
@@ -615,7 +685,8 @@ SMSMDynamicsEngine::ComputeMass(std::size_t i)
             const double align = -m_Polarity[i] * Dot(g, n) / gm;
             if (align > 0.0)
             {
-              score = gm * std::pow(align, P.contourExponent) / (1.0 + P.contourDistancePenalty * std::abs(sk) / Ls);
+              score =
+                gm * AlignmentPower(align, P.contourExponent) / (1.0 + P.contourDistancePenalty * std::abs(sk) / Ls);
             }
           }
           scores[k] = score;
@@ -637,19 +708,23 @@ SMSMDynamicsEngine::ComputeMass(std::size_t i)
               target += delta * (m_ContourSteps[1] - m_ContourSteps[0]);
             }
           }
-          AddScaled(f, n, w * target);
-          result.energy[3] = 0.5 * w * target * target;
+          // Ramp the response in between the threshold and twice the threshold.
+          const double threshold = P.contourThreshold;
+          const double ramp = threshold > 0.0 ? std::min(1.0, (scores[bestK] - threshold) / threshold) : 1.0;
+          AddScaled(f, n, w * ramp * target);
+          result.energy[3] = 0.5 * w * ramp * target * target;
           result.contourActive = 1;
         }
       }
     }
   }
-  // Damping and semi-implicit Euler with the step cap.
-  const V3 & v = m_Velocities[i];
-  AddScaled(f, v, -P.damping * m_Mass[i]);
+  // Semi-implicit Euler with implicit damping and the step cap; M is the (scaled) inertia.
+  const V3 &   v = m_Velocities[i];
   const double dt = P.timeStep;
-  V3           vn{ v[0] + dt * f[0] / m_Mass[i], v[1] + dt * f[1] / m_Mass[i], v[2] + dt * f[2] / m_Mass[i] };
-  V3           dx{ dt * vn[0], dt * vn[1], dt * vn[2] };
+  const double M = m_Inertia[i];
+  const double damping = 1.0 / (1.0 + P.damping * dt);
+  V3 vn{ (v[0] + dt * f[0] / M) * damping, (v[1] + dt * f[1] / M) * damping, (v[2] + dt * f[2] / M) * damping };
+  V3 dx{ dt * vn[0], dt * vn[1], dt * vn[2] };
   const double step = Norm(dx);
   if (!std::isfinite(step) || !Finite(f))
   {
@@ -668,11 +743,10 @@ SMSMDynamicsEngine::ComputeMass(std::size_t i)
   m_NewPositions[i] = { x[0] + dx[0], x[1] + dx[1], x[2] + dx[2] };
   m_NewVelocities[i] = vn;
   result.displacement = std::min(step, P.maximumStepLength);
-  // Drift a net force would cause per step at its damped terminal velocity (guards against declaring
-  // convergence while masses are still accelerating from rest).
-  const double force =
-    Norm(Sub(f, V3{ -P.damping * m_Mass[i] * v[0], -P.damping * m_Mass[i] * v[1], -P.damping * m_Mass[i] * v[2] }));
-  result.drift = dt * force / (m_Mass[i] * std::max(P.damping, 1.0 / (5.0 * dt)));
+  // How far the mass is from the equilibrium of its own forces (net force over the stiffness acting on
+  // it, mm): guards against declaring convergence while masses still move slowly (heavy damping, a huge
+  // time step) or are still accelerating from rest.
+  result.drift = m_Stiffness[i] > 0.0 ? Norm(f) / m_Stiffness[i] : 0.0;
 }
 
 SMSMDynamicsEngine::StepResult
@@ -680,6 +754,7 @@ SMSMDynamicsEngine::Step(MultiThreaderBase * threader)
 {
   this->ComputeFrames(threader);
   const std::size_t n = m_Positions.size();
+  Parallel(threader, m_Springs.size(), [this](std::size_t s) { this->ComputeSpring(s); });
   Parallel(threader, n, [this](std::size_t i) { this->ComputeMass(i); });
   StepResult result;
   for (std::size_t i = 0; i < n; ++i)

@@ -55,7 +55,7 @@ ToV3(const FilterType::PointListType & points)
 }
 
 void
-Report(const char * name, const FilterType * filter)
+Report(const std::string & name, const FilterType * filter)
 {
   std::cout << name << ": iterations " << filter->GetNumberOfIterationsRun() << ", converged " << filter->GetConverged()
             << ", seconds " << filter->GetElapsedSeconds() << " (features " << filter->GetFeatureSeconds() << ", "
@@ -253,11 +253,13 @@ TEST(SMSMRegistrationFilter, Robustness)
       }
     }
   };
-  // Time step 100 x too large, zero damping: the step cap holds.
+  // Time steps 40 and 100 x too large, with zero and with the default damping: mass scaling keeps the
+  // integration stable (masses stay finite and within the step cap); undamped it cannot settle and says so.
+  for (const auto & setting : { std::make_pair(2.0, 0.0), std::make_pair(5.0, 6.0) })
   {
     auto filter = MakeFilter(model, image);
-    filter->SetTimeStep(2.0);
-    filter->SetDamping(0.0);
+    filter->SetTimeStep(setting.first);
+    filter->SetDamping(setting.second);
     filter->SetMaximumNumberOfIterations(300);
     double       largestStep = 0.0;
     FilterType * raw = filter;
@@ -266,13 +268,17 @@ TEST(SMSMRegistrationFilter, Robustness)
     });
     filter->Update();
     checkFinite(filter->GetOutputModel());
-    Report("time step 2, damping 0", filter);
+    Report("time step " + std::to_string(setting.first) + ", damping " + std::to_string(setting.second), filter);
     std::cout << "  warnings: " << filter->GetWarnings();
     std::cout << "  largest step " << largestStep << " mm, cap " << filter->GetEffectiveMaximumStepLength()
               << std::endl;
     EXPECT_LE(largestStep, filter->GetEffectiveMaximumStepLength() + 1e-12);
-    EXPECT_GT(filter->GetClampedMassSteps(), 0u);
-    EXPECT_FALSE(filter->GetWarnings().empty());
+    EXPECT_GT(largestStep, 0.0);
+    if (setting.second == 0.0)
+    {
+      EXPECT_FALSE(filter->GetConverged());
+      EXPECT_NE(filter->GetWarnings().find("did not converge"), std::string::npos);
+    }
   }
   // An image of constant value: no sensor responds, the model keeps its shape.
   {
