@@ -420,18 +420,26 @@ RegionMarkingFilter<TInputImage, TOutputImage>::MarkHullRegion(std::uint8_t * la
   }
   const double      parallel = 1e-12 * spacing[0];
   std::atomic<bool> stopped{ false };
-  const auto        markSlice = [&](SizeValueType k) {
+  // Blocks of blockLines x blockLines lines (j, k), in parallel; they write disjoint voxels, so the result does
+  // not depend on the number of threads.
+  constexpr SizeValueType blockLines = 16;
+  const SizeValueType     jBlocks = (jMax - jMin) / blockLines + 1;
+  const SizeValueType     kBlocks = (kMax - kMin) / blockLines + 1;
+  const auto              markBlock = [&](SizeValueType block) {
     if (stopped.load(std::memory_order_relaxed) || this->GetAbortGenerateData())
     {
       stopped = true;
       return;
     }
-    // The planes that can bound a line: over a block of lines, each plane's bound b/a is affine in j, so it
-    // lies between its values at the block's first and last line (up to rounding, covered by a wide margin). A
-    // plane whose smallest bound in the block exceeds the largest value of the tightest upper bound never sets
-    // the minimum (and likewise for lower bounds): the lines below evaluate only the other planes, with the same
-    // arithmetic, so the intervals are exactly those of all planes.
-    constexpr SizeValueType    blockLines = 16;
+    const SizeValueType jBlock = jMin + (block % jBlocks) * blockLines;
+    const SizeValueType kBlock = kMin + (block / jBlocks) * blockLines;
+    const SizeValueType jLast = std::min(jMax, jBlock + blockLines - 1);
+    const SizeValueType kLast = std::min(kMax, kBlock + blockLines - 1);
+    // The planes that can bound a line of the block: each plane's bound b/a is affine in (j, k), so over the
+    // block it lies between its values at the block's four corner lines (up to rounding, covered by a wide
+    // margin). A plane whose smallest bound in the block exceeds the largest value of the tightest upper bound
+    // never sets the minimum (and likewise for lower bounds): the lines below evaluate only the other planes,
+    // with the same arithmetic, so the intervals are exactly those of all planes.
     const std::size_t          numberOfPlanes = hull.planes.size();
     std::vector<std::uint32_t> candidates;
     std::vector<double>        lower(numberOfPlanes), upper(numberOfPlanes);
@@ -440,45 +448,55 @@ RegionMarkingFilter<TInputImage, TOutputImage>::MarkHullRegion(std::uint8_t * la
       scale = std::abs(planeDirection[p][1]) + std::abs(q[0] * p0[0]) + std::abs(q[1] * p0[1]) + std::abs(q[2] * p0[2]);
       return (planeDirection[p][1] - (q[0] * p0[0] + q[1] * p0[1] + q[2] * p0[2])) / planeDirection[p][0];
     };
-    for (SizeValueType jBlock = jMin; jBlock <= jMax; jBlock += blockLines)
+    const std::array<std::array<double, 3>, 4> corners{
+      { centre(0.0, static_cast<double>(jBlock), static_cast<double>(kBlock)),
+        centre(0.0, static_cast<double>(jLast), static_cast<double>(kBlock)),
+        centre(0.0, static_cast<double>(jBlock), static_cast<double>(kLast)),
+        centre(0.0, static_cast<double>(jLast), static_cast<double>(kLast)) }
+    };
+    double upperLimit = static_cast<double>(n0 - 1);
+    double lowerLimit = 0.0;
+    for (std::size_t p = 0; p < numberOfPlanes; ++p)
     {
-      const SizeValueType         jLast = std::min(jMax, jBlock + blockLines - 1);
-      const std::array<double, 3> pFirst = centre(0.0, static_cast<double>(jBlock), static_cast<double>(k));
-      const std::array<double, 3> pLast = centre(0.0, static_cast<double>(jLast), static_cast<double>(k));
-      double                      upperLimit = static_cast<double>(n0 - 1);
-      double                      lowerLimit = 0.0;
-      for (std::size_t p = 0; p < numberOfPlanes; ++p)
+      const double a = planeDirection[p][0];
+      if (std::abs(a) <= parallel)
       {
-        const double a = planeDirection[p][0];
-        if (std::abs(a) <= parallel)
-        {
-          continue;
-        }
-        double       scaleFirst = 0.0, scaleLast = 0.0;
-        const double first = bound(p, pFirst, scaleFirst);
-        const double last = bound(p, pLast, scaleLast);
-        const double margin = 1e-9 * ((std::max(scaleFirst, scaleLast) + 1.0) / std::abs(a) +
-                                      std::max(std::abs(first), std::abs(last)) + 1.0);
-        lower[p] = std::min(first, last) - margin;
-        upper[p] = std::max(first, last) + margin;
-        if (a > 0.0)
-        {
-          upperLimit = std::min(upperLimit, upper[p]);
-        }
-        else
-        {
-          lowerLimit = std::max(lowerLimit, lower[p]);
-        }
+        continue;
       }
-      candidates.clear();
-      for (std::size_t p = 0; p < numberOfPlanes; ++p)
+      double smallest = std::numeric_limits<double>::infinity();
+      double largest = -std::numeric_limits<double>::infinity();
+      double scale = 0.0;
+      for (const auto & corner : corners)
       {
-        const double a = planeDirection[p][0];
-        if (std::abs(a) <= parallel || (a > 0.0 && lower[p] <= upperLimit) || (a < 0.0 && upper[p] >= lowerLimit))
-        {
-          candidates.push_back(static_cast<std::uint32_t>(p));
-        }
+        double       cornerScale = 0.0;
+        const double value = bound(p, corner, cornerScale);
+        smallest = std::min(smallest, value);
+        largest = std::max(largest, value);
+        scale = std::max(scale, cornerScale);
       }
+      const double margin =
+        1e-9 * ((scale + 1.0) / std::abs(a) + std::max(std::abs(smallest), std::abs(largest)) + 1.0);
+      lower[p] = smallest - margin;
+      upper[p] = largest + margin;
+      if (a > 0.0)
+      {
+        upperLimit = std::min(upperLimit, upper[p]);
+      }
+      else
+      {
+        lowerLimit = std::max(lowerLimit, lower[p]);
+      }
+    }
+    for (std::size_t p = 0; p < numberOfPlanes; ++p)
+    {
+      const double a = planeDirection[p][0];
+      if (std::abs(a) <= parallel || (a > 0.0 && lower[p] <= upperLimit) || (a < 0.0 && upper[p] >= lowerLimit))
+      {
+        candidates.push_back(static_cast<std::uint32_t>(p));
+      }
+    }
+    for (SizeValueType k = kBlock; k <= kLast; ++k)
+    {
       for (SizeValueType j = jBlock; j <= jLast; ++j)
       {
         const std::array<double, 3> p0 = centre(0.0, static_cast<double>(j), static_cast<double>(k));
@@ -524,10 +542,9 @@ RegionMarkingFilter<TInputImage, TOutputImage>::MarkHullRegion(std::uint8_t * la
       }
     }
   };
-  // Slices are independent and write disjoint voxels: the result does not depend on the number of threads.
   this->GetMultiThreader()->SetNumberOfWorkUnits(this->GetNumberOfWorkUnits());
   this->GetMultiThreader()->ParallelizeArray(
-    kMin, kMax + 1, [&](SizeValueType k) { markSlice(k); }, nullptr);
+    0, jBlocks * kBlocks, [&](SizeValueType block) { markBlock(block); }, nullptr);
   SMSMThrowIfAborted(this);
 }
 

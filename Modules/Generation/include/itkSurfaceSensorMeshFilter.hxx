@@ -11,6 +11,7 @@
 
 #include "itkSurfaceSensorMeshFilter.h"
 
+#include "itkMultiThreaderBase.h"
 #include "itkNumericTraits.h"
 #include "itkSMSMAbort.h"
 #include "itkSMSMSurfaceMesh.h"
@@ -124,24 +125,40 @@ SurfaceSensorMeshFilter<TLabelImage, TIntensityImage>::DerivePolarity(const std:
   };
   std::vector<std::size_t> inner;
   std::vector<std::size_t> outer;
-  for (std::size_t i = 0; i < mask.size(); ++i)
+  // Memory order; the neighbours of a voxel in the order of forNeighbours. A voxel whose six neighbours are
+  // all in the region touches no layer.
+  for (std::size_t z = 0; z < nz; ++z)
   {
-    if (!mask[i])
+    for (std::size_t y = 0; y < ny; ++y)
     {
-      continue;
+      const std::size_t rowStart = (z * ny + y) * nx;
+      const bool        innerRow = y > 0 && y + 1 < ny && z > 0 && z + 1 < nz;
+      for (std::size_t x = 0; x < nx; ++x)
+      {
+        const std::size_t i = rowStart + x;
+        if (!mask[i])
+        {
+          continue;
+        }
+        if (innerRow && x > 0 && x + 1 < nx && mask[i - 1] && mask[i + 1] && mask[i - nx] && mask[i + nx] &&
+            mask[i - nxy] && mask[i + nxy])
+        {
+          continue;
+        }
+        forNeighbours(i, [&](std::size_t j) {
+          if (!mask[j] && layer[j] == 0)
+          {
+            layer[j] = 3;
+            outer.push_back(j);
+          }
+          if (!mask[j] && layer[i] == 0)
+          {
+            layer[i] = 1;
+            inner.push_back(i);
+          }
+        });
+      }
     }
-    forNeighbours(i, [&](std::size_t j) {
-      if (!mask[j] && layer[j] == 0)
-      {
-        layer[j] = 3;
-        outer.push_back(j);
-      }
-      if (!mask[j] && layer[i] == 0)
-      {
-        layer[i] = 1;
-        inner.push_back(i);
-      }
-    });
   }
   const std::size_t innerFirst = inner.size();
   const std::size_t outerFirst = outer.size();
@@ -272,15 +289,15 @@ SurfaceSensorMeshFilter<TLabelImage, TIntensityImage>::GenerateData()
 
   // The region's bounding box (one pass with flat row loops), then the 0/1 mask of the box grown by two voxels
   // (the polarity's outer layers), within the image.
-  const LabelType *          buffer = input->GetBufferPointer();
-  const std::size_t          nx = size[0];
-  const std::size_t          ny = size[1];
-  const std::size_t          nz = size[2];
-  std::array<std::size_t, 3> lower{ { nx, ny, nz } };
-  std::array<std::size_t, 3> upper{ { 0, 0, 0 } };
-  const LabelType            regionLabel = m_RegionLabel;
-  for (std::size_t z = 0; z < nz; ++z)
-  {
+  const LabelType * buffer = input->GetBufferPointer();
+  const std::size_t nx = size[0];
+  const std::size_t ny = size[1];
+  const std::size_t nz = size[2];
+  // Slices in parallel (each its own box), merged in slice order.
+  std::vector<std::array<std::size_t, 4>> sliceBoxes(nz, { { nx, ny, 0, 0 } }); // x0, y0, x1, y1
+  const LabelType                         regionLabel = m_RegionLabel;
+  const auto                              boxOfSlice = [&](std::size_t z) {
+    std::array<std::size_t, 4> & box = sliceBoxes[z];
     for (std::size_t y = 0; y < ny; ++y)
     {
       const LabelType * row = buffer + (z * ny + y) * nx;
@@ -303,12 +320,28 @@ SurfaceSensorMeshFilter<TLabelImage, TIntensityImage>::GenerateData()
       {
         --last;
       }
-      lower = { { std::min(lower[0], first), std::min(lower[1], y), std::min(lower[2], z) } };
-      upper = { { std::max(upper[0], last), std::max(upper[1], y), std::max(upper[2], z) } };
+      box = { { std::min(box[0], first), std::min(box[1], y), std::max(box[2], last), std::max(box[3], y) } };
     }
-    if ((z & 15U) == 15U)
+  };
+  MultiThreaderBase * threader = this->GetMultiThreader();
+  threader->SetNumberOfWorkUnits(this->GetNumberOfWorkUnits());
+  const std::size_t chunk = std::max<std::size_t>(1, (nz + 9) / 10);
+  for (std::size_t z0 = 0; z0 < nz; z0 += chunk)
+  {
+    const std::size_t z1 = std::min(nz, z0 + chunk);
+    threader->ParallelizeArray(
+      z0, z1, [&](SizeValueType z) { boxOfSlice(z); }, nullptr);
+    SMSMThrowIfAborted(this);
+  }
+  std::array<std::size_t, 3> lower{ { nx, ny, nz } };
+  std::array<std::size_t, 3> upper{ { 0, 0, 0 } };
+  for (std::size_t z = 0; z < nz; ++z)
+  {
+    const std::array<std::size_t, 4> & box = sliceBoxes[z];
+    if (box[0] < nx)
     {
-      SMSMThrowIfAborted(this);
+      lower = { { std::min(lower[0], box[0]), std::min(lower[1], box[1]), std::min(lower[2], z) } };
+      upper = { { std::max(upper[0], box[2]), std::max(upper[1], box[3]), std::max(upper[2], z) } };
     }
   }
   if (lower[0] == nx)
