@@ -1492,7 +1492,7 @@ CheckDeclaredSizes(const std::string & contents, const std::string & source)
     const double largest = offsetValues.empty() ? 0.0 : *std::max_element(offsetValues.begin(), offsetValues.end());
     const auto   connectivityValues = readValues(static_cast<std::size_t>(connectivity),
                                                "connectivity of " + where,
-                                               static_cast<std::size_t>(std::min(largest, limit)) + 1);
+                                               static_cast<std::size_t>(std::max(0.0, std::min(largest, limit))) + 1);
     if (largest > static_cast<double>(connectivityValues.size()))
     {
       std::ostringstream reach;
