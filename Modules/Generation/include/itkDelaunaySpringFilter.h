@@ -54,6 +54,9 @@ namespace itk
  * Exceptions: no input, an input with more than one group, with springs or faces, with no masses, two
  * masses at the same position (merge them first), a region image in which no mass lies in the region.
  *
+ * Honours AbortGenerateData: checked at each progress step and inside the threaded in-region test of the
+ * edges; the filter then throws itk::ProcessAborted and releases its output.
+ *
  * \par References
  * Dornheim J., Seim H., Preim B., Hertel I., Strauss G.: "Automatic Generation of Dynamic 3D Models for
  * Medical Segmentation Tasks", Proc. SPIE Medical Imaging 2006, section 5.2.

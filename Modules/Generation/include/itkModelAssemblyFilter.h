@@ -32,6 +32,9 @@ namespace itk
  * Finally the rest shape is anchored (the current lengths and directions become the rest lengths and rest
  * directions) and the model is validated.
  *
+ * Honours AbortGenerateData: checked at each progress step (every pair of groups, every surface group); the
+ * filter then throws itk::ProcessAborted and releases its output.
+ *
  * \par References
  * Dornheim J. et al., "Automatic Generation of Dynamic 3D Models for Medical Segmentation Tasks", SPIE Medical
  * Imaging 2006, section 5.4.

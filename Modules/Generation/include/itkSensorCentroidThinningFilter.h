@@ -73,6 +73,9 @@ namespace itk
  * present), a radius that is not positive and finite, an intensity image on another grid, too many
  * seeds.
  *
+ * Honours AbortGenerateData: checked after every 10% of the region scan, at every iteration and around the
+ * intensity sampling; the filter then throws itk::ProcessAborted and releases its output.
+ *
  * \par References
  * Dornheim J., Seim H., Preim B., Hertel I., Strauss G.: "Automatic Generation of Dynamic 3D Models for
  * Medical Segmentation Tasks", Proc. SPIE Medical Imaging 2006, section 5.2.

@@ -1030,15 +1030,35 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::GenerateData()
             candidates.push_back(sensorsByCell[m]);
           }
         });
+        // The candidates' coordinates side by side (the squared distance is summed as
+        // Point::SquaredEuclideanDistanceTo does, so the result is the same).
+        std::vector<double> coordinates(3 * candidates.size());
+        for (std::size_t c = 0; c < candidates.size(); ++c)
+        {
+          for (unsigned int d = 0; d < 3; ++d)
+          {
+            coordinates[3 * c + d] = positions[candidates[c]][d];
+          }
+        }
         for (std::size_t q = cell.begin; q < cell.end; ++q)
         {
           const std::uint32_t s = seedsByCell[q];
           const PointType &   p = seeds[s];
+          const double        p0 = p[0];
+          const double        p1 = p[1];
+          const double        p2 = p[2];
           std::uint32_t       best = none;
           double              bestD2 = radius2;
-          for (const std::uint32_t j : candidates)
+          for (std::size_t c = 0; c < candidates.size(); ++c)
           {
-            const double d2 = p.SquaredEuclideanDistanceTo(positions[j]);
+            const double e0 = coordinates[3 * c] - p0;
+            const double e1 = coordinates[3 * c + 1] - p1;
+            const double e2 = coordinates[3 * c + 2] - p2;
+            double       d2 = 0.0;
+            d2 += e0 * e0;
+            d2 += e1 * e1;
+            d2 += e2 * e2;
+            const std::uint32_t j = candidates[c];
             if (d2 < bestD2 || (d2 == bestD2 && j < best))
             {
               best = j;

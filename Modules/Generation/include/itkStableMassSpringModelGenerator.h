@@ -42,6 +42,10 @@ namespace itk
  * sampled from the intensity image at each sensor. Without an image and without given intensities, the
  * object targets 1 and the inner region 0 (the values of a binary image), and a warning says so.
  *
+ * Abort: AbortGenerateDataOn() (e.g. from an observer of the ProgressEvent) is passed on to the step running,
+ * which stops at its next check; the generator also checks between steps. Update() then throws
+ * itk::ProcessAborted, and neither the model nor GetRegions() is left (both released).
+ *
  * \par References
  * Dornheim J., Seim H., Preim B., Hertel I., Strauss G.: "Automatic Generation of Dynamic 3D Models for
  * Medical Segmentation Tasks", Proc. SPIE Medical Imaging 2006.

@@ -62,6 +62,9 @@ namespace itk
  *
  * The result is deterministic: the same input and parameters give the same model, whatever the thread count.
  *
+ * Honours AbortGenerateData: checked at each progress step, every 10% of the region scan and every 1024 edge
+ * collapses of the simplification; the filter then throws itk::ProcessAborted and releases its output.
+ *
  * \par References
  * Dornheim J., Seim H., Preim B., Hertel I., Strauss G.: "Automatic Generation of Dynamic 3D Models for
  * Medical Segmentation Tasks", Proc. SPIE Medical Imaging 2006, section 5.3 (surface submodel creation).
