@@ -416,7 +416,15 @@ SMSMPolyDataToModel(vtkPolyData * polyData, const std::string & source)
     m.sensorKind = static_cast<ModelType::SensorKind>(static_cast<int>(k));
     m.targetIntensity = target->GetComponent(i, 0);
     m.intensityTolerance = tolerance->GetComponent(i, 0);
-    m.polarity = static_cast<int>(polarity->GetComponent(i, 0));
+    const double polaritySign = polarity->GetComponent(i, 0);
+    if (polaritySign != 1.0 && polaritySign != -1.0 && polaritySign != 0.0)
+    {
+      std::ostringstream msg;
+      msg << "mass " << i << " has the polarity " << std::setprecision(15) << polaritySign
+          << "; a contour polarity is +1 (object brighter than its outside) or -1 (darker); the file is corrupt.";
+      fail(msg.str());
+    }
+    m.polarity = static_cast<int>(polaritySign);
     for (unsigned int d = 0; d < 3; ++d)
     {
       m.normal[d] = normals->GetComponent(i, d);

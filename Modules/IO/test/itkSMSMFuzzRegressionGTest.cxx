@@ -193,6 +193,8 @@ TEST(SMSMFuzzRegression, KnownCrashInputsAreRefusedAsCorrupt)
       "20 connectivity values" },
     // "<Arrayep ty=..." in <FieldData>: vtkXMLReader::ReadXMLInformation created a null array for it.
     { "crash-field-data-element-not-an-array.vtp", "the element <Arrayep> in <FieldData> is not an array" },
+    // A polarity of 4294967297: converting it to int was undefined behaviour in our reader.
+    { "ubsan-polarity-out-of-int-range.vtp", "mass 0 has the polarity 4294967297;" },
     // A compressed block of 4 GB declared: vtkXMLDataParser::ReadBlock allocated it.
     { "oom-compressed-block-size-beyond-file.vtp", "declares more compressed data than the file holds" },
   };
