@@ -167,9 +167,7 @@ RunDemo(const DemoOptions & o, const smsm::GlobalOptions & global)
   auto registration = RegistrationType::New();
   registration->SetModel(model);
   registration->SetImage(patientImage);
-  // The patient is another size than the sample: size-invariant rest lengths and strong contour sensors.
-  registration->SizeInvariantOn();
-  registration->SetContourSensorWeight(30.0);
+  // The filter's defaults suit a patient of another size than the sample (size-invariant rest lengths).
   registration->Update();
   MaskType::Pointer segmentation = registration->GetSegmentation();
   itk::WriteStableMassSpringModel(registration->GetOutputModel(), dir + "deformed-model.vtp");

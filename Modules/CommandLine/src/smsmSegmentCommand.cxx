@@ -46,6 +46,7 @@ struct SegmentOptions
   double                   damping{ -1.0 };
   double                   timeStep{ -1.0 };
   bool                     sizeInvariant{ false };
+  bool                     absoluteSize{ false };
   bool                     json{ false };
 };
 
@@ -155,7 +156,10 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
   {
     filter->SetTimeStep(options.timeStep);
   }
-  filter->SetSizeInvariant(options.sizeInvariant);
+  if (options.absoluteSize)
+  {
+    filter->SizeInvariantOff();
+  }
   filter->SetGlobalWarningDisplay(false); // warnings are printed in the summary
   const bool   progress = smsm::IsTerminal() && !global.quiet;
   FilterType * raw = filter;
@@ -246,11 +250,17 @@ SMSM_REGISTER_COMMAND(40, [](CLI::App & app, const smsm::GlobalOptions & global)
     ->check(CLI::NonNegativeNumber);
   sub->add_option("--intensity-weight", options->intensityWeight, "Intensity sensor weight (default 6)")
     ->check(CLI::NonNegativeNumber);
-  sub->add_option("--contour-weight", options->contourWeight, "Contour sensor weight (default 9)")
+  sub->add_option("--contour-weight", options->contourWeight, "Contour sensor weight (default 30)")
     ->check(CLI::NonNegativeNumber);
   sub->add_option("--damping", options->damping, "Damping (default 6)")->check(CLI::NonNegativeNumber);
   sub->add_option("--time-step", options->timeStep, "Time step (default 0.05)")->check(CLI::PositiveNumber);
-  sub->add_flag("--size-invariant", options->sizeInvariant, "Rest lengths relative to the current model size");
+  auto * sizeInvariant = sub->add_flag(
+    "--size-invariant", options->sizeInvariant, "Rest lengths relative to the current model size (the default)");
+  sub
+    ->add_flag("--absolute-size",
+               options->absoluteSize,
+               "Rest lengths as in the model (the model keeps the sample's size; the original SMSM)")
+    ->excludes(sizeInvariant);
   sub->add_flag("--json", options->json, "Print the summary as JSON");
   sub->callback([options, &global]() { Segment(*options, global); });
 });

@@ -91,6 +91,9 @@ public:
     double contourThreshold{ 0.0 };
     double contourExponent{ 2.0 };
     double contourDistancePenalty{ 0.25 };
+    /** Sigma (mm) of the smoothing the gradient was computed with: the contour sensors correct the
+     * inward shift sigma^2 H of a smoothed curved edge (H: mean curvature of the rest surface). */
+    double edgeSmoothingSigma{ 0.0 };
   };
 
   struct StepResult
@@ -169,7 +172,10 @@ private:
   /** Outward unit normal of each mass in the rest shape (from the rest shape's faces; the model's stored
    * normal for masses on no face). */
   std::vector<SMSMVector3> m_RestNormal;
-  std::vector<double>      m_SensorWeight;
+  /** Per mass, the offset (mm, along the normal) by which smoothing moves an edge inward at that mass:
+   * sigma^2 times the mean curvature of the rest surface there (positive where convex). */
+  std::vector<double> m_EdgeShift;
+  std::vector<double> m_SensorWeight;
   /** Inertia used in the integration: max(m_i, dt^2 K_i) with K_i a bound on the stiffness acting on the
    * mass (mass scaling; the rest state does not depend on it). */
   std::vector<double> m_Inertia;

@@ -53,18 +53,26 @@ namespace itk
  * (0: place and voxelise only).
  *
  * \par Defaults (physical units: mm, image intensity units)
- * Weights: springs 20, torsion 25, contour (gradient) sensors 9, intensity sensors 6, torsion constant 1
- * (as reported by Dornheim et al. for neck lymph nodes in CT). Departures from the reported values,
- * chosen on synthetic mm-scale images: time step 0.05 instead of 0.02 and convergence 0.005 mm instead of
- * 0.01 mm during 5 consecutive steps (with 0.02 / 0.01 the adaptation stops while still creeping, about
- * 0.6 mm short of the edges); damping 6 (about critical for the sensor forces); at most 1000 iterations;
- * step cap half the smallest voxel spacing; intensity sensor radius 2 mm; contour search distance 6 mm
- * with a mild preference for near edges (penalty 0.25); alignment exponent 8 and an automatic contour
- * threshold of 20% of the 99th percentile of the gradient magnitude in the feature block, so contour
- * sensors only accept edges within about 35 degrees of their normal (more lenient settings let the
- * sides of a dark gap pull the surface in). These suit structures 2-10 mm
- * thick on 0.5-2 mm grids. Sensor forces are displacements in mm (to the weighted centroid, to the best
- * edge), torsion forces are arc lengths in mm, so the weights are comparable.
+ * Weights: springs 20, torsion 25, intensity sensors 6, torsion constant 1 (as reported by Dornheim et al.
+ * for neck lymph nodes in CT). Departures from the reported values, chosen on synthetic mm-scale images
+ * (ventricle and cartilage phantoms, balls) and the reasons:
+ * - size-invariant rest lengths (the later SMSM variant) instead of absolute ones: the method segments
+ *   other patients than the sample, and they differ in size (a ventricle 10% larger: Dice 0.77 with
+ *   absolute lengths, 0.93 size invariant). SizeInvariantOff() restores the original behaviour;
+ * - contour (gradient) sensors 30 instead of 9: with 9 the springs hold the surface 0.5-1 mm short of the
+ *   edges;
+ * - time step 0.05 instead of 0.02 and convergence 0.005 mm instead of 0.01 mm during 5 consecutive
+ *   steps (with 0.02 / 0.01 the adaptation stops while still creeping); damping 6; at most 1000
+ *   iterations; step cap half the smallest voxel spacing;
+ * - gradient sigma one voxel (the geometric mean of the spacings) instead of a fixed value in mm;
+ * - intensity sensor radius 2 mm; contour search distance 6 mm with a mild preference for near edges
+ *   (penalty 0.25); alignment exponent 8 and an automatic contour threshold of 20% of the 99th percentile
+ *   of the gradient magnitude in the feature block, so contour sensors only accept edges within about
+ *   35 degrees of their normal (more lenient settings let the sides of a dark gap pull the surface in).
+ * These suit structures 2-10 mm thick on 0.5-2 mm grids. Sensor forces are displacements in mm (to the
+ * weighted centroid, to the best edge), torsion forces are arc lengths in mm, so the weights are
+ * comparable. The deformed surface is voxelised after two rounds of curved subdivision
+ * (SurfaceRefinementLevels).
  *
  * \par Events
  * An IterationEvent after every step (GetCurrentIteration(), GetLastMaximumDisplacement() and the
@@ -206,9 +214,14 @@ public:
   itkGetConstMacro(IntensitySensorRadius, double);
   itkSetClampMacro(ContourSearchDistance, double, 0.0, 1e4);
   itkGetConstMacro(ContourSearchDistance, double);
-  /** Sigma (mm) of the Gaussian smoothing before intensities and gradients are sampled; 0: none. */
-  itkSetClampMacro(GradientSigma, double, 0.0, 1e4);
+  /** Sigma (mm) of the Gaussian smoothing before intensities and gradients are sampled; 0: none;
+   * negative (the default): one voxel, the geometric mean of the image's spacings (GetEffectiveGradientSigma()). A
+   * fixed sigma in mm over-smooths fine grids (thin plates on a 0.7 mm grid lost 2 Dice points at 1 mm)
+   * and under-smooths coarse, noisy ones. */
+  itkSetClampMacro(GradientSigma, double, -1.0, 1e4);
   itkGetConstMacro(GradientSigma, double);
+  /** The sigma (mm) the last Update() used. */
+  itkGetConstMacro(EffectiveGradientSigma, double);
   /** Minimum contour score |G| a^p (intensity per mm); 0: automatic (20% of the 99th percentile of |G|). */
   itkSetClampMacro(ContourThreshold, double, 0.0, NumericTraits<double>::max());
   itkGetConstMacro(ContourThreshold, double);
@@ -309,19 +322,19 @@ private:
   double           m_SpringWeight{ 20.0 };
   double           m_TorsionWeight{ 25.0 };
   double           m_IntensitySensorWeight{ 6.0 };
-  double           m_ContourSensorWeight{ 9.0 };
+  double           m_ContourSensorWeight{ 30.0 };
   double           m_Damping{ 6.0 };
   double           m_TimeStep{ 0.05 };
   TorsionFrameType m_TorsionFrame{ TorsionFrameType::Model };
   bool             m_TorsionFrameSet{ false };
-  bool             m_SizeInvariant{ false };
+  bool             m_SizeInvariant{ true };
   double           m_MaximumStepLength{ 0.0 };
   double           m_ConvergenceTolerance{ 0.005 };
   unsigned int     m_ConvergenceSteps{ 5 };
   unsigned int     m_MaximumNumberOfIterations{ 1000 };
   double           m_IntensitySensorRadius{ 2.0 };
   double           m_ContourSearchDistance{ 6.0 };
-  double           m_GradientSigma{ 1.0 };
+  double           m_GradientSigma{ -1.0 };
   double           m_ContourThreshold{ 0.0 };
   double           m_ContourExponent{ 8.0 };
   double           m_ContourDistancePenalty{ 0.25 };
@@ -345,6 +358,7 @@ private:
   SizeValueType m_ClampedMassSteps{ 0 };
   double        m_EffectiveMaximumStepLength{ 0.0 };
   double        m_EffectiveContourThreshold{ 0.0 };
+  double        m_EffectiveGradientSigma{ 0.0 };
   PointListType m_InitialPositions;
   SMSMMatrix3   m_ModelRotation{ 1, 0, 0, 0, 1, 0, 0, 0, 1 };
   std::string   m_Warnings;

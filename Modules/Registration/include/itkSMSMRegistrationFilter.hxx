@@ -223,7 +223,7 @@ SMSMRegistrationFilter<TImage, TSegmentation>::ComputeFeatures(const ImageType *
   if (!(margin > 0.0))
   {
     const double travel = std::min(m_EffectiveMaximumStepLength * m_MaximumNumberOfIterations, 0.1 * diagonal + 2.0);
-    margin = m_ContourSearchDistance + m_IntensitySensorRadius + 3.0 * m_GradientSigma + travel;
+    margin = m_ContourSearchDistance + m_IntensitySensorRadius + 3.0 * m_EffectiveGradientSigma + travel;
   }
   IndexValueType low[3];
   IndexValueType high[3];
@@ -299,7 +299,7 @@ SMSMRegistrationFilter<TImage, TSegmentation>::ComputeFeatures(const ImageType *
                    { origin[0], origin[1], origin[2] },
                    { spacing[0], spacing[1], spacing[2] },
                    physicalToIndex,
-                   m_GradientSigma,
+                   m_EffectiveGradientSigma,
                    this->GetMultiThreader());
 }
 
@@ -342,6 +342,7 @@ SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
   const auto & spacing = image->GetSpacing();
   const double minimumSpacing = std::min(spacing[0], std::min(spacing[1], spacing[2]));
   m_EffectiveMaximumStepLength = m_MaximumStepLength > 0.0 ? m_MaximumStepLength : 0.5 * minimumSpacing;
+  m_EffectiveGradientSigma = m_GradientSigma >= 0.0 ? m_GradientSigma : std::cbrt(spacing[0] * spacing[1] * spacing[2]);
 
   // Placement.
   std::vector<SMSMVector3> positions =
@@ -402,6 +403,7 @@ SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
   parameters.contourThreshold = m_EffectiveContourThreshold;
   parameters.contourExponent = m_ContourExponent;
   parameters.contourDistancePenalty = m_ContourDistancePenalty;
+  parameters.edgeSmoothingSigma = m_EffectiveGradientSigma;
 
   SMSMDynamicsEngine engine;
   engine.Initialize(*input, positions, sensorWeights, parameters, adapt ? &features : nullptr);
@@ -582,6 +584,7 @@ SMSMRegistrationFilter<TImage, TSegmentation>::PrintSelf(std::ostream & os, Inde
   os << indent << "ClampedMassSteps: " << m_ClampedMassSteps << std::endl;
   os << indent << "EffectiveMaximumStepLength: " << m_EffectiveMaximumStepLength << std::endl;
   os << indent << "EffectiveContourThreshold: " << m_EffectiveContourThreshold << std::endl;
+  os << indent << "EffectiveGradientSigma: " << m_EffectiveGradientSigma << std::endl;
   os << indent << "InitialPositions: " << m_InitialPositions.size() << std::endl;
   os << indent << "ModelRotation: [" << m_ModelRotation[0] << " " << m_ModelRotation[1] << " " << m_ModelRotation[2]
      << "; " << m_ModelRotation[3] << " " << m_ModelRotation[4] << " " << m_ModelRotation[5] << "; "

@@ -276,6 +276,7 @@ SMSMDynamicsEngine::Initialize(const ModelType &                model,
     }
   }
   m_HasContourSensors = false;
+  m_EdgeShift.assign(n, 0.0);
   for (std::size_t i = 0; i < n; ++i)
   {
     double length = Norm(m_RestNormal[i]);
@@ -289,6 +290,40 @@ SMSMDynamicsEngine::Initialize(const ModelType &                model,
                         ? V3{ m_RestNormal[i][0] / length, m_RestNormal[i][1] / length, m_RestNormal[i][2] / length }
                         : V3{ 0, 0, 0 };
     m_HasContourSensors = m_HasContourSensors || (m_Kind[i] == 1 && m_SensorWeight[i] != 0.0);
+  }
+  // Mean curvature of the rest surface at each mass, from its face neighbours: for a neighbour j at
+  // offset d = x_i - x_j, 2 n_i.d / |d|^2 is the normal curvature along d (1/R on a sphere of radius R,
+  // positive where convex). Interior edges are seen from both faces, so every neighbour counts equally.
+  std::vector<double>      curvatureSum(n, 0.0);
+  std::vector<std::size_t> curvatureCount(n, 0);
+  for (const ModelType::Face & face : model.GetFaces())
+  {
+    const std::uint32_t v[3] = { face.a, face.b, face.c };
+    for (unsigned int e = 0; e < 3; ++e)
+    {
+      const std::uint32_t i = v[e];
+      const std::uint32_t j = v[(e + 1) % 3];
+      const V3            d = Sub(m_Rest[i], m_Rest[j]);
+      const double        d2 = Dot(d, d);
+      if (d2 > 0.0)
+      {
+        curvatureSum[i] += 2.0 * Dot(m_RestNormal[i], d) / d2;
+        curvatureSum[j] -= 2.0 * Dot(m_RestNormal[j], d) / d2;
+        ++curvatureCount[i];
+        ++curvatureCount[j];
+      }
+    }
+  }
+  const double sigma2 = m_Parameters.edgeSmoothingSigma * m_Parameters.edgeSmoothingSigma;
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    if (curvatureCount[i] > 0 && sigma2 > 0.0)
+    {
+      const double H = curvatureSum[i] / static_cast<double>(curvatureCount[i]);
+      // Bounded: a crease or a noisy vertex must not move the edge by more than a third of sigma.
+      m_EdgeShift[i] =
+        std::clamp(sigma2 * H, -m_Parameters.edgeSmoothingSigma / 3.0, m_Parameters.edgeSmoothingSigma / 3.0);
+    }
   }
 
   // 1- and 2-ring neighbourhoods for the mass frame.
@@ -711,6 +746,8 @@ SMSMDynamicsEngine::ComputeMass(std::size_t i)
           // Ramp the response in between the threshold and twice the threshold.
           const double threshold = P.contourThreshold;
           const double ramp = threshold > 0.0 ? std::min(1.0, (scores[bestK] - threshold) / threshold) : 1.0;
+          // The smoothed edge lies sigma^2 H inside the true one on a convex part: aim beyond it.
+          target += m_EdgeShift[i] * m_SizeFactor;
           AddScaled(f, n, w * ramp * target);
           result.energy[3] = 0.5 * w * ramp * target * target;
           result.contourActive = 1;

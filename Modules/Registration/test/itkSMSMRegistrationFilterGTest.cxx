@@ -54,6 +54,32 @@ ToV3(const FilterType::PointListType & points)
   return v;
 }
 
+V3
+Centroid(const std::vector<V3> & points)
+{
+  V3 c{ 0, 0, 0 };
+  for (const V3 & p : points)
+  {
+    for (unsigned int a = 0; a < 3; ++a)
+    {
+      c[a] += p[a] / static_cast<double>(points.size());
+    }
+  }
+  return c;
+}
+
+double
+RmsRadius(const std::vector<V3> & points)
+{
+  const V3 c = Centroid(points);
+  double   sum = 0.0;
+  for (const V3 & p : points)
+  {
+    sum += (p[0] - c[0]) * (p[0] - c[0]) + (p[1] - c[1]) * (p[1] - c[1]) + (p[2] - c[2]) * (p[2] - c[2]);
+  }
+  return std::sqrt(sum / static_cast<double>(points.size()));
+}
+
 void
 Report(const std::string & name, const FilterType * filter)
 {
@@ -109,6 +135,7 @@ TEST(SMSMRegistrationFilter, RigidInvariance)
     filter->SetInitialTransform(transform);
     filter->SetIntensitySensorWeight(0.0);
     filter->SetContourSensorWeight(0.0);
+    filter->SizeInvariantOff(); // with sensors off nothing holds the size of a size-invariant model
     filter->SetTorsionFrame(frame);
     filter->SetMaximumNumberOfIterations(200);
     filter->Update();
@@ -122,6 +149,7 @@ TEST(SMSMRegistrationFilter, RigidInvariance)
   filter->SetInitialTransform(transform);
   filter->SetIntensitySensorWeight(0.0);
   filter->SetContourSensorWeight(0.0);
+  filter->SizeInvariantOff();
   filter->SetTorsionFrame(ModelType::TorsionFrame::World);
   filter->SetMaximumNumberOfIterations(200);
   filter->Update();
@@ -154,18 +182,40 @@ TEST(SMSMRegistrationFilter, ShapeRecovery)
         m.position[a] += 1.0 * u(random);
       }
     }
-    auto filter = MakeFilter(perturbed, image);
-    filter->SetIntensitySensorWeight(0.0);
-    filter->SetContourSensorWeight(0.0);
-    filter->SetTorsionFrame(frame);
-    filter->SetMaximumNumberOfIterations(3000);
-    filter->Update();
-    const double before = RigidResidual(Positions(perturbed), Positions(rest));
-    const double after = RigidResidual(Positions(filter->GetOutputModel()), Positions(rest));
-    Report("shape recovery", filter);
-    std::cout << "  frame " << itk::ToString(frame) << ": RMS to the rest shape " << before << " -> " << after << " mm"
-              << std::endl;
-    EXPECT_LT(after, 0.1);
+    // Absolute rest lengths: the rest shape up to a rigid motion. Size-invariant ones: up to a similarity
+    // (scale is a free mode when no sensor holds the size), compared after scaling to the rest size.
+    for (const bool sizeInvariant : { false, true })
+    {
+      if (sizeInvariant && frame != ModelType::TorsionFrame::Model)
+      {
+        continue;
+      }
+      auto filter = MakeFilter(perturbed, image);
+      filter->SetIntensitySensorWeight(0.0);
+      filter->SetContourSensorWeight(0.0);
+      filter->SetSizeInvariant(sizeInvariant);
+      filter->SetTorsionFrame(frame);
+      filter->SetMaximumNumberOfIterations(3000);
+      filter->Update();
+      std::vector<V3> result = Positions(filter->GetOutputModel());
+      double          scale = 1.0;
+      if (sizeInvariant)
+      {
+        scale = RmsRadius(Positions(rest)) / RmsRadius(result);
+        const V3 c = Centroid(result);
+        for (V3 & p : result)
+        {
+          p = { c[0] + scale * (p[0] - c[0]), c[1] + scale * (p[1] - c[1]), c[2] + scale * (p[2] - c[2]) };
+        }
+      }
+      const double before = RigidResidual(Positions(perturbed), Positions(rest));
+      const double after = RigidResidual(result, Positions(rest));
+      Report("shape recovery", filter);
+      std::cout << "  frame " << itk::ToString(frame) << (sizeInvariant ? ", size invariant" : ", absolute size")
+                << ": RMS to the rest shape " << before << " -> " << after << " mm (after scaling by " << scale << ")"
+                << std::endl;
+      EXPECT_LT(after, 0.1);
+    }
   }
 }
 
@@ -183,11 +233,11 @@ TEST(SMSMRegistrationFilter, Capture)
     placed->Update();
     const double diceBefore = DiceWithBall(placed->GetSegmentation(), centre, 1.1 * R);
     auto         absolute = MakeFilter(model, image);
+    absolute->SizeInvariantOff();
     absolute->Update();
     const double diceAbsolute = DiceWithBall(absolute->GetSegmentation(), centre, 1.1 * R);
     // The object is 10% larger than the model: size-invariant rest lengths let the model grow.
-    auto filter = MakeFilter(model, image);
-    filter->SizeInvariantOn();
+    auto filter = MakeFilter(model, image); // size invariant by default
     filter->Update();
     const double dice = DiceWithBall(filter->GetSegmentation(), centre, 1.1 * R);
     Report(anisotropic ? "capture (anisotropic rotated grid)" : "capture", filter);

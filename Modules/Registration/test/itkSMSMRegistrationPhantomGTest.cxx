@@ -77,12 +77,8 @@ Segment(const ModelType * model, const itk::SMSMPhantom & patient, const Configu
   auto registration = RegistrationType::New();
   registration->SetModel(model);
   registration->SetImage(patient.image);
-  // The settings for a patient of another size (smsm segment --size-invariant --contour-weight 30; smsm demo):
-  // size-invariant rest lengths let the model grow or shrink as a whole, and stronger contour sensors pull it
-  // onto the edges. Measured on the ventricle 10% larger than the model: Dice 0.77 with the filter's defaults
-  // (absolute size, contour weight 9), 0.906 size invariant, 0.907 size invariant with contour weight 30.
-  registration->SizeInvariantOn();
-  registration->SetContourSensorWeight(30.0);
+  // The filter's defaults: size-invariant rest lengths (the patient is another size than the sample) and
+  // contour weight 30.
   if (configure)
   {
     configure(registration);
