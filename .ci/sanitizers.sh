@@ -28,16 +28,18 @@ fi
 # regression inputs, the generation filters: region marking, thinning, Delaunay springs, surface mesh,
 # assembly) on small grids in a few seconds each even when instrumented. Left out: the registration and
 # whole-pipeline tests (minutes under ASan; the same code paths are reached by these smaller tests) and the
-# command-line tests (they start many processes). Also left out: itkSMSMSegmentationMetricsGTest, because ITK
-# 5.2's own BinaryContourImageFilter (used by SignedMaurerDistanceMapImageFilter) builds a neighbourhood
-# iterator over an image without a buffer, and UBSan reports that ITK header code ("applying non-zero offset
-# to null pointer", itkConstNeighborhoodIterator.hxx:705). It is made recoverable and suppressed for that ITK
-# file (.ci/ubsan.supp) so the test can return to the list once that is confirmed to work.
+# command-line tests (they start many processes). itkSMSMSegmentationMetricsGTest is in: ITK 5.2's own
+# BinaryContourImageFilter (used by SignedMaurerDistanceMapImageFilter) builds a neighbourhood iterator over an
+# image without a buffer, and UBSan reports that ITK header code ("applying non-zero offset to null pointer" in
+# itkConstNeighborhoodIterator.hxx:705 and itkConstShapedNeighborhoodIterator.hxx:82); pointer-overflow is made
+# recoverable below and suppressed for those two ITK files only (.ci/ubsan.supp). Any other report still halts.
 subset=(
   itkStableMassSpringModelGTest
   itkSMSMPointLocatorGTest
   itkStableMassSpringModelFileIOGTest
   itkSMSMFuzzRegressionGTest
+  itkSMSMLandmarkFileGTest
+  itkSMSMSegmentationMetricsGTest
   itkRegionMarkingFilterGTest
   itkSensorCentroidThinningFilterGTest
   itkDelaunaySpringFilterGTest
