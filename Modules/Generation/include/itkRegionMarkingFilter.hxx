@@ -362,11 +362,23 @@ RegionMarkingFilter<TInputImage, TOutputImage>::MarkHullRegion(std::uint8_t * la
   };
 
   // The hull of all object voxel centres is the hull of the first and last object voxel of each grid line
-  // (all object voxels lie in the crop). j and k below are image positions.
+  // (all object voxels lie in the crop), and of those only the vertices of each slice's 2D hull count: a point
+  // inside (or on an edge of) its slice's hull is a convex combination of that slice's other points, so it is
+  // no vertex of the 3D hull, and leaving it out gives the same hull. The 2D hulls are computed exactly, on
+  // the integer grid positions (the map to space is affine: it keeps convex combinations). j and k below
+  // are image positions.
   std::vector<std::array<double, 3>> points;
   SizeValueType                      jMin = s1 + c1, jMax = 0, kMin = s2 + c2, kMax = 0;
+  using GridPoint = std::array<std::int64_t, 2>; // (j, i) in the crop
+  std::vector<GridPoint> slicePoints;
+  std::vector<GridPoint> chain;
+  // > 0 when o -> a -> b turns counter-clockwise; exact for grid positions (|values| < 2^32).
+  const auto turn = [](const GridPoint & o, const GridPoint & a, const GridPoint & b) {
+    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
+  };
   for (SizeValueType k = 0; k < c2; ++k)
   {
+    slicePoints.clear();
     for (SizeValueType j = 0; j < c1; ++j)
     {
       const std::uint8_t * line = labels + this->CropIndex(0, j, k);
@@ -384,17 +396,51 @@ RegionMarkingFilter<TInputImage, TOutputImage>::MarkHullRegion(std::uint8_t * la
       {
         --last;
       }
-      points.push_back(
-        centre(static_cast<double>(s0 + first), static_cast<double>(s1 + j), static_cast<double>(s2 + k)));
+      slicePoints.push_back({ static_cast<std::int64_t>(j), static_cast<std::int64_t>(first) });
       if (last != first)
       {
-        points.push_back(
-          centre(static_cast<double>(s0 + last), static_cast<double>(s1 + j), static_cast<double>(s2 + k)));
+        slicePoints.push_back({ static_cast<std::int64_t>(j), static_cast<std::int64_t>(last) });
       }
       jMin = std::min(jMin, s1 + j);
       jMax = std::max(jMax, s1 + j);
       kMin = std::min(kMin, s2 + k);
       kMax = std::max(kMax, s2 + k);
+    }
+    // Andrew's monotone chain on the points, already sorted by (j, i) and distinct; strict turns only, so
+    // points on a hull edge are dropped.
+    chain.clear();
+    if (slicePoints.size() <= 2)
+    {
+      chain = slicePoints;
+    }
+    else
+    {
+      chain.resize(2 * slicePoints.size());
+      std::size_t h = 0;
+      for (std::size_t q = 0; q < slicePoints.size(); ++q)
+      {
+        while (h >= 2 && turn(chain[h - 2], chain[h - 1], slicePoints[q]) <= 0)
+        {
+          --h;
+        }
+        chain[h++] = slicePoints[q];
+      }
+      const std::size_t lowerSize = h + 1;
+      for (std::size_t q = slicePoints.size() - 1; q-- > 0;)
+      {
+        while (h >= lowerSize && turn(chain[h - 2], chain[h - 1], slicePoints[q]) <= 0)
+        {
+          --h;
+        }
+        chain[h++] = slicePoints[q];
+      }
+      chain.resize(h - 1); // the last point repeats the first
+    }
+    for (const GridPoint & g : chain)
+    {
+      points.push_back(centre(static_cast<double>(s0 + static_cast<SizeValueType>(g[1])),
+                              static_cast<double>(s1 + static_cast<SizeValueType>(g[0])),
+                              static_cast<double>(s2 + k)));
     }
   }
   this->ProgressOrAbort(0.5);

@@ -218,6 +218,22 @@ public:
     }
     return static_cast<std::size_t>(c[0] + m_Size[0] * (c[1] + m_Size[1] * c[2]));
   }
+  /** Which half of its cell (as clamped by LinearCell) a point is in along each axis, as a number 0..7. */
+  unsigned int
+  Octant(const PointType & p) const
+  {
+    unsigned int octant = 0;
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      const double t = (p[d] - m_Lower[d]) / m_CellSize;
+      const double c = std::floor(t);
+      if (c >= 0.0 && c < static_cast<double>(m_Size[d]) && t - c >= 0.5)
+      {
+        octant |= 1u << d;
+      }
+    }
+    return octant;
+  }
   /** Calls visit(linear cell) for the (up to) 27 cells around a cell, in a fixed order. */
   template <typename TVisit>
   void
@@ -963,38 +979,81 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::GenerateData()
   // radius; every sensor moves to the centroid of its seeds.
   SMSMPointLocator mergeLocator;
   const double     radius2 = radius * radius;
-  // A dense grid of cells (at least a radius wide) over the seeds; the seeds are sorted into it once.
+  // A dense grid of cells (at least a radius wide) over the seeds; the seeds are sorted into it once, and
+  // within a cell into its eight octants: a group of seeds (one octant of one cell) with the bounding box of
+  // its seeds. The seeds' coordinates are copied side by side in group order.
   const SensorCentroidThinningDetail::CellGrid cells(seeds, radius);
+  struct SeedGroup
+  {
+    std::size_t begin;
+    std::size_t end;
+    double      lower[3];
+    double      upper[3];
+  };
   struct SeedCell
   {
     std::size_t cell;
-    std::size_t begin;
-    std::size_t end;
+    std::size_t firstGroup;
+    std::size_t endGroup;
   };
   std::vector<std::uint32_t> seedsByCell(numberOfSeeds);
+  std::vector<double>        seedCoordinates(3 * numberOfSeeds);
+  std::vector<SeedGroup>     seedGroups;
   std::vector<SeedCell>      seedCells;
   {
     std::vector<std::pair<std::size_t, std::uint32_t>> keyed(numberOfSeeds);
     for (std::size_t q = 0; q < numberOfSeeds; ++q)
     {
-      keyed[q] = { cells.LinearCell(seeds[q]), static_cast<std::uint32_t>(q) };
+      keyed[q] = { 8 * cells.LinearCell(seeds[q]) + cells.Octant(seeds[q]), static_cast<std::uint32_t>(q) };
     }
     std::sort(keyed.begin(), keyed.end());
     for (std::size_t q = 0; q < numberOfSeeds; ++q)
     {
-      seedsByCell[q] = keyed[q].second;
+      const std::uint32_t s = keyed[q].second;
+      seedsByCell[q] = s;
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        seedCoordinates[3 * q + d] = seeds[s][d];
+      }
       if (q == 0 || keyed[q].first != keyed[q - 1].first)
       {
-        seedCells.push_back(SeedCell{ keyed[q].first, q, q });
+        if (q == 0 || keyed[q].first / 8 != keyed[q - 1].first / 8)
+        {
+          seedCells.push_back(SeedCell{ keyed[q].first / 8, seedGroups.size(), seedGroups.size() });
+        }
+        SeedGroup group{ q, q, { seeds[s][0], seeds[s][1], seeds[s][2] }, { seeds[s][0], seeds[s][1], seeds[s][2] } };
+        seedGroups.push_back(group);
+        seedCells.back().endGroup = seedGroups.size();
       }
-      seedCells.back().end = q + 1;
+      SeedGroup & group = seedGroups.back();
+      group.end = q + 1;
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        group.lower[d] = std::min(group.lower[d], seeds[s][d]);
+        group.upper[d] = std::max(group.upper[d], seeds[s][d]);
+      }
     }
   }
+  // Small inputs run on one thread: waking the pool costs more than the work (same result either way).
+  const bool                 parallelAssignment = numberOfSeeds >= 20000;
   std::vector<std::uint32_t> sensorCellStart(cells.GetNumberOfCells() + 1, 0);
   std::vector<std::size_t>   sensorCell;
   std::vector<std::uint32_t> sensorsByCell;
   std::vector<std::uint32_t> owner(numberOfSeeds);
   constexpr std::uint32_t    none = std::numeric_limits<std::uint32_t>::max();
+  // Between iterations most seeds keep their sensor. Per seed (in group order) the last full evaluation left
+  // its sensor and a lower bound of the distance to every other sensor then (the second nearest candidate,
+  // at most the radius: a sensor outside the 27 cells is at least a cell, >= radius, away), and the total
+  // sensor movement so far at that time. No sensor came closer since than that bound minus the movement
+  // since (triangle inequality); when the seed's own sensor is still nearer than that, and within the
+  // radius, by a margin far above rounding, the full evaluation would give the same sensor (the unique
+  // nearest), so it is skipped. Adding or merging sensors renumbers them: every seed is evaluated again.
+  std::vector<std::uint32_t> lastOwner(numberOfSeeds, none);
+  std::vector<double>        otherBound(numberOfSeeds, 0.0);
+  std::vector<double>        movementAtBound(numberOfSeeds, 0.0);
+  double                     totalMovement = 0.0;
+  bool                       numberingKept = false;
+  const double               margin = 1e-7 * radius;
   for (unsigned int iteration = 0; iteration < m_MaximumNumberOfIterations; ++iteration)
   {
     SMSMThrowIfAborted(this);
@@ -1016,59 +1075,177 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::GenerateData()
         sensorsByCell[fill[sensorCell[i]]++] = static_cast<std::uint32_t>(i);
       }
     }
-    // Every seed to its nearest sensor within the radius (ties to the lowest index), one cell of seeds at a
-    // time against the sensors of the 27 cells around it.
-    threader->ParallelizeArray(
-      0,
-      seedCells.size(),
-      [&](SizeValueType k) {
-        const auto &               cell = seedCells[k];
-        std::vector<std::uint32_t> candidates;
-        cells.ForEachNeighbourCell(cell.cell, [&](std::size_t c) {
-          for (std::uint32_t m = sensorCellStart[c]; m < sensorCellStart[c + 1]; ++m)
-          {
-            candidates.push_back(sensorsByCell[m]);
-          }
-        });
-        // The candidates' coordinates side by side (the squared distance is summed as
-        // Point::SquaredEuclideanDistanceTo does, so the result is the same).
-        std::vector<double> coordinates(3 * candidates.size());
-        for (std::size_t c = 0; c < candidates.size(); ++c)
+    // Every seed to its nearest sensor within the radius (ties to the lowest index): the result is the
+    // smallest (squared distance, index) pair, whatever order the candidates are met in. One cell of seeds at
+    // a time against the sensors of the 27 cells around it, culled per seed group: U = min(radius^2, the
+    // smallest squared distance from a candidate to the farthest corner of the group's box) bounds the
+    // nearest sensor's squared distance of every seed of the group, and a candidate whose squared distance
+    // to the box exceeds U is neither the nearest nor tied with it. The bounds are summed in the order and
+    // with the differences of the seed distances below (rounding is monotone, so they bound them exactly
+    // too); a relative margin is kept on top.
+    const auto assignCell = [&](std::size_t                  k,
+                                std::vector<std::uint32_t> & candidates,
+                                std::vector<double> &        coordinates,
+                                std::vector<std::uint32_t> & kept,
+                                std::vector<double> &        keptCoordinates,
+                                std::vector<std::size_t> &   pending) {
+      const SeedCell & cell = seedCells[k];
+      bool             gathered = false;
+      for (std::size_t g = cell.firstGroup; g < cell.endGroup; ++g)
+      {
+        const SeedGroup & group = seedGroups[g];
+        pending.clear();
+        for (std::size_t q = group.begin; q < group.end; ++q)
         {
-          for (unsigned int d = 0; d < 3; ++d)
+          const std::uint32_t o = lastOwner[q];
+          if (numberingKept && o != none)
           {
-            coordinates[3 * c + d] = positions[candidates[c]][d];
+            const double e0 = positions[o][0] - seedCoordinates[3 * q];
+            const double e1 = positions[o][1] - seedCoordinates[3 * q + 1];
+            const double e2 = positions[o][2] - seedCoordinates[3 * q + 2];
+            const double d = std::sqrt(e0 * e0 + e1 * e1 + e2 * e2) + margin;
+            if (d < radius && d < otherBound[q] - (totalMovement - movementAtBound[q]))
+            {
+              owner[seedsByCell[q]] = o;
+              continue;
+            }
           }
+          pending.push_back(q);
         }
-        for (std::size_t q = cell.begin; q < cell.end; ++q)
+        if (pending.empty())
         {
-          const std::uint32_t s = seedsByCell[q];
-          const PointType &   p = seeds[s];
-          const double        p0 = p[0];
-          const double        p1 = p[1];
-          const double        p2 = p[2];
-          std::uint32_t       best = none;
-          double              bestD2 = radius2;
+          continue;
+        }
+        if (!gathered)
+        {
+          gathered = true;
+          candidates.clear();
+          cells.ForEachNeighbourCell(cell.cell, [&](std::size_t c) {
+            for (std::uint32_t m = sensorCellStart[c]; m < sensorCellStart[c + 1]; ++m)
+            {
+              candidates.push_back(sensorsByCell[m]);
+            }
+          });
+          coordinates.resize(3 * candidates.size());
           for (std::size_t c = 0; c < candidates.size(); ++c)
           {
-            const double e0 = coordinates[3 * c] - p0;
-            const double e1 = coordinates[3 * c + 1] - p1;
-            const double e2 = coordinates[3 * c + 2] - p2;
+            for (unsigned int d = 0; d < 3; ++d)
+            {
+              coordinates[3 * c + d] = positions[candidates[c]][d];
+            }
+          }
+        }
+        // A few seeds are compared with every candidate; more share the culling of the candidates first.
+        const bool cull = pending.size() > 2;
+        double     bound = cull ? radius2 : std::numeric_limits<double>::infinity();
+        for (std::size_t c = 0; cull && c < candidates.size(); ++c)
+        {
+          double far2 = 0.0;
+          for (unsigned int d = 0; d < 3; ++d)
+          {
+            const double x = coordinates[3 * c + d];
+            const double far = std::max(std::abs(x - group.lower[d]), std::abs(x - group.upper[d]));
+            far2 += far * far;
+          }
+          bound = std::min(bound, far2);
+        }
+        bound += 1e-9 * bound;
+        kept.clear();
+        keptCoordinates.clear();
+        double culledNear2 = radius2;
+        for (std::size_t c = 0; c < candidates.size(); ++c)
+        {
+          if (!cull)
+          {
+            kept.push_back(candidates[c]);
+            keptCoordinates.insert(keptCoordinates.end(), &coordinates[3 * c], &coordinates[3 * c] + 3);
+            continue;
+          }
+          double near2 = 0.0;
+          for (unsigned int d = 0; d < 3; ++d)
+          {
+            const double x = coordinates[3 * c + d];
+            const double gap = std::max({ 0.0, group.lower[d] - x, x - group.upper[d] });
+            near2 += gap * gap;
+          }
+          if (near2 <= bound)
+          {
+            kept.push_back(candidates[c]);
+            keptCoordinates.insert(keptCoordinates.end(), &coordinates[3 * c], &coordinates[3 * c] + 3);
+          }
+          else
+          {
+            culledNear2 = std::min(culledNear2, near2);
+          }
+        }
+        const std::size_t numberKept = kept.size();
+        for (const std::size_t q : pending)
+        {
+          const double p0 = seedCoordinates[3 * q];
+          const double p1 = seedCoordinates[3 * q + 1];
+          const double p2 = seedCoordinates[3 * q + 2];
+          // The smallest (squared distance, index) pair of the kept candidates and the second smallest
+          // squared distance; the nearest is the seed's sensor when within the radius.
+          std::uint32_t best = none;
+          double        bestD2 = std::numeric_limits<double>::infinity();
+          double        secondD2 = std::numeric_limits<double>::infinity();
+          for (std::size_t c = 0; c < numberKept; ++c)
+          {
+            // Summed as Point::SquaredEuclideanDistanceTo does.
+            const double e0 = keptCoordinates[3 * c] - p0;
+            const double e1 = keptCoordinates[3 * c + 1] - p1;
+            const double e2 = keptCoordinates[3 * c + 2] - p2;
             double       d2 = 0.0;
             d2 += e0 * e0;
             d2 += e1 * e1;
             d2 += e2 * e2;
-            const std::uint32_t j = candidates[c];
+            const std::uint32_t j = kept[c];
             if (d2 < bestD2 || (d2 == bestD2 && j < best))
             {
+              secondD2 = bestD2;
               best = j;
               bestD2 = d2;
             }
+            else
+            {
+              secondD2 = std::min(secondD2, d2);
+            }
           }
-          owner[s] = best;
+          if (!(bestD2 <= radius2))
+          {
+            best = none;
+          }
+          owner[seedsByCell[q]] = best;
+          lastOwner[q] = best;
+          otherBound[q] = std::sqrt(std::min({ secondD2, culledNear2, radius2 }));
+          movementAtBound[q] = totalMovement;
         }
-      },
-      nullptr);
+      }
+    };
+    if (parallelAssignment)
+    {
+      threader->ParallelizeArray(
+        0,
+        seedCells.size(),
+        [&](SizeValueType k) {
+          std::vector<std::uint32_t> candidates, kept;
+          std::vector<double>        coordinates, keptCoordinates;
+          std::vector<std::size_t>   pending;
+          assignCell(k, candidates, coordinates, kept, keptCoordinates, pending);
+        },
+        nullptr);
+    }
+    else
+    {
+      std::vector<std::uint32_t> candidates, kept;
+      std::vector<double>        coordinates, keptCoordinates;
+      std::vector<std::size_t>   pending;
+      for (std::size_t k = 0; k < seedCells.size(); ++k)
+      {
+        assignCell(k, candidates, coordinates, kept, keptCoordinates, pending);
+      }
+    }
+    numberingKept = true;
     m_NumberOfIterations = iteration + 1;
     SMSMUpdateProgressOrAbort(this, 0.1 + 0.8 * static_cast<double>(iteration + 1) / m_MaximumNumberOfIterations);
 
@@ -1084,6 +1261,7 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::GenerateData()
     {
       // Existing sensors are more than a radius away from every uncovered seed.
       addUncovered(covered);
+      numberingKept = false;
       continue;
     }
 
@@ -1100,30 +1278,37 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::GenerateData()
     }
     std::vector<PointType> next(positions);
     std::vector<double>    moved(n, 0.0);
-    threader->ParallelizeArray(
-      0,
-      n,
-      [&](SizeValueType i) {
-        if (!(counts[i] > 0.0))
-        {
-          return;
-        }
-        PointType centroid;
-        for (unsigned int d = 0; d < 3; ++d)
-        {
-          centroid[d] = sums[3 * i + d] / counts[i];
-        }
-        if (!this->IsInRegion(centroid))
-        {
-          // The centroid of a cell of a thin curved wall may lie off the wall: back to the nearest region
-          // voxel (the cell's seeds are in the region, within the radius of the centroid).
-          PointType projected;
-          centroid = this->NearestRegionVoxel(centroid, 2.0 * radius, projected) ? projected : positions[i];
-        }
-        next[i] = centroid;
-        moved[i] = centroid.EuclideanDistanceTo(positions[i]);
-      },
-      nullptr);
+    const auto             moveSensor = [&](SizeValueType i) {
+      if (!(counts[i] > 0.0))
+      {
+        return;
+      }
+      PointType centroid;
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        centroid[d] = sums[3 * i + d] / counts[i];
+      }
+      if (!this->IsInRegion(centroid))
+      {
+        // The centroid of a cell of a thin curved wall may lie off the wall: back to the nearest region
+        // voxel (the cell's seeds are in the region, within the radius of the centroid).
+        PointType projected;
+        centroid = this->NearestRegionVoxel(centroid, 2.0 * radius, projected) ? projected : positions[i];
+      }
+      next[i] = centroid;
+      moved[i] = centroid.EuclideanDistanceTo(positions[i]);
+    };
+    if (n >= 1000)
+    {
+      threader->ParallelizeArray(0, n, moveSensor, nullptr);
+    }
+    else
+    {
+      for (SizeValueType i = 0; i < n; ++i)
+      {
+        moveSensor(i);
+      }
+    }
     const double maximumMove = n > 0 ? *std::max_element(moved.begin(), moved.end()) : 0.0;
 
     // Merge sensors closer than the merge distance, in index order, to their mean.
@@ -1157,6 +1342,8 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::GenerateData()
       }
       positions.push_back(p);
     }
+    totalMovement += maximumMove;
+    numberingKept = numberingKept && merges == 0;
     if (merges == 0 && maximumMove <= m_EffectiveTolerance)
     {
       m_Converged = true;
