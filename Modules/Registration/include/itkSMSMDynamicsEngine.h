@@ -219,6 +219,7 @@ private:
 
   // Sensor sampling patterns.
   std::vector<SMSMVector3> m_IntensityOffsets;
+  std::vector<SMSMVector3> m_IntensityIndexOffsets; // the same offsets in the feature block's index space
   std::vector<double>      m_ContourSteps;
 
   // Per-mass results of a step.

@@ -10,6 +10,7 @@
 #include "itkMultiThreaderBase.h"
 #include "itkSMSMRigidFit.h"
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <vector>
@@ -61,6 +62,71 @@ public:
   bool
   SampleGradient(const SMSMVector3 & p, SMSMVector3 & gradient) const;
 
+  /** Fast path for sensors that sample many points around one position: the continuous index of a
+   * physical point, the index offset of a physical offset (both in the block's index space), and
+   * sampling at a continuous index. SampleIntensity(p) equals SampleIntensityAtIndex(ToContinuousIndex(p))
+   * up to rounding. */
+  SMSMVector3
+  ToContinuousIndex(const SMSMVector3 & p) const
+  {
+    const double d[3] = { p[0] - m_Origin[0], p[1] - m_Origin[1], p[2] - m_Origin[2] };
+    return this->OffsetToIndex(SMSMVector3{ d[0], d[1], d[2] });
+  }
+  SMSMVector3
+  OffsetToIndex(const SMSMVector3 & d) const
+  {
+    const SMSMMatrix3 & M = m_PhysicalToIndex;
+    return { M[0] * d[0] + M[1] * d[1] + M[2] * d[2],
+             M[3] * d[0] + M[4] * d[1] + M[5] * d[2],
+             M[6] * d[0] + M[7] * d[1] + M[8] * d[2] };
+  }
+  bool
+  SampleIntensityAtIndex(const SMSMVector3 & q, double & value) const
+  {
+    std::size_t v;
+    double      f[3];
+    if (!this->Locate(q, v, f))
+    {
+      return false;
+    }
+    const float * I = m_Intensity.data() + v;
+    const double  c00 = I[0] + f[0] * (I[m_Stride[0]] - I[0]);
+    const double  c10 = I[m_Stride[1]] + f[0] * (I[m_Stride[1] + m_Stride[0]] - I[m_Stride[1]]);
+    const double  c01 = I[m_Stride[2]] + f[0] * (I[m_Stride[2] + m_Stride[0]] - I[m_Stride[2]]);
+    const double  c11 =
+      I[m_Stride[2] + m_Stride[1]] + f[0] * (I[m_Stride[2] + m_Stride[1] + m_Stride[0]] - I[m_Stride[2] + m_Stride[1]]);
+    const double c0 = c00 + f[1] * (c10 - c00);
+    const double c1 = c01 + f[1] * (c11 - c01);
+    value = c0 + f[2] * (c1 - c0);
+    return true;
+  }
+  bool
+  SampleGradientAtIndex(const SMSMVector3 & q, SMSMVector3 & gradient) const
+  {
+    std::size_t v;
+    double      f[3];
+    if (!this->Locate(q, v, f))
+    {
+      return false;
+    }
+    const float *     G = m_Gradient.data() + 3 * v;
+    const std::size_t sx = 3 * m_Stride[0];
+    const std::size_t sy = 3 * m_Stride[1];
+    const std::size_t sz = 3 * m_Stride[2];
+    for (unsigned int r = 0; r < 3; ++r)
+    {
+      const float * g = G + r;
+      const double  c00 = g[0] + f[0] * (g[sx] - g[0]);
+      const double  c10 = g[sy] + f[0] * (g[sy + sx] - g[sy]);
+      const double  c01 = g[sz] + f[0] * (g[sz + sx] - g[sz]);
+      const double  c11 = g[sz + sy] + f[0] * (g[sz + sy + sx] - g[sz + sy]);
+      const double  c0 = c00 + f[1] * (c10 - c00);
+      const double  c1 = c01 + f[1] * (c11 - c01);
+      gradient[r] = c0 + f[2] * (c1 - c0);
+    }
+    return true;
+  }
+
   /** The 99th percentile of the gradient magnitude over the block (0 for an empty or constant block). */
   double
   GetGradientMagnitudePercentile99() const
@@ -80,8 +146,33 @@ public:
   }
 
 private:
+  /** The first voxel of the interpolation cell and the fractions; false outside the block (beyond half a
+   * voxel from its outer voxel centres). */
   bool
-  ToIndex(const SMSMVector3 & p, std::size_t base[3], double frac[3]) const;
+  Locate(const SMSMVector3 & q, std::size_t & first, double frac[3]) const
+  {
+    if (m_NumberOfVoxels == 0)
+    {
+      return false;
+    }
+    std::size_t b[3];
+    for (unsigned int a = 0; a < 3; ++a)
+    {
+      if (!(q[a] >= -0.5 && q[a] <= m_Upper[a]))
+      {
+        return false;
+      }
+      const double c = std::clamp(q[a], 0.0, m_Last[a]);
+      b[a] = static_cast<std::size_t>(c);
+      if (b[a] + 1 >= m_Size[a])
+      {
+        b[a] = m_Size[a] >= 2 ? m_Size[a] - 2 : 0;
+      }
+      frac[a] = m_Size[a] >= 2 ? c - static_cast<double>(b[a]) : 0.0;
+    }
+    first = b[0] + b[1] * m_Size[0] + b[2] * m_Size[0] * m_Size[1];
+    return true;
+  }
 
   std::array<std::size_t, 3> m_Size{ { 0, 0, 0 } };
   std::size_t                m_NumberOfVoxels{ 0 };
@@ -91,6 +182,11 @@ private:
   std::vector<float>         m_Intensity;
   std::vector<float>         m_Gradient; // 3 per voxel, physical
   double                     m_GradientP99{ 0.0 };
+  /** Per axis: size - 0.5 (the sampling bound), size - 1 (the last voxel), and the neighbour stride in
+   * the interpolation cell (0 along an axis of one voxel). */
+  std::array<double, 3>      m_Upper{ { 0, 0, 0 } };
+  std::array<double, 3>      m_Last{ { 0, 0, 0 } };
+  std::array<std::size_t, 3> m_Stride{ { 0, 0, 0 } };
 };
 
 } // end namespace itk

@@ -62,8 +62,10 @@ namespace itk
  * - contour (gradient) sensors 30 instead of 9: with 9 the springs hold the surface 0.5-1 mm short of the
  *   edges;
  * - time step 0.05 instead of 0.02 and convergence 0.005 mm instead of 0.01 mm during 5 consecutive
- *   steps (with 0.02 / 0.01 the adaptation stops while still creeping); damping 6; at most 1000
- *   iterations; step cap half the smallest voxel spacing;
+ *   steps (with 0.02 / 0.01 the adaptation stops while still creeping); damping 4 (implicit; iterations
+ *   to convergence on the phantoms: 6 -> 416 / 362 / 200, 4 -> 322 / 314 / 154, 2 -> 184 / 806 / 126 for
+ *   the demo ventricle, the test ventricle and the cartilage: lighter damping lets occasional jumps of a
+ *   contour sensor's edge ring longer); at most 1000 iterations; step cap half the smallest voxel spacing;
  * - gradient sigma one voxel (the geometric mean of the spacings) instead of a fixed value in mm;
  * - intensity sensor radius 2 mm; contour search distance 6 mm with a mild preference for near edges
  *   (penalty 0.25); alignment exponent 8 and an automatic contour threshold of 20% of the 99th percentile
@@ -323,7 +325,7 @@ private:
   double           m_TorsionWeight{ 25.0 };
   double           m_IntensitySensorWeight{ 6.0 };
   double           m_ContourSensorWeight{ 30.0 };
-  double           m_Damping{ 6.0 };
+  double           m_Damping{ 4.0 };
   double           m_TimeStep{ 0.05 };
   TorsionFrameType m_TorsionFrame{ TorsionFrameType::Model };
   bool             m_TorsionFrameSet{ false };

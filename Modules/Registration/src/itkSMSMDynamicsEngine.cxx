@@ -395,6 +395,14 @@ SMSMDynamicsEngine::Initialize(const ModelType &                model,
       }
     }
   }
+  m_IntensityIndexOffsets.clear();
+  if (m_Features != nullptr)
+  {
+    for (const V3 & o : m_IntensityOffsets)
+    {
+      m_IntensityIndexOffsets.push_back(m_Features->OffsetToIndex(o));
+    }
+  }
   m_ContourSteps.clear();
   const double L = std::max(0.0, m_Parameters.contourSearchDistance);
   const double ds = m_Parameters.contourSampleStep > 0.0 ? m_Parameters.contourSampleStep : std::max(L, 1.0);
@@ -673,15 +681,22 @@ SMSMDynamicsEngine::ComputeMass(std::size_t i)
       double       sumPhi = 0.0;
       V3           acc{ 0, 0, 0 };
       const double inv2s2 = 0.5 / (m_Tolerance[i] * m_Tolerance[i]);
-      for (const V3 & o : m_IntensityOffsets)
+      // Sampled in the feature block's index space: the offsets were mapped there once.
+      const V3 q0 = m_Features->ToContinuousIndex(x);
+      for (std::size_t k = 0; k < m_IntensityOffsets.size(); ++k)
       {
-        double value;
-        if (m_Features->SampleIntensity(V3{ x[0] + o[0], x[1] + o[1], x[2] + o[2] }, value))
+        const V3 & oq = m_IntensityIndexOffsets[k];
+        double     value;
+        if (m_Features->SampleIntensityAtIndex(V3{ q0[0] + oq[0], q0[1] + oq[1], q0[2] + oq[2] }, value))
         {
           const double d = value - m_Target[i];
-          const double phi = std::exp(-d * d * inv2s2);
-          sumPhi += phi;
-          AddScaled(acc, o, phi);
+          const double e = d * d * inv2s2;
+          if (e < 40.0) // beyond, phi < 5e-18: nothing to add
+          {
+            const double phi = std::exp(-e);
+            sumPhi += phi;
+            AddScaled(acc, m_IntensityOffsets[k], phi);
+          }
         }
       }
       if (sumPhi > 1e-3)
@@ -704,12 +719,14 @@ SMSMDynamicsEngine::ComputeMass(std::size_t i)
         double            best = P.contourThreshold;
         std::size_t       bestK = K;
         double            scores[801];
+        const V3          q0 = m_Features->ToContinuousIndex(x);
+        const V3          dq = m_Features->OffsetToIndex(n);
         for (std::size_t k = 0; k < K; ++k)
         {
           const double sk = m_ContourSteps[k];
           V3           g;
           scores[k] = -1.0;
-          if (!m_Features->SampleGradient(V3{ x[0] + sk * n[0], x[1] + sk * n[1], x[2] + sk * n[2] }, g))
+          if (!m_Features->SampleGradientAtIndex(V3{ q0[0] + sk * dq[0], q0[1] + sk * dq[1], q0[2] + sk * dq[2] }, g))
           {
             continue;
           }

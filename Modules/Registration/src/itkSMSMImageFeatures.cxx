@@ -110,6 +110,12 @@ SMSMImageFeatures::Compute(std::vector<float>                 block,
   m_Intensity = std::move(block);
   m_Gradient.assign(3 * n, 0.0f);
   m_GradientP99 = 0.0;
+  for (unsigned int a = 0; a < 3; ++a)
+  {
+    m_Upper[a] = static_cast<double>(size[a]) - 0.5;
+    m_Last[a] = size[a] > 0 ? static_cast<double>(size[a] - 1) : 0.0;
+  }
+  m_Stride = { size[0] > 1 ? std::size_t{ 1 } : 0, size[1] > 1 ? size[0] : 0, size[2] > 1 ? size[0] * size[1] : 0 };
   if (n == 0)
   {
     return;
@@ -162,86 +168,15 @@ SMSMImageFeatures::Compute(std::vector<float>                 block,
 }
 
 bool
-SMSMImageFeatures::ToIndex(const SMSMVector3 & p, std::size_t base[3], double frac[3]) const
-{
-  if (m_NumberOfVoxels == 0)
-  {
-    return false;
-  }
-  const double d[3] = { p[0] - m_Origin[0], p[1] - m_Origin[1], p[2] - m_Origin[2] };
-  for (unsigned int a = 0; a < 3; ++a)
-  {
-    const double q =
-      m_PhysicalToIndex[3 * a] * d[0] + m_PhysicalToIndex[3 * a + 1] * d[1] + m_PhysicalToIndex[3 * a + 2] * d[2];
-    const double upper = static_cast<double>(m_Size[a]) - 0.5;
-    if (!(q >= -0.5 && q <= upper))
-    {
-      return false;
-    }
-    const double clamped = std::clamp(q, 0.0, static_cast<double>(m_Size[a] - 1));
-    std::size_t  b = static_cast<std::size_t>(std::floor(clamped));
-    if (b + 1 >= m_Size[a])
-    {
-      b = m_Size[a] >= 2 ? m_Size[a] - 2 : 0;
-    }
-    base[a] = b;
-    frac[a] = m_Size[a] >= 2 ? clamped - static_cast<double>(b) : 0.0;
-  }
-  return true;
-}
-
-bool
 SMSMImageFeatures::SampleIntensity(const SMSMVector3 & p, double & value) const
 {
-  std::size_t b[3];
-  double      f[3];
-  if (!this->ToIndex(p, b, f))
-  {
-    return false;
-  }
-  const std::size_t s1 = m_Size[0];
-  const std::size_t s2 = m_Size[0] * m_Size[1];
-  const std::size_t o[3] = { m_Size[0] > 1 ? 1u : 0u, m_Size[1] > 1 ? s1 : 0u, m_Size[2] > 1 ? s2 : 0u };
-  const std::size_t v = b[0] + b[1] * s1 + b[2] * s2;
-  double            acc = 0.0;
-  for (unsigned int corner = 0; corner < 8; ++corner)
-  {
-    const unsigned int cx = corner & 1u;
-    const unsigned int cy = (corner >> 1) & 1u;
-    const unsigned int cz = (corner >> 2) & 1u;
-    const double       w = (cx ? f[0] : 1.0 - f[0]) * (cy ? f[1] : 1.0 - f[1]) * (cz ? f[2] : 1.0 - f[2]);
-    acc += w * m_Intensity[v + cx * o[0] + cy * o[1] + cz * o[2]];
-  }
-  value = acc;
-  return true;
+  return this->SampleIntensityAtIndex(this->ToContinuousIndex(p), value);
 }
 
 bool
 SMSMImageFeatures::SampleGradient(const SMSMVector3 & p, SMSMVector3 & gradient) const
 {
-  std::size_t b[3];
-  double      f[3];
-  if (!this->ToIndex(p, b, f))
-  {
-    return false;
-  }
-  const std::size_t s1 = m_Size[0];
-  const std::size_t s2 = m_Size[0] * m_Size[1];
-  const std::size_t o[3] = { m_Size[0] > 1 ? 1u : 0u, m_Size[1] > 1 ? s1 : 0u, m_Size[2] > 1 ? s2 : 0u };
-  const std::size_t v = b[0] + b[1] * s1 + b[2] * s2;
-  gradient = { 0, 0, 0 };
-  for (unsigned int corner = 0; corner < 8; ++corner)
-  {
-    const unsigned int cx = corner & 1u;
-    const unsigned int cy = (corner >> 1) & 1u;
-    const unsigned int cz = (corner >> 2) & 1u;
-    const double       w = (cx ? f[0] : 1.0 - f[0]) * (cy ? f[1] : 1.0 - f[1]) * (cz ? f[2] : 1.0 - f[2]);
-    const std::size_t  q = 3 * (v + cx * o[0] + cy * o[1] + cz * o[2]);
-    gradient[0] += w * m_Gradient[q];
-    gradient[1] += w * m_Gradient[q + 1];
-    gradient[2] += w * m_Gradient[q + 2];
-  }
-  return true;
+  return this->SampleGradientAtIndex(this->ToContinuousIndex(p), gradient);
 }
 
 } // end namespace itk
