@@ -252,7 +252,7 @@ SMSM_REGISTER_COMMAND(40, [](CLI::App & app, const smsm::GlobalOptions & global)
     ->check(CLI::NonNegativeNumber);
   sub->add_option("--contour-weight", options->contourWeight, "Contour sensor weight (default 30)")
     ->check(CLI::NonNegativeNumber);
-  sub->add_option("--damping", options->damping, "Damping (default 6)")->check(CLI::NonNegativeNumber);
+  sub->add_option("--damping", options->damping, "Damping (default 4)")->check(CLI::NonNegativeNumber);
   sub->add_option("--time-step", options->timeStep, "Time step (default 0.05)")->check(CLI::PositiveNumber);
   auto * sizeInvariant = sub->add_flag(
     "--size-invariant", options->sizeInvariant, "Rest lengths relative to the current model size (the default)");
