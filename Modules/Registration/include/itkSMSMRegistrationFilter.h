@@ -80,7 +80,9 @@ namespace itk
  * An IterationEvent after every step (GetCurrentIteration(), GetLastMaximumDisplacement() and the
  * energies per force kind are then current), ProgressEvents, and at the end GetNumberOfIterationsRun(),
  * GetConverged() and GetElapsedSeconds(). Warnings (iteration cap hit, step cap limiting many masses,
- * model outside the image, no sensor response) go to itkWarningMacro and GetWarnings().
+ * model outside the image, no sensor response) go to itkWarningMacro and GetWarnings(). An observer may
+ * call AbortGenerateDataOn() at any IterationEvent or ProgressEvent: the adaptation stops after that step,
+ * both outputs are released and Update() throws itk::ProcessAborted.
  *
  * Results are bit-identical for any number of threads.
  *

@@ -11,6 +11,7 @@
 
 #include "itkImageRegionConstIterator.h"
 #include "itkImageRegionIterator.h"
+#include "itkSMSMAbort.h"
 #include "itkSMSMModelPlacement.h"
 #include "itkSMSMVoxelizeSurface.h"
 
@@ -384,7 +385,7 @@ SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
                  "relaxes to its rest shape. Check the initial transform or the landmarks.");
     }
   }
-  this->UpdateProgress(0.1f);
+  SMSMUpdateProgressOrAbort(this, 0.1);
 
   SMSMDynamicsEngine::Parameters parameters;
   parameters.springWeight = m_SpringWeight;
@@ -436,14 +437,13 @@ SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
       m_Converged = true;
       break;
     }
-    if (this->GetAbortGenerateData())
-    {
-      break;
-    }
+    // An observer of the IterationEvent or the ProgressEvent may abort: the outputs are released and
+    // itk::ProcessAborted is thrown.
+    SMSMThrowIfAborted(this);
   }
   if (adapt)
   {
-    if (!m_Converged && !this->GetAbortGenerateData())
+    if (!m_Converged)
     {
       std::ostringstream msg;
       msg << "The adaptation did not converge within " << m_MaximumNumberOfIterations

@@ -511,3 +511,39 @@ TEST(SMSMRegistrationFilter, Performance128)
   std::cout << "  Dice " << DiceWithBall(filter->GetSegmentation(), { 1.5, 0.5, -1.0 }, 1.05 * R) << std::endl;
   EXPECT_TRUE(filter->GetConverged());
 }
+
+TEST(SMSMRegistrationFilter, AbortStopsAtTheRequestedIteration)
+{
+  const auto model = MakeBallModel(R);
+  const auto image = MakeGrid(32, 1.5, 1.5, 1.5, { 0, 0, 0 });
+  FillBall(image, { 1, 0, 0 }, 1.1 * R, 100.0, 0.0, 0.8, 5.0);
+  auto         filter = MakeFilter(model, image);
+  FilterType * raw = filter;
+  unsigned int events = 0;
+  filter->AddObserver(itk::IterationEvent(), [raw, &events](const itk::EventObject &) {
+    ++events;
+    if (raw->GetCurrentIteration() == 7)
+    {
+      raw->AbortGenerateDataOn();
+    }
+  });
+  EXPECT_THROW(filter->Update(), itk::ProcessAborted);
+  std::cout << "aborted after iteration " << filter->GetNumberOfIterationsRun() << " (" << events
+            << " iteration events), segmentation buffer "
+            << (filter->GetSegmentation()->GetBufferPointer() == nullptr ? "released" : "kept") << std::endl;
+  EXPECT_EQ(filter->GetNumberOfIterationsRun(), 7u);
+  EXPECT_EQ(events, 7u);
+  EXPECT_EQ(filter->GetSegmentation()->GetBufferPointer(), nullptr);
+  EXPECT_EQ(filter->GetOutputModel()->GetNumberOfMasses(), 0u);
+
+  // Abort cleared: the same filter runs to the end and gives the result of a fresh filter.
+  filter->RemoveAllObservers();
+  filter->AbortGenerateDataOff();
+  filter->Modified();
+  filter->Update();
+  auto fresh = MakeFilter(model, image);
+  fresh->Update();
+  EXPECT_TRUE(filter->GetConverged());
+  EXPECT_EQ(filter->GetNumberOfIterationsRun(), fresh->GetNumberOfIterationsRun());
+  EXPECT_EQ(MaxDistance(Positions(filter->GetOutputModel()), Positions(fresh->GetOutputModel())), 0.0);
+}
