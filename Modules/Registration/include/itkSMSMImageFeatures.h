@@ -89,15 +89,7 @@ public:
     {
       return false;
     }
-    const float * I = m_Intensity.data() + v;
-    const double  c00 = I[0] + f[0] * (I[m_Stride[0]] - I[0]);
-    const double  c10 = I[m_Stride[1]] + f[0] * (I[m_Stride[1] + m_Stride[0]] - I[m_Stride[1]]);
-    const double  c01 = I[m_Stride[2]] + f[0] * (I[m_Stride[2] + m_Stride[0]] - I[m_Stride[2]]);
-    const double  c11 =
-      I[m_Stride[2] + m_Stride[1]] + f[0] * (I[m_Stride[2] + m_Stride[1] + m_Stride[0]] - I[m_Stride[2] + m_Stride[1]]);
-    const double c0 = c00 + f[1] * (c10 - c00);
-    const double c1 = c01 + f[1] * (c11 - c01);
-    value = c0 + f[2] * (c1 - c0);
+    value = Trilinear(m_Intensity.data() + v, m_Stride[0], m_Stride[1], m_Stride[2], f);
     return true;
   }
   bool
@@ -109,20 +101,9 @@ public:
     {
       return false;
     }
-    const float *     G = m_Gradient.data() + 3 * v;
-    const std::size_t sx = 3 * m_Stride[0];
-    const std::size_t sy = 3 * m_Stride[1];
-    const std::size_t sz = 3 * m_Stride[2];
     for (unsigned int r = 0; r < 3; ++r)
     {
-      const float * g = G + r;
-      const double  c00 = g[0] + f[0] * (g[sx] - g[0]);
-      const double  c10 = g[sy] + f[0] * (g[sy + sx] - g[sy]);
-      const double  c01 = g[sz] + f[0] * (g[sz + sx] - g[sz]);
-      const double  c11 = g[sz + sy] + f[0] * (g[sz + sy + sx] - g[sz + sy]);
-      const double  c0 = c00 + f[1] * (c10 - c00);
-      const double  c1 = c01 + f[1] * (c11 - c01);
-      gradient[r] = c0 + f[2] * (c1 - c0);
+      gradient[r] = Trilinear(m_Gradient.data() + 3 * v + r, 3 * m_Stride[0], 3 * m_Stride[1], 3 * m_Stride[2], f);
     }
     return true;
   }
@@ -146,6 +127,19 @@ public:
   }
 
 private:
+  /** Trilinear interpolation in the cell whose first value is p, the neighbours being sx, sy, sz values on. */
+  static double
+  Trilinear(const float * p, std::size_t sx, std::size_t sy, std::size_t sz, const double f[3])
+  {
+    const double c00 = p[0] + f[0] * (p[sx] - p[0]);
+    const double c10 = p[sy] + f[0] * (p[sy + sx] - p[sy]);
+    const double c01 = p[sz] + f[0] * (p[sz + sx] - p[sz]);
+    const double c11 = p[sz + sy] + f[0] * (p[sz + sy + sx] - p[sz + sy]);
+    const double c0 = c00 + f[1] * (c10 - c00);
+    const double c1 = c01 + f[1] * (c11 - c01);
+    return c0 + f[2] * (c1 - c0);
+  }
+
   /** The first voxel of the interpolation cell and the fractions; false outside the block (beyond half a
    * voxel from its outer voxel centres). */
   bool
