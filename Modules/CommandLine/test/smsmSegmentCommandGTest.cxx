@@ -118,6 +118,13 @@ TEST(SmsmSegmentCommand, HappyPath)
   const double diceLandmarks = DiceWithShiftedBall(f + "/landmarks.nii.gz");
   std::cout << "Dice (landmarks) " << diceLandmarks << std::endl;
   EXPECT_GE(diceLandmarks, 0.9);
+
+  // The original absolute-size rest lengths: the ball is the model's size, so the result is as good.
+  ASSERT_EQ(RunSmsm("segment " + f + "/ball.vtp " + f + "/ball.nii.gz -o " + f + "/absolute.nii.gz --absolute-size"),
+            0);
+  const double diceAbsolute = DiceWithShiftedBall(f + "/absolute.nii.gz");
+  std::cout << "Dice (absolute size) " << diceAbsolute << std::endl;
+  EXPECT_GE(diceAbsolute, 0.9);
 }
 
 TEST(SmsmSegmentCommand, Errors)
@@ -134,6 +141,7 @@ TEST(SmsmSegmentCommand, Errors)
   EXPECT_NE(output.find("different numbers"), std::string::npos);
   EXPECT_EQ(RunSmsm(base + " --initial-transform " + f + "/missing.tfm"), 1);
   EXPECT_EQ(RunSmsm(base + " --frame sideways"), 2);
+  EXPECT_EQ(RunSmsm(base + " --size-invariant --absolute-size"), 2);
   EXPECT_EQ(RunSmsm(base + " --iterations -3"), 2);
   EXPECT_EQ(RunSmsm("segment " + f + "/ball.vtp"), 2);
 }
