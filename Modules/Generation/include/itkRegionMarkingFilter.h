@@ -186,6 +186,11 @@ public:
   itkGetConstMacro(NumberOfRemovedInnerVoxels, SizeValueType);
   /** Distinct facet planes of the convex hull (Hull method), 0 otherwise. */
   itkGetConstMacro(NumberOfHullPlanes, SizeValueType);
+
+  /** A box of the output (index region) that holds every voxel not labelled background: the object's bounding
+   * box grown by one voxel within the image (available after Update()). Later steps can restrict their scans
+   * to it, e.g. SensorCentroidThinningFilter::SetSearchRegion(). */
+  itkGetConstReferenceMacro(LabelledRegion, typename TOutputImage::RegionType);
   /** Volume of one voxel (mm^3) of the last input. */
   itkGetConstMacro(VoxelVolume, double);
 
@@ -281,6 +286,8 @@ private:
   SizeValueType m_CropSize[3]{ 0, 0, 0 };
   SizeValueType m_CropStride[3]{ 1, 0, 0 };
   SizeValueType m_CropTotal{ 0 };
+
+  typename TOutputImage::RegionType m_LabelledRegion;
 };
 
 } // end namespace itk

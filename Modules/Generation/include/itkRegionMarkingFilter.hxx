@@ -642,6 +642,16 @@ RegionMarkingFilter<TInputImage, TOutputImage>::GenerateData()
                                                        << " voxels; region marking handles up to about 4 * 10^9 "
                                                           "voxels. Crop or resample the segmentation.");
   }
+  {
+    typename TOutputImage::IndexType labelledStart = region.GetIndex();
+    typename TOutputImage::SizeType  labelledSize;
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      labelledStart[d] += static_cast<IndexValueType>(m_CropStart[d]);
+      labelledSize[d] = m_CropSize[d];
+    }
+    m_LabelledRegion = typename TOutputImage::RegionType(labelledStart, labelledSize);
+  }
   const auto & spacing = input->GetSpacing();
   m_VoxelVolume = spacing[0] * spacing[1] * spacing[2];
 
@@ -771,6 +781,7 @@ RegionMarkingFilter<TInputImage, TOutputImage>::PrintSelf(std::ostream & os, Ind
   os << indent << "CropSize: " << m_CropSize[0] << " " << m_CropSize[1] << " " << m_CropSize[2] << std::endl;
   os << indent << "CropStride: " << m_CropStride[0] << " " << m_CropStride[1] << " " << m_CropStride[2] << std::endl;
   os << indent << "CropTotal: " << m_CropTotal << std::endl;
+  os << indent << "LabelledRegion: " << m_LabelledRegion << std::endl;
 }
 
 } // end namespace itk

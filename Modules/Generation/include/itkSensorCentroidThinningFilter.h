@@ -166,6 +166,12 @@ public:
   itkSetClampMacro(IntensityTolerance, double, 0.0, NumericTraits<double>::max());
   itkGetConstMacro(IntensityTolerance, double);
 
+  /** Optional: an index region of the region image known to hold every voxel of RegionLabel (for example
+   * RegionMarkingFilter::GetLabelledRegion()); voxels outside it are not read and count as outside the
+   * region, so a smaller region than that changes the result. Empty (default): the whole buffered region. */
+  itkSetMacro(SearchRegion, typename LabelImageType::RegionType);
+  itkGetConstReferenceMacro(SearchRegion, typename LabelImageType::RegionType);
+
   /** Name of the output group; empty (default) = "volumetric-<label>". */
   itkSetStringMacro(GroupName);
   itkGetStringMacro(GroupName);
@@ -251,6 +257,8 @@ private:
   bool           m_UseGivenTargetIntensity{ false };
   double         m_IntensityTolerance{ 0.0 };
   std::string    m_GroupName;
+
+  typename LabelImageType::RegionType m_SearchRegion;
 
   SizeValueType m_NumberOfSeeds{ 0 };
   SizeValueType m_NumberOfInitialSensors{ 0 };

@@ -36,6 +36,47 @@ ToText(double value)
   return os.str();
 }
 
+/** The k-th smallest of many finite values (k from 0), exactly: the values are counted into buckets by a
+ * monotone (non-decreasing) map of the value, and only the bucket holding the k-th is selected from.
+ * `scratch` is working memory. */
+inline double
+SelectLarge(const std::vector<double> & values, std::size_t k, std::vector<double> & scratch)
+{
+  const auto   range = std::minmax_element(values.begin(), values.end());
+  const double lowest = *range.first;
+  const double width = *range.second - lowest;
+  if (!(width > 0.0))
+  {
+    return lowest;
+  }
+  constexpr std::size_t buckets = 1u << 16;
+  const double          scale = static_cast<double>(buckets - 1) / width;
+  const auto bucketOf = [&](double v) { return std::min(buckets - 1, static_cast<std::size_t>((v - lowest) * scale)); };
+  std::vector<std::size_t> counts(buckets, 0);
+  for (const double v : values)
+  {
+    ++counts[bucketOf(v)];
+  }
+  std::size_t bucket = 0;
+  std::size_t before = 0;
+  while (before + counts[bucket] <= k)
+  {
+    before += counts[bucket];
+    ++bucket;
+  }
+  scratch.clear();
+  scratch.reserve(counts[bucket]);
+  for (const double v : values)
+  {
+    if (bucketOf(v) == bucket)
+    {
+      scratch.push_back(v);
+    }
+  }
+  std::nth_element(scratch.begin(), scratch.begin() + static_cast<std::ptrdiff_t>(k - before), scratch.end());
+  return scratch[k - before];
+}
+
 /** Median of the values (the mean of the two middle values for an even count); reorders the values. */
 inline double
 Median(std::vector<double> & values)
@@ -45,6 +86,13 @@ Median(std::vector<double> & values)
     return 0.0;
   }
   const std::size_t half = values.size() / 2;
+  if (values.size() > 65536)
+  {
+    // The same order statistics, without reordering all values.
+    std::vector<double> scratch;
+    const double        upper = SelectLarge(values, half, scratch);
+    return values.size() % 2 == 1 ? upper : 0.5 * (SelectLarge(values, half - 1, scratch) + upper);
+  }
   std::nth_element(values.begin(), values.begin() + half, values.end());
   const double upper = values[half];
   if (values.size() % 2 == 1)
@@ -365,18 +413,38 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::ExtractRuns(std::vec
   regionVoxels = 0;
   // Slices in parallel, each into its own list (rowStart first holds the index within the slice's list), then
   // joined in slice order: the same runs in the same order for any number of threads.
+  // Only the search region is read (all of the buffered region without one).
+  std::int64_t lower[3] = { 0, 0, 0 };
+  std::int64_t upper[3] = { nx, static_cast<std::int64_t>(ny), static_cast<std::int64_t>(nz) }; // exclusive
+  if (m_SearchRegion.GetNumberOfPixels() > 0)
+  {
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      const std::int64_t start = image->GetBufferedRegion().GetIndex(d);
+      lower[d] = std::max(lower[d], static_cast<std::int64_t>(m_SearchRegion.GetIndex(d)) - start);
+      upper[d] = std::min(upper[d],
+                          static_cast<std::int64_t>(m_SearchRegion.GetIndex(d)) - start +
+                            static_cast<std::int64_t>(m_SearchRegion.GetSize(d)));
+      upper[d] = std::max(upper[d], lower[d]);
+    }
+  }
   std::vector<std::vector<Run>> sliceRuns(nz);
   std::vector<std::size_t>      sliceVoxels(nz, 0);
   const auto                    extractSlice = [&](std::size_t z) {
     std::vector<Run> & out = sliceRuns[z];
+    const bool sliceInside = static_cast<std::int64_t>(z) >= lower[2] && static_cast<std::int64_t>(z) < upper[2];
     for (std::size_t y = 0; y < ny; ++y)
     {
       const std::size_t row = y + ny * z;
       rowStart[row] = out.size();
+      if (!sliceInside || static_cast<std::int64_t>(y) < lower[1] || static_cast<std::int64_t>(y) >= upper[1])
+      {
+        continue;
+      }
       const LabelPixelType * line = buffer + row * static_cast<std::size_t>(nx);
       // Most lines of a large image miss the region: a vectorised test skips them.
       bool any = false;
-      for (std::int64_t i = 0; i < nx; ++i)
+      for (std::int64_t i = lower[0]; i < upper[0]; ++i)
       {
         any |= (line[i] == label);
       }
@@ -384,8 +452,8 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::ExtractRuns(std::vec
       {
         continue;
       }
-      std::int64_t x = 0;
-      while (x < nx)
+      std::int64_t x = lower[0];
+      while (x < upper[0])
       {
         if (line[x] != label)
         {
@@ -393,7 +461,7 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::ExtractRuns(std::vec
           continue;
         }
         const std::int64_t begin = x;
-        while (x < nx && line[x] == label)
+        while (x < upper[0] && line[x] == label)
         {
           ++x;
         }
@@ -1429,6 +1497,7 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::PrintSelf(std::ostre
   os << indent << "UseGivenTargetIntensity: " << (m_UseGivenTargetIntensity ? "On" : "Off") << std::endl;
   os << indent << "IntensityTolerance: " << m_IntensityTolerance << std::endl;
   os << indent << "GroupName: " << m_GroupName << std::endl;
+  os << indent << "SearchRegion: " << m_SearchRegion << std::endl;
   os << indent << "NumberOfSeeds: " << m_NumberOfSeeds << std::endl;
   os << indent << "NumberOfInitialSensors: " << m_NumberOfInitialSensors << std::endl;
   os << indent << "NumberOfIterations: " << m_NumberOfIterations << std::endl;

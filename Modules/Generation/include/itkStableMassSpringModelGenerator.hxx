@@ -201,6 +201,7 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
     thinning->SetNeighbourhoodRadius(region.spacing);
     thinning->SetIntensityTolerance(m_IntensityTolerance);
     thinning->SetGroupName(region.name);
+    thinning->SetSearchRegion(marking->GetLabelledRegion());
     if (!std::isnan(region.givenIntensity))
     {
       thinning->SetTargetIntensity(region.givenIntensity);
@@ -242,6 +243,7 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
     auto surface = SurfaceType::New();
     surface->SetInput(m_Regions);
     surface->SetRegionLabel(MarkingType::ObjectLabel);
+    surface->SetSearchRegion(marking->GetLabelledRegion());
     if (intensity != nullptr)
     {
       surface->SetIntensityImage(intensity);

@@ -148,6 +148,12 @@ public:
   itkGetConstMacro(AllowDownsampling, bool);
   itkBooleanMacro(AllowDownsampling);
 
+  /** Optional: an index region of the label image known to hold every voxel of RegionLabel (for example
+   * RegionMarkingFilter::GetLabelledRegion()); the search for the region's bounding box reads only it, and
+   * voxels outside count as outside the region. Empty (default): the whole buffered region. */
+  itkSetMacro(SearchRegion, typename LabelImageType::RegionType);
+  itkGetConstReferenceMacro(SearchRegion, typename LabelImageType::RegionType);
+
   /** Name of the sensor group; empty (default): "surface-<label>". */
   itkSetStringMacro(GroupName);
   itkGetStringMacro(GroupName);
@@ -204,8 +210,11 @@ private:
   double        m_Stiffness{ 1.0 };
   bool          m_AllowDownsampling{ true };
   std::string   m_GroupName;
-  int           m_ComputedPolarity{ 1 };
-  std::string   m_Timings;
+
+  typename LabelImageType::RegionType m_SearchRegion;
+
+  int         m_ComputedPolarity{ 1 };
+  std::string m_Timings;
 };
 
 } // end namespace itk

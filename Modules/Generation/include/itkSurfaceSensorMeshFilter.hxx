@@ -294,15 +294,34 @@ SurfaceSensorMeshFilter<TLabelImage, TIntensityImage>::GenerateData()
   const std::size_t ny = size[1];
   const std::size_t nz = size[2];
   // Slices in parallel (each its own box), merged in slice order.
+  // Only the search region is read (all of the buffered region without one).
+  std::array<std::size_t, 3> searchLower{ { 0, 0, 0 } };
+  std::array<std::size_t, 3> searchUpper{ { nx, ny, nz } }; // exclusive
+  if (m_SearchRegion.GetNumberOfPixels() > 0)
+  {
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      const auto start = static_cast<std::int64_t>(region.GetIndex(d));
+      const auto first = static_cast<std::int64_t>(m_SearchRegion.GetIndex(d)) - start;
+      const auto end = first + static_cast<std::int64_t>(m_SearchRegion.GetSize(d));
+      searchLower[d] = static_cast<std::size_t>(std::clamp<std::int64_t>(first, 0, static_cast<std::int64_t>(size[d])));
+      searchUpper[d] = static_cast<std::size_t>(
+        std::clamp<std::int64_t>(end, static_cast<std::int64_t>(searchLower[d]), static_cast<std::int64_t>(size[d])));
+    }
+  }
   std::vector<std::array<std::size_t, 4>> sliceBoxes(nz, { { nx, ny, 0, 0 } }); // x0, y0, x1, y1
   const LabelType                         regionLabel = m_RegionLabel;
   const auto                              boxOfSlice = [&](std::size_t z) {
     std::array<std::size_t, 4> & box = sliceBoxes[z];
-    for (std::size_t y = 0; y < ny; ++y)
+    if (z < searchLower[2] || z >= searchUpper[2])
+    {
+      return;
+    }
+    for (std::size_t y = searchLower[1]; y < searchUpper[1]; ++y)
     {
       const LabelType * row = buffer + (z * ny + y) * nx;
       bool              any = false;
-      for (std::size_t x = 0; x < nx; ++x)
+      for (std::size_t x = searchLower[0]; x < searchUpper[0]; ++x)
       {
         any |= (row[x] == regionLabel);
       }
@@ -310,12 +329,12 @@ SurfaceSensorMeshFilter<TLabelImage, TIntensityImage>::GenerateData()
       {
         continue;
       }
-      std::size_t first = 0;
+      std::size_t first = searchLower[0];
       while (row[first] != regionLabel)
       {
         ++first;
       }
-      std::size_t last = nx - 1;
+      std::size_t last = searchUpper[0] - 1;
       while (row[last] != regionLabel)
       {
         --last;
@@ -524,6 +543,7 @@ SurfaceSensorMeshFilter<TLabelImage, TIntensityImage>::PrintSelf(std::ostream & 
   os << indent << "Stiffness: " << m_Stiffness << std::endl;
   os << indent << "AllowDownsampling: " << (m_AllowDownsampling ? "On" : "Off") << std::endl;
   os << indent << "GroupName: " << (m_GroupName.empty() ? "(default)" : m_GroupName) << std::endl;
+  os << indent << "SearchRegion: " << m_SearchRegion << std::endl;
   os << indent << "ComputedPolarity: " << m_ComputedPolarity << std::endl;
   os << indent << "Timings: " << m_Timings << std::endl;
 }

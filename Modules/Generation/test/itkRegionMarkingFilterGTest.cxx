@@ -694,3 +694,52 @@ TEST(SMSMConvexHull, CubeAndDegenerateSets)
   EXPECT_EQ(itk::SMSMComputeConvexHull3D(points).dimension, 0);
   EXPECT_EQ(itk::SMSMComputeConvexHull3D({}).dimension, -1);
 }
+
+// The hull marking triangulates only the vertices of each slice's 2D hull of the line end points; the inner
+// region must be exactly the one of the hull of all object voxel centres (brute force here), on a rotated
+// anisotropic grid, and the labelled region must hold every labelled voxel.
+TEST(RegionMarkingFilter, HullOfSliceHullVerticesEqualsHullOfAllVoxels)
+{
+  auto image = MakeImageAround(22.0, { 1.0, 0.8, 1.3 }, AxisRotation({ 2.0, -1.0, 3.0 }, 25.0));
+  Voxelise(image.GetPointer(), ShellShape(4.0));
+  FilterType::Pointer filter;
+  auto                output = Mark(image, InnerRegion::Hull, 0.0, false, &filter);
+
+  std::vector<std::array<double, 3>>                points;
+  itk::ImageRegionIteratorWithIndex<LabelImageType> it(image, image->GetBufferedRegion());
+  for (; !it.IsAtEnd(); ++it)
+  {
+    if (it.Get() == 1)
+    {
+      PointType p;
+      image->TransformIndexToPhysicalPoint(it.GetIndex(), p);
+      points.push_back({ p[0], p[1], p[2] });
+    }
+  }
+  const itk::SMSMConvexHull3D hull = itk::SMSMComputeConvexHull3D(points);
+  ASSERT_EQ(hull.dimension, 3);
+  const double tolerance = 1e-6 * 0.8;
+  const auto & labelled = filter->GetLabelledRegion();
+  std::size_t  inner = 0, differences = 0, outsideLabelled = 0;
+  for (itk::ImageRegionIteratorWithIndex<LabelImageType> out(output, output->GetBufferedRegion()); !out.IsAtEnd();
+       ++out)
+  {
+    PointType p;
+    output->TransformIndexToPhysicalPoint(out.GetIndex(), p);
+    bool inside = true;
+    for (const auto & plane : hull.planes)
+    {
+      inside = inside && plane[0] * p[0] + plane[1] * p[1] + plane[2] * p[2] <= plane[3] + tolerance;
+    }
+    const bool expectedInner = inside && image->GetPixel(out.GetIndex()) != 1;
+    inner += expectedInner;
+    differences += (expectedInner != (out.Get() == 2));
+    outsideLabelled += (out.Get() != 0 && !labelled.IsInside(out.GetIndex()));
+  }
+  std::cout << "object voxels " << points.size() << ", hull planes (all voxels) " << hull.planes.size() << ", (filter) "
+            << filter->GetNumberOfHullPlanes() << "; inner voxels " << inner << ", differences " << differences
+            << ", labelled region " << labelled << std::endl;
+  EXPECT_GT(inner, 1000u);
+  EXPECT_EQ(differences, 0u);
+  EXPECT_EQ(outsideLabelled, 0u);
+}

@@ -476,3 +476,76 @@ TEST(SensorCentroidThinningFilter, SetGetAndPrint)
   EXPECT_NE(os.str().find("NeighbourhoodRadius: 8"), std::string::npos);
   EXPECT_NE(os.str().find("MaximumNumberOfSeeds: 4000000"), std::string::npos);
 }
+
+// A search region holding every region voxel gives the same sensors; one that cuts the region off keeps the
+// sensors within it (voxels outside count as outside the region).
+TEST(SensorCentroidThinningFilter, SearchRegion)
+{
+  auto                      image = MakeEllipsoidImage({ 1.0, 1.2, 0.9 }, RotationMatrix(10.0, 20.0, -30.0));
+  const auto                whole = image->GetLargestPossibleRegion();
+  LabelImageType::IndexType lower = whole.GetUpperIndex();
+  LabelImageType::IndexType upper = whole.GetIndex();
+  for (itk::ImageRegionIteratorWithIndex<LabelImageType> it(image, whole); !it.IsAtEnd(); ++it)
+  {
+    if (it.Get() == 1)
+    {
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        lower[d] = std::min(lower[d], it.GetIndex()[d]);
+        upper[d] = std::max(upper[d], it.GetIndex()[d]);
+      }
+    }
+  }
+  LabelImageType::RegionType box;
+  box.SetIndex(lower);
+  box.SetUpperIndex(upper);
+  const auto reference = Thin(image, 6.0);
+  auto       boxed = ThinningFilterType::New();
+  boxed->SetSearchRegion(box);
+  const auto withBox = Thin(image, 6.0, 0, boxed);
+  const auto a = Positions(reference);
+  const auto b = Positions(withBox);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i)
+  {
+    EXPECT_TRUE(a[i] == b[i]) << i;
+  }
+  // Half of the box along the first index axis.
+  LabelImageType::RegionType half = box;
+  half.SetSize(0, box.GetSize(0) / 2);
+  auto cut = ThinningFilterType::New();
+  cut->SetSearchRegion(half);
+  const auto  halfSensors = Positions(Thin(image, 6.0, 0, cut));
+  std::size_t outside = 0;
+  for (const auto & p : halfSensors)
+  {
+    outside += !half.IsInside(image->TransformPhysicalPointToIndex(p));
+  }
+  std::cout << "box " << box.GetIndex() << " + " << box.GetSize() << ": " << b.size()
+            << " sensors (same as without); half box: " << halfSensors.size() << " sensors, " << outside
+            << " outside it" << std::endl;
+  EXPECT_LT(halfSensors.size(), a.size() * 3 / 4);
+  EXPECT_GT(halfSensors.size(), a.size() / 4);
+  EXPECT_EQ(outside, 0u);
+}
+
+// The median of many values (selected by buckets) equals the middle of the sorted values, with duplicates and
+// for odd and even counts.
+TEST(SensorCentroidThinningFilter, MedianOfManyValues)
+{
+  for (const std::size_t count : { std::size_t{ 100001 }, std::size_t{ 100000 } })
+  {
+    std::vector<double> values(count);
+    for (std::size_t i = 0; i < count; ++i)
+    {
+      values[i] =
+        static_cast<double>((i * 7919) % 1013) * 0.37 - 50.0 + (i % 3 == 0 ? 1e-9 * static_cast<double>(i) : 0.0);
+    }
+    std::vector<double> sorted = values;
+    std::sort(sorted.begin(), sorted.end());
+    const double expected = count % 2 == 1 ? sorted[count / 2] : 0.5 * (sorted[count / 2 - 1] + sorted[count / 2]);
+    const double median = itk::SensorCentroidThinningDetail::Median(values);
+    std::cout << count << " values: median " << median << std::endl;
+    EXPECT_EQ(median, expected);
+  }
+}
