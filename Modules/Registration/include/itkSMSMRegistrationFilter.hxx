@@ -408,8 +408,12 @@ SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
 
   SMSMDynamicsEngine engine;
   engine.Initialize(*input, positions, sensorWeights, parameters, adapt ? &features : nullptr);
+  // The per-step loops are short (tens to hundreds of microseconds): one work unit per thread, because every
+  // extra unit costs a hand-off to the pool in every step (ITK's default of several units per thread made the
+  // ventricle adaptation 20% slower). The results do not depend on it.
   MultiThreaderBase * threader = this->GetMultiThreader();
-  threader->SetNumberOfWorkUnits(this->GetNumberOfWorkUnits());
+  threader->SetNumberOfWorkUnits(std::max<ThreadIdType>(
+    1, std::min<ThreadIdType>(this->GetNumberOfWorkUnits(), threader->GetMaximumNumberOfThreads())));
 
   unsigned int  quiet = 0;
   SizeValueType everActive = 0;
