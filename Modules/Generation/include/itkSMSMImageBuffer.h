@@ -27,6 +27,21 @@ SMSMAdviseHugePages(void * data, std::size_t bytes);
  * with SMSMAdviseHugePages(). The image owns the buffer (released with delete[], as ITK's own allocation).
  *
  * \ingroup StableMassSpringModels */
+/** True when line[begin, end) holds value. Branch-free, so the compiler vectorises it: most lines of a large
+ * image miss a small region, and this test lets a scan skip them quickly.
+ * \ingroup StableMassSpringModels */
+template <typename T, typename TIndex>
+inline bool
+SMSMLineHolds(const T * line, TIndex begin, TIndex end, T value)
+{
+  bool any = false;
+  for (TIndex i = begin; i < end; ++i)
+  {
+    any |= (line[i] == value);
+  }
+  return any;
+}
+
 template <typename TImage>
 void
 SMSMAllocateUninitialised(TImage * image)

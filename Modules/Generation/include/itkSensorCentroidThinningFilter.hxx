@@ -9,6 +9,8 @@
 
 #include "itkSensorCentroidThinningFilter.h"
 
+#include "itkSMSMImageBuffer.h"
+
 #include "itkMultiThreaderBase.h"
 #include "itkSMSMAbort.h"
 #include "itkSMSMPointLocator.h"
@@ -442,13 +444,7 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::ExtractRuns(std::vec
         continue;
       }
       const LabelPixelType * line = buffer + row * static_cast<std::size_t>(nx);
-      // Most lines of a large image miss the region: a vectorised test skips them.
-      bool any = false;
-      for (std::int64_t i = lower[0]; i < upper[0]; ++i)
-      {
-        any |= (line[i] == label);
-      }
-      if (!any)
+      if (!SMSMLineHolds(line, lower[0], upper[0], label))
       {
         continue;
       }

@@ -11,6 +11,8 @@
 
 #include "itkSurfaceSensorMeshFilter.h"
 
+#include "itkSMSMImageBuffer.h"
+
 #include "itkMultiThreaderBase.h"
 #include "itkNumericTraits.h"
 #include "itkSMSMAbort.h"
@@ -320,12 +322,7 @@ SurfaceSensorMeshFilter<TLabelImage, TIntensityImage>::GenerateData()
     for (std::size_t y = searchLower[1]; y < searchUpper[1]; ++y)
     {
       const LabelType * row = buffer + (z * ny + y) * nx;
-      bool              any = false;
-      for (std::size_t x = searchLower[0]; x < searchUpper[0]; ++x)
-      {
-        any |= (row[x] == regionLabel);
-      }
-      if (!any)
+      if (!SMSMLineHolds(row, searchLower[0], searchUpper[0], regionLabel))
       {
         continue;
       }

@@ -361,12 +361,10 @@ SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
     groupWeight[input->FindGroup(entry.first)] = entry.second;
   }
   std::vector<double> sensorWeights(input->GetNumberOfMasses());
-  SizeValueType       contourSensors = 0;
   for (std::size_t i = 0; i < sensorWeights.size(); ++i)
   {
     const ModelType::Mass & mass = input->GetMasses()[i];
     const bool              contour = mass.sensorKind == StableMassSpringModelEnums::SensorKind::Contour;
-    contourSensors += contour ? 1 : 0;
     sensorWeights[i] = (contour ? m_ContourSensorWeight : m_IntensitySensorWeight) * groupWeight[mass.group];
   }
 
@@ -477,7 +475,6 @@ SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
                  "sensors' targets): the model only kept its shape.");
     }
   }
-  (void)contourSensors;
 
   // Output model.
   ModelType * output = this->GetOutputModel();
