@@ -10,6 +10,7 @@
 #include "itkMultiThreaderBase.h"
 
 #include <algorithm>
+#include <csignal>
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -84,6 +85,45 @@ std::ostream &
 Verbose(const GlobalOptions & global)
 {
   return (global.verbose && !global.quiet) ? std::cerr : g_Null;
+}
+
+namespace
+{
+volatile std::sig_atomic_t g_Interrupted = 0;
+
+extern "C" void
+OnInterrupt(int)
+{
+  g_Interrupted = 1;
+}
+} // namespace
+
+InterruptGuard::InterruptGuard()
+    : m_Int(std::signal(SIGINT, OnInterrupt))
+    , m_Term(std::signal(SIGTERM, OnInterrupt))
+{
+  g_Interrupted = 0;
+}
+
+InterruptGuard::~InterruptGuard()
+{
+  std::signal(SIGINT, m_Int == SIG_ERR ? SIG_DFL : m_Int);
+  std::signal(SIGTERM, m_Term == SIG_ERR ? SIG_DFL : m_Term);
+  g_Interrupted = 0;
+}
+
+bool
+Interrupted()
+{
+  return g_Interrupted != 0;
+}
+
+void
+ThrowInterrupted(const std::string & command)
+{
+  itk::ProcessAborted e(__FILE__, __LINE__);
+  e.SetDescription("smsm " + command + ": interrupted; no output file was written.");
+  throw e;
 }
 
 bool

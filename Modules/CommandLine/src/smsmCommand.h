@@ -55,6 +55,32 @@ IsTerminal();
 std::string
 JsonString(const std::string & s);
 
+/** While alive, SIGINT (Ctrl-C) and SIGTERM only set a flag (Interrupted()) instead of ending the process, so a
+ * long step can stop cleanly: an observer of the filter's progress turns the flag into AbortGenerateData, the
+ * filter throws itk::ProcessAborted, and the command writes no output. Restores the previous handlers and clears
+ * the flag when destroyed. One guard at a time. */
+class InterruptGuard
+{
+public:
+  InterruptGuard();
+  ~InterruptGuard();
+  InterruptGuard(const InterruptGuard &) = delete;
+  InterruptGuard &
+  operator=(const InterruptGuard &) = delete;
+
+private:
+  void (*m_Int)(int);
+  void (*m_Term)(int);
+};
+
+/** True when SIGINT or SIGTERM arrived while an InterruptGuard was alive. */
+bool
+Interrupted();
+
+/** Throws itk::ProcessAborted with "smsm <command>: interrupted; no output file was written." */
+[[noreturn]] void
+ThrowInterrupted(const std::string & command);
+
 } // namespace smsm
 
 #define SMSM_REGISTER_COMMAND_CONCAT2(a, b) a##b

@@ -11,7 +11,6 @@
 #include "itkStableMassSpringModelGenerator.h"
 
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <iomanip>
 #include <iostream>
@@ -19,47 +18,6 @@
 
 namespace
 {
-// Ctrl-C (SIGINT) or SIGTERM during `smsm generate`: the handler only sets this flag; an observer of the
-// generator's progress turns it into AbortGenerateData, so the generation stops at its next check with
-// itk::ProcessAborted and no output file is written (the writers write a temporary file and rename it).
-volatile std::sig_atomic_t g_Interrupted = 0;
-
-extern "C" void
-OnInterrupt(int)
-{
-  g_Interrupted = 1;
-}
-
-/** Installs OnInterrupt for SIGINT and SIGTERM while alive; restores the previous handlers. */
-class InterruptGuard
-{
-public:
-  InterruptGuard()
-      : m_Int(std::signal(SIGINT, OnInterrupt))
-      , m_Term(std::signal(SIGTERM, OnInterrupt))
-  {}
-  ~InterruptGuard()
-  {
-    std::signal(SIGINT, m_Int == SIG_ERR ? SIG_DFL : m_Int);
-    std::signal(SIGTERM, m_Term == SIG_ERR ? SIG_DFL : m_Term);
-  }
-  InterruptGuard(const InterruptGuard &) = delete;
-  InterruptGuard &
-  operator=(const InterruptGuard &) = delete;
-
-private:
-  void (*m_Int)(int);
-  void (*m_Term)(int);
-};
-
-[[noreturn]] void
-ThrowInterrupted()
-{
-  itk::ProcessAborted e(__FILE__, __LINE__);
-  e.SetDescription("smsm generate: interrupted; no output file was written.");
-  throw e;
-}
-
 struct GenerateOptions
 {
   std::string   segmentation;
@@ -166,11 +124,11 @@ RunGenerate(const GenerateOptions & o, const smsm::GlobalOptions & global)
   // Generation, then the files. A failed or interrupted generation writes nothing; each file appears only when
   // complete (temporary name, then rename); when the second file fails or an interrupt comes while writing,
   // the files already written by this run are removed, so a failed command leaves no output.
-  const InterruptGuard interruptGuard;
-  g_Interrupted = 0;
-  GeneratorType * generatorPointer = generator.GetPointer();
+  // Ctrl-C (SIGINT) or SIGTERM: the generation stops at its next progress check with itk::ProcessAborted.
+  const smsm::InterruptGuard interruptGuard;
+  GeneratorType *            generatorPointer = generator.GetPointer();
   generator->AddObserver(itk::ProgressEvent(), [generatorPointer](const itk::EventObject &) {
-    if (g_Interrupted)
+    if (smsm::Interrupted())
     {
       generatorPointer->AbortGenerateDataOn();
     }
@@ -181,15 +139,15 @@ RunGenerate(const GenerateOptions & o, const smsm::GlobalOptions & global)
   }
   catch (const itk::ProcessAborted &)
   {
-    if (g_Interrupted)
+    if (smsm::Interrupted())
     {
-      ThrowInterrupted();
+      smsm::ThrowInterrupted("generate");
     }
     throw;
   }
-  if (g_Interrupted)
+  if (smsm::Interrupted())
   {
-    ThrowInterrupted();
+    smsm::ThrowInterrupted("generate");
   }
   itk::StableMassSpringModel * model = generator->GetOutput();
   model->SetGenerationParameter("generator.segmentation_file", o.segmentation);
@@ -204,15 +162,15 @@ RunGenerate(const GenerateOptions & o, const smsm::GlobalOptions & global)
     {
       itk::SMSMWriteImage(generator->GetRegions(), o.regions);
     }
-    if (g_Interrupted)
+    if (smsm::Interrupted())
     {
-      ThrowInterrupted();
+      smsm::ThrowInterrupted("generate");
     }
   }
   catch (...)
   {
     std::remove(o.output.c_str());
-    if (!o.regions.empty() && g_Interrupted)
+    if (!o.regions.empty() && smsm::Interrupted())
     {
       std::remove(o.regions.c_str());
     }

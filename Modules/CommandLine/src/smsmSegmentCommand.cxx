@@ -18,6 +18,7 @@
 #include "itkTransformFileReader.h"
 #include "itkTxtTransformIOFactory.h"
 
+#include <cstdio>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -177,15 +178,62 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
                 << raw->GetLastMaximumDisplacement() << " mm   " << std::flush;
     });
   }
-  filter->Update();
-  if (progress)
+  // Ctrl-C (SIGINT) or SIGTERM: the adaptation stops at its next iteration with itk::ProcessAborted and nothing is
+  // written. Each file appears only when complete (temporary name, then rename); when the model file fails or an
+  // interrupt comes while writing, the segmentation written by this run is removed again.
+  const smsm::InterruptGuard interruptGuard;
+  const auto                 abortWhenInterrupted = [raw](const itk::EventObject &) {
+    if (smsm::Interrupted())
+    {
+      raw->AbortGenerateDataOn();
+    }
+  };
+  filter->AddObserver(itk::ProgressEvent(), abortWhenInterrupted);
+  filter->AddObserver(itk::IterationEvent(), abortWhenInterrupted);
+  const auto clearProgress = [progress]() {
+    if (progress)
+    {
+      std::cerr << "\r" << std::string(90, ' ') << "\r" << std::flush;
+    }
+  };
+  try
   {
-    std::cerr << "\r" << std::string(90, ' ') << "\r" << std::flush;
+    filter->Update();
+  }
+  catch (const itk::ProcessAborted &)
+  {
+    clearProgress();
+    if (smsm::Interrupted())
+    {
+      smsm::ThrowInterrupted("segment");
+    }
+    throw;
+  }
+  clearProgress();
+  if (smsm::Interrupted())
+  {
+    smsm::ThrowInterrupted("segment");
   }
   itk::SMSMWriteImage(filter->GetSegmentation(), options.output);
-  if (!options.outputModel.empty())
+  try
   {
-    itk::WriteStableMassSpringModel(filter->GetOutputModel(), options.outputModel);
+    if (!options.outputModel.empty())
+    {
+      itk::WriteStableMassSpringModel(filter->GetOutputModel(), options.outputModel);
+    }
+    if (smsm::Interrupted())
+    {
+      smsm::ThrowInterrupted("segment");
+    }
+  }
+  catch (...)
+  {
+    std::remove(options.output.c_str());
+    if (!options.outputModel.empty() && smsm::Interrupted())
+    {
+      std::remove(options.outputModel.c_str());
+    }
+    throw;
   }
   std::size_t voxels = 0;
   for (itk::ImageRegionConstIterator<SegmentationType> it(filter->GetSegmentation(),

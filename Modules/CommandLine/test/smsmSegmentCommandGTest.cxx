@@ -11,6 +11,7 @@
 #include "../../Registration/test/smsmRegistrationTestModels.h"
 
 #include <gtest/gtest.h>
+#include <itksys/Directory.hxx>
 
 #include <cstdlib>
 #include <fstream>
@@ -144,4 +145,39 @@ TEST(SmsmSegmentCommand, Errors)
   EXPECT_EQ(RunSmsm(base + " --size-invariant --absolute-size"), 2);
   EXPECT_EQ(RunSmsm(base + " --iterations -3"), 2);
   EXPECT_EQ(RunSmsm("segment " + f + "/ball.vtp"), 2);
+}
+
+// SIGINT during the adaptation (a time step so small that the model is still far from equilibrium when the signal
+// comes, 1.5 s after the start): the command stops cleanly with exit code 1 and a message saying so, and leaves
+// neither output file nor a temporary file behind.
+TEST(SmsmSegmentCommand, InterruptLeavesNoOutput)
+{
+  MakeInputs();
+  if (std::system("timeout --version > /dev/null 2>&1") != 0)
+  {
+    GTEST_SKIP() << "no timeout program";
+  }
+  const std::string f = Folder() + "/interrupt";
+  itksys::SystemTools::MakeDirectory(f);
+  const std::string log = f + "/log.txt";
+  const std::string command = "timeout --preserve-status -s INT 1.5 " + std::string(SMSM_EXECUTABLE) + " segment " +
+                              Folder() + "/ball.vtp " + Folder() + "/ball.nii.gz -o " + f +
+                              "/seg.nii.gz --output-model " + f +
+                              "/out.vtp --time-step 0.0001 --iterations 100000000 > " + log + " 2>&1";
+  const int     status = std::system(command.c_str());
+  std::ifstream in(log);
+  std::string   text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::cout << "$ " << command << "\n" << text;
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  EXPECT_NE(text.find("interrupted"), std::string::npos);
+  EXPECT_FALSE(itksys::SystemTools::FileExists(f + "/seg.nii.gz"));
+  EXPECT_FALSE(itksys::SystemTools::FileExists(f + "/out.vtp"));
+  itksys::Directory directory;
+  directory.Load(f);
+  for (unsigned long i = 0; i < directory.GetNumberOfFiles(); ++i)
+  {
+    const std::string name = directory.GetFile(i);
+    EXPECT_TRUE(name == "." || name == ".." || name == "log.txt") << "file left: " << name;
+  }
 }
