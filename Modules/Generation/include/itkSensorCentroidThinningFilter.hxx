@@ -23,6 +23,8 @@
 #include <numeric>
 #include <set>
 #include <sstream>
+#include <tuple>
+#include <type_traits>
 #include <unordered_map>
 
 namespace itk
@@ -38,48 +40,142 @@ ToText(double value)
   return os.str();
 }
 
-/** The k-th smallest of many finite values (k from 0), exactly: the values are counted into buckets by a
- * monotone (non-decreasing) map of the value, and only the bucket holding the k-th is selected from.
- * `scratch` is working memory. */
-inline double
-SelectLarge(const std::vector<double> & values, std::size_t k, std::vector<double> & scratch)
+/** The middle order statistics of t: the k0-th and k1-th smallest (from 0, k0 <= k1 <= k0 + 1) of the finite
+ * values t(v) of `values`, exactly, reading the values twice and reordering nothing. Every t(v) must lie in
+ * [lowest, highest]. The values are counted into buckets by a monotone (non-decreasing) map of t; the t of
+ * the bucket holding the k0-th are copied out and selected from in the same way, in place, until few are
+ * left (each round has fewer, as the smallest and the largest fall in different buckets). */
+template <typename TValue, typename TTransform>
+void
+SelectMiddle(const std::vector<TValue> & values,
+             double                      lowest,
+             double                      highest,
+             TTransform                  t,
+             std::size_t                 k0,
+             std::size_t                 k1,
+             double &                    x0,
+             double &                    x1)
 {
-  const auto   range = std::minmax_element(values.begin(), values.end());
-  const double lowest = *range.first;
-  const double width = *range.second - lowest;
-  if (!(width > 0.0))
-  {
-    return lowest;
-  }
-  constexpr std::size_t buckets = 1u << 16;
-  const double          scale = static_cast<double>(buckets - 1) / width;
-  const auto bucketOf = [&](double v) { return std::min(buckets - 1, static_cast<std::size_t>((v - lowest) * scale)); };
-  std::vector<std::size_t> counts(buckets, 0);
-  for (const double v : values)
-  {
-    ++counts[bucketOf(v)];
-  }
-  std::size_t bucket = 0;
-  std::size_t before = 0;
-  while (before + counts[bucket] <= k)
-  {
-    before += counts[bucket];
-    ++bucket;
-  }
-  scratch.clear();
-  scratch.reserve(counts[bucket]);
-  for (const double v : values)
-  {
-    if (bucketOf(v) == bucket)
+  constexpr std::size_t    buckets = 4096;
+  std::vector<std::size_t> counts(buckets);
+  std::vector<double>      subset;
+  std::size_t              before = 0; // values below the subset
+  bool                     x1Known = k1 == k0;
+  // One round over the values w of `source` with t(w) in [lo, hi]: counts them into buckets, copies those of
+  // k0's bucket into `out` (which may be `source`'s storage: the i-th copied value replaces one already
+  // read) and returns the smallest and largest copied; and finds k1 when it is in another bucket.
+  const auto round = [&](auto &&     source,
+                         std::size_t size,
+                         auto &&     transform,
+                         double      lo,
+                         double      hi,
+                         auto &&     store,
+                         double &    subsetLow,
+                         double &    subsetHigh) {
+    const double scale = static_cast<double>(buckets - 1) / (hi - lo);
+    const auto   bucketOf = [&](double x) {
+      const double b = (x - lo) * scale;
+      return b > 0.0 ? std::min(buckets - 1, static_cast<std::size_t>(b)) : std::size_t{ 0 };
+    };
+    std::fill(counts.begin(), counts.end(), 0);
+    for (std::size_t i = 0; i < size; ++i)
     {
-      scratch.push_back(v);
+      ++counts[bucketOf(transform(source[i]))];
     }
+    std::size_t b0 = 0;
+    while (before + counts[b0] <= k0)
+    {
+      before += counts[b0];
+      ++b0;
+    }
+    std::size_t b1 = b0;
+    if (!x1Known && before + counts[b0] <= k1)
+    {
+      // k1 is the smallest of the next bucket that holds values.
+      b1 = b0 + 1;
+      while (counts[b1] == 0)
+      {
+        ++b1;
+      }
+    }
+    double      above = std::numeric_limits<double>::infinity();
+    std::size_t copied = 0;
+    subsetLow = std::numeric_limits<double>::infinity();
+    subsetHigh = -std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < size; ++i)
+    {
+      const double      x = transform(source[i]);
+      const std::size_t b = bucketOf(x);
+      if (b == b0)
+      {
+        store(copied++, x);
+        subsetLow = std::min(subsetLow, x);
+        subsetHigh = std::max(subsetHigh, x);
+      }
+      else if (b == b1)
+      {
+        above = std::min(above, x);
+      }
+    }
+    if (b1 != b0)
+    {
+      x1 = above;
+      x1Known = true;
+    }
+    return copied;
+  };
+  double low = 0.0;
+  double high = 0.0;
+  subset.reserve(64);
+  const std::size_t first = round(
+    values,
+    values.size(),
+    [&](const TValue & v) { return t(static_cast<double>(v)); },
+    lowest,
+    highest,
+    [&](std::size_t, double x) { subset.push_back(x); },
+    low,
+    high);
+  subset.resize(first);
+  const auto identity = [](double x) { return x; };
+  while (subset.size() > 64 && high > low)
+  {
+    const std::size_t kept = round(
+      subset, subset.size(), identity, low, high, [&](std::size_t i, double x) { subset[i] = x; }, low, high);
+    subset.resize(kept);
   }
-  std::nth_element(scratch.begin(), scratch.begin() + static_cast<std::ptrdiff_t>(k - before), scratch.end());
-  return scratch[k - before];
+  const auto at0 = subset.begin() + static_cast<std::ptrdiff_t>(k0 - before);
+  std::nth_element(subset.begin(), at0, subset.end());
+  x0 = *at0;
+  if (!x1Known)
+  {
+    x1 = *std::min_element(at0 + 1, subset.end());
+  }
 }
 
-/** Median of the values (the mean of the two middle values for an even count); reorders the values. */
+/** The median of t(v) over the values (the mean of the two middle ones for an even count), exactly, with
+ * every t(v) in [lowest, highest]; see SelectMiddle(). */
+template <typename TValue, typename TTransform>
+double
+MedianOf(const std::vector<TValue> & values, double lowest, double highest, TTransform t)
+{
+  if (values.empty())
+  {
+    return 0.0;
+  }
+  if (!(highest > lowest))
+  {
+    return t(static_cast<double>(values.front()));
+  }
+  const std::size_t half = values.size() / 2;
+  const std::size_t k0 = values.size() % 2 == 1 ? half : half - 1;
+  double            x0 = 0.0;
+  double            x1 = 0.0;
+  SelectMiddle(values, lowest, highest, t, k0, half, x0, x1);
+  return k0 == half ? x0 : 0.5 * (x0 + x1);
+}
+
+/** Median of finite values (the mean of the two middle values for an even count); may reorder the values. */
 inline double
 Median(std::vector<double> & values)
 {
@@ -88,12 +184,11 @@ Median(std::vector<double> & values)
     return 0.0;
   }
   const std::size_t half = values.size() / 2;
-  if (values.size() > 65536)
+  if (values.size() > 4096)
   {
     // The same order statistics, without reordering all values.
-    std::vector<double> scratch;
-    const double        upper = SelectLarge(values, half, scratch);
-    return values.size() % 2 == 1 ? upper : 0.5 * (SelectLarge(values, half - 1, scratch) + upper);
+    const auto range = std::minmax_element(values.begin(), values.end());
+    return MedianOf(values, *range.first, *range.second, [](double v) { return v; });
   }
   std::nth_element(values.begin(), values.begin() + half, values.end());
   const double upper = values[half];
@@ -252,6 +347,11 @@ public:
       m_CellSize *= 1.25;
     }
   }
+  double
+  GetCellSize() const
+  {
+    return m_CellSize;
+  }
   std::size_t
   GetNumberOfCells() const
   {
@@ -309,6 +409,152 @@ private:
   double       m_CellSize{ 1.0 };
   double       m_Lower[3]{ 0.0, 0.0, 0.0 };
   std::int64_t m_Size[3]{ 1, 1, 1 };
+};
+/** Merges points closer than a merge distance, in index order, to their mean: point i (not merged yet) takes
+ * every later point j not merged yet with squared distance < mergeDistance^2, summed in the order in which
+ * SMSMPointLocator::ForEachWithinRadius (cells of the merge distance) visits them: cell z, y, x, then index.
+ * The close points are found through a CellGrid when its cells are at least the merge distance wide (no
+ * hashing), else with an SMSMPointLocator; the result is the same. Keeps its working memory between calls. */
+class SensorMerger
+{
+public:
+  using PointType = Point<double, 3>;
+  /** Writes the merged points to `merged` and returns the number of points merged into others. */
+  std::size_t
+  Merge(const std::vector<PointType> & points,
+        const CellGrid &               cells,
+        double                         mergeDistance,
+        std::vector<PointType> &       merged)
+  {
+    const std::size_t n = points.size();
+    const bool        byCells = mergeDistance <= cells.GetCellSize();
+    m_Cell.resize(n);
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      m_Cell[i] = cells.LinearCell(points[i]);
+    }
+    if (byCells)
+    {
+      // Counting sort into the cells: ascending index within a cell.
+      m_CellStart.assign(cells.GetNumberOfCells() + 1, 0);
+      for (std::size_t i = 0; i < n; ++i)
+      {
+        ++m_CellStart[m_Cell[i] + 1];
+      }
+      std::partial_sum(m_CellStart.begin(), m_CellStart.end(), m_CellStart.begin());
+      m_Fill.assign(m_CellStart.begin(), m_CellStart.end() - 1);
+      m_ByCell.resize(n);
+      for (std::size_t i = 0; i < n; ++i)
+      {
+        m_ByCell[m_Fill[m_Cell[i]]++] = static_cast<std::uint32_t>(i);
+      }
+    }
+    else
+    {
+      m_Locator.Build(points, mergeDistance);
+    }
+    m_Merged.assign(n, 0);
+    merged.clear();
+    std::size_t  merges = 0;
+    const double mergeDistance2 = mergeDistance * mergeDistance;
+    // The locator's cell of a coordinate, and its query range [x - distance, x + distance].
+    const auto mergeCell = [mergeDistance](double x) {
+      return static_cast<std::int64_t>(std::floor(x / mergeDistance));
+    };
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      if (m_Merged[i])
+      {
+        continue;
+      }
+      double     sum[3] = { points[i][0], points[i][1], points[i][2] };
+      double     total = 1.0;
+      const auto add = [&](std::size_t j) {
+        m_Merged[j] = 1;
+        sum[0] += points[j][0];
+        sum[1] += points[j][1];
+        sum[2] += points[j][2];
+        total += 1.0;
+        ++merges;
+      };
+      if (byCells)
+      {
+        std::int64_t lower[3];
+        std::int64_t upper[3];
+        for (unsigned int d = 0; d < 3; ++d)
+        {
+          lower[d] = mergeCell(points[i][d] - mergeDistance);
+          upper[d] = mergeCell(points[i][d] + mergeDistance);
+        }
+        m_Close.clear();
+        // Points within the merge distance (<= the cell size) are in the 27 cells around.
+        cells.ForEachNeighbourCell(m_Cell[i], [&](std::size_t c) {
+          for (std::uint32_t m = m_CellStart[c]; m < m_CellStart[c + 1]; ++m)
+          {
+            const std::uint32_t j = m_ByCell[m];
+            if (j <= i || m_Merged[j] || !(points[i].SquaredEuclideanDistanceTo(points[j]) < mergeDistance2))
+            {
+              continue;
+            }
+            const Close entry{ { mergeCell(points[j][2]), mergeCell(points[j][1]), mergeCell(points[j][0]) }, j };
+            bool        visited = true; // in the locator's query range
+            for (unsigned int d = 0; d < 3; ++d)
+            {
+              visited = visited && entry.cell[2 - d] >= lower[d] && entry.cell[2 - d] <= upper[d];
+            }
+            if (visited)
+            {
+              m_Close.push_back(entry);
+            }
+          }
+        });
+        std::sort(m_Close.begin(), m_Close.end(), [](const Close & a, const Close & b) {
+          return std::tie(a.cell[0], a.cell[1], a.cell[2], a.index) <
+                 std::tie(b.cell[0], b.cell[1], b.cell[2], b.index);
+        });
+        for (const Close & entry : m_Close)
+        {
+          add(entry.index);
+        }
+      }
+      else
+      {
+        m_Locator.ForEachWithinRadius(points[i], mergeDistance, [&](SMSMPointLocator::IndexType j, double d2) {
+          if (j > i && !m_Merged[j] && d2 < mergeDistance2)
+          {
+            add(j);
+          }
+        });
+      }
+      PointType p;
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        p[d] = sum[d] / total;
+      }
+      merged.push_back(p);
+    }
+    return merges;
+  }
+  /** The CellGrid cell of every point of the last Merge(). */
+  const std::vector<std::size_t> &
+  GetCells() const
+  {
+    return m_Cell;
+  }
+
+private:
+  struct Close
+  {
+    std::int64_t  cell[3]; // z, y, x
+    std::uint32_t index;
+  };
+  std::vector<std::size_t>   m_Cell;
+  std::vector<std::uint32_t> m_CellStart;
+  std::vector<std::uint32_t> m_Fill;
+  std::vector<std::uint32_t> m_ByCell;
+  std::vector<char>          m_Merged;
+  std::vector<Close>         m_Close;
+  SMSMPointLocator           m_Locator;
 };
 } // namespace SensorCentroidThinningDetail
 
@@ -826,15 +1072,23 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::AssignIntensities(st
   if (intensity != nullptr && !(tolerance > 0.0))
   {
     // A robust spread of the region's intensities, from at most about a million voxels.
-    const std::size_t   every = std::max<std::size_t>(1, regionVoxels / 1000000);
-    std::vector<double> values;
+    const std::size_t every = std::max<std::size_t>(1, regionVoxels / 1000000);
+    // Stored as float when that holds every intensity exactly (float, 8- and 16-bit images): half the memory.
+    using SampleType = std::conditional_t<std::numeric_limits<IntensityPixelType>::is_specialized &&
+                                            std::numeric_limits<IntensityPixelType>::digits <= 24,
+                                          float,
+                                          double>;
+    std::vector<SampleType> values;
     values.reserve(regionVoxels / every + 1);
     const auto start = image->GetBufferedRegion().GetIndex();
     const auto ny = static_cast<std::size_t>(image->GetBufferedRegion().GetSize(1));
     // Every `every`-th region voxel in memory order (the first one included); `skip` carries the voxels to
-    // pass over from one run to the next.
+    // pass over from one run to the next. Read along each row of the intensity buffer.
     std::int64_t                           skip = 0;
     const auto                             step = static_cast<std::int64_t>(every);
+    const IntensityPixelType *             intensityBuffer = intensity->GetBufferPointer();
+    double                                 lowest = std::numeric_limits<double>::infinity();
+    double                                 highest = -std::numeric_limits<double>::infinity();
     typename IntensityImageType::IndexType index;
     for (std::size_t row = 0; row + 1 < rowStart.size(); ++row)
     {
@@ -842,19 +1096,22 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::AssignIntensities(st
       {
         continue;
       }
+      index[0] = start[0];
       index[1] = start[1] + static_cast<IndexValueType>(row % ny);
       index[2] = start[2] + static_cast<IndexValueType>(row / ny);
+      const IntensityPixelType * line = intensityBuffer + intensity->ComputeOffset(index);
       for (std::size_t r = rowStart[row]; r < rowStart[row + 1]; ++r)
       {
         std::int64_t x = runs[r].x0 + skip;
         for (; x <= runs[r].x1; x += step)
         {
-          index[0] = start[0] + x;
           // NaN or infinite voxels (corrupt or masked images) say nothing about the region's intensities.
-          const double v = static_cast<double>(intensity->GetPixel(index));
+          const double v = static_cast<double>(line[x]);
           if (std::isfinite(v))
           {
-            values.push_back(v);
+            values.push_back(static_cast<SampleType>(v));
+            lowest = std::min(lowest, v);
+            highest = std::max(highest, v);
           }
         }
         skip = x - (runs[r].x1 + 1);
@@ -866,26 +1123,24 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::AssignIntensities(st
                         << static_cast<typename NumericTraits<LabelPixelType>::PrintType>(m_RegionLabel)
                         << " (NaN or infinite voxels only); give a valid image or a target intensity.");
     }
-    double mean = 0.0;
-    for (const double v : values)
-    {
-      mean += v;
-    }
-    mean /= static_cast<double>(values.size());
-    double variance = 0.0;
-    for (const double v : values)
-    {
-      variance += (v - mean) * (v - mean);
-    }
-    variance /= static_cast<double>(values.size());
-    const double median = Median(values);
-    for (double & v : values)
-    {
-      v = std::abs(v - median);
-    }
-    tolerance = 1.4826 * Median(values);
+    // Exact medians (order statistics) without reordering or copying the values.
+    const double median = MedianOf(values, lowest, highest, [](double v) { return v; });
+    const double deviation = std::max(std::abs(lowest - median), std::abs(highest - median));
+    tolerance = 1.4826 * MedianOf(values, 0.0, deviation, [median](double v) { return std::abs(v - median); });
     if (!(tolerance > 0.0))
     {
+      double mean = 0.0;
+      for (const double v : values)
+      {
+        mean += v;
+      }
+      mean /= static_cast<double>(values.size());
+      double variance = 0.0;
+      for (const double v : values)
+      {
+        variance += (v - mean) * (v - mean);
+      }
+      variance /= static_cast<double>(values.size());
       tolerance = std::sqrt(variance);
     }
     tolerance = std::max(tolerance, 1e-3 * std::max(1.0, std::abs(median)));
@@ -1041,8 +1296,7 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::GenerateData()
 
   // Lloyd iterations restricted to the neighbourhood: every seed belongs to its nearest sensor within the
   // radius; every sensor moves to the centroid of its seeds.
-  SMSMPointLocator mergeLocator;
-  const double     radius2 = radius * radius;
+  const double radius2 = radius * radius;
   // A dense grid of cells (at least a radius wide) over the seeds; the seeds are sorted into it once, and
   // within a cell into its eight octants: a group of seeds (one octant of one cell) with the bounding box of
   // its seeds. The seeds' coordinates are copied side by side in group order.
@@ -1107,17 +1361,29 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::GenerateData()
   constexpr std::uint32_t    none = std::numeric_limits<std::uint32_t>::max();
   // Between iterations most seeds keep their sensor. Per seed (in group order) the last full evaluation left
   // its sensor and a lower bound of the distance to every other sensor then (the second nearest candidate,
-  // at most the radius: a sensor outside the 27 cells is at least a cell, >= radius, away), and the total
-  // sensor movement so far at that time. No sensor came closer since than that bound minus the movement
-  // since (triangle inequality); when the seed's own sensor is still nearer than that, and within the
-  // radius, by a margin far above rounding, the full evaluation would give the same sensor (the unique
-  // nearest), so it is skipped. Adding or merging sensors renumbers them: every seed is evaluated again.
+  // at most the radius: a sensor outside the 27 cells is at least a cell, >= radius, away), and the local
+  // sensor movement so far at that time: per cell of seeds, the sum over the iterations of the largest move
+  // of a sensor that started or ended it in the 27 cells around. No sensor of the 27 cells came closer since
+  // than that bound minus the local movement since (triangle inequality; a sensor that was outside the 27
+  // cells meanwhile was at least a cell away then, and every move after that is counted); when the seed's own
+  // sensor is still nearer than that, and within the radius, by a margin far above rounding, the full
+  // evaluation would give the same sensor (the unique nearest), so it is skipped. A cell of seeds around
+  // which no sensor moved at all keeps the sensors of all its seeds. Adding or merging sensors renumbers
+  // them: every seed is evaluated again.
   std::vector<std::uint32_t> lastOwner(numberOfSeeds, none);
   std::vector<double>        otherBound(numberOfSeeds, 0.0);
   std::vector<double>        movementAtBound(numberOfSeeds, 0.0);
-  double                     totalMovement = 0.0;
-  bool                       numberingKept = false;
-  const double               margin = 1e-7 * radius;
+  std::vector<std::uint32_t> seedCellOf(cells.GetNumberOfCells(), none);
+  for (std::size_t k = 0; k < seedCells.size(); ++k)
+  {
+    seedCellOf[seedCells[k].cell] = static_cast<std::uint32_t>(k);
+  }
+  SensorCentroidThinningDetail::SensorMerger merger;
+  std::vector<std::uint32_t>                 fill;
+  std::vector<double>                        cellMovement(seedCells.size(), 0.0); // the local movement so far
+  std::vector<double>                        cellStep(seedCells.size(), 0.0);     // its last increment
+  bool                                       numberingKept = false;
+  const double                               margin = 1e-7 * radius;
   for (unsigned int iteration = 0; iteration < m_MaximumNumberOfIterations; ++iteration)
   {
     SMSMThrowIfAborted(this);
@@ -1132,12 +1398,10 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::GenerateData()
     }
     std::partial_sum(sensorCellStart.begin(), sensorCellStart.end(), sensorCellStart.begin());
     sensorsByCell.resize(n);
+    fill.assign(sensorCellStart.begin(), sensorCellStart.end() - 1);
+    for (std::size_t i = 0; i < n; ++i)
     {
-      std::vector<std::uint32_t> fill(sensorCellStart.begin(), sensorCellStart.end() - 1);
-      for (std::size_t i = 0; i < n; ++i)
-      {
-        sensorsByCell[fill[sensorCell[i]]++] = static_cast<std::uint32_t>(i);
-      }
+      sensorsByCell[fill[sensorCell[i]]++] = static_cast<std::uint32_t>(i);
     }
     // Every seed to its nearest sensor within the radius (ties to the lowest index): the result is the
     // smallest (squared distance, index) pair, whatever order the candidates are met in. One cell of seeds at
@@ -1154,7 +1418,12 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::GenerateData()
                                 std::vector<double> &        keptCoordinates,
                                 std::vector<std::size_t> &   pending) {
       const SeedCell & cell = seedCells[k];
-      bool             gathered = false;
+      if (numberingKept && cellStep[k] == 0.0)
+      {
+        return; // no sensor moved around: the same sensors as in the last iteration
+      }
+      const double movement = cellMovement[k];
+      bool         gathered = false;
       for (std::size_t g = cell.firstGroup; g < cell.endGroup; ++g)
       {
         const SeedGroup & group = seedGroups[g];
@@ -1168,7 +1437,7 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::GenerateData()
             const double e1 = positions[o][1] - seedCoordinates[3 * q + 1];
             const double e2 = positions[o][2] - seedCoordinates[3 * q + 2];
             const double d = std::sqrt(e0 * e0 + e1 * e1 + e2 * e2) + margin;
-            if (d < radius && d < otherBound[q] - (totalMovement - movementAtBound[q]))
+            if (d < radius && d < otherBound[q] - (movement - movementAtBound[q]))
             {
               owner[seedsByCell[q]] = o;
               continue;
@@ -1282,7 +1551,7 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::GenerateData()
           owner[seedsByCell[q]] = best;
           lastOwner[q] = best;
           otherBound[q] = std::sqrt(std::min({ secondD2, culledNear2, radius2 }));
-          movementAtBound[q] = totalMovement;
+          movementAtBound[q] = movement;
         }
       }
     };
@@ -1376,38 +1645,37 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::GenerateData()
     const double maximumMove = n > 0 ? *std::max_element(moved.begin(), moved.end()) : 0.0;
 
     // Merge sensors closer than the merge distance, in index order, to their mean.
-    mergeLocator.Build(next, mergeDistance);
-    std::vector<char> merged(n, 0);
-    positions.clear();
-    std::size_t merges = 0;
-    for (std::size_t i = 0; i < n; ++i)
-    {
-      if (merged[i])
-      {
-        continue;
-      }
-      double sum[3] = { next[i][0], next[i][1], next[i][2] };
-      double total = 1.0;
-      mergeLocator.ForEachWithinRadius(next[i], mergeDistance, [&](SMSMPointLocator::IndexType j, double d2) {
-        if (j > i && !merged[j] && d2 < mergeDistance * mergeDistance)
-        {
-          merged[j] = 1;
-          sum[0] += next[j][0];
-          sum[1] += next[j][1];
-          sum[2] += next[j][2];
-          total += 1.0;
-          ++merges;
-        }
-      });
-      PointType p;
-      for (unsigned int d = 0; d < 3; ++d)
-      {
-        p[d] = sum[d] / total;
-      }
-      positions.push_back(p);
-    }
-    totalMovement += maximumMove;
+    const std::size_t                merges = merger.Merge(next, cells, mergeDistance, positions);
+    const std::vector<std::size_t> & nextCell = merger.GetCells();
     numberingKept = numberingKept && merges == 0;
+    if (numberingKept)
+    {
+      // The local movement: every cell of seeds within the 27 cells around a sensor's old or new cell.
+      std::fill(cellStep.begin(), cellStep.end(), 0.0);
+      for (std::size_t i = 0; i < n; ++i)
+      {
+        if (!(moved[i] > 0.0))
+        {
+          continue;
+        }
+        const auto raise = [&](std::size_t c) {
+          const std::uint32_t k = seedCellOf[c];
+          if (k != none)
+          {
+            cellStep[k] = std::max(cellStep[k], moved[i]);
+          }
+        };
+        cells.ForEachNeighbourCell(sensorCell[i], raise);
+        if (nextCell[i] != sensorCell[i])
+        {
+          cells.ForEachNeighbourCell(nextCell[i], raise);
+        }
+      }
+      for (std::size_t k = 0; k < seedCells.size(); ++k)
+      {
+        cellMovement[k] += cellStep[k];
+      }
+    }
     if (merges == 0 && maximumMove <= m_EffectiveTolerance)
     {
       m_Converged = true;
