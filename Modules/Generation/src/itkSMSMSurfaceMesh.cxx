@@ -6,24 +6,11 @@
  *=========================================================================*/
 
 // Surface meshing of a binary mask: dense marching-cubes surface (VTK), windowed-sinc smoothing (VTK),
-// quadric-error-metric edge collapse (CGAL, Garland-Heckbert plane quadrics), longest-edge bisection, and the
-// checks of the result (CGAL self-intersection test). Eigen (through CGAL) is included before any ITK header.
-#if defined(__GNUC__) && !defined(__clang__)
-// GCC 12 reports a false -Wmaybe-uninitialized inside Eigen's fixed 4x4 matrices (CGAL's quadrics).
-#  pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#endif
-#ifndef CGAL_EIGEN3_ENABLED
-#  define CGAL_EIGEN3_ENABLED
-#endif
-#include <Eigen/Dense>
-
+// quadric-error-metric edge collapse (SMSMSimplifyQuadric, Garland-Heckbert plane quadrics), longest-edge
+// bisection, and the checks of the result (CGAL self-intersection test).
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Surface_mesh.h>
-#include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/Bounded_normal_change_filter.h>
-#include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/Count_stop_predicate.h>
-#include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/GarlandHeckbert_plane_policies.h>
-#include <CGAL/Surface_mesh_simplification/edge_collapse.h>
 #include <CGAL/boost/graph/Euler_operations.h>
 
 #include <vtkCellArray.h>
@@ -38,6 +25,7 @@
 #include <vtkUnsignedCharArray.h>
 #include <vtkWindowedSincPolyDataFilter.h>
 
+#include "itkSMSMQuadricSimplification.h"
 #include "itkSMSMSurfaceMesh.h"
 
 #include "itkMacro.h"
@@ -399,49 +387,6 @@ FromCgal(CgalMesh & mesh)
     }
   }
   return out;
-}
-
-/** Count_stop_predicate that also calls `tick` every 1024 collapses (the progress callback, which may throw to
- * abort; the mesh being simplified is a local copy). */
-class CountStopAndTick
-{
-public:
-  CountStopAndTick(std::size_t edges, const std::function<void()> & tick)
-      : m_Count(edges)
-      , m_Tick(tick)
-  {}
-  template <typename F, typename Profile>
-  bool
-  operator()(const F & cost, const Profile & profile, std::size_t initial, std::size_t current) const
-  {
-    if (m_Tick && (++m_Calls & 1023U) == 0)
-    {
-      m_Tick();
-    }
-    return m_Count(cost, profile, initial, current);
-  }
-
-private:
-  CGAL::Surface_mesh_simplification::Count_stop_predicate<CgalMesh> m_Count;
-  const std::function<void()> &                                     m_Tick;
-  mutable std::size_t                                               m_Calls{ 0 };
-};
-
-void
-Decimate(CgalMesh & mesh, std::size_t targetFaces, const std::function<void()> & tick)
-{
-  namespace SMS = CGAL::Surface_mesh_simplification;
-  if (mesh.number_of_faces() <= targetFaces)
-  {
-    return;
-  }
-  // A closed triangle mesh has 3/2 edges per face.
-  CountStopAndTick                                      stop(3 * targetFaces / 2, tick);
-  SMS::GarlandHeckbert_plane_policies<CgalMesh, Kernel> policies(mesh);
-  SMS::Bounded_normal_change_filter<>                   filter;
-  SMS::edge_collapse(
-    mesh, stop, CGAL::parameters::get_cost(policies.get_cost()).get_placement(policies.get_placement()).filter(filter));
-  mesh.collect_garbage();
 }
 
 /** Conforming longest-edge bisection: the globally longest edge is split at its midpoint and both incident
@@ -1156,19 +1101,23 @@ SMSMComputeSurfaceMesh(const std::uint8_t *                mask,
     auto attempt = [&](std::size_t target, bool decimate) {
       Attempt a;
       ++result.attempts;
-      CgalMesh mesh;
-      if (!ToCgal(dense, mesh))
+      // The simplification returns a new mesh (an abort thrown by tick leaves the dense surface intact).
+      SMSMTriangleMesh         simplified;
+      const SMSMTriangleMesh * source = &dense;
+      if (decimate)
       {
-        notes << "the dense surface could not be converted to a halfedge mesh; ";
+        simplified = SMSMSimplifyQuadric(dense, target, tick);
+        source = &simplified;
+      }
+      lap("simplification");
+      a.decimatedFaces = source->triangles.size();
+      CgalMesh mesh;
+      if (!ToCgal(*source, mesh))
+      {
+        notes << "the simplified surface could not be converted to a halfedge mesh; ";
         return a;
       }
       lap("halfedge mesh");
-      if (decimate)
-      {
-        Decimate(mesh, target, tick);
-      }
-      lap("simplification");
-      a.decimatedFaces = mesh.number_of_faces();
       SplitLongEdges(mesh, result.maximumEdgeLength);
       a.mesh = FromCgal(mesh);
       lap("splitting");
