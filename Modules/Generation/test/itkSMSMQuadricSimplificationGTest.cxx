@@ -577,3 +577,77 @@ TEST(SMSMQuadricSimplification, MinimumTriangleQuality)
   EXPECT_GE(worst, 0.2);
   EXPECT_GT(minOutward, 0.3);
 }
+
+TEST(SMSMQuadricSimplification, NoisyInputKeepsItsTopology)
+{
+  // Heavy pseudo-random noise (20 % of the radius): the link condition alone guarantees the topology; every
+  // collapse keeps the normals and refuses degenerate triangles.
+  for (int shape = 0; shape < 2; ++shape)
+  {
+    Mesh dense = shape == 0 ? IcoSphere(4, 5.0, { { 0.0, 0.0, 0.0 } }) : Torus(80, 30, 8.0, 3.0, { { 0, 0, 0 } });
+    std::uint32_t state = 777;
+    for (Vec3 & p : dense.points)
+    {
+      state = state * 1664525U + 1013904223U;
+      const double f = 1.0 + 0.2 * (static_cast<double>(state >> 8) / 16777216.0 - 0.5);
+      p = { f * p[0], f * p[1], f * p[2] };
+    }
+    itk::SMSMQuadricSimplificationReport report;
+    const Mesh                           m = itk::SMSMSimplifyQuadric(dense, 200, {}, &report);
+    const itk::SMSMTriangleMeshCheck     check = itk::SMSMCheckTriangleMesh(m, false);
+    std::cout << (shape == 0 ? "noisy sphere" : "noisy torus") << ": " << dense.triangles.size() << " -> "
+              << m.triangles.size() << " faces, refused " << report.rejectedCollapses << std::endl;
+    EXPECT_TRUE(check.closed);
+    EXPECT_TRUE(check.manifold);
+    EXPECT_TRUE(check.consistentlyOriented);
+    EXPECT_EQ(check.degenerateTriangles, 0U);
+    EXPECT_EQ(check.componentEulerCharacteristics, std::vector<long>{ shape == 0 ? 2L : 0L });
+    EXPECT_LE(m.triangles.size(), dense.triangles.size() / 4);
+  }
+}
+
+TEST(SMSMQuadricSimplification, NonManifoldAndMisorientedInputIsLockedThere)
+{
+  // Two spheres touching at one shared point (a non-manifold vertex), and one triangle of the first flipped.
+  Mesh       m = IcoSphere(3, 2.0, { { 0.0, 0.0, 0.0 } });
+  const Mesh second = IcoSphere(3, 2.0, { { 0.0, 0.0, 0.0 } });
+  // The first icosahedron vertex (-1, t, 0) direction; mirror the second sphere so that it touches there.
+  const Vec3 touch = m.points[0];
+  const auto offset = static_cast<std::uint32_t>(m.points.size());
+  for (const Vec3 & p : second.points)
+  {
+    m.points.push_back({ p[0] + 2.0 * touch[0], p[1] + 2.0 * touch[1], p[2] + 2.0 * touch[2] });
+  }
+  for (const Tri & t : second.triangles)
+  {
+    // Point 0 of the second sphere lands on 2 touch + touch; its antipode (point 3 of the icosahedron) on touch.
+    Tri u{ { t[0] + offset, t[1] + offset, t[2] + offset } };
+    for (std::uint32_t & v : u)
+    {
+      if (v == offset + 3)
+      {
+        v = 0; // the shared point
+      }
+    }
+    m.triangles.push_back(u);
+  }
+  ASSERT_LT(Norm(Sub(m.points[offset + 3], touch)), 1e-12);
+  std::swap(m.triangles[100][1], m.triangles[100][2]);
+  const Tri                            flipped = m.triangles[100];
+  itk::SMSMQuadricSimplificationReport report;
+  const Mesh                           s = itk::SMSMSimplifyQuadric(m, 300, {}, &report);
+  std::cout << "two touching spheres with a flipped triangle: " << m.triangles.size() << " -> " << s.triangles.size()
+            << " faces, locked vertices " << report.lockedVertices << std::endl;
+  EXPECT_EQ(report.lockedVertices, 4U); // the shared point and the flipped triangle's corners
+  EXPECT_EQ(s.triangles.size(), 300U);
+  // The locked points are kept exactly.
+  for (std::uint32_t v : { flipped[0], flipped[1], flipped[2], std::uint32_t{ 0 } })
+  {
+    bool found = false;
+    for (const Vec3 & p : s.points)
+    {
+      found = found || p == m.points[v];
+    }
+    EXPECT_TRUE(found);
+  }
+}
