@@ -25,7 +25,6 @@
 #include <sstream>
 #include <tuple>
 #include <type_traits>
-#include <unordered_map>
 
 namespace itk
 {
@@ -229,87 +228,6 @@ Unite(std::vector<std::size_t> & parent, std::size_t a, std::size_t b)
     }
   }
 }
-/** A uniform grid of cubic cells that points can be added to, for the greedy thinning. */
-class GrowingGrid
-{
-public:
-  using PointType = Point<double, 3>;
-  explicit GrowingGrid(double cellSize)
-      : m_CellSize(cellSize)
-  {}
-  void
-  Clear()
-  {
-    m_Cells.clear();
-  }
-  void
-  Insert(const PointType & p)
-  {
-    m_Cells[CellOf(p)].push_back(p);
-  }
-  /** True when a point is within the radius (<= the cell size) of p. */
-  bool
-  AnyWithin(const PointType & p, double radius) const
-  {
-    const Key    c = CellOf(p);
-    const double r2 = radius * radius;
-    for (std::int64_t dz = -1; dz <= 1; ++dz)
-    {
-      for (std::int64_t dy = -1; dy <= 1; ++dy)
-      {
-        for (std::int64_t dx = -1; dx <= 1; ++dx)
-        {
-          const auto it = m_Cells.find(Key{ c.x + dx, c.y + dy, c.z + dz });
-          if (it == m_Cells.end())
-          {
-            continue;
-          }
-          for (const PointType & q : it->second)
-          {
-            if (p.SquaredEuclideanDistanceTo(q) <= r2)
-            {
-              return true;
-            }
-          }
-        }
-      }
-    }
-    return false;
-  }
-
-private:
-  struct Key
-  {
-    std::int64_t x;
-    std::int64_t y;
-    std::int64_t z;
-    bool
-    operator==(const Key & other) const
-    {
-      return x == other.x && y == other.y && z == other.z;
-    }
-  };
-  struct KeyHash
-  {
-    std::size_t
-    operator()(const Key & k) const
-    {
-      std::uint64_t h = static_cast<std::uint64_t>(k.x) * 0x9E3779B97F4A7C15ULL;
-      h ^= static_cast<std::uint64_t>(k.y) * 0xC2B2AE3D27D4EB4FULL + (h << 6) + (h >> 2);
-      h ^= static_cast<std::uint64_t>(k.z) * 0x165667B19E3779F9ULL + (h << 6) + (h >> 2);
-      return static_cast<std::size_t>(h);
-    }
-  };
-  Key
-  CellOf(const PointType & p) const
-  {
-    return Key{ static_cast<std::int64_t>(std::floor(p[0] / m_CellSize)),
-                static_cast<std::int64_t>(std::floor(p[1] / m_CellSize)),
-                static_cast<std::int64_t>(std::floor(p[2] / m_CellSize)) };
-  }
-  double                                                   m_CellSize;
-  std::unordered_map<Key, std::vector<PointType>, KeyHash> m_Cells;
-};
 /** A dense grid of cubic cells, at least `minimumCellSize` wide, over the bounding box of some points
  * (grown by a cell on every side); points outside are clamped into the border cells, which keeps
  * neighbour searches of radius <= minimumCellSize exact for query points inside the box. */
@@ -714,12 +632,29 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::ExtractRuns(std::vec
   };
   MultiThreaderBase * threader = this->GetMultiThreader();
   threader->SetNumberOfWorkUnits(this->GetNumberOfWorkUnits());
+  // A few million voxels take less than waking the thread pool ten times (the same runs either way).
+  double readVoxels = 1.0;
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    readVoxels *= static_cast<double>(upper[d] - lower[d]);
+  }
+  const bool        parallel = readVoxels >= 4.0e6;
   const std::size_t chunk = std::max<std::size_t>(1, (nz + 9) / 10);
   for (std::size_t z0 = 0; z0 < nz; z0 += chunk)
   {
     const std::size_t z1 = std::min(nz, z0 + chunk);
-    threader->ParallelizeArray(
-      z0, z1, [&](SizeValueType z) { extractSlice(z); }, nullptr);
+    if (parallel)
+    {
+      threader->ParallelizeArray(
+        z0, z1, [&](SizeValueType z) { extractSlice(z); }, nullptr);
+    }
+    else
+    {
+      for (std::size_t z = z0; z < z1; ++z)
+      {
+        extractSlice(z);
+      }
+    }
     SMSMUpdateProgressOrAbort(this, 0.05 * static_cast<double>(z1) / static_cast<double>(nz));
   }
   std::size_t total = 0;
@@ -898,6 +833,15 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::Seed(const std::vect
   for (const std::size_t r : seedRuns)
   {
     seeded[Find(parent, r)] = 1;
+  }
+  bool allSeeded = true; // the usual case: nothing more to do
+  for (std::size_t r = 0; r < runs.size() && allSeeded; ++r)
+  {
+    allSeeded = seeded[Find(parent, r)] != 0;
+  }
+  if (allSeeded)
+  {
+    return seeds;
   }
   struct Component
   {
@@ -1154,60 +1098,68 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::AssignIntensities(st
   const bool   sample = intensity != nullptr && !m_UseGivenTargetIntensity;
   const auto   intensityRegion = sample ? intensity->GetBufferedRegion() : typename IntensityImageType::RegionType();
   const double fallback = m_UseGivenTargetIntensity ? m_TargetIntensity : 0.0;
-  this->GetMultiThreader()->SetNumberOfWorkUnits(this->GetNumberOfWorkUnits());
-  this->GetMultiThreader()->ParallelizeArray(
-    0,
-    masses.size(),
-    [&](SizeValueType i) {
-      ModelType::Mass & mass = masses[i];
-      mass.intensityTolerance = tolerance;
-      mass.targetIntensity = fallback;
-      if (!sample)
+  const auto   assign = [&](SizeValueType i) {
+    ModelType::Mass & mass = masses[i];
+    mass.intensityTolerance = tolerance;
+    mass.targetIntensity = fallback;
+    if (!sample)
+    {
+      return;
+    }
+    const auto          centre = intensity->TransformPhysicalPointToIndex(mass.position);
+    std::vector<double> inside;
+    std::vector<double> all;
+    inside.reserve(27);
+    all.reserve(27);
+    typename IntensityImageType::IndexType index;
+    for (int dz = -1; dz <= 1; ++dz)
+    {
+      for (int dy = -1; dy <= 1; ++dy)
       {
-        return;
-      }
-      const auto          centre = intensity->TransformPhysicalPointToIndex(mass.position);
-      std::vector<double> inside;
-      std::vector<double> all;
-      inside.reserve(27);
-      all.reserve(27);
-      typename IntensityImageType::IndexType index;
-      for (int dz = -1; dz <= 1; ++dz)
-      {
-        for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx)
         {
-          for (int dx = -1; dx <= 1; ++dx)
+          index[0] = centre[0] + dx;
+          index[1] = centre[1] + dy;
+          index[2] = centre[2] + dz;
+          if (!intensityRegion.IsInside(index))
           {
-            index[0] = centre[0] + dx;
-            index[1] = centre[1] + dy;
-            index[2] = centre[2] + dz;
-            if (!intensityRegion.IsInside(index))
-            {
-              continue;
-            }
-            const double v = static_cast<double>(intensity->GetPixel(index));
-            if (!std::isfinite(v))
-            {
-              continue;
-            }
-            all.push_back(v);
-            if (image->GetPixel(index) == m_RegionLabel)
-            {
-              inside.push_back(v);
-            }
+            continue;
+          }
+          const double v = static_cast<double>(intensity->GetPixel(index));
+          if (!std::isfinite(v))
+          {
+            continue;
+          }
+          all.push_back(v);
+          if (image->GetPixel(index) == m_RegionLabel)
+          {
+            inside.push_back(v);
           }
         }
       }
-      if (!inside.empty())
-      {
-        mass.targetIntensity = Median(inside);
-      }
-      else if (!all.empty())
-      {
-        mass.targetIntensity = Median(all);
-      }
-    },
-    nullptr);
+    }
+    if (!inside.empty())
+    {
+      mass.targetIntensity = Median(inside);
+    }
+    else if (!all.empty())
+    {
+      mass.targetIntensity = Median(all);
+    }
+  };
+  // A sensor takes a microsecond: threads only for many (the same result either way).
+  if (masses.size() >= 4096)
+  {
+    this->GetMultiThreader()->SetNumberOfWorkUnits(this->GetNumberOfWorkUnits());
+    this->GetMultiThreader()->ParallelizeArray(0, masses.size(), assign, nullptr);
+  }
+  else
+  {
+    for (SizeValueType i = 0; i < masses.size(); ++i)
+    {
+      assign(i);
+    }
+  }
 }
 
 template <typename TLabelImage, typename TIntensityImage>
@@ -1275,21 +1227,51 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::GenerateData()
 
   // Greedy thinning in seed order: a seed farther than the radius from every sensor so far (or from every
   // sensor of `existing`) becomes a sensor. Returns the number of sensors added.
-  SensorCentroidThinningDetail::GrowingGrid grid(radius);
-  const auto                                addUncovered = [&](const std::vector<char> & covered) {
-    std::size_t added = 0;
-    grid.Clear();
+  // A dense grid of cells (at least a radius wide) over the seeds: for the greedy thinning, the assignment
+  // and the merging.
+  const SensorCentroidThinningDetail::CellGrid cells(seeds, radius);
+  // The sensors added by one greedy pass, as lists per cell (head per cell, then the next of each).
+  constexpr std::uint32_t    none = std::numeric_limits<std::uint32_t>::max();
+  std::vector<std::uint32_t> greedyHead(cells.GetNumberOfCells(), none);
+  std::vector<std::uint32_t> greedyNext;
+  std::vector<std::size_t>   greedyCells;
+  const auto                 addUncovered = [&](const std::vector<char> & covered) {
+    const std::size_t first = positions.size();
+    const double      radius2 = radius * radius;
     for (std::size_t s = 0; s < numberOfSeeds; ++s)
     {
-      if (covered[s] || grid.AnyWithin(seeds[s], radius))
+      if (covered[s])
       {
         continue;
       }
-      grid.Insert(seeds[s]);
+      // Any sensor of this pass within the radius? (All are in the 27 cells around.)
+      const std::size_t cell = cells.LinearCell(seeds[s]);
+      bool              near = false;
+      cells.ForEachNeighbourCell(cell, [&](std::size_t c) {
+        for (std::uint32_t j = greedyHead[c]; j != none && !near; j = greedyNext[j])
+        {
+          near = seeds[s].SquaredEuclideanDistanceTo(positions[first + j]) <= radius2;
+        }
+      });
+      if (near)
+      {
+        continue;
+      }
+      if (greedyHead[cell] == none)
+      {
+        greedyCells.push_back(cell);
+      }
+      greedyNext.push_back(greedyHead[cell]);
+      greedyHead[cell] = static_cast<std::uint32_t>(positions.size() - first);
       positions.push_back(seeds[s]);
-      ++added;
     }
-    return added;
+    for (const std::size_t c : greedyCells)
+    {
+      greedyHead[c] = none;
+    }
+    greedyCells.clear();
+    greedyNext.clear();
+    return positions.size() - first;
   };
   addUncovered(std::vector<char>(numberOfSeeds, 0));
   m_NumberOfInitialSensors = positions.size();
@@ -1297,10 +1279,8 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::GenerateData()
   // Lloyd iterations restricted to the neighbourhood: every seed belongs to its nearest sensor within the
   // radius; every sensor moves to the centroid of its seeds.
   const double radius2 = radius * radius;
-  // A dense grid of cells (at least a radius wide) over the seeds; the seeds are sorted into it once, and
-  // within a cell into its eight octants: a group of seeds (one octant of one cell) with the bounding box of
-  // its seeds. The seeds' coordinates are copied side by side in group order.
-  const SensorCentroidThinningDetail::CellGrid cells(seeds, radius);
+  // The seeds are sorted into the cells once, and within a cell into its eight octants: a group of seeds (one octant of
+  // one cell) with the bounding box of its seeds. The seeds' coordinates are copied side by side in group order.
   struct SeedGroup
   {
     std::size_t begin;
@@ -1358,19 +1338,20 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::GenerateData()
   std::vector<std::size_t>   sensorCell;
   std::vector<std::uint32_t> sensorsByCell;
   std::vector<std::uint32_t> owner(numberOfSeeds);
-  constexpr std::uint32_t    none = std::numeric_limits<std::uint32_t>::max();
   // Between iterations most seeds keep their sensor. Per seed (in group order) the last full evaluation left
-  // its sensor and a lower bound of the distance to every other sensor then (the second nearest candidate,
-  // at most the radius: a sensor outside the 27 cells is at least a cell, >= radius, away), and the local
-  // sensor movement so far at that time: per cell of seeds, the sum over the iterations of the largest move
-  // of a sensor that started or ended it in the 27 cells around. No sensor of the 27 cells came closer since
-  // than that bound minus the local movement since (triangle inequality; a sensor that was outside the 27
-  // cells meanwhile was at least a cell away then, and every move after that is counted); when the seed's own
-  // sensor is still nearer than that, and within the radius, by a margin far above rounding, the full
-  // evaluation would give the same sensor (the unique nearest), so it is skipped. A cell of seeds around
-  // which no sensor moved at all keeps the sensors of all its seeds. Adding or merging sensors renumbers
-  // them: every seed is evaluated again.
+  // its sensor, the second nearest one, and a lower bound of the distance to every other sensor then (the
+  // third nearest candidate, at most the radius: a sensor outside the 27 cells is at least a cell, >= radius,
+  // away), and the local sensor movement so far at that time: per cell of seeds, the sum over the iterations
+  // of the largest move of a sensor that started or ended it in the 27 cells around. No other sensor of the
+  // 27 cells came closer since than that bound minus the local movement since (triangle inequality; a sensor
+  // that was outside the 27 cells meanwhile was at least a cell away then, and every move after that is
+  // counted); when the seed's own sensor is still nearer than that and than the second nearest one (both
+  // distances now), and within the radius, by a margin far above rounding, the full evaluation would give
+  // the same sensor (the unique nearest), so it is skipped. A cell of seeds around which no sensor moved at
+  // all keeps the sensors of all its seeds. Adding or merging sensors renumbers them: every seed is
+  // evaluated again.
   std::vector<std::uint32_t> lastOwner(numberOfSeeds, none);
+  std::vector<std::uint32_t> lastSecond(numberOfSeeds, none);
   std::vector<double>        otherBound(numberOfSeeds, 0.0);
   std::vector<double>        movementAtBound(numberOfSeeds, 0.0);
   std::vector<std::uint32_t> seedCellOf(cells.GetNumberOfCells(), none);
@@ -1439,8 +1420,20 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::GenerateData()
             const double d = std::sqrt(e0 * e0 + e1 * e1 + e2 * e2) + margin;
             if (d < radius && d < otherBound[q] - (movement - movementAtBound[q]))
             {
-              owner[seedsByCell[q]] = o;
-              continue;
+              const std::uint32_t o2 = lastSecond[q];
+              bool                nearest = o2 == none;
+              if (!nearest)
+              {
+                const double f0 = positions[o2][0] - seedCoordinates[3 * q];
+                const double f1 = positions[o2][1] - seedCoordinates[3 * q + 1];
+                const double f2 = positions[o2][2] - seedCoordinates[3 * q + 2];
+                nearest = d < std::sqrt(f0 * f0 + f1 * f1 + f2 * f2);
+              }
+              if (nearest)
+              {
+                owner[seedsByCell[q]] = o;
+                continue;
+              }
             }
           }
           pending.push_back(q);
@@ -1520,8 +1513,10 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::GenerateData()
           // The smallest (squared distance, index) pair of the kept candidates and the second smallest
           // squared distance; the nearest is the seed's sensor when within the radius.
           std::uint32_t best = none;
+          std::uint32_t second = none;
           double        bestD2 = std::numeric_limits<double>::infinity();
           double        secondD2 = std::numeric_limits<double>::infinity();
+          double        thirdD2 = std::numeric_limits<double>::infinity();
           for (std::size_t c = 0; c < numberKept; ++c)
           {
             // Summed as Point::SquaredEuclideanDistanceTo does.
@@ -1535,13 +1530,21 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::GenerateData()
             const std::uint32_t j = kept[c];
             if (d2 < bestD2 || (d2 == bestD2 && j < best))
             {
+              thirdD2 = secondD2;
               secondD2 = bestD2;
+              second = best;
               best = j;
               bestD2 = d2;
             }
+            else if (d2 < secondD2)
+            {
+              thirdD2 = secondD2;
+              secondD2 = d2;
+              second = j;
+            }
             else
             {
-              secondD2 = std::min(secondD2, d2);
+              thirdD2 = std::min(thirdD2, d2);
             }
           }
           if (!(bestD2 <= radius2))
@@ -1550,7 +1553,8 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::GenerateData()
           }
           owner[seedsByCell[q]] = best;
           lastOwner[q] = best;
-          otherBound[q] = std::sqrt(std::min({ secondD2, culledNear2, radius2 }));
+          lastSecond[q] = second;
+          otherBound[q] = std::sqrt(std::min({ thirdD2, culledNear2, radius2 }));
           movementAtBound[q] = movement;
         }
       }
@@ -1676,7 +1680,8 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::GenerateData()
         cellMovement[k] += cellStep[k];
       }
     }
-    if (merges == 0 && maximumMove <= m_EffectiveTolerance)
+    double stopMove = maximumMove;
+    if (merges == 0 && stopMove <= m_EffectiveTolerance)
     {
       m_Converged = true;
       break;
