@@ -98,6 +98,44 @@ UndirectedKey(std::uint32_t a, std::uint32_t b)
   return a < b ? DirectedKey(a, b) : DirectedKey(b, a);
 }
 
+/** Sorts edge keys (first vertex << 32 | second vertex, vertices below np) in ascending order: a counting sort by
+ * the first vertex, then an insertion sort of each vertex's few keys. Same order as std::sort, in linear time. */
+void
+SortEdgeKeys(std::vector<std::uint64_t> & keys, std::size_t np)
+{
+  std::vector<std::uint32_t> offsets(np + 1, 0);
+  for (std::uint64_t k : keys)
+  {
+    ++offsets[(k >> 32) + 1];
+  }
+  for (std::size_t v = 0; v < np; ++v)
+  {
+    offsets[v + 1] += offsets[v];
+  }
+  std::vector<std::uint64_t> sorted(keys.size());
+  {
+    std::vector<std::uint32_t> fill(offsets.begin(), offsets.end() - 1);
+    for (std::uint64_t k : keys)
+    {
+      sorted[fill[k >> 32]++] = k;
+    }
+  }
+  for (std::size_t v = 0; v < np; ++v)
+  {
+    for (std::size_t i = offsets[v] + 1; i < offsets[v + 1]; ++i)
+    {
+      const std::uint64_t k = sorted[i];
+      std::size_t         j = i;
+      for (; j > offsets[v] && sorted[j - 1] > k; --j)
+      {
+        sorted[j] = sorted[j - 1];
+      }
+      sorted[j] = k;
+    }
+  }
+  keys.swap(sorted);
+}
+
 struct UnionFind
 {
   explicit UnionFind(std::size_t n)
@@ -646,7 +684,7 @@ SMSMCheckTriangleMesh(const SMSMTriangleMesh & mesh, bool testSelfIntersections)
       sets.Unite(t[k], t[(k + 1) % 3]);
     }
   }
-  std::sort(directed.begin(), directed.end());
+  SortEdgeKeys(directed, np);
   bool oriented = true;
   for (std::size_t i = 1; i < directed.size(); ++i)
   {
@@ -659,7 +697,7 @@ SMSMCheckTriangleMesh(const SMSMTriangleMesh & mesh, bool testSelfIntersections)
   std::transform(directed.begin(), directed.end(), undirected.begin(), [](std::uint64_t k) {
     return UndirectedKey(static_cast<std::uint32_t>(k >> 32), static_cast<std::uint32_t>(k & 0xffffffffU));
   });
-  std::sort(undirected.begin(), undirected.end());
+  SortEdgeKeys(undirected, np);
   double lengthSum = 0.0;
   check.minimumEdgeLength = std::numeric_limits<double>::max();
   std::vector<std::size_t> componentEdges(np, 0);
