@@ -1156,11 +1156,18 @@ SMSMComputeSurfaceMesh(const std::uint8_t *                mask,
         return a;
       }
       lap("halfedge mesh");
+      // The self-intersection test runs on the simplified surface: the splitting below bisects triangles at edge
+      // midpoints into a conforming triangulation of the same point set, whose many coplanar neighbours would only
+      // make the exact test slower (cartilage 128^3: 10 -> 2 ms).
+      const SMSMTriangleMeshCheck beforeSplitting = SMSMCheckTriangleMesh(*source, true);
+      lap("self-intersection test");
+      tick();
       SplitLongEdges(mesh, result.maximumEdgeLength);
       a.mesh = FromCgal(mesh);
       lap("splitting");
-      tick();
-      a.check = SMSMCheckTriangleMesh(a.mesh, true);
+      a.check = SMSMCheckTriangleMesh(a.mesh, false);
+      a.check.selfIntersectionTested = beforeSplitting.selfIntersectionTested;
+      a.check.selfIntersecting = beforeSplitting.selfIntersecting;
       lap("checks");
       const bool topologyKept = a.check.components == denseCheck.components && Signature(a.check) == denseSignature;
       a.valid = a.check.IsValidClosedSurface() && topologyKept && a.check.volume > 0.0;
