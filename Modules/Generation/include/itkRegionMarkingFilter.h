@@ -98,9 +98,11 @@ InnerRegionFromString(const std::string & name)
  * Output: a label image on the input's grid (same region, spacing, origin, direction) with
  * BackgroundLabel (0), ObjectLabel (1) and InnerLabel (2).
  *
- * Steps, each linear in the number of voxels:
- * -# check the input and find the object's bounding box (one pass over the image); the steps below work on
- *    the bounding box grown by one voxel (outside it everything is background connected to the border);
+ * Steps; only the first reads the whole image, the others work on the object's bounding box grown by one voxel
+ * (the crop; outside it everything is background connected to the border) and hold regions as runs of voxels
+ * along the first axis, not as voxels:
+ * -# check the input and find the object's bounding box (one vectorised pass over the image, slices in
+ *    parallel); then read the object's runs from the crop of the input;
  * -# remove object components smaller than MinimumComponentVolume (mm^3) (before inner marking, so specks
  *    neither shape the hull nor leave holes in the filled region);
  * -# mark the inner region (InnerRegionMethod): None; Fill (background components that do not reach the
@@ -108,7 +110,9 @@ InnerRegionFromString(const std::string & name)
  *    object's voxel centres in physical space, minus the object; the hull is computed by CGAL from the first
  *    and last object voxel of each grid line, and voxels are marked line by line from the parameter interval
  *    a line spends inside all facet half-spaces);
- * -# remove inner components smaller than MinimumComponentVolume.
+ * -# remove inner components smaller than MinimumComponentVolume;
+ * -# write the labels of the crop into the output, whose buffer is fresh zero memory (see
+ *    SMSMAllocateZeroed()): the voxels outside the crop are background without being touched.
  *
  * Components are face-connected (6-neighbourhood), or 26-connected with FullyConnected on; their volume is
  * voxels times the voxel volume, so the threshold means the same on any grid. Component labelling joins runs
@@ -118,8 +122,8 @@ InnerRegionFromString(const std::string & name)
  * GetNumberOfRemovedInnerComponents(), ...
  *
  * Throws when the object vanishes because all its components are smaller than MinimumComponentVolume.
- * Honours AbortGenerateData: the filter checks it at every progress step (at least every 2% of the work) and
- * throws itk::ProcessAborted, leaving no output.
+ * Honours AbortGenerateData: the filter checks it at every progress step (after every block of slices of the
+ * passes over voxels, and between the steps) and throws itk::ProcessAborted, leaving no output.
  *
  * \par References
  * Dornheim J., Seim H., Preim B., Hertel I., Strauss G.: "Automatic Generation of Dynamic 3D Models for
@@ -229,11 +233,35 @@ protected:
   GenerateData() override;
 
 private:
-  // The label buffer covers the crop: the object's bounding box grown by one voxel on every side (within the
-  // image). Outside it every voxel is background connected to the image border, so the crop gives the result
-  // of the whole image.
+  // All work happens on the crop: the object's bounding box grown by one voxel on every side (within the image).
+  // Outside it every voxel is background connected to the image border, so the crop gives the result of the
+  // whole image. The regions are held as runs along the first axis of each crop line, never as voxels: the
+  // input is read once to find the box and once (the crop) for the object's runs, and the output's crop is
+  // written once from the final runs (its voxels outside the crop are fresh zero memory, never touched).
 
-  /** Removes the components of `label` smaller than the minimum volume; returns {kept, removed components,
+  /** Runs of one label along the first axis of the crop lines, in line order (line j + c1 * k). */
+  struct RunList
+  {
+    struct Run
+    {
+      std::uint32_t x0; // first and last crop position, inclusive
+      std::uint32_t x1;
+    };
+    std::vector<Run>         runs;
+    std::vector<std::size_t> rowStart; // runs of line l: [rowStart[l], rowStart[l + 1])
+    SizeValueType
+    Voxels() const
+    {
+      SizeValueType n = 0;
+      for (const Run & r : runs)
+      {
+        n += r.x1 - r.x0 + 1;
+      }
+      return n;
+    }
+  };
+
+  /** Removes the components of `list` smaller than the minimum volume; returns {kept, removed components,
    * removed voxels, largest component}. */
   struct ComponentCount
   {
@@ -243,22 +271,23 @@ private:
     SizeValueType largestVoxels{ 0 };
   };
   ComponentCount
-  RemoveSmallComponents(std::uint8_t * labels, std::uint8_t label, double progressStart, double progressEnd);
+  RemoveSmallComponents(RunList & list, double progressEnd);
 
-  /** Fill: marks background not connected to the image border as inner. */
+  /** The object's runs in the crop, read from the input (slices in parallel). */
   void
-  MarkFilledRegion(std::uint8_t * labels);
+  ExtractObjectRuns(const TInputImage * input, double objectValue, RunList & object, double progressEnd);
 
-  /** Hull: marks background voxels whose centre lies inside the object's convex hull as inner. */
+  /** Fill: the background not connected to the image border. */
   void
-  MarkHullRegion(std::uint8_t * labels, const ImageBase<3> * geometry);
+  MarkFilledRegion(const RunList & object, RunList & inner);
 
-  /** Index of crop position (i, j, k) in the label buffer. */
-  SizeValueType
-  CropIndex(SizeValueType i, SizeValueType j, SizeValueType k) const
-  {
-    return i + m_CropStride[1] * j + m_CropStride[2] * k;
-  }
+  /** Hull: background voxels whose centre lies inside the object's convex hull. */
+  void
+  MarkHullRegion(const RunList & object, RunList & inner, const ImageBase<3> * geometry);
+
+  /** Writes the runs into the output's crop (slices in parallel). */
+  void
+  WriteOutput(const RunList & object, const RunList & inner);
 
   /** UpdateProgress, then throws ProcessAborted when AbortGenerateData is on. */
   void
@@ -280,11 +309,10 @@ private:
   SizeValueType m_NumberOfHullPlanes{ 0 };
   double        m_VoxelVolume{ 0.0 };
 
-  // Grid of the current update: the image size, and the crop (start in the image, size, strides).
+  // Grid of the current update: the image size, and the crop (start in the image, size, voxels).
   SizeValueType m_Size[3]{ 0, 0, 0 };
   SizeValueType m_CropStart[3]{ 0, 0, 0 };
   SizeValueType m_CropSize[3]{ 0, 0, 0 };
-  SizeValueType m_CropStride[3]{ 1, 0, 0 };
   SizeValueType m_CropTotal{ 0 };
 
   typename TOutputImage::RegionType m_LabelledRegion;

@@ -18,9 +18,11 @@
 #include <cmath>
 #include <cstddef>
 #include <functional>
+#include <limits>
 #include <set>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace itk
@@ -67,6 +69,55 @@ CheckedRegion(const TImage * image, const std::string & who)
                              << "); update the whole image first.");
   }
   return largest;
+}
+/** First position of a row whose value is not `value` (nx when none); blocks of 32 are tested branch-free. */
+template <typename T>
+std::size_t
+FindFirstOther(const T * row, std::size_t nx, T value)
+{
+  std::size_t x = 0;
+  for (; nx - x >= 32; x += 32)
+  {
+    unsigned char any = 0; // an integer, so that the loop is vectorised
+    for (std::size_t k = 0; k < 32; ++k)
+    {
+      any |= static_cast<unsigned char>(row[x + k] != value);
+    }
+    if (any != 0)
+    {
+      break;
+    }
+  }
+  while (x < nx && row[x] == value)
+  {
+    ++x;
+  }
+  return x;
+}
+
+/** Last position of a row whose value is not `value` (nx when none). */
+template <typename T>
+std::size_t
+FindLastOther(const T * row, std::size_t nx, T value)
+{
+  std::size_t x = nx; // [0, x) left
+  for (; x >= 32; x -= 32)
+  {
+    unsigned char any = 0;
+    for (std::size_t k = 0; k < 32; ++k)
+    {
+      any |= static_cast<unsigned char>(row[x - 32 + k] != value);
+    }
+    if (any != 0)
+    {
+      break;
+    }
+  }
+  while (x > 0 && row[x - 1] == value)
+  {
+    --x;
+  }
+  return x > 0 ? x - 1 : nx;
 }
 } // namespace SMSMBinaryInputDetail
 
@@ -123,10 +174,11 @@ struct SMSMSegmentationScan
 
 /** Validates a binary or label segmentation (see SMSMExtractObjectMask(), whose checks and messages it makes)
  * and returns the object's label and bounding box. One pass over the image with flat row loops; a row of one
- * value costs a vectorised comparison. Slices are scanned in parallel with `threader` (a default one when
- * null) and merged in order, so the result and the messages do not depend on the number of threads.
- * `progress` (may be empty) is called on the calling thread about every 10% with the fraction done; it may
- * throw (an abort) to stop the scan.
+ * value costs a vectorised comparison, and so (integer pixels) does a row of 0 and one label. Slices are
+ * scanned in parallel with `threader` (a default one when null) and merged in order, so the result and the
+ * messages do not depend on the number of threads. `progress` (may be empty) is called on the calling thread
+ * after every chunk of slices (at most 10 chunks, each of at least about 4 M voxels) with the fraction done; it
+ * may throw (an abort) to stop the scan.
  *
  * \ingroup StableMassSpringModels */
 template <typename TImage>
@@ -207,11 +259,95 @@ SMSMScanSegmentation(const TImage *                      input,
     for (std::size_t y = 0; y < ny && !out.invalid; ++y)
     {
       const PixelType * row = input->GetBufferPointer() + input->ComputeOffset(indexOf(0, y, z));
-      const PixelType   first = row[0];
-      bool              differs = false;
+      if constexpr (std::is_integral<PixelType>::value && !std::is_same<PixelType, bool>::value)
+      {
+        // Integer pixels are always valid labels. The row's extremes over all and over the non-zero values (one
+        // vectorised loop) tell a row of one value, and a row of 0 and one label; only rows of several labels
+        // are visited voxel by voxel. The labels of a row are noted in the order they appear, as below.
+        // In unsigned arithmetic (the same bits): min(u - 1) + 1 is the smallest non-zero value and max(u) the
+        // largest, in the unsigned order; they are equal exactly when the row holds one non-zero value.
+        using UnsignedType = std::make_unsigned_t<PixelType>;
+        UnsignedType lo = static_cast<UnsignedType>(row[0]);
+        UnsignedType hi = lo;
+        UnsignedType loMinusOne = std::numeric_limits<UnsignedType>::max();
+        for (std::size_t x = 0; x < nx; ++x)
+        {
+          const auto u = static_cast<UnsignedType>(row[x]);
+          lo = std::min(lo, u);
+          hi = std::max(hi, u);
+          loMinusOne = std::min(loMinusOne, static_cast<UnsignedType>(u - UnsignedType{ 1 }));
+        }
+        if (lo == hi)
+        {
+          const double v = static_cast<double>(row[0]);
+          check(v, 0, y);
+          if (v != 0.0)
+          {
+            out.nonZero += nx;
+            extend(nzLower, nzUpper, 0, nx - 1, y);
+          }
+          if (objectLabel != 0.0 && v == objectLabel)
+          {
+            out.object += nx;
+            extend(lLower, lUpper, 0, nx - 1, y);
+          }
+          continue;
+        }
+        if (static_cast<UnsignedType>(loMinusOne + UnsignedType{ 1 }) == hi)
+        {
+          // 0 and one label.
+          const double v = static_cast<double>(static_cast<PixelType>(hi));
+          check(v, 0, y);
+          std::size_t count = 0;
+          for (std::size_t x = 0; x < nx; ++x)
+          {
+            count += (row[x] != 0);
+          }
+          const PixelType   zero{ 0 };
+          const std::size_t first = SMSMBinaryInputDetail::FindFirstOther(row, nx, zero);
+          const std::size_t last = SMSMBinaryInputDetail::FindLastOther(row, nx, zero);
+          out.nonZero += count;
+          extend(nzLower, nzUpper, first, last, y);
+          if (objectLabel != 0.0 && v == objectLabel)
+          {
+            out.object += count;
+            extend(lLower, lUpper, first, last, y);
+          }
+          continue;
+        }
+        std::size_t nonZeroFirst = nx, nonZeroLast = 0, labelFirst = nx, labelLast = 0;
+        for (std::size_t x = 0; x < nx; ++x)
+        {
+          const double v = static_cast<double>(row[x]);
+          if (!(haveLast && v == last))
+          {
+            check(v, x, y);
+          }
+          if (v != 0.0)
+          {
+            ++out.nonZero;
+            nonZeroFirst = std::min(nonZeroFirst, x);
+            nonZeroLast = x;
+          }
+          if (objectLabel != 0.0 && v == objectLabel)
+          {
+            ++out.object;
+            labelFirst = std::min(labelFirst, x);
+            labelLast = x;
+          }
+        }
+        extend(nzLower, nzUpper, nonZeroFirst, nonZeroLast, y);
+        if (labelFirst < nx)
+        {
+          extend(lLower, lUpper, labelFirst, labelLast, y);
+        }
+        continue;
+      }
+      const PixelType first = row[0];
+      unsigned char   differs = 0; // an integer, so that the loop is vectorised
       for (std::size_t x = 1; x < nx; ++x)
       {
-        differs |= (row[x] != first);
+        differs |= static_cast<unsigned char>(row[x] != first);
       }
       if (!differs && !std::isnan(static_cast<double>(first)))
       {
@@ -276,7 +412,11 @@ SMSMScanSegmentation(const TImage *                      input,
     localThreader = MultiThreaderBase::New();
     threader = localThreader;
   }
-  const std::size_t chunk = std::max<std::size_t>(1, (nz + 9) / 10);
+  // At most 10 chunks, each of at least about 4 M voxels (a hand-off to the threads costs more than scanning a
+  // small chunk).
+  const std::size_t minimumSlices =
+    std::max<std::size_t>(1, (std::size_t{ 1 } << 22) / std::max<std::size_t>(1, nx * ny));
+  const std::size_t chunk = std::max<std::size_t>(minimumSlices, (nz + 9) / 10);
   for (std::size_t z0 = 0; z0 < nz; z0 += chunk)
   {
     const std::size_t z1 = std::min(nz, z0 + chunk);
