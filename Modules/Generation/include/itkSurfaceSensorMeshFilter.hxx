@@ -21,6 +21,8 @@
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
+#include <limits>
+#include <memory>
 #include <set>
 #include <sstream>
 
@@ -35,6 +37,246 @@ ToText(double value)
   std::ostringstream os;
   os << std::setprecision(12) << value;
   return os.str();
+}
+
+/** Polarity of SurfaceSensorMeshFilter: the mean intensity in the two voxel layers inside the region's boundary
+ * against the mean in the two layers outside (6-neighbourhood layers within the box); see DerivePolarity().
+ *
+ * The layers: inner layer 1 = region voxels with a face neighbour outside the region, in memory order; outer
+ * layer 1 = the outside neighbours of those voxels, in the order they are met (each inner layer 1 voxel in
+ * memory order, its neighbours in the order -x, +x, -y, +y, -z, +z); the second layers = the unmet neighbours
+ * (inside, resp. outside) of the first layers' voxels, in the order of the first layers and of the neighbours.
+ * The means sum the intensities in exactly that order, so the result does not depend on how the work is done.
+ * Only the voxels near the boundary are visited: rows without region voxels are skipped, and a row's boundary
+ * voxels are found with vectorised row operations. The inside and the outside are then completed and averaged
+ * in parallel (two tasks of `threader`; inside and outside voxels are disjoint), and the intensities are read
+ * slice by slice for all the layers of a side together, so that each part of the intensity image is read
+ * once while it is in the cache (the sums keep their order). */
+template <typename TLabelImage, typename TIntensityImage>
+int
+DerivePolarity(const TLabelImage *                label,
+               const TIntensityImage *            intensity,
+               const std::uint8_t *               mask,
+               const std::array<std::size_t, 3> & boxStart,
+               const std::array<std::size_t, 3> & boxSize,
+               MultiThreaderBase *                threader,
+               std::string &                      source)
+{
+  if (intensity == nullptr)
+  {
+    source = "default (no intensity image)";
+    return 0;
+  }
+  const std::size_t nx = boxSize[0];
+  const std::size_t ny = boxSize[1];
+  const std::size_t nz = boxSize[2];
+  const std::size_t nxy = nx * ny;
+  const std::size_t voxels = nxy * nz;
+  // Voxels met so far, one bit each; inside voxels in one set, outside voxels in the other, so that the two sides
+  // can be completed at the same time.
+  using BitSet = std::vector<std::uint64_t>;
+  BitSet     metInside(voxels / 64 + 1, 0);
+  BitSet     metOutside(voxels / 64 + 1, 0);
+  const auto isMet = [](const BitSet & met, std::size_t i) { return ((met[i >> 6] >> (i & 63)) & 1u) != 0; };
+  const auto setMet = [](BitSet & met, std::size_t i) { met[i >> 6] |= std::uint64_t{ 1 } << (i & 63); };
+  struct Voxel
+  {
+    std::uint32_t x, y, z;
+  };
+  const auto forNeighbours = [&](const Voxel v, auto && f) { // v by value: f may grow the list v is in
+    const std::size_t i = v.x + nx * (v.y + ny * static_cast<std::size_t>(v.z));
+    if (v.x > 0)
+      f(i - 1, Voxel{ v.x - 1, v.y, v.z });
+    if (v.x + 1 < nx)
+      f(i + 1, Voxel{ v.x + 1, v.y, v.z });
+    if (v.y > 0)
+      f(i - nx, Voxel{ v.x, v.y - 1, v.z });
+    if (v.y + 1 < ny)
+      f(i + nx, Voxel{ v.x, v.y + 1, v.z });
+    if (v.z > 0)
+      f(i - nxy, Voxel{ v.x, v.y, v.z - 1 });
+    if (v.z + 1 < nz)
+      f(i + nxy, Voxel{ v.x, v.y, v.z + 1 });
+  };
+  // The first layers.
+  std::vector<Voxel>        inside;
+  std::vector<Voxel>        outside;
+  std::vector<std::uint8_t> boundary(nx);
+  const std::uint8_t        one = 1;
+  for (std::size_t z = 0; z < nz; ++z)
+  {
+    for (std::size_t y = 0; y < ny; ++y)
+    {
+      const std::uint8_t * row = mask + (z * ny + y) * nx;
+      if (!SMSMLineHolds(row, std::size_t{ 0 }, nx, one))
+      {
+        continue;
+      }
+      // boundary[x]: a region voxel with a neighbour in the box outside the region (missing neighbours count as
+      // inside). The mask holds 0 and 1 only.
+      const std::uint8_t * down = y > 0 ? row - nx : row;
+      const std::uint8_t * up = y + 1 < ny ? row + nx : row;
+      const std::uint8_t * back = z > 0 ? row - nxy : row;
+      const std::uint8_t * front = z + 1 < nz ? row + nxy : row;
+      for (std::size_t x = 0; x < nx; ++x)
+      {
+        boundary[x] = static_cast<std::uint8_t>(row[x] & ((down[x] & up[x] & back[x] & front[x]) ^ 1u));
+      }
+      for (std::size_t x = 1; x + 1 < nx; ++x)
+      {
+        boundary[x] |= static_cast<std::uint8_t>(row[x] & ((row[x - 1] & row[x + 1]) ^ 1u));
+      }
+      if (nx > 1)
+      {
+        boundary[0] |= static_cast<std::uint8_t>(row[0] & (row[1] ^ 1u));
+        boundary[nx - 1] |= static_cast<std::uint8_t>(row[nx - 1] & (row[nx - 2] ^ 1u));
+      }
+      for (std::size_t x = SMSMFindInLine<true>(boundary.data(), std::size_t{ 0 }, nx, one); x < nx;
+           x = SMSMFindInLine<true>(boundary.data(), x + 1, nx, one))
+      {
+        const Voxel v{ static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y), static_cast<std::uint32_t>(z) };
+        setMet(metInside, x + nx * (y + ny * z));
+        inside.push_back(v);
+        forNeighbours(v, [&](std::size_t j, const Voxel & w) {
+          if (!mask[j] && !isMet(metOutside, j))
+          {
+            setMet(metOutside, j);
+            outside.push_back(w);
+          }
+        });
+      }
+    }
+  }
+
+  // Same grid (size, spacing, origin, direction) for both images: the intensity voxel of a label voxel has
+  // the same index (the physical round trip below gives it too), so it is read directly from the buffer.
+  const auto region = label->GetBufferedRegion();
+  const bool sameGrid = intensity->GetLargestPossibleRegion() == label->GetLargestPossibleRegion() &&
+                        intensity->GetSpacing() == label->GetSpacing() &&
+                        intensity->GetOrigin() == label->GetOrigin() &&
+                        intensity->GetDirection() == label->GetDirection();
+  const auto                                intensityRegion = intensity->GetBufferedRegion();
+  const typename TLabelImage::IndexType     start = region.GetIndex();
+  const auto *                              intensityBuffer = intensity->GetBufferPointer();
+  const typename TIntensityImage::IndexType intensityStart = intensityRegion.GetIndex();
+  const std::size_t                         strideY = intensityRegion.GetSize(0);
+  const std::size_t                         strideZ = strideY * intensityRegion.GetSize(1);
+  // The intensity of a box voxel (NaN when the intensity image does not cover it).
+  const auto sample = [&](const Voxel & v) {
+    typename TLabelImage::IndexType index;
+    index[0] = start[0] + static_cast<IndexValueType>(boxStart[0] + v.x);
+    index[1] = start[1] + static_cast<IndexValueType>(boxStart[1] + v.y);
+    index[2] = start[2] + static_cast<IndexValueType>(boxStart[2] + v.z);
+    typename TIntensityImage::IndexType sampleIndex;
+    bool                                inside = false;
+    if (sameGrid)
+    {
+      sampleIndex = index;
+      inside = intensityRegion.IsInside(sampleIndex);
+    }
+    else
+    {
+      typename TLabelImage::PointType point;
+      label->TransformIndexToPhysicalPoint(index, point);
+      inside = intensity->TransformPhysicalPointToIndex(point, sampleIndex) && intensityRegion.IsInside(sampleIndex);
+    }
+    if (!inside)
+    {
+      return std::numeric_limits<double>::quiet_NaN();
+    }
+    const std::size_t offset = static_cast<std::size_t>(sampleIndex[0] - intensityStart[0]) +
+                               strideY * static_cast<std::size_t>(sampleIndex[1] - intensityStart[1]) +
+                               strideZ * static_cast<std::size_t>(sampleIndex[2] - intensityStart[2]);
+    return static_cast<double>(intensityBuffer[offset]);
+  };
+  // Buffer offset of a box voxel in the intensity image of the same grid.
+  const std::array<std::ptrdiff_t, 3> boxInIntensity{
+    { static_cast<std::ptrdiff_t>(start[0] - intensityStart[0]) + static_cast<std::ptrdiff_t>(boxStart[0]),
+      static_cast<std::ptrdiff_t>(start[1] - intensityStart[1]) + static_cast<std::ptrdiff_t>(boxStart[1]),
+      static_cast<std::ptrdiff_t>(start[2] - intensityStart[2]) + static_cast<std::ptrdiff_t>(boxStart[2]) }
+  };
+  const auto offsetOf = [&](const Voxel & v) {
+    return (boxInIntensity[0] + static_cast<std::ptrdiff_t>(v.x)) +
+           static_cast<std::ptrdiff_t>(strideY) * (boxInIntensity[1] + static_cast<std::ptrdiff_t>(v.y)) +
+           static_cast<std::ptrdiff_t>(strideZ) * (boxInIntensity[2] + static_cast<std::ptrdiff_t>(v.z));
+  };
+  constexpr std::size_t prefetchDistance = 16;
+  // One side: its second layer, then the mean of both layers in list order.
+  struct Side
+  {
+    std::vector<Voxel> * voxels;
+    BitSet *             met;
+    bool                 inRegion;
+    double               mean{ 0.0 };
+    std::size_t          count{ 0 };
+  };
+  std::array<Side, 2> sides{ { Side{ &inside, &metInside, true }, Side{ &outside, &metOutside, false } } };
+  const auto          complete = [&](Side & side) {
+    std::vector<Voxel> & list = *side.voxels;
+    BitSet &             met = *side.met;
+    const std::size_t    first = list.size();
+    for (std::size_t k = 0; k < first; ++k)
+    {
+      forNeighbours(list[k], [&](std::size_t j, const Voxel & w) {
+        if ((mask[j] != 0) == side.inRegion && !isMet(met, j))
+        {
+          setMet(met, j);
+          list.push_back(w);
+        }
+      });
+    }
+    // Both layers run through the box about in slice order: read them slice by slice together, then sum in
+    // list order.
+    std::vector<double> values(list.size());
+    std::size_t         cursor[2] = { 0, first };
+    const std::size_t   end[2] = { first, list.size() };
+    for (std::size_t z = 0; z <= nz; ++z)
+    {
+      for (unsigned int layer = 0; layer < 2; ++layer)
+      {
+        for (; cursor[layer] < end[layer] && (z == nz || list[cursor[layer]].z <= z); ++cursor[layer])
+        {
+          if (sameGrid && cursor[layer] + prefetchDistance < end[layer])
+          {
+            // The reads miss the cache and do not depend on each other: ask for the one a few steps ahead.
+            const Voxel & w = list[cursor[layer] + prefetchDistance];
+            SMSMPrefetch(intensityBuffer + offsetOf(w));
+          }
+          values[cursor[layer]] = sample(list[cursor[layer]]);
+        }
+      }
+    }
+    double sum = 0.0;
+    side.count = 0;
+    for (const double v : values)
+    {
+      if (std::isfinite(v))
+      {
+        sum += v;
+        ++side.count;
+      }
+    }
+    side.mean = side.count > 0 ? sum / static_cast<double>(side.count) : 0.0;
+  };
+  if (threader != nullptr)
+  {
+    threader->ParallelizeArray(
+      0, 2, [&](SizeValueType s) { complete(sides[s]); }, nullptr);
+  }
+  else
+  {
+    complete(sides[0]);
+    complete(sides[1]);
+  }
+  if (sides[0].count == 0 || sides[1].count == 0)
+  {
+    source = "default (the intensity image does not cover both sides of the boundary)";
+    return 0;
+  }
+  std::ostringstream os;
+  os << "image (mean inside " << sides[0].mean << ", outside " << sides[1].mean << ")";
+  source = os.str();
+  return sides[0].mean >= sides[1].mean ? 1 : -1;
 }
 } // namespace SurfaceSensorMeshFilterDetail
 
@@ -91,154 +333,17 @@ SurfaceSensorMeshFilter<TLabelImage, TIntensityImage>::DerivePolarity(const std:
                                                                       const std::array<std::size_t, 3> & boxSize,
                                                                       std::string &                      source) const
 {
-  const IntensityImageType * intensity = this->GetIntensityImage();
-  if (intensity == nullptr)
-  {
-    source = "default (no intensity image)";
-    return 0;
-  }
-  const LabelImageType * label = this->GetLabelImage();
-  const auto             region = label->GetBufferedRegion();
-  // Voxels are visited in memory order of the box, which is the memory order of the whole image restricted to
-  // the box; the box holds every voxel within two voxels of the region, so the layers below are those of the
-  // whole image.
-  const std::size_t nx = boxSize[0];
-  const std::size_t ny = boxSize[1];
-  const std::size_t nz = boxSize[2];
-  const std::size_t nxy = nx * ny;
-  // Layers: 1 = inner boundary voxels, 2 = second inner layer, 3 = outer shell voxels, 4 = second outer layer.
-  std::vector<std::uint8_t> layer(mask.size(), 0);
-  auto                      forNeighbours = [&](std::size_t i, auto && f) {
-    const std::size_t x = i % nx;
-    const std::size_t y = (i / nx) % ny;
-    const std::size_t z = i / nxy;
-    if (x > 0)
-      f(i - 1);
-    if (x + 1 < nx)
-      f(i + 1);
-    if (y > 0)
-      f(i - nx);
-    if (y + 1 < ny)
-      f(i + nx);
-    if (z > 0)
-      f(i - nxy);
-    if (z + 1 < nz)
-      f(i + nxy);
-  };
-  std::vector<std::size_t> inner;
-  std::vector<std::size_t> outer;
-  // Memory order; the neighbours of a voxel in the order of forNeighbours. A voxel whose six neighbours are
-  // all in the region touches no layer.
-  for (std::size_t z = 0; z < nz; ++z)
-  {
-    for (std::size_t y = 0; y < ny; ++y)
-    {
-      const std::size_t rowStart = (z * ny + y) * nx;
-      const bool        innerRow = y > 0 && y + 1 < ny && z > 0 && z + 1 < nz;
-      for (std::size_t x = 0; x < nx; ++x)
-      {
-        const std::size_t i = rowStart + x;
-        if (!mask[i])
-        {
-          continue;
-        }
-        if (innerRow && x > 0 && x + 1 < nx && mask[i - 1] && mask[i + 1] && mask[i - nx] && mask[i + nx] &&
-            mask[i - nxy] && mask[i + nxy])
-        {
-          continue;
-        }
-        forNeighbours(i, [&](std::size_t j) {
-          if (!mask[j] && layer[j] == 0)
-          {
-            layer[j] = 3;
-            outer.push_back(j);
-          }
-          if (!mask[j] && layer[i] == 0)
-          {
-            layer[i] = 1;
-            inner.push_back(i);
-          }
-        });
-      }
-    }
-  }
-  const std::size_t innerFirst = inner.size();
-  const std::size_t outerFirst = outer.size();
-  for (std::size_t k = 0; k < innerFirst; ++k)
-  {
-    forNeighbours(inner[k], [&](std::size_t j) {
-      if (mask[j] && layer[j] == 0)
-      {
-        layer[j] = 2;
-        inner.push_back(j);
-      }
-    });
-  }
-  for (std::size_t k = 0; k < outerFirst; ++k)
-  {
-    forNeighbours(outer[k], [&](std::size_t j) {
-      if (!mask[j] && layer[j] == 0)
-      {
-        layer[j] = 4;
-        outer.push_back(j);
-      }
-    });
-  }
-  // Same grid (size, spacing, origin, direction) for both images: the intensity voxel of a label voxel has
-  // the same index (the physical round trip below gives it too), so it is read directly.
-  const bool sameGrid = intensity->GetLargestPossibleRegion() == label->GetLargestPossibleRegion() &&
-                        intensity->GetSpacing() == label->GetSpacing() &&
-                        intensity->GetOrigin() == label->GetOrigin() &&
-                        intensity->GetDirection() == label->GetDirection();
-  const auto intensityRegion = intensity->GetBufferedRegion();
-  auto       meanOf = [&](const std::vector<std::size_t> & voxels, std::size_t & count) {
-    double                                   sum = 0.0;
-    const typename LabelImageType::IndexType start = region.GetIndex();
-    count = 0;
-    for (std::size_t i : voxels)
-    {
-      typename LabelImageType::IndexType index;
-      index[0] = start[0] + static_cast<IndexValueType>(boxStart[0] + i % nx);
-      index[1] = start[1] + static_cast<IndexValueType>(boxStart[1] + (i / nx) % ny);
-      index[2] = start[2] + static_cast<IndexValueType>(boxStart[2] + i / nxy);
-      typename IntensityImageType::IndexType sampleIndex;
-      bool                                   inside = false;
-      if (sameGrid)
-      {
-        sampleIndex = index;
-        inside = intensityRegion.IsInside(sampleIndex);
-      }
-      else
-      {
-        typename LabelImageType::PointType point;
-        label->TransformIndexToPhysicalPoint(index, point);
-        inside = intensity->TransformPhysicalPointToIndex(point, sampleIndex) && intensityRegion.IsInside(sampleIndex);
-      }
-      if (inside)
-      {
-        const double v = static_cast<double>(intensity->GetPixel(sampleIndex));
-        if (std::isfinite(v))
-        {
-          sum += v;
-          ++count;
-        }
-      }
-    }
-    return count > 0 ? sum / static_cast<double>(count) : 0.0;
-  };
-  std::size_t  innerCount = 0;
-  std::size_t  outerCount = 0;
-  const double innerMean = meanOf(inner, innerCount);
-  const double outerMean = meanOf(outer, outerCount);
-  if (innerCount == 0 || outerCount == 0)
-  {
-    source = "default (the intensity image does not cover both sides of the boundary)";
-    return 0;
-  }
-  std::ostringstream os;
-  os << "image (mean inside " << innerMean << ", outside " << outerMean << ")";
-  source = os.str();
-  return innerMean >= outerMean ? 1 : -1;
+  // The layers are found with bit operations on 0/1 values.
+  std::vector<std::uint8_t> binary(mask.size());
+  std::transform(
+    mask.begin(), mask.end(), binary.begin(), [](std::uint8_t v) { return static_cast<std::uint8_t>(v != 0); });
+  return SurfaceSensorMeshFilterDetail::DerivePolarity(this->GetLabelImage(),
+                                                       this->GetIntensityImage(),
+                                                       binary.data(),
+                                                       boxStart,
+                                                       boxSize,
+                                                       this->GetMultiThreader(),
+                                                       source);
 }
 
 template <typename TLabelImage, typename TIntensityImage>
@@ -326,25 +431,22 @@ SurfaceSensorMeshFilter<TLabelImage, TIntensityImage>::GenerateData()
       {
         continue;
       }
-      std::size_t first = searchLower[0];
-      while (row[first] != regionLabel)
-      {
-        ++first;
-      }
-      std::size_t last = searchUpper[0] - 1;
-      while (row[last] != regionLabel)
-      {
-        --last;
-      }
+      const std::size_t first = SMSMFindInLine<true>(row, searchLower[0], searchUpper[0], regionLabel);
+      const std::size_t last = SMSMFindLastInLine<true>(row, searchLower[0], searchUpper[0], regionLabel);
       box = { { std::min(box[0], first), std::min(box[1], y), std::max(box[2], last), std::max(box[3], y) } };
     }
   };
   MultiThreaderBase * threader = this->GetMultiThreader();
   threader->SetNumberOfWorkUnits(this->GetNumberOfWorkUnits());
-  const std::size_t chunk = std::max<std::size_t>(1, (nz + 9) / 10);
-  for (std::size_t z0 = 0; z0 < nz; z0 += chunk)
+  // Chunks of the search region's slices (at most 10, each of at least about 4 M voxels: a hand-off to the
+  // threads costs more than scanning a small chunk), the abort checked after each.
+  const std::size_t searchSlice = (searchUpper[0] - searchLower[0]) * (searchUpper[1] - searchLower[1]);
+  const std::size_t minimumSlices =
+    std::max<std::size_t>(1, (std::size_t{ 1 } << 22) / std::max<std::size_t>(1, searchSlice));
+  const std::size_t chunk = std::max<std::size_t>(minimumSlices, (searchUpper[2] - searchLower[2] + 9) / 10);
+  for (std::size_t z0 = searchLower[2]; z0 < searchUpper[2]; z0 += chunk)
   {
-    const std::size_t z1 = std::min(nz, z0 + chunk);
+    const std::size_t z1 = std::min(searchUpper[2], z0 + chunk);
     threader->ParallelizeArray(
       z0, z1, [&](SizeValueType z) { boxOfSlice(z); }, nullptr);
     SMSMThrowIfAborted(this);
@@ -384,13 +486,16 @@ SurfaceSensorMeshFilter<TLabelImage, TIntensityImage>::GenerateData()
     boxStart[d] = lower[d] >= 2 ? lower[d] - 2 : 0;
     boxSize[d] = std::min<std::size_t>(size[d] - 1, upper[d] + 2) - boxStart[d] + 1;
   }
-  std::vector<std::uint8_t> mask(boxSize[0] * boxSize[1] * boxSize[2], 0);
+  // Every voxel of the mask is written below, so it is allocated uninitialised.
+  const std::size_t               maskVoxels = boxSize[0] * boxSize[1] * boxSize[2];
+  std::unique_ptr<std::uint8_t[]> mask(new std::uint8_t[maskVoxels]);
+  SMSMAdviseHugePages(mask.get(), maskVoxels);
   for (std::size_t z = 0; z < boxSize[2]; ++z)
   {
     for (std::size_t y = 0; y < boxSize[1]; ++y)
     {
       const LabelType * row = buffer + ((z + boxStart[2]) * ny + (y + boxStart[1])) * nx + boxStart[0];
-      std::uint8_t *    out = mask.data() + (z * boxSize[1] + y) * boxSize[0];
+      std::uint8_t *    out = mask.get() + (z * boxSize[1] + y) * boxSize[0];
       for (std::size_t x = 0; x < boxSize[0]; ++x)
       {
         out[x] = static_cast<std::uint8_t>(row[x] == regionLabel);
@@ -421,7 +526,7 @@ SurfaceSensorMeshFilter<TLabelImage, TIntensityImage>::GenerateData()
   parameters.smoothingIterations = m_SmoothingIterations;
   parameters.allowDownsampling = m_AllowDownsampling;
   const SMSMSurfaceMeshResult surface =
-    SMSMComputeSurfaceMesh(mask.data(), boxSize, boxStart, matrix, origin, parameters, [this](double v) {
+    SMSMComputeSurfaceMesh(mask.get(), boxSize, boxStart, matrix, origin, parameters, [this](double v) {
       SMSMUpdateProgressOrAbort(this, 0.05 + 0.85 * v);
     });
 
@@ -429,7 +534,8 @@ SurfaceSensorMeshFilter<TLabelImage, TIntensityImage>::GenerateData()
   int         polarity = m_Polarity;
   if (polarity == 0)
   {
-    polarity = this->DerivePolarity(mask, boxStart, boxSize, polaritySource);
+    polarity = SurfaceSensorMeshFilterDetail::DerivePolarity(
+      input, this->GetIntensityImage(), mask.get(), boxStart, boxSize, threader, polaritySource);
     if (polarity == 0)
     {
       polarity = 1;
