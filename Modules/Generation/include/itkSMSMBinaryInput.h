@@ -256,6 +256,19 @@ SMSMScanSegmentation(const TImage *                      input,
       }
       return true;
     };
+    // Counts `count` voxels of value v lying in [from, to] of row y.
+    const auto countSpan = [&](double v, std::size_t count, std::size_t from, std::size_t to, std::size_t y) {
+      if (v != 0.0)
+      {
+        out.nonZero += count;
+        extend(nzLower, nzUpper, from, to, y);
+      }
+      if (objectLabel != 0.0 && v == objectLabel)
+      {
+        out.object += count;
+        extend(lLower, lUpper, from, to, y);
+      }
+    };
     for (std::size_t y = 0; y < ny && !out.invalid; ++y)
     {
       const PixelType * row = input->GetBufferPointer() + input->ComputeOffset(indexOf(0, y, z));
@@ -281,16 +294,7 @@ SMSMScanSegmentation(const TImage *                      input,
         {
           const double v = static_cast<double>(row[0]);
           check(v, 0, y);
-          if (v != 0.0)
-          {
-            out.nonZero += nx;
-            extend(nzLower, nzUpper, 0, nx - 1, y);
-          }
-          if (objectLabel != 0.0 && v == objectLabel)
-          {
-            out.object += nx;
-            extend(lLower, lUpper, 0, nx - 1, y);
-          }
+          countSpan(v, nx, 0, nx - 1, y);
           continue;
         }
         if (static_cast<UnsignedType>(loMinusOne + UnsignedType{ 1 }) == hi)
@@ -306,13 +310,7 @@ SMSMScanSegmentation(const TImage *                      input,
           const PixelType   zero{ 0 };
           const std::size_t first = SMSMBinaryInputDetail::FindFirstOther(row, nx, zero);
           const std::size_t last = SMSMBinaryInputDetail::FindLastOther(row, nx, zero);
-          out.nonZero += count;
-          extend(nzLower, nzUpper, first, last, y);
-          if (objectLabel != 0.0 && v == objectLabel)
-          {
-            out.object += count;
-            extend(lLower, lUpper, first, last, y);
-          }
+          countSpan(v, count, first, last, y);
           continue;
         }
         std::size_t nonZeroFirst = nx, nonZeroLast = 0, labelFirst = nx, labelLast = 0;
@@ -357,16 +355,7 @@ SMSMScanSegmentation(const TImage *                      input,
         {
           break;
         }
-        if (v != 0.0)
-        {
-          out.nonZero += nx;
-          extend(nzLower, nzUpper, 0, nx - 1, y);
-        }
-        if (objectLabel != 0.0 && v == objectLabel)
-        {
-          out.object += nx;
-          extend(lLower, lUpper, 0, nx - 1, y);
-        }
+        countSpan(v, nx, 0, nx - 1, y);
         continue;
       }
       std::size_t nonZeroFirst = nx, nonZeroLast = 0, labelFirst = nx, labelLast = 0;
