@@ -25,11 +25,12 @@ fi
 # The fast subset. Each entry is a GoogleTest file name (without .cxx); entries whose file does not exist (yet)
 # are skipped with a note. Chosen because together they run every hand-written data structure and parser of
 # the module (the model and its Validate/Append/Anchor, the spatial hash, the .vtp reader/writer and its fuzz
-# regression inputs, the generation filters: region marking, thinning, Delaunay springs, surface mesh,
-# assembly, the registration dynamics and the voxeliser on balls) on small grids in a few seconds each even when
-# instrumented (the registration ball tests about 10 s). Left out: the phantom registration and whole-pipeline
-# tests (minutes under ASan; the same code paths are reached by the ball tests) and the command-line tests (they
-# start many processes). itkSMSMSegmentationMetricsGTest is in: ITK 5.2's own
+# regression inputs, the generation filters: region marking, thinning, Delaunay springs, surface mesh and its
+# quadric simplification, the line-scan and zeroed-buffer helpers, assembly, the registration dynamics and the
+# voxeliser on balls) on small grids in a few seconds each even when instrumented (the registration ball tests
+# about 10 s). Left out: the phantom registration and whole-pipeline tests (minutes under ASan; the same code
+# paths are reached by the ball tests) and the command-line tests (they start many processes).
+# itkSMSMSegmentationMetricsGTest is in: ITK 5.2's own
 # BinaryContourImageFilter (used by SignedMaurerDistanceMapImageFilter) builds a neighbourhood iterator over an
 # image without a buffer, and UBSan reports that ITK header code ("applying non-zero offset to null pointer" in
 # itkConstNeighborhoodIterator.hxx:705 and itkConstShapedNeighborhoodIterator.hxx:82); pointer-overflow is made
@@ -45,6 +46,8 @@ subset=(
   itkSensorCentroidThinningFilterGTest
   itkDelaunaySpringFilterGTest
   itkSurfaceSensorMeshFilterGTest
+  itkSMSMQuadricSimplificationGTest
+  itkSMSMImageBufferGTest
   itkModelAssemblyFilterGTest
   itkSMSMVoxelizeSurfaceGTest
   itkSMSMRegistrationFilterGTest
