@@ -26,8 +26,8 @@ fi
 # are skipped with a note. Chosen because together they run every hand-written data structure and parser of
 # the module (the model and its Validate/Append/Anchor, the spatial hash, the .vtp reader/writer and its fuzz
 # regression inputs, the generation filters: region marking, thinning, Delaunay springs, surface mesh and its
-# quadric simplification, the line-scan and zeroed-buffer helpers, assembly, the registration dynamics and the
-# voxeliser on balls) on small grids in a few seconds each even when instrumented (the registration ball tests
+# quadric simplification, the line-scan and zeroed-buffer helpers, the concurrent step runner, assembly, the
+# registration dynamics and the voxeliser on balls) on small grids in a few seconds each even when instrumented (the registration ball tests
 # about 10 s). Left out: the phantom registration and whole-pipeline tests (minutes under ASan; the same code
 # paths are reached by the ball tests) and the command-line tests (they start many processes).
 # itkSMSMSegmentationMetricsGTest is in: ITK 5.2's own
@@ -48,6 +48,7 @@ subset=(
   itkSurfaceSensorMeshFilterGTest
   itkSMSMQuadricSimplificationGTest
   itkSMSMImageBufferGTest
+  itkSMSMStepRunnerGTest
   itkModelAssemblyFilterGTest
   itkSMSMVoxelizeSurfaceGTest
   itkSMSMRegistrationFilterGTest

@@ -32,6 +32,12 @@ namespace itk
  *    edge springs (unless GenerateSurface is off);
  * -# ModelAssemblyFilter: the submodels linked into one model with its rest shape anchored.
  *
+ * The volumetric submodels and the surface submodel do not depend on each other: they are made at the same
+ * time, on up to NumberOfWorkUnits threads (ITK's default: one per core; 1 makes them one after the other).
+ * The model is the same either way, byte for byte. Progress events of the generator come from the thread
+ * that called Update() only (see SMSMStepRunner), and GetStepTimes() lists every step's own time plus the
+ * wall-clock time of the submodel steps together.
+ *
  * The main knob is the abstraction level: SensorSpacing (mm, the centroid neighbourhood radius of the
  * volumetric groups) and SurfaceTargetNumberOfFaces or SurfaceEdgeLength (mm) for the surface. Presets give
  * the paper's two cases: ApplyPreset("ventricle") (wall and blood pool volumetric, wall surface: inner region

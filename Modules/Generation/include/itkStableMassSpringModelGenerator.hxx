@@ -12,13 +12,14 @@
 #include "itkDelaunaySpringFilter.h"
 #include "itkImageRegionConstIterator.h"
 #include "itkModelAssemblyFilter.h"
-#include "itkProgressAccumulator.h"
 #include "itkSMSMAbort.h"
+#include "itkSMSMStepRunner.h"
 #include "itkSensorCentroidThinningFilter.h"
 #include "itkSurfaceSensorMeshFilter.h"
 
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <sstream>
 
 namespace itk
@@ -126,19 +127,11 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
     }
   }
 
-  auto progress = ProgressAccumulator::New();
-  progress->SetMiniPipelineFilter(this);
-  // Abort: an observer of this generator's progress may set its AbortGenerateData; every progress event of the
-  // step running passes the request on to the step, which stops at its next check (itk::ProcessAborted).
-  // Between steps the generator checks its own flag. Either way Update() throws and no output is left.
-  const auto forwardAbort = [this](ProcessObject * step) {
-    step->AddObserver(ProgressEvent(), [this, step](const EventObject &) {
-      if (this->GetAbortGenerateData())
-      {
-        step->AbortGenerateDataOn();
-      }
-    });
-  };
+  // Progress and abort of the steps (on this thread only, also for steps that run on other threads): an
+  // observer of this generator's progress may set its AbortGenerateData; the runner passes the request on to
+  // every step running, which stops at its next check (itk::ProcessAborted). Between steps the generator
+  // checks its own flag. Either way Update() throws and no output is left.
+  SMSMStepRunner runner(this);
   SMSMUpdateProgressOrAbort(this, 0.0);
 
   // 1. Region marking.
@@ -148,9 +141,8 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
   marking->SetInputObjectLabel(m_InputObjectLabel);
   marking->SetInnerRegionMethod(m_InnerRegionMethod);
   marking->SetMinimumComponentVolume(m_MinimumComponentVolume);
-  progress->RegisterInternalFilter(marking, 0.15f);
-  forwardAbort(marking);
-  timed("region marking", [&]() { marking->Update(); });
+  runner.Observe(marking, 0.15f);
+  timed("region marking", [&]() { runner.Run({ [&]() { marking->Update(); } }, 1); });
   SMSMThrowIfAborted(this);
   m_Regions = marking->GetOutput();
   m_Regions->DisconnectPipeline();
@@ -165,8 +157,23 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
     }
   }
 
-  // 2. Volumetric submodels.
-  std::vector<typename ModelType::Pointer> submodels;
+  // 2. Volumetric submodels (per region) and 3. the surface submodel of the object: independent of each other,
+  // so they run at the same time when more than one thread is allowed (the models are the same either way).
+  // Each step reads its own views of the shared images (no pipeline object is shared between threads).
+  const auto regionsView = [this]() {
+    auto view = LabelImageType::New();
+    view->Graft(m_Regions);
+    return view;
+  };
+  const auto intensityView = [intensity]() {
+    typename IntensityImageType::Pointer view;
+    if (intensity != nullptr)
+    {
+      view = IntensityImageType::New();
+      view->Graft(intensity);
+    }
+    return view;
+  };
   struct Region
   {
     unsigned char label;
@@ -191,12 +198,23 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
     itkWarningMacro("No sample intensity image and no given target intensities: the object's sensors target 1 "
                     "and the inner region's 0, the values of a binary image. Give an image or the intensities.");
   }
-  const float regionWeight = 0.55f / static_cast<float>(regions.size());
-  for (const Region & region : regions)
+  // One slot per submodel (regions in order, then the surface) and per step's time, filled by the tasks.
+  const std::size_t                        numberOfSubmodels = regions.size() + (m_GenerateSurface ? 1 : 0);
+  std::vector<typename ModelType::Pointer> submodels(numberOfSubmodels);
+  std::vector<StepTimes>                   taskTimes(numberOfSubmodels);
+  const auto                               timedInTask = [](StepTimes & times, const std::string & step, auto && run) {
+    const auto start = Clock::now();
+    run();
+    times.emplace_back(step, std::chrono::duration<double>(Clock::now() - start).count());
+  };
+  std::vector<std::function<void()>> tasks;
+  const float                        regionWeight = 0.55f / static_cast<float>(regions.size());
+  for (std::size_t r = 0; r < regions.size(); ++r)
   {
+    const Region & region = regions[r];
     using ThinningType = SensorCentroidThinningFilter<LabelImageType, IntensityImageType>;
     auto thinning = ThinningType::New();
-    thinning->SetRegionImage(m_Regions);
+    thinning->SetRegionImage(regionsView());
     thinning->SetRegionLabel(region.label);
     thinning->SetNeighbourhoodRadius(region.spacing);
     thinning->SetIntensityTolerance(m_IntensityTolerance);
@@ -209,58 +227,63 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
     }
     else if (intensity != nullptr)
     {
-      thinning->SetIntensityImage(intensity);
+      thinning->SetIntensityImage(intensityView());
     }
     else
     {
       thinning->SetTargetIntensity(region.binaryValue);
       thinning->UseGivenTargetIntensityOn();
     }
-    progress->RegisterInternalFilter(thinning, regionWeight * 0.8f);
-    forwardAbort(thinning);
-    timed("sensor thinning (" + region.name + ")", [&]() { thinning->Update(); });
-    SMSMThrowIfAborted(this);
+    runner.Observe(thinning, regionWeight * 0.8f);
 
     using DelaunayType = DelaunaySpringFilter<LabelImageType>;
     auto delaunay = DelaunayType::New();
     delaunay->SetInput(thinning->GetOutput());
-    delaunay->SetRegionImage(m_Regions);
+    delaunay->SetRegionImage(regionsView());
     delaunay->SetRegionLabel(region.label);
     delaunay->SetPruneFactor(m_PruneFactor);
-    progress->RegisterInternalFilter(delaunay, regionWeight * 0.2f);
-    forwardAbort(delaunay);
-    timed("Delaunay springs (" + region.name + ")", [&]() { delaunay->Update(); });
-    SMSMThrowIfAborted(this);
-    typename ModelType::Pointer submodel = delaunay->GetOutput();
-    submodel->DisconnectPipeline();
-    submodels.push_back(submodel);
+    runner.Observe(delaunay, regionWeight * 0.2f);
+    tasks.push_back([&, r, thinning, delaunay]() {
+      timedInTask(taskTimes[r], "sensor thinning (" + regions[r].name + ")", [&]() { thinning->Update(); });
+      timedInTask(taskTimes[r], "Delaunay springs (" + regions[r].name + ")", [&]() { delaunay->Update(); });
+      submodels[r] = delaunay->GetOutput();
+      submodels[r]->DisconnectPipeline();
+    });
   }
-
-  // 3. Surface submodel of the object.
   if (m_GenerateSurface)
   {
     using SurfaceType = SurfaceSensorMeshFilter<LabelImageType, IntensityImageType>;
     auto surface = SurfaceType::New();
-    surface->SetInput(m_Regions);
+    surface->SetInput(regionsView());
     surface->SetRegionLabel(MarkingType::ObjectLabel);
     surface->SetSearchRegion(marking->GetLabelledRegion());
     if (intensity != nullptr)
     {
-      surface->SetIntensityImage(intensity);
+      surface->SetIntensityImage(intensityView());
     }
     surface->SetTargetNumberOfFaces(m_SurfaceTargetNumberOfFaces);
     surface->SetTargetEdgeLength(m_SurfaceEdgeLength > 0.0 ? m_SurfaceEdgeLength : m_SensorSpacing);
     surface->SetMaximumEdgeLength(m_SurfaceMaximumEdgeLength);
     surface->SetPolarity(m_SurfacePolarity);
     surface->SetGroupName(m_ObjectGroupName + "-surface");
-    progress->RegisterInternalFilter(surface, 0.25f);
-    forwardAbort(surface);
-    timed("surface mesh", [&]() { surface->Update(); });
-    SMSMThrowIfAborted(this);
-    typename ModelType::Pointer submodel = surface->GetOutput();
-    submodel->DisconnectPipeline();
-    submodels.push_back(submodel);
+    runner.Observe(surface, 0.25f);
+    const std::size_t slot = regions.size();
+    // Second in line: the object's volumetric step and the surface usually take the longest.
+    tasks.insert(tasks.begin() + 1, [&, slot, surface]() {
+      timedInTask(taskTimes[slot], "surface mesh", [&]() { surface->Update(); });
+      submodels[slot] = surface->GetOutput();
+      submodels[slot]->DisconnectPipeline();
+    });
   }
+  const auto concurrentStart = Clock::now();
+  runner.Run(tasks, std::max(1u, this->GetNumberOfWorkUnits()));
+  SMSMThrowIfAborted(this);
+  for (const StepTimes & times : taskTimes)
+  {
+    m_StepTimes.insert(m_StepTimes.end(), times.begin(), times.end());
+  }
+  m_StepTimes.emplace_back("submodel steps (wall clock of the steps above, which may overlap)",
+                           std::chrono::duration<double>(Clock::now() - concurrentStart).count());
 
   // 4. Assembly.
   auto assembly = ModelAssemblyFilter::New();
@@ -269,9 +292,8 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
     assembly->AddInput(submodel);
   }
   assembly->SetTorsionFrame(m_TorsionFrame);
-  progress->RegisterInternalFilter(assembly, 0.05f);
-  forwardAbort(assembly);
-  timed("assembly", [&]() { assembly->Update(); });
+  runner.Observe(assembly, 0.05f);
+  timed("assembly", [&]() { runner.Run({ [&]() { assembly->Update(); } }, 1); });
   SMSMThrowIfAborted(this);
 
   ModelType * output = this->GetOutput();
