@@ -39,7 +39,9 @@ namespace itk
  *    the region (in a thin curved wall) moves to the centre of the nearest region voxel. Seeds left farther
  *    than the radius from every sensor get new sensors (greedily, as above), and sensors closer than
  *    MergeDistance merge (in index order, to their mean). The iterations stop when every seed is covered,
- *    no sensor moved more than Tolerance and none merged, or after MaximumNumberOfIterations.
+ *    the root mean square of the sensors' moves is at most Tolerance and none merged, or after
+ *    MaximumNumberOfIterations. (Waiting for the largest move to fall below Tolerance takes about three times
+ *    the iterations, for a few sensors creeping along the region, and gives the same spacing and coverage.)
  *    The result: every region point is within about one radius of a sensor, and the sensors are evenly
  *    spaced about one radius apart (nearest-neighbour distances within about +-10% of their median), so
  *    the density is set by the radius.
@@ -53,7 +55,8 @@ namespace itk
  *    sampled from the intensity image: the median of the region voxels of the 3x3x3 neighbourhood of the
  *    sensor's voxel (all voxels of the neighbourhood if none of them is in the region). The tolerance is
  *    IntensityTolerance, or when that is 0 a robust spread of the region's intensities in the intensity
- *    image (1.4826 x the median absolute deviation; the standard deviation if that is 0; at least
+ *    image (1.4826 x the median absolute deviation, of every region voxel or, in regions of 2^18 or more
+ *    voxels, of every k-th one in memory order, 2^17 to 2^18 of them; the standard deviation if that is 0; at least
  *    1e-3 x max(1, |median|)). Without an intensity image and without a given target, the target is 0 and
  *    the tolerance 1 (or IntensityTolerance when set): such a model needs its targets set later.
  *    The masses are sorted lexicographically by position.
@@ -140,8 +143,8 @@ public:
   itkSetClampMacro(MergeDistance, double, 0.0, NumericTraits<double>::max());
   itkGetConstMacro(MergeDistance, double);
 
-  /** Convergence: the iterations stop when no sensor moved more than this (mm); 0 (default) =
-   * automatic: NeighbourhoodRadius / 100. */
+  /** Convergence: the iterations stop when the root mean square of the sensors' moves in an iteration is at
+   * most this (mm); 0 (default) = automatic: NeighbourhoodRadius / 100. */
   itkSetClampMacro(Tolerance, double, 0.0, NumericTraits<double>::max());
   itkGetConstMacro(Tolerance, double);
 

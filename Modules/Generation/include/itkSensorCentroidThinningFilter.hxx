@@ -1015,8 +1015,9 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::AssignIntensities(st
   double                     tolerance = m_IntensityTolerance;
   if (intensity != nullptr && !(tolerance > 0.0))
   {
-    // A robust spread of the region's intensities, from at most about a million voxels.
-    const std::size_t every = std::max<std::size_t>(1, regionVoxels / 1000000);
+    // A robust spread of the region's intensities, from at most 2^18 voxels evenly spread over the region: its
+    // relative standard error is then about 0.2%, far below what a tolerance needs.
+    const std::size_t every = std::max<std::size_t>(1, regionVoxels >> 17);
     // Stored as float when that holds every intensity exactly (float, 8- and 16-bit images): half the memory.
     using SampleType = std::conditional_t<std::numeric_limits<IntensityPixelType>::is_specialized &&
                                             std::numeric_limits<IntensityPixelType>::digits <= 24,
@@ -1646,7 +1647,6 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::GenerateData()
         moveSensor(i);
       }
     }
-    const double maximumMove = n > 0 ? *std::max_element(moved.begin(), moved.end()) : 0.0;
 
     // Merge sensors closer than the merge distance, in index order, to their mean.
     const std::size_t                merges = merger.Merge(next, cells, mergeDistance, positions);
@@ -1680,7 +1680,15 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::GenerateData()
         cellMovement[k] += cellStep[k];
       }
     }
-    double stopMove = maximumMove;
+    // Converged when the sensors move little on the whole (root mean square): the largest move alone would wait
+    // for a few sensors creeping along a flat direction of the energy (a third of the iterations for the same
+    // spacing and coverage, measured on the phantoms).
+    double squaredMoves = 0.0;
+    for (const double m : moved)
+    {
+      squaredMoves += m * m;
+    }
+    const double stopMove = n > 0 ? std::sqrt(squaredMoves / static_cast<double>(n)) : 0.0;
     if (merges == 0 && stopMove <= m_EffectiveTolerance)
     {
       m_Converged = true;
