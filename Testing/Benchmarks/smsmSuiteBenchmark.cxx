@@ -834,7 +834,7 @@ RunReport(const std::string & rawPath, const std::string & outDir, const std::ve
   md << "\n";
 
   const std::vector<std::string> steps{ "region marking", "sensor thinning", "Delaunay springs", "surface mesh",
-                                        "submodel steps", "assembly",        "whole generation" };
+                                        "submodels",      "assembly",        "whole generation" };
   std::map<std::string, double>  wholeExponent;
   if (raw.rows.count("gen"))
   {

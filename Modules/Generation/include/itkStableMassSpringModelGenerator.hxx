@@ -282,7 +282,7 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
   {
     m_StepTimes.insert(m_StepTimes.end(), times.begin(), times.end());
   }
-  m_StepTimes.emplace_back("submodel steps (wall clock of the steps above, which may overlap)",
+  m_StepTimes.emplace_back("submodels (wall clock; the steps above overlap)",
                            std::chrono::duration<double>(Clock::now() - concurrentStart).count());
 
   // 4. Assembly.
