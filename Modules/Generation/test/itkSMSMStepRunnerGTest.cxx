@@ -117,8 +117,8 @@ UpdateOf(itk::ProcessObject * step)
 
 } // namespace
 
-// Two steps, two threads: the second runs on another thread while the first waits for it (a runner that ran
-// them one after the other would leave the first waiting until its deadline). All progress events of the owner
+// Two steps, two threads: the second runs while the first waits for it (a runner that ran them one after the
+// other would leave the first waiting until its deadline). All progress events of the owner
 // come from the calling thread, never go back, and end at the sum of the weights.
 TEST(SMSMStepRunner, RunsIndependentStepsAtTheSameTime)
 {
@@ -148,7 +148,8 @@ TEST(SMSMStepRunner, RunsIndependentStepsAtTheSameTime)
   }
   EXPECT_FALSE(waitedInVain) << "the second step did not start while the first ran";
   EXPECT_NE(first->thread, second->thread);
-  EXPECT_EQ(first->thread, std::this_thread::get_id()) << "the first step runs on the calling thread";
+  // Either may start first; with two threads one of them is the calling thread.
+  EXPECT_TRUE(first->thread == std::this_thread::get_id() || second->thread == std::this_thread::get_id());
   EXPECT_EQ(first->completed, 10u);
   EXPECT_EQ(second->completed, 20u);
   ASSERT_FALSE(log.values.empty());
