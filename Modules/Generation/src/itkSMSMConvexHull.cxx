@@ -13,7 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
-#include <map>
+#include <unordered_map>
 
 namespace itk
 {
@@ -61,7 +61,10 @@ SMSMComputeConvexHull3D(const std::vector<std::array<double, 3>> & points)
   const Triangulation::Vertex_handle      infinite = triangulation.infinite_vertex();
   std::vector<Triangulation::Cell_handle> cells;
   triangulation.incident_cells(infinite, std::back_inserter(cells));
-  std::map<Triangulation::Vertex_handle, std::size_t> index;
+  // Hull vertices numbered in the order the hull's triangles meet them (a hash map: a tree map of handles was
+  // a tenth of the region marking at 256^3).
+  std::unordered_map<const void *, std::size_t> index;
+  index.reserve(2 * cells.size());
   hull.triangles.reserve(cells.size());
   for (const Triangulation::Cell_handle & c : cells)
   {
@@ -70,7 +73,7 @@ SMSMComputeConvexHull3D(const std::vector<std::array<double, 3>> & points)
     for (int k = 0; k < 3; ++k)
     {
       const Triangulation::Vertex_handle v = c->vertex((i + 1 + k) & 3);
-      const auto                         found = index.emplace(v, hull.vertices.size());
+      const auto                         found = index.emplace(static_cast<const void *>(&*v), hull.vertices.size());
       if (found.second)
       {
         hull.vertices.push_back({ v->point().x(), v->point().y(), v->point().z() });
