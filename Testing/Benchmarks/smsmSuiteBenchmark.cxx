@@ -62,6 +62,9 @@
 
 namespace
 {
+/** The stated memory bound of the generation: peak RSS / input bytes (uint8 segmentation + float image). */
+constexpr double kMemoryBound = 1.5;
+
 using ImageType = itk::Image<float, 3>;
 using MaskType = itk::Image<unsigned char, 3>;
 using GeneratorType = itk::StableMassSpringModelGenerator<MaskType, ImageType>;
@@ -928,6 +931,15 @@ RunReport(const std::string & rawPath, const std::string & outDir, const std::ve
                     (raw.Get("gen", preset, n, "input MB") / 5.0),
                   3)
            << " |";
+      {
+        // The stated bound, at the largest size (at small sizes the process's own tens of MB dominate).
+        const unsigned int largest = sizes.back();
+        const double       ratio =
+          raw.Get("gen", preset, largest, "memory peak MB") / raw.Get("gen", preset, largest, "input MB");
+        md << "\n\nMemory bound: the peak during generation stays within " << Fmt(kMemoryBound, 2)
+           << " times the input's bytes on large inputs; at " << largest << "^3 it is " << Fmt(ratio, 3) << " ("
+           << (std::isfinite(ratio) && ratio <= kMemoryBound ? "met" : "NOT met") << ").";
+      }
       md << "\n\n";
 
       // Peers of the generation.
