@@ -55,6 +55,8 @@ struct GenerateOptions
 void
 RunGenerate(const GenerateOptions & o, const smsm::GlobalOptions & global)
 {
+  // Caught from here on, so that an interrupt while the inputs are read ends the command the same way.
+  const smsm::InterruptGuard interruptGuard;
   using SegmentationType = itk::Image<float, 3>;
   using GeneratorType = itk::StableMassSpringModelGenerator<SegmentationType, itk::Image<float, 3>>;
   const auto                    start = std::chrono::steady_clock::now();
@@ -124,9 +126,9 @@ RunGenerate(const GenerateOptions & o, const smsm::GlobalOptions & global)
   // Generation, then the files. A failed or interrupted generation writes nothing; each file appears only when
   // complete (temporary name, then rename); when the second file fails or an interrupt comes while writing,
   // the files already written by this run are removed, so a failed command leaves no output.
-  // Ctrl-C (SIGINT) or SIGTERM: the generation stops at its next progress check with itk::ProcessAborted.
-  const smsm::InterruptGuard interruptGuard;
-  GeneratorType *            generatorPointer = generator.GetPointer();
+  // Ctrl-C (SIGINT) or SIGTERM (caught from the start, reading included): the generation stops at its next
+  // progress check with itk::ProcessAborted.
+  GeneratorType * generatorPointer = generator.GetPointer();
   generator->AddObserver(itk::ProgressEvent(), [generatorPointer](const itk::EventObject &) {
     if (smsm::Interrupted())
     {

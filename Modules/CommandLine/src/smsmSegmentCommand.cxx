@@ -104,9 +104,11 @@ ReadTransform(const std::string & fileName)
 void
 Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
 {
-  auto model = itk::ReadStableMassSpringModel(options.model);
-  auto image = itk::SMSMReadImage<ImageType>(options.image);
-  auto filter = FilterType::New();
+  // Caught from here on, so that an interrupt while the inputs are read ends the command the same way.
+  const smsm::InterruptGuard interruptGuard;
+  auto                       model = itk::ReadStableMassSpringModel(options.model);
+  auto                       image = itk::SMSMReadImage<ImageType>(options.image);
+  auto                       filter = FilterType::New();
   filter->SetModel(model);
   filter->SetImage(image);
   if (!options.initialTransform.empty())
@@ -178,11 +180,11 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
                 << raw->GetLastMaximumDisplacement() << " mm   " << std::flush;
     });
   }
-  // Ctrl-C (SIGINT) or SIGTERM: the adaptation stops at its next iteration with itk::ProcessAborted and nothing is
-  // written. Each file appears only when complete (temporary name, then rename); when the model file fails or an
-  // interrupt comes while writing, the segmentation written by this run is removed again.
-  const smsm::InterruptGuard interruptGuard;
-  const auto                 abortWhenInterrupted = [raw](const itk::EventObject &) {
+  // Ctrl-C (SIGINT) or SIGTERM (caught from the start, reading included): the adaptation stops at its next
+  // iteration with itk::ProcessAborted and nothing is written. Each file appears only when complete (temporary
+  // name, then rename); when the model file fails or an interrupt comes while writing, the segmentation written by
+  // this run is removed again.
+  const auto abortWhenInterrupted = [raw](const itk::EventObject &) {
     if (smsm::Interrupted())
     {
       raw->AbortGenerateDataOn();

@@ -14,6 +14,7 @@
 #include "itkRegionMarkingFilter.h"
 #include "itkSMSMImageIO.h"
 #include "itkSMSMPhantom.h"
+#include "itkStableMassSpringModelFileReader.h"
 #include "itkSensorCentroidThinningFilter.h"
 #include "itkStableMassSpringModelGenerator.h"
 #include "itkSurfaceSensorMeshFilter.h"
@@ -370,9 +371,11 @@ TEST(SMSMAbort, GenerateCommandLeavesNoFileWhenGenerationFails)
   }
 }
 
-// An interrupt (SIGINT) during `smsm generate`: either the command finished before the signal (exit 0, complete
-// model file) or it stopped (non-zero exit) and left no output file and no temporary file. Which of the two
-// happens depends on the machine's speed; the test prints it.
+// An interrupt (SIGINT) during `smsm generate`: either the command stopped (exit 1, "interrupted") and left no
+// output file, or the signal came after the model was complete, and then the file is the whole model. There is
+// never a temporary or partial file. Which of the two happens depends on the machine's speed; the test prints it.
+// (timeout --preserve-status reports the command's own status: without it, timeout says 124 whenever it sent the
+// signal, even to a command that had just written its model.)
 TEST(SMSMAbort, GenerateCommandInterruptedLeavesNoPartialFile)
 {
   itk::SMSMTest::TemporaryFolder folder("smsm-abort");
@@ -384,19 +387,39 @@ TEST(SMSMAbort, GenerateCommandInterruptedLeavesNoPartialFile)
   const std::string input = folder.File("ventricle.nrrd");
   itk::SMSMWriteImage(Phantom().segmentation.GetPointer(), input);
   const std::string model = folder.File("model.vtp");
-  const auto result = itk::SMSMTest::RunCommand("timeout -s INT 0.3 " + std::string(SMSM_EXECUTABLE) + " generate '" +
-                                                  input + "' -o '" + model + "' --preset ventricle --sensor-spacing 3",
-                                                folder.Path());
+  // A 2 mm sensor spacing: the generation takes a few tenths of a second, so the signal usually comes during it.
+  const auto result =
+    itk::SMSMTest::RunCommand("timeout --preserve-status -s INT 0.4 " + std::string(SMSM_EXECUTABLE) + " generate '" +
+                                input + "' -o '" + model + "' --preset ventricle --sensor-spacing 2",
+                              folder.Path());
   std::cout << "exit " << result.exitCode << ": " << result.output;
   if (result.exitCode == 0)
   {
     std::cout << "the command finished before the interrupt" << std::endl;
     EXPECT_TRUE(itksys::SystemTools::FileExists(model));
   }
+  else if (itksys::SystemTools::FileExists(model))
+  {
+    // The signal came after the model was written (the command's handler was gone): the file must be complete.
+    std::cout << "the interrupt came after the model was written" << std::endl;
+    ModelType::Pointer written;
+    ASSERT_NO_THROW(written = itk::ReadStableMassSpringModel(model));
+    EXPECT_GT(written->GetNumberOfMasses(), 100u);
+    EXPECT_NE(result.output.find("sensors"), std::string::npos) << "no model summary printed";
+  }
   else
   {
     std::cout << "the command was interrupted" << std::endl;
-    EXPECT_FALSE(itksys::SystemTools::FileExists(model));
+    if (result.exitCode == 130)
+    {
+      // Only before the command set its handler (the program still loading, on a very busy machine).
+      EXPECT_EQ(result.output.find("sensors"), std::string::npos);
+    }
+    else
+    {
+      EXPECT_EQ(result.exitCode, 1);
+      EXPECT_NE(result.output.find("interrupted"), std::string::npos);
+    }
   }
   itksys::Directory directory;
   directory.Load(folder.Path());
