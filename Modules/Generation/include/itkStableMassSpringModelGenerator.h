@@ -33,7 +33,8 @@ namespace itk
  * -# ModelAssemblyFilter: the submodels linked into one model with its rest shape anchored.
  *
  * The volumetric submodels and the surface submodel do not depend on each other: they are made at the same
- * time, on up to NumberOfWorkUnits threads (ITK's default: one per core; 1 makes them one after the other).
+ * time, on up to NumberOfWorkUnits threads (ITK's default: one per core; 1 makes them one after the other, and
+ * every step then runs on one thread: each step gets the generator's NumberOfWorkUnits).
  * The model is the same either way, byte for byte. Progress events of the generator come from the thread
  * that called Update() only (see SMSMStepRunner), and GetStepTimes() lists every step's own time plus the
  * wall-clock time of the submodel steps together.

@@ -132,6 +132,12 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
   // every step running, which stops at its next check (itk::ProcessAborted). Between steps the generator
   // checks its own flag. Either way Update() throws and no output is left.
   SMSMStepRunner runner(this);
+  // Every step uses this generator's number of work units (SetNumberOfWorkUnits(1): one thread throughout).
+  const unsigned int workUnits = std::max(1u, this->GetNumberOfWorkUnits());
+  const auto         addStep = [&runner, workUnits](ProcessObject * step, float weight) {
+    step->SetNumberOfWorkUnits(workUnits);
+    runner.Observe(step, weight);
+  };
   SMSMUpdateProgressOrAbort(this, 0.0);
 
   // 1. Region marking.
@@ -141,7 +147,7 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
   marking->SetInputObjectLabel(m_InputObjectLabel);
   marking->SetInnerRegionMethod(m_InnerRegionMethod);
   marking->SetMinimumComponentVolume(m_MinimumComponentVolume);
-  runner.Observe(marking, 0.15f);
+  addStep(marking, 0.15f);
   timed("region marking", [&]() { runner.Run({ [&]() { marking->Update(); } }, 1); });
   SMSMThrowIfAborted(this);
   m_Regions = marking->GetOutput();
@@ -234,7 +240,7 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
       thinning->SetTargetIntensity(region.binaryValue);
       thinning->UseGivenTargetIntensityOn();
     }
-    runner.Observe(thinning, regionWeight * 0.8f);
+    addStep(thinning, regionWeight * 0.8f);
 
     using DelaunayType = DelaunaySpringFilter<LabelImageType>;
     auto delaunay = DelaunayType::New();
@@ -242,7 +248,7 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
     delaunay->SetRegionImage(regionsView());
     delaunay->SetRegionLabel(region.label);
     delaunay->SetPruneFactor(m_PruneFactor);
-    runner.Observe(delaunay, regionWeight * 0.2f);
+    addStep(delaunay, regionWeight * 0.2f);
     tasks.push_back([&, r, thinning, delaunay]() {
       timedInTask(taskTimes[r], "sensor thinning (" + regions[r].name + ")", [&]() { thinning->Update(); });
       timedInTask(taskTimes[r], "Delaunay springs (" + regions[r].name + ")", [&]() { delaunay->Update(); });
@@ -266,7 +272,7 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
     surface->SetMaximumEdgeLength(m_SurfaceMaximumEdgeLength);
     surface->SetPolarity(m_SurfacePolarity);
     surface->SetGroupName(m_ObjectGroupName + "-surface");
-    runner.Observe(surface, 0.25f);
+    addStep(surface, 0.25f);
     const std::size_t slot = regions.size();
     // Second in line: the object's volumetric step and the surface usually take the longest.
     tasks.insert(tasks.begin() + 1, [&, slot, surface]() {
@@ -276,7 +282,7 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
     });
   }
   const auto concurrentStart = Clock::now();
-  runner.Run(tasks, std::max(1u, this->GetNumberOfWorkUnits()));
+  runner.Run(tasks, workUnits);
   SMSMThrowIfAborted(this);
   for (const StepTimes & times : taskTimes)
   {
@@ -292,7 +298,7 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
     assembly->AddInput(submodel);
   }
   assembly->SetTorsionFrame(m_TorsionFrame);
-  runner.Observe(assembly, 0.05f);
+  addStep(assembly, 0.05f);
   timed("assembly", [&]() { runner.Run({ [&]() { assembly->Update(); } }, 1); });
   SMSMThrowIfAborted(this);
 

@@ -251,7 +251,7 @@ TEST(SMSMStepRunner, RealErrorWinsOverTheAbortItCaused)
 }
 
 // The generator runs its volumetric and surface steps at the same time: its progress events still come from
-// the thread that called Update() only, and never go back.
+// the thread that called Update() only, and never go back; with one work unit it makes the same model.
 TEST(SMSMStepRunner, GeneratorReportsProgressFromTheCallingThreadOnly)
 {
   itk::SMSMPhantomParameters parameters;
@@ -278,4 +278,30 @@ TEST(SMSMStepRunner, GeneratorReportsProgressFromTheCallingThreadOnly)
     }
   }
   EXPECT_FLOAT_EQ(log.values.back(), 1.0f);
+
+  // One work unit: the steps one after the other, each on one thread; the same model.
+  auto serial = GeneratorType::New();
+  serial->ApplyPreset("ventricle");
+  serial->SetSegmentation(phantom.segmentation);
+  serial->SetIntensityImage(phantom.image);
+  serial->SetNumberOfWorkUnits(1);
+  serial->Update();
+  const auto & a = generator->GetOutput()->GetMasses();
+  const auto & b = serial->GetOutput()->GetMasses();
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i)
+  {
+    EXPECT_EQ(a[i].position, b[i].position) << "mass " << i;
+    EXPECT_EQ(a[i].targetIntensity, b[i].targetIntensity) << "mass " << i;
+    EXPECT_EQ(a[i].group, b[i].group) << "mass " << i;
+  }
+  const auto & p = generator->GetOutput()->GetSprings();
+  const auto & q = serial->GetOutput()->GetSprings();
+  ASSERT_EQ(p.size(), q.size());
+  for (std::size_t i = 0; i < p.size(); ++i)
+  {
+    EXPECT_TRUE(p[i].first == q[i].first && p[i].second == q[i].second && p[i].restLength == q[i].restLength)
+      << "spring " << i;
+  }
+  EXPECT_EQ(generator->GetOutput()->GetFaces().size(), serial->GetOutput()->GetFaces().size());
 }
