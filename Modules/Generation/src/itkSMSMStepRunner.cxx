@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <exception>
 #include <string>
+#include <system_error>
 
 namespace itk
 {
@@ -122,10 +123,19 @@ SMSMStepRunner::Run(const std::vector<std::function<void()>> & tasks, unsigned i
   std::vector<std::thread> helpers;
   for (unsigned int t = 1; t < threads; ++t)
   {
-    helpers.emplace_back(work);
+    try
+    {
+      helpers.emplace_back(work);
+    }
+    catch (const std::system_error &)
+    {
+      break; // No more threads to be had: the threads there are take the remaining steps.
+    }
   }
   work();
-  // Relay the other threads' progress until they have ended.
+  // Relay the other threads' progress until they have ended. An exception from an observer of the owner (in
+  // Report) stops the steps; it is rethrown once every thread has ended.
+  std::exception_ptr observerError;
   for (;;)
   {
     std::unique_lock<std::mutex> lock(m_Mutex);
@@ -133,7 +143,18 @@ SMSMStepRunner::Run(const std::vector<std::function<void()>> & tasks, unsigned i
     m_Dirty = false;
     const bool done = ended == count;
     lock.unlock();
-    this->Report();
+    if (!observerError)
+    {
+      try
+      {
+        this->Report();
+      }
+      catch (...)
+      {
+        observerError = std::current_exception();
+        m_Abort.store(true);
+      }
+    }
     if (done)
     {
       break;
@@ -142,6 +163,10 @@ SMSMStepRunner::Run(const std::vector<std::function<void()>> & tasks, unsigned i
   for (std::thread & helper : helpers)
   {
     helper.join();
+  }
+  if (observerError)
+  {
+    std::rethrow_exception(observerError);
   }
   for (std::size_t i = 0; i < count; ++i)
   {

@@ -250,6 +250,34 @@ TEST(SMSMStepRunner, RealErrorWinsOverTheAbortItCaused)
   EXPECT_LT(slow->completed, 5000u) << "the other step was not stopped";
 }
 
+// An observer of the owner throws while the calling thread relays the progress of the other thread's step: Run()
+// waits for that step to end and then throws the observer's exception (it does not leave a running thread behind,
+// which would end the program).
+TEST(SMSMStepRunner, ObserverExceptionWaitsForTheOtherThread)
+{
+  auto owner = TestOwner::New();
+  owner->AddObserver(itk::ProgressEvent(),
+                     [](const itk::EventObject &) { itkGenericExceptionMacro("observer failed"); });
+  std::atomic<int>    ended{ 0 };
+  itk::SMSMStepRunner runner(owner);
+  std::string         message;
+  try
+  {
+    runner.Run({ [&ended]() { ++ended; },
+                 [&ended]() {
+                   std::this_thread::sleep_for(std::chrono::milliseconds(50));
+                   ++ended;
+                 } },
+               2);
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    message = e.GetDescription();
+  }
+  EXPECT_NE(message.find("observer failed"), std::string::npos) << message;
+  EXPECT_EQ(ended, 2) << "Run() returned before both steps ended";
+}
+
 // The generator runs its volumetric and surface steps at the same time: its progress events still come from
 // the thread that called Update() only, and never go back; with one work unit it makes the same model.
 TEST(SMSMStepRunner, GeneratorReportsProgressFromTheCallingThreadOnly)
