@@ -39,7 +39,8 @@ namespace itk
  *
  * Abort: when the owner's AbortGenerateData is on after a progress report (an observer set it), every step
  * running or still to run gets AbortGenerateDataOn() at its next progress event and stops with
- * itk::ProcessAborted. A step that throws makes the others stop as well (no work is wasted on a result that
+ * itk::ProcessAborted. Each Run() starts from the owner's flag as it is then (a failed run does not stop the
+ * next one). A step that throws makes the others stop as well (no work is wasted on a result that
  * is thrown away).
  *
  * The runner holds the observed filters and removes its observers when it is destroyed.
@@ -68,12 +69,12 @@ public:
   void
   Run(const std::vector<std::function<void()>> & tasks, unsigned int numberOfThreads);
 
+private:
   /** Reports the owner's progress now (on the calling thread) and passes an abort request of the owner on to
    * the observed filters. */
   void
   Report();
 
-private:
   struct Slot
   {
     ProcessObject::Pointer filter;

@@ -79,6 +79,8 @@ SMSMStepRunner::Report()
 void
 SMSMStepRunner::Run(const std::vector<std::function<void()>> & tasks, unsigned int numberOfThreads)
 {
+  // A failed earlier run left the flag on; the owner's own request still counts.
+  m_Abort.store(m_Owner->GetAbortGenerateData());
   const std::size_t               count = tasks.size();
   std::vector<std::exception_ptr> errors(count);
   std::vector<char>               aborted(count, 0);

@@ -250,6 +250,21 @@ TEST(SMSMStepRunner, RealErrorWinsOverTheAbortItCaused)
   EXPECT_LT(slow->completed, 5000u) << "the other step was not stopped";
 }
 
+// A run that failed does not stop the next run of the same runner: its steps run to their end.
+TEST(SMSMStepRunner, NextRunStartsAfresh)
+{
+  auto owner = TestOwner::New();
+  auto failing = TestStep::New();
+  failing->failAt = 2;
+  auto                later = TestStep::New();
+  itk::SMSMStepRunner runner(owner);
+  runner.Observe(failing, 0.5f);
+  runner.Observe(later, 0.5f);
+  EXPECT_THROW(runner.Run({ UpdateOf(failing) }, 2), itk::ExceptionObject);
+  ASSERT_NO_THROW(runner.Run({ UpdateOf(later) }, 2));
+  EXPECT_EQ(later->completed, 10u);
+}
+
 // An observer of the owner throws while the calling thread relays the progress of the other thread's step: Run()
 // waits for that step to end and then throws the observer's exception (it does not leave a running thread behind,
 // which would end the program).
