@@ -107,9 +107,11 @@ InnerRegionFromString(const std::string & name)
  *    neither shape the hull nor leave holes in the filled region);
  * -# mark the inner region (InnerRegionMethod): None; Fill (background components that do not reach the
  *    image border through face-connected background); or Hull (voxel centres inside the convex hull of the
- *    object's voxel centres in physical space, minus the object; the hull is computed by CGAL from the first
- *    and last object voxel of each grid line, and voxels are marked line by line from the parameter interval
- *    a line spends inside all facet half-spaces);
+ *    object's voxel centres in physical space, minus the object; the hull is computed exactly in integer
+ *    arithmetic on the grid positions (SMSMComputeGridConvexHull3D(); the map to space is affine) from the
+ *    first and last object voxel of each grid line that are corners of their slices' hulls, its facet planes
+ *    are mapped to space, and voxels are marked line by line from the parameter interval a line spends inside
+ *    all facet half-spaces);
  * -# remove inner components smaller than MinimumComponentVolume;
  * -# write the labels of the crop into the output, whose buffer is fresh zero memory (see
  *    SMSMAllocateZeroed()): the voxels outside the crop are background without being touched.

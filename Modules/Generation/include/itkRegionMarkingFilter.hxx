@@ -520,8 +520,8 @@ RegionMarkingFilter<TInputImage, TOutputImage>::MarkHullRegion(const RunList &  
       vertexFlags[sliceEnds[q] / 2] |= static_cast<std::uint8_t>(4u << (sliceEnds[q] % 2));
     }
   }
-  // The points that are vertices of both slices' hulls, in line order.
-  std::vector<std::array<double, 3>> points;
+  // The points that are vertices of both slices' hulls, in line order, as crop grid positions.
+  std::vector<std::array<std::int64_t, 3>> gridPoints;
   for (SizeValueType k = 0; k < c2; ++k)
   {
     for (SizeValueType j = 0; j < c1; ++j)
@@ -533,18 +533,76 @@ RegionMarkingFilter<TInputImage, TOutputImage>::MarkHullRegion(const RunList &  
         if ((flags & (1u << end)) != 0 && (flags & (4u << end)) != 0)
         {
           const auto & run = end == 0 ? object.runs[object.rowStart[line]] : object.runs[object.rowStart[line + 1] - 1];
-          points.push_back(centre(static_cast<double>(s0 + (end == 0 ? run.x0 : run.x1)),
-                                  static_cast<double>(s1 + j),
-                                  static_cast<double>(s2 + k)));
+          gridPoints.push_back({ static_cast<std::int64_t>(end == 0 ? run.x0 : run.x1),
+                                 static_cast<std::int64_t>(j),
+                                 static_cast<std::int64_t>(k) });
         }
       }
     }
   }
   this->ProgressOrAbort(0.5);
-  const SMSMConvexHull3D hull = SMSMComputeConvexHull3D(points);
-  m_NumberOfHullPlanes = hull.planes.size();
+  // The hull's facet planes in space {n, c} (unit outward normal; inside n.x <= c). The hull is computed
+  // exactly on the crop's grid positions (the map to space is affine, so it maps the hull of the positions onto
+  // the hull of the voxel centres), each plane then mapped to space: a crop plane n.g <= c with g = G - start -
+  // cropStart for the grid position G = m^-1 (x - origin) is N.x <= c + n.(start + cropStart) + N.origin with
+  // N = m^-T n. Crops of 2^20 voxels or more along an axis (outside the exact hull's range) use the
+  // triangulation hull of the voxel centres.
+  int                                dimension = -1;
+  std::vector<std::array<double, 4>> planes;
+  constexpr SizeValueType            exactLimit = SizeValueType{ 1 } << 20;
+  if (c0 < exactLimit && c1 < exactLimit && c2 < exactLimit)
+  {
+    const SMSMGridConvexHull3D gridHull = SMSMComputeGridConvexHull3D(gridPoints);
+    dimension = gridHull.dimension;
+    // m^-1 by cofactors (m is invertible: direction cosines times positive spacings).
+    const double determinant = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
+                               m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+                               m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+    std::array<std::array<double, 3>, 3> inverse{};
+    for (unsigned int r = 0; r < 3; ++r)
+    {
+      for (unsigned int c = 0; c < 3; ++c)
+      {
+        // inverse[r][c] = cofactor of m[c][r] / det.
+        const unsigned int r1 = (c + 1) % 3, r2 = (c + 2) % 3, c1i = (r + 1) % 3, c2i = (r + 2) % 3;
+        inverse[r][c] = (m[r1][c1i] * m[r2][c2i] - m[r1][c2i] * m[r2][c1i]) / determinant;
+      }
+    }
+    const double shift[3] = { static_cast<double>(start[0]) + static_cast<double>(s0),
+                              static_cast<double>(start[1]) + static_cast<double>(s1),
+                              static_cast<double>(start[2]) + static_cast<double>(s2) };
+    planes.reserve(gridHull.planes.size());
+    for (const auto & q : gridHull.planes)
+    {
+      const double          n[3] = { static_cast<double>(q[0]), static_cast<double>(q[1]), static_cast<double>(q[2]) };
+      std::array<double, 3> normal{};
+      for (unsigned int r = 0; r < 3; ++r)
+      {
+        normal[r] = inverse[0][r] * n[0] + inverse[1][r] * n[1] + inverse[2][r] * n[2];
+      }
+      const double offset = static_cast<double>(q[3]) + n[0] * shift[0] + n[1] * shift[1] + n[2] * shift[2] +
+                            normal[0] * origin[0] + normal[1] * origin[1] + normal[2] * origin[2];
+      const double length = std::sqrt(normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]);
+      planes.push_back({ normal[0] / length, normal[1] / length, normal[2] / length, offset / length });
+    }
+  }
+  else
+  {
+    std::vector<std::array<double, 3>> points;
+    points.reserve(gridPoints.size());
+    for (const auto & g : gridPoints)
+    {
+      points.push_back(centre(static_cast<double>(s0 + static_cast<SizeValueType>(g[0])),
+                              static_cast<double>(s1 + static_cast<SizeValueType>(g[1])),
+                              static_cast<double>(s2 + static_cast<SizeValueType>(g[2]))));
+    }
+    SMSMConvexHull3D triangulationHull = SMSMComputeConvexHull3D(points);
+    dimension = triangulationHull.dimension;
+    planes = std::move(triangulationHull.planes);
+  }
+  m_NumberOfHullPlanes = planes.size();
   this->ProgressOrAbort(0.6);
-  if (hull.dimension < 3 || hull.planes.empty())
+  if (dimension < 3 || planes.empty())
   {
     inner.runs.clear();
     inner.rowStart.assign(c1 * c2 + 1, 0);
@@ -557,10 +615,10 @@ RegionMarkingFilter<TInputImage, TOutputImage>::MarkHullRegion(const RunList &  
   // and within the crop along the first axis.
   const double                       tolerance = 1e-6 * std::min({ spacing[0], spacing[1], spacing[2] });
   const std::array<double, 3>        d{ m[0][0], m[1][0], m[2][0] };
-  std::vector<std::array<double, 2>> planeDirection(hull.planes.size()); // {n.d, c + tolerance}
-  for (std::size_t p = 0; p < hull.planes.size(); ++p)
+  std::vector<std::array<double, 2>> planeDirection(planes.size()); // {n.d, c + tolerance}
+  for (std::size_t p = 0; p < planes.size(); ++p)
   {
-    const auto & q = hull.planes[p];
+    const auto & q = planes[p];
     planeDirection[p] = { q[0] * d[0] + q[1] * d[1] + q[2] * d[2], q[3] + tolerance };
   }
   const double      parallel = 1e-12 * spacing[0];
@@ -578,7 +636,7 @@ RegionMarkingFilter<TInputImage, TOutputImage>::MarkHullRegion(const RunList &  
   // maximum); when the smallest upper of the box is below the largest lower, no line of the box meets the hull.
   // A line evaluates the remaining planes with a > 0 in increasing order of lower and stops once lower exceeds
   // its minimum so far (the bounds that follow are larger), and likewise for a < 0.
-  const std::size_t numberOfPlanes = hull.planes.size();
+  const std::size_t numberOfPlanes = planes.size();
   struct Affine
   {
     double alpha, beta, gamma, margin;
@@ -611,7 +669,7 @@ RegionMarkingFilter<TInputImage, TOutputImage>::MarkHullRegion(const RunList &  
       {
         continue;
       }
-      const auto & q = hull.planes[p];
+      const auto & q = planes[p];
       Affine &     f = affine[p];
       f.alpha = (planeDirection[p][1] - (q[0] * corner00[0] + q[1] * corner00[1] + q[2] * corner00[2])) / a;
       f.beta = -(q[0] * stepJ[0] + q[1] * stepJ[1] + q[2] * stepJ[2]) / a;
@@ -733,7 +791,7 @@ RegionMarkingFilter<TInputImage, TOutputImage>::MarkHullRegion(const RunList &  
         {
           const std::array<double, 3> p0 = centre(0.0, static_cast<double>(j), static_cast<double>(k));
           const auto                  boundOf = [&](std::uint32_t p) {
-            const auto & q = hull.planes[p];
+            const auto & q = planes[p];
             return planeDirection[p][1] - (q[0] * p0[0] + q[1] * p0[1] + q[2] * p0[2]);
           };
           bool outside = false;

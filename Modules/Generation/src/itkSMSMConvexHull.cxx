@@ -10,9 +10,13 @@
 #include <CGAL/Triangulation_3.h>
 #include <CGAL/hilbert_sort.h>
 
+#include "itkMacro.h"
+
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <limits>
+#include <numeric>
 #include <unordered_map>
 
 namespace itk
@@ -153,6 +157,349 @@ SMSMComputeConvexHull3D(const std::vector<std::array<double, 3>> & points)
     }
     hull.planes.push_back(p);
   }
+  return hull;
+}
+
+namespace
+{
+__extension__ typedef __int128 Wide; // n.q - c of grid points in [0, 2^20) needs about 65 bits
+
+using GridPoint = std::array<std::int64_t, 3>;
+
+GridPoint
+Difference(const GridPoint & a, const GridPoint & b)
+{
+  return { a[0] - b[0], a[1] - b[1], a[2] - b[2] };
+}
+
+GridPoint
+Cross(const GridPoint & u, const GridPoint & w)
+{
+  // Components below 2^41 for coordinates in [0, 2^20).
+  return { u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0] };
+}
+
+Wide
+Dot(const GridPoint & n, const GridPoint & q)
+{
+  return static_cast<Wide>(n[0]) * q[0] + static_cast<Wide>(n[1]) * q[1] + static_cast<Wide>(n[2]) * q[2];
+}
+
+/** A triangle of the hull under construction: vertices counter-clockwise seen from outside, the neighbour
+ * across each edge v[e] -> v[e + 1], the outward normal n and offset c (n.x <= c inside), and the points it
+ * alone is responsible for (each outside point belongs to one triangle that it sees). */
+struct Face
+{
+  std::array<std::uint32_t, 3> v;
+  std::array<std::uint32_t, 3> neighbour;
+  GridPoint                    n;
+  Wide                         c;
+  std::vector<std::uint32_t>   outside;
+  std::uint32_t                visited{ 0 };
+  bool                         alive{ true };
+};
+
+Wide
+Height(const Face & f, const GridPoint & q)
+{
+  return Dot(f.n, q) - f.c;
+}
+} // namespace
+
+SMSMGridConvexHull3D
+SMSMComputeGridConvexHull3D(const std::vector<GridPoint> & points)
+{
+  SMSMGridConvexHull3D   hull;
+  constexpr std::int64_t limit = std::int64_t{ 1 } << 20;
+  for (const GridPoint & p : points)
+  {
+    for (const std::int64_t x : p)
+    {
+      if (x < 0 || x >= limit)
+      {
+        itkGenericExceptionMacro("SMSMComputeGridConvexHull3D: the coordinate " << x
+                                                                                << " is outside [0, 2^20); shift or "
+                                                                                   "use SMSMComputeConvexHull3D.");
+      }
+    }
+  }
+  if (points.empty())
+  {
+    return hull;
+  }
+  const auto count = static_cast<std::uint32_t>(points.size());
+
+  // The first simplex, from extreme points: the lexicographically smallest and largest points, the point
+  // farthest from their line, the point farthest from the plane of the three.
+  std::uint32_t a = 0;
+  std::uint32_t b = 0;
+  for (std::uint32_t i = 1; i < count; ++i)
+  {
+    a = points[i] < points[a] ? i : a;
+    b = points[b] < points[i] ? i : b;
+  }
+  if (points[a] == points[b])
+  {
+    hull.dimension = 0;
+    return hull;
+  }
+  const GridPoint ab = Difference(points[b], points[a]);
+  std::uint32_t   c = a;
+  Wide            best = 0;
+  for (std::uint32_t i = 0; i < count; ++i)
+  {
+    const GridPoint n = Cross(ab, Difference(points[i], points[a]));
+    const Wide      size = Dot(n, n); // below 2^84
+    if (size > best)
+    {
+      best = size;
+      c = i;
+    }
+  }
+  if (best == 0)
+  {
+    hull.dimension = 1;
+    return hull;
+  }
+  const GridPoint normal = Cross(ab, Difference(points[c], points[a]));
+  std::uint32_t   d = a;
+  best = 0;
+  for (std::uint32_t i = 0; i < count; ++i)
+  {
+    const Wide h = Dot(normal, Difference(points[i], points[a]));
+    const Wide size = h < 0 ? -h : h;
+    if (size > best)
+    {
+      best = size;
+      d = i;
+    }
+  }
+  if (best == 0)
+  {
+    hull.dimension = 2;
+    return hull;
+  }
+  hull.dimension = 3;
+
+  std::vector<Face> faces;
+  const auto        makeFace = [&](std::uint32_t p, std::uint32_t q, std::uint32_t r) {
+    Face f;
+    f.v = { p, q, r };
+    f.neighbour = { 0, 0, 0 };
+    f.n = Cross(Difference(points[q], points[p]), Difference(points[r], points[p]));
+    f.c = Dot(f.n, points[p]);
+    faces.push_back(std::move(f));
+    return static_cast<std::uint32_t>(faces.size() - 1);
+  };
+  // The simplex's four triangles, each oriented away from the vertex it does not hold.
+  const std::array<std::uint32_t, 4> simplex{ { a, b, c, d } };
+  for (unsigned int omit = 0; omit < 4; ++omit)
+  {
+    std::array<std::uint32_t, 3> t{};
+    unsigned int                 k = 0;
+    for (unsigned int i = 0; i < 4; ++i)
+    {
+      if (i != omit)
+      {
+        t[k++] = simplex[i];
+      }
+    }
+    const std::uint32_t f = makeFace(t[0], t[1], t[2]);
+    if (Height(faces[f], points[simplex[omit]]) > 0)
+    {
+      faces.pop_back();
+      makeFace(t[0], t[2], t[1]);
+    }
+  }
+  // Neighbours of the simplex's triangles: the triangle holding the reversed edge.
+  for (std::uint32_t f = 0; f < 4; ++f)
+  {
+    for (unsigned int e = 0; e < 3; ++e)
+    {
+      const std::uint32_t from = faces[f].v[e];
+      const std::uint32_t to = faces[f].v[(e + 1) % 3];
+      for (std::uint32_t g = 0; g < 4; ++g)
+      {
+        for (unsigned int k = 0; g != f && k < 3; ++k)
+        {
+          if (faces[g].v[k] == to && faces[g].v[(k + 1) % 3] == from)
+          {
+            faces[f].neighbour[e] = g;
+          }
+        }
+      }
+    }
+  }
+  // Every other point to the first triangle it sees; points that see none are inside.
+  for (std::uint32_t i = 0; i < count; ++i)
+  {
+    if (i == a || i == b || i == c || i == d)
+    {
+      continue;
+    }
+    for (std::uint32_t f = 0; f < 4; ++f)
+    {
+      if (Height(faces[f], points[i]) > 0)
+      {
+        faces[f].outside.push_back(i);
+        break;
+      }
+    }
+  }
+
+  // Quickhull: the farthest outside point of a triangle joins the hull; the triangles it sees go, and new ones
+  // join it to the horizon (the edges between triangles it sees and triangles it does not see: it sees a
+  // triangle when it is strictly outside its plane, so that a point in the plane of a flat side extends that
+  // side). The outside points of the triangles that went move to a new triangle they see, or are inside.
+  // (A point outside the new hull that saw a removed triangle sees one of the new triangles.)
+  std::vector<std::uint32_t> pending{ 0, 1, 2, 3 };
+  std::vector<std::uint32_t> visible;
+  std::vector<std::uint32_t> stack;
+  struct HorizonEdge
+  {
+    std::uint32_t from, to, beyond;
+  };
+  std::vector<HorizonEdge>   horizon;
+  std::vector<std::uint32_t> created;
+  std::vector<std::uint32_t> startsAt(count, 0); // the new triangle whose horizon edge starts at a vertex
+  std::vector<std::uint32_t> endsAt(count, 0);   // ... and ends at it
+  std::uint32_t              visit = 0;
+  while (!pending.empty())
+  {
+    const std::uint32_t start = pending.back();
+    pending.pop_back();
+    if (!faces[start].alive || faces[start].outside.empty())
+    {
+      continue;
+    }
+    std::uint32_t apex = faces[start].outside.front();
+    Wide          farthest = Height(faces[start], points[apex]);
+    for (const std::uint32_t i : faces[start].outside)
+    {
+      const Wide h = Height(faces[start], points[i]);
+      if (h > farthest)
+      {
+        farthest = h;
+        apex = i;
+      }
+    }
+    const GridPoint & q = points[apex];
+    // The triangles the apex sees: a connected patch around `start`.
+    ++visit;
+    visible.clear();
+    horizon.clear();
+    stack.assign(1, start);
+    faces[start].visited = visit;
+    while (!stack.empty())
+    {
+      const std::uint32_t f = stack.back();
+      stack.pop_back();
+      visible.push_back(f);
+      for (unsigned int e = 0; e < 3; ++e)
+      {
+        const std::uint32_t g = faces[f].neighbour[e];
+        if (faces[g].visited == visit)
+        {
+          continue;
+        }
+        if (Height(faces[g], q) > 0)
+        {
+          faces[g].visited = visit;
+          stack.push_back(g);
+        }
+      }
+    }
+    for (const std::uint32_t f : visible)
+    {
+      for (unsigned int e = 0; e < 3; ++e)
+      {
+        const std::uint32_t g = faces[f].neighbour[e];
+        if (faces[g].visited != visit)
+        {
+          horizon.push_back({ faces[f].v[e], faces[f].v[(e + 1) % 3], g });
+        }
+      }
+    }
+    // The new triangles, linked to the triangles beyond the horizon and to each other.
+    created.clear();
+    for (const HorizonEdge & h : horizon)
+    {
+      const std::uint32_t f = makeFace(h.from, h.to, apex);
+      faces[f].neighbour[0] = h.beyond;
+      Face & beyond = faces[h.beyond];
+      for (unsigned int k = 0; k < 3; ++k)
+      {
+        if (beyond.v[k] == h.to && beyond.v[(k + 1) % 3] == h.from)
+        {
+          beyond.neighbour[k] = f;
+        }
+      }
+      startsAt[h.from] = f;
+      endsAt[h.to] = f;
+      created.push_back(f);
+    }
+    for (const std::uint32_t f : created)
+    {
+      faces[f].neighbour[1] = startsAt[faces[f].v[1]]; // edge to -> apex
+      faces[f].neighbour[2] = endsAt[faces[f].v[0]];   // edge apex -> from
+    }
+    for (const std::uint32_t f : visible)
+    {
+      faces[f].alive = false;
+      std::vector<std::uint32_t> outside;
+      outside.swap(faces[f].outside);
+      for (const std::uint32_t i : outside)
+      {
+        if (i == apex)
+        {
+          continue;
+        }
+        for (const std::uint32_t g : created)
+        {
+          if (Height(faces[g], points[i]) > 0)
+          {
+            faces[g].outside.push_back(i);
+            break;
+          }
+        }
+      }
+    }
+    for (const std::uint32_t f : created)
+    {
+      if (!faces[f].outside.empty())
+      {
+        pending.push_back(f);
+      }
+    }
+  }
+
+  // The triangles left, their vertices numbered as they are met, and their planes reduced and merged.
+  std::vector<std::uint32_t> number(count, std::numeric_limits<std::uint32_t>::max());
+  for (const Face & f : faces)
+  {
+    if (!f.alive)
+    {
+      continue;
+    }
+    std::array<std::size_t, 3> t{};
+    for (unsigned int k = 0; k < 3; ++k)
+    {
+      if (number[f.v[k]] == std::numeric_limits<std::uint32_t>::max())
+      {
+        number[f.v[k]] = static_cast<std::uint32_t>(hull.vertices.size());
+        hull.vertices.push_back(points[f.v[k]]);
+      }
+      t[k] = number[f.v[k]];
+    }
+    hull.triangles.push_back(t);
+    const std::int64_t divisor =
+      std::gcd(std::gcd(std::abs(f.n[0]), std::abs(f.n[1])), std::abs(f.n[2])); // > 0: no triangle is flat
+    // |c| <= |n| . x < 2^63 for coordinates in [0, 2^20).
+    hull.planes.push_back(
+      { f.n[0] / divisor, f.n[1] / divisor, f.n[2] / divisor, static_cast<std::int64_t>(f.c / divisor) });
+  }
+  std::sort(hull.planes.begin(), hull.planes.end());
+  hull.planes.erase(std::unique(hull.planes.begin(), hull.planes.end()), hull.planes.end());
   return hull;
 }
 
