@@ -55,8 +55,8 @@ namespace itk
  *    sampled from the intensity image: the median of the region voxels of the 3x3x3 neighbourhood of the
  *    sensor's voxel (all voxels of the neighbourhood if none of them is in the region). The tolerance is
  *    IntensityTolerance, or when that is 0 a robust spread of the region's intensities in the intensity
- *    image (1.4826 x the median absolute deviation, of every region voxel or, in regions of 2^18 or more
- *    voxels, of every k-th one in memory order, 2^17 to 2^18 of them; the standard deviation if that is 0; at least
+ *    image (1.4826 x the median absolute deviation, of every region voxel or, in regions of 2^16 or more
+ *    voxels, of every k-th one in memory order, 2^15 to 2^16 of them; the standard deviation if that is 0; at least
  *    1e-3 x max(1, |median|)). Without an intensity image and without a given target, the target is 0 and
  *    the tolerance 1 (or IntensityTolerance when set): such a model needs its targets set later.
  *    The masses are sorted lexicographically by position.

@@ -1015,9 +1015,10 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::AssignIntensities(st
   double                     tolerance = m_IntensityTolerance;
   if (intensity != nullptr && !(tolerance > 0.0))
   {
-    // A robust spread of the region's intensities, from at most 2^18 voxels evenly spread over the region: its
-    // relative standard error is then about 0.2%, far below what a tolerance needs.
-    const std::size_t every = std::max<std::size_t>(1, regionVoxels >> 17);
+    // A robust spread of the region's intensities, from at most 2^16 voxels evenly spread over the region: its
+    // relative standard error is then below 1%, far below what a tolerance needs (the targets are sampled at
+    // each sensor, not from this sample).
+    const std::size_t every = std::max<std::size_t>(1, regionVoxels >> 15);
     // Stored as float when that holds every intensity exactly (float, 8- and 16-bit images): half the memory.
     using SampleType = std::conditional_t<std::numeric_limits<IntensityPixelType>::is_specialized &&
                                             std::numeric_limits<IntensityPixelType>::digits <= 24,

@@ -14,6 +14,7 @@
 #include <cmath>
 #include <iostream>
 #include <numeric>
+#include <random>
 
 namespace
 {
@@ -280,6 +281,50 @@ TEST(SensorCentroidThinningFilter, SameResultForAnyThreadCount)
     }
   }
   std::cout << "1, 2 and 5 threads: " << models[0]->GetNumberOfMasses() << " identical sensors" << std::endl;
+}
+
+// The automatic intensity tolerance of a large region comes from a sample of its voxels (at most 2^16): it
+// matches 1.4826 x the median absolute deviation of all region voxels, computed here, within 2%.
+TEST(SensorCentroidThinningFilter, SampledToleranceMatchesTheWholeRegion)
+{
+  auto image = MakeEllipsoidImage({ 0.5, 0.5, 0.5 }, DirectionType::GetIdentity());
+  auto intensity = FloatImageType::New();
+  intensity->CopyInformation(image);
+  intensity->SetRegions(image->GetLargestPossibleRegion());
+  intensity->Allocate();
+  std::mt19937                     random(11);
+  std::normal_distribution<double> noise(100.0, 10.0);
+  std::vector<double>              inside;
+  for (itk::ImageRegionIteratorWithIndex<FloatImageType> it(intensity, intensity->GetBufferedRegion()); !it.IsAtEnd();
+       ++it)
+  {
+    const float v = static_cast<float>(noise(random));
+    it.Set(v);
+    if (image->GetPixel(it.GetIndex()) == 1)
+    {
+      inside.push_back(v);
+    }
+  }
+  ASSERT_GT(inside.size(), std::size_t{ 1 } << 17) << "the region must be large enough to be sampled";
+  const auto median = [](std::vector<double> values) {
+    std::sort(values.begin(), values.end());
+    const std::size_t n = values.size();
+    return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+  };
+  const double        centre = median(inside);
+  std::vector<double> deviations;
+  for (const double v : inside)
+  {
+    deviations.push_back(std::abs(v - centre));
+  }
+  const double exact = 1.4826 * median(deviations);
+
+  auto sampled = ThinningFilterType::New();
+  sampled->SetIntensityImage(intensity);
+  Thin(image, 8.0, 0, sampled);
+  std::cout << "automatic tolerance " << sampled->GetEffectiveIntensityTolerance() << ", of all " << inside.size()
+            << " region voxels " << exact << std::endl;
+  EXPECT_NEAR(sampled->GetEffectiveIntensityTolerance(), exact, 0.02 * exact);
 }
 
 // Target intensities: sampled (median of the neighbourhood), given, or none; the group records everything.
