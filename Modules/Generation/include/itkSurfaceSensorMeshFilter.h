@@ -57,8 +57,10 @@ namespace itk
  *
  * Polarity 0 (the default) derives it from the optional sample intensity image: +1 when the mean intensity in a
  * two-voxel band inside the region boundary is at least the mean in a two-voxel shell just outside it, -1 when
- * it is lower; +1 without an intensity image. The intensity image may lie on another grid; it is sampled at
- * the physical positions of the label voxels (nearest voxel).
+ * it is lower; +1 without an intensity image. On regions of more than 63 slices the band and the shell are
+ * taken from an even sample of at least 32 slices (their first voxel layers; the second layers grow from them).
+ * The intensity image may lie on another grid; it is sampled at the physical positions of the label voxels
+ * (nearest voxel).
  *
  * The result is deterministic: the same input and parameters give the same model, whatever the thread count.
  *

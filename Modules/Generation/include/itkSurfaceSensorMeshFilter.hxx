@@ -42,11 +42,14 @@ ToText(double value)
 /** Polarity of SurfaceSensorMeshFilter: the mean intensity in the two voxel layers inside the region's boundary
  * against the mean in the two layers outside (6-neighbourhood layers within the box); see DerivePolarity().
  *
+ * The layers are those of every s-th slice of the box (s = max(1, slices / 32): every slice of boxes of up to 63
+ * slices, at least 32 slices of larger ones), which samples the whole boundary evenly at a fraction of the cost.
  * The layers: inner layer 1 = region voxels with a face neighbour outside the region, in memory order; outer
  * layer 1 = the outside neighbours of those voxels, in the order they are met (each inner layer 1 voxel in
  * memory order, its neighbours in the order -x, +x, -y, +y, -z, +z); the second layers = the unmet neighbours
  * (inside, resp. outside) of the first layers' voxels, in the order of the first layers and of the neighbours.
- * The means sum the intensities in exactly that order, so the result does not depend on how the work is done.
+ * (Layer 1 is taken in the sampled slices only; layer 2 grows from it into any slice.) The means sum the
+ * intensities in exactly that order, so the result does not depend on how the work is done.
  * Only the voxels near the boundary are visited: rows without region voxels are skipped, and a row's boundary
  * voxels are found with vectorised row operations. The inside and the outside are then completed and averaged
  * in parallel (two tasks of `threader`; inside and outside voxels are disjoint), and the intensities are read
@@ -103,7 +106,10 @@ DerivePolarity(const TLabelImage *                label,
   std::vector<Voxel>        outside;
   std::vector<std::uint8_t> boundary(nx);
   const std::uint8_t        one = 1;
-  for (std::size_t z = 0; z < nz; ++z)
+  // The first layers of every sliceStride-th slice of the box (all slices of boxes up to 63 slices; at least
+  // 32 slices otherwise): a sample of the boundary that is plenty for the means and a fraction of the reads.
+  const std::size_t sliceStride = std::max<std::size_t>(1, nz / 32);
+  for (std::size_t z = 0; z < nz; z += sliceStride)
   {
     for (std::size_t y = 0; y < ny; ++y)
     {

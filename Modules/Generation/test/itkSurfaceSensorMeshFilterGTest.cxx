@@ -12,6 +12,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <iostream>
 
@@ -512,6 +513,45 @@ TEST(SurfaceSensorMeshFilter, PolarityFromTheIntensityImage)
     filter->SetPolarity(-expected);
     filter->Update();
     EXPECT_EQ(filter->GetOutput()->GetMass(0).polarity, -expected);
+  }
+}
+
+// A region of many slices (a capsule 90 mm long on a 1 mm grid: over 63 slices, so the polarity's layers come
+// from a sample of the slices): the means of the band and the shell are those of the noisy image's two sides.
+TEST(SurfaceSensorMeshFilter, PolarityOfATallRegionFromSampledSlices)
+{
+  const PointType      c = smsmTest::MakePoint(0.0, 0.0, 0.0);
+  const SignedDistance capsule = [](const PointType & p) {
+    const double z = std::max(0.0, std::abs(p[2]) - 38.0);
+    return std::sqrt(p[0] * p[0] + p[1] * p[1] + z * z) - 7.0;
+  };
+  auto image = smsmTest::MakeImageAround<LabelImageType>(c, { { 10.0, 10.0, 48.0 } }, { { 1.0, 1.0, 1.0 } });
+  Voxelise(image, capsule, 1);
+  for (const double inside : { 180.0, 40.0 })
+  {
+    auto intensity = FloatImageType::New();
+    intensity->CopyInformation(image);
+    intensity->SetRegions(image->GetLargestPossibleRegion());
+    intensity->Allocate();
+    std::size_t k = 0;
+    for (itk::ImageRegionIteratorWithIndex<FloatImageType> it(intensity, intensity->GetBufferedRegion()); !it.IsAtEnd();
+         ++it, ++k)
+    {
+      const double noise = static_cast<double>((k * 2654435761u) % 21) - 10.0; // mean 0
+      it.Set(static_cast<float>((image->GetPixel(it.GetIndex()) == 1 ? inside : 100.0) + noise));
+    }
+    auto filter = FilterType::New();
+    filter->SetInput(image);
+    filter->SetIntensityImage(intensity);
+    filter->SetTargetEdgeLength(4.0);
+    filter->Update();
+    const std::string source = filter->GetOutput()->GetGroup(0).parameters.at("polarity-source");
+    std::cout << source << std::endl;
+    EXPECT_EQ(filter->GetComputedPolarity(), inside > 100.0 ? 1 : -1);
+    double meanInside = 0.0, meanOutside = 0.0;
+    ASSERT_EQ(std::sscanf(source.c_str(), "image (mean inside %lf, outside %lf)", &meanInside, &meanOutside), 2);
+    EXPECT_NEAR(meanInside, inside, 1.5);
+    EXPECT_NEAR(meanOutside, 100.0, 1.5);
   }
 }
 
