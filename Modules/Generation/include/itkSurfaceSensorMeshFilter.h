@@ -163,8 +163,8 @@ public:
   /** The polarity used in the last update (after derivation from the image). */
   itkGetConstMacro(ComputedPolarity, int);
 
-  /** Wall-clock seconds of the meshing steps of the last update, as text (kept out of the model so the model
-   * stays deterministic). */
+  /** Wall-clock seconds of the steps of the last update (label scan and mask, the meshing steps, polarity), as
+   * text (kept out of the model so the model stays deterministic). */
   const std::string &
   GetTimings() const
   {

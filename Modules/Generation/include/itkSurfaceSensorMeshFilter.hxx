@@ -19,6 +19,7 @@
 #include "itkSMSMSurfaceMesh.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <iomanip>
 #include <limits>
@@ -43,12 +44,14 @@ ToText(double value)
  * against the mean in the two layers outside (6-neighbourhood layers within the box); see DerivePolarity().
  *
  * The layers are those of every s-th slice of the box (s = max(1, slices / 32): every slice of boxes of up to 63
- * slices, at least 32 slices of larger ones), which samples the whole boundary evenly at a fraction of the cost.
+ * slices, at least 32 slices of larger ones), which samples the whole boundary evenly at a fraction of the cost;
+ * for s > 1 the neighbours below are those within the slice (-x, +x, -y, +y), so only the sampled slices of the
+ * intensity image are read (a voxel is still in inner layer 1 when its face neighbour in the next slice is out).
  * The layers: inner layer 1 = region voxels with a face neighbour outside the region, in memory order; outer
  * layer 1 = the outside neighbours of those voxels, in the order they are met (each inner layer 1 voxel in
  * memory order, its neighbours in the order -x, +x, -y, +y, -z, +z); the second layers = the unmet neighbours
  * (inside, resp. outside) of the first layers' voxels, in the order of the first layers and of the neighbours.
- * (Layer 1 is taken in the sampled slices only; layer 2 grows from it into any slice.) The means sum the
+ * The means sum the
  * intensities in exactly that order, so the result does not depend on how the work is done.
  * Only the voxels near the boundary are visited: rows without region voxels are skipped, and a row's boundary
  * voxels are found with vectorised row operations. The inside and the outside are then completed and averaged
@@ -86,7 +89,13 @@ DerivePolarity(const TLabelImage *                label,
   {
     std::uint32_t x, y, z;
   };
-  const auto forNeighbours = [&](const Voxel v, auto && f) { // v by value: f may grow the list v is in
+  // The layers of every sliceStride-th slice of the box (all slices of boxes up to 63 slices; at least 32
+  // slices otherwise): a sample of the boundary that is plenty for the means and a fraction of the reads. With
+  // sampled slices the layers grow within their slices only, so that only those slices of the intensity image
+  // are read.
+  const std::size_t sliceStride = std::max<std::size_t>(1, nz / 32);
+  const bool        acrossSlices = sliceStride == 1;
+  const auto        forNeighbours = [&](const Voxel v, auto && f) { // v by value: f may grow the list v is in
     const std::size_t i = v.x + nx * (v.y + ny * static_cast<std::size_t>(v.z));
     if (v.x > 0)
       f(i - 1, Voxel{ v.x - 1, v.y, v.z });
@@ -96,9 +105,9 @@ DerivePolarity(const TLabelImage *                label,
       f(i - nx, Voxel{ v.x, v.y - 1, v.z });
     if (v.y + 1 < ny)
       f(i + nx, Voxel{ v.x, v.y + 1, v.z });
-    if (v.z > 0)
+    if (acrossSlices && v.z > 0)
       f(i - nxy, Voxel{ v.x, v.y, v.z - 1 });
-    if (v.z + 1 < nz)
+    if (acrossSlices && v.z + 1 < nz)
       f(i + nxy, Voxel{ v.x, v.y, v.z + 1 });
   };
   // The first layers.
@@ -106,9 +115,6 @@ DerivePolarity(const TLabelImage *                label,
   std::vector<Voxel>        outside;
   std::vector<std::uint8_t> boundary(nx);
   const std::uint8_t        one = 1;
-  // The first layers of every sliceStride-th slice of the box (all slices of boxes up to 63 slices; at least
-  // 32 slices otherwise): a sample of the boundary that is plenty for the means and a fraction of the reads.
-  const std::size_t sliceStride = std::max<std::size_t>(1, nz / 32);
   for (std::size_t z = 0; z < nz; z += sliceStride)
   {
     for (std::size_t y = 0; y < ny; ++y)
@@ -358,6 +364,7 @@ SurfaceSensorMeshFilter<TLabelImage, TIntensityImage>::GenerateData()
 {
   using SurfaceSensorMeshFilterDetail::ToText;
   using PrintType = typename NumericTraits<LabelType>::PrintType;
+  const auto             start = std::chrono::steady_clock::now();
   const LabelImageType * input = this->GetLabelImage();
   if (input == nullptr)
   {
@@ -508,6 +515,7 @@ SurfaceSensorMeshFilter<TLabelImage, TIntensityImage>::GenerateData()
       }
     }
   }
+  const double maskSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   SMSMUpdateProgressOrAbort(this, 0.05);
 
   // Geometry: index step -> physical step (direction cosines times spacing), and the buffer's first voxel.
@@ -538,6 +546,7 @@ SurfaceSensorMeshFilter<TLabelImage, TIntensityImage>::GenerateData()
 
   std::string polaritySource = "parameter";
   int         polarity = m_Polarity;
+  const auto  polarityStart = std::chrono::steady_clock::now();
   if (polarity == 0)
   {
     polarity = SurfaceSensorMeshFilterDetail::DerivePolarity(
@@ -548,6 +557,8 @@ SurfaceSensorMeshFilter<TLabelImage, TIntensityImage>::GenerateData()
     }
   }
   m_ComputedPolarity = polarity;
+  const double polaritySeconds =
+    std::chrono::duration<double>(std::chrono::steady_clock::now() - polarityStart).count();
   SMSMUpdateProgressOrAbort(this, 0.95);
 
   // The surface submodel.
@@ -593,7 +604,10 @@ SurfaceSensorMeshFilter<TLabelImage, TIntensityImage>::GenerateData()
   }
   p["euler-characteristic"] = std::to_string(euler);
   p["enclosed-volume"] = ToText(surface.check.volume);
-  m_Timings = surface.timings;
+  std::ostringstream timings;
+  timings << "label scan and mask " << maskSeconds << " s, " << surface.timings << "polarity " << polaritySeconds
+          << " s";
+  m_Timings = timings.str();
   if (!surface.notes.empty())
   {
     p["notes"] = surface.notes;
