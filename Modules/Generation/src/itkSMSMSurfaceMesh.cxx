@@ -25,6 +25,7 @@
 #include <vtkUnsignedCharArray.h>
 #include <vtkWindowedSincPolyDataFilter.h>
 
+#include "itkSMSMImageBuffer.h"
 #include "itkSMSMQuadricSimplification.h"
 #include "itkSMSMSurfaceMesh.h"
 
@@ -535,32 +536,68 @@ SMSMMaskTopology(const std::uint8_t *               mask,
   const std::size_t nz = size[2];
   const std::size_t nxy = nx * ny;
   const std::size_t n = nxy * nz;
-  long              v = 0;
-  long              e = 0;
-  long              f = 0;
-  long              c = 0;
+  // Per row: the counts of voxels, face adjacencies to +x, +y, +z, squares in the xy, xz and yz planes and
+  // cubes whose lowest corner is in the row, from 0/1 row values (vectorised); rows without foreground add
+  // nothing (every term holds the row's own voxel). A missing row (beyond the mask) counts as background.
+  std::vector<std::uint8_t> rows[4];
+  for (auto & r : rows)
+  {
+    r.assign(nx + 1, 0); // one more: the +x neighbour of the last voxel is background
+  }
+  long v = 0;
+  long e = 0;
+  long f = 0;
+  long c = 0;
   for (std::size_t z = 0; z < nz; ++z)
   {
     for (std::size_t y = 0; y < ny; ++y)
     {
+      const std::uint8_t * line = mask + z * nxy + y * nx;
+      std::uint8_t         any = 0;
       for (std::size_t x = 0; x < nx; ++x)
       {
-        const std::size_t i = z * nxy + y * nx + x;
-        if (!mask[i])
+        any |= line[x];
+      }
+      if (any == 0)
+      {
+        continue;
+      }
+      // 0/1 copies of the row (a) and of its +y (b), +z (cc) and +y+z (d) neighbours.
+      const std::uint8_t * sources[4] = { line,
+                                          y + 1 < ny ? line + nx : nullptr,
+                                          z + 1 < nz ? line + nxy : nullptr,
+                                          y + 1 < ny && z + 1 < nz ? line + nx + nxy : nullptr };
+      for (unsigned int k = 0; k < 4; ++k)
+      {
+        std::uint8_t * out = rows[k].data();
+        if (sources[k] == nullptr)
         {
+          std::fill(out, out + nx, std::uint8_t{ 0 });
           continue;
         }
-        ++v;
-        const bool px = x + 1 < nx && mask[i + 1];
-        const bool py = y + 1 < ny && mask[i + nx];
-        const bool pz = z + 1 < nz && mask[i + nxy];
-        e += px + py + pz;
-        const bool pxy = px && py && mask[i + 1 + nx];
-        const bool pxz = px && pz && mask[i + 1 + nxy];
-        const bool pyz = py && pz && mask[i + nx + nxy];
-        f += pxy + pxz + pyz;
-        c += (pxy && pxz && pyz && mask[i + 1 + nx + nxy]) ? 1 : 0;
+        for (std::size_t x = 0; x < nx; ++x)
+        {
+          out[x] = static_cast<std::uint8_t>(sources[k][x] != 0);
+        }
       }
+      const std::uint8_t * a = rows[0].data();
+      const std::uint8_t * b = rows[1].data();
+      const std::uint8_t * cc = rows[2].data();
+      const std::uint8_t * d = rows[3].data();
+      unsigned int         sv = 0, se = 0, sf = 0, sc = 0;
+      for (std::size_t x = 0; x < nx; ++x)
+      {
+        const unsigned int ax = a[x], ax1 = a[x + 1], bx = b[x], bx1 = b[x + 1], cx = cc[x], cx1 = cc[x + 1];
+        const unsigned int dx = d[x], dx1 = d[x + 1];
+        sv += ax;
+        se += (ax & ax1) + (ax & bx) + (ax & cx);
+        sf += (ax & ax1 & bx & bx1) + (ax & ax1 & cx & cx1) + (ax & bx & cx & dx);
+        sc += ax & ax1 & bx & bx1 & cx & cx1 & dx & dx1;
+      }
+      v += sv;
+      e += se;
+      f += sf;
+      c += sc;
     }
   }
   eulerCharacteristic = v - e + f - c;
@@ -578,19 +615,13 @@ SMSMMaskTopology(const std::uint8_t *               mask,
   {
     rowStart[row] = runs.size();
     const std::uint8_t * line = mask + row * nx;
-    for (std::size_t x = 0; x < nx;)
+    const std::uint8_t   zero = 0;
+    // Runs of non-zero values, found blockwise (long runs of background and of foreground cost little).
+    for (std::size_t x = SMSMFindInLine<false>(line, std::size_t{ 0 }, nx, zero); x < nx;)
     {
-      if (!line[x])
-      {
-        ++x;
-        continue;
-      }
-      const std::size_t x0 = x;
-      while (x < nx && line[x])
-      {
-        ++x;
-      }
-      runs.push_back({ x0, x - 1 });
+      const std::size_t end = SMSMFindInLine<true>(line, x, nx, zero);
+      runs.push_back({ x, end - 1 });
+      x = end < nx ? SMSMFindInLine<false>(line, end, nx, zero) : nx;
     }
   }
   rowStart[ny * nz] = runs.size();

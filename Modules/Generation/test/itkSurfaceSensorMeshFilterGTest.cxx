@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <random>
 #include <functional>
 #include <iostream>
 
@@ -668,6 +669,79 @@ TEST(SurfaceSensorMeshFilter, CheckTriangleMeshDetectsDefects)
   itk::SMSMMaskTopology(ring.data(), { { 5, 5, 3 } }, components, euler);
   EXPECT_EQ(components, 1U);
   EXPECT_EQ(euler, 0);
+}
+
+// SMSMMaskTopology against a plain reference (each voxel counted on its own, components by flood fill) on
+// random masks of several densities and shapes, values 0 and non-zero (any non-zero value is foreground).
+TEST(SurfaceSensorMeshFilter, MaskTopologyMatchesAPlainCount)
+{
+  std::mt19937 random(5);
+  for (int trial = 0; trial < 60; ++trial)
+  {
+    const std::array<std::size_t, 3> size{ { 1 + static_cast<std::size_t>(random() % 40),
+                                             1 + static_cast<std::size_t>(random() % 9),
+                                             1 + static_cast<std::size_t>(random() % 7) } };
+    const std::size_t                nx = size[0], ny = size[1], nz = size[2];
+    const double                     density = 0.1 + 0.8 * static_cast<double>(trial % 9) / 8.0;
+    std::bernoulli_distribution      on(density);
+    std::vector<std::uint8_t>        mask(nx * ny * nz);
+    for (auto & m : mask)
+    {
+      m = on(random) ? static_cast<std::uint8_t>(1 + random() % 3) : 0;
+    }
+    const auto at = [&](std::size_t x, std::size_t y, std::size_t z) -> bool {
+      return x < nx && y < ny && z < nz && mask[x + nx * (y + ny * z)] != 0;
+    };
+    long v = 0, e = 0, f = 0, c = 0;
+    for (std::size_t z = 0; z < nz; ++z)
+      for (std::size_t y = 0; y < ny; ++y)
+        for (std::size_t x = 0; x < nx; ++x)
+        {
+          if (!at(x, y, z))
+            continue;
+          ++v;
+          e += at(x + 1, y, z) + at(x, y + 1, z) + at(x, y, z + 1);
+          f += (at(x + 1, y, z) && at(x, y + 1, z) && at(x + 1, y + 1, z)) +
+               (at(x + 1, y, z) && at(x, y, z + 1) && at(x + 1, y, z + 1)) +
+               (at(x, y + 1, z) && at(x, y, z + 1) && at(x, y + 1, z + 1));
+          c += at(x + 1, y, z) && at(x, y + 1, z) && at(x, y, z + 1) && at(x + 1, y + 1, z) && at(x + 1, y, z + 1) &&
+               at(x, y + 1, z + 1) && at(x + 1, y + 1, z + 1);
+        }
+    std::vector<char> seen(mask.size(), 0);
+    std::size_t       expectedComponents = 0;
+    for (std::size_t i = 0; i < mask.size(); ++i)
+    {
+      if (mask[i] == 0 || seen[i])
+        continue;
+      ++expectedComponents;
+      std::vector<std::size_t> stack{ i };
+      seen[i] = 1;
+      while (!stack.empty())
+      {
+        const std::size_t j = stack.back();
+        stack.pop_back();
+        const std::size_t                        x = j % nx, y = (j / nx) % ny, z = j / (nx * ny);
+        const std::array<std::array<long, 3>, 6> steps{
+          { { -1, 0, 0 }, { 1, 0, 0 }, { 0, -1, 0 }, { 0, 1, 0 }, { 0, 0, -1 }, { 0, 0, 1 } }
+        };
+        for (const auto & s : steps)
+        {
+          const std::size_t a = x + static_cast<std::size_t>(s[0]), b = y + static_cast<std::size_t>(s[1]),
+                            d = z + static_cast<std::size_t>(s[2]);
+          if (at(a, b, d) && !seen[a + nx * (b + ny * d)])
+          {
+            seen[a + nx * (b + ny * d)] = 1;
+            stack.push_back(a + nx * (b + ny * d));
+          }
+        }
+      }
+    }
+    std::size_t components = 0;
+    long        euler = 0;
+    itk::SMSMMaskTopology(mask.data(), size, components, euler);
+    EXPECT_EQ(euler, v - e + f - c) << "trial " << trial;
+    EXPECT_EQ(components, expectedComponents) << "trial " << trial;
+  }
 }
 
 TEST(SurfaceSensorMeshFilter, DenseSurfaceHasTheTopologyOfTheMask)
