@@ -197,6 +197,14 @@ public:
   itkGetConstMacro(EffectiveMergeDistance, double);
   itkGetConstMacro(EffectiveTolerance, double);
   itkGetConstMacro(EffectiveIntensityTolerance, double);
+
+  /** Wall-clock seconds of the steps of the last update (runs, seeds, initial sensors, iterations, projection,
+   * intensities), as text (kept out of the model so the model stays deterministic). */
+  const std::string &
+  GetTimings() const
+  {
+    return m_Timings;
+  }
   ///@}
 
   using DataObjectPointerArraySizeType = ProcessObject::DataObjectPointerArraySizeType;
@@ -271,6 +279,7 @@ private:
   double        m_EffectiveMergeDistance{ 0.0 };
   double        m_EffectiveTolerance{ 0.0 };
   double        m_EffectiveIntensityTolerance{ 0.0 };
+  std::string   m_Timings;
 };
 
 } // end namespace itk

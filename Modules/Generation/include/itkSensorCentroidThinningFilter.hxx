@@ -16,6 +16,7 @@
 #include "itkSMSMPointLocator.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <iomanip>
 #include <limits>
@@ -749,7 +750,9 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::Seed(const std::vect
     for (std::int64_t by = 0; by < blocks[1]; ++by)
     {
       const double cy = blockCentre(1, by);
-      std::fill(best.begin(), best.end(), Candidate{});
+      // The blocks [firstBlock, lastBlock] of this block row met a run (best[] is all empty outside them).
+      std::int64_t firstBlock = blocks[0];
+      std::int64_t lastBlock = -1;
       for (std::int64_t z = bz * stride[2]; z < std::min(n[2], (bz + 1) * stride[2]); ++z)
       {
         for (std::int64_t y = by * stride[1]; y < std::min(n[1], (by + 1) * stride[1]); ++y)
@@ -759,6 +762,8 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::Seed(const std::vect
             ((y - cy) * spacing[1]) * ((y - cy) * spacing[1]) + ((z - cz) * spacing[2]) * ((z - cz) * spacing[2]);
           for (std::size_t r = rowStart[row]; r < rowStart[row + 1]; ++r)
           {
+            firstBlock = std::min(firstBlock, runs[r].x0 / stride[0]);
+            lastBlock = std::max(lastBlock, runs[r].x1 / stride[0]);
             for (std::int64_t bx = runs[r].x0 / stride[0]; bx <= runs[r].x1 / stride[0]; ++bx)
             {
               const std::int64_t lo = std::max(runs[r].x0, bx * stride[0]);
@@ -776,8 +781,9 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::Seed(const std::vect
           }
         }
       }
-      for (const Candidate & c : best)
+      for (std::int64_t bx = firstBlock; bx <= lastBlock; ++bx)
       {
+        Candidate & c = best[static_cast<std::size_t>(bx)];
         if (c.x >= 0)
         {
           if (seeds.size() >= m_MaximumNumberOfSeeds)
@@ -786,6 +792,7 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::Seed(const std::vect
           }
           seeds.push_back(toPoint(c.x, c.y, c.z));
           seedRuns.push_back(c.run);
+          c = Candidate{};
         }
       }
     }
@@ -1183,10 +1190,20 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::GenerateData()
   m_Converged = false;
   this->UpdateProgress(0.0f);
 
+  std::ostringstream timings;
+  auto               lapStart = std::chrono::steady_clock::now();
+  const auto         lap = [&timings, &lapStart](const char * step) {
+    const auto now = std::chrono::steady_clock::now();
+    timings << (timings.tellp() > 0 ? ", " : "") << step << ' ' << std::chrono::duration<double>(now - lapStart).count()
+            << " s";
+    lapStart = now;
+  };
+  m_Timings.clear();
   std::vector<Run>         runs;
   std::vector<std::size_t> rowStart;
   std::size_t              regionVoxels = 0;
   this->ExtractRuns(runs, rowStart, regionVoxels);
+  lap("runs");
   if (regionVoxels == 0)
   {
     std::set<LabelPixelType> present;
@@ -1217,6 +1234,7 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::GenerateData()
 
   const std::vector<PointType> seedPoints = this->Seed(runs, rowStart, regionVoxels);
   m_NumberOfSeeds = seedPoints.size();
+  lap("seeds");
   SMSMUpdateProgressOrAbort(this, 0.1);
 
   // The seeds stay as a dense, fixed sample of the region; the sensors are a thinned subset that moves.
@@ -1277,6 +1295,7 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::GenerateData()
   };
   addUncovered(std::vector<char>(numberOfSeeds, 0));
   m_NumberOfInitialSensors = positions.size();
+  lap("initial sensors");
 
   // Lloyd iterations restricted to the neighbourhood: every seed belongs to its nearest sensor within the
   // radius; every sensor moves to the centroid of its seeds.
@@ -1697,6 +1716,7 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::GenerateData()
     }
   }
 
+  lap("iterations");
   // Every final sensor in the region (a merged mean in a thin curved wall may have left it), in a
   // deterministic order, without duplicates.
   for (PointType & p : positions)
@@ -1720,8 +1740,11 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::GenerateData()
     masses[i].group = 0;
     masses[i].sensorKind = ModelType::SensorKind::Intensity;
   }
+  lap("projection");
   SMSMUpdateProgressOrAbort(this, 0.92);
   this->AssignIntensities(masses, runs, rowStart, regionVoxels);
+  lap("intensities");
+  m_Timings = timings.str();
   SMSMUpdateProgressOrAbort(this, 0.98);
 
   ModelType *            output = this->GetOutput();

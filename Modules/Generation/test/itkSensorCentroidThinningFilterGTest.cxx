@@ -325,6 +325,11 @@ TEST(SensorCentroidThinningFilter, SampledToleranceMatchesTheWholeRegion)
   std::cout << "automatic tolerance " << sampled->GetEffectiveIntensityTolerance() << ", of all " << inside.size()
             << " region voxels " << exact << std::endl;
   EXPECT_NEAR(sampled->GetEffectiveIntensityTolerance(), exact, 0.02 * exact);
+  // The step times of the update, every step listed.
+  for (const char * step : { "runs", "seeds", "initial sensors", "iterations", "projection", "intensities" })
+  {
+    EXPECT_NE(sampled->GetTimings().find(std::string(step) + ' '), std::string::npos) << step;
+  }
 }
 
 // Target intensities: sampled (median of the neighbourhood), given, or none; the group records everything.
