@@ -845,25 +845,50 @@ RegionMarkingFilter<TInputImage, TOutputImage>::MarkHullRegion(const RunList &  
   {
     allPlanes[p] = static_cast<std::uint32_t>(p);
   }
-  // Blocks of blockLines x blockLines lines (j, k), in parallel, culled again per sub-block of subLines x subLines
-  // lines; blocks write disjoint lines, so the result does not depend on the number of threads.
-  constexpr SizeValueType blockLines = 16;
-  constexpr SizeValueType subLines = 4;
-  const SizeValueType     jBlocks = (jMax - jMin) / blockLines + 1;
-  const SizeValueType     kBlocks = (kMax - kMin) / blockLines + 1;
-  const auto              markBlock = [&](SizeValueType block) {
+  // Three levels of boxes of lines (j, k): the planes are culled for each top box of topLines x topLines lines
+  // (first, for all top boxes), then from those for each of its blocks of blockLines x blockLines lines (in
+  // parallel), then from those for each sub-block of subLines x subLines lines, whose lines are marked. Blocks
+  // write disjoint lines, so the result does not depend on the number of threads.
+  constexpr SizeValueType                 topLines = 64;
+  constexpr SizeValueType                 blockLines = 16;
+  constexpr SizeValueType                 subLines = 4;
+  const SizeValueType                     jTops = (jMax - jMin) / topLines + 1;
+  const SizeValueType                     kTops = (kMax - kMin) / topLines + 1;
+  std::vector<char>                       topMeets(jTops * kTops, 0);
+  std::vector<std::vector<std::uint32_t>> topPlanes(jTops * kTops);
+  {
+    Candidates topCandidates;
+    for (SizeValueType top = 0; top < jTops * kTops; ++top)
+    {
+      const SizeValueType j0 = jMin + (top % jTops) * topLines;
+      const SizeValueType k0 = kMin + (top / jTops) * topLines;
+      if (cull(allPlanes, j0, std::min(jMax, j0 + topLines - 1), k0, std::min(kMax, k0 + topLines - 1), topCandidates))
+      {
+        topMeets[top] = 1;
+        planesOf(topCandidates, topPlanes[top]);
+      }
+    }
+  }
+  const SizeValueType jBlocks = (jMax - jMin) / blockLines + 1;
+  const SizeValueType kBlocks = (kMax - kMin) / blockLines + 1;
+  const auto          markBlock = [&](SizeValueType block) {
     if (stopped.load(std::memory_order_relaxed) || this->GetAbortGenerateData())
     {
       stopped = true;
       return;
     }
-    const SizeValueType        jBlock = jMin + (block % jBlocks) * blockLines;
-    const SizeValueType        kBlock = kMin + (block / jBlocks) * blockLines;
+    const SizeValueType jBlock = jMin + (block % jBlocks) * blockLines;
+    const SizeValueType kBlock = kMin + (block / jBlocks) * blockLines;
+    const SizeValueType top = (jBlock - jMin) / topLines + jTops * ((kBlock - kMin) / topLines);
+    if (!topMeets[top])
+    {
+      return;
+    }
     const SizeValueType        jBlockLast = std::min(jMax, jBlock + blockLines - 1);
     const SizeValueType        kBlockLast = std::min(kMax, kBlock + blockLines - 1);
     Candidates                 blockCandidates, candidates;
     std::vector<std::uint32_t> blockPlanes;
-    if (!cull(allPlanes, jBlock, jBlockLast, kBlock, kBlockLast, blockCandidates))
+    if (!cull(topPlanes[top], jBlock, jBlockLast, kBlock, kBlockLast, blockCandidates))
     {
       return;
     }
