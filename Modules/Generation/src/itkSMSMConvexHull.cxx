@@ -185,16 +185,19 @@ Dot(const GridPoint & n, const GridPoint & q)
   return static_cast<Wide>(n[0]) * q[0] + static_cast<Wide>(n[1]) * q[1] + static_cast<Wide>(n[2]) * q[2];
 }
 
+constexpr std::uint32_t noPoint = std::numeric_limits<std::uint32_t>::max();
+
 /** A triangle of the hull under construction: vertices counter-clockwise seen from outside, the neighbour
- * across each edge v[e] -> v[e + 1], the outward normal n and offset c (n.x <= c inside), and the points it
- * alone is responsible for (each outside point belongs to one triangle that it sees). */
+ * across each edge v[e] -> v[e + 1], the outward normal n and offset c (n.x <= c inside), and the first of the
+ * points it alone is responsible for (each outside point belongs to one triangle that it sees; a list linked
+ * through the points). */
 struct Face
 {
   std::array<std::uint32_t, 3> v;
   std::array<std::uint32_t, 3> neighbour;
   GridPoint                    n;
   Wide                         c;
-  std::vector<std::uint32_t>   outside;
+  std::uint32_t                outside{ noPoint };
   std::uint32_t                visited{ 0 };
   bool                         alive{ true };
 };
@@ -282,13 +285,20 @@ SMSMComputeGridConvexHull3D(const std::vector<GridPoint> & points)
   hull.dimension = 3;
 
   std::vector<Face> faces;
-  const auto        makeFace = [&](std::uint32_t p, std::uint32_t q, std::uint32_t r) {
+  faces.reserve(8 * static_cast<std::size_t>(count) + 16);
+  // The next point of each point's outside list.
+  std::vector<std::uint32_t> nextOutside(count, noPoint);
+  const auto                 addOutside = [&](std::uint32_t f, std::uint32_t i) {
+    nextOutside[i] = faces[f].outside;
+    faces[f].outside = i;
+  };
+  const auto makeFace = [&](std::uint32_t p, std::uint32_t q, std::uint32_t r) {
     Face f;
     f.v = { p, q, r };
     f.neighbour = { 0, 0, 0 };
     f.n = Cross(Difference(points[q], points[p]), Difference(points[r], points[p]));
     f.c = Dot(f.n, points[p]);
-    faces.push_back(std::move(f));
+    faces.push_back(f);
     return static_cast<std::uint32_t>(faces.size() - 1);
   };
   // The simplex's four triangles, each oriented away from the vertex it does not hold.
@@ -341,7 +351,7 @@ SMSMComputeGridConvexHull3D(const std::vector<GridPoint> & points)
     {
       if (Height(faces[f], points[i]) > 0)
       {
-        faces[f].outside.push_back(i);
+        addOutside(f, i);
         break;
       }
     }
@@ -368,13 +378,13 @@ SMSMComputeGridConvexHull3D(const std::vector<GridPoint> & points)
   {
     const std::uint32_t start = pending.back();
     pending.pop_back();
-    if (!faces[start].alive || faces[start].outside.empty())
+    if (!faces[start].alive || faces[start].outside == noPoint)
     {
       continue;
     }
-    std::uint32_t apex = faces[start].outside.front();
+    std::uint32_t apex = faces[start].outside;
     Wide          farthest = Height(faces[start], points[apex]);
-    for (const std::uint32_t i : faces[start].outside)
+    for (std::uint32_t i = faces[start].outside; i != noPoint; i = nextOutside[i])
     {
       const Wide h = Height(faces[start], points[i]);
       if (h > farthest)
@@ -446,10 +456,10 @@ SMSMComputeGridConvexHull3D(const std::vector<GridPoint> & points)
     for (const std::uint32_t f : visible)
     {
       faces[f].alive = false;
-      std::vector<std::uint32_t> outside;
-      outside.swap(faces[f].outside);
-      for (const std::uint32_t i : outside)
+      std::uint32_t next = noPoint;
+      for (std::uint32_t i = faces[f].outside; i != noPoint; i = next)
       {
+        next = nextOutside[i];
         if (i == apex)
         {
           continue;
@@ -458,15 +468,16 @@ SMSMComputeGridConvexHull3D(const std::vector<GridPoint> & points)
         {
           if (Height(faces[g], points[i]) > 0)
           {
-            faces[g].outside.push_back(i);
+            addOutside(g, i);
             break;
           }
         }
       }
+      faces[f].outside = noPoint;
     }
     for (const std::uint32_t f : created)
     {
-      if (!faces[f].outside.empty())
+      if (faces[f].outside != noPoint)
       {
         pending.push_back(f);
       }
