@@ -33,8 +33,10 @@ namespace itk
  * -# ModelAssemblyFilter: the submodels linked into one model with its rest shape anchored.
  *
  * The volumetric submodels and the surface submodel do not depend on each other: they are made at the same
- * time, on up to NumberOfWorkUnits threads (ITK's default: one per core; 1 makes them one after the other, and
- * every step then runs on one thread: each step gets the generator's NumberOfWorkUnits).
+ * time, on up to NumberOfWorkUnits threads but no more than the threader's threads (one per core by default),
+ * each of these steps with an equal share of those threads as its work units (one each on 2 cores); the region
+ * marking and the assembly, which run alone, get the generator's NumberOfWorkUnits. NumberOfWorkUnits 1 makes
+ * the submodels one after the other and every step runs on one thread.
  * The model is the same either way, byte for byte. Progress events of the generator come from the thread
  * that called Update() only (see SMSMStepRunner), and GetStepTimes() lists every step's own time plus the
  * wall-clock time of the submodel steps together.

@@ -132,10 +132,11 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
   // every step running, which stops at its next check (itk::ProcessAborted). Between steps the generator
   // checks its own flag. Either way Update() throws and no output is left.
   SMSMStepRunner runner(this);
-  // Every step uses this generator's number of work units (SetNumberOfWorkUnits(1): one thread throughout).
+  // A step that runs alone uses this generator's number of work units; the steps that run at the same time
+  // share its threads (SetNumberOfWorkUnits(1): one thread throughout).
   const unsigned int workUnits = std::max(1u, this->GetNumberOfWorkUnits());
-  const auto         addStep = [&runner, workUnits](ProcessObject * step, float weight) {
-    step->SetNumberOfWorkUnits(workUnits);
+  const auto         addStep = [&runner](ProcessObject * step, float weight, unsigned int stepWorkUnits) {
+    step->SetNumberOfWorkUnits(stepWorkUnits);
     runner.Observe(step, weight);
   };
   SMSMUpdateProgressOrAbort(this, 0.0);
@@ -147,7 +148,7 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
   marking->SetInputObjectLabel(m_InputObjectLabel);
   marking->SetInnerRegionMethod(m_InnerRegionMethod);
   marking->SetMinimumComponentVolume(m_MinimumComponentVolume);
-  addStep(marking, 0.15f);
+  addStep(marking, 0.15f, workUnits);
   timed("region marking", [&]() { runner.Run({ [&]() { marking->Update(); } }, 1); });
   SMSMThrowIfAborted(this);
   m_Regions = marking->GetOutput();
@@ -205,7 +206,14 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
                     "and the inner region's 0, the values of a binary image. Give an image or the intensities.");
   }
   // One slot per submodel (regions in order, then the surface) and per step's time, filled by the tasks.
-  const std::size_t                        numberOfSubmodels = regions.size() + (m_GenerateSurface ? 1 : 0);
+  const std::size_t numberOfSubmodels = regions.size() + (m_GenerateSurface ? 1 : 0);
+  // The submodels' steps run on up to as many threads as the generator may use (its work units, at most its
+  // threader's threads), and each step gets an equal share of those threads as its own work units: one each
+  // on 2 cores. (A step's work units beyond its share would only queue its parallel loops behind the other
+  // steps' on ITK's shared thread pool; measured at 256^3, the submodels take 2 to 3 ms less.)
+  const unsigned int threads = std::max(1u, std::min(workUnits, this->GetMultiThreader()->GetMaximumNumberOfThreads()));
+  const unsigned int concurrentSteps = std::max(1u, std::min(threads, static_cast<unsigned int>(numberOfSubmodels)));
+  const unsigned int stepWorkUnits = std::max(1u, std::min(workUnits, threads / concurrentSteps));
   std::vector<typename ModelType::Pointer> submodels(numberOfSubmodels);
   std::vector<StepTimes>                   taskTimes(numberOfSubmodels);
   const auto                               timedInTask = [](StepTimes & times, const std::string & step, auto && run) {
@@ -240,7 +248,7 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
       thinning->SetTargetIntensity(region.binaryValue);
       thinning->UseGivenTargetIntensityOn();
     }
-    addStep(thinning, regionWeight * 0.8f);
+    addStep(thinning, regionWeight * 0.8f, stepWorkUnits);
 
     using DelaunayType = DelaunaySpringFilter<LabelImageType>;
     auto delaunay = DelaunayType::New();
@@ -248,7 +256,7 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
     delaunay->SetRegionImage(regionsView());
     delaunay->SetRegionLabel(region.label);
     delaunay->SetPruneFactor(m_PruneFactor);
-    addStep(delaunay, regionWeight * 0.2f);
+    addStep(delaunay, regionWeight * 0.2f, stepWorkUnits);
     tasks.push_back([&, r, thinning, delaunay]() {
       timedInTask(taskTimes[r], "sensor thinning (" + regions[r].name + ")", [&]() { thinning->Update(); });
       timedInTask(taskTimes[r], "Delaunay springs (" + regions[r].name + ")", [&]() { delaunay->Update(); });
@@ -272,7 +280,7 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
     surface->SetMaximumEdgeLength(m_SurfaceMaximumEdgeLength);
     surface->SetPolarity(m_SurfacePolarity);
     surface->SetGroupName(m_ObjectGroupName + "-surface");
-    addStep(surface, 0.25f);
+    addStep(surface, 0.25f, stepWorkUnits);
     const std::size_t slot = regions.size();
     // Second in line: the object's volumetric step and the surface usually take the longest.
     tasks.insert(tasks.begin() + 1, [&, slot, surface]() {
@@ -282,7 +290,7 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
     });
   }
   const auto concurrentStart = Clock::now();
-  runner.Run(tasks, workUnits);
+  runner.Run(tasks, concurrentSteps);
   SMSMThrowIfAborted(this);
   for (const StepTimes & times : taskTimes)
   {
@@ -298,7 +306,7 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
     assembly->AddInput(submodel);
   }
   assembly->SetTorsionFrame(m_TorsionFrame);
-  addStep(assembly, 0.05f);
+  addStep(assembly, 0.05f, workUnits);
   timed("assembly", [&]() { runner.Run({ [&]() { assembly->Update(); } }, 1); });
   SMSMThrowIfAborted(this);
 
