@@ -65,8 +65,10 @@ for preset in ventricle cartilage; do
   for n in $sizes; do
     r=$repeats
     peer_r=$repeats
-    [ "$n" -ge 256 ] && r=$((repeats < 3 ? repeats : 3)) && peer_r=$r
-    [ "$n" -ge 512 ] && peer_r=1
+    # 256^3: twice the runs plus one for the generation (about 30 ms each: the median of a shared machine's
+    # noisy runs needs many), the peers as at the smaller sizes; 512^3: 3 runs, the peers once.
+    [ "$n" -eq 256 ] && r=$((2 * repeats + 1))
+    [ "$n" -ge 512 ] && r=$((repeats < 3 ? repeats : 3)) && peer_r=1
     echo "generation $preset ${n}^3 ($r runs, peers $peer_r) ..."
     "$bench" generation --preset "$preset" --size "$n" --repeats "$r" --peer-repeats "$peer_r" >> "$raw" 2>> "$log" ||
       echo "  failed (see $log)"

@@ -743,3 +743,40 @@ TEST(RegionMarkingFilter, HullOfSliceHullVerticesEqualsHullOfAllVoxels)
   EXPECT_EQ(differences, 0u);
   EXPECT_EQ(outsideLabelled, 0u);
 }
+
+// The hull of a triangular prism of three rods along the first axis: its inner region is the three voxels
+// between the rods in every cross-section, 3 x length voxels. At 2^20 voxels along the axis or more the crop is
+// outside the exact grid hull's range and the triangulation hull of the voxel centres is used: both give the
+// exact count (the rods lie in the hull's facets, which neither method may leak through).
+TEST(RegionMarkingFilter, HullOfAPrismOnShortAndVeryLongGrids)
+{
+  for (const unsigned int length : { 1000u, (1u << 20) + 8u })
+  {
+    auto image =
+      MakeImage({ { length + 2, 5, 5 } }, { { 0.5, 1.0, 1.0 } }, { { 0.0, 0.0, 0.0 } }, DirectionType::GetIdentity());
+    unsigned char * buffer = image->GetBufferPointer();
+    const auto      at = [&](unsigned int x, unsigned int y, unsigned int z) -> unsigned char & {
+      return buffer[x + (length + 2) * (y + 5 * z)];
+    };
+    for (unsigned int x = 1; x <= length; ++x)
+    {
+      at(x, 1, 1) = 1; // the rods at (y, z) = (1, 1), (3, 1) and (1, 3)
+      at(x, 3, 1) = 1;
+      at(x, 1, 3) = 1;
+    }
+    FilterType::Pointer filter;
+    auto                output = Mark(image, InnerRegion::Hull, 0.0, false, &filter);
+    EXPECT_EQ(filter->GetNumberOfObjectVoxels(), 3u * length) << length;
+    EXPECT_EQ(filter->GetNumberOfInnerVoxels(), 3u * length) << length;
+    // The inner voxels: (2, 1), (1, 2) and (2, 2) of every cross-section with the rods.
+    for (const unsigned int x : { 1u, length / 2, length })
+    {
+      const unsigned char * b = output->GetBufferPointer();
+      const auto            label = [&](unsigned int y, unsigned int z) { return b[x + (length + 2) * (y + 5 * z)]; };
+      EXPECT_EQ(label(2, 1), FilterType::InnerLabel) << length << " x " << x;
+      EXPECT_EQ(label(1, 2), FilterType::InnerLabel) << length << " x " << x;
+      EXPECT_EQ(label(2, 2), FilterType::InnerLabel) << length << " x " << x;
+      EXPECT_EQ(label(3, 3), 0) << length << " x " << x;
+    }
+  }
+}
