@@ -109,9 +109,10 @@ InnerRegionFromString(const std::string & name)
  *    image border through face-connected background); or Hull (voxel centres inside the convex hull of the
  *    object's voxel centres in physical space, minus the object; the hull is computed exactly in integer
  *    arithmetic on the grid positions (SMSMComputeGridConvexHull3D(); the map to space is affine) from the
- *    first and last object voxel of each grid line that are corners of their slices' hulls, its facet planes
- *    are mapped to space, and voxels are marked line by line from the parameter interval a line spends inside
- *    all facet half-spaces);
+ *    first and last object voxel of each grid line that are corners of their slices' hulls, and each grid line's
+ *    part inside it is computed exactly too, slice by slice from the facets that meet the slice
+ *    (SMSMGridHullLineIntervals()); crops of 2^20 voxels or more along an axis use a triangulation hull of the
+ *    voxel centres in space instead, with a tolerance);
  * -# remove inner components smaller than MinimumComponentVolume;
  * -# write the labels of the crop into the output, whose buffer is fresh zero memory (see
  *    SMSMAllocateZeroed()): the voxels outside the crop are background without being touched.

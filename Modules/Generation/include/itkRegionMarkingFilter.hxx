@@ -381,7 +381,6 @@ RegionMarkingFilter<TInputImage, TOutputImage>::MarkHullRegion(const RunList &  
                                                                RunList &            inner,
                                                                const ImageBase<3> * geometry)
 {
-  const SizeValueType n0 = m_Size[0];
   const SizeValueType c0 = m_CropSize[0];
   const SizeValueType c1 = m_CropSize[1];
   const SizeValueType c2 = m_CropSize[2];
@@ -465,7 +464,6 @@ RegionMarkingFilter<TInputImage, TOutputImage>::MarkHullRegion(const RunList &  
   std::vector<std::uint8_t>  vertexFlags(c1 * c2, 0);
   std::vector<GridPoint>     slicePoints;
   std::vector<std::uint32_t> sliceEnds; // line * 2 + (0: first, 1: last) of each slice point
-  SizeValueType              jMin = s1 + c1, jMax = 0, kMin = s2 + c2, kMax = 0;
   const auto                 addLine = [&](std::size_t line, std::int64_t position) {
     if (object.rowStart[line] == object.rowStart[line + 1])
     {
@@ -494,10 +492,6 @@ RegionMarkingFilter<TInputImage, TOutputImage>::MarkHullRegion(const RunList &  
         continue;
       }
       addLine(line, static_cast<std::int64_t>(j));
-      jMin = std::min(jMin, s1 + j);
-      jMax = std::max(jMax, s1 + j);
-      kMin = std::min(kMin, s2 + k);
-      kMax = std::max(kMax, s2 + k);
     }
     hullVertices(slicePoints);
     for (const std::size_t q : chain)
@@ -541,53 +535,33 @@ RegionMarkingFilter<TInputImage, TOutputImage>::MarkHullRegion(const RunList &  
     }
   }
   this->ProgressOrAbort(0.5);
-  // The hull's facet planes in space {n, c} (unit outward normal; inside n.x <= c). The hull is computed
-  // exactly on the crop's grid positions (the map to space is affine, so it maps the hull of the positions onto
-  // the hull of the voxel centres), each plane then mapped to space: a crop plane n.g <= c with g = G - start -
-  // cropStart for the grid position G = m^-1 (x - origin) is N.x <= c + n.(start + cropStart) + N.origin with
-  // N = m^-T n. Crops of 2^20 voxels or more along an axis (outside the exact hull's range) use the
-  // triangulation hull of the voxel centres.
-  int                                dimension = -1;
-  std::vector<std::array<double, 4>> planes;
-  constexpr SizeValueType            exactLimit = SizeValueType{ 1 } << 20;
+  // Per crop line the crop positions [first, last] inside the hull (empty: first > last).
+  std::vector<std::array<std::uint32_t, 2>> intervals;
+  constexpr SizeValueType                   exactLimit = SizeValueType{ 1 } << 20;
   if (c0 < exactLimit && c1 < exactLimit && c2 < exactLimit)
   {
+    // The hull is computed exactly on the crop's grid positions; the map to space is affine, so a voxel centre is
+    // inside the hull of the object's voxel centres exactly when its grid position is inside the hull of theirs,
+    // and the lines' intervals are computed exactly on the grid too.
     const SMSMGridConvexHull3D gridHull = SMSMComputeGridConvexHull3D(gridPoints);
-    dimension = gridHull.dimension;
-    // m^-1 by cofactors (m is invertible: direction cosines times positive spacings).
-    const double determinant = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
-                               m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
-                               m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
-    std::array<std::array<double, 3>, 3> inverse{};
-    for (unsigned int r = 0; r < 3; ++r)
+    m_NumberOfHullPlanes = gridHull.planes.size();
+    this->ProgressOrAbort(0.6);
+    if (gridHull.dimension < 3)
     {
-      for (unsigned int c = 0; c < 3; ++c)
-      {
-        // inverse[r][c] = cofactor of m[c][r] / det.
-        const unsigned int r1 = (c + 1) % 3, r2 = (c + 2) % 3, c1i = (r + 1) % 3, c2i = (r + 2) % 3;
-        inverse[r][c] = (m[r1][c1i] * m[r2][c2i] - m[r1][c2i] * m[r2][c1i]) / determinant;
-      }
+      inner.runs.clear();
+      inner.rowStart.assign(c1 * c2 + 1, 0);
+      return; // A flat (or thinner) object encloses no volume.
     }
-    const double shift[3] = { static_cast<double>(start[0]) + static_cast<double>(s0),
-                              static_cast<double>(start[1]) + static_cast<double>(s1),
-                              static_cast<double>(start[2]) + static_cast<double>(s2) };
-    planes.reserve(gridHull.planes.size());
-    for (const auto & q : gridHull.planes)
-    {
-      const double          n[3] = { static_cast<double>(q[0]), static_cast<double>(q[1]), static_cast<double>(q[2]) };
-      std::array<double, 3> normal{};
-      for (unsigned int r = 0; r < 3; ++r)
-      {
-        normal[r] = inverse[0][r] * n[0] + inverse[1][r] * n[1] + inverse[2][r] * n[2];
-      }
-      const double offset = static_cast<double>(q[3]) + n[0] * shift[0] + n[1] * shift[1] + n[2] * shift[2] +
-                            normal[0] * origin[0] + normal[1] * origin[1] + normal[2] * origin[2];
-      const double length = std::sqrt(normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]);
-      planes.push_back({ normal[0] / length, normal[1] / length, normal[2] / length, offset / length });
-    }
+    SMSMGridHullLineIntervals(
+      gridHull,
+      { static_cast<std::int64_t>(c0), static_cast<std::int64_t>(c1), static_cast<std::int64_t>(c2) },
+      intervals);
   }
   else
   {
+    // Crops of 2^20 voxels or more along an axis (outside the exact hull's range): the triangulation hull of the
+    // voxel centres, its facet planes in space {n, c} (unit outward normal; inside n.x <= c), and on each line
+    // p(t) = p0 + t d (t: the first index) the interval of t inside every facet's half-space, with a tolerance.
     std::vector<std::array<double, 3>> points;
     points.reserve(gridPoints.size());
     for (const auto & g : gridPoints)
@@ -596,320 +570,65 @@ RegionMarkingFilter<TInputImage, TOutputImage>::MarkHullRegion(const RunList &  
                               static_cast<double>(s1 + static_cast<SizeValueType>(g[1])),
                               static_cast<double>(s2 + static_cast<SizeValueType>(g[2]))));
     }
-    SMSMConvexHull3D triangulationHull = SMSMComputeConvexHull3D(points);
-    dimension = triangulationHull.dimension;
-    planes = std::move(triangulationHull.planes);
-  }
-  m_NumberOfHullPlanes = planes.size();
-  this->ProgressOrAbort(0.6);
-  if (dimension < 3 || planes.empty())
-  {
-    inner.runs.clear();
-    inner.rowStart.assign(c1 * c2 + 1, 0);
-    return; // A flat (or thinner) object encloses no volume.
-  }
-
-  // Each line of voxels along the first index axis, p(t) = p0 + t d (t: first index), is inside the hull for
-  // t in the intersection of the intervals n.(p0 + t d) <= c + tolerance over all facet planes. The hull of
-  // voxel centres lies within the object's lines [jMin, jMax] x [kMin, kMax] (j and k are affine in space),
-  // and within the crop along the first axis.
-  const double                       tolerance = 1e-6 * std::min({ spacing[0], spacing[1], spacing[2] });
-  const std::array<double, 3>        d{ m[0][0], m[1][0], m[2][0] };
-  std::vector<std::array<double, 2>> planeDirection(planes.size()); // {n.d, c + tolerance}
-  for (std::size_t p = 0; p < planes.size(); ++p)
-  {
-    const auto & q = planes[p];
-    planeDirection[p] = { q[0] * d[0] + q[1] * d[1] + q[2] * d[2], q[3] + tolerance };
-  }
-  const double      parallel = 1e-12 * spacing[0];
-  std::atomic<bool> stopped{ false };
-  // Per crop line the crop positions [first, last] inside the hull (empty: first > last).
-  std::vector<std::array<std::uint32_t, 2>> intervals(c1 * c2, { { 1, 0 } });
-  // A line's interval is [max(0, max of the bounds b/a of the planes with a < 0), min(n0 - 1, min of the bounds of
-  // the planes with a > 0)], empty when a plane parallel to the line has b < 0; every bound is computed as
-  // (c + tolerance - n.p0) / (n.d). Most planes can be left out of the min and the max without changing them,
-  // so that the lines evaluate few planes, with that same arithmetic: the intervals are exactly those of all
-  // planes. Each plane's bound is affine in the line's (j, k): about alpha + beta j + gamma k. Over a box of lines
-  // it lies between the values at the box's corners, widened by a margin far above the rounding of either
-  // evaluation (1e-9 relative to every term; rounding is about 1e-16): [lower, upper]. A plane whose lower
-  // exceeds the smallest upper of the planes with a > 0 never sets a line's minimum (and likewise for the
-  // maximum); when the smallest upper of the box is below the largest lower, no line of the box meets the hull.
-  // A line evaluates the remaining planes with a > 0 in increasing order of lower and stops once lower exceeds
-  // its minimum so far (the bounds that follow are larger), and likewise for a < 0.
-  const std::size_t numberOfPlanes = planes.size();
-  struct Affine
-  {
-    double alpha, beta, gamma, margin;
-  };
-  std::vector<Affine>         affine(numberOfPlanes, Affine{ 0.0, 0.0, 0.0, 0.0 });
-  const std::array<double, 3> corner00 = centre(0.0, 0.0, 0.0);
-  const std::array<double, 3> stepJ{ m[0][1], m[1][1], m[2][1] };
-  const std::array<double, 3> stepK{ m[0][2], m[1][2], m[2][2] };
-  {
-    // Per coordinate, a bound of every term of a line start origin + m (start + (0, j, k)) over the lines
-    // [jMin, jMax] x [kMin, kMax]: the scale of its rounding.
-    const double          largestIndex[3] = { std::abs(static_cast<double>(start[0])),
-                                              std::max(std::abs(static_cast<double>(start[1]) + static_cast<double>(jMin)),
-                                              std::abs(static_cast<double>(start[1]) + static_cast<double>(jMax))),
-                                              std::max(std::abs(static_cast<double>(start[2]) + static_cast<double>(kMin)),
-                                              std::abs(static_cast<double>(start[2]) + static_cast<double>(kMax))) };
-    std::array<double, 3> largest{ 0.0, 0.0, 0.0 };
-    for (unsigned int r = 0; r < 3; ++r)
+    const SMSMConvexHull3D triangulationHull = SMSMComputeConvexHull3D(points);
+    m_NumberOfHullPlanes = triangulationHull.planes.size();
+    this->ProgressOrAbort(0.6);
+    if (triangulationHull.dimension < 3 || triangulationHull.planes.empty())
     {
-      largest[r] = std::abs(origin[r]);
-      for (unsigned int c = 0; c < 3; ++c)
-      {
-        largest[r] += std::abs(m[r][c]) * largestIndex[c];
-      }
+      inner.runs.clear();
+      inner.rowStart.assign(c1 * c2 + 1, 0);
+      return;
     }
-    for (std::size_t p = 0; p < numberOfPlanes; ++p)
-    {
-      const double a = planeDirection[p][0];
-      if (std::abs(a) <= parallel)
+    const double                tolerance = 1e-6 * std::min({ spacing[0], spacing[1], spacing[2] });
+    const double                parallel = 1e-12 * spacing[0];
+    const std::array<double, 3> d{ m[0][0], m[1][0], m[2][0] };
+    intervals.assign(c1 * c2, { { 1, 0 } });
+    const auto markSlice = [&](SizeValueType k) {
+      for (SizeValueType j = 0; j < c1; ++j)
       {
-        continue;
-      }
-      const auto & q = planes[p];
-      Affine &     f = affine[p];
-      f.alpha = (planeDirection[p][1] - (q[0] * corner00[0] + q[1] * corner00[1] + q[2] * corner00[2])) / a;
-      f.beta = -(q[0] * stepJ[0] + q[1] * stepJ[1] + q[2] * stepJ[2]) / a;
-      f.gamma = -(q[0] * stepK[0] + q[1] * stepK[1] + q[2] * stepK[2]) / a;
-      const double scale = std::abs(planeDirection[p][1]) + std::abs(q[0] * corner00[0]) +
-                           std::abs(q[1] * corner00[1]) + std::abs(q[2] * corner00[2]) + std::abs(q[0]) * largest[0] +
-                           std::abs(q[1]) * largest[1] + std::abs(q[2]) * largest[2];
-      double largestBound = 0.0;
-      for (const SizeValueType j : { jMin, jMax })
-      {
-        for (const SizeValueType k : { kMin, kMax })
+        const std::array<double, 3> p0 = centre(0.0, static_cast<double>(s1 + j), static_cast<double>(s2 + k));
+        double                      tMin = static_cast<double>(s0);
+        double                      tMax = static_cast<double>(s0 + c0 - 1);
+        for (const auto & q : triangulationHull.planes)
         {
-          largestBound = std::max(
-            largestBound, std::abs(f.alpha + f.beta * static_cast<double>(j) + f.gamma * static_cast<double>(k)));
+          const double a = q[0] * d[0] + q[1] * d[1] + q[2] * d[2];
+          const double b = q[3] + tolerance - (q[0] * p0[0] + q[1] * p0[1] + q[2] * p0[2]);
+          if (std::abs(a) <= parallel)
+          {
+            tMax = b < 0.0 ? -1.0 : tMax; // The line runs outside this plane.
+          }
+          else if (a > 0.0)
+          {
+            tMax = std::min(tMax, b / a);
+          }
+          else
+          {
+            tMin = std::max(tMin, b / a);
+          }
         }
-      }
-      f.margin = 1e-9 * ((scale + 1.0) / std::abs(a) + largestBound + 1.0);
-    }
-  }
-  // A candidate plane of a box of lines: its lower (a > 0) or upper (a < 0) in the box, and its index.
-  struct Candidate
-  {
-    double        key;
-    std::uint32_t plane;
-  };
-  struct Candidates
-  {
-    std::vector<Candidate>     upperBounds; // a > 0, by increasing lower
-    std::vector<Candidate>     lowerBounds; // a < 0, by decreasing upper
-    std::vector<std::uint32_t> parallelPlanes;
-    std::vector<double>        lower, upper; // of `from`, scratch
-  };
-  // The candidates of the box [j0, j1] x [k0, k1] among the planes `from`; false when no line of the box meets
-  // the hull.
-  const auto cull = [&](const std::vector<std::uint32_t> & from,
-                        SizeValueType                      j0,
-                        SizeValueType                      j1,
-                        SizeValueType                      k0,
-                        SizeValueType                      k1,
-                        Candidates &                       to) {
-    double upperLimit = static_cast<double>(n0 - 1);
-    double lowerLimit = 0.0;
-    to.lower.resize(from.size());
-    to.upper.resize(from.size());
-    const double dj0 = static_cast<double>(j0), dj1 = static_cast<double>(j1);
-    const double dk0 = static_cast<double>(k0), dk1 = static_cast<double>(k1);
-    for (std::size_t c = 0; c < from.size(); ++c)
-    {
-      const std::uint32_t p = from[c];
-      const double        a = planeDirection[p][0];
-      if (std::abs(a) <= parallel)
-      {
-        continue;
-      }
-      const Affine & f = affine[p];
-      const double   bj0 = f.beta * dj0, bj1 = f.beta * dj1, gk0 = f.gamma * dk0, gk1 = f.gamma * dk1;
-      to.lower[c] = f.alpha + std::min(bj0, bj1) + std::min(gk0, gk1) - f.margin;
-      to.upper[c] = f.alpha + std::max(bj0, bj1) + std::max(gk0, gk1) + f.margin;
-      if (a > 0.0)
-      {
-        upperLimit = std::min(upperLimit, to.upper[c]);
-      }
-      else
-      {
-        lowerLimit = std::max(lowerLimit, to.lower[c]);
-      }
-    }
-    to.upperBounds.clear();
-    to.lowerBounds.clear();
-    to.parallelPlanes.clear();
-    if (upperLimit < lowerLimit)
-    {
-      // Every line of the box has tMax <= upperLimit < lowerLimit <= tMin: all are outside the hull.
-      return false;
-    }
-    for (std::size_t c = 0; c < from.size(); ++c)
-    {
-      const std::uint32_t p = from[c];
-      const double        a = planeDirection[p][0];
-      if (std::abs(a) <= parallel)
-      {
-        to.parallelPlanes.push_back(p);
-      }
-      else if (a > 0.0 && to.lower[c] <= upperLimit)
-      {
-        to.upperBounds.push_back({ to.lower[c], p });
-      }
-      else if (a < 0.0 && to.upper[c] >= lowerLimit)
-      {
-        to.lowerBounds.push_back({ to.upper[c], p });
-      }
-    }
-    return true;
-  };
-  const auto planesOf = [](const Candidates & c, std::vector<std::uint32_t> & planes) {
-    planes.clear();
-    planes.insert(planes.end(), c.parallelPlanes.begin(), c.parallelPlanes.end());
-    for (const Candidate & u : c.upperBounds)
-    {
-      planes.push_back(u.plane);
-    }
-    for (const Candidate & l : c.lowerBounds)
-    {
-      planes.push_back(l.plane);
-    }
-  };
-  // The interval of every line of [jFirst, jLast] x [kFirst, kLast] from the candidates of that box.
-  const auto markLines =
-    [&](Candidates & c, SizeValueType jFirst, SizeValueType jLast, SizeValueType kFirst, SizeValueType kLast) {
-      std::sort(c.upperBounds.begin(), c.upperBounds.end(), [](const Candidate & x, const Candidate & y) {
-        return x.key < y.key || (x.key == y.key && x.plane < y.plane);
-      });
-      std::sort(c.lowerBounds.begin(), c.lowerBounds.end(), [](const Candidate & x, const Candidate & y) {
-        return x.key > y.key || (x.key == y.key && x.plane < y.plane);
-      });
-      for (SizeValueType k = kFirst; k <= kLast; ++k)
-      {
-        for (SizeValueType j = jFirst; j <= jLast; ++j)
+        if (tMin <= tMax && std::ceil(tMin) <= std::floor(tMax))
         {
-          const std::array<double, 3> p0 = centre(0.0, static_cast<double>(j), static_cast<double>(k));
-          const auto                  boundOf = [&](std::uint32_t p) {
-            const auto & q = planes[p];
-            return planeDirection[p][1] - (q[0] * p0[0] + q[1] * p0[1] + q[2] * p0[2]);
-          };
-          bool outside = false;
-          for (const std::uint32_t p : c.parallelPlanes)
-          {
-            outside = outside || boundOf(p) < 0.0; // The line runs outside this plane.
-          }
-          if (outside)
-          {
-            continue;
-          }
-          double tMax = static_cast<double>(n0 - 1);
-          for (const Candidate & u : c.upperBounds)
-          {
-            if (u.key > tMax)
-            {
-              break;
-            }
-            tMax = std::min(tMax, boundOf(u.plane) / planeDirection[u.plane][0]);
-          }
-          if (tMax < 0.0)
-          {
-            continue;
-          }
-          double tMin = 0.0;
-          for (const Candidate & l : c.lowerBounds)
-          {
-            if (l.key < tMin || tMin > tMax)
-            {
-              break;
-            }
-            tMin = std::max(tMin, boundOf(l.plane) / planeDirection[l.plane][0]);
-          }
-          if (!(tMin <= tMax))
-          {
-            continue;
-          }
-          const auto first = std::max<SizeValueType>(s0, static_cast<SizeValueType>(std::ceil(tMin)));
-          const auto last =
-            std::min<SizeValueType>({ n0 - 1, s0 + c0 - 1, static_cast<SizeValueType>(std::floor(tMax)) });
-          if (first <= last)
-          {
-            intervals[(j - s1) + c1 * (k - s2)] = { static_cast<std::uint32_t>(first - s0),
-                                                    static_cast<std::uint32_t>(last - s0) };
-          }
+          intervals[j + c1 * k] = { static_cast<std::uint32_t>(static_cast<SizeValueType>(std::ceil(tMin)) - s0),
+                                    static_cast<std::uint32_t>(static_cast<SizeValueType>(std::floor(tMax)) - s0) };
         }
       }
     };
-  std::vector<std::uint32_t> allPlanes(numberOfPlanes);
-  for (std::size_t p = 0; p < numberOfPlanes; ++p)
-  {
-    allPlanes[p] = static_cast<std::uint32_t>(p);
-  }
-  // Three levels of boxes of lines (j, k): the planes are culled for each top box of topLines x topLines lines
-  // (first, for all top boxes), then from those for each of its blocks of blockLines x blockLines lines (in
-  // parallel), then from those for each sub-block of subLines x subLines lines, whose lines are marked. Blocks
-  // write disjoint lines, so the result does not depend on the number of threads.
-  constexpr SizeValueType                 topLines = 64;
-  constexpr SizeValueType                 blockLines = 16;
-  constexpr SizeValueType                 subLines = 4;
-  const SizeValueType                     jTops = (jMax - jMin) / topLines + 1;
-  const SizeValueType                     kTops = (kMax - kMin) / topLines + 1;
-  std::vector<char>                       topMeets(jTops * kTops, 0);
-  std::vector<std::vector<std::uint32_t>> topPlanes(jTops * kTops);
-  {
-    Candidates topCandidates;
-    for (SizeValueType top = 0; top < jTops * kTops; ++top)
-    {
-      const SizeValueType j0 = jMin + (top % jTops) * topLines;
-      const SizeValueType k0 = kMin + (top / jTops) * topLines;
-      if (cull(allPlanes, j0, std::min(jMax, j0 + topLines - 1), k0, std::min(kMax, k0 + topLines - 1), topCandidates))
-      {
-        topMeets[top] = 1;
-        planesOf(topCandidates, topPlanes[top]);
-      }
-    }
-  }
-  const SizeValueType jBlocks = (jMax - jMin) / blockLines + 1;
-  const SizeValueType kBlocks = (kMax - kMin) / blockLines + 1;
-  const auto          markBlock = [&](SizeValueType block) {
-    if (stopped.load(std::memory_order_relaxed) || this->GetAbortGenerateData())
-    {
-      stopped = true;
-      return;
-    }
-    const SizeValueType jBlock = jMin + (block % jBlocks) * blockLines;
-    const SizeValueType kBlock = kMin + (block / jBlocks) * blockLines;
-    const SizeValueType top = (jBlock - jMin) / topLines + jTops * ((kBlock - kMin) / topLines);
-    if (!topMeets[top])
-    {
-      return;
-    }
-    const SizeValueType        jBlockLast = std::min(jMax, jBlock + blockLines - 1);
-    const SizeValueType        kBlockLast = std::min(kMax, kBlock + blockLines - 1);
-    Candidates                 blockCandidates, candidates;
-    std::vector<std::uint32_t> blockPlanes;
-    if (!cull(topPlanes[top], jBlock, jBlockLast, kBlock, kBlockLast, blockCandidates))
-    {
-      return;
-    }
-    planesOf(blockCandidates, blockPlanes);
-    for (SizeValueType kSub = kBlock; kSub <= kBlockLast; kSub += subLines)
-    {
-      for (SizeValueType jSub = jBlock; jSub <= jBlockLast; jSub += subLines)
-      {
-        const SizeValueType jLast = std::min(jBlockLast, jSub + subLines - 1);
-        const SizeValueType kLast = std::min(kBlockLast, kSub + subLines - 1);
-        if (cull(blockPlanes, jSub, jLast, kSub, kLast, candidates))
+    std::atomic<bool> stopped{ false };
+    this->GetMultiThreader()->SetNumberOfWorkUnits(this->GetNumberOfWorkUnits());
+    this->GetMultiThreader()->ParallelizeArray(
+      0,
+      c2,
+      [&](SizeValueType k) {
+        if (stopped.load(std::memory_order_relaxed) || this->GetAbortGenerateData())
         {
-          markLines(candidates, jSub, jLast, kSub, kLast);
+          stopped = true;
+          return;
         }
-      }
-    }
-  };
-  this->GetMultiThreader()->SetNumberOfWorkUnits(this->GetNumberOfWorkUnits());
-  this->GetMultiThreader()->ParallelizeArray(
-    0, jBlocks * kBlocks, [&](SizeValueType block) { markBlock(block); }, nullptr);
-  SMSMThrowIfAborted(this);
+        markSlice(k);
+      },
+      nullptr);
+    SMSMThrowIfAborted(this);
+  }
   // The inner runs: each line's interval minus the object.
   inner.rowStart.assign(c1 * c2 + 1, 0);
   for (std::size_t line = 0; line < c1 * c2; ++line)

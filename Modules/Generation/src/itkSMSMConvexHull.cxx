@@ -509,9 +509,264 @@ SMSMComputeGridConvexHull3D(const std::vector<GridPoint> & points)
     hull.planes.push_back(
       { f.n[0] / divisor, f.n[1] / divisor, f.n[2] / divisor, static_cast<std::int64_t>(f.c / divisor) });
   }
+  std::vector<std::array<std::int64_t, 4>> trianglePlanes = hull.planes;
   std::sort(hull.planes.begin(), hull.planes.end());
   hull.planes.erase(std::unique(hull.planes.begin(), hull.planes.end()), hull.planes.end());
+  hull.trianglePlanes.reserve(trianglePlanes.size());
+  for (const auto & plane : trianglePlanes)
+  {
+    hull.trianglePlanes.push_back(
+      static_cast<std::size_t>(std::lower_bound(hull.planes.begin(), hull.planes.end(), plane) - hull.planes.begin()));
+  }
   return hull;
+}
+
+namespace
+{
+/** floor(numerator / denominator) for denominator > 0, exact. */
+inline std::int64_t
+FloorDivide(std::int64_t numerator, std::int64_t denominator)
+{
+  constexpr std::int64_t exactDouble = std::int64_t{ 1 } << 53;
+  if (numerator > -exactDouble && numerator < exactDouble && denominator < exactDouble)
+  {
+    // Both exact in double; the rounded quotient's floor is off by at most one, which the remainder corrects.
+    auto quotient =
+      static_cast<std::int64_t>(std::floor(static_cast<double>(numerator) / static_cast<double>(denominator)));
+    const std::int64_t remainder = numerator - quotient * denominator;
+    if (remainder < 0)
+    {
+      --quotient;
+    }
+    else if (remainder >= denominator)
+    {
+      ++quotient;
+    }
+    return quotient;
+  }
+  std::int64_t quotient = numerator / denominator;
+  if (numerator % denominator != 0 && numerator < 0)
+  {
+    --quotient;
+  }
+  return quotient;
+}
+
+unsigned int
+BitLength(Wide value)
+{
+  unsigned int bits = 0;
+  for (value = value < 0 ? -value : value; value != 0; value >>= 1)
+  {
+    ++bits;
+  }
+  return bits;
+}
+
+/** The bound (e - b j) / a of one facet on the lines j of a slice (a > 0). */
+struct SliceBound
+{
+  std::int64_t e, b, a;
+  std::int64_t
+  At(std::int64_t j) const
+  {
+    return FloorDivide(e - b * j, a);
+  }
+};
+
+/** Replaces the bounds by their lower envelope in j, in order of increasing j (exact when the bits of the bounds'
+ * break points fit, see SMSMGridHullLineIntervals()). */
+void
+LowerEnvelope(std::vector<SliceBound> & bounds, std::vector<SliceBound> & scratch)
+{
+  // By decreasing slope -b / a; of parallel ones the lowest (smallest e / a) first.
+  std::sort(bounds.begin(), bounds.end(), [](const SliceBound & x, const SliceBound & y) {
+    const Wide left = static_cast<Wide>(x.b) * y.a, right = static_cast<Wide>(y.b) * x.a;
+    if (left != right)
+    {
+      return left < right;
+    }
+    return static_cast<Wide>(x.e) * y.a < static_cast<Wide>(y.e) * x.a;
+  });
+  // j of the meeting point of x and y (x before y) is N / D with D < 0.
+  const auto meeting = [](const SliceBound & x, const SliceBound & y) {
+    return std::array<Wide, 2>{ static_cast<Wide>(x.e) * y.a - static_cast<Wide>(y.e) * x.a,
+                                static_cast<Wide>(x.b) * y.a - static_cast<Wide>(y.b) * x.a };
+  };
+  scratch.clear();
+  for (const SliceBound & bound : bounds)
+  {
+    if (!scratch.empty() &&
+        static_cast<Wide>(scratch.back().b) * bound.a == static_cast<Wide>(bound.b) * scratch.back().a)
+    {
+      continue; // parallel to the one before, and not lower
+    }
+    // The last one is not on the envelope when the new one meets the one before it no later than the last does.
+    while (scratch.size() >= 2)
+    {
+      const auto m13 = meeting(scratch[scratch.size() - 2], bound);
+      const auto m12 = meeting(scratch[scratch.size() - 2], scratch.back());
+      if (m13[0] * m12[1] <= m12[0] * m13[1])
+      {
+        scratch.pop_back();
+      }
+      else
+      {
+        break;
+      }
+    }
+    scratch.push_back(bound);
+  }
+  bounds.swap(scratch);
+}
+} // namespace
+
+void
+SMSMGridHullLineIntervals(const SMSMGridConvexHull3D &                hull,
+                          const std::array<std::int64_t, 3> &         size,
+                          std::vector<std::array<std::uint32_t, 2>> & intervals,
+                          bool                                        useEnvelope)
+{
+  constexpr std::int64_t limit = std::int64_t{ 1 } << 20;
+  for (const std::int64_t s : size)
+  {
+    if (s < 1 || s >= limit)
+    {
+      itkGenericExceptionMacro("SMSMGridHullLineIntervals: the grid size " << s << " is outside [1, 2^20).");
+    }
+  }
+  if (hull.dimension < 3 || hull.planes.empty() || hull.trianglePlanes.size() != hull.triangles.size())
+  {
+    itkGenericExceptionMacro("SMSMGridHullLineIntervals needs a solid hull (dimension 3) with its triangles' planes.");
+  }
+  const std::int64_t s0 = size[0], s1 = size[1], s2 = size[2];
+  intervals.assign(static_cast<std::size_t>(s1 * s2), { { 1, 0 } });
+
+  // Each plane's slices: those its triangles span.
+  const std::size_t         numberOfPlanes = hull.planes.size();
+  std::vector<std::int64_t> planeFirst(numberOfPlanes, std::numeric_limits<std::int64_t>::max());
+  std::vector<std::int64_t> planeLast(numberOfPlanes, std::numeric_limits<std::int64_t>::min());
+  std::int64_t              hullFirst = std::numeric_limits<std::int64_t>::max();
+  std::int64_t              hullLast = std::numeric_limits<std::int64_t>::min();
+  for (std::size_t t = 0; t < hull.triangles.size(); ++t)
+  {
+    const std::size_t p = hull.trianglePlanes[t];
+    for (const std::size_t v : hull.triangles[t])
+    {
+      const std::int64_t k = hull.vertices[v][2];
+      planeFirst[p] = std::min(planeFirst[p], k);
+      planeLast[p] = std::max(planeLast[p], k);
+      hullFirst = std::min(hullFirst, k);
+      hullLast = std::max(hullLast, k);
+    }
+  }
+  // The envelope's comparisons multiply a break point's numerator (about e * a) by another's denominator (about
+  // a * a): they are exact in 128 bits when bits(e) + 3 bits(a) + 2 <= 126.
+  Wide largestCoefficient = 0, largestOffset = 0;
+  for (const auto & q : hull.planes)
+  {
+    largestCoefficient =
+      std::max<Wide>({ largestCoefficient, q[0] < 0 ? -q[0] : q[0], q[1] < 0 ? -q[1] : q[1], q[2] < 0 ? -q[2] : q[2] });
+    largestOffset = std::max<Wide>(largestOffset, q[3] < 0 ? -q[3] : q[3]);
+  }
+  const Wide largestBound = largestOffset + largestCoefficient * (s1 + s2);
+  const bool envelope = useEnvelope && BitLength(largestBound) + 3 * BitLength(largestCoefficient) + 2 <= 126;
+  std::vector<std::size_t> order(numberOfPlanes);
+  std::iota(order.begin(), order.end(), std::size_t{ 0 });
+  std::sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
+    return planeFirst[x] < planeFirst[y] || (planeFirst[x] == planeFirst[y] && x < y);
+  });
+
+  std::size_t              next = 0;
+  std::vector<std::size_t> active;
+  std::vector<SliceBound>  upper, lower, scratch; // i <= upper, -i <= lower (both with a > 0)
+  for (std::int64_t k = std::max<std::int64_t>(0, hullFirst); k <= std::min(s2 - 1, hullLast); ++k)
+  {
+    while (next < numberOfPlanes && planeFirst[order[next]] <= k)
+    {
+      active.push_back(order[next++]);
+    }
+    active.erase(std::remove_if(active.begin(), active.end(), [&](std::size_t p) { return planeLast[p] < k; }),
+                 active.end());
+    // The slice's bounds: n_x i + n_y j <= c - n_z k = e.
+    upper.clear();
+    lower.clear();
+    std::int64_t jFirst = 0, jLast = s1 - 1;
+    for (const std::size_t p : active)
+    {
+      const auto &       q = hull.planes[p];
+      const std::int64_t e = q[3] - q[2] * k;
+      if (q[0] > 0)
+      {
+        upper.push_back({ e, q[1], q[0] });
+      }
+      else if (q[0] < 0)
+      {
+        lower.push_back({ e, q[1], -q[0] }); // -|n_x| i <= e - n_y j: -i <= (e - n_y j) / |n_x|
+      }
+      else if (q[1] > 0)
+      {
+        jLast = std::min(jLast, FloorDivide(e, q[1]));
+      }
+      else if (q[1] < 0)
+      {
+        jFirst = std::max(jFirst, -FloorDivide(e, -q[1]));
+      }
+      else if (e < 0)
+      {
+        jLast = -1; // n_z k <= c fails: the slice is outside the hull
+      }
+    }
+    if (upper.empty() || lower.empty())
+    {
+      continue; // (a section is bounded on both sides; kept for safety)
+    }
+    std::array<std::uint32_t, 2> * row = intervals.data() + s1 * k;
+    if (envelope)
+    {
+      LowerEnvelope(upper, scratch);
+      LowerEnvelope(lower, scratch);
+      std::size_t u = 0, l = 0;
+      // Along increasing j the envelope moves on to the next bound once that one is no higher.
+      const auto advance = [](const std::vector<SliceBound> & bounds, std::size_t & at, std::int64_t j) {
+        while (at + 1 < bounds.size() && static_cast<Wide>(bounds[at + 1].e - bounds[at + 1].b * j) * bounds[at].a <=
+                                           static_cast<Wide>(bounds[at].e - bounds[at].b * j) * bounds[at + 1].a)
+        {
+          ++at;
+        }
+      };
+      for (std::int64_t j = jFirst; j <= jLast; ++j)
+      {
+        advance(upper, u, j);
+        advance(lower, l, j);
+        const std::int64_t first = std::max<std::int64_t>(0, -lower[l].At(j));
+        const std::int64_t last = std::min(s0 - 1, upper[u].At(j));
+        if (first <= last)
+        {
+          row[j] = { static_cast<std::uint32_t>(first), static_cast<std::uint32_t>(last) };
+        }
+      }
+    }
+    else
+    {
+      for (std::int64_t j = jFirst; j <= jLast; ++j)
+      {
+        std::int64_t first = 0, last = s0 - 1;
+        for (const SliceBound & bound : upper)
+        {
+          last = std::min(last, bound.At(j));
+        }
+        for (const SliceBound & bound : lower)
+        {
+          first = std::max(first, -bound.At(j));
+        }
+        if (first <= last)
+        {
+          row[j] = { static_cast<std::uint32_t>(first), static_cast<std::uint32_t>(last) };
+        }
+      }
+    }
+  }
 }
 
 } // end namespace itk

@@ -224,3 +224,161 @@ TEST(SMSMGridConvexHull, VoxelBallsAndRotatedSlabsAgreeWithTheTriangulationHull)
         EXPECT_NEAR(unit[i][k], triangulation.planes[i][k], 1e-9 * (k == 3 ? 100.0 : 1.0));
   }
 }
+
+namespace
+{
+__extension__ typedef __int128 Wide;
+
+Wide
+FloorOf(Wide numerator, Wide denominator) // denominator > 0
+{
+  Wide quotient = numerator / denominator;
+  if (numerator % denominator != 0 && numerator < 0)
+    --quotient;
+  return quotient;
+}
+
+// Per line, the range of i inside every plane of the hull, clipped to the grid: each plane evaluated directly (no
+// slices, no envelope), in 128-bit integers.
+std::vector<std::array<std::uint32_t, 2>>
+ReferenceIntervals(const itk::SMSMGridConvexHull3D & hull, const std::array<std::int64_t, 3> & size)
+{
+  std::vector<std::array<std::uint32_t, 2>> intervals(static_cast<std::size_t>(size[1] * size[2]), { { 1, 0 } });
+  for (std::int64_t k = 0; k < size[2]; ++k)
+    for (std::int64_t j = 0; j < size[1]; ++j)
+    {
+      Wide first = 0, last = size[0] - 1;
+      for (const Plane & q : hull.planes)
+      {
+        const Wide e = static_cast<Wide>(q[3]) - static_cast<Wide>(q[1]) * j - static_cast<Wide>(q[2]) * k;
+        if (q[0] > 0)
+          last = std::min(last, FloorOf(e, q[0]));
+        else if (q[0] < 0)
+          first = std::max(first, -FloorOf(e, -q[0]));
+        else if (e < 0)
+          last = -1;
+      }
+      if (first <= last)
+        intervals[static_cast<std::size_t>(j + size[1] * k)] = { static_cast<std::uint32_t>(first),
+                                                                 static_cast<std::uint32_t>(last) };
+    }
+  return intervals;
+}
+
+std::uint64_t
+VoxelsOf(const std::vector<std::array<std::uint32_t, 2>> & intervals)
+{
+  std::uint64_t voxels = 0;
+  for (const auto & interval : intervals)
+    if (interval[0] <= interval[1])
+      voxels += interval[1] - interval[0] + 1;
+  return voxels;
+}
+} // namespace
+
+TEST(SMSMGridConvexHull, LineIntervalsOfAnOctahedronCountItsLatticePoints)
+{
+  // |x - 30| + |y - 25| + |z - 20| <= r holds (2r + 1)(2r^2 + 2r + 3) / 3 lattice points; the hull of its six
+  // corners has eight planes with normals (+-1, +-1, +-1).
+  for (const std::int64_t r : { 1, 2, 7, 19 })
+  {
+    const std::vector<GridPoint> corners{ { 30 - r, 25, 20 }, { 30 + r, 25, 20 }, { 30, 25 - r, 20 },
+                                          { 30, 25 + r, 20 }, { 30, 25, 20 - r }, { 30, 25, 20 + r } };
+    const auto                   hull = itk::SMSMComputeGridConvexHull3D(corners);
+    ASSERT_EQ(hull.planes.size(), 8u);
+    std::vector<std::array<std::uint32_t, 2>> intervals;
+    itk::SMSMGridHullLineIntervals(hull, { 64, 50, 41 }, intervals);
+    EXPECT_EQ(VoxelsOf(intervals), static_cast<std::uint64_t>((2 * r + 1) * (2 * r * r + 2 * r + 3) / 3)) << r;
+    // The central line holds 2r + 1 voxels; a line of the slice k = 20 at |y - 25| = r only its corner.
+    EXPECT_EQ(
+      intervals[25 + 50 * 20],
+      (std::array<std::uint32_t, 2>{ { 30 - static_cast<std::uint32_t>(r), 30 + static_cast<std::uint32_t>(r) } }));
+    EXPECT_EQ(intervals[25 + r + 50 * 20], (std::array<std::uint32_t, 2>{ { 30, 30 } }));
+  }
+}
+
+TEST(SMSMGridConvexHull, LineIntervalsAreThoseOfEveryPlaneOnRandomHulls)
+{
+  std::mt19937 random(11);
+  int          solid = 0;
+  for (int trial = 0; trial < 300; ++trial)
+  {
+    const std::int64_t     extent = trial % 3 == 0 ? 4 : (trial % 3 == 1 ? 12 : 60);
+    std::vector<GridPoint> points = RandomPoints(random, 5 + static_cast<std::size_t>(trial % 40), extent);
+    const auto             hull = itk::SMSMComputeGridConvexHull3D(points);
+    if (hull.dimension < 3)
+      continue;
+    ++solid;
+    ASSERT_EQ(hull.trianglePlanes.size(), hull.triangles.size());
+    // Grids larger than the points, and (every fourth trial) smaller: the hull is clipped.
+    std::uniform_int_distribution<std::int64_t> margin(0, 5);
+    std::array<std::int64_t, 3>                 size{};
+    for (auto & s : size)
+      s = trial % 4 == 3 ? std::max<std::int64_t>(1, extent / 2) : extent + 1 + margin(random);
+    const auto reference = ReferenceIntervals(hull, size);
+    for (const bool envelope : { true, false })
+    {
+      std::vector<std::array<std::uint32_t, 2>> intervals;
+      itk::SMSMGridHullLineIntervals(hull, size, intervals, envelope);
+      EXPECT_EQ(intervals, reference) << "trial " << trial << " envelope " << envelope;
+    }
+    // The reference itself, voxel by voxel on the small grids: inside every plane exactly within the interval.
+    if (extent <= 12)
+      for (std::int64_t k = 0; k < size[2]; ++k)
+        for (std::int64_t j = 0; j < size[1]; ++j)
+          for (std::int64_t i = 0; i < size[0]; ++i)
+          {
+            bool inside = true;
+            for (const Plane & q : hull.planes)
+              inside = inside && q[0] * i + q[1] * j + q[2] * k <= q[3];
+            const auto & interval = reference[static_cast<std::size_t>(j + size[1] * k)];
+            ASSERT_EQ(inside, interval[0] <= i && i <= interval[1]) << trial << ": " << i << " " << j << " " << k;
+          }
+  }
+  EXPECT_GT(solid, 250);
+}
+
+TEST(SMSMGridConvexHull, LineIntervalsWithLargeCoefficients)
+{
+  // Points spread over 2^19 along the lines and 4096 across: plane coefficients above 2^28, too large for the
+  // envelope's 128-bit comparisons (bits(offset) + 3 bits(coefficient) + 2 > 126), so every line evaluates its
+  // slice's planes; still exact.
+  std::mt19937                                random(5);
+  std::uniform_int_distribution<std::int64_t> i(0, (std::int64_t{ 1 } << 19) - 1), j(0, 4095), k(0, 5);
+  std::vector<GridPoint>                      points;
+  for (int n = 0; n < 40; ++n)
+    points.push_back({ i(random), j(random), k(random) });
+  const auto hull = itk::SMSMComputeGridConvexHull3D(points);
+  ASSERT_EQ(hull.dimension, 3);
+  std::int64_t largest = 0;
+  for (const Plane & q : hull.planes)
+    largest = std::max({ largest, std::abs(q[0]), std::abs(q[1]), std::abs(q[2]) });
+  EXPECT_GT(largest, std::int64_t{ 1 } << 28);
+  const std::array<std::int64_t, 3>         size{ std::int64_t{ 1 } << 19, 4096, 6 };
+  const auto                                reference = ReferenceIntervals(hull, size);
+  std::vector<std::array<std::uint32_t, 2>> intervals;
+  itk::SMSMGridHullLineIntervals(hull, size, intervals);
+  EXPECT_EQ(intervals, reference);
+  EXPECT_GT(VoxelsOf(reference), 1000000u);
+  // Every point is inside its line's interval.
+  for (const GridPoint & p : points)
+  {
+    const auto & interval = intervals[static_cast<std::size_t>(p[1] + 4096 * p[2])];
+    EXPECT_LE(interval[0], p[0]);
+    EXPECT_GE(interval[1], p[0]);
+  }
+}
+
+TEST(SMSMGridConvexHull, LineIntervalsRefuseFlatHullsAndBadSizes)
+{
+  std::vector<std::array<std::uint32_t, 2>> intervals;
+  const auto flat = itk::SMSMComputeGridConvexHull3D({ { 0, 0, 5 }, { 9, 0, 5 }, { 0, 7, 5 }, { 4, 4, 5 } });
+  EXPECT_THROW(itk::SMSMGridHullLineIntervals(flat, { 10, 10, 10 }, intervals), itk::ExceptionObject);
+  const auto solid = itk::SMSMComputeGridConvexHull3D({ { 0, 0, 0 }, { 4, 0, 0 }, { 0, 4, 0 }, { 0, 0, 4 } });
+  EXPECT_THROW(itk::SMSMGridHullLineIntervals(solid, { 10, 0, 10 }, intervals), itk::ExceptionObject);
+  EXPECT_THROW(itk::SMSMGridHullLineIntervals(solid, { 10, 10, std::int64_t{ 1 } << 20 }, intervals),
+               itk::ExceptionObject);
+  // The tetrahedron x + y + z <= 4 in the first octant: 35 lattice points.
+  itk::SMSMGridHullLineIntervals(solid, { 10, 10, 10 }, intervals);
+  EXPECT_EQ(VoxelsOf(intervals), 35u);
+}
