@@ -31,6 +31,11 @@ namespace itk
  *   become free. It returns when every task has ended; the first exception in task order (a real error before
  *   an itk::ProcessAborted) is then rethrown. A task whose result does not depend on another's may share the
  *   run; numberOfThreads 1 runs the tasks one after the other on the calling thread.
+ * - Run(tasks, numberOfThreads, prerequisites) does the same where prerequisites[i] (NoPrerequisite or the index
+ *   of an earlier task) must end before task i starts: a free thread takes the first task not yet started whose
+ *   prerequisite has ended, and waits when there is none yet. A step that uses another's output follows it this
+ *   way without holding a thread for the pair: with a long and a short chain on two threads, the other
+ *   thread takes the short chain's follow-up step instead of idling.
  *
  * The owner's ProgressEvent is only ever invoked on the thread that calls Run() (the thread that runs the
  * owner's GenerateData), whichever thread a step runs on: an observer of the owner (a progress bar, a Python
@@ -68,6 +73,17 @@ public:
    * description); rethrows the first exception in task order after every task has ended. */
   void
   Run(const std::vector<std::function<void()>> & tasks, unsigned int numberOfThreads);
+
+  /** No prerequisite (see Run()). */
+  static constexpr std::size_t NoPrerequisite = static_cast<std::size_t>(-1);
+
+  /** As Run(tasks, numberOfThreads), task i starting only after task prerequisites[i] has ended (see the class
+   * description). prerequisites is empty (none) or has one entry per task, NoPrerequisite or the index of an
+   * earlier task; anything else throws an itk::ExceptionObject before any task starts. */
+  void
+  Run(const std::vector<std::function<void()>> & tasks,
+      unsigned int                               numberOfThreads,
+      const std::vector<std::size_t> &           prerequisites);
 
 private:
   /** Reports the owner's progress now (on the calling thread) and passes an abort request of the owner on to

@@ -221,7 +221,10 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
     run();
     times.emplace_back(step, std::chrono::duration<double>(Clock::now() - start).count());
   };
-  std::vector<std::function<void()>> tasks;
+  // The tasks: every region's thinning, the surface second in line (the object's thinning and the surface
+  // usually take the longest), then every region's springs, each after its thinning: a thread that is done
+  // with the surface takes the springs of a region whose thinning has ended instead of idling.
+  std::vector<std::function<void()>> tasks, springTasks;
   const float                        regionWeight = 0.55f / static_cast<float>(regions.size());
   for (std::size_t r = 0; r < regions.size(); ++r)
   {
@@ -257,8 +260,10 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
     delaunay->SetRegionLabel(region.label);
     delaunay->SetPruneFactor(m_PruneFactor);
     addStep(delaunay, regionWeight * 0.2f, stepWorkUnits);
-    tasks.push_back([&, r, thinning, delaunay]() {
+    tasks.push_back([&, r, thinning]() {
       timedInTask(taskTimes[r], "sensor thinning (" + regions[r].name + ")", [&]() { thinning->Update(); });
+    });
+    springTasks.push_back([&, r, delaunay]() {
       timedInTask(taskTimes[r], "Delaunay springs (" + regions[r].name + ")", [&]() { delaunay->Update(); });
       submodels[r] = delaunay->GetOutput();
       submodels[r]->DisconnectPipeline();
@@ -282,15 +287,20 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
     surface->SetGroupName(m_ObjectGroupName + "-surface");
     addStep(surface, 0.25f, stepWorkUnits);
     const std::size_t slot = regions.size();
-    // Second in line: the object's volumetric step and the surface usually take the longest.
     tasks.insert(tasks.begin() + 1, [&, slot, surface]() {
       timedInTask(taskTimes[slot], "surface mesh", [&]() { surface->Update(); });
       submodels[slot] = surface->GetOutput();
       submodels[slot]->DisconnectPipeline();
     });
   }
+  std::vector<std::size_t> prerequisites(tasks.size(), SMSMStepRunner::NoPrerequisite);
+  for (std::size_t r = 0; r < regions.size(); ++r)
+  {
+    prerequisites.push_back(r == 0 || !m_GenerateSurface ? r : r + 1); // the thinning's place in the tasks
+    tasks.push_back(springTasks[r]);
+  }
   const auto concurrentStart = Clock::now();
-  runner.Run(tasks, concurrentSteps);
+  runner.Run(tasks, concurrentSteps, prerequisites);
   SMSMThrowIfAborted(this);
   for (const StepTimes & times : taskTimes)
   {

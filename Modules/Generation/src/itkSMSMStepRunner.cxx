@@ -79,15 +79,89 @@ SMSMStepRunner::Report()
 void
 SMSMStepRunner::Run(const std::vector<std::function<void()>> & tasks, unsigned int numberOfThreads)
 {
+  this->Run(tasks, numberOfThreads, {});
+}
+
+void
+SMSMStepRunner::Run(const std::vector<std::function<void()>> & tasks,
+                    unsigned int                               numberOfThreads,
+                    const std::vector<std::size_t> &           prerequisites)
+{
+  const std::size_t count = tasks.size();
+  if (!prerequisites.empty() && prerequisites.size() != count)
+  {
+    itkGenericExceptionMacro("SMSMStepRunner::Run: " << prerequisites.size() << " prerequisites for " << count
+                                                     << " tasks; give one per task (or none).");
+  }
+  for (std::size_t i = 0; i < prerequisites.size(); ++i)
+  {
+    if (prerequisites[i] != NoPrerequisite && prerequisites[i] >= i)
+    {
+      itkGenericExceptionMacro("SMSMStepRunner::Run: task " << i << " waits for task " << prerequisites[i]
+                                                            << "; a prerequisite must be an earlier task.");
+    }
+  }
   // A failed earlier run left the flag on; the owner's own request still counts.
   m_Abort.store(m_Owner->GetAbortGenerateData());
-  const std::size_t               count = tasks.size();
   std::vector<std::exception_ptr> errors(count);
   std::vector<char>               aborted(count, 0);
-  std::atomic<std::size_t>        next{ 0 };
-  std::size_t                     ended = 0; // guarded by m_Mutex
-  const auto                      work = [&]() {
-    for (std::size_t i = next++; i < count; i = next++)
+  std::vector<char>               started(count, 0); // guarded by m_Mutex, as are the next three
+  std::vector<char>               finished(count, 0);
+  std::size_t                     firstOpen = 0; // the first task not started
+  std::size_t                     ended = 0;
+  // Reports the progress of the steps on other threads (on this thread). An exception from an observer of the
+  // owner stops the steps; it is rethrown once every thread has ended.
+  std::exception_ptr observerError;
+  const auto         relay = [&]() {
+    if (!observerError)
+    {
+      try
+      {
+        this->Report();
+      }
+      catch (...)
+      {
+        observerError = std::current_exception();
+        m_Abort.store(true);
+      }
+    }
+  };
+  // The next task to run (the first not started whose prerequisite has ended), or count when every task has
+  // started; waits while the tasks left all wait for running ones (relaying progress on the calling thread).
+  const auto take = [&]() {
+    const bool                   onOwnerThread = std::this_thread::get_id() == m_OwnerThread;
+    std::unique_lock<std::mutex> lock(m_Mutex);
+    for (;;)
+    {
+      while (firstOpen < count && started[firstOpen])
+      {
+        ++firstOpen;
+      }
+      if (firstOpen == count)
+      {
+        return count;
+      }
+      for (std::size_t i = firstOpen; i < count; ++i)
+      {
+        if (!started[i] && (prerequisites.empty() || prerequisites[i] == NoPrerequisite || finished[prerequisites[i]]))
+        {
+          started[i] = 1;
+          return i;
+        }
+      }
+      if (onOwnerThread && m_Dirty)
+      {
+        m_Dirty = false;
+        lock.unlock();
+        relay();
+        lock.lock();
+        continue;
+      }
+      m_Changed.wait(lock);
+    }
+  };
+  const auto work = [&]() {
+    for (std::size_t i = take(); i < count; i = take())
     {
       try
       {
@@ -114,6 +188,7 @@ SMSMStepRunner::Run(const std::vector<std::function<void()>> & tasks, unsigned i
       }
       {
         std::lock_guard<std::mutex> lock(m_Mutex);
+        finished[i] = 1;
         ++ended;
         m_Dirty = true;
       }
@@ -135,9 +210,7 @@ SMSMStepRunner::Run(const std::vector<std::function<void()>> & tasks, unsigned i
     }
   }
   work();
-  // Relay the other threads' progress until they have ended. An exception from an observer of the owner (in
-  // Report) stops the steps; it is rethrown once every thread has ended.
-  std::exception_ptr observerError;
+  // Relay the other threads' progress until they have ended.
   for (;;)
   {
     std::unique_lock<std::mutex> lock(m_Mutex);
@@ -145,18 +218,7 @@ SMSMStepRunner::Run(const std::vector<std::function<void()>> & tasks, unsigned i
     m_Dirty = false;
     const bool done = ended == count;
     lock.unlock();
-    if (!observerError)
-    {
-      try
-      {
-        this->Report();
-      }
-      catch (...)
-      {
-        observerError = std::current_exception();
-        m_Abort.store(true);
-      }
-    }
+    relay();
     if (done)
     {
       break;

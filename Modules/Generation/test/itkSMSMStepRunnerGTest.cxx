@@ -293,6 +293,82 @@ TEST(SMSMStepRunner, ObserverExceptionWaitsForTheOtherThread)
   EXPECT_EQ(ended, 2) << "Run() returned before both steps ended";
 }
 
+// A task with a prerequisite starts only after that task has ended, and a free thread meanwhile takes a later
+// task that is ready instead of waiting: tasks {long, short, after the long, short} on two threads run the last
+// one while the long one still runs.
+TEST(SMSMStepRunner, PrerequisitesOrderTasksWithoutHoldingThreads)
+{
+  using Clock = std::chrono::steady_clock;
+  auto                           owner = TestOwner::New();
+  itk::SMSMStepRunner            runner(owner);
+  std::mutex                     mutex;
+  std::vector<Clock::time_point> starts(4), ends(4);
+  const auto                     task = [&](std::size_t i, std::chrono::milliseconds length) {
+    return [&, i, length]() {
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        starts[i] = Clock::now();
+      }
+      std::this_thread::sleep_for(length);
+      std::lock_guard<std::mutex> lock(mutex);
+      ends[i] = Clock::now();
+    };
+  };
+  constexpr auto none = itk::SMSMStepRunner::NoPrerequisite;
+  runner.Run({ task(0, std::chrono::milliseconds(300)),
+               task(1, std::chrono::milliseconds(1)),
+               task(2, std::chrono::milliseconds(1)),
+               task(3, std::chrono::milliseconds(1)) },
+             2,
+             { none, none, 0, none });
+  EXPECT_GE(starts[2], ends[0]);
+  EXPECT_LT(starts[3], ends[0]) << "the free thread waited for the prerequisite instead of taking the next task";
+  // One thread: in order.
+  runner.Run({ task(0, std::chrono::milliseconds(1)),
+               task(1, std::chrono::milliseconds(1)),
+               task(2, std::chrono::milliseconds(1)),
+               task(3, std::chrono::milliseconds(1)) },
+             1,
+             { none, 0, 1, 0 });
+  for (std::size_t i = 1; i < 4; ++i)
+    EXPECT_GE(starts[i], ends[i - 1]);
+}
+
+// A prerequisite that fails stops the tasks waiting for it; its own error is what Run() throws. Prerequisites
+// that are not earlier tasks, or not one per task, are refused before anything runs.
+TEST(SMSMStepRunner, PrerequisitesThatFailOrAreInvalid)
+{
+  auto owner = TestOwner::New();
+  auto failing = TestStep::New();
+  failing->failAt = 1;
+  auto                waiting = TestStep::New();
+  auto                independent = TestStep::New();
+  itk::SMSMStepRunner runner(owner);
+  runner.Observe(failing, 0.3f);
+  runner.Observe(waiting, 0.3f);
+  runner.Observe(independent, 0.4f);
+  constexpr auto none = itk::SMSMStepRunner::NoPrerequisite;
+  std::string    message;
+  try
+  {
+    runner.Run({ UpdateOf(failing), UpdateOf(independent), UpdateOf(waiting) }, 2, { none, none, 0 });
+  }
+  catch (const itk::ProcessAborted &)
+  {
+    message = "aborted";
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    message = e.GetDescription();
+  }
+  EXPECT_NE(message.find("broken at step 1"), std::string::npos) << message;
+  EXPECT_EQ(waiting->completed, 0u);
+  int ran = 0;
+  EXPECT_THROW(runner.Run({ [&ran]() { ++ran; }, [&ran]() { ++ran; } }, 2, { none, 1 }), itk::ExceptionObject);
+  EXPECT_THROW(runner.Run({ [&ran]() { ++ran; }, [&ran]() { ++ran; } }, 2, { none }), itk::ExceptionObject);
+  EXPECT_EQ(ran, 0);
+}
+
 // The generator runs its volumetric and surface steps at the same time: its progress events still come from
 // the thread that called Update() only, and never go back; with one work unit it makes the same model.
 TEST(SMSMStepRunner, GeneratorReportsProgressFromTheCallingThreadOnly)
