@@ -85,7 +85,8 @@ RunMesh3(const unsigned char *              labels,
          const std::array<double, 3> &      spacing,
          const std::array<double, 3> &      origin,
          std::size_t                        targetVertices,
-         unsigned int                       repeats)
+         unsigned int                       repeats,
+         const std::function<void()> &      beforeEachTimedRun)
 {
   const std::size_t n = size[0] * size[1] * size[2];
   std::size_t       objectVoxels = 0;
@@ -126,6 +127,10 @@ RunMesh3(const unsigned char *              labels,
   Run                 last;
   for (unsigned int r = 0; r < std::max(1u, repeats); ++r)
   {
+    if (beforeEachTimedRun)
+    {
+      beforeEachTimedRun();
+    }
     last = MeshOnce(labels, size, spacing, origin, bestH);
     times.push_back(last.seconds);
   }

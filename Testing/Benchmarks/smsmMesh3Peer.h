@@ -13,6 +13,7 @@
 
 #include <array>
 #include <cstddef>
+#include <functional>
 #include <string>
 
 namespace smsmBenchmark
@@ -36,14 +37,17 @@ struct Mesh3Result
 
 /** Meshes a label image (x fastest, 0 = outside) with CGAL's Labeled_mesh_domain_3 and make_mesh_3, tuning
  * the facet and cell size (facet distance a quarter of it, facet angle 25 degrees, radius-edge ratio 3) until
- * the vertex count is within 15% of targetVertices (at most 6 tuning runs), then times `repeats` runs. */
+ * the vertex count is within 15% of targetVertices (at most 6 tuning runs), then times `repeats` runs, calling
+ * beforeEachTimedRun (when given) before each: the caller interleaves its own timed runs with these, so that
+ * both see the same load of a shared machine. */
 Mesh3Result
 RunMesh3(const unsigned char *              labels,
          const std::array<std::size_t, 3> & size,
          const std::array<double, 3> &      spacing,
          const std::array<double, 3> &      origin,
          std::size_t                        targetVertices,
-         unsigned int                       repeats);
+         unsigned int                       repeats,
+         const std::function<void()> &      beforeEachTimedRun = {});
 
 } // namespace smsmBenchmark
 

@@ -243,18 +243,20 @@ RunGeneration(const std::string & preset, unsigned int n, unsigned int repeats, 
   Row(section, preset, n, "phantom seconds (untimed)", phantomSeconds);
   Row(section, preset, n, "input MB", voxels * (sizeof(unsigned char) + sizeof(float)) / (1024.0 * 1024.0));
 
-  // The whole generation, repeated; the generator reports every step.
+  // The whole generation, repeated; the generator reports every step. The first run gives the memory peak, the
+  // model and the regions; with Mesh_3, most of the other runs alternate with its timed runs (both then see the
+  // same load of a shared machine, which matters for their ratio).
   const bool                                 resetOk = ResetPeakMemory();
   const double                               baseline = StatusMegabytes("VmRSS");
   std::map<std::string, std::vector<double>> steps;
   GeneratorType::Pointer                     generator;
-  for (unsigned int r = 0; r < repeats; ++r)
-  {
+  unsigned int                               generationRuns = 0;
+  const auto                                 runGeneration = [&]() {
     generator = GeneratorType::New();
     ConfigureGenerator(generator, preset, phantom);
-    start = Clock::now();
+    const auto runStart = Clock::now();
     generator->Update();
-    const double                  whole = Seconds(start);
+    const double                  whole = Seconds(runStart);
     std::map<std::string, double> sums;
     for (const auto & step : generator->GetStepTimes())
     {
@@ -271,14 +273,10 @@ RunGeneration(const std::string & preset, unsigned int n, unsigned int repeats, 
       steps[s.first].push_back(s.second);
     }
     steps["whole generation"].push_back(whole);
-  }
+    ++generationRuns;
+  };
+  runGeneration();
   const double peak = StatusMegabytes("VmHWM");
-  Row(section, preset, n, "repeats", repeats);
-  Row(section, preset, n, "peer repeats", peerRepeats);
-  for (const auto & s : steps)
-  {
-    Row(section, preset, n, "time " + s.first, Median(s.second));
-  }
   Row(section, preset, n, "memory peak reset", resetOk ? 1.0 : 0.0);
   Row(section, preset, n, "memory baseline MB", baseline);
   Row(section, preset, n, "memory peak MB", peak);
@@ -301,6 +299,7 @@ RunGeneration(const std::string & preset, unsigned int n, unsigned int repeats, 
   MaskType::Pointer regions = const_cast<MaskType *>(generator->GetRegions());
   MaskType::Pointer object = LabelMask(regions, 1);
   generator = nullptr;
+
 
   // SurfaceSensorMeshFilter alone, as the generator runs it, for its dense-surface step.
   {
@@ -359,6 +358,14 @@ RunGeneration(const std::string & preset, unsigned int n, unsigned int repeats, 
 
 #ifdef SMSM_BENCHMARK_HAVE_MESH3
   // CGAL Mesh_3 on the label image, tuned to about the model's vertex count.
+  // The generation runs to interleave with each of the peerRepeats timed Mesh_3 runs.
+  const unsigned int generationsPerPeerRun = std::max(1u, (std::max(repeats, 1u) - 1) / std::max(peerRepeats, 1u));
+  const auto         interleavedGenerations = [&]() {
+    for (unsigned int g = 0; g < generationsPerPeerRun && generationRuns < repeats; ++g)
+    {
+      runGeneration();
+    }
+  };
   try
   {
     const auto &                size = regions->GetLargestPossibleRegion().GetSize();
@@ -369,7 +376,8 @@ RunGeneration(const std::string & preset, unsigned int n, unsigned int repeats, 
                                                spacing,
                                                origin,
                                                model->GetNumberOfMasses(),
-                                               peerRepeats);
+                                               peerRepeats,
+                                               interleavedGenerations);
     Row(section, preset, n, "peer Mesh_3 seconds", mesh3.seconds);
     Row(section, preset, n, "peer Mesh_3 vertices", static_cast<double>(mesh3.vertices));
     Row(section, preset, n, "peer Mesh_3 cells", static_cast<double>(mesh3.cells));
@@ -382,6 +390,18 @@ RunGeneration(const std::string & preset, unsigned int n, unsigned int repeats, 
     std::fprintf(stderr, "Mesh_3 peer failed: %s\n", e.what());
   }
 #endif
+  // The generation runs left (all but the first without Mesh_3).
+  while (generationRuns < repeats)
+  {
+    runGeneration();
+  }
+  generator = nullptr;
+  Row(section, preset, n, "repeats", generationRuns);
+  Row(section, preset, n, "peer repeats", peerRepeats);
+  for (const auto & s : steps)
+  {
+    Row(section, preset, n, "time " + s.first, Median(s.second));
+  }
   return 0;
 }
 
