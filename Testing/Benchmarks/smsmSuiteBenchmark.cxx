@@ -43,6 +43,8 @@
 #  include "smsmMesh3Peer.h"
 #endif
 
+#include <malloc.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -252,6 +254,10 @@ RunGeneration(const std::string & preset, unsigned int n, unsigned int repeats, 
   GeneratorType::Pointer                     generator;
   unsigned int                               generationRuns = 0;
   const auto                                 runGeneration = [&]() {
+    // Every timed run (of the generation and of Mesh_3) starts with the free heap memory returned to the system,
+    // as in a fresh process: otherwise a run reuses the pages the run before it freed (measured at 512^3: Mesh_3
+    // takes 43 ms right after a generation run, 430 ms after a trim; the generation 150 ms vs 190 ms).
+    malloc_trim(0);
     generator = GeneratorType::New();
     ConfigureGenerator(generator, preset, phantom);
     const auto runStart = Clock::now();
@@ -318,6 +324,7 @@ RunGeneration(const std::string & preset, unsigned int n, unsigned int repeats, 
       surface->SetTargetNumberOfFaces(reference->GetSurfaceTargetNumberOfFaces());
       surface->SetTargetEdgeLength(reference->GetSurfaceEdgeLength() > 0.0 ? reference->GetSurfaceEdgeLength()
                                                                            : reference->GetSensorSpacing());
+      malloc_trim(0); // as before every timed run
       start = Clock::now();
       surface->Update();
       whole.push_back(Seconds(start));
@@ -344,6 +351,7 @@ RunGeneration(const std::string & preset, unsigned int n, unsigned int repeats, 
       auto source = SourceType::New();
       source->SetInput(object);
       source->SetObjectValue(1);
+      malloc_trim(0);
       start = Clock::now();
       source->Update();
       times.push_back(Seconds(start));
@@ -365,6 +373,7 @@ RunGeneration(const std::string & preset, unsigned int n, unsigned int repeats, 
     {
       runGeneration();
     }
+    malloc_trim(0); // as before every generation run
   };
   try
   {
