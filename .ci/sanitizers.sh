@@ -49,7 +49,6 @@ subset=(
   itkSurfaceSensorMeshFilterGTest
   itkSMSMQuadricSimplificationGTest
   itkSMSMImageBufferGTest
-  itkSMSMStepRunnerGTest
   itkModelAssemblyFilterGTest
   itkSMSMVoxelizeSurfaceGTest
   itkSMSMRegistrationFilterGTest

@@ -32,14 +32,9 @@ namespace itk
  *    edge springs (unless GenerateSurface is off);
  * -# ModelAssemblyFilter: the submodels linked into one model with its rest shape anchored.
  *
- * The volumetric submodels and the surface submodel do not depend on each other: they are made at the same
- * time, on up to NumberOfWorkUnits threads but no more than the threader's threads (one per core by default),
- * each of these steps with an equal share of those threads as its work units (one each on 2 cores); the region
- * marking and the assembly, which run alone, get the generator's NumberOfWorkUnits. NumberOfWorkUnits 1 makes
- * the submodels one after the other and every step runs on one thread.
- * The model is the same either way, byte for byte. Progress events of the generator come from the thread
- * that called Update() only (see SMSMStepRunner), and GetStepTimes() lists every step's own time plus the
- * wall-clock time of the submodel steps together.
+ * The steps run one after the other, each parallel inside itself on the generator's NumberOfWorkUnits; the
+ * model is the same for any number of threads, byte for byte. The generator's progress is the weighted sum of
+ * the steps' progress (itk::ProgressAccumulator), and GetStepTimes() lists every step's time.
  *
  * The main knob is the abstraction level: SensorSpacing (mm, the centroid neighbourhood radius of the
  * volumetric groups) and SurfaceTargetNumberOfFaces or SurfaceEdgeLength (mm) for the surface. Presets give
@@ -53,7 +48,7 @@ namespace itk
  *
  * Abort: AbortGenerateDataOn() (e.g. from an observer of the ProgressEvent) is passed on to the step running,
  * which stops at its next check; the generator also checks between steps. Update() then throws
- * itk::ProcessAborted, and neither the model nor GetRegions() is left (both released).
+ * itk::ProcessAborted, and neither the model nor GetRegions() is left.
  *
  * \par References
  * Dornheim J., Seim H., Preim B., Hertel I., Strauss G.: "Automatic Generation of Dynamic 3D Models for
@@ -192,6 +187,9 @@ protected:
   DataObjectPointer MakeOutput(DataObjectPointerArraySizeType) override;
 
 private:
+  /** Throws when the intensity image is not on the segmentation's grid. */
+  void
+  VerifyIntensityGrid() const;
   void
   RecordParameters(ModelType * model) const;
 

@@ -12,14 +12,13 @@
 #include "itkDelaunaySpringFilter.h"
 #include "itkImageRegionConstIterator.h"
 #include "itkModelAssemblyFilter.h"
+#include "itkProgressAccumulator.h"
 #include "itkSMSMAbort.h"
-#include "itkSMSMStepRunner.h"
 #include "itkSensorCentroidThinningFilter.h"
 #include "itkSurfaceSensorMeshFilter.h"
 
 #include <chrono>
 #include <cmath>
-#include <functional>
 #include <sstream>
 
 namespace itk
@@ -97,90 +96,49 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
   m_StepTimes.clear();
   m_Regions = nullptr;
   const auto total = Clock::now();
-  auto       timed = [this](const std::string & step, auto && run) {
+  this->VerifyIntensityGrid();
+
+  // The steps run one after the other, each on this generator's work units. The accumulator adds their
+  // progress to this generator's and passes an abort request of this generator on to the step running, which
+  // stops at its next check (itk::ProcessAborted); between steps the generator checks its own flag.
+  auto progress = ProgressAccumulator::New();
+  progress->SetMiniPipelineFilter(this);
+  const auto run = [&](ProcessObject * step, const std::string & name) {
     const auto start = Clock::now();
-    run();
-    m_StepTimes.emplace_back(step, std::chrono::duration<double>(Clock::now() - start).count());
+    step->Update();
+    SMSMThrowIfAborted(this);
+    m_StepTimes.emplace_back(name, std::chrono::duration<double>(Clock::now() - start).count());
   };
-
-  const SegmentationType *   segmentation = this->GetSegmentation();
-  const IntensityImageType * intensity = this->GetIntensityImage();
-  if (intensity != nullptr)
-  {
-    const auto & a = segmentation->GetLargestPossibleRegion();
-    const auto & b = intensity->GetLargestPossibleRegion();
-    const double tolerance = 1e-4 * segmentation->GetSpacing()[0];
-    bool         same = a == b;
-    for (unsigned int d = 0; d < 3 && same; ++d)
-    {
-      same = std::abs(segmentation->GetSpacing()[d] - intensity->GetSpacing()[d]) <= tolerance &&
-             std::abs(segmentation->GetOrigin()[d] - intensity->GetOrigin()[d]) <= tolerance;
-      for (unsigned int e = 0; e < 3 && same; ++e)
-      {
-        same = std::abs(segmentation->GetDirection()[d][e] - intensity->GetDirection()[d][e]) <= 1e-6;
-      }
-    }
-    if (!same)
-    {
-      itkExceptionMacro("The sample intensity image and the segmentation are on different grids (size, spacing, "
-                        "origin or direction differ); resample one onto the other first.");
-    }
-  }
-
-  // Progress and abort of the steps (on this thread only, also for steps that run on other threads): an
-  // observer of this generator's progress may set its AbortGenerateData; the runner passes the request on to
-  // every step running, which stops at its next check (itk::ProcessAborted). Between steps the generator
-  // checks its own flag. Either way Update() throws and no output is left.
-  SMSMStepRunner runner(this);
-  // A step that runs alone uses this generator's number of work units; the steps that run at the same time
-  // share its threads (SetNumberOfWorkUnits(1): one thread throughout).
-  const unsigned int workUnits = std::max(1u, this->GetNumberOfWorkUnits());
-  const auto         addStep = [&runner](ProcessObject * step, float weight, unsigned int stepWorkUnits) {
-    step->SetNumberOfWorkUnits(stepWorkUnits);
-    runner.Observe(step, weight);
+  const auto addStep = [&](ProcessObject * step, float weight) {
+    step->SetNumberOfWorkUnits(this->GetNumberOfWorkUnits());
+    progress->RegisterInternalFilter(step, weight);
   };
-  SMSMUpdateProgressOrAbort(this, 0.0);
 
   // 1. Region marking.
   using MarkingType = RegionMarkingFilter<SegmentationType, LabelImageType>;
   auto marking = MarkingType::New();
-  marking->SetInput(segmentation);
+  marking->SetInput(this->GetSegmentation());
   marking->SetInputObjectLabel(m_InputObjectLabel);
   marking->SetInnerRegionMethod(m_InnerRegionMethod);
   marking->SetMinimumComponentVolume(m_MinimumComponentVolume);
-  addStep(marking, 0.15f, workUnits);
-  timed("region marking", [&]() { runner.Run({ [&]() { marking->Update(); } }, 1); });
-  SMSMThrowIfAborted(this);
-  m_Regions = marking->GetOutput();
-  m_Regions->DisconnectPipeline();
-
+  addStep(marking, 0.15f);
+  run(marking, "region marking");
+  typename LabelImageType::Pointer regions = marking->GetOutput();
+  regions->DisconnectPipeline();
   const bool innerPresent = marking->GetNumberOfInnerVoxels() > 0;
-  if (m_InnerRegionMethod != InnerRegionEnum::None)
+  if (m_InnerRegionMethod != InnerRegionEnum::None && !innerPresent)
   {
-    if (!innerPresent)
-    {
-      itkWarningMacro("No inner region was found by the " << m_InnerRegionMethod
-                                                          << " method; the model has no inner group.");
-    }
+    itkWarningMacro("No inner region was found by the " << m_InnerRegionMethod
+                                                        << " method; the model has no inner group.");
   }
 
-  // 2. Volumetric submodels (per region) and 3. the surface submodel of the object: independent of each other,
-  // so they run at the same time when more than one thread is allowed (the models are the same either way).
-  // Each step reads its own views of the shared images (no pipeline object is shared between threads).
-  const auto regionsView = [this]() {
-    auto view = LabelImageType::New();
-    view->Graft(m_Regions);
-    return view;
-  };
-  const auto intensityView = [intensity]() {
-    typename IntensityImageType::Pointer view;
-    if (intensity != nullptr)
-    {
-      view = IntensityImageType::New();
-      view->Graft(intensity);
-    }
-    return view;
-  };
+  // The intensity image as a view: the steps must not update the pipeline of this generator's input.
+  typename IntensityImageType::Pointer intensity;
+  if (this->GetIntensityImage() != nullptr)
+  {
+    intensity = IntensityImageType::New();
+    intensity->Graft(this->GetIntensityImage());
+  }
   struct Region
   {
     unsigned char label;
@@ -189,141 +147,123 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
     double        givenIntensity;
     double        binaryValue;
   };
-  std::vector<Region> regions{
+  std::vector<Region> volumes{
     { MarkingType::ObjectLabel, m_ObjectGroupName, m_SensorSpacing, m_ObjectIntensity, 1.0 }
   };
   if (innerPresent)
   {
-    regions.push_back({ MarkingType::InnerLabel,
+    volumes.push_back({ MarkingType::InnerLabel,
                         m_InnerGroupName,
                         m_InnerSensorSpacing > 0.0 ? m_InnerSensorSpacing : m_SensorSpacing,
                         m_InnerIntensity,
                         0.0 });
   }
-  if (intensity == nullptr && (std::isnan(m_ObjectIntensity) || (innerPresent && std::isnan(m_InnerIntensity))))
+  if (!intensity && (std::isnan(m_ObjectIntensity) || (innerPresent && std::isnan(m_InnerIntensity))))
   {
     itkWarningMacro("No sample intensity image and no given target intensities: the object's sensors target 1 "
                     "and the inner region's 0, the values of a binary image. Give an image or the intensities.");
   }
-  // One slot per submodel (regions in order, then the surface) and per step's time, filled by the tasks.
-  const std::size_t numberOfSubmodels = regions.size() + (m_GenerateSurface ? 1 : 0);
-  // The submodels' steps run on up to as many threads as the generator may use (its work units, at most its
-  // threader's threads), and each step gets an equal share of those threads as its own work units: one each
-  // on 2 cores. (A step's work units beyond its share would only queue its parallel loops behind the other
-  // steps' on ITK's shared thread pool; measured at 256^3, the submodels take 2 to 3 ms less.)
-  const unsigned int threads = std::max(1u, std::min(workUnits, this->GetMultiThreader()->GetMaximumNumberOfThreads()));
-  const unsigned int concurrentSteps = std::max(1u, std::min(threads, static_cast<unsigned int>(numberOfSubmodels)));
-  const unsigned int stepWorkUnits = std::max(1u, std::min(workUnits, threads / concurrentSteps));
-  std::vector<typename ModelType::Pointer> submodels(numberOfSubmodels);
-  std::vector<StepTimes>                   taskTimes(numberOfSubmodels);
-  const auto                               timedInTask = [](StepTimes & times, const std::string & step, auto && run) {
-    const auto start = Clock::now();
-    run();
-    times.emplace_back(step, std::chrono::duration<double>(Clock::now() - start).count());
-  };
-  // The tasks: every region's thinning, the surface second in line (the object's thinning and the surface
-  // usually take the longest), then every region's springs, each after its thinning: a thread that is done
-  // with the surface takes the springs of a region whose thinning has ended instead of idling.
-  std::vector<std::function<void()>> tasks, springTasks;
-  const float                        regionWeight = 0.55f / static_cast<float>(regions.size());
-  for (std::size_t r = 0; r < regions.size(); ++r)
+
+  // 2. Per region, the sensor thinning and then the Delaunay springs: a volumetric submodel.
+  auto        assembly = ModelAssemblyFilter::New();
+  const float regionWeight = 0.55f / static_cast<float>(volumes.size());
+  for (const Region & region : volumes)
   {
-    const Region & region = regions[r];
     using ThinningType = SensorCentroidThinningFilter<LabelImageType, IntensityImageType>;
     auto thinning = ThinningType::New();
-    thinning->SetRegionImage(regionsView());
+    thinning->SetRegionImage(regions);
     thinning->SetRegionLabel(region.label);
     thinning->SetNeighbourhoodRadius(region.spacing);
     thinning->SetIntensityTolerance(m_IntensityTolerance);
     thinning->SetGroupName(region.name);
     thinning->SetSearchRegion(marking->GetLabelledRegion());
-    if (!std::isnan(region.givenIntensity))
+    if (!std::isnan(region.givenIntensity) || !intensity)
     {
-      thinning->SetTargetIntensity(region.givenIntensity);
+      thinning->SetTargetIntensity(std::isnan(region.givenIntensity) ? region.binaryValue : region.givenIntensity);
       thinning->UseGivenTargetIntensityOn();
-    }
-    else if (intensity != nullptr)
-    {
-      thinning->SetIntensityImage(intensityView());
     }
     else
     {
-      thinning->SetTargetIntensity(region.binaryValue);
-      thinning->UseGivenTargetIntensityOn();
+      thinning->SetIntensityImage(intensity);
     }
-    addStep(thinning, regionWeight * 0.8f, stepWorkUnits);
+    addStep(thinning, regionWeight * 0.8f);
+    run(thinning, "sensor thinning (" + region.name + ")");
 
     using DelaunayType = DelaunaySpringFilter<LabelImageType>;
     auto delaunay = DelaunayType::New();
     delaunay->SetInput(thinning->GetOutput());
-    delaunay->SetRegionImage(regionsView());
+    delaunay->SetRegionImage(regions);
     delaunay->SetRegionLabel(region.label);
     delaunay->SetPruneFactor(m_PruneFactor);
-    addStep(delaunay, regionWeight * 0.2f, stepWorkUnits);
-    tasks.push_back([&, r, thinning]() {
-      timedInTask(taskTimes[r], "sensor thinning (" + regions[r].name + ")", [&]() { thinning->Update(); });
-    });
-    springTasks.push_back([&, r, delaunay]() {
-      timedInTask(taskTimes[r], "Delaunay springs (" + regions[r].name + ")", [&]() { delaunay->Update(); });
-      submodels[r] = delaunay->GetOutput();
-      submodels[r]->DisconnectPipeline();
-    });
+    addStep(delaunay, regionWeight * 0.2f);
+    run(delaunay, "Delaunay springs (" + region.name + ")");
+    typename ModelType::Pointer submodel = delaunay->GetOutput();
+    submodel->DisconnectPipeline();
+    assembly->AddInput(submodel);
   }
+
+  // 3. The surface submodel of the object.
   if (m_GenerateSurface)
   {
     using SurfaceType = SurfaceSensorMeshFilter<LabelImageType, IntensityImageType>;
     auto surface = SurfaceType::New();
-    surface->SetInput(regionsView());
+    surface->SetInput(regions);
     surface->SetRegionLabel(MarkingType::ObjectLabel);
     surface->SetSearchRegion(marking->GetLabelledRegion());
-    if (intensity != nullptr)
+    if (intensity)
     {
-      surface->SetIntensityImage(intensityView());
+      surface->SetIntensityImage(intensity);
     }
     surface->SetTargetNumberOfFaces(m_SurfaceTargetNumberOfFaces);
     surface->SetTargetEdgeLength(m_SurfaceEdgeLength > 0.0 ? m_SurfaceEdgeLength : m_SensorSpacing);
     surface->SetMaximumEdgeLength(m_SurfaceMaximumEdgeLength);
     surface->SetPolarity(m_SurfacePolarity);
     surface->SetGroupName(m_ObjectGroupName + "-surface");
-    addStep(surface, 0.25f, stepWorkUnits);
-    const std::size_t slot = regions.size();
-    tasks.insert(tasks.begin() + 1, [&, slot, surface]() {
-      timedInTask(taskTimes[slot], "surface mesh", [&]() { surface->Update(); });
-      submodels[slot] = surface->GetOutput();
-      submodels[slot]->DisconnectPipeline();
-    });
-  }
-  std::vector<std::size_t> prerequisites(tasks.size(), SMSMStepRunner::NoPrerequisite);
-  for (std::size_t r = 0; r < regions.size(); ++r)
-  {
-    prerequisites.push_back(r == 0 || !m_GenerateSurface ? r : r + 1); // the thinning's place in the tasks
-    tasks.push_back(springTasks[r]);
-  }
-  const auto concurrentStart = Clock::now();
-  runner.Run(tasks, concurrentSteps, prerequisites);
-  SMSMThrowIfAborted(this);
-  for (const StepTimes & times : taskTimes)
-  {
-    m_StepTimes.insert(m_StepTimes.end(), times.begin(), times.end());
-  }
-  m_StepTimes.emplace_back("submodels (wall clock; the steps above overlap)",
-                           std::chrono::duration<double>(Clock::now() - concurrentStart).count());
-
-  // 4. Assembly.
-  auto assembly = ModelAssemblyFilter::New();
-  for (const auto & submodel : submodels)
-  {
+    addStep(surface, 0.25f);
+    run(surface, "surface mesh");
+    typename ModelType::Pointer submodel = surface->GetOutput();
+    submodel->DisconnectPipeline();
     assembly->AddInput(submodel);
   }
+
+  // 4. Assembly.
   assembly->SetTorsionFrame(m_TorsionFrame);
-  addStep(assembly, 0.05f, workUnits);
-  timed("assembly", [&]() { runner.Run({ [&]() { assembly->Update(); } }, 1); });
-  SMSMThrowIfAborted(this);
+  addStep(assembly, 0.05f);
+  run(assembly, "assembly");
 
   ModelType * output = this->GetOutput();
   output->Graft(assembly->GetOutput());
   this->RecordParameters(output);
+  m_Regions = regions;
   m_StepTimes.emplace_back("total", std::chrono::duration<double>(Clock::now() - total).count());
+}
+
+template <typename TSegmentation, typename TIntensityImage>
+void
+StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::VerifyIntensityGrid() const
+{
+  const SegmentationType *   segmentation = this->GetSegmentation();
+  const IntensityImageType * intensity = this->GetIntensityImage();
+  if (intensity == nullptr)
+  {
+    return;
+  }
+  const double tolerance = 1e-4 * segmentation->GetSpacing()[0];
+  bool         same = segmentation->GetLargestPossibleRegion() == intensity->GetLargestPossibleRegion();
+  for (unsigned int d = 0; d < 3 && same; ++d)
+  {
+    same = std::abs(segmentation->GetSpacing()[d] - intensity->GetSpacing()[d]) <= tolerance &&
+           std::abs(segmentation->GetOrigin()[d] - intensity->GetOrigin()[d]) <= tolerance;
+    for (unsigned int e = 0; e < 3 && same; ++e)
+    {
+      same = std::abs(segmentation->GetDirection()[d][e] - intensity->GetDirection()[d][e]) <= 1e-6;
+    }
+  }
+  if (!same)
+  {
+    itkExceptionMacro("The sample intensity image and the segmentation are on different grids (size, spacing, "
+                      "origin or direction differ); resample one onto the other first.");
+  }
 }
 
 template <typename TSegmentation, typename TIntensityImage>
