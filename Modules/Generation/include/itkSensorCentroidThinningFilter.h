@@ -9,6 +9,7 @@
 
 #include "itkImage.h"
 #include "itkProcessObject.h"
+#include "itkSMSMSensorThinning.h"
 #include "itkStableMassSpringModel.h"
 
 #include <string>
@@ -61,8 +62,8 @@ namespace itk
  *    the tolerance 1 (or IntensityTolerance when set): such a model needs its targets set later.
  *    The masses are sorted lexicographically by position.
  *
- * The result is the same whatever the number of threads: each sensor's centroid is summed in the fixed
- * visiting order of the spatial hash (SMSMPointLocator) and merging is sequential.
+ * The result is the same whatever the number of threads: the centroids are summed in seed order and the
+ * merging is sequential. The cell grid of all neighbour searches is SMSMPointLocator.
  *
  * The number of seeds is limited by MaximumNumberOfSeeds (default 4,000,000, about 100 MB of working
  * memory per million seeds at the first iterations): a seed spacing that would make more seeds is refused
@@ -198,13 +199,6 @@ public:
   itkGetConstMacro(EffectiveTolerance, double);
   itkGetConstMacro(EffectiveIntensityTolerance, double);
 
-  /** Wall-clock seconds of the steps of the last update (runs, seeds, initial sensors, iterations, projection,
-   * intensities), as text (kept out of the model so the model stays deterministic). */
-  const std::string &
-  GetTimings() const
-  {
-    return m_Timings;
-  }
   ///@}
 
   using DataObjectPointerArraySizeType = ProcessObject::DataObjectPointerArraySizeType;
@@ -222,24 +216,17 @@ protected:
   GenerateData() override;
 
 private:
-  /** A run of region voxels along the first grid axis: voxels x0..x1 of one row. */
-  struct Run
-  {
-    std::int64_t x0;
-    std::int64_t x1;
-  };
-
   /** Checks the inputs and parameters; throws with a clear message. */
   void
   VerifyInputsAndParameters() const;
 
-  /** The region voxels as runs per row (row = y + ny * z); counts the region voxels. */
-  void
-  ExtractRuns(std::vector<Run> & runs, std::vector<std::size_t> & rowStart, std::size_t & regionVoxels);
+  /** The region voxels (of the search region) as runs per row. */
+  SMSMSensorThinning::RegionRuns
+  ExtractRuns();
 
-  /** Block seeding plus one seed for every seedless 26-connected component; positions in mm. */
-  std::vector<PointType>
-  Seed(const std::vector<Run> & runs, const std::vector<std::size_t> & rowStart, std::size_t regionVoxels) const;
+  /** Throws for a region label not in the image, listing the labels present. */
+  void
+  ThrowLabelNotPresent() const;
 
   /** True when the voxel nearest to p is in the region. */
   bool
@@ -250,12 +237,22 @@ private:
   bool
   NearestRegionVoxel(const PointType & p, double maximumDistance, PointType & result) const;
 
-  /** Target intensities and the tolerance; fills the masses' sensors. */
+  /** p when in the region, else the nearest region voxel within two radii (see SMSMSensorThinning::ToRegion). */
+  bool
+  ToRegion(const PointType & p, PointType & result) const;
+
+  /** IntensityTolerance, or the robust spread of a sample of the region's intensities (see the class
+   * description). */
+  double
+  ComputeIntensityTolerance(const SMSMSensorThinning::RegionRuns & runs) const;
+
+  /** The intensity sensors at the positions, with their target intensities and the tolerance. */
+  std::vector<ModelType::Mass>
+  MakeSensors(const std::vector<PointType> & positions, double tolerance) const;
+
+  /** The output model: one volumetric group recording the parameters used, and the sensors. */
   void
-  AssignIntensities(std::vector<ModelType::Mass> &   masses,
-                    const std::vector<Run> &         runs,
-                    const std::vector<std::size_t> & rowStart,
-                    std::size_t                      regionVoxels);
+  WriteOutput(const std::vector<ModelType::Mass> & masses);
 
   LabelPixelType m_RegionLabel{ 1 };
   double         m_NeighbourhoodRadius{ 8.0 };
@@ -279,7 +276,6 @@ private:
   double        m_EffectiveMergeDistance{ 0.0 };
   double        m_EffectiveTolerance{ 0.0 };
   double        m_EffectiveIntensityTolerance{ 0.0 };
-  std::string   m_Timings;
 };
 
 } // end namespace itk

@@ -325,11 +325,6 @@ TEST(SensorCentroidThinningFilter, SampledToleranceMatchesTheWholeRegion)
   std::cout << "automatic tolerance " << sampled->GetEffectiveIntensityTolerance() << ", of all " << inside.size()
             << " region voxels " << exact << std::endl;
   EXPECT_NEAR(sampled->GetEffectiveIntensityTolerance(), exact, 0.02 * exact);
-  // The step times of the update, every step listed.
-  for (const char * step : { "runs", "seeds", "initial sensors", "iterations", "projection", "intensities" })
-  {
-    EXPECT_NE(sampled->GetTimings().find(std::string(step) + ' '), std::string::npos) << step;
-  }
 }
 
 // Target intensities: sampled (median of the neighbourhood), given, or none; the group records everything.
@@ -579,7 +574,7 @@ TEST(SensorCentroidThinningFilter, SearchRegion)
   EXPECT_EQ(outside, 0u);
 }
 
-// The median of many values (selected by buckets) equals the middle of the sorted values, with duplicates and
+// The median of many values equals the middle of the sorted values, with duplicates and
 // for odd and even counts.
 TEST(SensorCentroidThinningFilter, MedianOfManyValues)
 {
@@ -594,19 +589,18 @@ TEST(SensorCentroidThinningFilter, MedianOfManyValues)
     std::vector<double> sorted = values;
     std::sort(sorted.begin(), sorted.end());
     const double expected = count % 2 == 1 ? sorted[count / 2] : 0.5 * (sorted[count / 2 - 1] + sorted[count / 2]);
-    const double median = itk::SensorCentroidThinningDetail::Median(values);
+    const double median = itk::SMSMSensorThinning::Median(values);
     std::cout << count << " values: median " << median << std::endl;
     EXPECT_EQ(median, expected);
   }
 }
 
-// The exact medians of the robust intensity spread (SelectMiddle: buckets, then rounds on the copied bucket)
-// equal the middle of the sorted values on hard inputs: heavy ties, two distinct values split between the
-// middle pair, a huge dynamic range, a tight cluster that needs several rounds, and the absolute deviations
-// from the median (a transform, with a bound that is not attained).
+// The medians of the robust intensity spread equal the middle of the sorted values on hard inputs: heavy ties,
+// two distinct values split between the middle pair, a huge dynamic range, a tight cluster, and the absolute
+// deviations from the median.
 TEST(SensorCentroidThinningFilter, MedianOfHardValues)
 {
-  using itk::SensorCentroidThinningDetail::MedianOf;
+  using itk::SMSMSensorThinning::Median;
   const auto reference = [](std::vector<double> v) {
     std::sort(v.begin(), v.end());
     const std::size_t n = v.size();
@@ -625,7 +619,6 @@ TEST(SensorCentroidThinningFilter, MedianOfHardValues)
       split[i] = i % 2 == 0 ? -1.5 : 2.25; // the middle pair of an even count is (-1.5, 2.25)
       const double sign = i % 2 == 0 ? 1.0 : -1.0;
       range[i] = sign * std::pow(10.0, static_cast<double>((i * 37) % 601) - 300.0);
-      // Most values within 1e-12 of 1, two far away: the first round's bucket holds nearly all of them.
       cluster[i] = i == 0 ? -1e6 : (i == 1 ? 1e6 : 1.0 + 1e-12 * static_cast<double>((i * 7919) % 4099));
     }
     if (count % 2 == 1)
@@ -641,117 +634,17 @@ TEST(SensorCentroidThinningFilter, MedianOfHardValues)
   inputs.push_back({ 5.0, -3.0 });
   for (const auto & values : inputs)
   {
-    const auto   mm = std::minmax_element(values.begin(), values.end());
-    const double median = MedianOf(values, *mm.first, *mm.second, [](double v) { return v; });
+    std::vector<double> work = values;
+    const double        median = Median(work);
     EXPECT_EQ(median, reference(values)) << values.size() << " values from " << values.front();
     std::vector<double> deviations(values.size());
     for (std::size_t i = 0; i < values.size(); ++i)
     {
       deviations[i] = std::abs(values[i] - median);
     }
-    const double bound = 2.0 * std::max(std::abs(*mm.first - median), std::abs(*mm.second - median));
-    const double mad = MedianOf(values, 0.0, bound, [median](double v) { return std::abs(v - median); });
-    EXPECT_EQ(mad, reference(deviations)) << values.size() << " values from " << values.front();
-    // Stored as float (as the filter stores float images' intensities).
-    std::vector<float>  floats(values.size());
-    std::vector<double> rounded(values.size());
-    for (std::size_t i = 0; i < values.size(); ++i)
-    {
-      floats[i] = static_cast<float>(std::max(-1e30, std::min(1e30, values[i])));
-      rounded[i] = floats[i];
-    }
-    const auto fm = std::minmax_element(rounded.begin(), rounded.end());
-    EXPECT_EQ(MedianOf(floats, *fm.first, *fm.second, [](double v) { return v; }), reference(rounded));
-    std::cout << values.size() << " values from " << values.front() << ": median " << median << ", MAD " << mad
+    const double expected = reference(deviations);
+    EXPECT_EQ(Median(deviations), expected) << values.size() << " values from " << values.front();
+    std::cout << values.size() << " values from " << values.front() << ": median " << median << ", MAD " << expected
               << std::endl;
   }
-}
-
-// Merging through the cells of the seeds gives bit for bit what merging with an SMSMPointLocator in index order
-// gives (the same partners, summed in the same order), on clusters of up to five points within the merge
-// distance, including points outside the grid's box.
-TEST(SensorCentroidThinningFilter, MergeMatchesLocatorOrder)
-{
-  using PointType = itk::Point<double, 3>;
-  std::vector<PointType> points;
-  std::uint64_t          state = 12345;
-  const auto             uniform = [&state]() {
-    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
-    return static_cast<double>(state >> 11) / 9007199254740992.0;
-  };
-  for (int c = 0; c < 400; ++c)
-  {
-    PointType centre;
-    for (unsigned int d = 0; d < 3; ++d)
-    {
-      centre[d] = -20.0 + 40.0 * uniform();
-    }
-    const int members = 1 + c % 5;
-    for (int m = 0; m < members; ++m)
-    {
-      PointType p = centre;
-      for (unsigned int d = 0; d < 3; ++d)
-      {
-        p[d] += 0.9 * (uniform() - 0.5);
-      }
-      points.push_back(p);
-    }
-  }
-  const double           mergeDistance = 0.8;
-  std::vector<PointType> box(points.begin(), points.begin() + 50); // a smaller box: many points are clamped
-  const itk::SensorCentroidThinningDetail::CellGrid cells(box, 1.0);
-  ASSERT_GE(cells.GetCellSize(), mergeDistance);
-  itk::SensorCentroidThinningDetail::SensorMerger merger;
-  std::vector<PointType>                          merged;
-  const std::size_t                               merges = merger.Merge(points, cells, mergeDistance, merged);
-
-  // The reference: the locator, in index order.
-  itk::SMSMPointLocator locator;
-  locator.Build(points, mergeDistance);
-  std::vector<char>      taken(points.size(), 0);
-  std::vector<PointType> expected;
-  std::size_t            expectedMerges = 0;
-  for (std::size_t i = 0; i < points.size(); ++i)
-  {
-    if (taken[i])
-    {
-      continue;
-    }
-    double sum[3] = { points[i][0], points[i][1], points[i][2] };
-    double total = 1.0;
-    locator.ForEachWithinRadius(points[i], mergeDistance, [&](itk::SMSMPointLocator::IndexType j, double d2) {
-      if (j > i && !taken[j] && d2 < mergeDistance * mergeDistance)
-      {
-        taken[j] = 1;
-        for (unsigned int d = 0; d < 3; ++d)
-        {
-          sum[d] += points[j][d];
-        }
-        total += 1.0;
-        ++expectedMerges;
-      }
-    });
-    PointType p;
-    for (unsigned int d = 0; d < 3; ++d)
-    {
-      p[d] = sum[d] / total;
-    }
-    expected.push_back(p);
-  }
-  std::cout << points.size() << " points: " << merges << " merged (expected " << expectedMerges << ")" << std::endl;
-  EXPECT_GT(expectedMerges, points.size() / 4);
-  EXPECT_EQ(merges, expectedMerges);
-  ASSERT_EQ(merged.size(), expected.size());
-  for (std::size_t i = 0; i < merged.size(); ++i)
-  {
-    for (unsigned int d = 0; d < 3; ++d)
-    {
-      EXPECT_EQ(merged[i][d], expected[i][d]) << "point " << i;
-    }
-  }
-  // Cells narrower than the merge distance: the locator itself, the same result.
-  const itk::SensorCentroidThinningDetail::CellGrid narrow(points, 0.5);
-  std::vector<PointType>                            viaLocator;
-  EXPECT_EQ(merger.Merge(points, narrow, mergeDistance, viaLocator), expectedMerges);
-  EXPECT_TRUE(viaLocator == expected);
 }
