@@ -41,16 +41,12 @@ namespace itk
  *    than the radius from every sensor get new sensors (greedily, as above), and sensors closer than
  *    MergeDistance merge (in index order, to their mean). The iterations stop when every seed is covered,
  *    the root mean square of the sensors' moves is at most Tolerance and none merged, or after
- *    MaximumNumberOfIterations. (Waiting for the largest move to fall below Tolerance takes about three times
- *    the iterations, for a few sensors creeping along the region, and gives the same spacing and coverage.)
- *    The result: every region point is within about one radius of a sensor, and the sensors are evenly
- *    spaced about one radius apart (nearest-neighbour distances within about +-10% of their median), so
- *    the density is set by the radius.
- *    \note The literal iteration of the paper (every sensor moves to the centroid of the \em sensors
- *    within the radius, coincident ones merged) is a blurring mean shift: on a solid region it contracts
- *    the whole set from the boundary inwards until a few sensors are left (measured: 5485 seeds of an
- *    ellipsoid of 30 x 22 x 16 mm collapse to 11 sensors at a radius of 6 mm). Averaging over the fixed
- *    seeds of each sensor's own neighbourhood instead keeps the region covered.
+ *    MaximumNumberOfIterations. The result: every region point is within about one radius of a sensor, and the sensors
+ * are evenly spaced about one radius apart (nearest-neighbour distances within about +-10% of their median), so the
+ * density is set by the radius. \note The literal iteration of the paper (every sensor moves to the centroid of the \em
+ * sensors within the radius, coincident ones merged) is a blurring mean shift: on a solid region it contracts the whole
+ * set from the boundary inwards until a few sensors are left. Averaging over the fixed seeds of each sensor's own
+ * neighbourhood instead keeps the region covered.
  * -# \b Sensors: every sensor becomes a mass (intensity sensor, group 0). Its target intensity is either
  *    the given TargetIntensity (UseGivenTargetIntensity on: the paper's "white wall, black interior") or
  *    sampled from the intensity image: the median of the region voxels of the 3x3x3 neighbourhood of the

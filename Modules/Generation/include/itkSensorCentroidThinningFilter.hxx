@@ -11,13 +11,13 @@
 
 #include "itkMultiThreaderBase.h"
 #include "itkSMSMAbort.h"
+#include "itkSMSMBinaryInput.h"
 
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <limits>
 #include <numeric>
-#include <set>
 #include <sstream>
 
 namespace itk
@@ -184,28 +184,13 @@ template <typename TLabelImage, typename TIntensityImage>
 void
 SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::ThrowLabelNotPresent() const
 {
-  const LabelImageType *   image = this->GetRegionImage();
-  std::set<LabelPixelType> present;
-  const LabelPixelType *   buffer = image->GetBufferPointer();
-  const std::size_t        count = image->GetBufferedRegion().GetNumberOfPixels();
-  for (std::size_t i = 0; i < count; ++i)
+  const std::vector<double> present = SMSMDistinctValues(this->GetRegionImage(), 20);
+  std::ostringstream        list;
+  for (std::size_t i = 0; i < present.size() && i < 20; ++i)
   {
-    if (i == 0 || buffer[i] != buffer[i - 1])
-    {
-      present.insert(buffer[i]);
-    }
+    list << (i > 0 ? ", " : "") << present[i];
   }
-  std::ostringstream list;
-  std::size_t        listed = 0;
-  for (const LabelPixelType label : present)
-  {
-    if (listed == 20)
-    {
-      list << ", ... (" << present.size() << " labels)";
-      break;
-    }
-    list << (listed++ > 0 ? ", " : "") << static_cast<typename NumericTraits<LabelPixelType>::PrintType>(label);
-  }
+  list << (present.size() > 20 ? ", ..." : "");
   itkExceptionMacro("Region label " << static_cast<typename NumericTraits<LabelPixelType>::PrintType>(m_RegionLabel)
                                     << " is not in the region image; labels present: " << list.str()
                                     << ". Set the RegionLabel to one of them.");
