@@ -106,18 +106,18 @@ ConnectRuns(const RegionRuns & regionRuns, std::int64_t ny, std::int64_t nz)
 /** The seed of every component without one: its voxel nearest to its centroid (voxel units), in the order of
  * the components' first runs. */
 std::vector<Candidate>
-SeedUnseededComponents(const RegionRuns &               regionRuns,
-                       const std::vector<std::size_t> & seedRuns,
-                       std::int64_t                     ny,
-                       std::int64_t                     nz,
-                       const double                     spacing[3])
+SeedUnseededComponents(const RegionRuns &             regionRuns,
+                       const std::vector<Candidate> & seeds,
+                       std::int64_t                   ny,
+                       std::int64_t                   nz,
+                       const double                   spacing[3])
 {
   const std::vector<Run> &       runs = regionRuns.runs;
   const std::vector<std::size_t> root = ConnectRuns(regionRuns, ny, nz);
   std::vector<char>              seeded(runs.size(), 0);
-  for (const std::size_t r : seedRuns)
+  for (const Candidate & seed : seeds)
   {
-    seeded[root[r]] = 1;
+    seeded[root[seed.run]] = 1;
   }
   struct Component
   {
@@ -222,10 +222,9 @@ Seed(const RegionRuns &   regionRuns,
   {
     refuse(std::ceil(regionVoxels / blockVoxels));
   }
-  std::vector<Candidate>   chosen;
-  std::vector<std::size_t> seedRuns;
-  std::vector<Candidate>   best(static_cast<std::size_t>(blocks[0]));
-  const auto               blockCentre = [&](unsigned int d, std::int64_t b) {
+  std::vector<Candidate> chosen;
+  std::vector<Candidate> best(static_cast<std::size_t>(blocks[0]));
+  const auto             blockCentre = [&](unsigned int d, std::int64_t b) {
     const std::int64_t first = b * stride[d];
     return static_cast<double>(first) + 0.5 * static_cast<double>(std::min(stride[d], n[d] - first) - 1);
   };
@@ -271,13 +270,12 @@ Seed(const RegionRuns &   regionRuns,
             refuse(static_cast<double>(chosen.size() + 1));
           }
           chosen.push_back(c);
-          seedRuns.push_back(c.run);
           c = Candidate{};
         }
       }
     }
   }
-  for (const Candidate & c : SeedUnseededComponents(regionRuns, seedRuns, n[1], n[2], spacing))
+  for (const Candidate & c : SeedUnseededComponents(regionRuns, chosen, n[1], n[2], spacing))
   {
     if (chosen.size() >= maximumNumberOfSeeds)
     {
