@@ -865,8 +865,8 @@ RunReport(const std::string & rawPath, const std::string & outDir, const std::ve
   }
   md << "\n";
 
-  const std::vector<std::string> steps{ "region marking", "sensor thinning", "Delaunay springs", "surface mesh",
-                                        "submodels",      "assembly",        "whole generation" };
+  const std::vector<std::string> steps{ "region marking", "sensor thinning", "Delaunay springs",
+                                        "surface mesh",   "assembly",        "whole generation" };
   std::map<std::string, double>  wholeExponent;
   if (raw.rows.count("gen"))
   {
