@@ -1,6 +1,6 @@
 # The module's parts. Each part is a folder with include/ (headers, .hxx template bodies), src/
 # (compiled sources; CGAL and VTK live only here) and test/ (GoogleTest files, one executable each).
-set(SMSM_PARTS Core IO Phantoms Generation Registration)
+set(SMSM_PARTS Core IO Rendering Phantoms Generation Registration)
 
 set(SMSM_SOURCES)
 set(SMSM_INCLUDE_DIRS)
