@@ -38,13 +38,14 @@ export LSAN_OPTIONS="suppressions=$src/.ci/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$src/.ci/ubsan.supp"
 export TMPDIR=${TMPDIR:-/tmp}
 
-# Seed corpora: model files written at build time by smsmFuzzSeeds in every encoding of VTK's writer (it fails
-# when one does not read back; Testing/Fuzzing/Seeds/model holds the same files for the GoogleTest), plus the
-# committed text seeds; the regression inputs join the corpora so the fuzzer starts from every input that once
-# broke something.
+# Seed corpora: model files written at build time by smsmFuzzSeeds with the library's writer (it fails when
+# one does not read back), the committed seeds (Testing/Fuzzing/Seeds: the same model also in VTK's other
+# encodings, which the reader refuses; text transforms; landmark files); the regression inputs join the corpora
+# so the fuzzer starts from every input that once broke something.
 corpus=$build_dir/corpus
 rm -rf "$corpus" "$build_dir/artifacts"
 mkdir -p "$corpus/model" "$corpus/transform" "$corpus/landmarks" "$build_dir/artifacts"
+cp Testing/Fuzzing/Seeds/model/* "$corpus/model/"
 "$build_dir/smsmFuzzSeeds" "$corpus/model"
 cp Testing/Fuzzing/Seeds/transforms/* "$corpus/transform/"
 cp Testing/Fuzzing/Seeds/landmarks/* "$corpus/landmarks/"

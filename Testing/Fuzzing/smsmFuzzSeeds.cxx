@@ -5,19 +5,15 @@
  *
  *=========================================================================*/
 // Writes a small but complete model (a surface group with faces and contour sensors, a volumetric group
-// with an intensity sensor, links between them) as model files in every VTK XML encoding: the library's own
-// writer (binary, zlib), ASCII, inline base64 without compression and raw appended data.
+// with an intensity sensor, links between them) and an empty model with the library's writer, and checks
+// that both read back. Testing/Fuzzing/Seeds/model holds the same two files, and the same model in VTK's other
+// encodings, which the reader refuses.
 // Usage: smsmFuzzSeeds OUTPUT_DIRECTORY
-#include "itkSMSMPolyDataConversion.h"
 #include "itkStableMassSpringModelFileReader.h"
 #include "itkStableMassSpringModelFileWriter.h"
 
-#include <vtkNew.h>
-#include <vtkXMLPolyDataWriter.h>
-
 #include <iostream>
 #include <string>
-#include <vector>
 
 namespace
 {
@@ -97,85 +93,21 @@ main(int argc, char * argv[])
   {
     auto model = MakeModel();
     itk::WriteStableMassSpringModel(model, dir + "/model-binary-zlib.vtp");
-    auto polyData = itk::SMSMModelToPolyData(*model);
-    // Every encoding VTK 9.1's XML writer produces: ASCII; inline binary (base64); appended raw and base64;
-    // without and with zlib; 32- and 64-bit headers.
-    struct Variant
+    itk::WriteStableMassSpringModel(itk::StableMassSpringModel::New(), dir + "/model-empty.vtp");
+    auto back = itk::ReadStableMassSpringModel(dir + "/model-binary-zlib.vtp");
+    if (back->GetNumberOfMasses() != model->GetNumberOfMasses() ||
+        back->GetNumberOfSprings() != model->GetNumberOfSprings() ||
+        back->GetNumberOfFaces() != model->GetNumberOfFaces() ||
+        back->GetNumberOfGroups() != model->GetNumberOfGroups())
     {
-      const char * name;
-      int          mode; // 0 ASCII, 1 binary, 2 appended
-      bool         encodeAppended;
-      bool         zlib;
-      bool         header64;
-    };
-    const Variant variants[] = {
-      { "model-ascii.vtp", 0, false, false, false },
-      { "model-binary.vtp", 1, false, false, false },
-      { "model-binary-uint64.vtp", 1, false, false, true },
-      { "model-binary-zlib-uint64.vtp", 1, false, true, true },
-      { "model-appended-raw.vtp", 2, false, false, false },
-      { "model-appended-base64.vtp", 2, true, false, false },
-      { "model-appended-raw-zlib.vtp", 2, false, true, false },
-      { "model-appended-base64-zlib-uint64.vtp", 2, true, true, true },
-    };
-    std::vector<std::string> names = { "model-binary-zlib.vtp" };
-    for (const Variant & variant : variants)
-    {
-      vtkNew<vtkXMLPolyDataWriter> writer;
-      writer->SetInputData(polyData);
-      if (variant.zlib)
-      {
-        writer->SetCompressorTypeToZLib();
-      }
-      else
-      {
-        writer->SetCompressorTypeToNone();
-      }
-      if (variant.header64)
-      {
-        writer->SetHeaderTypeToUInt64();
-      }
-      if (variant.mode == 0)
-      {
-        writer->SetDataModeToAscii();
-      }
-      else if (variant.mode == 1)
-      {
-        writer->SetDataModeToBinary();
-      }
-      else
-      {
-        writer->SetDataModeToAppended();
-        writer->SetEncodeAppendedData(variant.encodeAppended);
-      }
-      writer->SetFileName((dir + "/" + variant.name).c_str());
-      if (writer->Write() != 1)
-      {
-        std::cerr << "cannot write " << variant.name << std::endl;
-        return 1;
-      }
-      names.push_back(variant.name);
+      std::cerr << "model-binary-zlib.vtp does not read back to the model written" << std::endl;
+      return 1;
     }
-    // Every seed is a valid model file: each reads back to the same model size.
-    for (const std::string & name : names)
+    if (itk::ReadStableMassSpringModel(dir + "/model-empty.vtp")->GetNumberOfMasses() != 0)
     {
-      auto back = itk::ReadStableMassSpringModel(dir + "/" + name);
-      if (back->GetNumberOfMasses() != model->GetNumberOfMasses() ||
-          back->GetNumberOfSprings() != model->GetNumberOfSprings() ||
-          back->GetNumberOfFaces() != model->GetNumberOfFaces() ||
-          back->GetNumberOfGroups() != model->GetNumberOfGroups())
-      {
-        std::cerr << name << " does not read back to the model written" << std::endl;
-        return 1;
-      }
+      std::cerr << "model-empty.vtp does not read back empty" << std::endl;
+      return 1;
     }
-    // An empty model is valid too.
-    auto                         empty = itk::StableMassSpringModel::New();
-    vtkNew<vtkXMLPolyDataWriter> writer;
-    writer->SetInputData(itk::SMSMModelToPolyData(*empty));
-    writer->SetDataModeToAscii();
-    writer->SetFileName((dir + "/model-empty-ascii.vtp").c_str());
-    writer->Write();
   }
   catch (const itk::ExceptionObject & e)
   {

@@ -5,13 +5,16 @@
  *
  *=========================================================================*/
 // The contract checked here: itk::ParseStableMassSpringModel() on any bytes either returns a model that
-// passes Validate() and survives a conversion round trip, or throws itk::ExceptionObject. Any other exception,
+// passes Validate() and survives a write/read round trip, or throws itk::ExceptionObject. Any other exception,
 // a crash, a sanitizer report, a hang (-timeout) or a leak fails.
-#include "itkSMSMPolyDataConversion.h"
 #include "itkStableMassSpringModelFileReader.h"
+#include "itkStableMassSpringModelFileWriter.h"
+
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <iostream>
 #include <string>
@@ -50,8 +53,13 @@ LLVMFuzzerTestOneInput(const std::uint8_t * data, std::size_t size)
   {
     (void)model->ComputeBoundingBox();
   }
-  // What was read converts back to the file's data model and reads again to the same counts.
-  auto again = itk::SMSMPolyDataToModel(itk::SMSMModelToPolyData(*model), "<round trip>");
+  // What was read is written again and reads again to the same counts.
+  const char *      tmp = std::getenv("TMPDIR");
+  const std::string file = std::string(tmp != nullptr ? tmp : "/tmp") + "/smsm-fuzz-round-trip-" +
+                           std::to_string(static_cast<long>(::getpid())) + ".vtp";
+  itk::WriteStableMassSpringModel(model, file);
+  auto again = itk::ReadStableMassSpringModel(file);
+  std::remove(file.c_str());
   if (again->GetNumberOfMasses() != statistics.sensors || again->GetNumberOfSprings() != statistics.springs ||
       again->GetNumberOfFaces() != statistics.faces || again->GetNumberOfGroups() != statistics.groups)
   {

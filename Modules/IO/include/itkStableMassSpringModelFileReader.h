@@ -19,9 +19,11 @@ namespace itk
  * \brief Reads a StableMassSpringModel from a VTK XML PolyData file (.vtp) written by
  * StableMassSpringModelFileWriter.
  *
- * A missing, truncated or corrupt file, a foreign .vtp (a plain surface without the model's arrays), a
- * file from a newer format version, or a file whose springs or faces reference missing masses gives an
- * itk::ExceptionObject that says what is wrong.
+ * It reads the subset of VTK XML PolyData that the writer writes (inline binary, zlib-compressed arrays; see
+ * Documentation/ModelFileFormat.md) with its own bounded parser, not with VTK's. A file outside that subset
+ * (for example re-saved by ParaView in another encoding), a missing, truncated or corrupt file, a foreign .vtp
+ * (a plain surface without the model's arrays), a file from a newer format version, or a file whose springs
+ * or faces reference missing masses gives an itk::ExceptionObject that says what is wrong and what to do.
  *
  * \ingroup StableMassSpringModels
  */

@@ -6,7 +6,7 @@
  *=========================================================================*/
 // Every file under Testing/Fuzzing/Regression/model once crashed, hung or exhausted memory in the model file
 // reader. The contract: reading gives a valid model or an itk::ExceptionObject, nothing else. The tests below
-// also check the two defences added for them on hand-made corruptions of a real model file, so they stay
+// also refuse hand-made departures of a real model file from the subset the reader reads, so they stay
 // meaningful if the fuzz inputs ever change.
 #include "itkStableMassSpringModelFileReader.h"
 #include "itkStableMassSpringModelFileWriter.h"
@@ -175,183 +175,106 @@ TEST(SMSMFuzzRegression, EveryModelInputGivesAValidModelOrAnException)
   }
 }
 
-TEST(SMSMFuzzRegression, KnownCrashInputsAreRefusedAsCorrupt)
+TEST(SMSMFuzzRegression, KnownCrashInputsAreRefused)
 {
+  // Each of these once crashed, hung or exhausted memory in VTK 9.1's XML reader or in checks made before it; the
+  // reader now parses the model-file subset itself, and each is refused for what makes it differ from it.
   const std::string                           dir = RegressionDirectory("model");
   const std::pair<const char *, const char *> expected[] = {
-    { "crash-unknown-array-type.vtp", "unknown type 'Ynt32'" },
-    { "timeout-huge-compressed-block.vtp", "binary header of an array declares more data" },
-    { "crash-string-array-overrun.vtp", "the data of the string array 'SMSMGroupNames' cannot be decoded" },
-    // VTK's appended data starts at the '8' before the '_': the string array SMSMGroupNames holds 154 strings.
-    { "crash-appended-start-string-overrun.vtp", "its <AppendedData> section does not start with '_'" },
-    // Group, RestLength and RestDirection twice in <CellData>: vtkXMLPolyDataReader::ReadArrayForCells got a
-    // null array.
+    { "crash-unknown-array-type.vtp", "the array 'SMSMGroupKinds' is not a <DataArray> of type Int32" },
+    { "timeout-huge-compressed-block.vtp", "'SMSMFormatVersion' declares more data than a file of this size holds" },
+    { "crash-string-array-overrun.vtp", "the element <AppendedData> in <VTKFile> is not part of a model file" },
+    { "crash-appended-start-string-overrun.vtp",
+      "the element <AppendedData> in <VTKFile> is not part of a model file" },
     { "crash-duplicate-cell-array-name.vtp", "two arrays in <CellData> are named 'Group'" },
-    // The last line offset rewritten to 2.3e18: VTK allocated that many connectivity values.
     { "oom-cell-offsets-beyond-connectivity.vtp",
-      "the offsets of <Lines> reach 2.30595574385082e+18, beyond its "
-      "20 connectivity values" },
-    // "<Arrayep ty=..." in <FieldData>: vtkXMLReader::ReadXMLInformation created a null array for it.
-    { "crash-field-data-element-not-an-array.vtp", "the element <Arrayep> in <FieldData> is not an array" },
-    // A polarity of 4294967297: converting it to int was undefined behaviour in our reader.
-    { "ubsan-polarity-out-of-int-range.vtp", "mass 0 has the polarity 4294967297;" },
-    // A compressed block of 4 GB declared: vtkXMLDataParser::ReadBlock allocated it.
-    { "oom-compressed-block-size-beyond-file.vtp", "declares more compressed data than the file holds" },
+      "the element <AppendedData> in <VTKFile> is not part of a model file" },
+    { "crash-field-data-element-not-an-array.vtp", "the element <Arrayep> in <FieldData> is not part of a model file" },
+    { "ubsan-polarity-out-of-int-range.vtp", "the element <AppendedData> in <VTKFile> is not part of a model file" },
+    { "oom-compressed-block-size-beyond-file.vtp",
+      "the element <AppendedData> in <VTKFile> is not part of a model file" },
   };
   for (const auto & entry : expected)
   {
     const std::string outcome = ParseOutcome(ReadText(dir + "/" + entry.first), entry.first);
     std::cout << entry.first << ": " << outcome << std::endl;
-    EXPECT_NE(outcome.find("corrupt"), std::string::npos) << entry.first;
+    EXPECT_NE(outcome.find("Cannot read model file"), std::string::npos) << entry.first;
     EXPECT_NE(outcome.find(entry.second), std::string::npos) << entry.first << ": " << outcome;
   }
 }
 
-TEST(SMSMFuzzRegression, EveryEncodingOfVTKsWriterReads)
+TEST(SMSMFuzzRegression, OnlyTheWritersEncodingReads)
 {
-  // Testing/Fuzzing/Seeds/model: one small model written by smsmFuzzSeeds in every encoding VTK 9.1's XML
-  // writer has (ASCII; inline base64; appended raw and base64; with and without zlib; 32- and 64-bit headers).
+  // Testing/Fuzzing/Seeds/model: a small model and an empty one written by the library, and the small model in
+  // VTK 9.1's other encodings (ASCII; uncompressed inline base64; appended raw and base64; 64-bit headers).
   const std::vector<std::string> files = FilesIn(FuzzingDirectory() + "/Seeds/model");
   ASSERT_GE(files.size(), 9u);
   const auto reference = itk::ReadStableMassSpringModel(FuzzingDirectory() + "/Seeds/model/model-binary-zlib.vtp");
+  EXPECT_EQ(reference->GetNumberOfMasses(), 5u);
   for (const std::string & file : files)
   {
     const std::string name = itksys::SystemTools::GetFilenameName(file);
-    EXPECT_EQ(ParseOutcome(ReadText(file), name), "") << name;
-    if (name == "model-empty-ascii.vtp")
+    const std::string outcome = ParseOutcome(ReadText(file), name);
+    std::cout << name << ": " << (outcome.empty() ? std::string("valid model") : outcome) << std::endl;
+    if (name == "model-binary-zlib.vtp" || name == "model-empty.vtp" || name == "model-binary-zlib-uint64.vtp")
     {
-      continue;
+      EXPECT_EQ(outcome, "") << name;
     }
-    const auto model = itk::ReadStableMassSpringModel(file);
-    std::cout << name << ": " << model->GetNumberOfMasses() << " masses, " << model->GetNumberOfSprings()
-              << " springs, " << model->GetNumberOfFaces() << " faces" << std::endl;
-    EXPECT_EQ(model->GetNumberOfMasses(), reference->GetNumberOfMasses()) << name;
-    EXPECT_EQ(model->GetNumberOfSprings(), reference->GetNumberOfSprings()) << name;
-    EXPECT_EQ(model->GetNumberOfFaces(), reference->GetNumberOfFaces()) << name;
-    EXPECT_EQ(model->GetNumberOfGroups(), reference->GetNumberOfGroups()) << name;
+    else
+    {
+      EXPECT_NE(outcome.find("model files are read only as smsm writes them"), std::string::npos) << name;
+    }
   }
 }
 
-TEST(SMSMFuzzRegression, DataIsLocatedAsVTKLocatesIt)
+TEST(SMSMFuzzRegression, OutsideTheSubsetIsRefused)
 {
-  // The appended regression input with its two mutations undone is the valid raw appended seed.
-  std::string appended = ReadText(RegressionDirectory("model") + "/crash-appended-start-string-overrun.vtp");
-  std::string restored = appended;
-  ASSERT_TRUE(ReplaceOnce(restored, "encoding=\"raw\">8   _", "encoding=\"raw\">\n   _"));
-  ASSERT_TRUE(ReplaceOnce(restored, "offset=\"1286\"", "offset=\"1689\""));
-  EXPECT_EQ(ParseOutcome(restored, "restored"), "");
-  // No '_' at all: VTK then reads from the first character.
-  std::string bad = restored;
-  ASSERT_TRUE(ReplaceOnce(bad, "encoding=\"raw\">\n   _", "encoding=\"raw\">\n   "));
-  EXPECT_NE(ParseOutcome(bad, "no underscore").find("does not start with '_'"), std::string::npos);
-  bad = restored;
-  ASSERT_TRUE(ReplaceOnce(bad, "<AppendedData encoding", "<AppendedDataX encoding"));
-  EXPECT_NE(ParseOutcome(bad, "other name").find("not <AppendedData>"), std::string::npos);
-
   const std::string good = WriteSmallModel();
-  // An offset makes VTK read an array from appended data whatever its format says.
-  bad = good;
-  ASSERT_TRUE(ReplaceOnce(bad, "Name=\"SMSMGroupNames\"", "Name=\"SMSMGroupNames\" offset=\"0\""));
-  std::string outcome = ParseOutcome(bad, "offset without appended data");
-  std::cout << outcome << std::endl;
-  EXPECT_NE(outcome.find("has an offset into appended data, but there is no <AppendedData>"), std::string::npos);
-  // VTK's base64 reader takes groups of four characters as they are: no blanks inside the data.
+  ASSERT_EQ(ParseOutcome(good, "good"), "") << "a model file written by the library must read";
+  const std::pair<std::pair<const char *, const char *>, const char *> edits[] = {
+    // A second array of one name in <PointData>.
+    { { "Name=\"Fixed\"", "Name=\"Mass\"" }, "two arrays in <PointData> are named 'Mass'" },
+    { { "type=\"Int32\"", "type=\"Ynt32\"" }, "is not a <DataArray> of type Int32" },
+    { { "type=\"Float64\" ", "" }, "is not a <DataArray> of type Float64" },
+    { { "format=\"binary\"", "format=\"ascii\"" }, "not as format=\"binary\"" },
+    { { "compressor=\"vtkZLibDataCompressor\"", "compressor=\"vtkLZ4DataCompressor\"" },
+      "compressor=\"vtkZLibDataCompressor\"" },
+    { { "<VTKFile", "<!DOCTYPE VTKFile [<!ENTITY t \"2\">]>\n<VTKFile" }, "document type declaration" },
+    { { "<PolyData>", "<PolyData><!-- <Piece> -->" }, "a comment" },
+    { { "format=\"binary\"", "format=\"&#98;inary\"" }, "'&'" },
+    { { "Name=\"SMSMGroupNames\"", "Name=\"SMSMGroupNames\" Name=\"x\"" }, "given twice" },
+    { { "NumberOfPoints=\"5\"", "NumberOfPoints=\"5.5\"" }, "not a whole number" },
+    { { "NumberOfPoints=\"5\"", "NumberOfPoints=\"1000000000000\"" }, "not a whole number" },
+    { { "NumberOfTuples=\"2\"", "NumberOfTuples=\"2e3\"" }, "not a whole number" },
+    { { "NumberOfTuples=\"1\"", "NumberOfTuples=\"-4\"" }, "not a whole number" },
+    { { "</PolyData>", "<AppendedData encoding=\"raw\">_</AppendedData></PolyData>" },
+      "the element <AppendedData> in <PolyData> is not part of a model file" },
+    // The version array's header rewritten to declare blocks of 2 GB.
+    { { "AQAAAACAAAAEAAAADAAAAA==", "AQAAAP///3////9/DAAAAA==" }, "declares more data than a file of this size holds" },
+  };
+  for (const auto & edit : edits)
+  {
+    std::string bad = good;
+    ASSERT_TRUE(ReplaceOnce(bad, edit.first.first, edit.first.second)) << edit.first.first;
+    const std::string outcome = ParseOutcome(bad, edit.first.second);
+    std::cout << outcome << std::endl;
+    EXPECT_NE(outcome.find(edit.second), std::string::npos) << edit.first.second << ": " << outcome;
+  }
+  // Two pieces.
+  std::string bad = good;
+  const auto  pieceStart = bad.find("<Piece");
+  const auto  pieceEnd = bad.find("</Piece>") + 8;
+  bad.insert(pieceEnd, bad.substr(pieceStart, pieceEnd - pieceStart));
+  EXPECT_NE(ParseOutcome(bad, "two pieces").find("more than one <Piece> in <PolyData>"), std::string::npos);
+  // A blank inside base64 data.
   bad = good;
   const auto data = bad.find('>', bad.find("Name=\"SMSMGroupNames\"")) + 1;
-  const auto first = bad.find_first_not_of(" \t\r\n", data);
-  bad.insert(first + 2, " ");
-  outcome = ParseOutcome(bad, "blank in base64");
-  std::cout << outcome << std::endl;
-  EXPECT_NE(outcome.find("does not start with a base64 header"), std::string::npos);
-  // VTK finds inline data after the first '>' of the tag, even inside an attribute value.
+  bad.insert(bad.find_first_not_of(" \t\r\n", data) + 2, " ");
+  EXPECT_NE(ParseOutcome(bad, "blank in base64").find("base64"), std::string::npos);
+  // Blanks and line breaks around elements and attributes are fine, as XML allows.
   bad = good;
-  ASSERT_TRUE(ReplaceOnce(bad, "Name=\"SMSMGroupNames\"", "Name=\"SMSM>GroupNames\""));
-  EXPECT_NE(ParseOutcome(bad, "> in a value").find("holds '>'"), std::string::npos);
-}
-
-TEST(SMSMFuzzRegression, AmbiguousStructureIsRefused)
-{
-  const std::string good = WriteSmallModel();
-  // A second array of one name in <PointData> (VTK reads it into a null array, as in <CellData>).
-  std::string bad = good;
-  const auto  start = bad.find("<DataArray type=\"Float64\" Name=\"Mass\"");
-  ASSERT_NE(start, std::string::npos);
-  const auto        end = bad.find("</DataArray>", start) + 12;
-  const std::string element = bad.substr(start, end - start);
-  bad.insert(end, element);
-  std::string outcome = ParseOutcome(bad, "duplicate point array");
-  std::cout << outcome << std::endl;
-  EXPECT_NE(outcome.find("two arrays in <PointData> are named 'Mass'"), std::string::npos);
-  // The same name in two containers is fine: a point array named like a cell array.
-  bad = good;
-  ASSERT_TRUE(ReplaceOnce(bad, "Name=\"Fixed\"", "Name=\"Group\""));
-  EXPECT_EQ(ParseOutcome(bad, "shared name").find("two arrays"), std::string::npos);
-  // Two pieces: VTK allocates the output from the first piece's arrays only.
-  bad = good;
-  const auto pieceStart = bad.find("<Piece");
-  const auto pieceEnd = bad.find("</Piece>") + 8;
-  bad.insert(pieceEnd, bad.substr(pieceStart, pieceEnd - pieceStart));
-  EXPECT_NE(ParseOutcome(bad, "two pieces").find("2 <Piece> elements"), std::string::npos);
-  // Counts VTK's operator>> would read differently ("1e3" is 1 for VTK).
-  bad = good;
-  ASSERT_TRUE(
-    ReplaceOnce(bad, "Name=\"SMSMGroupNames\" NumberOfTuples=\"2\"", "Name=\"SMSMGroupNames\" NumberOfTuples=\"2e3\""));
-  EXPECT_NE(ParseOutcome(bad, "exponent").find("not a whole number"), std::string::npos);
-  bad = good;
-  ASSERT_TRUE(ReplaceOnce(bad, "NumberOfPoints=\"5\"", "NumberOfPoints=\"5.5\""));
-  EXPECT_NE(ParseOutcome(bad, "fraction").find("not a whole number"), std::string::npos);
-  // A compressor VTK does not know: it would read the compressed data as plain data.
-  bad = good;
-  ASSERT_TRUE(ReplaceOnce(bad, "compressor=\"vtkZLibDataCompressor\"", "compressor=\"vtkLZ5DataCompressor\""));
-  EXPECT_NE(ParseOutcome(bad, "compressor").find("names the compressor 'vtkLZ5DataCompressor'"), std::string::npos);
-  // A document type declaration could define entities that expand attribute values.
-  bad = good;
-  ASSERT_TRUE(ReplaceOnce(bad, "<VTKFile", "<!DOCTYPE VTKFile [<!ENTITY t \"2\">]>\n<VTKFile"));
-  EXPECT_NE(ParseOutcome(bad, "doctype").find("document type declaration"), std::string::npos);
-  // Entity references in attribute values are decoded as expat decodes them.
-  bad = good;
-  ASSERT_TRUE(ReplaceOnce(bad, "format=\"binary\"", "format=\"&#98;inary\""));
-  EXPECT_EQ(ParseOutcome(bad, "character reference"), "");
-  // A comment is no element.
-  bad = good;
-  ASSERT_TRUE(ReplaceOnce(bad, "<PolyData>", "<PolyData><!-- <Piece> -->"));
-  EXPECT_EQ(ParseOutcome(bad, "comment"), "");
-}
-
-TEST(SMSMFuzzRegression, UnknownArrayTypeIsRefusedBeforeVTKReadsIt)
-{
-  const std::string good = WriteSmallModel();
-  EXPECT_EQ(ParseOutcome(good, "good"), "") << "a model file written by the library must read";
-  std::string bad = good;
-  ASSERT_TRUE(ReplaceOnce(bad, "type=\"Int32\"", "type=\"Ynt32\""));
-  const std::string outcome = ParseOutcome(bad, "bad type");
-  std::cout << outcome << std::endl;
-  EXPECT_NE(outcome.find("unknown type 'Ynt32'"), std::string::npos);
-  bad = good;
-  ASSERT_TRUE(ReplaceOnce(bad, "type=\"Float64\"", ""));
-  EXPECT_NE(ParseOutcome(bad, "no type").find("no type"), std::string::npos);
-}
-
-TEST(SMSMFuzzRegression, DeclaredSizesBeyondTheFileAreRefused)
-{
-  const std::string good = WriteSmallModel();
-  // A huge point count.
-  std::string bad = good;
-  ASSERT_TRUE(ReplaceOnce(bad, "NumberOfPoints=\"5\"", "NumberOfPoints=\"1000000000000\""));
-  std::string outcome = ParseOutcome(bad, "huge count");
-  std::cout << outcome << std::endl;
-  EXPECT_NE(outcome.find("NumberOfPoints"), std::string::npos);
-  // A compressed block header declaring 2 GB blocks (the version array: 1 block of 32768 bytes, 4 in the last,
-  // 12 compressed, rewritten as 0x7fffffff and 0x7fffffff).
-  bad = good;
-  ASSERT_TRUE(ReplaceOnce(bad, "AQAAAACAAAAEAAAADAAAAA==", "AQAAAP///3////9/DAAAAA=="));
-  outcome = ParseOutcome(bad, "huge block");
-  std::cout << outcome << std::endl;
-  EXPECT_NE(outcome.find("binary header"), std::string::npos);
-  // A negative tuple count.
-  bad = good;
-  ASSERT_TRUE(ReplaceOnce(bad, "NumberOfTuples=\"1\"", "NumberOfTuples=\"-4\""));
-  EXPECT_NE(ParseOutcome(bad, "negative").find("NumberOfTuples"), std::string::npos);
+  ASSERT_TRUE(ReplaceOnce(bad, "<PolyData>", "<PolyData   \n>"));
+  EXPECT_EQ(ParseOutcome(bad, "blanks"), "");
 }
 
 TEST(SMSMFuzzRegression, TransformInputsReadOrThrow)

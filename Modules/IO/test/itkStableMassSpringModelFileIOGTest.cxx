@@ -16,6 +16,7 @@
 #include <cstring>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <regex>
 
 namespace
@@ -53,6 +54,15 @@ ExpectReadError(const std::string & file, const std::string & part)
   }
 }
 
+void
+AssertSameSize(const ModelType & a, const ModelType & b)
+{
+  ASSERT_EQ(a.GetNumberOfMasses(), b.GetNumberOfMasses());
+  ASSERT_EQ(a.GetNumberOfSprings(), b.GetNumberOfSprings());
+  ASSERT_EQ(a.GetNumberOfFaces(), b.GetNumberOfFaces());
+  ASSERT_EQ(a.GetNumberOfGroups(), b.GetNumberOfGroups());
+}
+
 /** A model with awkward doubles in every attribute. */
 ModelType::Pointer
 AwkwardModel()
@@ -85,10 +95,7 @@ TEST(StableMassSpringModelFileIO, RoundTripIsExact)
   const std::string file = folder.File("model.vtp");
   itk::WriteStableMassSpringModel(model, file);
   const auto read = itk::ReadStableMassSpringModel(file);
-  ASSERT_EQ(read->GetNumberOfMasses(), model->GetNumberOfMasses());
-  ASSERT_EQ(read->GetNumberOfSprings(), model->GetNumberOfSprings());
-  ASSERT_EQ(read->GetNumberOfFaces(), model->GetNumberOfFaces());
-  ASSERT_EQ(read->GetNumberOfGroups(), model->GetNumberOfGroups());
+  ASSERT_NO_FATAL_FAILURE(AssertSameSize(*model, *read));
   std::size_t doubles = 0;
   for (ModelType::MassIndexType i = 0; i < model->GetNumberOfMasses(); ++i)
   {
@@ -147,6 +154,37 @@ TEST(StableMassSpringModelFileIO, RoundTripIsExact)
   reader->Update();
   EXPECT_EQ(reader->GetOutput()->GetNumberOfSprings(), model->GetNumberOfSprings());
   EXPECT_TRUE(SameBits(reader->GetOutput()->GetMass(3).position[2], model->GetMass(3).position[2]));
+}
+
+TEST(StableMassSpringModelFileIO, LargeModelRoundTripsThroughSeveralCompressionBlocks)
+{
+  // 1000 octahedra: 6000 masses, so each array of doubles spans several 32 KB zlib blocks.
+  itk::SMSMTest::TemporaryFolder folder;
+  auto                           model = ModelType::New();
+  for (unsigned int k = 0; k < 1000; ++k)
+  {
+    itk::SMSMTest::AddOctahedron(
+      *model,
+      itk::SMSMTest::Point3(30.0 * (k % 10), 30.0 * (k / 10 % 10), 30.0 * (k / 100) + 1.0 / 3.0),
+      10.0,
+      "surface" + std::to_string(k));
+  }
+  model->Anchor();
+  ASSERT_NO_THROW(model->Validate());
+  const std::string file = folder.File("large.vtp");
+  itk::WriteStableMassSpringModel(model, file);
+  const auto read = itk::ReadStableMassSpringModel(file);
+  ASSERT_NO_FATAL_FAILURE(AssertSameSize(*model, *read));
+  for (ModelType::MassIndexType i = 0; i < model->GetNumberOfMasses(); ++i)
+  {
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      ASSERT_TRUE(SameBits(model->GetMass(i).position[d], read->GetMass(i).position[d])) << "mass " << i;
+    }
+    ASSERT_EQ(model->GetMass(i).group, read->GetMass(i).group);
+  }
+  EXPECT_EQ(read->GetGroup(999).name, "surface999");
+  EXPECT_EQ(read->GetSpring(11999).second, model->GetSpring(11999).second);
 }
 
 TEST(StableMassSpringModelFileIO, CorruptFilesThrowMeaningfulErrors)
@@ -241,16 +279,22 @@ TEST(StableMassSpringModelFileIO, NewerFormatVersionIsRefused)
   const std::string              file = folder.File("model.vtp");
   itk::WriteStableMassSpringModel(AwkwardModel(), file);
   const std::string text = ReadTextFile(file);
-  // Replace the (binary) version array by an ASCII one holding a newer version.
+  // Replace the version array by one holding another version: base64 of the compression header (1 block of
+  // 32768 bytes, 4 in the last, 12 compressed) and of the zlib-compressed Int32.
   const std::regex versionArray("<DataArray[^>]*Name=\"SMSMFormatVersion\"[^>]*>[^<]*</DataArray>");
   ASSERT_TRUE(std::regex_search(text, versionArray)) << "no SMSMFormatVersion array in the file";
-  for (const int version : { 1, itk::StableMassSpringModelFileReader::FormatVersion + 1, 0 })
+  const std::map<int, std::string> encoded = { { 0, "eJxjYGBgAAAABAAB" },
+                                               { 1, "eJxjZGBgAAAACAAC" },
+                                               { 2, "eJxjYmBgAAAADAAD" } };
+  ASSERT_EQ(itk::StableMassSpringModelFileReader::FormatVersion, 1);
+  for (const int version : { 1, 2, 0 })
   {
     const std::string edited =
       std::regex_replace(text,
                          versionArray,
-                         "<DataArray type=\"Int32\" Name=\"SMSMFormatVersion\" NumberOfTuples=\"1\" format=\"ascii\">" +
-                           std::to_string(version) + "</DataArray>");
+                         "<DataArray type=\"Int32\" Name=\"SMSMFormatVersion\" NumberOfTuples=\"1\" format=\"binary\">"
+                         "AQAAAACAAAAEAAAADAAAAA==" +
+                           encoded.at(version) + "</DataArray>");
     const std::string name = folder.File("version" + std::to_string(version) + ".vtp");
     WriteTextFile(name, edited);
     if (version == 1)
