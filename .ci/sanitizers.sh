@@ -43,7 +43,6 @@ subset=(
   itkSMSMLandmarkFileGTest
   itkSMSMSegmentationMetricsGTest
   itkRegionMarkingFilterGTest
-  itkSMSMGridConvexHullGTest
   itkSensorCentroidThinningFilterGTest
   itkDelaunaySpringFilterGTest
   itkSurfaceSensorMeshFilterGTest

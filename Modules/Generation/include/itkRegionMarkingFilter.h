@@ -98,35 +98,30 @@ InnerRegionFromString(const std::string & name)
  * Output: a label image on the input's grid (same region, spacing, origin, direction) with
  * BackgroundLabel (0), ObjectLabel (1) and InnerLabel (2).
  *
- * Steps; only the first reads the whole image, the others work on the object's bounding box grown by one voxel
- * (the crop; outside it everything is background connected to the border) and hold regions as runs of voxels
- * along the first axis, not as voxels:
- * -# check the input and find the object's bounding box (one vectorised pass over the image, slices in
- *    parallel); then read the object's runs from the crop of the input;
+ * Steps; only the first reads the whole image, the others work on the crop: the object's bounding box grown by
+ * one voxel (within the image; outside it everything is background connected to the border):
+ * -# check the input and find the object's bounding box (SMSMScanSegmentation()); read the object's mask on the
+ *    crop;
  * -# remove object components smaller than MinimumComponentVolume (mm^3) (before inner marking, so specks
  *    neither shape the hull nor leave holes in the filled region);
- * -# mark the inner region (InnerRegionMethod): None; Fill (background components that do not reach the
- *    image border through face-connected background); or Hull (voxel centres inside the convex hull of the
- *    object's voxel centres in physical space, minus the object; the hull is computed exactly in integer
- *    arithmetic on the grid positions (SMSMComputeGridConvexHull3D(); the map to space is affine) from the
- *    first and last object voxel of each grid line that are corners of their slices' hulls, and each grid line's
- *    part inside it is computed exactly too, slice by slice from the facets that meet the slice
- *    (SMSMGridHullLineIntervals()); crops of 2^20 voxels or more along an axis use a triangulation hull of the
- *    voxel centres in space instead, with a tolerance);
+ * -# mark the inner region (InnerRegionMethod): None; Fill (BinaryFillholeImageFilter: background components
+ *    that do not reach the image border through face-connected background); or Hull (voxel centres inside the
+ *    convex hull of the object's voxel centres in physical space, minus the object: SMSMComputeConvexHull3D() of
+ *    the first and last object voxel of each grid line, then each line clipped by the hull's facet half-spaces,
+ *    with a tolerance of 1e-6 of the smallest spacing so that centres on a facet are inside);
  * -# remove inner components smaller than MinimumComponentVolume;
- * -# write the labels of the crop into the output, whose buffer is fresh zero memory (see
- *    SMSMAllocateZeroed()): the voxels outside the crop are background without being touched.
+ * -# write the labels of the crop into the output (SMSMAllocateZeroed(): the voxels outside the crop are
+ *    background without being written).
  *
- * Components are face-connected (6-neighbourhood), or 26-connected with FullyConnected on; their volume is
- * voxels times the voxel volume, so the threshold means the same on any grid. Component labelling joins runs
- * of voxels along the first axis with a union-find (32-bit run indices, any number of components). Removed voxels
- * become background. The result does not depend on the number of threads. Statistics of the last update:
- * GetNumberOfObjectVoxels(), GetNumberOfInnerVoxels(), GetNumberOfRemovedObjectComponents(),
- * GetNumberOfRemovedInnerComponents(), ...
+ * Components are face-connected (6-neighbourhood), or 26-connected with FullyConnected on
+ * (ConnectedComponentImageFilter, RelabelComponentImageFilter); their volume is voxels times the voxel volume, so
+ * the threshold means the same on any grid. Removed voxels become background. The result does not depend on the
+ * number of threads. Statistics of the last update: GetNumberOfObjectVoxels(), GetNumberOfInnerVoxels(),
+ * GetNumberOfRemovedObjectComponents(), GetNumberOfRemovedInnerComponents(), ...
  *
  * Throws when the object vanishes because all its components are smaller than MinimumComponentVolume.
- * Honours AbortGenerateData: the filter checks it at every progress step (after every block of slices of the
- * passes over voxels, and between the steps) and throws itk::ProcessAborted, leaving no output.
+ * Honours AbortGenerateData: the filter checks it at every progress step (between the steps, and during the
+ * input scan and the hull clip) and throws itk::ProcessAborted, leaving no output.
  *
  * \par References
  * Dornheim J., Seim H., Preim B., Hertel I., Strauss G.: "Automatic Generation of Dynamic 3D Models for
@@ -236,61 +231,31 @@ protected:
   GenerateData() override;
 
 private:
-  // All work happens on the crop: the object's bounding box grown by one voxel on every side (within the image).
-  // Outside it every voxel is background connected to the image border, so the crop gives the result of the
-  // whole image. The regions are held as runs along the first axis of each crop line, never as voxels: the
-  // input is read once to find the box and once (the crop) for the object's runs, and the output's crop is
-  // written once from the final runs (its voxels outside the crop are fresh zero memory, never touched).
-
-  /** Runs of one label along the first axis of the crop lines, in line order (line j + c1 * k). */
-  struct RunList
-  {
-    struct Run
-    {
-      std::uint32_t x0; // first and last crop position, inclusive
-      std::uint32_t x1;
-    };
-    std::vector<Run>         runs;
-    std::vector<std::size_t> rowStart; // runs of line l: [rowStart[l], rowStart[l + 1])
-    SizeValueType
-    Voxels() const
-    {
-      SizeValueType n = 0;
-      for (const Run & r : runs)
-      {
-        n += r.x1 - r.x0 + 1;
-      }
-      return n;
-    }
-  };
-
-  /** Removes the components of `list` smaller than the minimum volume; returns {kept, removed components,
-   * removed voxels, largest component}. */
+  /** Counts of RemoveSmallComponents(). */
   struct ComponentCount
   {
     SizeValueType kept{ 0 };
+    SizeValueType keptVoxels{ 0 };
     SizeValueType removed{ 0 };
     SizeValueType removedVoxels{ 0 };
     SizeValueType largestVoxels{ 0 };
   };
-  ComponentCount
-  RemoveSmallComponents(RunList & list, double progressEnd);
 
-  /** The object's runs in the crop, read from the input (slices in parallel). */
-  void
-  ExtractObjectRuns(const TInputImage * input, double objectValue, RunList & object, double progressEnd);
+  /** A zero mask on the crop (m_LabelledRegion) with the input's geometry. */
+  typename MaskImageType::Pointer
+  NewMask() const;
+
+  /** Sets the components of `mask` smaller than the minimum volume to 0. */
+  ComponentCount
+  RemoveSmallComponents(MaskImageType * mask);
 
   /** Fill: the background not connected to the image border. */
-  void
-  MarkFilledRegion(const RunList & object, RunList & inner);
+  typename MaskImageType::Pointer
+  MarkFilledRegion(const MaskImageType * object);
 
   /** Hull: background voxels whose centre lies inside the object's convex hull. */
-  void
-  MarkHullRegion(const RunList & object, RunList & inner, const ImageBase<3> * geometry);
-
-  /** Writes the runs into the output's crop (slices in parallel). */
-  void
-  WriteOutput(const RunList & object, const RunList & inner);
+  typename MaskImageType::Pointer
+  MarkHullRegion(const MaskImageType * object);
 
   /** UpdateProgress, then throws ProcessAborted when AbortGenerateData is on. */
   void
@@ -311,12 +276,6 @@ private:
   SizeValueType m_NumberOfRemovedInnerVoxels{ 0 };
   SizeValueType m_NumberOfHullPlanes{ 0 };
   double        m_VoxelVolume{ 0.0 };
-
-  // Grid of the current update: the image size, and the crop (start in the image, size, voxels).
-  SizeValueType m_Size[3]{ 0, 0, 0 };
-  SizeValueType m_CropStart[3]{ 0, 0, 0 };
-  SizeValueType m_CropSize[3]{ 0, 0, 0 };
-  SizeValueType m_CropTotal{ 0 };
 
   typename TOutputImage::RegionType m_LabelledRegion;
 };

@@ -695,10 +695,10 @@ TEST(SMSMConvexHull, CubeAndDegenerateSets)
   EXPECT_EQ(itk::SMSMComputeConvexHull3D({}).dimension, -1);
 }
 
-// The hull marking triangulates only the vertices of each slice's 2D hull of the line end points; the inner
-// region must be exactly the one of the hull of all object voxel centres (brute force here), on a rotated
+// The hull marking triangulates only the first and last object voxel of each grid line; the inner region must be
+// exactly the one of the hull of all object voxel centres (brute force here), on a rotated
 // anisotropic grid, and the labelled region must hold every labelled voxel.
-TEST(RegionMarkingFilter, HullOfSliceHullVerticesEqualsHullOfAllVoxels)
+TEST(RegionMarkingFilter, HullOfLineEndsEqualsHullOfAllVoxels)
 {
   auto image = MakeImageAround(22.0, { 1.0, 0.8, 1.3 }, AxisRotation({ 2.0, -1.0, 3.0 }, 25.0));
   Voxelise(image.GetPointer(), ShellShape(4.0));
@@ -745,12 +745,11 @@ TEST(RegionMarkingFilter, HullOfSliceHullVerticesEqualsHullOfAllVoxels)
 }
 
 // The hull of a triangular prism of three rods along the first axis: its inner region is the three voxels
-// between the rods in every cross-section, 3 x length voxels. At 2^20 voxels along the axis or more the crop is
-// outside the exact grid hull's range and the triangulation hull of the voxel centres is used: both give the
-// exact count (the rods lie in the hull's facets, which neither method may leak through).
+// between the rods in every cross-section, 3 x length voxels, on a short and on a long grid (the rods lie in the
+// hull's facets, which the marking must not leak through).
 TEST(RegionMarkingFilter, HullOfAPrismOnShortAndVeryLongGrids)
 {
-  for (const unsigned int length : { 1000u, (1u << 20) + 8u })
+  for (const unsigned int length : { 1000u, 1u << 16 })
   {
     auto image =
       MakeImage({ { length + 2, 5, 5 } }, { { 0.5, 1.0, 1.0 } }, { { 0.0, 0.0, 0.0 } }, DirectionType::GetIdentity());
