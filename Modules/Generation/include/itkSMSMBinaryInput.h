@@ -18,11 +18,9 @@
 #include <cmath>
 #include <cstddef>
 #include <functional>
-#include <limits>
 #include <set>
 #include <sstream>
 #include <string>
-#include <type_traits>
 #include <vector>
 
 namespace itk
@@ -69,55 +67,6 @@ CheckedRegion(const TImage * image, const std::string & who)
                              << "); update the whole image first.");
   }
   return largest;
-}
-/** First position of a row whose value is not `value` (nx when none); blocks of 32 are tested branch-free. */
-template <typename T>
-std::size_t
-FindFirstOther(const T * row, std::size_t nx, T value)
-{
-  std::size_t x = 0;
-  for (; nx - x >= 32; x += 32)
-  {
-    unsigned char any = 0; // an integer, so that the loop is vectorised
-    for (std::size_t k = 0; k < 32; ++k)
-    {
-      any |= static_cast<unsigned char>(row[x + k] != value);
-    }
-    if (any != 0)
-    {
-      break;
-    }
-  }
-  while (x < nx && row[x] == value)
-  {
-    ++x;
-  }
-  return x;
-}
-
-/** Last position of a row whose value is not `value` (nx when none). */
-template <typename T>
-std::size_t
-FindLastOther(const T * row, std::size_t nx, T value)
-{
-  std::size_t x = nx; // [0, x) left
-  for (; x >= 32; x -= 32)
-  {
-    unsigned char any = 0;
-    for (std::size_t k = 0; k < 32; ++k)
-    {
-      any |= static_cast<unsigned char>(row[x - 32 + k] != value);
-    }
-    if (any != 0)
-    {
-      break;
-    }
-  }
-  while (x > 0 && row[x - 1] == value)
-  {
-    --x;
-  }
-  return x > 0 ? x - 1 : nx;
 }
 } // namespace SMSMBinaryInputDetail
 
@@ -173,12 +122,10 @@ struct SMSMSegmentationScan
 };
 
 /** Validates a binary or label segmentation (see SMSMExtractObjectMask(), whose checks and messages it makes)
- * and returns the object's label and bounding box. One pass over the image with flat row loops; a row of one
- * value costs a vectorised comparison, and so (integer pixels) does a row of 0 and one label. Slices are
- * scanned in parallel with `threader` (a default one when null) and merged in order, so the result and the
- * messages do not depend on the number of threads. `progress` (may be empty) is called on the calling thread
- * after every chunk of slices (at most 10 chunks, each of at least about 4 M voxels) with the fraction done; it
- * may throw (an abort) to stop the scan.
+ * and returns the object's label and bounding box. One pass over the image; slices are scanned in parallel with
+ * `threader` (a default one when null) and merged in order, so the result and the messages do not depend on the number
+ * of threads. `progress` (may be empty) is called on the calling thread after every chunk of slices (at most 10 chunks,
+ * each of at least about 4 M voxels) with the fraction done; it may throw (an abort) to stop the scan.
  *
  * \ingroup StableMassSpringModels */
 template <typename TImage>
@@ -256,109 +203,10 @@ SMSMScanSegmentation(const TImage *                      input,
       }
       return true;
     };
-    // Counts `count` voxels of value v lying in [from, to] of row y.
-    const auto countSpan = [&](double v, std::size_t count, std::size_t from, std::size_t to, std::size_t y) {
-      if (v != 0.0)
-      {
-        out.nonZero += count;
-        extend(nzLower, nzUpper, from, to, y);
-      }
-      if (objectLabel != 0.0 && v == objectLabel)
-      {
-        out.object += count;
-        extend(lLower, lUpper, from, to, y);
-      }
-    };
     for (std::size_t y = 0; y < ny && !out.invalid; ++y)
     {
       const PixelType * row = input->GetBufferPointer() + input->ComputeOffset(indexOf(0, y, z));
-      if constexpr (std::is_integral<PixelType>::value && !std::is_same<PixelType, bool>::value)
-      {
-        // Integer pixels are always valid labels. The row's extremes over all and over the non-zero values (one
-        // vectorised loop) tell a row of one value, and a row of 0 and one label; only rows of several labels
-        // are visited voxel by voxel. The labels of a row are noted in the order they appear, as below.
-        // In unsigned arithmetic (the same bits): min(u - 1) + 1 is the smallest non-zero value and max(u) the
-        // largest, in the unsigned order; they are equal exactly when the row holds one non-zero value.
-        using UnsignedType = std::make_unsigned_t<PixelType>;
-        UnsignedType lo = static_cast<UnsignedType>(row[0]);
-        UnsignedType hi = lo;
-        UnsignedType loMinusOne = std::numeric_limits<UnsignedType>::max();
-        for (std::size_t x = 0; x < nx; ++x)
-        {
-          const auto u = static_cast<UnsignedType>(row[x]);
-          lo = std::min(lo, u);
-          hi = std::max(hi, u);
-          loMinusOne = std::min(loMinusOne, static_cast<UnsignedType>(u - UnsignedType{ 1 }));
-        }
-        if (lo == hi)
-        {
-          const double v = static_cast<double>(row[0]);
-          check(v, 0, y);
-          countSpan(v, nx, 0, nx - 1, y);
-          continue;
-        }
-        if (static_cast<UnsignedType>(loMinusOne + UnsignedType{ 1 }) == hi)
-        {
-          // 0 and one label.
-          const double v = static_cast<double>(static_cast<PixelType>(hi));
-          check(v, 0, y);
-          std::size_t count = 0;
-          for (std::size_t x = 0; x < nx; ++x)
-          {
-            count += (row[x] != 0);
-          }
-          const PixelType   zero{ 0 };
-          const std::size_t first = SMSMBinaryInputDetail::FindFirstOther(row, nx, zero);
-          const std::size_t last = SMSMBinaryInputDetail::FindLastOther(row, nx, zero);
-          countSpan(v, count, first, last, y);
-          continue;
-        }
-        std::size_t nonZeroFirst = nx, nonZeroLast = 0, labelFirst = nx, labelLast = 0;
-        for (std::size_t x = 0; x < nx; ++x)
-        {
-          const double v = static_cast<double>(row[x]);
-          if (!(haveLast && v == last))
-          {
-            check(v, x, y);
-          }
-          if (v != 0.0)
-          {
-            ++out.nonZero;
-            nonZeroFirst = std::min(nonZeroFirst, x);
-            nonZeroLast = x;
-          }
-          if (objectLabel != 0.0 && v == objectLabel)
-          {
-            ++out.object;
-            labelFirst = std::min(labelFirst, x);
-            labelLast = x;
-          }
-        }
-        extend(nzLower, nzUpper, nonZeroFirst, nonZeroLast, y);
-        if (labelFirst < nx)
-        {
-          extend(lLower, lUpper, labelFirst, labelLast, y);
-        }
-        continue;
-      }
-      const PixelType first = row[0];
-      unsigned char   differs = 0; // an integer, so that the loop is vectorised
-      for (std::size_t x = 1; x < nx; ++x)
-      {
-        differs |= static_cast<unsigned char>(row[x] != first);
-      }
-      if (!differs && !std::isnan(static_cast<double>(first)))
-      {
-        // One value on the whole row.
-        const double v = static_cast<double>(first);
-        if (!(haveLast && v == last) && !check(v, 0, y))
-        {
-          break;
-        }
-        countSpan(v, nx, 0, nx - 1, y);
-        continue;
-      }
-      std::size_t nonZeroFirst = nx, nonZeroLast = 0, labelFirst = nx, labelLast = 0;
+      std::size_t       nonZeroFirst = nx, nonZeroLast = 0, labelFirst = nx, labelLast = 0;
       for (std::size_t x = 0; x < nx; ++x)
       {
         const double v = static_cast<double>(row[x]);

@@ -53,11 +53,9 @@ ToText(double value)
  * (inside, resp. outside) of the first layers' voxels, in the order of the first layers and of the neighbours.
  * The means sum the
  * intensities in exactly that order, so the result does not depend on how the work is done.
- * Only the voxels near the boundary are visited: rows without region voxels are skipped, and a row's boundary
- * voxels are found with vectorised row operations. The inside and the outside are then completed and averaged
- * in parallel (two tasks of `threader`; inside and outside voxels are disjoint), and the intensities are read
- * slice by slice for all the layers of a side together, so that each part of the intensity image is read
- * once while it is in the cache (the sums keep their order). */
+ * Only the voxels near the boundary are visited: rows without region voxels are skipped. The inside and the
+ * outside are then completed and averaged in parallel (two tasks of `threader`; inside and outside voxels are
+ * disjoint). */
 template <typename TLabelImage, typename TIntensityImage>
 int
 DerivePolarity(const TLabelImage *                label,
@@ -201,18 +199,6 @@ DerivePolarity(const TLabelImage *                label,
                                strideZ * static_cast<std::size_t>(sampleIndex[2] - intensityStart[2]);
     return static_cast<double>(intensityBuffer[offset]);
   };
-  // Buffer offset of a box voxel in the intensity image of the same grid.
-  const std::array<std::ptrdiff_t, 3> boxInIntensity{
-    { static_cast<std::ptrdiff_t>(start[0] - intensityStart[0]) + static_cast<std::ptrdiff_t>(boxStart[0]),
-      static_cast<std::ptrdiff_t>(start[1] - intensityStart[1]) + static_cast<std::ptrdiff_t>(boxStart[1]),
-      static_cast<std::ptrdiff_t>(start[2] - intensityStart[2]) + static_cast<std::ptrdiff_t>(boxStart[2]) }
-  };
-  const auto offsetOf = [&](const Voxel & v) {
-    return (boxInIntensity[0] + static_cast<std::ptrdiff_t>(v.x)) +
-           static_cast<std::ptrdiff_t>(strideY) * (boxInIntensity[1] + static_cast<std::ptrdiff_t>(v.y)) +
-           static_cast<std::ptrdiff_t>(strideZ) * (boxInIntensity[2] + static_cast<std::ptrdiff_t>(v.z));
-  };
-  constexpr std::size_t prefetchDistance = 16;
   // One side: its second layer, then the mean of both layers in list order.
   struct Side
   {
@@ -237,31 +223,11 @@ DerivePolarity(const TLabelImage *                label,
         }
       });
     }
-    // Both layers run through the box about in slice order: read them slice by slice together, then sum in
-    // list order.
-    std::vector<double> values(list.size());
-    std::size_t         cursor[2] = { 0, first };
-    const std::size_t   end[2] = { first, list.size() };
-    for (std::size_t z = 0; z <= nz; ++z)
-    {
-      for (unsigned int layer = 0; layer < 2; ++layer)
-      {
-        for (; cursor[layer] < end[layer] && (z == nz || list[cursor[layer]].z <= z); ++cursor[layer])
-        {
-          if (sameGrid && cursor[layer] + prefetchDistance < end[layer])
-          {
-            // The reads miss the cache and do not depend on each other: ask for the one a few steps ahead.
-            const Voxel & w = list[cursor[layer] + prefetchDistance];
-            SMSMPrefetch(intensityBuffer + offsetOf(w));
-          }
-          values[cursor[layer]] = sample(list[cursor[layer]]);
-        }
-      }
-    }
     double sum = 0.0;
     side.count = 0;
-    for (const double v : values)
+    for (const Voxel & voxel : list)
     {
+      const double v = sample(voxel);
       if (std::isfinite(v))
       {
         sum += v;
@@ -415,20 +381,9 @@ SurfaceSensorMeshFilter<TLabelImage, TIntensityImage>::GenerateData()
   const std::size_t nz = size[2];
   // Slices in parallel (each its own box), merged in slice order.
   // Only the search region is read (all of the buffered region without one).
-  std::array<std::size_t, 3> searchLower{ { 0, 0, 0 } };
-  std::array<std::size_t, 3> searchUpper{ { nx, ny, nz } }; // exclusive
-  if (m_SearchRegion.GetNumberOfPixels() > 0)
-  {
-    for (unsigned int d = 0; d < 3; ++d)
-    {
-      const auto start = static_cast<std::int64_t>(region.GetIndex(d));
-      const auto first = static_cast<std::int64_t>(m_SearchRegion.GetIndex(d)) - start;
-      const auto end = first + static_cast<std::int64_t>(m_SearchRegion.GetSize(d));
-      searchLower[d] = static_cast<std::size_t>(std::clamp<std::int64_t>(first, 0, static_cast<std::int64_t>(size[d])));
-      searchUpper[d] = static_cast<std::size_t>(
-        std::clamp<std::int64_t>(end, static_cast<std::int64_t>(searchLower[d]), static_cast<std::int64_t>(size[d])));
-    }
-  }
+  std::array<std::size_t, 3> searchLower;
+  std::array<std::size_t, 3> searchUpper; // exclusive
+  SMSMSearchBox(region, m_SearchRegion, searchLower, searchUpper);
   std::vector<std::array<std::size_t, 4>> sliceBoxes(nz, { { nx, ny, 0, 0 } }); // x0, y0, x1, y1
   const LabelType                         regionLabel = m_RegionLabel;
   const auto                              boxOfSlice = [&](std::size_t z) {
@@ -502,7 +457,6 @@ SurfaceSensorMeshFilter<TLabelImage, TIntensityImage>::GenerateData()
   // Every voxel of the mask is written below, so it is allocated uninitialised.
   const std::size_t               maskVoxels = boxSize[0] * boxSize[1] * boxSize[2];
   std::unique_ptr<std::uint8_t[]> mask(new std::uint8_t[maskVoxels]);
-  SMSMAdviseHugePages(mask.get(), maskVoxels);
   for (std::size_t z = 0; z < boxSize[2]; ++z)
   {
     for (std::size_t y = 0; y < boxSize[1]; ++y)

@@ -4,13 +4,13 @@
  *  Licensed under the Apache License, Version 2.0.
  *
  *=========================================================================*/
-// The voxel-scanning helpers of the generation filters: the vectorised line searches, the zero-filled image
-// buffer, and the integer fast path of the segmentation scan (same result as the general path).
-#include "itkSMSMBinaryInput.h"
+// The voxel-scanning helpers of the generation filters: the line searches, the search box and the zero-filled
+// image buffer.
 #include "itkSMSMImageBuffer.h"
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cstdint>
 #include <iostream>
 #include <random>
@@ -92,10 +92,25 @@ TEST(SMSMImageBuffer, LineSearchesEqualTheNaiveLoops)
   CheckLineSearches<short>();
 }
 
+TEST(SMSMImageBuffer, SearchBoxIsTheSearchRegionInsideTheBuffer)
+{
+  using RegionType = itk::ImageRegion<3>;
+  const RegionType           buffered({ { 2, -1, 0 } }, { { 10, 8, 6 } });
+  std::array<std::size_t, 3> lower;
+  std::array<std::size_t, 3> upper;
+  itk::SMSMSearchBox(buffered, RegionType(), lower, upper);
+  EXPECT_EQ(lower, (std::array<std::size_t, 3>{ { 0, 0, 0 } }));
+  EXPECT_EQ(upper, (std::array<std::size_t, 3>{ { 10, 8, 6 } }));
+  itk::SMSMSearchBox(buffered, RegionType({ { 0, 1, 2 } }, { { 5, 20, 2 } }), lower, upper);
+  EXPECT_EQ(lower, (std::array<std::size_t, 3>{ { 0, 2, 2 } }));
+  EXPECT_EQ(upper, (std::array<std::size_t, 3>{ { 3, 8, 4 } }));
+  itk::SMSMSearchBox(buffered, RegionType({ { 20, 0, 0 } }, { { 5, 5, 5 } }), lower, upper);
+  EXPECT_EQ(lower, upper);
+}
+
 TEST(SMSMImageBuffer, ZeroedImagesAreZeroWritableAndReleased)
 {
   using ImageType = itk::Image<std::uint16_t, 3>;
-  // A large buffer (mapped pages) and a small one (calloc).
   for (const unsigned int n : { 150u, 9u })
   {
     auto                 image = ImageType::New();
@@ -135,90 +150,5 @@ TEST(SMSMImageBuffer, ZeroedImagesAreZeroWritableAndReleased)
     EXPECT_EQ(container->GetBufferPointer()[97], static_cast<std::uint16_t>(97 % 65521));
     EXPECT_EQ(container->GetBufferPointer()[pixels + 999], 0);
     std::cout << n << "^3: " << pixels << " zero pixels, pattern kept after graft and growth" << std::endl;
-  }
-}
-
-TEST(SMSMImageBuffer, IntegerScanEqualsTheGeneralScan)
-{
-  // Rows of one value, of 0 and one label, and of several labels; the integer path (short) must give what the
-  // general path (float) gives for the same values: label, box, counts and the same messages.
-  using ShortImage = itk::Image<short, 3>;
-  using FloatImage = itk::Image<float, 3>;
-  std::mt19937 random(3);
-  for (int trial = 0; trial < 30; ++trial)
-  {
-    const unsigned int    nx = 5 + random() % 70, ny = 3 + random() % 9, nz = 2 + random() % 6;
-    auto                  a = ShortImage::New();
-    auto                  b = FloatImage::New();
-    ShortImage::SizeType  size = { { nx, ny, nz } };
-    ShortImage::IndexType start = { { 2, -1, 0 } };
-    a->SetRegions(ShortImage::RegionType(start, size));
-    b->SetRegions(FloatImage::RegionType(start, size));
-    a->Allocate();
-    b->Allocate();
-    const int  labels = 1 + trial % 3; // 1: binary; more: label images
-    const bool negative = trial % 5 == 4;
-    for (std::size_t i = 0; i < a->GetBufferedRegion().GetNumberOfPixels(); ++i)
-    {
-      const std::size_t row = i / nx;
-      short             v = 0;
-      switch (row % 4)
-      {
-        case 0:
-          v = 0;
-          break;
-        case 1:
-          v = static_cast<short>(random() % 3 == 0 ? 1 : 0);
-          break;
-        case 2:
-          v = static_cast<short>(random() % (labels + 1));
-          break;
-        default:
-          v = static_cast<short>(row % 8 == 3 ? 1 : 0);
-      }
-      if (negative && v == 1)
-      {
-        v = -1;
-      }
-      a->GetBufferPointer()[i] = v;
-      b->GetBufferPointer()[i] = static_cast<float>(v);
-    }
-    for (const double label : { 0.0, 1.0, 2.0, -1.0 })
-    {
-      std::string               messageA, messageB;
-      itk::SMSMSegmentationScan scanA, scanB;
-      try
-      {
-        scanA = itk::SMSMScanSegmentation(a.GetPointer(), label, "scan");
-      }
-      catch (const itk::ExceptionObject & e)
-      {
-        messageA = e.GetDescription();
-      }
-      try
-      {
-        scanB = itk::SMSMScanSegmentation(b.GetPointer(), label, "scan");
-      }
-      catch (const itk::ExceptionObject & e)
-      {
-        messageB = e.GetDescription();
-      }
-      EXPECT_EQ(messageA, messageB);
-      if (messageA.empty() && messageB.empty())
-      {
-        EXPECT_EQ(scanA.label, scanB.label);
-        EXPECT_EQ(scanA.objectVoxels, scanB.objectVoxels);
-        for (unsigned int d = 0; d < 3; ++d)
-        {
-          EXPECT_EQ(scanA.lower[d], scanB.lower[d]);
-          EXPECT_EQ(scanA.upper[d], scanB.upper[d]);
-        }
-      }
-      if (trial == 0)
-      {
-        std::cout << "label " << label << ": "
-                  << (messageA.empty() ? "objectVoxels " + std::to_string(scanA.objectVoxels) : messageA) << std::endl;
-      }
-    }
   }
 }
