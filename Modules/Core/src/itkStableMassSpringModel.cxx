@@ -7,6 +7,7 @@
 #include "itkStableMassSpringModel.h"
 
 #include "itkMacro.h"
+#include "itkSMSMSurfaceMesh.h"
 
 #include <algorithm>
 #include <cctype>
@@ -14,7 +15,6 @@
 #include <numeric>
 #include <sstream>
 #include <unordered_map>
-#include <unordered_set>
 
 namespace itk
 {
@@ -361,149 +361,35 @@ StableMassSpringModel::CheckSurface() const
 StableMassSpringModel::SurfaceCheck
 StableMassSpringModel::CheckSurface(GroupIndexType group) const
 {
-  const bool        allGroups = group == std::numeric_limits<GroupIndexType>::max();
-  SurfaceCheck      check;
-  std::vector<Face> faces;
+  const bool       allGroups = group == std::numeric_limits<GroupIndexType>::max();
+  SMSMTriangleMesh mesh;
+  for (const Mass & m : m_Masses)
+  {
+    mesh.points.push_back({ m.position[0], m.position[1], m.position[2] });
+  }
   for (const Face & f : m_Faces)
   {
-    if (f.a >= m_Masses.size() || f.b >= m_Masses.size() || f.c >= m_Masses.size())
+    if (f.a < m_Masses.size() && f.b < m_Masses.size() && f.c < m_Masses.size() &&
+        (allGroups || m_Masses[f.a].group == group))
     {
-      continue;
-    }
-    if (allGroups || m_Masses[f.a].group == group)
-    {
-      faces.push_back(f);
+      mesh.triangles.push_back({ f.a, f.b, f.c });
     }
   }
-  if (faces.empty())
+  SurfaceCheck check;
+  if (mesh.triangles.empty())
   {
     return check;
   }
-  // Directed edge counts: a closed, consistently oriented manifold uses every edge once in each direction.
-  std::unordered_map<std::uint64_t, int> directed;
-  std::unordered_map<std::uint64_t, int> undirected;
-  directed.reserve(faces.size() * 3);
-  undirected.reserve(faces.size() * 3);
-  std::unordered_set<MassIndexType> vertices;
-  // Union-find over vertices for the component count.
-  std::unordered_map<MassIndexType, MassIndexType> parent;
-  auto                                             find = [&parent](MassIndexType x) {
-    while (parent[x] != x)
-    {
-      parent[x] = parent[parent[x]];
-      x = parent[x];
-    }
-    return x;
-  };
-  for (const Face & f : faces)
-  {
-    const MassIndexType v[3] = { f.a, f.b, f.c };
-    for (MassIndexType x : v)
-    {
-      if (vertices.insert(x).second)
-      {
-        parent[x] = x;
-      }
-    }
-    for (int k = 0; k < 3; ++k)
-    {
-      const MassIndexType a = v[k];
-      const MassIndexType b = v[(k + 1) % 3];
-      ++directed[(static_cast<std::uint64_t>(a) << 32) | b];
-      ++undirected[EdgeKey(a, b)];
-      const MassIndexType ra = find(a);
-      const MassIndexType rb = find(b);
-      if (ra != rb)
-      {
-        parent[ra] = rb;
-      }
-    }
-    const VectorType p0 = m_Masses[f.a].position.GetVectorFromOrigin();
-    const VectorType p1 = m_Masses[f.b].position.GetVectorFromOrigin();
-    const VectorType p2 = m_Masses[f.c].position.GetVectorFromOrigin();
-    check.enclosedVolume += (p0 * CrossProduct(p1, p2)) / 6.0;
-  }
-  bool oriented = true;
-  for (const auto & entry : undirected)
-  {
-    if (entry.second == 1)
-    {
-      ++check.boundaryEdges;
-    }
-    else if (entry.second > 2)
-    {
-      ++check.nonManifoldEdges;
-    }
-  }
-  for (const auto & entry : directed)
-  {
-    // An edge used twice in the same direction means two neighbouring faces disagree on orientation.
-    if (entry.second != 1)
-    {
-      oriented = false;
-    }
-  }
-  // Manifold vertices: the faces around each vertex form a single fan.
-  std::unordered_map<MassIndexType, std::vector<std::pair<MassIndexType, MassIndexType>>> fans;
-  for (const Face & f : faces)
-  {
-    fans[f.a].emplace_back(f.b, f.c);
-    fans[f.b].emplace_back(f.c, f.a);
-    fans[f.c].emplace_back(f.a, f.b);
-  }
-  bool manifoldVertices = true;
-  for (auto & entry : fans)
-  {
-    // Walk the fan from the first face; a single closed or open fan covers all faces of the vertex.
-    auto &                                           ring = entry.second;
-    std::unordered_map<MassIndexType, MassIndexType> next;
-    for (const auto & e : ring)
-    {
-      next[e.first] = e.second;
-    }
-    MassIndexType start = ring.front().first;
-    // For open fans start at a vertex that is nobody's successor.
-    std::unordered_set<MassIndexType> successors;
-    for (const auto & e : ring)
-    {
-      successors.insert(e.second);
-    }
-    for (const auto & e : ring)
-    {
-      if (successors.count(e.first) == 0)
-      {
-        start = e.first;
-        break;
-      }
-    }
-    std::size_t   steps = 0;
-    MassIndexType x = start;
-    while (next.count(x) && steps <= ring.size())
-    {
-      x = next[x];
-      ++steps;
-      if (x == start)
-      {
-        break;
-      }
-    }
-    if (steps != ring.size())
-    {
-      manifoldVertices = false;
-      break;
-    }
-  }
-  std::unordered_set<MassIndexType> roots;
-  for (MassIndexType x : vertices)
-  {
-    roots.insert(find(x));
-  }
-  check.components = roots.size();
-  check.closed = check.boundaryEdges == 0 && check.nonManifoldEdges == 0;
-  check.manifold = check.nonManifoldEdges == 0 && manifoldVertices;
-  check.consistentlyOriented = oriented && check.manifold;
+  const SMSMTriangleMeshCheck meshCheck = SMSMCheckTriangleMesh(mesh, false);
+  check.closed = meshCheck.closed;
+  check.manifold = meshCheck.manifold;
+  check.consistentlyOriented = meshCheck.consistentlyOriented;
+  check.boundaryEdges = meshCheck.boundaryEdges;
+  check.nonManifoldEdges = meshCheck.nonManifoldEdges;
+  check.components = meshCheck.components;
   check.eulerCharacteristic =
-    static_cast<long>(vertices.size()) - static_cast<long>(undirected.size()) + static_cast<long>(faces.size());
+    std::accumulate(meshCheck.componentEulerCharacteristics.begin(), meshCheck.componentEulerCharacteristics.end(), 0L);
+  check.enclosedVolume = meshCheck.volume;
   return check;
 }
 

@@ -12,6 +12,7 @@
 #include "itkMultiThreaderBase.h"
 #include "itkSMSMAbort.h"
 #include "itkSMSMDelaunay.h"
+#include "itkSMSMUnionFind.h"
 
 #include <algorithm>
 #include <atomic>
@@ -35,41 +36,6 @@ ToText(double value)
   return os.str();
 }
 
-class UnionFind
-{
-public:
-  explicit UnionFind(std::size_t n)
-      : m_Parent(n)
-  {
-    std::iota(m_Parent.begin(), m_Parent.end(), std::size_t{ 0 });
-  }
-  std::size_t
-  Find(std::size_t i)
-  {
-    while (m_Parent[i] != i)
-    {
-      m_Parent[i] = m_Parent[m_Parent[i]];
-      i = m_Parent[i];
-    }
-    return i;
-  }
-  /** Returns true when a and b were in different sets. */
-  bool
-  Unite(std::size_t a, std::size_t b)
-  {
-    a = Find(a);
-    b = Find(b);
-    if (a == b)
-    {
-      return false;
-    }
-    m_Parent[std::max(a, b)] = std::min(a, b);
-    return true;
-  }
-
-private:
-  std::vector<std::size_t> m_Parent;
-};
 } // namespace DelaunaySpringDetail
 
 template <typename TLabelImage>
@@ -273,8 +239,8 @@ DelaunaySpringFilter<TLabelImage>::GenerateData()
   }
 
   // Connectivity: Kruskal over the pruned edges, inside the region first, then any.
-  UnionFind   sets(n);
-  std::size_t components = n;
+  SMSMUnionFind sets(n);
+  std::size_t   components = n;
   for (std::size_t e = 0; e < m; ++e)
   {
     if (kept[e] && sets.Unite(edges[e].first, edges[e].second))

@@ -10,6 +10,7 @@
 #include "itkSensorCentroidThinningFilter.h"
 
 #include "itkSMSMImageBuffer.h"
+#include "itkSMSMUnionFind.h"
 
 #include "itkMultiThreaderBase.h"
 #include "itkSMSMAbort.h"
@@ -200,35 +201,6 @@ Median(std::vector<double> & values)
   return 0.5 * (lower + upper);
 }
 
-inline std::size_t
-Find(std::vector<std::size_t> & parent, std::size_t i)
-{
-  while (parent[i] != i)
-  {
-    parent[i] = parent[parent[i]];
-    i = parent[i];
-  }
-  return i;
-}
-
-inline void
-Unite(std::vector<std::size_t> & parent, std::size_t a, std::size_t b)
-{
-  a = Find(parent, a);
-  b = Find(parent, b);
-  if (a != b)
-  {
-    // The smaller index becomes the root: deterministic.
-    if (a < b)
-    {
-      parent[b] = a;
-    }
-    else
-    {
-      parent[a] = b;
-    }
-  }
-}
 /** A dense grid of cubic cells, at least `minimumCellSize` wide, over the bounding box of some points
  * (grown by a cell on every side); points outside are clamped into the border cells, which keeps
  * neighbour searches of radius <= minimumCellSize exact for query points inside the box. */
@@ -581,20 +553,15 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::ExtractRuns(std::vec
   // Slices in parallel, each into its own list (rowStart first holds the index within the slice's list), then
   // joined in slice order: the same runs in the same order for any number of threads.
   // Only the search region is read (all of the buffered region without one).
-  std::int64_t lower[3] = { 0, 0, 0 };
-  std::int64_t upper[3] = { nx, static_cast<std::int64_t>(ny), static_cast<std::int64_t>(nz) }; // exclusive
-  if (m_SearchRegion.GetNumberOfPixels() > 0)
-  {
-    for (unsigned int d = 0; d < 3; ++d)
-    {
-      const std::int64_t start = image->GetBufferedRegion().GetIndex(d);
-      lower[d] = std::max(lower[d], static_cast<std::int64_t>(m_SearchRegion.GetIndex(d)) - start);
-      upper[d] = std::min(upper[d],
-                          static_cast<std::int64_t>(m_SearchRegion.GetIndex(d)) - start +
-                            static_cast<std::int64_t>(m_SearchRegion.GetSize(d)));
-      upper[d] = std::max(upper[d], lower[d]);
-    }
-  }
+  std::array<std::size_t, 3> searchLower;
+  std::array<std::size_t, 3> searchUpper;
+  SMSMSearchBox(image->GetBufferedRegion(), m_SearchRegion, searchLower, searchUpper);
+  const std::int64_t            lower[3] = { static_cast<std::int64_t>(searchLower[0]),
+                                             static_cast<std::int64_t>(searchLower[1]),
+                                             static_cast<std::int64_t>(searchLower[2]) };
+  const std::int64_t            upper[3] = { static_cast<std::int64_t>(searchUpper[0]),
+                                             static_cast<std::int64_t>(searchUpper[1]),
+                                             static_cast<std::int64_t>(searchUpper[2]) }; // exclusive
   std::vector<std::vector<Run>> sliceRuns(nz);
   std::vector<std::size_t>      sliceVoxels(nz, 0);
   const auto                    extractSlice = [&](std::size_t z) {
@@ -800,8 +767,7 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::Seed(const std::vect
 
   // 26-connected components of the runs (union-find); a component without a seed gets one at its voxel
   // nearest to its centroid.
-  std::vector<std::size_t> parent(runs.size());
-  std::iota(parent.begin(), parent.end(), std::size_t{ 0 });
+  SMSMUnionFind sets(runs.size());
   for (std::int64_t z = 0; z < n[2]; ++z)
   {
     for (std::int64_t y = 0; y < n[1]; ++y)
@@ -822,7 +788,7 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::Seed(const std::vect
         {
           if (runs[i].x0 <= runs[j].x1 + 1 && runs[j].x0 <= runs[i].x1 + 1)
           {
-            Unite(parent, i, j);
+            sets.Unite(i, j);
           }
           if (runs[i].x1 < runs[j].x1)
           {
@@ -839,12 +805,12 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::Seed(const std::vect
   std::vector<char> seeded(runs.size(), 0);
   for (const std::size_t r : seedRuns)
   {
-    seeded[Find(parent, r)] = 1;
+    seeded[sets.Find(r)] = 1;
   }
   bool allSeeded = true; // the usual case: nothing more to do
   for (std::size_t r = 0; r < runs.size() && allSeeded; ++r)
   {
-    allSeeded = seeded[Find(parent, r)] != 0;
+    allSeeded = seeded[sets.Find(r)] != 0;
   }
   if (allSeeded)
   {
@@ -864,7 +830,7 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::Seed(const std::vect
     for (std::size_t r = rowStart[row]; r < rowStart[row + 1]; ++r)
     {
       rowOfRun[r] = row;
-      rootOfRun[r] = Find(parent, r);
+      rootOfRun[r] = sets.Find(r);
       if (seeded[rootOfRun[r]])
       {
         continue;

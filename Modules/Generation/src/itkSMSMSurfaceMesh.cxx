@@ -25,7 +25,8 @@
 #include <vtkUnsignedCharArray.h>
 #include <vtkWindowedSincPolyDataFilter.h>
 
-#include "itkSMSMImageBuffer.h"
+#include "itkConnectedComponentImageFilter.h"
+#include "itkSMSMUnionFind.h"
 #include "itkSMSMQuadricSimplification.h"
 #include "itkSMSMSurfaceMesh.h"
 
@@ -98,82 +99,6 @@ UndirectedKey(std::uint32_t a, std::uint32_t b)
 {
   return a < b ? DirectedKey(a, b) : DirectedKey(b, a);
 }
-
-/** Sorts edge keys (first vertex << 32 | second vertex, vertices below np) in ascending order: a counting sort by
- * the first vertex, then an insertion sort of each vertex's few keys. Same order as std::sort, in linear time. */
-void
-SortEdgeKeys(std::vector<std::uint64_t> & keys, std::size_t np)
-{
-  std::vector<std::uint32_t> offsets(np + 1, 0);
-  for (std::uint64_t k : keys)
-  {
-    ++offsets[(k >> 32) + 1];
-  }
-  for (std::size_t v = 0; v < np; ++v)
-  {
-    offsets[v + 1] += offsets[v];
-  }
-  std::vector<std::uint64_t> sorted(keys.size());
-  {
-    std::vector<std::uint32_t> fill(offsets.begin(), offsets.end() - 1);
-    for (std::uint64_t k : keys)
-    {
-      sorted[fill[k >> 32]++] = k;
-    }
-  }
-  for (std::size_t v = 0; v < np; ++v)
-  {
-    for (std::size_t i = offsets[v] + 1; i < offsets[v + 1]; ++i)
-    {
-      const std::uint64_t k = sorted[i];
-      std::size_t         j = i;
-      for (; j > offsets[v] && sorted[j - 1] > k; --j)
-      {
-        sorted[j] = sorted[j - 1];
-      }
-      sorted[j] = k;
-    }
-  }
-  keys.swap(sorted);
-}
-
-struct UnionFind
-{
-  explicit UnionFind(std::size_t n)
-      : parent(n)
-  {
-    std::iota(parent.begin(), parent.end(), 0U);
-  }
-  std::uint32_t
-  Find(std::uint32_t x)
-  {
-    while (parent[x] != x)
-    {
-      parent[x] = parent[parent[x]];
-      x = parent[x];
-    }
-    return x;
-  }
-  void
-  Unite(std::uint32_t a, std::uint32_t b)
-  {
-    a = this->Find(a);
-    b = this->Find(b);
-    if (a != b)
-    {
-      // The smaller index becomes the root, so component order does not depend on the union order.
-      if (a < b)
-      {
-        parent[b] = a;
-      }
-      else
-      {
-        parent[a] = b;
-      }
-    }
-  }
-  std::vector<std::uint32_t> parent;
-};
 
 /** A grid to mesh: 0/1 voxels with a zero border, and the affine map from its index to physical space. */
 struct MeshGrid
@@ -534,16 +459,11 @@ SMSMMaskTopology(const std::uint8_t *               mask,
   const std::size_t nx = size[0];
   const std::size_t ny = size[1];
   const std::size_t nz = size[2];
-  const std::size_t nxy = nx * ny;
-  const std::size_t n = nxy * nz;
-  // Per row: the counts of voxels, face adjacencies to +x, +y, +z, squares in the xy, xz and yz planes and
-  // cubes whose lowest corner is in the row, from 0/1 row values (vectorised); rows without foreground add
-  // nothing (every term holds the row's own voxel). A missing row (beyond the mask) counts as background.
-  std::vector<std::uint8_t> rows[4];
-  for (auto & r : rows)
-  {
-    r.assign(nx + 1, 0); // one more: the +x neighbour of the last voxel is background
-  }
+  // Voxels - face adjacencies + 2x2 squares - 2x2x2 cubes, each counted at its lowest voxel (voxels outside the
+  // mask are background).
+  const auto at = [&](std::size_t x, std::size_t y, std::size_t z) -> long {
+    return x < nx && y < ny && z < nz && mask[x + nx * (y + ny * z)] != 0;
+  };
   long v = 0;
   long e = 0;
   long f = 0;
@@ -552,124 +472,34 @@ SMSMMaskTopology(const std::uint8_t *               mask,
   {
     for (std::size_t y = 0; y < ny; ++y)
     {
-      const std::uint8_t * line = mask + z * nxy + y * nx;
-      std::uint8_t         any = 0;
       for (std::size_t x = 0; x < nx; ++x)
       {
-        any |= line[x];
-      }
-      if (any == 0)
-      {
-        continue;
-      }
-      // 0/1 copies of the row (a) and of its +y (b), +z (cc) and +y+z (d) neighbours.
-      const std::uint8_t * sources[4] = { line,
-                                          y + 1 < ny ? line + nx : nullptr,
-                                          z + 1 < nz ? line + nxy : nullptr,
-                                          y + 1 < ny && z + 1 < nz ? line + nx + nxy : nullptr };
-      for (unsigned int k = 0; k < 4; ++k)
-      {
-        std::uint8_t * out = rows[k].data();
-        if (sources[k] == nullptr)
+        if (!at(x, y, z))
         {
-          std::fill(out, out + nx, std::uint8_t{ 0 });
           continue;
         }
-        for (std::size_t x = 0; x < nx; ++x)
-        {
-          out[x] = static_cast<std::uint8_t>(sources[k][x] != 0);
-        }
+        const long a1 = at(x + 1, y, z), b = at(x, y + 1, z), b1 = at(x + 1, y + 1, z);
+        const long c0 = at(x, y, z + 1), c1 = at(x + 1, y, z + 1), d = at(x, y + 1, z + 1),
+                   d1 = at(x + 1, y + 1, z + 1);
+        v += 1;
+        e += a1 + b + c0;
+        f += (a1 & b & b1) + (a1 & c0 & c1) + (b & c0 & d);
+        c += a1 & b & b1 & c0 & c1 & d & d1;
       }
-      const std::uint8_t * a = rows[0].data();
-      const std::uint8_t * b = rows[1].data();
-      const std::uint8_t * cc = rows[2].data();
-      const std::uint8_t * d = rows[3].data();
-      unsigned int         sv = 0, se = 0, sf = 0, sc = 0;
-      for (std::size_t x = 0; x < nx; ++x)
-      {
-        const unsigned int ax = a[x], ax1 = a[x + 1], bx = b[x], bx1 = b[x + 1], cx = cc[x], cx1 = cc[x + 1];
-        const unsigned int dx = d[x], dx1 = d[x + 1];
-        sv += ax;
-        se += (ax & ax1) + (ax & bx) + (ax & cx);
-        sf += (ax & ax1 & bx & bx1) + (ax & ax1 & cx & cx1) + (ax & bx & cx & dx);
-        sc += ax & ax1 & bx & bx1 & cx & cx1 & dx & dx1;
-      }
-      v += sv;
-      e += se;
-      f += sf;
-      c += sc;
     }
   }
   eulerCharacteristic = v - e + f - c;
 
-  // 6-connected components: union-find over the runs of foreground voxels along x; runs of neighbouring rows
-  // (y - 1 and z - 1) that overlap are connected.
-  struct Run
-  {
-    std::size_t x0;
-    std::size_t x1;
-  };
-  std::vector<Run>         runs;
-  std::vector<std::size_t> rowStart(ny * nz + 1, 0);
-  for (std::size_t row = 0; row < ny * nz; ++row)
-  {
-    rowStart[row] = runs.size();
-    const std::uint8_t * line = mask + row * nx;
-    const std::uint8_t   zero = 0;
-    // Runs of non-zero values, found blockwise (long runs of background and of foreground cost little).
-    for (std::size_t x = SMSMFindInLine<false>(line, std::size_t{ 0 }, nx, zero); x < nx;)
-    {
-      const std::size_t end = SMSMFindInLine<true>(line, x, nx, zero);
-      runs.push_back({ x, end - 1 });
-      x = end < nx ? SMSMFindInLine<false>(line, end, nx, zero) : nx;
-    }
-  }
-  rowStart[ny * nz] = runs.size();
-  if (runs.size() >= std::numeric_limits<std::uint32_t>::max())
-  {
-    itkGenericExceptionMacro("Surface meshing: the mask has too many voxel runs.");
-  }
-  UnionFind sets(runs.size());
-  auto      connectRows = [&](std::size_t a, std::size_t b) {
-    std::size_t i = rowStart[a];
-    std::size_t j = rowStart[b];
-    while (i < rowStart[a + 1] && j < rowStart[b + 1])
-    {
-      if (runs[i].x0 <= runs[j].x1 && runs[j].x0 <= runs[i].x1)
-      {
-        sets.Unite(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j));
-      }
-      if (runs[i].x1 < runs[j].x1)
-      {
-        ++i;
-      }
-      else
-      {
-        ++j;
-      }
-    }
-  };
-  for (std::size_t z = 0; z < nz; ++z)
-  {
-    for (std::size_t y = 0; y < ny; ++y)
-    {
-      const std::size_t row = z * ny + y;
-      if (y > 0)
-      {
-        connectRows(row, row - 1);
-      }
-      if (z > 0)
-      {
-        connectRows(row, row - ny);
-      }
-    }
-  }
-  components = 0;
-  for (std::size_t r = 0; r < runs.size(); ++r)
-  {
-    components += sets.Find(static_cast<std::uint32_t>(r)) == r ? 1 : 0;
-  }
-  (void)n;
+  // Face-connected components.
+  using MaskImageType = Image<std::uint8_t, 3>;
+  auto image = MaskImageType::New();
+  image->SetRegions(MaskImageType::SizeType{ { nx, ny, nz } });
+  image->GetPixelContainer()->SetImportPointer(const_cast<std::uint8_t *>(mask), nx * ny * nz, false);
+  auto labels = ConnectedComponentImageFilter<MaskImageType, Image<std::uint32_t, 3>>::New();
+  labels->SetInput(image);
+  labels->SetFullyConnected(false);
+  labels->Update();
+  components = labels->GetObjectCount();
 }
 
 SMSMTriangleMeshCheck
@@ -696,7 +526,7 @@ SMSMCheckTriangleMesh(const SMSMTriangleMesh & mesh, bool testSelfIntersections)
   std::vector<std::uint64_t> directed;
   directed.reserve(3 * mesh.triangles.size());
   std::vector<std::uint8_t> used(np, 0);
-  UnionFind                 sets(np);
+  SMSMUnionFind             sets(np);
   for (const Tri & t : mesh.triangles)
   {
     const Vec3   e1 = Sub(mesh.points[t[1]], mesh.points[t[0]]);
@@ -715,7 +545,7 @@ SMSMCheckTriangleMesh(const SMSMTriangleMesh & mesh, bool testSelfIntersections)
       sets.Unite(t[k], t[(k + 1) % 3]);
     }
   }
-  SortEdgeKeys(directed, np);
+  std::sort(directed.begin(), directed.end());
   bool oriented = true;
   for (std::size_t i = 1; i < directed.size(); ++i)
   {
@@ -728,7 +558,7 @@ SMSMCheckTriangleMesh(const SMSMTriangleMesh & mesh, bool testSelfIntersections)
   std::transform(directed.begin(), directed.end(), undirected.begin(), [](std::uint64_t k) {
     return UndirectedKey(static_cast<std::uint32_t>(k >> 32), static_cast<std::uint32_t>(k & 0xffffffffU));
   });
-  SortEdgeKeys(undirected, np);
+  std::sort(undirected.begin(), undirected.end());
   double lengthSum = 0.0;
   check.minimumEdgeLength = std::numeric_limits<double>::max();
   std::vector<std::size_t> componentEdges(np, 0);
@@ -1189,7 +1019,7 @@ SMSMComputeSurfaceMesh(const std::uint8_t *                mask,
       lap("halfedge mesh");
       // The self-intersection test runs on the simplified surface: the splitting below bisects triangles at edge
       // midpoints into a conforming triangulation of the same point set, whose many coplanar neighbours would only
-      // make the exact test slower (cartilage 128^3: 10 -> 2 ms).
+      // make the exact test slower.
       const SMSMTriangleMeshCheck beforeSplitting = SMSMCheckTriangleMesh(*source, true);
       lap("self-intersection test");
       tick();
