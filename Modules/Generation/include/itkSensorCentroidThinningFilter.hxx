@@ -12,6 +12,7 @@
 #include "itkMultiThreaderBase.h"
 #include "itkSMSMAbort.h"
 #include "itkSMSMBinaryInput.h"
+#include "itkSMSMImageBuffer.h"
 
 #include <algorithm>
 #include <cmath>
@@ -119,17 +120,15 @@ SensorCentroidThinningFilter<TLabelImage, TIntensityImage>::ExtractRuns()
   const auto             ny = static_cast<std::int64_t>(size[1]);
   const auto             nz = static_cast<std::int64_t>(size[2]);
   // Only the search region is read (all of the buffered region without one).
-  std::int64_t lower[3] = { 0, 0, 0 };
-  std::int64_t upper[3] = { nx, ny, nz }; // exclusive
-  if (m_SearchRegion.GetNumberOfPixels() > 0)
+  std::array<std::size_t, 3> searchLower;
+  std::array<std::size_t, 3> searchUpper; // exclusive
+  SMSMSearchBox(image->GetBufferedRegion(), m_SearchRegion, searchLower, searchUpper);
+  std::int64_t lower[3];
+  std::int64_t upper[3];
+  for (unsigned int d = 0; d < 3; ++d)
   {
-    for (unsigned int d = 0; d < 3; ++d)
-    {
-      const std::int64_t start =
-        static_cast<std::int64_t>(m_SearchRegion.GetIndex(d)) - image->GetBufferedRegion().GetIndex(d);
-      lower[d] = std::max(lower[d], start);
-      upper[d] = std::max(lower[d], std::min(upper[d], start + static_cast<std::int64_t>(m_SearchRegion.GetSize(d))));
-    }
+    lower[d] = static_cast<std::int64_t>(searchLower[d]);
+    upper[d] = static_cast<std::int64_t>(searchUpper[d]);
   }
   // Slices in parallel, each into its own list, joined in slice order: the same runs for any number of threads.
   SMSMSensorThinning::RegionRuns result;

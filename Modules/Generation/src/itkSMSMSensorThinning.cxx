@@ -6,6 +6,8 @@
  *=========================================================================*/
 #include "itkSMSMSensorThinning.h"
 
+#include "itkSMSMUnionFind.h"
+
 #include "itkSMSMPointLocator.h"
 
 #include <algorithm>
@@ -21,29 +23,6 @@ namespace SMSMSensorThinning
 {
 namespace
 {
-std::size_t
-Find(std::vector<std::size_t> & parent, std::size_t i)
-{
-  while (parent[i] != i)
-  {
-    parent[i] = parent[parent[i]];
-    i = parent[i];
-  }
-  return i;
-}
-
-void
-Unite(std::vector<std::size_t> & parent, std::size_t a, std::size_t b)
-{
-  a = Find(parent, a);
-  b = Find(parent, b);
-  if (a != b)
-  {
-    // The smaller index becomes the root: deterministic.
-    parent[std::max(a, b)] = std::min(a, b);
-  }
-}
-
 /** The region voxel of a block or component chosen as its seed: the one nearest (squared mm) to its centre. */
 struct Candidate
 {
@@ -67,8 +46,7 @@ ConnectRuns(const RegionRuns & regionRuns, std::int64_t ny, std::int64_t nz)
 {
   const std::vector<Run> &         runs = regionRuns.runs;
   const std::vector<std::size_t> & rowStart = regionRuns.rowStart;
-  std::vector<std::size_t>         parent(runs.size());
-  std::iota(parent.begin(), parent.end(), std::size_t{ 0 });
+  SMSMUnionFind                    components(runs.size());
   for (std::int64_t z = 0; z < nz; ++z)
   {
     for (std::int64_t y = 0; y < ny; ++y)
@@ -89,18 +67,19 @@ ConnectRuns(const RegionRuns & regionRuns, std::int64_t ny, std::int64_t nz)
         {
           if (runs[i].x0 <= runs[j].x1 + 1 && runs[j].x0 <= runs[i].x1 + 1)
           {
-            Unite(parent, i, j);
+            components.Unite(i, j);
           }
           runs[i].x1 < runs[j].x1 ? ++i : ++j;
         }
       }
     }
   }
+  std::vector<std::size_t> root(runs.size());
   for (std::size_t r = 0; r < runs.size(); ++r)
   {
-    parent[r] = Find(parent, r);
+    root[r] = components.Find(r);
   }
-  return parent;
+  return root;
 }
 
 /** The seed of every component without one: its voxel nearest to its centroid (voxel units), in the order of
