@@ -29,7 +29,7 @@ struct GenerateOptions
   std::string   inner{ "none" };
   std::string   frame{ "model" };
   double        label{ 0.0 };
-  double        sensorSpacing{ 8.0 };
+  double        sensorSpacing{ 0.0 };
   double        innerSpacing{ 0.0 };
   double        intensity{ 0.0 };
   double        innerIntensity{ 0.0 };
@@ -40,6 +40,7 @@ struct GenerateOptions
   double        surfaceEdge{ 0.0 };
   int           polarity{ 0 };
   bool          noSurface{ false };
+  bool          noAppearance{ false };
   bool          json{ false };
   CLI::Option * innerOption{ nullptr };
   CLI::Option * spacingOption{ nullptr };
@@ -84,7 +85,7 @@ RunGenerate(const GenerateOptions & o, const smsm::GlobalOptions & global)
   {
     generator->SetInnerRegionMethod(itk::InnerRegionFromString(o.inner));
   }
-  if (o.spacingOption->count() > 0 || o.preset.empty())
+  if (o.spacingOption->count() > 0)
   {
     generator->SetSensorSpacing(o.sensorSpacing);
   }
@@ -122,6 +123,10 @@ RunGenerate(const GenerateOptions & o, const smsm::GlobalOptions & global)
   if (o.noSurface)
   {
     generator->GenerateSurfaceOff();
+  }
+  if (o.noAppearance)
+  {
+    generator->LearnAppearanceOff();
   }
   // Generation, then the files. A failed or interrupted generation writes nothing; each file appears only when
   // complete (temporary name, then rename); when the second file fails or an interrupt comes while writing,
@@ -185,7 +190,12 @@ RunGenerate(const GenerateOptions & o, const smsm::GlobalOptions & global)
   {
     out << "{\"model\": " << smsm::JsonString(o.output) << ", \"sensors\": " << stats.sensors
         << ", \"springs\": " << stats.springs << ", \"faces\": " << stats.faces
-        << ", \"mean_degree\": " << stats.meanDegree << ", \"groups\": [";
+        << ", \"mean_degree\": " << stats.meanDegree
+        << ", \"sensor_spacing_mm\": " << generator->GetEffectiveSensorSpacing()
+        << ", \"surface_edge_length_mm\": " << generator->GetEffectiveSurfaceEdgeLength()
+        << ", \"object_thickness_mm\": " << generator->GetObjectThickness()
+        << ", \"fidelity_dice\": " << generator->GetFidelity()
+        << ", \"profiles\": " << (model->GetProfileSettings().IsEnabled() ? "true" : "false") << ", \"groups\": [";
     for (std::size_t g = 0; g < stats.perGroup.size(); ++g)
     {
       out << (g ? ", " : "") << "{\"name\": " << smsm::JsonString(stats.perGroup[g].name)
@@ -208,6 +218,15 @@ RunGenerate(const GenerateOptions & o, const smsm::GlobalOptions & global)
         << std::setw(5) << g.springs << " springs " << std::setw(5) << g.links << " links " << std::setw(5) << g.faces
         << " faces\n";
   }
+  out << "detail: sensor spacing " << std::setprecision(2) << generator->GetEffectiveSensorSpacing()
+      << " mm, surface edge " << generator->GetEffectiveSurfaceEdgeLength() << " mm (object thickness "
+      << generator->GetObjectThickness() << " mm); fidelity of the rest surface " << std::setprecision(3)
+      << generator->GetFidelity() << " (Dice against the sample"
+      << (generator->GetFidelity() < 0.95 ? "; below 0.95: give a shorter --surface-edge" : "") << ")\n";
+  out << "sensor appearance: "
+      << (model->GetProfileSettings().IsEnabled() ? "learned from the sample image (contour profiles, local targets)"
+                                                  : "none (no sample image, or --no-appearance)")
+      << "\n";
   out << "time per step (s): read " << std::setprecision(3) << readSeconds;
   for (const auto & step : generator->GetStepTimes())
   {
@@ -233,6 +252,8 @@ SMSM_REGISTER_COMMAND(30, [](CLI::App & app, const smsm::GlobalOptions & global)
   o->spacingOption =
     sub->add_option("--sensor-spacing", o->sensorSpacing, "Abstraction level: centroid neighbourhood radius (mm)")
       ->check(CLI::PositiveNumber);
+  o->spacingOption->description("Abstraction level: centroid neighbourhood radius (mm; default: from the object's "
+                                "thickness and the voxel size)");
   o->innerSpacingOption =
     sub->add_option("--inner-spacing", o->innerSpacing, "Neighbourhood radius of the inner group (mm)")
       ->check(CLI::PositiveNumber);
@@ -253,6 +274,9 @@ SMSM_REGISTER_COMMAND(30, [](CLI::App & app, const smsm::GlobalOptions & global)
   sub->add_option("--polarity", o->polarity, "Contour polarity: 1 object brighter, -1 darker, 0 from the image")
     ->check(CLI::Range(-1, 1));
   sub->add_flag("--no-surface", o->noSurface, "Volumetric submodels only");
+  sub->add_flag("--no-appearance",
+                o->noAppearance,
+                "Do not learn per-sensor appearance from the image (one target per group, one contour polarity)");
   o->frameOption = sub->add_option("--frame", o->frame, "Torsion reference frame stored in the model")
                      ->check(CLI::IsMember({ "world", "model", "mass" }));
   sub->add_option("--regions", o->regions, "Also write the marked region label image");

@@ -8,6 +8,7 @@
 
 #include "itkStableMassSpringModelFileReader.h"
 
+#include <cstdlib>
 #include <iomanip>
 #include <iostream>
 
@@ -28,6 +29,16 @@ PrintInfo(const InfoOptions & options, const smsm::GlobalOptions & global)
   const ModelType::SurfaceCheck surface = model->CheckSurface();
   const auto                    yesNo = [](bool b) { return b ? "yes" : "no"; };
   std::ostream &                out = smsm::Out(global);
+  // The rest surface's fidelity to its sample, when the generator measured it (models of format version 2).
+  const auto   fidelityEntry = model->GetGenerationParameters().find("generator.fidelity_dice");
+  const bool   hasFidelity = fidelityEntry != model->GetGenerationParameters().end();
+  const double fidelity = hasFidelity ? std::strtod(fidelityEntry->second.c_str(), nullptr) : 0.0;
+  const auto & profiles = model->GetProfileSettings();
+  std::size_t  profiled = 0;
+  for (const auto & mass : model->GetMasses())
+  {
+    profiled += mass.profile.empty() ? 0 : 1;
+  }
   if (options.json)
   {
     out << "{\n  \"file\": " << smsm::JsonString(options.model) << ",\n";
@@ -36,6 +47,16 @@ PrintInfo(const InfoOptions & options, const smsm::GlobalOptions & global)
         << ",\n  \"mean_degree\": " << stats.meanDegree << ",\n  \"inter_group_springs\": " << stats.interGroupSprings
         << ",\n";
     out << "  \"torsion_frame\": " << smsm::JsonString(itk::ToString(model->GetTorsionFrame())) << ",\n";
+    out << "  \"fidelity_dice\": ";
+    if (hasFidelity)
+    {
+      out << fidelity;
+    }
+    else
+    {
+      out << "null";
+    }
+    out << ",\n  \"contour_profiles\": " << profiled << ",\n";
     out << "  \"surface\": {\"closed\": " << (surface.closed ? "true" : "false")
         << ", \"manifold\": " << (surface.manifold ? "true" : "false")
         << ", \"consistently_oriented\": " << (surface.consistentlyOriented ? "true" : "false")
@@ -93,6 +114,23 @@ PrintInfo(const InfoOptions & options, const smsm::GlobalOptions & global)
     out << "  surface: closed " << yesNo(surface.closed) << ", manifold " << yesNo(surface.manifold)
         << ", consistently oriented " << yesNo(surface.consistentlyOriented) << ", enclosed volume "
         << surface.enclosedVolume << " mm^3\n";
+  }
+  if (hasFidelity)
+  {
+    out << "  fidelity of the rest surface: " << fidelity << " (Dice against the sample"
+        << (fidelity < 0.95 ? "; below 0.95: the model cannot segment better than that, regenerate it with a "
+                              "shorter --surface-edge"
+                            : "")
+        << ")\n";
+  }
+  if (profiles.IsEnabled())
+  {
+    out << "  appearance: " << profiled << " contour sensors with learned profiles (" << profiles.levels
+        << " levels, step " << profiles.step << " mm, sigma " << profiles.sigma << " mm)\n";
+  }
+  else
+  {
+    out << "  appearance: no learned profiles (contour sensors use their polarity)\n";
   }
   for (const auto & entry : model->GetGenerationParameters())
   {

@@ -48,6 +48,9 @@ struct SegmentOptions
   double                   timeStep{ -1.0 };
   bool                     sizeInvariant{ false };
   bool                     absoluteSize{ false };
+  double                   maximumScaleChange{ -1.0 };
+  double                   profileCorrelation{ -2.0 };
+  bool                     noProfiles{ false };
   bool                     json{ false };
 };
 
@@ -163,6 +166,18 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
   {
     filter->SizeInvariantOff();
   }
+  if (options.maximumScaleChange >= 0.0)
+  {
+    filter->SetMaximumScaleChange(options.maximumScaleChange);
+  }
+  if (options.profileCorrelation >= -1.0)
+  {
+    filter->SetProfileMinimumCorrelation(options.profileCorrelation);
+  }
+  if (options.noProfiles)
+  {
+    filter->UseProfilesOff();
+  }
   filter->SetGlobalWarningDisplay(false); // warnings are printed in the summary
   const bool   progress = smsm::IsTerminal() && !global.quiet;
   FilterType * raw = filter;
@@ -178,6 +193,19 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
       std::cerr << "\rsegment [" << std::string(filled, '#') << std::string(30 - std::min(30, filled), ' ')
                 << "] iteration " << raw->GetCurrentIteration() << ", max displacement " << std::setprecision(3)
                 << raw->GetLastMaximumDisplacement() << " mm   " << std::flush;
+    });
+  }
+  if (global.verbose && !global.quiet)
+  {
+    filter->AddObserver(itk::IterationEvent(), [raw, &global](const itk::EventObject &) {
+      if (raw->GetCurrentIteration() % 25 == 0)
+      {
+        smsm::Verbose(global) << "iteration " << raw->GetCurrentIteration() << ": max displacement "
+                              << raw->GetLastMaximumDisplacement() << " mm, active sensors "
+                              << raw->GetActiveContourSensors() << " contour, " << raw->GetActiveIntensitySensors()
+                              << " intensity; energies spring " << raw->GetSpringEnergy() << ", torsion "
+                              << raw->GetTorsionEnergy() << ", contour " << raw->GetContourEnergy() << std::endl;
+      }
     });
   }
   // Ctrl-C (SIGINT) or SIGTERM (caught from the start, reading included): the adaptation stops at its next
@@ -311,6 +339,19 @@ SMSM_REGISTER_COMMAND(40, [](CLI::App & app, const smsm::GlobalOptions & global)
                options->absoluteSize,
                "Rest lengths as in the model (the model keeps the sample's size; the original SMSM)")
     ->excludes(sizeInvariant);
+  sub
+    ->add_option("--max-scale-change",
+                 options->maximumScaleChange,
+                 "Size-invariant mode: the model's size stays within 1/(1+B) and 1+B of the sample's (default 0.25)")
+    ->check(CLI::Range(0.0, 10.0));
+  sub
+    ->add_option("--profile-correlation",
+                 options->profileCorrelation,
+                 "Learned contour profiles: the correlation a candidate edge needs (default 0.5)")
+    ->check(CLI::Range(-1.0, 0.99));
+  sub->add_flag("--no-profiles",
+                options->noProfiles,
+                "Ignore the model's learned contour profiles: contour sensors look for edges of their polarity");
   sub->add_flag("--json", options->json, "Print the summary as JSON");
   sub->callback([options, &global]() { Segment(*options, global); });
 });

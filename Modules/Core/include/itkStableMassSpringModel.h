@@ -147,6 +147,37 @@ public:
     int polarity{ 1 };
     /** Contour sensor: the outward surface normal at the mass (unit length; zero for intensity sensors). */
     VectorType normal{ 0.0 };
+    /** Contour sensor: its boundary profile, learned from the sample image (see ProfileSettings); empty when the
+     * sensor has none (it then looks for edges of its polarity). Per level, ProfileSettings::Width() values: the
+     * intensity derivative along the rest normal, normalised to a sum of absolute values of 1, then the edge
+     * strength (that sum, intensity units). */
+    std::vector<float> profile;
+  };
+  /** How the contour sensors' boundary profiles were sampled (the same for every sensor of the model).
+   * Level l samples the sample image smoothed with a Gaussian of sigma 2^l sigma (mm), at steps of 2^l step (mm)
+   * along the rest normal: the intensity derivative at offsets k 2^l step, k = -halfLength..halfLength. */
+  struct ProfileSettings
+  {
+    /** Sample step of level 0 (mm); 0: the model has no profiles. */
+    double step{ 0.0 };
+    /** Gaussian sigma of level 0 (mm). */
+    double       sigma{ 0.0 };
+    unsigned int halfLength{ 0 };
+    unsigned int levels{ 0 };
+    /** A robust scale of the sample image's intensities near the object (its interquartile range), so that edge
+     * strengths compare across images of another gain. */
+    double intensityScale{ 0.0 };
+    /** Values per level: 2 halfLength + 1 derivatives and the edge strength. */
+    unsigned int
+    Width() const
+    {
+      return 2 * halfLength + 2;
+    }
+    bool
+    IsEnabled() const
+    {
+      return step > 0.0 && levels > 0;
+    }
   };
 
   /** A spring between two masses. */
@@ -334,6 +365,14 @@ public:
   itkSetEnumMacro(TorsionFrame, TorsionFrame);
   itkGetEnumMacro(TorsionFrame, TorsionFrame);
 
+  /** How the contour sensors' profiles were sampled; disabled (the default) when the model has none. */
+  void
+  SetProfileSettings(const ProfileSettings & settings);
+  const ProfileSettings &
+  GetProfileSettings() const
+  {
+    return m_ProfileSettings;
+  }
   /** Parameters the model was generated with (stored in the model file). */
   void
   SetGenerationParameter(const std::string & key, const std::string & value);
@@ -405,6 +444,7 @@ private:
   std::vector<Face>        m_Faces;
   TorsionFrame             m_TorsionFrame{ TorsionFrame::Model };
   ParameterMap             m_GenerationParameters;
+  ProfileSettings          m_ProfileSettings;
 };
 
 } // end namespace itk

@@ -413,6 +413,20 @@ StableMassSpringModel::Validate() const
     {
       itkExceptionMacro("Invalid model: mass " << i << " has mass value " << m.mass << "; it must be positive.");
     }
+    if (!m.profile.empty())
+    {
+      const std::size_t expected = std::size_t{ m_ProfileSettings.Width() } * m_ProfileSettings.levels;
+      if (!m_ProfileSettings.IsEnabled() || m.profile.size() != expected)
+      {
+        itkExceptionMacro("Invalid model: the contour profile of mass " << i << " has " << m.profile.size()
+                                                                        << " values, but the profile settings ask for "
+                                                                        << expected << ".");
+      }
+      if (!std::all_of(m.profile.begin(), m.profile.end(), [](float v) { return std::isfinite(v); }))
+      {
+        itkExceptionMacro("Invalid model: the contour profile of mass " << i << " has a non-finite value.");
+      }
+    }
     if (m.sensorKind == SensorKind::Intensity && !(m.intensityTolerance > 0.0))
     {
       itkExceptionMacro("Invalid model: the intensity sensor of mass " << i << " has tolerance " << m.intensityTolerance
@@ -502,6 +516,10 @@ StableMassSpringModel::Append(const Self & other)
 {
   const auto massOffset = static_cast<MassIndexType>(m_Masses.size());
   const auto groupOffset = static_cast<GroupIndexType>(m_Groups.size());
+  if (!m_ProfileSettings.IsEnabled())
+  {
+    m_ProfileSettings = other.m_ProfileSettings;
+  }
   m_Groups.insert(m_Groups.end(), other.m_Groups.begin(), other.m_Groups.end());
   m_Masses.reserve(m_Masses.size() + other.m_Masses.size());
   for (Mass m : other.m_Masses)
@@ -541,6 +559,26 @@ StableMassSpringModel::DeepCopy(const Self * other)
   m_Faces = other->m_Faces;
   m_TorsionFrame = other->m_TorsionFrame;
   m_GenerationParameters = other->m_GenerationParameters;
+  m_ProfileSettings = other->m_ProfileSettings;
+  this->Modified();
+}
+
+void
+StableMassSpringModel::SetProfileSettings(const ProfileSettings & settings)
+{
+  const bool enabled = settings.step > 0.0 || settings.levels > 0;
+  if (enabled &&
+      (!(settings.step > 0.0) || !std::isfinite(settings.step) || !(settings.sigma >= 0.0) ||
+       !std::isfinite(settings.sigma) || settings.levels == 0 || settings.levels > 4 || settings.halfLength == 0 ||
+       settings.halfLength > 32 || !(settings.intensityScale >= 0.0) || !std::isfinite(settings.intensityScale)))
+  {
+    itkExceptionMacro("Profile settings out of range: step "
+                      << settings.step << " mm, sigma " << settings.sigma << " mm, half length " << settings.halfLength
+                      << ", " << settings.levels << " levels, intensity scale " << settings.intensityScale
+                      << " (step > 0, sigma >= 0, 1-4 levels, half length "
+                         "1-32, scale >= 0).");
+  }
+  m_ProfileSettings = enabled ? settings : ProfileSettings{};
   this->Modified();
 }
 
@@ -601,6 +639,7 @@ StableMassSpringModel::Initialize()
   m_Faces.clear();
   m_TorsionFrame = TorsionFrame::Model;
   m_GenerationParameters.clear();
+  m_ProfileSettings = ProfileSettings{};
 }
 
 void
@@ -628,6 +667,9 @@ StableMassSpringModel::PrintSelf(std::ostream & os, Indent indent) const
   {
     os << indent.GetNextIndent() << g.name << " (" << g.kind << ", label " << g.sourceLabel << ")" << std::endl;
   }
+  os << indent << "ProfileSettings: step " << m_ProfileSettings.step << " mm, sigma " << m_ProfileSettings.sigma
+     << " mm, half length " << m_ProfileSettings.halfLength << ", levels " << m_ProfileSettings.levels
+     << ", intensity scale " << m_ProfileSettings.intensityScale << std::endl;
   os << indent << "GenerationParameters: " << m_GenerationParameters.size() << std::endl;
   for (const auto & entry : m_GenerationParameters)
   {

@@ -9,6 +9,7 @@
 
 #include "itkImage.h"
 #include "itkProcessObject.h"
+#include "itkSMSMImageBlock.h"
 #include "itkRegionMarkingFilter.h"
 #include "itkStableMassSpringModel.h"
 
@@ -37,10 +38,17 @@ namespace itk
  * the steps' progress (itk::ProgressAccumulator), and GetStepTimes() lists every step's time.
  *
  * The main knob is the abstraction level: SensorSpacing (mm, the centroid neighbourhood radius of the
- * volumetric groups) and SurfaceTargetNumberOfFaces or SurfaceEdgeLength (mm) for the surface. Presets give
- * the paper's two cases: ApplyPreset("ventricle") (wall and blood pool volumetric, wall surface: inner region
- * by convex hull; "white wall, black interior") and ApplyPreset("cartilage") (one volumetric group and its
- * surface). All parameters used are stored in the model (and so in the model file).
+ * volumetric groups) and SurfaceTargetNumberOfFaces or SurfaceEdgeLength (mm) for the surface. By default both
+ * follow the object: with T its thickness (SMSMObjectThickness: about 2 V / A, the thickness of a plate, two
+ * thirds of a ball's radius) and v the voxel size (geometric mean spacing), the sensor spacing is 2 T clamped to
+ * [2 v, 8 mm] and the surface edge 1.5 T clamped to [1.2 v, the sensor spacing]. The generator then measures the
+ * rest surface's fidelity (SMSMModelFidelity: Dice of the voxelised rest surface against the object); while it
+ * is below 0.95 and the edge is automatic and above 1.2 v, the surface is made again with edges 0.7 times as
+ * long, at most 3 times. GetFidelity() gives the final value, which is also stored in the model
+ * (generator.fidelity_dice), and a warning says when it stays below 0.95. Explicit values always win. Presets give the
+ * paper's two cases: ApplyPreset("ventricle") (wall and blood pool volumetric, wall surface: inner region by convex
+ * hull; "white wall, black interior") and ApplyPreset("cartilage") (one volumetric group and its surface). All
+ * parameters used are stored in the model (and so in the model file).
  *
  * Target intensities: given per group (SetObjectIntensity / SetInnerIntensity; a NaN means "not given"), or
  * sampled from the intensity image at each sensor. Without an image and without given intensities, the
@@ -117,8 +125,9 @@ public:
   itkSetClampMacro(MinimumComponentVolume, double, 0.0, NumericTraits<double>::max());
   itkGetConstMacro(MinimumComponentVolume, double);
 
-  /** Abstraction level of the volumetric groups: the centroid neighbourhood radius (mm, default 8). */
-  itkSetClampMacro(SensorSpacing, double, 1e-3, NumericTraits<double>::max());
+  /** Abstraction level of the volumetric groups: the centroid neighbourhood radius (mm; 0, the default: from the
+   * object's thickness and the voxel size). */
+  itkSetClampMacro(SensorSpacing, double, 0.0, NumericTraits<double>::max());
   itkGetConstMacro(SensorSpacing, double);
 
   /** Neighbourhood radius of the inner group (mm; 0 = same as SensorSpacing). */
@@ -140,8 +149,8 @@ public:
   itkGetConstMacro(GenerateSurface, bool);
   itkBooleanMacro(GenerateSurface);
 
-  /** Surface abstraction: a face count (0 = use SurfaceEdgeLength) or a target edge length (mm; 0 = the
-   * sensor spacing). */
+  /** Surface abstraction: a face count (0 = use SurfaceEdgeLength) or a target edge length (mm; 0 = from the
+   * object, refined until the rest surface's fidelity reaches 0.95). */
   itkSetMacro(SurfaceTargetNumberOfFaces, SizeValueType);
   itkGetConstMacro(SurfaceTargetNumberOfFaces, SizeValueType);
   itkSetClampMacro(SurfaceEdgeLength, double, 0.0, NumericTraits<double>::max());
@@ -158,6 +167,12 @@ public:
   /** Delaunay pruning: an edge longer than PruneFactor times the local sensor spacing is pruned (default 1.8). */
   itkSetClampMacro(PruneFactor, double, 1.0, NumericTraits<double>::max());
   itkGetConstMacro(PruneFactor, double);
+  /** With a sample image, each sensor learns what it saw there (SMSMLearnSensorAppearance): contour sensors
+   * their boundary profiles, intensity sensors local targets (default on). Off: one target per group and one
+   * polarity per surface, as in format-version-1 models. */
+  itkSetMacro(LearnAppearance, bool);
+  itkGetConstMacro(LearnAppearance, bool);
+  itkBooleanMacro(LearnAppearance);
 
   /** Torsion reference frame stored in the model (default: model). */
   itkSetEnumMacro(TorsionFrame, TorsionFrame);
@@ -170,6 +185,14 @@ public:
   itkGetStringMacro(InnerGroupName);
 
   /** Wall-clock seconds of each step of the last Update(). */
+  /** After Update(): the sensor spacing and surface edge length used (mm; the edge is 0 when a face count was
+   * given), the object's thickness (mm) and the fidelity of the rest surface (Dice against the object; 0 without
+   * a surface). */
+  itkGetConstMacro(EffectiveSensorSpacing, double);
+  itkGetConstMacro(EffectiveSurfaceEdgeLength, double);
+  itkGetConstMacro(ObjectThickness, double);
+  itkGetConstMacro(Fidelity, double);
+
   const StepTimes &
   GetStepTimes() const
   {
@@ -192,11 +215,19 @@ private:
   VerifyIntensityGrid() const;
   void
   RecordParameters(ModelType * model) const;
+  void
+  LearnAppearance(ModelType & model, const IntensityImageType * intensity, const LabelImageType * regions) const;
+  /** Sets the object's box, its thickness and the effective sensor spacing and surface edge length. */
+  void
+  ChooseDetail(const LabelImageType * regions, const typename LabelImageType::RegionType & objectRegion);
+  /** The fidelity of a model's rest surface to the object of regions. */
+  double
+  MeasureFidelity(const ModelType & model, const LabelImageType * regions) const;
 
   double                           m_InputObjectLabel{ 0.0 };
   InnerRegionEnum                  m_InnerRegionMethod{ InnerRegionEnum::None };
   double                           m_MinimumComponentVolume{ 10.0 };
-  double                           m_SensorSpacing{ 8.0 };
+  double                           m_SensorSpacing{ 0.0 };
   double                           m_InnerSensorSpacing{ 0.0 };
   double                           m_ObjectIntensity{ NumericTraits<double>::quiet_NaN() };
   double                           m_InnerIntensity{ NumericTraits<double>::quiet_NaN() };
@@ -208,6 +239,13 @@ private:
   int                              m_SurfacePolarity{ 0 };
   double                           m_PruneFactor{ 1.8 };
   TorsionFrame                     m_TorsionFrame{ TorsionFrame::Model };
+  bool                             m_LearnAppearance{ true };
+  double                           m_EffectiveSensorSpacing{ 0.0 };
+  double                           m_EffectiveSurfaceEdgeLength{ 0.0 };
+  double                           m_ObjectThickness{ 0.0 };
+  double                           m_Fidelity{ 0.0 };
+  SMSMVector3                      m_ObjectLower{ 0, 0, 0 };
+  SMSMVector3                      m_ObjectUpper{ 0, 0, 0 };
   std::string                      m_ObjectGroupName{ "object" };
   std::string                      m_InnerGroupName{ "inner" };
   std::string                      m_Preset{ "none" };

@@ -12,6 +12,8 @@
 #include "itkDelaunaySpringFilter.h"
 #include "itkImageRegionConstIterator.h"
 #include "itkModelAssemblyFilter.h"
+#include "itkSMSMModelFidelity.h"
+#include "itkSMSMSensorAppearance.h"
 #include "itkProgressAccumulator.h"
 #include "itkSMSMAbort.h"
 #include "itkSensorCentroidThinningFilter.h"
@@ -62,8 +64,9 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::ApplyPreset(cons
     m_SensorSpacing = 9.0;
     m_InnerSensorSpacing = 0.0;
     m_GenerateSurface = true;
-    // The paper's model had 124 faces; a few more keep the thin wall's inner and outer surfaces apart.
-    m_SurfaceTargetNumberOfFaces = 300;
+    // The paper's model had 124 faces. The surface here follows the wall (an automatic edge length, refined
+    // until the rest surface is faithful to the sample), which keeps its inner and outer sides apart.
+    m_SurfaceTargetNumberOfFaces = 0;
     m_SurfaceEdgeLength = 0.0;
     m_PruneFactor = 1.8;
   }
@@ -125,6 +128,7 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
   run(marking, "region marking");
   typename LabelImageType::Pointer regions = marking->GetOutput();
   regions->DisconnectPipeline();
+  this->ChooseDetail(regions, marking->GetLabelledRegion());
   const bool innerPresent = marking->GetNumberOfInnerVoxels() > 0;
   if (m_InnerRegionMethod != InnerRegionEnum::None && !innerPresent)
   {
@@ -148,13 +152,13 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
     double        binaryValue;
   };
   std::vector<Region> volumes{
-    { MarkingType::ObjectLabel, m_ObjectGroupName, m_SensorSpacing, m_ObjectIntensity, 1.0 }
+    { MarkingType::ObjectLabel, m_ObjectGroupName, m_EffectiveSensorSpacing, m_ObjectIntensity, 1.0 }
   };
   if (innerPresent)
   {
     volumes.push_back({ MarkingType::InnerLabel,
                         m_InnerGroupName,
-                        m_InnerSensorSpacing > 0.0 ? m_InnerSensorSpacing : m_SensorSpacing,
+                        m_InnerSensorSpacing > 0.0 ? m_InnerSensorSpacing : m_EffectiveSensorSpacing,
                         m_InnerIntensity,
                         0.0 });
   }
@@ -202,28 +206,50 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
     assembly->AddInput(submodel);
   }
 
-  // 3. The surface submodel of the object.
+  // 3. The surface submodel of the object; with an automatic edge length, made again with shorter edges while
+  // its rest surface is not faithful to the object.
+  m_Fidelity = 0.0;
   if (m_GenerateSurface)
   {
-    using SurfaceType = SurfaceSensorMeshFilter<LabelImageType, IntensityImageType>;
-    auto surface = SurfaceType::New();
-    surface->SetInput(regions);
-    surface->SetRegionLabel(MarkingType::ObjectLabel);
-    surface->SetSearchRegion(marking->GetLabelledRegion());
-    if (intensity)
+    const bool                  automaticEdge = m_SurfaceTargetNumberOfFaces == 0 && !(m_SurfaceEdgeLength > 0.0);
+    const auto &                spacing = regions->GetSpacing();
+    const double                minimumEdge = 1.2 * std::cbrt(spacing[0] * spacing[1] * spacing[2]);
+    typename ModelType::Pointer submodel;
+    for (unsigned int attempt = 0;; ++attempt)
     {
-      surface->SetIntensityImage(intensity);
+      using SurfaceType = SurfaceSensorMeshFilter<LabelImageType, IntensityImageType>;
+      auto surface = SurfaceType::New();
+      surface->SetInput(regions);
+      surface->SetRegionLabel(MarkingType::ObjectLabel);
+      surface->SetSearchRegion(marking->GetLabelledRegion());
+      if (intensity)
+      {
+        surface->SetIntensityImage(intensity);
+      }
+      surface->SetTargetNumberOfFaces(m_SurfaceTargetNumberOfFaces);
+      surface->SetTargetEdgeLength(m_EffectiveSurfaceEdgeLength);
+      surface->SetMaximumEdgeLength(m_SurfaceMaximumEdgeLength);
+      surface->SetPolarity(m_SurfacePolarity);
+      surface->SetGroupName(m_ObjectGroupName + "-surface");
+      addStep(surface, attempt == 0 ? 0.25f : 0.0f);
+      run(surface, "surface mesh");
+      submodel = surface->GetOutput();
+      submodel->DisconnectPipeline();
+      m_Fidelity = this->MeasureFidelity(*submodel, regions);
+      if (!automaticEdge || m_Fidelity >= 0.95 || m_EffectiveSurfaceEdgeLength <= minimumEdge || attempt >= 3)
+      {
+        break;
+      }
+      m_EffectiveSurfaceEdgeLength = std::max(minimumEdge, 0.7 * m_EffectiveSurfaceEdgeLength);
     }
-    surface->SetTargetNumberOfFaces(m_SurfaceTargetNumberOfFaces);
-    surface->SetTargetEdgeLength(m_SurfaceEdgeLength > 0.0 ? m_SurfaceEdgeLength : m_SensorSpacing);
-    surface->SetMaximumEdgeLength(m_SurfaceMaximumEdgeLength);
-    surface->SetPolarity(m_SurfacePolarity);
-    surface->SetGroupName(m_ObjectGroupName + "-surface");
-    addStep(surface, 0.25f);
-    run(surface, "surface mesh");
-    typename ModelType::Pointer submodel = surface->GetOutput();
-    submodel->DisconnectPipeline();
     assembly->AddInput(submodel);
+    if (m_Fidelity < 0.95)
+    {
+      itkWarningMacro("The rest surface's fidelity to the sample is " << m_Fidelity
+                                                                      << " (Dice, below 0.95): the model cannot "
+                                                                         "segment better than that; give a "
+                                                                         "shorter --surface-edge or more faces.");
+    }
   }
 
   // 4. Assembly.
@@ -233,6 +259,12 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
 
   ModelType * output = this->GetOutput();
   output->Graft(assembly->GetOutput());
+  if (intensity && m_LearnAppearance)
+  {
+    const auto start = Clock::now();
+    this->LearnAppearance(*output, intensity, regions);
+    m_StepTimes.emplace_back("sensor appearance", std::chrono::duration<double>(Clock::now() - start).count());
+  }
   this->RecordParameters(output);
   m_Regions = regions;
   m_StepTimes.emplace_back("total", std::chrono::duration<double>(Clock::now() - total).count());
@@ -268,6 +300,88 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::VerifyIntensityG
 
 template <typename TSegmentation, typename TIntensityImage>
 void
+StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::ChooseDetail(
+  const LabelImageType *                      regions,
+  const typename LabelImageType::RegionType & objectRegion)
+{
+  // The object's physical box: the corners of its index region, grown by half a voxel.
+  const auto & spacing = regions->GetSpacing();
+  const double voxel = std::cbrt(spacing[0] * spacing[1] * spacing[2]);
+  for (unsigned int a = 0; a < 3; ++a)
+  {
+    m_ObjectLower[a] = NumericTraits<double>::max();
+    m_ObjectUpper[a] = -NumericTraits<double>::max();
+  }
+  for (unsigned int corner = 0; corner < 8; ++corner)
+  {
+    typename LabelImageType::IndexType index = objectRegion.GetIndex();
+    for (unsigned int a = 0; a < 3; ++a)
+    {
+      if ((corner >> a) & 1u)
+      {
+        index[a] += static_cast<IndexValueType>(objectRegion.GetSize(a)) - 1;
+      }
+    }
+    typename LabelImageType::PointType p;
+    regions->TransformIndexToPhysicalPoint(index, p);
+    for (unsigned int a = 0; a < 3; ++a)
+    {
+      m_ObjectLower[a] = std::min(m_ObjectLower[a], p[a] - voxel);
+      m_ObjectUpper[a] = std::max(m_ObjectUpper[a], p[a] + voxel);
+    }
+  }
+  m_ObjectThickness = SMSMObjectThickness(SMSMExtractImageBlock(regions, m_ObjectLower, m_ObjectUpper, voxel),
+                                          RegionMarkingFilter<SegmentationType, LabelImageType>::ObjectLabel);
+  const double thickness = m_ObjectThickness > 0.0 ? m_ObjectThickness : 8.0;
+  m_EffectiveSensorSpacing = m_SensorSpacing > 0.0 ? m_SensorSpacing : std::clamp(2.0 * thickness, 2.0 * voxel, 8.0);
+  m_EffectiveSurfaceEdgeLength = 0.0;
+  if (m_SurfaceTargetNumberOfFaces == 0)
+  {
+    m_EffectiveSurfaceEdgeLength = m_SurfaceEdgeLength > 0.0
+                                     ? m_SurfaceEdgeLength
+                                     : std::max(1.2 * voxel, std::min(1.5 * thickness, m_EffectiveSensorSpacing));
+  }
+}
+
+template <typename TSegmentation, typename TIntensityImage>
+double
+StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::MeasureFidelity(const ModelType &      model,
+                                                                                const LabelImageType * regions) const
+{
+  const auto  box = model.ComputeBoundingBox();
+  SMSMVector3 lower = m_ObjectLower;
+  SMSMVector3 upper = m_ObjectUpper;
+  for (unsigned int a = 0; a < 3; ++a)
+  {
+    lower[a] = std::min(lower[a], box.first[a]);
+    upper[a] = std::max(upper[a], box.second[a]);
+  }
+  const auto & spacing = regions->GetSpacing();
+  const double margin = 2.0 * std::max({ spacing[0], spacing[1], spacing[2] });
+  return SMSMModelFidelity(model,
+                           SMSMExtractImageBlock(regions, lower, upper, margin),
+                           RegionMarkingFilter<SegmentationType, LabelImageType>::ObjectLabel);
+}
+
+template <typename TSegmentation, typename TIntensityImage>
+void
+StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::LearnAppearance(ModelType &                model,
+                                                                                const IntensityImageType * intensity,
+                                                                                const LabelImageType * regions) const
+{
+  const auto &      spacing = intensity->GetSpacing();
+  const double      voxel = std::cbrt(spacing[0] * spacing[1] * spacing[2]);
+  const auto        box = model.ComputeBoundingBox();
+  const double      margin = SMSMAppearanceMargin(SMSMAppearanceParameters{}, voxel);
+  const SMSMVector3 lower{ box.first[0], box.first[1], box.first[2] };
+  const SMSMVector3 upper{ box.second[0], box.second[1], box.second[2] };
+  SMSMLearnSensorAppearance(model,
+                            SMSMExtractImageBlock(intensity, lower, upper, margin),
+                            SMSMExtractImageBlock(regions, lower, upper, margin));
+}
+
+template <typename TSegmentation, typename TIntensityImage>
+void
 StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::RecordParameters(ModelType * model) const
 {
   auto text = [](double v) {
@@ -292,6 +406,14 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::RecordParameters
   model->SetGenerationParameter("generator.surface_polarity", std::to_string(m_SurfacePolarity));
   model->SetGenerationParameter("generator.prune_factor", text(m_PruneFactor));
   model->SetGenerationParameter("generator.torsion_frame", ToString(m_TorsionFrame));
+  model->SetGenerationParameter("generator.learn_appearance", m_LearnAppearance ? "on" : "off");
+  model->SetGenerationParameter("generator.object_thickness_mm", text(m_ObjectThickness));
+  model->SetGenerationParameter("generator.effective_sensor_spacing_mm", text(m_EffectiveSensorSpacing));
+  model->SetGenerationParameter("generator.effective_surface_edge_length_mm", text(m_EffectiveSurfaceEdgeLength));
+  if (m_GenerateSurface)
+  {
+    model->SetGenerationParameter("generator.fidelity_dice", text(m_Fidelity));
+  }
   const SegmentationType * segmentation = this->GetSegmentation();
   std::ostringstream       grid;
   grid << segmentation->GetLargestPossibleRegion().GetSize() << " voxels, spacing " << segmentation->GetSpacing();
@@ -319,6 +441,11 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::PrintSelf(std::o
   os << indent << "SurfacePolarity: " << m_SurfacePolarity << std::endl;
   os << indent << "PruneFactor: " << m_PruneFactor << std::endl;
   os << indent << "TorsionFrame: " << m_TorsionFrame << std::endl;
+  os << indent << "LearnAppearance: " << m_LearnAppearance << std::endl;
+  os << indent << "EffectiveSensorSpacing: " << m_EffectiveSensorSpacing << std::endl;
+  os << indent << "EffectiveSurfaceEdgeLength: " << m_EffectiveSurfaceEdgeLength << std::endl;
+  os << indent << "ObjectThickness: " << m_ObjectThickness << std::endl;
+  os << indent << "Fidelity: " << m_Fidelity << std::endl;
   os << indent << "ObjectGroupName: " << m_ObjectGroupName << std::endl;
   os << indent << "InnerGroupName: " << m_InnerGroupName << std::endl;
   os << indent << "Regions: " << m_Regions.GetPointer() << std::endl;

@@ -98,11 +98,13 @@ TEST(StableMassSpringModelGenerator, VentriclePhantomModelOfThePapersOrder)
   ASSERT_NO_THROW(model->Validate());
   const auto stats = model->ComputeStatistics();
   ASSERT_EQ(stats.groups, 3u);
-  // The paper's ventricle model: 153 sensors, 630 springs, 124 faces, mean degree 8.7.
+  // The paper's ventricle model: 153 sensors, 630 springs, 124 faces, mean degree 8.7. The preset's surface
+  // follows the wall until its rest shape is faithful to the sample (fidelity >= 0.95), which takes more faces.
   EXPECT_GT(stats.sensors, 80u);
-  EXPECT_LT(stats.sensors, 400u);
+  EXPECT_LT(stats.sensors, 1200u);
   EXPECT_GT(stats.faces, 60u);
-  EXPECT_LT(stats.faces, 600u);
+  EXPECT_LT(stats.faces, 2000u);
+  EXPECT_GE(generator->GetFidelity(), 0.95);
   EXPECT_GT(stats.meanDegree, 4.0);
   EXPECT_LT(stats.meanDegree, 14.0);
   EXPECT_EQ(itk::SMSMTest::CountSpringComponents(*model), 1u);
@@ -216,15 +218,20 @@ TEST(StableMassSpringModelGenerator, SameModelOnAnisotropicRotatedGrid)
     const double distance = 0.5 * (MeanClosestDistance(pa, pb) + MeanClosestDistance(pb, pa));
     std::cout << group << ": " << pa.size() << " vs " << pb.size() << " sensors, mean closest distance " << distance
               << " mm" << std::endl;
-    EXPECT_NEAR(countRatio, 1.0, 0.2) << group;
+    if (std::string(group) != "wall-surface")
+    {
+      // The volumetric sensors: the same clusters. (The surface's edge length is refined until its fidelity on
+      // the sample grid reaches 0.95, which may take one refinement more on one grid than on the other.)
+      EXPECT_NEAR(countRatio, 1.0, 0.2) << group;
+    }
     // Within half the sensor spacing (9 mm): the same clusters, shifted by the other grid.
     EXPECT_LT(distance, 4.5) << group;
   }
   const double va = a->CheckSurface().enclosedVolume;
   const double vb = b->CheckSurface().enclosedVolume;
   std::cout << "enclosed volume " << va << " vs " << vb << " mm^3" << std::endl;
-  // A 300-face surface of a 9 mm wall: decimation on another grid moves the volume by a few percent.
-  EXPECT_NEAR(vb / va, 1.0, 0.10);
+  // The same physical surface on both grids, within the few percent that decimation on another grid moves it.
+  EXPECT_NEAR(vb / va, 1.0, 0.05);
 }
 
 TEST(StableMassSpringModelGenerator, BadInput)

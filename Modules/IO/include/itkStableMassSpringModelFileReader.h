@@ -42,7 +42,7 @@ public:
   itkTypeMacro(StableMassSpringModelFileReader, ProcessObject);
 
   /** The newest file format version this reader understands. */
-  static constexpr int FormatVersion = 1;
+  static constexpr int FormatVersion = 2;
 
   itkSetStringMacro(FileName);
   itkGetStringMacro(FileName);

@@ -206,6 +206,26 @@ SMSMModelToPolyData(const StableMassSpringModel & model)
   }
   polyData->GetPointData()->SetNormals(normals);
   polyData->GetPointData()->SetActiveScalars("SensorGroup");
+  // Format version 2: the contour sensors' learned boundary profiles, when the model has them.
+  const ModelType::ProfileSettings & profileSettings = model.GetProfileSettings();
+  if (profileSettings.IsEnabled())
+  {
+    const int components = static_cast<int>(profileSettings.Width() * profileSettings.levels);
+    auto      profile = MakeArray<vtkDoubleArray>("ContourProfile", components, nm);
+    auto      hasProfile = MakeArray<vtkUnsignedCharArray>("HasContourProfile", 1, nm);
+    for (vtkIdType i = 0; i < nm; ++i)
+    {
+      const std::vector<float> & values = model.GetMasses()[i].profile;
+      const bool                 present = values.size() == static_cast<std::size_t>(components);
+      hasProfile->SetValue(i, present ? 1 : 0);
+      for (int c = 0; c < components; ++c)
+      {
+        profile->SetComponent(i, c, present ? values[c] : 0.0f);
+      }
+    }
+    polyData->GetPointData()->AddArray(profile);
+    polyData->GetPointData()->AddArray(hasProfile);
+  }
 
   // Cell data covers verts, then lines, then polys.
   const vtkIdType nc = nm + ns + nf;
@@ -286,6 +306,16 @@ SMSMModelToPolyData(const StableMassSpringModel & model)
          version, groupNames, groupKinds, groupLabels, groupParameters, frame, generation })
   {
     polyData->GetFieldData()->AddArray(a);
+  }
+  if (profileSettings.IsEnabled())
+  {
+    auto settings = MakeArray<vtkDoubleArray>("SMSMProfileSettings", 1, 5);
+    settings->SetValue(0, profileSettings.step);
+    settings->SetValue(1, profileSettings.sigma);
+    settings->SetValue(2, profileSettings.halfLength);
+    settings->SetValue(3, profileSettings.levels);
+    settings->SetValue(4, profileSettings.intensityScale);
+    polyData->GetFieldData()->AddArray(settings);
   }
   return polyData;
 }
@@ -1031,6 +1061,58 @@ ModelFileParser::Read()
     m.targetIntensity = target[i];
     m.intensityTolerance = tolerance[i];
     m.polarity = static_cast<int>(polarity[i]);
+  }
+
+  // Format version 2: the contour sensors' learned profiles (optional).
+  if (FindArray(*fieldData, "SMSMProfileSettings") != nullptr)
+  {
+    if (fileVersion < 2)
+    {
+      Corrupt("it has profile settings (SMSMProfileSettings), which a version-" + std::to_string(fileVersion) +
+              " file never has");
+    }
+    const auto                 values = Numbers(*fieldData, "SMSMProfileSettings", Float64, 5);
+    ModelType::ProfileSettings settings;
+    settings.step = values[0];
+    settings.sigma = values[1];
+    settings.intensityScale = values[4];
+    if (!(values[2] >= 1.0 && values[2] <= 32.0 && values[2] == std::floor(values[2])) ||
+        !(values[3] >= 1.0 && values[3] <= 4.0 && values[3] == std::floor(values[3])))
+    {
+      Corrupt("its profile settings give a half length of " + std::to_string(values[2]) + " and " +
+              std::to_string(values[3]) + " levels (whole numbers 1-32 and 1-4)");
+    }
+    settings.halfLength = static_cast<unsigned int>(values[2]);
+    settings.levels = static_cast<unsigned int>(values[3]);
+    try
+    {
+      model->SetProfileSettings(settings);
+    }
+    catch (const ExceptionObject & e)
+    {
+      Corrupt(e.GetDescription());
+    }
+    const unsigned int components = settings.Width() * settings.levels;
+    const auto         profile = Numbers(pd, "ContourProfile", Float64, nm, components);
+    const auto         hasProfile = Numbers(pd, "HasContourProfile", UInt8, nm);
+    for (std::size_t i = 0; i < nm; ++i)
+    {
+      if (hasProfile[i] == 0.0)
+      {
+        continue;
+      }
+      std::vector<float> & profileValues = masses[i].profile;
+      profileValues.resize(components);
+      for (unsigned int c = 0; c < components; ++c)
+      {
+        const double v = profile[i * components + c];
+        if (!std::isfinite(v))
+        {
+          Corrupt("the contour profile of mass " + std::to_string(i) + " has a non-finite value");
+        }
+        profileValues[c] = static_cast<float>(v);
+      }
+    }
   }
 
   // Springs (lines) and faces (triangles); cell data covers the vertices, then the lines, then the triangles.

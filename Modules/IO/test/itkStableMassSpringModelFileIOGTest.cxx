@@ -283,11 +283,11 @@ TEST(StableMassSpringModelFileIO, NewerFormatVersionIsRefused)
   // 32768 bytes, 4 in the last, 12 compressed) and of the zlib-compressed Int32.
   const std::regex versionArray("<DataArray[^>]*Name=\"SMSMFormatVersion\"[^>]*>[^<]*</DataArray>");
   ASSERT_TRUE(std::regex_search(text, versionArray)) << "no SMSMFormatVersion array in the file";
-  const std::map<int, std::string> encoded = { { 0, "eJxjYGBgAAAABAAB" },
-                                               { 1, "eJxjZGBgAAAACAAC" },
-                                               { 2, "eJxjYmBgAAAADAAD" } };
-  ASSERT_EQ(itk::StableMassSpringModelFileReader::FormatVersion, 1);
-  for (const int version : { 1, 2, 0 })
+  const std::map<int, std::string> encoded = {
+    { 0, "eJxjYGBgAAAABAAB" }, { 1, "eJxjZGBgAAAACAAC" }, { 2, "eJxjYmBgAAAADAAD" }, { 3, "eJxjZmBgAAAAEAAE" }
+  };
+  ASSERT_EQ(itk::StableMassSpringModelFileReader::FormatVersion, 2);
+  for (const int version : { 1, 2, 3, 0 })
   {
     const std::string edited =
       std::regex_replace(text,
@@ -297,9 +297,9 @@ TEST(StableMassSpringModelFileIO, NewerFormatVersionIsRefused)
                            encoded.at(version) + "</DataArray>");
     const std::string name = folder.File("version" + std::to_string(version) + ".vtp");
     WriteTextFile(name, edited);
-    if (version == 1)
+    if (version == 1 || version == 2)
     {
-      // The edit itself is sound: version 1 still reads.
+      // The edit itself is sound: versions 1 (no profiles) and 2 read.
       EXPECT_NO_THROW(itk::ReadStableMassSpringModel(name));
     }
     else

@@ -49,6 +49,26 @@ namespace itk
  *   the model's pose but not its local shape: a normal taken from the current faces makes the sensor a
  *   follower force that depends on the neighbours' positions, and that feedback sustained limit cycles
  *   (a thin cartilage model kept fluttering by 0.3 mm and never converged).
+ * - Profile contour sensor (a contour sensor with a boundary profile learned from the sample image, the
+ *   model's ProfileSettings; level l of a coarse-to-fine schedule, step h, half length m): along the current
+ *   normal n the smoothed intensity is sampled at x + (q + 1/2) h n and differenced, giving the derivative
+ *   d_q at offsets q h. Each candidate offset j h / 2, |j| <= J, scores r_j - 0.1 |j| / J: r_j is the Pearson
+ *   correlation of the derivatives at j h / 2 + q h, q = -m .. m, with the learned profile, and the second term a
+ *   mild preference for near matches (an edge's strength does not enter the score: a stronger neighbouring
+ *   edge of a similar shape must not win over the sensor's own). The best candidate with r >= r_min that is
+ *   not at the end of the range (the edge may lie beyond) is refined by a parabola to s*. Its edge point
+ *   y = x + s* n is blended with the previous step's, y = (y + y_prev) / 2, so that a mass between two
+ *   candidates settles, and f_i += w_C w_g c (y - x) with the
+ *   confidence c = (r - r_min) / (1 - r_min) times min(1, E / (0.5 g E0)) (E the window's edge strength, sum
+ *   |d|, E0 the learned one, g the gain of this image relative to the sample) times min(1, (score - rival) / 0.2)
+ *   (rival: the best other candidate outside the window; two edges that match about as well give no force).
+ *   A mass whose own boundary is not found (a defect, an ambiguous neighbour) so gets no force, and the
+ *   springs and torsion carry it. Polarity and edge strength are each sensor's own: a structure darker than
+ *   one neighbour and brighter than another is followed on both sides.
+ * - Size invariance has a prior on scale and a bound: the springs use s' = s^(1 - lambda), clamped to
+ *   [1 / (1 + b), 1 + b], so a model that grows or shrinks feels a gentle pull back to the sample's size; and a
+ *   step after which s leaves [1 / (1 + b), 1 + b] is scaled back about the centroid, so image forces cannot
+ *   inflate or collapse the model beyond the change b.
  * - Integration: semi-implicit Euler with implicit damping, v = (v + dt f' / M_i) / (1 + gamma dt)
  *   where f' is f without the damping term; dx = dt v, clamped to the step cap (and v = dx / dt when
  *   clamped); fixed masses never move. Non-finite values raise an itk::ExceptionObject.
@@ -94,6 +114,19 @@ public:
     /** Sigma (mm) of the smoothing the gradient was computed with: the contour sensors correct the
      * inward shift sigma^2 H of a smoothed curved edge (H: mean curvature of the rest surface). */
     double edgeSmoothingSigma{ 0.0 };
+    /** Size-invariant mode: the rest lengths follow s^(1 - lambda) of the measured size factor s (lambda: the
+     * prior on scale, 0 = free), within [1 / (1 + b), 1 + b] (b: the bounded change of size). */
+    double maximumScaleChange{ 0.25 };
+    double scalePrior{ 0.0 };
+    /** Contour sensors with a learned profile (the model's ProfileSettings): the level searched, that level's
+     * sample step (mm), the number J of candidate offsets each side of the mass (half a step apart), the
+     * correlation below which a candidate does not count, and the gain of this image's intensities relative to
+     * the sample image's (edge strengths are compared after it). */
+    unsigned int profileLevel{ 0 };
+    double       profileStep{ 0.0 };
+    unsigned int profileSearchSteps{ 0 };
+    double       profileMinimumCorrelation{ 0.5 };
+    double       profileGain{ 1.0 };
   };
 
   struct StepResult
@@ -121,6 +154,11 @@ public:
              const std::vector<double> &      sensorWeights,
              const Parameters &               parameters,
              const SMSMImageFeatures *        features);
+
+  /** Switches to other features and parameters (the next level of a coarse-to-fine schedule), keeping the
+   * positions and velocities. The weights, the time step and the torsion frame must not change. */
+  void
+  SetLevel(const Parameters & parameters, const SMSMImageFeatures * features);
 
   /** One integration step; threader may be null (serial). */
   StepResult
@@ -153,6 +191,14 @@ private:
   ComputeSpring(std::size_t s);
   void
   ComputeMass(std::size_t i);
+  void
+  ComputeSamplingPatterns();
+  void
+  BoundSize();
+  /** The profile search of contour sensor i along its current normal n: the offset (mm) to move by and its
+   * confidence in [0, 1]; false when no candidate matches. */
+  bool
+  SearchProfile(std::size_t i, const SMSMVector3 & n, double & offset, double & confidence) const;
 
   Parameters                m_Parameters;
   const SMSMImageFeatures * m_Features{ nullptr };
@@ -175,7 +221,18 @@ private:
   /** Per mass, the offset (mm, along the normal) by which smoothing moves an edge inward at that mass:
    * sigma^2 times the mean curvature of the rest surface there (positive where convex). */
   std::vector<double> m_EdgeShift;
-  std::vector<double> m_SensorWeight;
+  /** Per mass, the mean curvature of the rest surface (1/mm, positive where convex). */
+  std::vector<double> m_MeanCurvature;
+  /** Learned profiles: per mass, levels x width values (width = 2 halfLength + 2; see
+   * StableMassSpringModel::ProfileSettings); m_HasProfile[i] says whether mass i has one. */
+  std::vector<float>        m_Profiles;
+  std::vector<std::uint8_t> m_HasProfile;
+  unsigned int              m_ProfileHalfLength{ 0 };
+  unsigned int              m_ProfileLevels{ 0 };
+  /** Per mass, the edge point its profile search found last (blended over steps), and whether it has one. */
+  std::vector<SMSMVector3>  m_ProfileTarget;
+  std::vector<std::uint8_t> m_ProfileTargetValid;
+  std::vector<double>       m_SensorWeight;
   /** Inertia used in the integration: max(m_i, dt^2 K_i) with K_i a bound on the stiffness acting on the
    * mass (mass scaling; the rest state does not depend on it). */
   std::vector<double> m_Inertia;

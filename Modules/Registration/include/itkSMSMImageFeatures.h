@@ -8,6 +8,7 @@
 #define itkSMSMImageFeatures_h
 
 #include "itkMultiThreaderBase.h"
+#include "itkSMSMImageBlock.h"
 #include "itkSMSMRigidFit.h"
 
 #include <algorithm>
@@ -47,6 +48,12 @@ public:
           double                             sigma,
           MultiThreaderBase *                threader = nullptr);
 
+  /** The same for a block cut out of an image (SMSMExtractImageBlock). */
+  void
+  Compute(const SMSMImageBlock & block, double sigma, MultiThreaderBase * threader = nullptr)
+  {
+    this->Compute(block.values, block.size, block.origin, block.spacing, block.physicalToIndex, sigma, threader);
+  }
   /** True when the block holds no voxel (the model lies outside the image). */
   bool
   IsEmpty() const

@@ -240,6 +240,24 @@ public:
    * bounding-box diagonal plus 2 mm, or less when the step cap times the iterations is less). */
   itkSetClampMacro(FeatureMargin, double, 0.0, 1e6);
   itkGetConstMacro(FeatureMargin, double);
+  /** Contour sensors that carry a boundary profile learned from the sample image (models of format version 2
+   * generated with a sample image) search for it, coarse to fine; off: they look for edges of their polarity, as
+   * the sensors of a model without profiles do. */
+  itkSetMacro(UseProfiles, bool);
+  itkGetConstMacro(UseProfiles, bool);
+  itkBooleanMacro(UseProfiles);
+  /** A profile sensor's candidate edge counts only if its correlation with the learned profile reaches this. */
+  itkSetClampMacro(ProfileMinimumCorrelation, double, -1.0, 0.99);
+  itkGetConstMacro(ProfileMinimumCorrelation, double);
+  /** Size-invariant mode: the bounded change of size b. The model's size (RMS radius about its centroid) stays
+   * within [1 / (1 + b), 1 + b] of its rest size: a step that leaves that range is scaled back. */
+  itkSetClampMacro(MaximumScaleChange, double, 0.0, 10.0);
+  itkGetConstMacro(MaximumScaleChange, double);
+  /** Size-invariant mode: the prior on scale lambda in [0, 1]; the rest lengths follow s^(1 - lambda) of the
+   * model's measured size factor s, so the springs pull gently back towards the sample's size (0: no prior;
+   * 1: absolute size). Default 0.2. */
+  itkSetClampMacro(ScalePrior, double, 0.0, 1.0);
+  itkGetConstMacro(ScalePrior, double);
   /** Rounds of curved subdivision (SMSMRefineSurface) of the deformed surface before it is voxelised:
    * the masses sample the boundary, and flat faces between them would cut inside convex parts by the
    * sagitta of their edges (a few percent of the volume of a thin wall). 0: voxelise the flat faces. */
@@ -313,8 +331,12 @@ protected:
 private:
   std::vector<SMSMVector3>
   PlaceModel(const ModelType & model) const;
+  /** The part of the image the model can reach from its placed positions, for a schedule of the given levels. */
   void
-  ComputeFeatures(const ImageType * image, const std::vector<SMSMVector3> & positions, SMSMImageFeatures & features);
+  ExtractFeatureBlock(const ImageType *                image,
+                      const std::vector<SMSMVector3> & positions,
+                      unsigned int                     levels,
+                      SMSMImageBlock &                 block);
   void
   Warn(const std::string & message);
 
@@ -343,6 +365,10 @@ private:
   double           m_ContourExponent{ 8.0 };
   double           m_ContourDistancePenalty{ 0.25 };
   double           m_FeatureMargin{ 0.0 };
+  bool             m_UseProfiles{ true };
+  double           m_ProfileMinimumCorrelation{ 0.5 };
+  double           m_MaximumScaleChange{ 0.25 };
+  double           m_ScalePrior{ 0.2 };
   unsigned int     m_SurfaceRefinementLevels{ 2 };
 
   unsigned int  m_CurrentIteration{ 0 };

@@ -203,14 +203,13 @@ SMSMRegistrationFilter<TImage, TSegmentation>::Warn(const std::string & message)
 
 template <typename TImage, typename TSegmentation>
 void
-SMSMRegistrationFilter<TImage, TSegmentation>::ComputeFeatures(const ImageType *                image,
-                                                               const std::vector<SMSMVector3> & positions,
-                                                               SMSMImageFeatures &              features)
+SMSMRegistrationFilter<TImage, TSegmentation>::ExtractFeatureBlock(const ImageType *                image,
+                                                                   const std::vector<SMSMVector3> & positions,
+                                                                   unsigned int                     levels,
+                                                                   SMSMImageBlock &                 block)
 {
-  using RegionType = typename ImageType::RegionType;
-  const RegionType imageRegion = image->GetBufferedRegion();
-  double lower[3] = { NumericTraits<double>::max(), NumericTraits<double>::max(), NumericTraits<double>::max() };
-  double upper[3] = { -NumericTraits<double>::max(), -NumericTraits<double>::max(), -NumericTraits<double>::max() };
+  SMSMVector3 lower{ NumericTraits<double>::max(), NumericTraits<double>::max(), NumericTraits<double>::max() };
+  SMSMVector3 upper{ -NumericTraits<double>::max(), -NumericTraits<double>::max(), -NumericTraits<double>::max() };
   for (const SMSMVector3 & p : positions)
   {
     for (unsigned int a = 0; a < 3; ++a)
@@ -224,84 +223,10 @@ SMSMRegistrationFilter<TImage, TSegmentation>::ComputeFeatures(const ImageType *
   if (!(margin > 0.0))
   {
     const double travel = std::min(m_EffectiveMaximumStepLength * m_MaximumNumberOfIterations, 0.1 * diagonal + 2.0);
-    margin = m_ContourSearchDistance + m_IntensitySensorRadius + 3.0 * m_EffectiveGradientSigma + travel;
+    const double coarsest = static_cast<double>(1u << (levels - 1));
+    margin = m_ContourSearchDistance + m_IntensitySensorRadius + 3.0 * coarsest * m_EffectiveGradientSigma + travel;
   }
-  IndexValueType low[3];
-  IndexValueType high[3];
-  for (unsigned int a = 0; a < 3; ++a)
-  {
-    low[a] = NumericTraits<IndexValueType>::max();
-    high[a] = NumericTraits<IndexValueType>::NonpositiveMin();
-  }
-  for (unsigned int corner = 0; corner < 8; ++corner)
-  {
-    PointType p;
-    for (unsigned int a = 0; a < 3; ++a)
-    {
-      p[a] = ((corner >> a) & 1u) ? upper[a] + margin : lower[a] - margin;
-    }
-    const ContinuousIndex<double, 3> q = image->template TransformPhysicalPointToContinuousIndex<double, double>(p);
-    for (unsigned int a = 0; a < 3; ++a)
-    {
-      // Clamp before converting: a model far outside must not overflow the index type.
-      const double lo = std::clamp(std::floor(q[a]) - 1.0, -1e15, 1e15);
-      const double hi = std::clamp(std::ceil(q[a]) + 1.0, -1e15, 1e15);
-      low[a] = std::min(low[a], static_cast<IndexValueType>(lo));
-      high[a] = std::max(high[a], static_cast<IndexValueType>(hi));
-    }
-  }
-  typename RegionType::IndexType index;
-  typename RegionType::SizeType  size;
-  bool                           empty = false;
-  for (unsigned int a = 0; a < 3; ++a)
-  {
-    const IndexValueType first = std::max(low[a], imageRegion.GetIndex(a));
-    const IndexValueType last =
-      std::min(high[a], imageRegion.GetIndex(a) + static_cast<IndexValueType>(imageRegion.GetSize(a)) - 1);
-    if (last < first)
-    {
-      empty = true;
-      index[a] = imageRegion.GetIndex(a);
-      size[a] = 0;
-    }
-    else
-    {
-      index[a] = first;
-      size[a] = static_cast<SizeValueType>(last - first + 1);
-    }
-  }
-  SMSMMatrix3  physicalToIndex;
-  const auto & inverseDirection = image->GetInverseDirection();
-  const auto & spacing = image->GetSpacing();
-  for (unsigned int r = 0; r < 3; ++r)
-  {
-    for (unsigned int c = 0; c < 3; ++c)
-    {
-      physicalToIndex[3 * r + c] = inverseDirection[r][c] / spacing[r];
-    }
-  }
-  if (empty)
-  {
-    features.Compute({}, { { 0, 0, 0 } }, { 0, 0, 0 }, { spacing[0], spacing[1], spacing[2] }, physicalToIndex, 0.0);
-    return;
-  }
-  RegionType         crop(index, size);
-  std::vector<float> block;
-  block.reserve(crop.GetNumberOfPixels());
-  for (ImageRegionConstIterator<ImageType> it(image, crop); !it.IsAtEnd(); ++it)
-  {
-    block.push_back(static_cast<float>(it.Get()));
-  }
-  PointType origin;
-  image->TransformIndexToPhysicalPoint(index, origin);
-  this->GetMultiThreader()->SetNumberOfWorkUnits(this->GetNumberOfWorkUnits());
-  features.Compute(std::move(block),
-                   { { size[0], size[1], size[2] } },
-                   { origin[0], origin[1], origin[2] },
-                   { spacing[0], spacing[1], spacing[2] },
-                   physicalToIndex,
-                   m_EffectiveGradientSigma,
-                   this->GetMultiThreader());
+  block = SMSMExtractImageBlock(image, lower, upper, margin);
 }
 
 template <typename TImage, typename TSegmentation>
@@ -368,19 +293,27 @@ SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
     sensorWeights[i] = (contour ? m_ContourSensorWeight : m_IntensitySensorWeight) * groupWeight[mass.group];
   }
 
-  // Image features, once, where the model can reach.
-  SMSMImageFeatures features;
-  const bool        adapt = m_MaximumNumberOfIterations > 0;
+  // The image block the model can reach, and the coarse-to-fine schedule: one level per learned profile level
+  // (coarsest first), a single level for a model without profiles.
+  const ModelType::ProfileSettings & profiles = input->GetProfileSettings();
+  const bool                         useProfiles = m_UseProfiles && profiles.IsEnabled();
+  const unsigned int                 levels = useProfiles ? profiles.levels : 1;
+  const bool                         adapt = m_MaximumNumberOfIterations > 0;
+  SMSMImageBlock                     block;
+  double                             gain = 1.0;
   if (adapt)
   {
-    const auto featureStart = std::chrono::steady_clock::now();
-    this->ComputeFeatures(image, positions, features);
-    m_FeatureSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - featureStart).count();
-    m_FeatureVoxels = features.GetSize()[0] * features.GetSize()[1] * features.GetSize()[2];
-    if (features.IsEmpty())
+    this->ExtractFeatureBlock(image, positions, levels, block);
+    m_FeatureVoxels = block.size[0] * block.size[1] * block.size[2];
+    if (block.IsEmpty())
     {
       this->Warn("The placed model lies entirely outside the image: no sensor sees the image, so the model only "
                  "relaxes to its rest shape. Check the initial transform or the landmarks.");
+    }
+    const double scale = SMSMInterquartileRange(block);
+    if (useProfiles && profiles.intensityScale > 0.0 && scale > 0.0)
+    {
+      gain = scale / profiles.intensityScale;
     }
   }
   SMSMUpdateProgressOrAbort(this, 0.1);
@@ -392,56 +325,98 @@ SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
   parameters.timeStep = m_TimeStep;
   parameters.frame = this->GetTorsionFrame();
   parameters.sizeInvariant = m_SizeInvariant;
+  parameters.maximumScaleChange = m_MaximumScaleChange;
+  parameters.scalePrior = m_ScalePrior;
   parameters.maximumStepLength = m_EffectiveMaximumStepLength;
   parameters.intensitySensorRadius = m_IntensitySensorRadius;
   parameters.intensitySampleSpacing = std::max(0.5 * m_IntensitySensorRadius, 0.5 * minimumSpacing);
   parameters.contourSearchDistance = m_ContourSearchDistance;
   parameters.contourSampleStep = std::min(0.5 * minimumSpacing, std::max(m_ContourSearchDistance / 4.0, 1e-3));
-  m_EffectiveContourThreshold =
-    m_ContourThreshold > 0.0 ? m_ContourThreshold : 0.2 * features.GetGradientMagnitudePercentile99();
-  parameters.contourThreshold = m_EffectiveContourThreshold;
   parameters.contourExponent = m_ContourExponent;
   parameters.contourDistancePenalty = m_ContourDistancePenalty;
-  parameters.edgeSmoothingSigma = m_EffectiveGradientSigma;
+  parameters.profileMinimumCorrelation = m_ProfileMinimumCorrelation;
+  parameters.profileGain = gain;
 
   SMSMDynamicsEngine engine;
-  engine.Initialize(*input, positions, sensorWeights, parameters, adapt ? &features : nullptr);
+  SMSMImageFeatures  features;
   // The per-step loops are short (tens to hundreds of microseconds): one work unit per thread, because every
-  // extra unit costs a hand-off to the pool in every step (ITK's default of several units per thread made the
-  // ventricle adaptation 20% slower). The results do not depend on it.
+  // extra unit costs a hand-off to the pool in every step. The results do not depend on it.
   MultiThreaderBase * threader = this->GetMultiThreader();
-  threader->SetNumberOfWorkUnits(std::max<ThreadIdType>(
-    1, std::min<ThreadIdType>(this->GetNumberOfWorkUnits(), threader->GetMaximumNumberOfThreads())));
-
-  unsigned int  quiet = 0;
+  const auto          workUnits = std::max<ThreadIdType>(
+    1, std::min<ThreadIdType>(this->GetNumberOfWorkUnits(), threader->GetMaximumNumberOfThreads()));
   SizeValueType everActive = 0;
-  for (unsigned int iteration = 1; iteration <= m_MaximumNumberOfIterations; ++iteration)
+  m_FeatureSeconds = 0.0;
+  for (unsigned int level = levels; level-- > 0;)
   {
-    const SMSMDynamicsEngine::StepResult step = engine.Step(threader);
-    m_CurrentIteration = iteration;
-    m_NumberOfIterationsRun = iteration;
-    m_LastMaximumDisplacement = step.maximumDisplacement;
-    m_SpringEnergy = step.springEnergy;
-    m_TorsionEnergy = step.torsionEnergy;
-    m_IntensityEnergy = step.intensityEnergy;
-    m_ContourEnergy = step.contourEnergy;
-    m_KineticEnergy = step.kineticEnergy;
-    m_ActiveContourSensors = step.activeContourSensors;
-    m_ActiveIntensitySensors = step.activeIntensitySensors;
-    m_ClampedMassSteps += step.clampedMasses;
-    m_ModelRotation = engine.GetModelRotation();
-    everActive += step.activeContourSensors + step.activeIntensitySensors;
-    this->InvokeEvent(IterationEvent());
-    this->UpdateProgress(static_cast<float>(0.1 + 0.8 * iteration / m_MaximumNumberOfIterations));
-    quiet = step.convergenceMeasure < m_ConvergenceTolerance ? quiet + 1 : 0;
-    if (quiet >= m_ConvergenceSteps)
+    // Level l smooths with 2^l sigma and searches the profiles of level l, over J steps of 2^l step each side:
+    // the coarsest level reaches the contour search distance.
+    const double factor = static_cast<double>(1u << level);
+    const double sigma =
+      useProfiles && m_GradientSigma < 0.0 ? profiles.sigma * factor : m_EffectiveGradientSigma * factor;
+    if (adapt)
     {
-      m_Converged = true;
-      break;
+      const auto featureStart = std::chrono::steady_clock::now();
+      threader->SetNumberOfWorkUnits(this->GetNumberOfWorkUnits());
+      features.Compute(block, sigma, threader);
+      m_FeatureSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - featureStart).count();
     }
-    // An observer of the IterationEvent or the ProgressEvent may abort: the outputs are released and
-    // itk::ProcessAborted is thrown.
-    SMSMThrowIfAborted(this);
+    m_EffectiveContourThreshold =
+      m_ContourThreshold > 0.0 ? m_ContourThreshold : 0.2 * features.GetGradientMagnitudePercentile99();
+    parameters.contourThreshold = m_EffectiveContourThreshold;
+    parameters.edgeSmoothingSigma = sigma;
+    if (useProfiles)
+    {
+      const double coarsestStep = profiles.step * static_cast<double>(1u << (levels - 1));
+      parameters.profileLevel = level;
+      parameters.profileStep = profiles.step * factor;
+      // Candidates lie half a step apart.
+      parameters.profileSearchSteps =
+        static_cast<unsigned int>(std::clamp(std::lround(2.0 * m_ContourSearchDistance / coarsestStep), 4L, 128L));
+    }
+    if (level + 1 == levels)
+    {
+      engine.Initialize(*input, positions, sensorWeights, parameters, adapt ? &features : nullptr);
+    }
+    else
+    {
+      engine.SetLevel(parameters, adapt ? &features : nullptr);
+    }
+    threader->SetNumberOfWorkUnits(workUnits);
+    // The coarser levels get an equal share of the iterations at most; the finest gets what is left.
+    const unsigned int budget =
+      level == 0 ? m_MaximumNumberOfIterations - m_NumberOfIterationsRun : m_MaximumNumberOfIterations / levels;
+    unsigned int quiet = 0;
+    m_Converged = false;
+    for (unsigned int step = 0; step < budget; ++step)
+    {
+      const SMSMDynamicsEngine::StepResult result = engine.Step(threader);
+      const unsigned int                   iteration = ++m_NumberOfIterationsRun;
+      m_CurrentIteration = iteration;
+      m_LastMaximumDisplacement = result.maximumDisplacement;
+      m_SpringEnergy = result.springEnergy;
+      m_TorsionEnergy = result.torsionEnergy;
+      m_IntensityEnergy = result.intensityEnergy;
+      m_ContourEnergy = result.contourEnergy;
+      m_KineticEnergy = result.kineticEnergy;
+      m_ActiveContourSensors = result.activeContourSensors;
+      m_ActiveIntensitySensors = result.activeIntensitySensors;
+      m_ClampedMassSteps += result.clampedMasses;
+      m_ModelRotation = engine.GetModelRotation();
+      everActive += result.activeContourSensors + result.activeIntensitySensors;
+      this->InvokeEvent(IterationEvent());
+      this->UpdateProgress(static_cast<float>(0.1 + 0.8 * iteration / m_MaximumNumberOfIterations));
+      // A coarser level only has to bring the model near: its tolerance grows with its step, 2^l.
+      quiet = result.convergenceMeasure < m_ConvergenceTolerance * factor ? quiet + 1 : 0;
+      if (quiet >= m_ConvergenceSteps)
+      {
+        m_Converged = true;
+        break;
+      }
+      // An observer of the IterationEvent or the ProgressEvent may abort: the outputs are released and
+      // itk::ProcessAborted is thrown.
+      SMSMThrowIfAborted(this);
+    }
+    positions = engine.GetPositions();
   }
   if (adapt)
   {
@@ -464,12 +439,12 @@ SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
           << "% of the mass steps; the time step may be too large or the damping too small.";
       this->Warn(msg.str());
     }
-    if (!features.IsEmpty() && !(features.GetGradientMagnitudePercentile99() > 0.0))
+    if (!block.IsEmpty() && !(features.GetGradientMagnitudePercentile99() > 0.0))
     {
       this->Warn("The image has no contrast where the model is (constant intensity): no sensor sees an edge, so "
                  "the model only kept its shape.");
     }
-    else if (everActive == 0 && !features.IsEmpty() && (m_ContourSensorWeight > 0.0 || m_IntensitySensorWeight > 0.0))
+    else if (everActive == 0 && !block.IsEmpty() && (m_ContourSensorWeight > 0.0 || m_IntensitySensorWeight > 0.0))
     {
       this->Warn("No sensor responded to the image (no edge above the contour threshold, no intensity near the "
                  "sensors' targets): the model only kept its shape.");
@@ -570,6 +545,10 @@ SMSMRegistrationFilter<TImage, TSegmentation>::PrintSelf(std::ostream & os, Inde
   os << indent << "ContourExponent: " << m_ContourExponent << std::endl;
   os << indent << "ContourDistancePenalty: " << m_ContourDistancePenalty << std::endl;
   os << indent << "FeatureMargin: " << m_FeatureMargin << std::endl;
+  os << indent << "UseProfiles: " << m_UseProfiles << std::endl;
+  os << indent << "ProfileMinimumCorrelation: " << m_ProfileMinimumCorrelation << std::endl;
+  os << indent << "MaximumScaleChange: " << m_MaximumScaleChange << std::endl;
+  os << indent << "ScalePrior: " << m_ScalePrior << std::endl;
   os << indent << "SurfaceRefinementLevels: " << m_SurfaceRefinementLevels << std::endl;
   os << indent << "CurrentIteration: " << m_CurrentIteration << std::endl;
   os << indent << "LastMaximumDisplacement: " << m_LastMaximumDisplacement << std::endl;

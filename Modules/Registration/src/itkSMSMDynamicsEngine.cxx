@@ -12,6 +12,8 @@
 #include <cmath>
 #include <functional>
 #include <set>
+#include <tuple>
+#include <utility>
 
 namespace itk
 {
@@ -59,6 +61,24 @@ inline bool
 Finite(const V3 & a)
 {
   return std::isfinite(a[0]) && std::isfinite(a[1]) && std::isfinite(a[2]);
+}
+
+/** The mass-weighted centroid of points and their RMS distance from it. */
+std::pair<V3, double>
+CentroidAndRadius(const std::vector<V3> & points, const std::vector<double> & mass, double totalMass)
+{
+  V3 c{ 0, 0, 0 };
+  for (std::size_t i = 0; i < points.size(); ++i)
+  {
+    AddScaled(c, points[i], mass[i] / totalMass);
+  }
+  double r2 = 0.0;
+  for (std::size_t i = 0; i < points.size(); ++i)
+  {
+    const V3 d = Sub(points[i], c);
+    r2 += mass[i] * Dot(d, d);
+  }
+  return { c, points.empty() ? 0.0 : std::sqrt(r2 / totalMass) };
 }
 
 /** a^p for a in [0, 1]: repeated squaring when p is a small whole number (the usual case), else std::pow. */
@@ -245,18 +265,7 @@ SMSMDynamicsEngine::Initialize(const ModelType &                model,
   }
   this->ReconstructRestShape();
   // Rest centroid and radius.
-  m_RestCentroid = { 0, 0, 0 };
-  for (std::size_t i = 0; i < n; ++i)
-  {
-    AddScaled(m_RestCentroid, m_Rest[i], m_Mass[i] / m_TotalMass);
-  }
-  double r2 = 0.0;
-  for (std::size_t i = 0; i < n; ++i)
-  {
-    const V3 d = Sub(m_Rest[i], m_RestCentroid);
-    r2 += m_Mass[i] * Dot(d, d);
-  }
-  m_RestRadius = n > 0 ? std::sqrt(r2 / m_TotalMass) : 0.0;
+  std::tie(m_RestCentroid, m_RestRadius) = CentroidAndRadius(m_Rest, m_Mass, m_TotalMass);
   m_SizeFactor = 1.0;
 
 
@@ -314,15 +323,29 @@ SMSMDynamicsEngine::Initialize(const ModelType &                model,
       }
     }
   }
-  const double sigma2 = m_Parameters.edgeSmoothingSigma * m_Parameters.edgeSmoothingSigma;
+  m_MeanCurvature.assign(n, 0.0);
   for (std::size_t i = 0; i < n; ++i)
   {
-    if (curvatureCount[i] > 0 && sigma2 > 0.0)
+    if (curvatureCount[i] > 0)
     {
-      const double H = curvatureSum[i] / static_cast<double>(curvatureCount[i]);
-      // Bounded: a crease or a noisy vertex must not move the edge by more than a third of sigma.
-      m_EdgeShift[i] =
-        std::clamp(sigma2 * H, -m_Parameters.edgeSmoothingSigma / 3.0, m_Parameters.edgeSmoothingSigma / 3.0);
+      m_MeanCurvature[i] = curvatureSum[i] / static_cast<double>(curvatureCount[i]);
+    }
+  }
+
+  // Learned profiles of the contour sensors.
+  const ModelType::ProfileSettings & profiles = model.GetProfileSettings();
+  m_ProfileHalfLength = profiles.IsEnabled() ? profiles.halfLength : 0;
+  m_ProfileLevels = profiles.IsEnabled() ? profiles.levels : 0;
+  const std::size_t profileValues = std::size_t{ profiles.Width() } * m_ProfileLevels;
+  m_HasProfile.assign(n, 0);
+  m_Profiles.assign(profileValues * n, 0.0f);
+  for (std::size_t i = 0; i < n && profileValues > 0; ++i)
+  {
+    const std::vector<float> & profile = model.GetMasses()[i].profile;
+    if (m_Kind[i] == 1 && profile.size() == profileValues)
+    {
+      std::copy(profile.begin(), profile.end(), m_Profiles.begin() + static_cast<std::ptrdiff_t>(i * profileValues));
+      m_HasProfile[i] = 1;
     }
   }
 
@@ -373,7 +396,41 @@ SMSMDynamicsEngine::Initialize(const ModelType &                model,
     }
   }
 
-  // Sensor sampling patterns.
+  this->ComputeSamplingPatterns();
+  m_Results.assign(n, MassResult{});
+  m_ProfileTarget.assign(n, V3{ 0, 0, 0 });
+  m_ProfileTargetValid.assign(n, 0);
+  m_ModelRotation = M3{ 1, 0, 0, 0, 1, 0, 0, 0, 1 };
+  m_NormalRotation = m_ModelRotation;
+}
+
+void
+SMSMDynamicsEngine::SetLevel(const Parameters & parameters, const SMSMImageFeatures * features)
+{
+  if (parameters.timeStep != m_Parameters.timeStep || parameters.springWeight != m_Parameters.springWeight ||
+      parameters.torsionWeight != m_Parameters.torsionWeight || parameters.frame != m_Parameters.frame)
+  {
+    itkGenericExceptionMacro("SMSMDynamicsEngine::SetLevel: the time step, the weights and the torsion frame of a "
+                             "level must be those the engine was initialised with.");
+  }
+  m_Parameters = parameters;
+  m_Features = (features != nullptr && !features->IsEmpty()) ? features : nullptr;
+  this->ComputeSamplingPatterns();
+  std::fill(m_ProfileTargetValid.begin(), m_ProfileTargetValid.end(), 0);
+}
+
+void
+SMSMDynamicsEngine::ComputeSamplingPatterns()
+{
+  const std::size_t n = m_Positions.size();
+  // The smoothed edge lies sigma^2 H inside the true one on a convex part. Bounded: a crease or a noisy vertex
+  // must not move the edge by more than a third of sigma.
+  const double sigma = m_Parameters.edgeSmoothingSigma;
+  m_EdgeShift.assign(n, 0.0);
+  for (std::size_t i = 0; i < n && sigma > 0.0; ++i)
+  {
+    m_EdgeShift[i] = std::clamp(sigma * sigma * m_MeanCurvature[i], -sigma / 3.0, sigma / 3.0);
+  }
   m_IntensityOffsets.clear();
   const double rho = std::max(0.0, m_Parameters.intensitySensorRadius);
   const double h = m_Parameters.intensitySampleSpacing > 0.0 ? m_Parameters.intensitySampleSpacing : rho;
@@ -411,9 +468,6 @@ SMSMDynamicsEngine::Initialize(const ModelType &                model,
   {
     m_ContourSteps.push_back(k * ds);
   }
-  m_Results.assign(n, MassResult{});
-  m_ModelRotation = M3{ 1, 0, 0, 0, 1, 0, 0, 0, 1 };
-  m_NormalRotation = m_ModelRotation;
 }
 
 void
@@ -511,24 +565,20 @@ void
 SMSMDynamicsEngine::ComputeFrames(MultiThreaderBase * threader)
 {
   const std::size_t n = m_Positions.size();
-  V3                c{ 0, 0, 0 };
-  for (std::size_t i = 0; i < n; ++i)
-  {
-    AddScaled(c, m_Positions[i], m_Mass[i] / m_TotalMass);
-  }
+  const auto        current = CentroidAndRadius(m_Positions, m_Mass, m_TotalMass);
+  const V3 &        c = current.first;
   if (m_Parameters.sizeInvariant && m_RestRadius > 0.0)
   {
-    double r2 = 0.0;
-    for (std::size_t i = 0; i < n; ++i)
-    {
-      const V3 d = Sub(m_Positions[i], c);
-      r2 += m_Mass[i] * Dot(d, d);
-    }
-    m_SizeFactor = std::sqrt(r2 / m_TotalMass) / m_RestRadius;
+    m_SizeFactor = current.second / m_RestRadius;
     if (!(m_SizeFactor > 1e-6) || !std::isfinite(m_SizeFactor))
     {
       m_SizeFactor = 1.0;
     }
+    // The prior on scale: the springs follow only the share 1 - lambda of the change of size (in log scale), so
+    // they pull gently towards the sample's size, and never beyond the bounded change.
+    const double bound = 1.0 + std::max(0.0, m_Parameters.maximumScaleChange);
+    const double follow = 1.0 - std::clamp(m_Parameters.scalePrior, 0.0, 1.0);
+    m_SizeFactor = std::clamp(std::pow(m_SizeFactor, follow), 1.0 / bound, bound);
   }
   else
   {
@@ -707,6 +757,36 @@ SMSMDynamicsEngine::ComputeMass(std::size_t i)
         result.intensityActive = 1;
       }
     }
+    else if (m_HasProfile[i] && P.profileStep > 0.0 && P.profileLevel < m_ProfileLevels)
+    {
+      V3           n = Mul(m_NormalRotation, m_RestNormal[i]);
+      const double nn = Norm(n);
+      double       offset = 0.0;
+      double       confidence = 0.0;
+      if (nn > 0.0 && this->SearchProfile(i, V3{ n[0] / nn, n[1] / nn, n[2] / nn }, offset, confidence))
+      {
+        // The edge found is a point in the image; it is blended with the one of the previous step, so that a
+        // mass between two candidate positions settles instead of jumping between them.
+        V3 target{ x[0] + offset * n[0] / nn, x[1] + offset * n[1] / nn, x[2] + offset * n[2] / nn };
+        if (m_ProfileTargetValid[i])
+        {
+          for (unsigned int a = 0; a < 3; ++a)
+          {
+            target[a] = 0.5 * (target[a] + m_ProfileTarget[i][a]);
+          }
+        }
+        m_ProfileTarget[i] = target;
+        m_ProfileTargetValid[i] = 1;
+        const V3 pull = Sub(target, x);
+        AddScaled(f, pull, w * confidence);
+        result.energy[3] = 0.5 * w * confidence * Dot(pull, pull);
+        result.contourActive = 1;
+      }
+      else
+      {
+        m_ProfileTargetValid[i] = 0;
+      }
+    }
     else if (!m_ContourSteps.empty())
     {
       V3           n = Mul(m_NormalRotation, m_RestNormal[i]);
@@ -803,6 +883,130 @@ SMSMDynamicsEngine::ComputeMass(std::size_t i)
   result.drift = m_Stiffness[i] > 0.0 ? Norm(f) / m_Stiffness[i] : 0.0;
 }
 
+bool
+SMSMDynamicsEngine::SearchProfile(std::size_t i, const V3 & n, double & offset, double & confidence) const
+{
+  const Parameters & P = m_Parameters;
+  const int          m = static_cast<int>(m_ProfileHalfLength);
+  const int          J = static_cast<int>(std::min(P.profileSearchSteps, 128u));
+  const int          width = 2 * m + 1;
+  if (J < 2 || m < 1 || m > 32)
+  {
+    return false;
+  }
+  const float * profile =
+    m_Profiles.data() + (i * m_ProfileLevels + P.profileLevel) * (static_cast<std::size_t>(width) + 1);
+  const double learnedStrength = profile[width];
+  // The learned profile's mean and spread, for the correlation.
+  double mean = 0.0;
+  for (int k = 0; k < width; ++k)
+  {
+    mean += profile[k];
+  }
+  mean /= width;
+  double spread = 0.0;
+  for (int k = 0; k < width; ++k)
+  {
+    spread += (profile[k] - mean) * (profile[k] - mean);
+  }
+  if (!(spread > 0.0) || !(learnedStrength > 0.0))
+  {
+    return false;
+  }
+  // Candidates are spaced by half the profile step, delta = h / 2. Candidate j (offset j delta) compares the
+  // derivatives d_q = I(j delta + (q + 1/2) h) - I(j delta + (q - 1/2) h), q = -m .. m, with the profile. All
+  // those intensities lie on the lattice p delta + h / 2, p = -J - 2m - 2 .. J + 2m: sample p is at index
+  // p + J + 2m + 2.
+  constexpr int maximumSamples = 2 * 128 + 4 * 32 + 3;
+  const int     first = -J - 2 * m - 2;
+  const int     samples = 2 * J + 4 * m + 3;
+  const double  h = P.profileStep;
+  const double  delta = 0.5 * h;
+  const V3      q0 = m_Features->ToContinuousIndex(m_Positions[i]);
+  const V3      dq = m_Features->OffsetToIndex(n);
+  double        intensity[maximumSamples];
+  bool          seen[maximumSamples];
+  for (int k = 0; k < samples; ++k)
+  {
+    const double t = (first + k) * delta + 0.5 * h;
+    seen[k] =
+      m_Features->SampleIntensityAtIndex(V3{ q0[0] + t * dq[0], q0[1] + t * dq[1], q0[2] + t * dq[2] }, intensity[k]);
+  }
+  double score[2 * 128 + 1];
+  double correlation[2 * 128 + 1];
+  double strength[2 * 128 + 1];
+  int    best = -1;
+  for (int j = -J; j <= J; ++j)
+  {
+    const int c = j + J;
+    score[c] = -2.0;
+    double d[2 * 32 + 1];
+    bool   inside = true;
+    double windowMean = 0.0;
+    double absolute = 0.0;
+    for (int k = 0; k < width && inside; ++k)
+    {
+      const int q = k - m;
+      const int upper = j + 2 * q - first;
+      const int lower = upper - 2;
+      inside = seen[upper] && seen[lower];
+      d[k] = inside ? intensity[upper] - intensity[lower] : 0.0;
+      windowMean += d[k];
+      absolute += std::abs(d[k]);
+    }
+    if (!inside)
+    {
+      continue;
+    }
+    windowMean /= width;
+    double cross = 0.0;
+    double windowSpread = 0.0;
+    for (int k = 0; k < width; ++k)
+    {
+      cross += (d[k] - windowMean) * (profile[k] - mean);
+      windowSpread += (d[k] - windowMean) * (d[k] - windowMean);
+    }
+    const double r = windowSpread > 0.0 ? cross / std::sqrt(windowSpread * spread) : 0.0;
+    correlation[c] = r;
+    strength[c] = absolute;
+    score[c] = r - 0.1 * std::abs(j) / J;
+    if (r >= P.profileMinimumCorrelation && (best < 0 || score[c] > score[best]))
+    {
+      best = c;
+    }
+  }
+  if (best <= 0 || best >= 2 * J)
+  {
+    return false; // no match, or the best one at the end of the range: the edge may lie beyond it
+  }
+  double target = best - J;
+  if (score[best - 1] > -2.0 && score[best + 1] > -2.0)
+  {
+    const double denominator = score[best - 1] - 2.0 * score[best] + score[best + 1];
+    if (denominator < 0.0)
+    {
+      target += std::clamp(0.5 * (score[best - 1] - score[best + 1]) / denominator, -0.5, 0.5);
+    }
+  }
+  // Ambiguity: the best other candidate outside the best one's window (another edge that matches about as well)
+  // takes the confidence down, to nothing when it scores as high.
+  double rival = -2.0;
+  for (int c = 0; c <= 2 * J; ++c)
+  {
+    if (std::abs(c - best) > 2 * m && score[c] > -2.0 && correlation[c] >= P.profileMinimumCorrelation)
+    {
+      rival = std::max(rival, score[c]);
+    }
+  }
+  const double distinct = rival > -2.0 ? std::clamp((score[best] - rival) / 0.2, 0.0, 1.0) : 1.0;
+  const double minimum = std::clamp(P.profileMinimumCorrelation, -1.0, 0.999);
+  const double match = (correlation[best] - minimum) / (1.0 - minimum);
+  const double edge = std::min(1.0, strength[best] / (0.5 * std::max(P.profileGain, 1e-12) * learnedStrength));
+  offset = target * delta;
+  confidence = std::clamp(match, 0.0, 1.0) * edge * distinct;
+  return confidence > 0.0;
+}
+
 SMSMDynamicsEngine::StepResult
 SMSMDynamicsEngine::Step(MultiThreaderBase * threader)
 {
@@ -834,7 +1038,38 @@ SMSMDynamicsEngine::Step(MultiThreaderBase * threader)
   }
   std::swap(m_Positions, m_NewPositions);
   std::swap(m_Velocities, m_NewVelocities);
+  this->BoundSize();
   return result;
+}
+
+void
+SMSMDynamicsEngine::BoundSize()
+{
+  // Size-invariant mode: the model's size (mass-weighted RMS radius about its centroid) stays within
+  // [1 / (1 + b), 1 + b] of the rest size; a step that leaves that range is scaled back about the centroid.
+  if (!m_Parameters.sizeInvariant || !(m_RestRadius > 0.0) || !(m_TotalMass > 0.0))
+  {
+    return;
+  }
+  const std::size_t n = m_Positions.size();
+  const auto        current = CentroidAndRadius(m_Positions, m_Mass, m_TotalMass);
+  const V3 &        c = current.first;
+  const double      size = current.second / m_RestRadius;
+  const double      bound = 1.0 + std::max(0.0, m_Parameters.maximumScaleChange);
+  const double      allowed = std::clamp(size, 1.0 / bound, bound);
+  if (!(size > 0.0) || !std::isfinite(size) || allowed == size)
+  {
+    return;
+  }
+  const double scale = allowed / size;
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    if (!m_Fixed[i])
+    {
+      const V3 d = Sub(m_Positions[i], c);
+      m_Positions[i] = { c[0] + scale * d[0], c[1] + scale * d[1], c[2] + scale * d[2] };
+    }
+  }
 }
 
 } // end namespace itk

@@ -197,9 +197,19 @@ TEST(SMSMBadInput, HugeAndTinySensorSpacing)
   const auto model = Generate(image, 1000.0);
   EXPECT_NO_THROW(model->Validate());
   EXPECT_EQ(model->ComputeStatistics().perGroup[0].sensors, 1u);
-  // A spacing far below the voxel size: the surface cannot resolve it and refuses up front (rather than
-  // splitting triangles without end).
-  const auto message = MessageOf([&]() { Generate(image, 0.005); });
+  // A spacing far below the voxel size: the automatic surface edge keeps at least 1.2 voxels, so the model is
+  // still made and valid.
+  EXPECT_NO_THROW(Generate(image, 0.005)->Validate());
+  // An explicit surface edge far below the voxel size: the surface cannot resolve it and refuses up front (rather
+  // than splitting triangles without end).
+  const auto message = MessageOf([&]() {
+    auto generator = GeneratorType::New();
+    generator->SetSegmentation(image);
+    generator->SetSensorSpacing(6.0);
+    generator->SetSurfaceEdgeLength(0.005);
+    generator->SetObjectIntensity(100.0);
+    generator->Update();
+  });
   std::cout << "tiny spacing: " << message << std::endl;
   EXPECT_NE(message.find("edge length"), std::string::npos);
   // More seeds than the thinning's limit (4,000,000 by default; here lowered to 1000): refused up front.
