@@ -68,3 +68,15 @@ if(SMSM_BUILD_TESTING)
     endforeach()
   endforeach()
 endif()
+
+if(SMSM_BUILD_TESTING)
+  # The real-MRI check (issue 16): two structures of the INIA19 mirror protocol (Utilities/real-mri.py --test,
+  # thresholds at the top of that script). Skipped (exit 77) without mricron-data, numpy or nibabel.
+  find_program(SMSM_PYTHON3 python3 HINTS /usr/bin)
+  if(SMSM_PYTHON3)
+    add_test(NAME smsmRealMRI
+             COMMAND ${SMSM_PYTHON3} ${PROJECT_SOURCE_DIR}/Utilities/real-mri.py --test --smsm $<TARGET_FILE:smsm>
+                     --work ${CMAKE_CURRENT_BINARY_DIR}/real-mri-test)
+    set_tests_properties(smsmRealMRI PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS real)
+  endif()
+endif()

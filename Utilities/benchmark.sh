@@ -4,10 +4,16 @@
 # segmentation peers) and writes Documentation/benchmarks/results.md, results.csv and time-vs-size.png.
 #
 # Usage: bash Utilities/benchmark.sh [BUILD_DIR] [--mesh3] [--sizes "64 128 256 512"] [--repeats R]
-#   BUILD_DIR   build directory (default: build-bench); configured here when needed
+#        bash Utilities/benchmark.sh --real [--smsm PATH] [--labels "1 3 4 37 45 147 153 196"] [BUILD_DIR]
+#   BUILD_DIR   build directory (default: build-bench; with --real: build); configured here when needed
 #   --mesh3     also build and run the CGAL Mesh_3 peer (-DSMSM_BENCHMARK_MESH3=ON; ~3 GB of compiler memory)
 #   --sizes     grid sizes (voxels per axis) of the scaling study
 #   --repeats   runs per measurement below 256^3 (default 5; 3 from 256^3 on; the peers run once from 512^3 on)
+#   --real      instead: the real-MRI benchmark (Utilities/real-mri.py: INIA19 mirror protocol, ours and elastix)
+#               -> Documentation/benchmarks/real-mri.md, real-mri.csv, real-mri/*.png; needs mricron-data, elastix,
+#               python3-numpy, python3-nibabel; builds only the smsm target when there is no smsm program
+#   --smsm      (--real) the smsm program to measure (default: BUILD_DIR's smsm, bin/ or Modules/)
+#   --labels    (--real) the labels L to run (default: the eight of issue 16)
 # Installs nothing beyond what Utilities/setup.sh installs (it runs setup.sh when one of those packages is missing).
 # Not run by CI or ctest: it takes minutes, and its times depend on the machine's load.
 set -euo pipefail
@@ -18,19 +24,61 @@ build_dir=build-bench
 mesh3=""
 sizes="64 128 256 512"
 repeats=5
+real=""
+smsm=""
+labels=""
+build_dir_given=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --mesh3) mesh3=ON ;;
     --sizes) sizes=$2; shift ;;
     --repeats) repeats=$2; shift ;;
-    -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
+    --real) real=1 ;;
+    --smsm) smsm=$2; shift ;;
+    --labels) labels=$2; shift ;;
+    -h|--help) sed -n '2,19p' "$0"; exit 0 ;;
     -*) echo "unknown option $1" >&2; exit 2 ;;
-    *) build_dir=$1 ;;
+    *) build_dir=$1; build_dir_given=1 ;;
   esac
   shift
 done
+[ -n "$real" ] && [ -z "$build_dir_given" ] && build_dir=build
 case "$build_dir" in /*) ;; *) build_dir="$root/$build_dir" ;; esac
 out="$root/Documentation/benchmarks"
+
+# The real-MRI benchmark: only an smsm program is needed (built here, only that target, when there is none).
+if [ -n "$real" ]; then
+  missing=()
+  for p in mricron-data elastix python3-numpy python3-nibabel; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  if [ ${#missing[@]} -gt 0 ]; then
+    echo "Missing Debian packages: ${missing[*]} (install them: sudo apt-get install ${missing[*]}," \
+      "or run Utilities/setup.sh)." >&2
+  fi
+  if [ -z "$smsm" ]; then
+    for candidate in "$build_dir/bin/smsm" "$build_dir/Modules/smsm"; do
+      [ -x "$candidate" ] && smsm=$candidate && break
+    done
+    if [ -z "$smsm" ] && [ -d "$build_dir" ]; then
+      smsm=$(find "$build_dir" -name smsm -type f -perm -u+x | head -n 1)
+    fi
+    if [ -z "$smsm" ]; then
+      mkdir -p "$build_dir"
+      echo "No smsm program in $build_dir: building the smsm target (Utilities/setup.sh's configure) ..."
+      # shellcheck disable=SC2086
+      cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release ${SMSM_CMAKE_OPTIONS:-} \
+        > "$build_dir/smsm-configure.log" 2>&1 || { cat "$build_dir/smsm-configure.log"; exit 1; }
+      cmake --build "$build_dir" -j "$(nproc)" --target smsm
+      smsm=$(find "$build_dir" -name smsm -type f -perm -u+x | head -n 1)
+    fi
+  fi
+  python=python3
+  /usr/bin/python3 -c "import numpy, nibabel" 2>/dev/null && python=/usr/bin/python3
+  real_args=(--smsm "$smsm" --out "$out" --work "$build_dir/real-mri")
+  [ -n "$labels" ] && real_args+=(--labels "$labels")
+  exec "$python" Utilities/real-mri.py "${real_args[@]}"
+fi
 mkdir -p "$out" "$build_dir"
 
 # 1. Build (only the benchmark targets).
