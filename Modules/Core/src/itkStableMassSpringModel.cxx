@@ -7,7 +7,7 @@
 #include "itkStableMassSpringModel.h"
 
 #include "itkMacro.h"
-#include "itkSMSMSurfaceMesh.h"
+#include "itkSMSMTriangleMesh.h"
 
 #include <algorithm>
 #include <cctype>
@@ -380,7 +380,7 @@ StableMassSpringModel::CheckSurface(GroupIndexType group) const
   {
     return check;
   }
-  const SMSMTriangleMeshCheck meshCheck = SMSMCheckTriangleMesh(mesh, false);
+  const SMSMTriangleMeshCheck meshCheck = SMSMCheckTriangleMeshTopology(mesh);
   check.closed = meshCheck.closed;
   check.manifold = meshCheck.manifold;
   check.consistentlyOriented = meshCheck.consistentlyOriented;
