@@ -2,17 +2,21 @@
 # (compiled sources; CGAL and VTK live only here) and test/ (GoogleTest files, one executable each).
 set(SMSM_PARTS Core IO Rendering Phantoms Generation Registration)
 
+# include/ is the installed API; include/detail/ holds what the installed templates need but users do not call
+# (installed with them, not API); src/ holds private headers of the compiled code (not installed; tests see them).
 set(SMSM_SOURCES)
 set(SMSM_INCLUDE_DIRS)
+set(SMSM_PRIVATE_INCLUDE_DIRS)
 foreach(part ${SMSM_PARTS})
   file(GLOB _src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/src/*.cxx)
   list(APPEND SMSM_SOURCES ${_src})
   list(APPEND SMSM_INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/include)
+  list(APPEND SMSM_PRIVATE_INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/src)
 endforeach()
 
 if(ITK_SOURCE_DIR)
   # Inside an ITK build tree: let ITK's macros create, export and install the library.
-  include_directories(${SMSM_INCLUDE_DIRS})
+  include_directories(${SMSM_INCLUDE_DIRS} ${SMSM_PRIVATE_INCLUDE_DIRS})
   itk_module_add_library(StableMassSpringModels ${SMSM_SOURCES})
   target_link_libraries(StableMassSpringModels PRIVATE ${VTK_LIBRARIES} CGAL::CGAL Eigen3::Eigen)
   return()
@@ -26,6 +30,7 @@ foreach(dir ${SMSM_INCLUDE_DIRS})
 endforeach()
 target_include_directories(StableMassSpringModels PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/StableMassSpringModels>)
+target_include_directories(StableMassSpringModels PRIVATE ${SMSM_PRIVATE_INCLUDE_DIRS})
 target_link_libraries(StableMassSpringModels PUBLIC ${ITK_LIBRARIES}
   PRIVATE ${VTK_LIBRARIES} CGAL::CGAL Eigen3::Eigen)
 target_compile_options(StableMassSpringModels PRIVATE ${SMSM_WARNING_FLAGS})
@@ -57,7 +62,7 @@ if(SMSM_BUILD_TESTING)
     foreach(test_source ${_tests})
       get_filename_component(test_name ${test_source} NAME_WE)
       add_executable(${test_name} ${test_source})
-      target_include_directories(${test_name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/Core/test)
+      target_include_directories(${test_name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/Core/test ${SMSM_PRIVATE_INCLUDE_DIRS})
       target_link_libraries(${test_name} PRIVATE StableMassSpringModels GTest::gtest GTest::gtest_main)
       target_compile_options(${test_name} PRIVATE ${SMSM_WARNING_FLAGS})
       target_compile_definitions(${test_name} PRIVATE SMSM_EXECUTABLE="$<TARGET_FILE:smsm>"

@@ -4,10 +4,11 @@
  *  Licensed under the Apache License, Version 2.0.
  *
  *=========================================================================*/
-#include "itkSMSMTriangleMesh.h"
+#include "detail/itkSMSMTriangleMesh.h"
+#include "detail/itkSMSMVectorMath.h"
 
 #include "itkMacro.h"
-#include "itkSMSMUnionFind.h"
+#include "detail/itkSMSMUnionFind.h"
 
 #include <algorithm>
 #include <cmath>
@@ -19,32 +20,9 @@ namespace itk
 
 namespace
 {
-using Vec3 = std::array<double, 3>;
+using namespace SMSMVectorMath;
 using Tri = std::array<std::uint32_t, 3>;
 
-Vec3
-Sub(const Vec3 & a, const Vec3 & b)
-{
-  return { a[0] - b[0], a[1] - b[1], a[2] - b[2] };
-}
-
-Vec3
-Cross(const Vec3 & a, const Vec3 & b)
-{
-  return { a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0] };
-}
-
-double
-Dot(const Vec3 & a, const Vec3 & b)
-{
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-
-double
-Norm(const Vec3 & a)
-{
-  return std::sqrt(Dot(a, a));
-}
 
 std::uint64_t
 DirectedKey(std::uint32_t a, std::uint32_t b)

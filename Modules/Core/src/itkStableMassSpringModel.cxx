@@ -7,7 +7,7 @@
 #include "itkStableMassSpringModel.h"
 
 #include "itkMacro.h"
-#include "itkSMSMTriangleMesh.h"
+#include "detail/itkSMSMTriangleMesh.h"
 
 #include <algorithm>
 #include <cctype>

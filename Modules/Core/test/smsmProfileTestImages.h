@@ -65,6 +65,26 @@ MakeCubeGrid(const PointType & centre, double halfExtent, double spacing)
   return MakeImageAround<LabelImageType>(centre, { halfExtent, halfExtent, halfExtent }, { spacing, spacing, spacing });
 }
 
+/** The sample both profile suites use: a mixed-polarity ball of radius 8 mm on a 0.5 mm grid, centred off the
+ * grid's voxel centres. Made once per test program. */
+constexpr double SampleBallRadius = 8.0;
+constexpr double SampleBallSpacing = 0.5;
+
+inline const PointType &
+SampleBallCentre()
+{
+  static const PointType centre = MakePoint(0.25, -0.5, 0.75);
+  return centre;
+}
+
+inline const MixedPolarityBall &
+SampleBall()
+{
+  static const MixedPolarityBall ball = MakeMixedPolarityBall(
+    MakeCubeGrid(SampleBallCentre(), 16.0, SampleBallSpacing), SampleBallCentre(), SampleBallRadius);
+  return ball;
+}
+
 } // namespace smsmTest
 
 #endif

@@ -10,9 +10,9 @@
 #include "itkDelaunaySpringFilter.h"
 
 #include "itkMultiThreaderBase.h"
-#include "itkSMSMAbort.h"
-#include "itkSMSMDelaunay.h"
-#include "itkSMSMUnionFind.h"
+#include "detail/itkSMSMAbort.h"
+#include "detail/itkSMSMDelaunay.h"
+#include "detail/itkSMSMUnionFind.h"
 
 #include <algorithm>
 #include <atomic>

@@ -12,10 +12,10 @@
 #include "itkConnectedComponentImageFilter.h"
 #include "itkImageRegionIterator.h"
 #include "itkRelabelComponentImageFilter.h"
-#include "itkSMSMAbort.h"
-#include "itkSMSMBinaryInput.h"
-#include "itkSMSMConvexHull.h"
-#include "itkSMSMImageBuffer.h"
+#include "detail/itkSMSMAbort.h"
+#include "detail/itkSMSMBinaryInput.h"
+#include "detail/itkSMSMConvexHull.h"
+#include "detail/itkSMSMImageBuffer.h"
 
 #include <algorithm>
 #include <array>

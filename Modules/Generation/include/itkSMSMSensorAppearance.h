@@ -7,7 +7,8 @@
 #ifndef itkSMSMSensorAppearance_h
 #define itkSMSMSensorAppearance_h
 
-#include "itkSMSMImageBlock.h"
+#include "detail/itkSMSMImageBlock.h"
+#include "itkMultiThreaderBase.h"
 #include "itkStableMassSpringModel.h"
 
 namespace itk
@@ -44,14 +45,16 @@ struct SMSMAppearanceParameters
  *   of the group's. Fewer than 8 voxels: the group's values stay.
  *
  * image is the sample intensity image and regions the region label image (RegionMarkingFilter) on the same
- * grid, both cut around the model (SMSMExtractImageBlock with the same box). Throws for blocks on different
- * grids or an empty image block.
+ * grid, both cut around the model (SMSMExtractImageBlock with the same box). threader (may be null: serial)
+ * parallelises the smoothing; the result does not depend on it. Throws for blocks on different grids or an empty
+ * image block.
  * \ingroup StableMassSpringModels */
 void
 SMSMLearnSensorAppearance(StableMassSpringModel &          model,
                           const SMSMImageBlock &           image,
                           const SMSMImageBlock &           regions,
-                          const SMSMAppearanceParameters & parameters = SMSMAppearanceParameters{});
+                          const SMSMAppearanceParameters & parameters = SMSMAppearanceParameters{},
+                          MultiThreaderBase *              threader = nullptr);
 
 /** The physical margin (mm) around the model's bounding box that SMSMLearnSensorAppearance reads. */
 double

@@ -9,7 +9,7 @@
 
 #include "itkImage.h"
 #include "itkProcessObject.h"
-#include "itkSMSMSensorThinning.h"
+#include "detail/itkSMSMSensorThinning.h"
 #include "itkStableMassSpringModel.h"
 
 #include <string>

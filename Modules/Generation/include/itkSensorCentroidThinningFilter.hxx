@@ -10,9 +10,9 @@
 #include "itkSensorCentroidThinningFilter.h"
 
 #include "itkMultiThreaderBase.h"
-#include "itkSMSMAbort.h"
-#include "itkSMSMBinaryInput.h"
-#include "itkSMSMImageBuffer.h"
+#include "detail/itkSMSMAbort.h"
+#include "detail/itkSMSMBinaryInput.h"
+#include "detail/itkSMSMImageBuffer.h"
 
 #include <algorithm>
 #include <cmath>

@@ -9,7 +9,7 @@
 
 #include "itkImage.h"
 #include "itkProcessObject.h"
-#include "itkSMSMImageBlock.h"
+#include "detail/itkSMSMImageBlock.h"
 #include "itkRegionMarkingFilter.h"
 #include "itkStableMassSpringModel.h"
 

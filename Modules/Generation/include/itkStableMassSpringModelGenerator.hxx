@@ -15,7 +15,7 @@
 #include "itkSMSMModelFidelity.h"
 #include "itkSMSMSensorAppearance.h"
 #include "itkProgressAccumulator.h"
-#include "itkSMSMAbort.h"
+#include "detail/itkSMSMAbort.h"
 #include "itkSensorCentroidThinningFilter.h"
 #include "itkSurfaceSensorMeshFilter.h"
 
@@ -377,7 +377,9 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::LearnAppearance(
   const SMSMVector3 upper{ box.second[0], box.second[1], box.second[2] };
   SMSMLearnSensorAppearance(model,
                             SMSMExtractImageBlock(intensity, lower, upper, margin),
-                            SMSMExtractImageBlock(regions, lower, upper, margin));
+                            SMSMExtractImageBlock(regions, lower, upper, margin),
+                            SMSMAppearanceParameters{},
+                            this->GetMultiThreader());
 }
 
 template <typename TSegmentation, typename TIntensityImage>

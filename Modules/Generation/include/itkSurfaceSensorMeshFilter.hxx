@@ -11,12 +11,12 @@
 
 #include "itkSurfaceSensorMeshFilter.h"
 
-#include "itkSMSMImageBuffer.h"
+#include "detail/itkSMSMImageBuffer.h"
 
 #include "itkMultiThreaderBase.h"
 #include "itkNumericTraits.h"
-#include "itkSMSMAbort.h"
-#include "itkSMSMSurfaceMesh.h"
+#include "detail/itkSMSMAbort.h"
+#include "detail/itkSMSMSurfaceMesh.h"
 
 #include <algorithm>
 #include <chrono>

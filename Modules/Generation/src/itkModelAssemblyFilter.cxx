@@ -6,7 +6,7 @@
  *=========================================================================*/
 #include "itkModelAssemblyFilter.h"
 
-#include "itkSMSMAbort.h"
+#include "detail/itkSMSMAbort.h"
 #include "itkSMSMPointLocator.h"
 
 #include <algorithm>

@@ -4,7 +4,7 @@
  *  Licensed under the Apache License, Version 2.0.
  *
  *=========================================================================*/
-#include "itkSMSMConvexHull.h"
+#include "detail/itkSMSMConvexHull.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Triangulation_3.h>

@@ -9,7 +9,7 @@
 #include <CGAL/Triangulation_data_structure_3.h>
 #include <CGAL/Triangulation_vertex_base_with_info_3.h>
 
-#include "itkSMSMDelaunay.h"
+#include "detail/itkSMSMDelaunay.h"
 
 #include "itkMacro.h"
 

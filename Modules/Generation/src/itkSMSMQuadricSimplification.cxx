@@ -11,6 +11,7 @@
 // in rare cases).
 
 #include "itkSMSMQuadricSimplification.h"
+#include "detail/itkSMSMVectorMath.h"
 
 #include "itkMacro.h"
 
@@ -23,7 +24,7 @@ namespace itk
 
 namespace
 {
-using Vec3 = std::array<double, 3>;
+using namespace SMSMVectorMath;
 using HalfedgeIndex = std::uint32_t;
 constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
 /** A new triangle is degenerate when its doubled area is below kDegenerate times its squared longest edge. */
@@ -39,23 +40,6 @@ const double kFoldCosSquared = std::cos(3.14159265358979323846 / 180.0) * std::c
 constexpr double kSingular = 1e-10;
 constexpr double kMaximumPlacementDistance = 2.0;
 
-inline Vec3
-Sub(const Vec3 & a, const Vec3 & b)
-{
-  return { a[0] - b[0], a[1] - b[1], a[2] - b[2] };
-}
-
-inline Vec3
-Cross(const Vec3 & a, const Vec3 & b)
-{
-  return { a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0] };
-}
-
-inline double
-Dot(const Vec3 & a, const Vec3 & b)
-{
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
 
 // Triangle t owns the halfedges 4t, 4t+1, 4t+2 (4t+3 is unused: next, prev and the triangle are bit operations).
 inline HalfedgeIndex

@@ -6,7 +6,7 @@
  *=========================================================================*/
 #include "itkSMSMSensorAppearance.h"
 
-#include "itkSMSMImageFeatures.h"
+#include "detail/itkSMSMImageFeatures.h"
 
 #include <algorithm>
 #include <cmath>
@@ -28,10 +28,12 @@ VoxelSize(const SMSMImageBlock & block)
 void
 LearnProfiles(Model &                          model,
               const SMSMImageBlock &           image,
+              SMSMImageFeatures &              features,
               const SMSMAppearanceParameters & parameters,
               double                           sigma,
               double                           step,
-              double                           intensityScale)
+              double                           intensityScale,
+              MultiThreaderBase *              threader)
 {
   const int                            m = static_cast<int>(parameters.halfLength);
   const unsigned int                   width = 2 * parameters.halfLength + 2;
@@ -39,12 +41,14 @@ LearnProfiles(Model &                          model,
   std::vector<Model::Mass> &           masses = model.GetMasses();
   std::vector<std::vector<float>>      profiles(masses.size());
   std::vector<std::uint8_t>            complete(masses.size(), 1);
-  SMSMImageFeatures                    features;
   for (unsigned int level = 0; level < parameters.levels; ++level)
   {
     const double factor = static_cast<double>(1u << level);
     const double h = step * factor;
-    features.Compute(image, sigma * factor);
+    if (level > 0) // level 0: the caller's features, smoothed with sigma
+    {
+      features.Compute(image, sigma * factor, threader);
+    }
     for (std::size_t i = 0; i < masses.size(); ++i)
     {
       const Model::Mass & mass = masses[i];
@@ -103,10 +107,11 @@ LearnProfiles(Model &                          model,
 
 /** Local targets and tolerances of the intensity sensors, from the smoothed sample in their own region. */
 void
-LearnLocalTargets(Model & model, const SMSMImageBlock & image, const SMSMImageBlock & regions, double sigma)
+LearnLocalTargets(Model &                   model,
+                  const SMSMImageBlock &    image,
+                  const SMSMImageFeatures & features,
+                  const SMSMImageBlock &    regions)
 {
-  SMSMImageFeatures features;
-  features.Compute(image, sigma);
   const std::size_t        n = model.GetNumberOfMasses();
   std::vector<double>      lengthSum(n, 0.0);
   std::vector<std::size_t> springCount(n, 0);
@@ -202,7 +207,8 @@ void
 SMSMLearnSensorAppearance(Model &                          model,
                           const SMSMImageBlock &           image,
                           const SMSMImageBlock &           regions,
-                          const SMSMAppearanceParameters & parameters)
+                          const SMSMAppearanceParameters & parameters,
+                          MultiThreaderBase *              threader)
 {
   if (image.IsEmpty() || regions.values.size() != image.values.size() || regions.size != image.size)
   {
@@ -215,12 +221,14 @@ SMSMLearnSensorAppearance(Model &                          model,
     itkGenericExceptionMacro("SMSMLearnSensorAppearance: 1-4 levels, a half length of 1-32 samples, a finite sigma "
                              "and step and a non-negative edge fraction are needed.");
   }
-  const double voxel = VoxelSize(image);
-  const double sigma = parameters.sigma > 0.0 ? parameters.sigma : voxel;
-  const double step = parameters.step > 0.0 ? parameters.step : voxel;
-  const double scale = SMSMInterquartileRange(image);
-  LearnLocalTargets(model, image, regions, sigma);
-  LearnProfiles(model, image, parameters, sigma, step, scale);
+  const double      voxel = VoxelSize(image);
+  const double      sigma = parameters.sigma > 0.0 ? parameters.sigma : voxel;
+  const double      step = parameters.step > 0.0 ? parameters.step : voxel;
+  const double      scale = SMSMInterquartileRange(image);
+  SMSMImageFeatures features;
+  features.Compute(image, sigma, threader);
+  LearnLocalTargets(model, image, features, regions);
+  LearnProfiles(model, image, features, parameters, sigma, step, scale, threader);
   Model::ProfileSettings settings;
   settings.step = step;
   settings.sigma = sigma;

@@ -4,9 +4,9 @@
  *  Licensed under the Apache License, Version 2.0.
  *
  *=========================================================================*/
-#include "itkSMSMSensorThinning.h"
+#include "detail/itkSMSMSensorThinning.h"
 
-#include "itkSMSMUnionFind.h"
+#include "detail/itkSMSMUnionFind.h"
 
 #include "itkSMSMPointLocator.h"
 

@@ -26,9 +26,10 @@
 #include <vtkWindowedSincPolyDataFilter.h>
 
 #include "itkConnectedComponentImageFilter.h"
-#include "itkSMSMUnionFind.h"
+#include "detail/itkSMSMUnionFind.h"
 #include "itkSMSMQuadricSimplification.h"
-#include "itkSMSMSurfaceMesh.h"
+#include "detail/itkSMSMSurfaceMesh.h"
+#include "detail/itkSMSMVectorMath.h"
 
 #include "itkMacro.h"
 
@@ -50,7 +51,7 @@ namespace
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using CgalPoint = Kernel::Point_3;
 using CgalMesh = CGAL::Surface_mesh<CgalPoint>;
-using Vec3 = std::array<double, 3>;
+using namespace SMSMVectorMath;
 using Tri = std::array<std::uint32_t, 3>;
 
 /** Faces of a target edge length L: kFaceFactor * area / (sqrt(3)/4 L^2). Simplified (non-equilateral)
@@ -63,30 +64,6 @@ constexpr double kFaceFactor = 1.15;
 constexpr double kVoxelsPerTargetEdge = 2.5;
 /** Marching-cubes staircase surfaces overestimate the area by about 1.5 (mean of |nx|+|ny|+|nz|). */
 constexpr double kStaircaseAreaFactor = 1.5;
-
-Vec3
-Sub(const Vec3 & a, const Vec3 & b)
-{
-  return { a[0] - b[0], a[1] - b[1], a[2] - b[2] };
-}
-
-Vec3
-Cross(const Vec3 & a, const Vec3 & b)
-{
-  return { a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0] };
-}
-
-double
-Dot(const Vec3 & a, const Vec3 & b)
-{
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-
-double
-Norm(const Vec3 & a)
-{
-  return std::sqrt(Dot(a, a));
-}
 
 
 /** A grid to mesh: 0/1 voxels with a zero border, and the affine map from its index to physical space. */

@@ -5,7 +5,7 @@
  *
  *=========================================================================*/
 #include "itkDelaunaySpringFilter.h"
-#include "itkSMSMDelaunay.h"
+#include "detail/itkSMSMDelaunay.h"
 #include "itkSensorCentroidThinningFilter.h"
 
 #include "smsmTestShapes.h"

@@ -5,8 +5,8 @@
  *
  *=========================================================================*/
 #include "itkRegionMarkingFilter.h"
-#include "itkSMSMBinaryInput.h"
-#include "itkSMSMConvexHull.h"
+#include "detail/itkSMSMBinaryInput.h"
+#include "detail/itkSMSMConvexHull.h"
 
 #include "itkImageRegionIteratorWithIndex.h"
 #include "itkMath.h"

@@ -6,7 +6,7 @@
  *=========================================================================*/
 // The voxel-scanning helpers of the generation filters: the line searches, the search box and the zero-filled
 // image buffer.
-#include "itkSMSMImageBuffer.h"
+#include "detail/itkSMSMImageBuffer.h"
 
 #include <gtest/gtest.h>
 

@@ -5,7 +5,7 @@
  *
  *=========================================================================*/
 #include "itkSMSMQuadricSimplification.h"
-#include "itkSMSMSurfaceMesh.h"
+#include "detail/itkSMSMSurfaceMesh.h"
 
 #include "itkMacro.h"
 

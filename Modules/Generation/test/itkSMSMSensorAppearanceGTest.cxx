@@ -27,32 +27,19 @@ using smsmTest::FloatImageType;
 using smsmTest::LabelImageType;
 using GeneratorType = itk::StableMassSpringModelGenerator<LabelImageType, FloatImageType>;
 
-constexpr double Radius = 8.0;
-constexpr double Spacing = 0.5;
-
-const smsmTest::PointType &
-Centre()
-{
-  static const smsmTest::PointType centre = smsmTest::MakePoint(0.25, -0.5, 0.75);
-  return centre;
-}
-
-const smsmTest::MixedPolarityBall &
-Sample()
-{
-  static const smsmTest::MixedPolarityBall ball =
-    smsmTest::MakeMixedPolarityBall(smsmTest::MakeCubeGrid(Centre(), 16.0, Spacing), Centre(), Radius);
-  return ball;
-}
+constexpr double Radius = smsmTest::SampleBallRadius;
+constexpr double Spacing = smsmTest::SampleBallSpacing;
+using smsmTest::SampleBall;
+using smsmTest::SampleBallCentre;
 
 ModelType::Pointer
 Generate(bool learn, bool withImage = true)
 {
   auto generator = GeneratorType::New();
-  generator->SetSegmentation(Sample().mask);
+  generator->SetSegmentation(SampleBall().mask);
   if (withImage)
   {
-    generator->SetIntensityImage(Sample().image);
+    generator->SetIntensityImage(SampleBall().image);
   }
   generator->SetLearnAppearance(learn);
   generator->Update();
@@ -222,17 +209,17 @@ TEST(SMSMSensorAppearance, DirectCallsAndEdgeCases)
   const auto                box = model->ComputeBoundingBox();
   const itk::SMSMVector3    lower{ box.first[0], box.first[1], box.first[2] };
   const itk::SMSMVector3    upper{ box.second[0], box.second[1], box.second[2] };
-  const itk::SMSMImageBlock regions = itk::SMSMExtractImageBlock(Sample().mask.GetPointer(), lower, upper, 10.0);
+  const itk::SMSMImageBlock regions = itk::SMSMExtractImageBlock(SampleBall().mask.GetPointer(), lower, upper, 10.0);
 
   // A constant image: no edge anywhere, so every contour sensor gets an all-zero profile (no force), and every
   // intensity sensor the constant as its target.
   auto constant = smsmTest::MakeImage<FloatImageType>(
-    { static_cast<unsigned int>(Sample().image->GetLargestPossibleRegion().GetSize(0)),
-      static_cast<unsigned int>(Sample().image->GetLargestPossibleRegion().GetSize(1)),
-      static_cast<unsigned int>(Sample().image->GetLargestPossibleRegion().GetSize(2)) },
+    { static_cast<unsigned int>(SampleBall().image->GetLargestPossibleRegion().GetSize(0)),
+      static_cast<unsigned int>(SampleBall().image->GetLargestPossibleRegion().GetSize(1)),
+      static_cast<unsigned int>(SampleBall().image->GetLargestPossibleRegion().GetSize(2)) },
     { Spacing, Spacing, Spacing },
-    Sample().image->GetOrigin(),
-    Sample().image->GetDirection());
+    SampleBall().image->GetOrigin(),
+    SampleBall().image->GetDirection());
   constant->FillBuffer(37.5f);
   const itk::SMSMImageBlock flat = itk::SMSMExtractImageBlock(constant.GetPointer(), lower, upper, 10.0);
   EXPECT_EQ(itk::SMSMInterquartileRange(flat), 0.0);
@@ -265,8 +252,9 @@ TEST(SMSMSensorAppearance, DirectCallsAndEdgeCases)
   {
     auto copy = ModelType::New();
     copy->DeepCopy(model);
-    const itk::SMSMImageBlock tight = itk::SMSMExtractImageBlock(Sample().image.GetPointer(), lower, upper, 0.0);
-    const itk::SMSMImageBlock tightRegions = itk::SMSMExtractImageBlock(Sample().mask.GetPointer(), lower, upper, 0.0);
+    const itk::SMSMImageBlock tight = itk::SMSMExtractImageBlock(SampleBall().image.GetPointer(), lower, upper, 0.0);
+    const itk::SMSMImageBlock tightRegions =
+      itk::SMSMExtractImageBlock(SampleBall().mask.GetPointer(), lower, upper, 0.0);
     itk::SMSMLearnSensorAppearance(*copy, tight, tightRegions);
     std::size_t with = 0;
     std::size_t contour = 0;
@@ -294,9 +282,9 @@ TEST(SMSMSensorAppearance, DirectCallsAndEdgeCases)
   }
 
   // Invalid inputs.
-  const itk::SMSMImageBlock image = itk::SMSMExtractImageBlock(Sample().image.GetPointer(), lower, upper, 10.0);
+  const itk::SMSMImageBlock image = itk::SMSMExtractImageBlock(SampleBall().image.GetPointer(), lower, upper, 10.0);
   EXPECT_THROW(itk::SMSMLearnSensorAppearance(*model, itk::SMSMImageBlock{}, regions), itk::ExceptionObject);
-  const itk::SMSMImageBlock other = itk::SMSMExtractImageBlock(Sample().mask.GetPointer(), lower, upper, 2.0);
+  const itk::SMSMImageBlock other = itk::SMSMExtractImageBlock(SampleBall().mask.GetPointer(), lower, upper, 2.0);
   EXPECT_THROW(itk::SMSMLearnSensorAppearance(*model, image, other), itk::ExceptionObject);
   for (const auto & change : std::vector<std::function<void(itk::SMSMAppearanceParameters &)>>{
          [](itk::SMSMAppearanceParameters & p) { p.levels = 0; },

@@ -4,7 +4,7 @@
  *  Licensed under the Apache License, Version 2.0.
  *
  *=========================================================================*/
-#include "itkSMSMSurfaceMesh.h"
+#include "detail/itkSMSMSurfaceMesh.h"
 #include "itkSurfaceSensorMeshFilter.h"
 #include "smsmTestShapes.h"
 

@@ -7,7 +7,7 @@
 #ifndef itkSMSMModelFidelity_h
 #define itkSMSMModelFidelity_h
 
-#include "itkSMSMImageBlock.h"
+#include "detail/itkSMSMImageBlock.h"
 #include "itkStableMassSpringModel.h"
 
 namespace itk

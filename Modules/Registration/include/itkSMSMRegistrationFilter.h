@@ -9,7 +9,7 @@
 
 #include "itkImage.h"
 #include "itkProcessObject.h"
-#include "itkSMSMDynamicsEngine.h"
+#include "detail/itkSMSMDynamicsEngine.h"
 #include "itkStableMassSpringModel.h"
 #include "itkTransform.h"
 

@@ -11,8 +11,8 @@
 
 #include "itkImageRegionConstIterator.h"
 #include "itkImageRegionIterator.h"
-#include "itkSMSMAbort.h"
-#include "itkSMSMModelPlacement.h"
+#include "detail/itkSMSMAbort.h"
+#include "detail/itkSMSMModelPlacement.h"
 #include "itkSMSMVoxelizeSurface.h"
 
 #include <algorithm>

@@ -7,7 +7,7 @@
 #ifndef itkSMSMVoxelizeSurface_h
 #define itkSMSMVoxelizeSurface_h
 
-#include "itkSMSMRigidFit.h"
+#include "detail/itkSMSMRigidFit.h"
 #include "itkStableMassSpringModel.h"
 
 #include <array>

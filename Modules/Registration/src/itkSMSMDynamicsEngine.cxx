@@ -4,7 +4,8 @@
  *  Licensed under the Apache License, Version 2.0.
  *
  *=========================================================================*/
-#include "itkSMSMDynamicsEngine.h"
+#include "detail/itkSMSMDynamicsEngine.h"
+#include "detail/itkSMSMVectorMath.h"
 
 #include "itkMacro.h"
 
@@ -21,34 +22,15 @@ namespace itk
 namespace
 {
 using V3 = SMSMVector3;
+using namespace SMSMVectorMath;
 using M3 = SMSMMatrix3;
 
-inline V3
-Sub(const V3 & a, const V3 & b)
-{
-  return { a[0] - b[0], a[1] - b[1], a[2] - b[2] };
-}
-inline double
-Dot(const V3 & a, const V3 & b)
-{
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-inline V3
-Cross(const V3 & a, const V3 & b)
-{
-  return { a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0] };
-}
 inline void
 AddScaled(V3 & a, const V3 & b, double s)
 {
   a[0] += s * b[0];
   a[1] += s * b[1];
   a[2] += s * b[2];
-}
-inline double
-Norm(const V3 & a)
-{
-  return std::sqrt(Dot(a, a));
 }
 inline V3
 Mul(const M3 & R, const V3 & v)

@@ -4,7 +4,7 @@
  *  Licensed under the Apache License, Version 2.0.
  *
  *=========================================================================*/
-#include "itkSMSMImageFeatures.h"
+#include "detail/itkSMSMImageFeatures.h"
 
 #include "itkMacro.h"
 

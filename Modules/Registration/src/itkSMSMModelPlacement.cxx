@@ -4,7 +4,7 @@
  *  Licensed under the Apache License, Version 2.0.
  *
  *=========================================================================*/
-#include "itkSMSMModelPlacement.h"
+#include "detail/itkSMSMModelPlacement.h"
 
 #include "itkMacro.h"
 

@@ -7,7 +7,7 @@
 // Eigen 3.4 first: Debian's ITK bundles an older Eigen under the same header names.
 #include <Eigen/Dense>
 
-#include "itkSMSMRigidFit.h"
+#include "detail/itkSMSMRigidFit.h"
 
 #include "itkMacro.h"
 

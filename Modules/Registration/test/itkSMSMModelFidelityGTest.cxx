@@ -6,7 +6,7 @@
  *=========================================================================*/
 // The object thickness (3 V / A over voxel faces), the fidelity of a rest surface (Dice against its sample), the
 // image blocks they read, and the generator's automatic detail that uses both.
-#include "itkSMSMImageBlock.h"
+#include "detail/itkSMSMImageBlock.h"
 #include "itkSMSMModelFidelity.h"
 #include "itkStableMassSpringModelGenerator.h"
 

@@ -25,30 +25,17 @@ using smsmTest::PointType;
 using GeneratorType = itk::StableMassSpringModelGenerator<LabelImageType, FloatImageType>;
 using FilterType = itk::SMSMRegistrationFilter<FloatImageType, LabelImageType>;
 
-constexpr double Radius = 8.0;
-constexpr double Spacing = 0.5;
-
-const PointType &
-Centre()
-{
-  static const PointType centre = smsmTest::MakePoint(0.25, -0.5, 0.75);
-  return centre;
-}
-
-const smsmTest::MixedPolarityBall &
-Sample()
-{
-  static const smsmTest::MixedPolarityBall ball =
-    smsmTest::MakeMixedPolarityBall(smsmTest::MakeCubeGrid(Centre(), 16.0, Spacing), Centre(), Radius);
-  return ball;
-}
+constexpr double Radius = smsmTest::SampleBallRadius;
+constexpr double Spacing = smsmTest::SampleBallSpacing;
+using smsmTest::SampleBall;
+using smsmTest::SampleBallCentre;
 
 ModelType::Pointer
 Generate()
 {
   auto generator = GeneratorType::New();
-  generator->SetSegmentation(Sample().mask);
-  generator->SetIntensityImage(Sample().image);
+  generator->SetSegmentation(SampleBall().mask);
+  generator->SetIntensityImage(SampleBall().image);
   generator->Update();
   ModelType::Pointer model = generator->GetOutput();
   model->DisconnectPipeline();
@@ -163,9 +150,9 @@ TEST(SMSMProfileRegistration, ModelHasProfiles)
 TEST(SMSMProfileRegistration, ShiftedMixedPolarityBall)
 {
   // The same ball and the same intensities, 2 mm along x.
-  PointType shifted = Centre();
+  PointType shifted = SampleBallCentre();
   shifted[0] += 2.0;
-  const smsmTest::MixedPolarityBall target = smsmTest::MakeMixedPolarityBall(Sample().mask, shifted, Radius);
+  const smsmTest::MixedPolarityBall target = smsmTest::MakeMixedPolarityBall(SampleBall().mask, shifted, Radius);
 
   const auto   placed = Segment(target.image, 0);
   const double placedDice = Dice(placed->GetSegmentation(), target.mask);
@@ -189,7 +176,7 @@ TEST(SMSMProfileRegistration, BoundedScaleChange)
   // A ball twice the sample's radius, whose edge the sensors reach (a 12 mm search): the model grows, but its size
   // (RMS radius about the centroid) stays within 1 + b of its rest size; with a large bound it grows further. With
   // the default search the far edge is out of reach and the model stays near its rest size.
-  const PointType                   centre = Centre();
+  const PointType                   centre = SampleBallCentre();
   const auto                        grid = smsmTest::MakeCubeGrid(centre, 24.0, Spacing);
   const smsmTest::MixedPolarityBall big = smsmTest::MakeMixedPolarityBall(grid, centre, 2.0 * Radius);
   const double                      restRadius = RmsRadius(Model()->GetMasses());

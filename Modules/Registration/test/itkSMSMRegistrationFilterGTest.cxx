@@ -8,7 +8,7 @@
 
 #include "itkCommand.h"
 #include "itkEuler3DTransform.h"
-#include "itkSMSMModelPlacement.h"
+#include "detail/itkSMSMModelPlacement.h"
 #include "smsmRegistrationTestModels.h"
 
 #include <gtest/gtest.h>

@@ -9,7 +9,7 @@
 
 #include "itkImage.h"
 #include "itkImageRegionIteratorWithIndex.h"
-#include "itkSMSMRigidFit.h"
+#include "detail/itkSMSMRigidFit.h"
 #include "itkStableMassSpringModel.h"
 
 #include <array>

@@ -7,7 +7,7 @@
 #ifndef itkSMSMModelPlacement_h
 #define itkSMSMModelPlacement_h
 
-#include "itkSMSMRigidFit.h"
+#include "detail/itkSMSMRigidFit.h"
 #include "itkStableMassSpringModel.h"
 #include "itkTransform.h"
 

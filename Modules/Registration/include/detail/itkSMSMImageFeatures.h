@@ -8,8 +8,8 @@
 #define itkSMSMImageFeatures_h
 
 #include "itkMultiThreaderBase.h"
-#include "itkSMSMImageBlock.h"
-#include "itkSMSMRigidFit.h"
+#include "detail/itkSMSMImageBlock.h"
+#include "detail/itkSMSMRigidFit.h"
 
 #include <algorithm>
 #include <array>

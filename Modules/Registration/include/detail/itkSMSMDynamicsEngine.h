@@ -8,8 +8,8 @@
 #define itkSMSMDynamicsEngine_h
 
 #include "itkMultiThreaderBase.h"
-#include "itkSMSMImageFeatures.h"
-#include "itkSMSMRigidFit.h"
+#include "detail/itkSMSMImageFeatures.h"
+#include "detail/itkSMSMRigidFit.h"
 #include "itkStableMassSpringModel.h"
 
 #include <cstdint>

@@ -8,7 +8,7 @@
 #define itkSMSMImageBlock_h
 
 #include "itkImageRegionConstIterator.h"
-#include "itkSMSMRigidFit.h"
+#include "detail/itkSMSMRigidFit.h"
 
 #include <algorithm>
 #include <array>

@@ -19,7 +19,7 @@
 #include <string>
 #include <vector>
 
-#include "itkSMSMTriangleMesh.h"
+#include "detail/itkSMSMTriangleMesh.h"
 
 namespace itk
 {

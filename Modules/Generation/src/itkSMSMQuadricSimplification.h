@@ -12,7 +12,7 @@
 // Quadric-error-metric edge collapse of a triangle mesh, compiled once in the library. Only standard-library types
 // (and SMSMTriangleMesh) cross this interface; no CGAL or VTK.
 
-#include "itkSMSMSurfaceMesh.h"
+#include "detail/itkSMSMSurfaceMesh.h"
 
 #include <cstddef>
 #include <functional>
