@@ -17,6 +17,7 @@ option(SMSM_BUILD_TESTING "Build the tests" ON)
 option(SMSM_BUILD_EXAMPLES "Build the example programs (run as tests)" ON)
 option(SMSM_BUILD_BENCHMARKS "Build the benchmark programs" ON)
 option(SMSM_BENCHMARK_MESH3 "Build the CGAL Mesh_3 peer benchmark (needs about 3 GB of compiler memory)" OFF)
+option(SMSM_BUILD_PYTHON "Build the Python package smsm (when Python 3 and pybind11 are found)" ON)
 option(SMSM_WARNINGS_AS_ERRORS "Treat compiler warnings in the module's own code as errors" OFF)
 
 if(NOT ITK_SOURCE_DIR)

@@ -80,3 +80,8 @@ if(SMSM_BUILD_TESTING)
     set_tests_properties(smsmRealMRI PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS real)
   endif()
 endif()
+
+# The Python package (smsm), when Python 3 and pybind11 are found.
+if(SMSM_BUILD_PYTHON)
+  add_subdirectory(Python)
+endif()

@@ -1,0 +1,1327 @@
+/*=========================================================================
+ *
+ *  StableMassSpringModels: the compiled part of the Python package (smsm._core)
+ *  Licensed under the Apache License, Version 2.0.
+ *
+ *=========================================================================*/
+// The pure-Python layer (smsm/__init__.py) converts nibabel images and NumPy arrays into the plain form this
+// module takes: a float32 array indexed [i, j, k] in ITK index order (Fortran order, x fastest, which is ITK's
+// buffer order) and the grid's spacing, origin and direction in ITK's LPS physical space. Everything here works
+// on that form; no RAS/LPS conversion happens in C++.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "itkAffineTransform.h"
+#include "itkHDF5TransformIOFactory.h"
+#include "itkMatlabTransformIOFactory.h"
+#include "itkMultiThreaderBase.h"
+#include "itkSMSMImageIO.h"
+#include "itkSMSMLandmarkFile.h"
+#include "itkSMSMPhantom.h"
+#include "itkSMSMRegistrationFilter.h"
+#include "itkSMSMSegmentationMetrics.h"
+#include "itkSMSMTransformFileCheck.h"
+#include "itkStableMassSpringModelFileReader.h"
+#include "itkStableMassSpringModelFileWriter.h"
+#include "itkStableMassSpringModelGenerator.h"
+#include "itkTransformFactoryBase.h"
+#include "itkTransformFileReader.h"
+#include "itkTxtTransformIOFactory.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <exception>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#ifndef SMSM_VERSION
+#  define SMSM_VERSION "unknown"
+#endif
+
+namespace py = pybind11;
+
+namespace
+{
+using ImageType = itk::Image<float, 3>;
+using MaskType = itk::Image<unsigned char, 3>;
+using ModelType = itk::StableMassSpringModel;
+using GeneratorType = itk::StableMassSpringModelGenerator<ImageType, ImageType>;
+using RegistrationType = itk::SMSMRegistrationFilter<ImageType, MaskType>;
+using FloatArray = py::array_t<float, py::array::f_style | py::array::forcecast>;
+using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+/** The message the smsm program prints for an exception (after "smsm: error: "): ITK's "ITK ERROR: " and
+ * "ClassName(0x...): " prefixes removed, one line, no trailing full stop. */
+std::string
+OneLine(std::string text)
+{
+  const std::string prefix = "ITK ERROR: ";
+  if (text.compare(0, prefix.size(), prefix) == 0)
+  {
+    text.erase(0, prefix.size());
+  }
+  const auto open = text.find("(0x");
+  const auto close = text.find("): ");
+  if (open != std::string::npos && close != std::string::npos && open < close && text.find(' ') > open)
+  {
+    text.erase(0, close + 3);
+  }
+  std::replace(text.begin(), text.end(), '\n', ' ');
+  while (!text.empty() && (text.back() == ' ' || text.back() == '.'))
+  {
+    text.pop_back();
+  }
+  return text;
+}
+
+/** A model held by Python, with the file it was read from (empty when it was made in memory). */
+struct PyModel
+{
+  ModelType::Pointer model;
+  std::string        file;
+};
+
+/** An image in the plain form of this module. */
+struct Grid
+{
+  std::array<double, 3> spacing{ { 1.0, 1.0, 1.0 } };
+  std::array<double, 3> origin{ { 0.0, 0.0, 0.0 } };
+  std::array<double, 9> direction{ { 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0 } };
+};
+
+Grid
+GridFromPython(const DoubleArray & spacing, const DoubleArray & origin, const DoubleArray & direction)
+{
+  if (spacing.size() != 3 || origin.size() != 3 || direction.size() != 9)
+  {
+    throw py::value_error("spacing and origin need 3 values and direction 3 x 3");
+  }
+  Grid grid;
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    grid.spacing[d] = spacing.data()[d];
+    grid.origin[d] = origin.data()[d];
+    if (!std::isfinite(grid.spacing[d]) || grid.spacing[d] <= 0.0)
+    {
+      throw py::value_error("spacing must be finite and positive along every axis");
+    }
+    if (!std::isfinite(grid.origin[d]))
+    {
+      throw py::value_error("origin must be finite");
+    }
+  }
+  for (unsigned int i = 0; i < 9; ++i)
+  {
+    grid.direction[i] = direction.data()[i];
+    if (!std::isfinite(grid.direction[i]))
+    {
+      throw py::value_error("direction must be finite");
+    }
+  }
+  return grid;
+}
+
+template <typename TImage>
+void
+ApplyGrid(TImage * image, const Grid & grid)
+{
+  typename TImage::SpacingType   spacing;
+  typename TImage::PointType     origin;
+  typename TImage::DirectionType direction;
+  for (unsigned int r = 0; r < 3; ++r)
+  {
+    spacing[r] = grid.spacing[r];
+    origin[r] = grid.origin[r];
+    for (unsigned int c = 0; c < 3; ++c)
+    {
+      direction[r][c] = grid.direction[3 * r + c];
+    }
+  }
+  image->SetSpacing(spacing);
+  image->SetOrigin(origin);
+  image->SetDirection(direction); // throws for a singular matrix
+}
+
+/** A float image from an [i, j, k] array (copied) and its grid. */
+ImageType::Pointer
+MakeImage(const FloatArray & data, const Grid & grid)
+{
+  if (data.ndim() != 3)
+  {
+    throw py::value_error("an image must have 3 dimensions, this one has " + std::to_string(data.ndim()));
+  }
+  ImageType::SizeType size;
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    if (data.shape(d) < 1)
+    {
+      throw py::value_error("an image must have at least one voxel along every axis");
+    }
+    size[d] = static_cast<itk::SizeValueType>(data.shape(d));
+  }
+  auto image = ImageType::New();
+  image->SetRegions(ImageType::RegionType(size));
+  ApplyGrid(image.GetPointer(), grid);
+  image->Allocate();
+  std::memcpy(image->GetBufferPointer(), data.data(), sizeof(float) * static_cast<std::size_t>(data.size()));
+  return image;
+}
+
+MaskType::Pointer
+MakeMask(const FloatArray & data, const Grid & grid)
+{
+  const ImageType::Pointer image = MakeImage(data, grid);
+  auto                     mask = MaskType::New();
+  mask->CopyInformation(image);
+  mask->SetRegions(image->GetLargestPossibleRegion());
+  mask->Allocate();
+  const float *     in = image->GetBufferPointer();
+  unsigned char *   out = mask->GetBufferPointer();
+  const std::size_t n = image->GetLargestPossibleRegion().GetNumberOfPixels();
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    out[i] = in[i] != 0.0f ? 1 : 0;
+  }
+  return mask;
+}
+
+/** The voxels of an image as an [i, j, k] array (copied). */
+template <typename TPixel>
+py::array_t<TPixel, py::array::f_style>
+ToArray(const itk::Image<TPixel, 3> * image)
+{
+  const auto                              size = image->GetLargestPossibleRegion().GetSize();
+  py::array_t<TPixel, py::array::f_style> out({ static_cast<py::ssize_t>(size[0]),
+                                                static_cast<py::ssize_t>(size[1]),
+                                                static_cast<py::ssize_t>(size[2]) });
+  std::memcpy(out.mutable_data(), image->GetBufferPointer(), sizeof(TPixel) * size[0] * size[1] * size[2]);
+  return out;
+}
+
+/** spacing, origin, direction (LPS) of an ITK image, as NumPy arrays. */
+template <typename TImage>
+py::tuple
+GridToPython(const TImage * image)
+{
+  py::array_t<double> spacing(3);
+  py::array_t<double> origin(3);
+  py::array_t<double> direction({ 3, 3 });
+  auto                s = spacing.mutable_unchecked<1>();
+  auto                o = origin.mutable_unchecked<1>();
+  auto                m = direction.mutable_unchecked<2>();
+  for (unsigned int r = 0; r < 3; ++r)
+  {
+    s(r) = image->GetSpacing()[r];
+    o(r) = image->GetOrigin()[r];
+    for (unsigned int c = 0; c < 3; ++c)
+    {
+      m(r, c) = image->GetDirection()[r][c];
+    }
+  }
+  return py::make_tuple(spacing, origin, direction);
+}
+
+/** Sets ITK's global thread counts for the lifetime of the object (0: leave them), as `smsm --threads N`
+ * does for the whole program; the previous values come back afterwards. One call at a time changes them. */
+class ThreadScope
+{
+public:
+  explicit ThreadScope(int threads)
+    : m_Threads(threads)
+  {
+    if (m_Threads > 0)
+    {
+      m_Lock = std::unique_lock<std::mutex>(Mutex());
+      m_Default = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();
+      m_Maximum = itk::MultiThreaderBase::GetGlobalMaximumNumberOfThreads();
+      itk::MultiThreaderBase::SetGlobalMaximumNumberOfThreads(static_cast<itk::ThreadIdType>(m_Threads));
+      itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(static_cast<itk::ThreadIdType>(m_Threads));
+    }
+  }
+  ~ThreadScope()
+  {
+    if (m_Threads > 0)
+    {
+      itk::MultiThreaderBase::SetGlobalMaximumNumberOfThreads(m_Maximum);
+      itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(m_Default);
+    }
+  }
+  ThreadScope(const ThreadScope &) = delete;
+  ThreadScope &
+  operator=(const ThreadScope &) = delete;
+
+private:
+  static std::mutex &
+  Mutex()
+  {
+    static std::mutex mutex;
+    return mutex;
+  }
+  int                          m_Threads;
+  std::unique_lock<std::mutex> m_Lock;
+  itk::ThreadIdType            m_Default{ 0 };
+  itk::ThreadIdType            m_Maximum{ 0 };
+};
+
+/** Observes a filter while it runs without the GIL: on its progress events it calls the Python progress
+ * callable with the fraction done, and it checks for Ctrl-C (PyErr_CheckSignals, at most every 20 ms when no
+ * callable is given). The GIL is taken only inside the observer. A signal or an exception of the callable
+ * aborts the filter (AbortGenerateDataOn: it stops at its next check and throws itk::ProcessAborted); Run()
+ * then raises the Python exception (KeyboardInterrupt for Ctrl-C) instead. */
+class PythonObserver
+{
+public:
+  PythonObserver(itk::ProcessObject * filter, py::object progress)
+    : m_Filter(filter)
+    , m_Progress(std::move(progress))
+  {
+    const auto onProgress = [this](const itk::EventObject &) { this->Observe(true); };
+    const auto onIteration = [this](const itk::EventObject &) { this->Observe(false); };
+    m_Filter->AddObserver(itk::ProgressEvent(), onProgress);
+    m_Filter->AddObserver(itk::IterationEvent(), onIteration);
+  }
+
+  /** Update() without the GIL; then the Python error of the observer, if any, else the filter's exception. */
+  void
+  Run()
+  {
+    std::exception_ptr failure;
+    {
+      py::gil_scoped_release release;
+      try
+      {
+        m_Filter->Update();
+      }
+      catch (...)
+      {
+        failure = std::current_exception();
+      }
+    }
+    m_Filter->RemoveAllObservers();
+    if (m_PythonError)
+    {
+      std::rethrow_exception(m_PythonError);
+    }
+    if (failure)
+    {
+      std::rethrow_exception(failure);
+    }
+  }
+
+private:
+  void
+  Observe(bool progressEvent)
+  {
+    // Steps of the generator may run at the same time and report from several threads.
+    const std::lock_guard<std::mutex> lock(m_Mutex);
+    if (m_PythonError)
+    {
+      m_Filter->AbortGenerateDataOn();
+      return;
+    }
+    const bool call = progressEvent && !m_Progress.is_none();
+    const auto now = std::chrono::steady_clock::now();
+    if (!call && now - m_LastCheck < std::chrono::milliseconds(20))
+    {
+      return;
+    }
+    m_LastCheck = now;
+    py::gil_scoped_acquire gil;
+    try
+    {
+      if (PyErr_CheckSignals() != 0)
+      {
+        throw py::error_already_set();
+      }
+      if (call)
+      {
+        m_Progress(static_cast<double>(m_Filter->GetProgress()));
+      }
+    }
+    catch (...)
+    {
+      m_PythonError = std::current_exception();
+      m_Filter->AbortGenerateDataOn();
+    }
+  }
+
+  itk::ProcessObject *                  m_Filter;
+  py::object                            m_Progress;
+  std::exception_ptr                    m_PythonError;
+  std::mutex                            m_Mutex;
+  std::chrono::steady_clock::time_point m_LastCheck{};
+};
+
+// ---------------------------------------------------------------------------------------------------------
+// Parameters: the Python layer checks names and ranges and passes a dict of plain values.
+
+bool
+Has(const py::dict & params, const char * key)
+{
+  return params.contains(key) && !params[key].is_none();
+}
+
+double
+Number(const py::dict & params, const char * key)
+{
+  return params[key].cast<double>();
+}
+
+void
+RejectUnknown(const py::dict & params, const std::vector<std::string> & known)
+{
+  for (const auto & item : params)
+  {
+    const auto key = item.first.cast<std::string>();
+    if (std::find(known.begin(), known.end(), key) == known.end())
+    {
+      throw py::value_error("unknown parameter '" + key + "'");
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Model
+
+std::string
+KindName(ModelType::GroupKind kind)
+{
+  std::ostringstream text;
+  text << kind;
+  return text.str();
+}
+
+/** The statistics `smsm info --json` prints, as a dict with the same keys and values. */
+py::dict
+ModelInfo(const PyModel & m)
+{
+  const ModelType &             model = *m.model;
+  const ModelType::Statistics   stats = model.ComputeStatistics();
+  const ModelType::SurfaceCheck surface = model.CheckSurface();
+  py::dict                      info;
+  info["file"] = m.file.empty() ? py::object(py::none()) : py::object(py::str(m.file));
+  info["sensors"] = stats.sensors;
+  info["springs"] = stats.springs;
+  info["faces"] = stats.faces;
+  info["groups"] = stats.groups;
+  info["mean_degree"] = stats.meanDegree;
+  info["inter_group_springs"] = stats.interGroupSprings;
+  info["torsion_frame"] = itk::ToString(model.GetTorsionFrame());
+  const auto fidelity = model.GetGenerationParameters().find("generator.fidelity_dice");
+  info["fidelity_dice"] = fidelity == model.GetGenerationParameters().end()
+                            ? py::object(py::none())
+                            : py::object(py::float_(std::strtod(fidelity->second.c_str(), nullptr)));
+  std::size_t profiled = 0;
+  for (const auto & mass : model.GetMasses())
+  {
+    profiled += mass.profile.empty() ? 0 : 1;
+  }
+  info["contour_profiles"] = profiled;
+  py::dict surfaceInfo;
+  surfaceInfo["closed"] = surface.closed;
+  surfaceInfo["manifold"] = surface.manifold;
+  surfaceInfo["consistently_oriented"] = surface.consistentlyOriented;
+  surfaceInfo["components"] = surface.components;
+  surfaceInfo["euler_characteristic"] = surface.eulerCharacteristic;
+  surfaceInfo["enclosed_volume_mm3"] = surface.enclosedVolume;
+  info["surface"] = surfaceInfo;
+  py::list perGroup;
+  for (std::size_t g = 0; g < stats.perGroup.size(); ++g)
+  {
+    const auto & gs = stats.perGroup[g];
+    py::dict     group;
+    group["name"] = gs.name;
+    group["kind"] = KindName(gs.kind);
+    group["label"] = model.GetGroup(static_cast<ModelType::GroupIndexType>(g)).sourceLabel;
+    group["sensors"] = gs.sensors;
+    group["springs"] = gs.springs;
+    group["links"] = gs.links;
+    group["faces"] = gs.faces;
+    group["mean_degree"] = gs.meanDegree;
+    if (gs.faces > 0)
+    {
+      const auto groupSurface = model.CheckSurface(static_cast<ModelType::GroupIndexType>(g));
+      group["closed"] = groupSurface.closed;
+      group["manifold"] = groupSurface.manifold;
+    }
+    perGroup.append(group);
+  }
+  info["per_group"] = perGroup;
+  info["generation_parameters"] = model.GetGenerationParameters();
+  return info;
+}
+
+py::array_t<double>
+Masses(const PyModel & m)
+{
+  const auto &        masses = m.model->GetMasses();
+  py::array_t<double> out({ static_cast<py::ssize_t>(masses.size()), static_cast<py::ssize_t>(3) });
+  auto                a = out.mutable_unchecked<2>();
+  for (std::size_t i = 0; i < masses.size(); ++i)
+  {
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      a(i, d) = masses[i].position[d];
+    }
+  }
+  return out;
+}
+
+void
+SetMasses(PyModel & m, const DoubleArray & positions)
+{
+  auto & masses = m.model->GetMasses();
+  if (positions.ndim() != 2 || positions.shape(0) != static_cast<py::ssize_t>(masses.size()) ||
+      positions.shape(1) != 3)
+  {
+    throw py::value_error("masses must be an array of shape (" + std::to_string(masses.size()) + ", 3)");
+  }
+  const auto a = positions.unchecked<2>();
+  for (py::ssize_t i = 0; i < positions.shape(0); ++i)
+  {
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      if (!std::isfinite(a(i, d)))
+      {
+        throw py::value_error("masses must be finite");
+      }
+    }
+  }
+  for (std::size_t i = 0; i < masses.size(); ++i)
+  {
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      masses[i].position[d] = a(i, d);
+    }
+  }
+  m.model->Modified();
+}
+
+/** One value per mass, per spring or per face, as a NumPy array of shape (n) or (n, width). */
+template <typename T, typename TItems, typename TGet>
+py::array_t<T>
+PerItem(const TItems & items, unsigned int width, TGet get)
+{
+  std::vector<py::ssize_t> shape{ static_cast<py::ssize_t>(items.size()) };
+  if (width > 1)
+  {
+    shape.push_back(width);
+  }
+  py::array_t<T> out(shape);
+  T *            data = out.mutable_data();
+  for (std::size_t i = 0; i < items.size(); ++i)
+  {
+    for (unsigned int c = 0; c < width; ++c)
+    {
+      data[i * width + c] = get(items[i], c);
+    }
+  }
+  return out;
+}
+
+PyModel
+LoadModel(const std::string & path)
+{
+  PyModel m;
+  {
+    py::gil_scoped_release release;
+    m.model = itk::ReadStableMassSpringModel(path);
+  }
+  m.file = path;
+  return m;
+}
+
+void
+SaveModel(PyModel & m, const std::string & path)
+{
+  {
+    py::gil_scoped_release release;
+    itk::WriteStableMassSpringModel(m.model, path);
+  }
+  m.file = path;
+}
+
+PyModel
+CopyModel(const PyModel & m)
+{
+  PyModel copy;
+  copy.model = ModelType::New();
+  copy.model->DeepCopy(m.model);
+  copy.file = m.file;
+  return copy;
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Images
+
+py::tuple
+ReadImage(const std::string & path, const std::string & seriesUID)
+{
+  ImageType::Pointer image;
+  {
+    py::gil_scoped_release release;
+    image = itk::SMSMReadImage<ImageType>(path, seriesUID);
+  }
+  const py::tuple grid = GridToPython(image.GetPointer());
+  return py::make_tuple(ToArray(image.GetPointer()), grid[0], grid[1], grid[2]);
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Generation
+
+py::tuple
+Generate(const FloatArray &  segmentationData,
+         const DoubleArray & spacing,
+         const DoubleArray & origin,
+         const DoubleArray & direction,
+         const py::object &  imageData,
+         const py::dict &    params,
+         int                 threads,
+         const py::object &  progress)
+{
+  RejectUnknown(params,
+                { "preset",
+                  "label",
+                  "inner",
+                  "sensor_spacing",
+                  "inner_spacing",
+                  "intensity",
+                  "inner_intensity",
+                  "tolerance",
+                  "prune_factor",
+                  "min_component",
+                  "surface_faces",
+                  "surface_edge",
+                  "polarity",
+                  "no_surface",
+                  "no_appearance",
+                  "frame",
+                  "segmentation_file",
+                  "image_file" });
+  const Grid grid = GridFromPython(spacing, origin, direction);
+  auto       generator = GeneratorType::New();
+  generator->SetSegmentation(MakeImage(segmentationData, grid));
+  if (!imageData.is_none())
+  {
+    generator->SetIntensityImage(MakeImage(imageData.cast<FloatArray>(), grid));
+  }
+  // The order and the defaults of `smsm generate`: the preset first, explicit values after it.
+  const bool preset = Has(params, "preset");
+  if (preset)
+  {
+    generator->ApplyPreset(params["preset"].cast<std::string>());
+  }
+  generator->SetInputObjectLabel(Has(params, "label") ? Number(params, "label") : 0.0);
+  generator->SetMinimumComponentVolume(Has(params, "min_component") ? Number(params, "min_component") : 10.0);
+  if (Has(params, "inner") || !preset)
+  {
+    generator->SetInnerRegionMethod(
+      itk::InnerRegionFromString(Has(params, "inner") ? params["inner"].cast<std::string>() : "none"));
+  }
+  if (Has(params, "sensor_spacing"))
+  {
+    generator->SetSensorSpacing(Number(params, "sensor_spacing"));
+  }
+  if (Has(params, "inner_spacing"))
+  {
+    generator->SetInnerSensorSpacing(Number(params, "inner_spacing"));
+  }
+  if (Has(params, "intensity"))
+  {
+    generator->SetObjectIntensity(Number(params, "intensity"));
+  }
+  if (Has(params, "inner_intensity"))
+  {
+    generator->SetInnerIntensity(Number(params, "inner_intensity"));
+  }
+  generator->SetIntensityTolerance(Has(params, "tolerance") ? Number(params, "tolerance") : 0.0);
+  if (Has(params, "prune_factor"))
+  {
+    generator->SetPruneFactor(Number(params, "prune_factor"));
+  }
+  if (Has(params, "surface_faces"))
+  {
+    generator->SetSurfaceTargetNumberOfFaces(params["surface_faces"].cast<itk::SizeValueType>());
+  }
+  if (Has(params, "surface_edge"))
+  {
+    generator->SetSurfaceEdgeLength(Number(params, "surface_edge"));
+    generator->SetSurfaceTargetNumberOfFaces(0);
+  }
+  if (Has(params, "frame"))
+  {
+    generator->SetTorsionFrame(itk::TorsionFrameFromString(params["frame"].cast<std::string>()));
+  }
+  generator->SetSurfacePolarity(Has(params, "polarity") ? params["polarity"].cast<int>() : 0);
+  if (Has(params, "no_surface") && params["no_surface"].cast<bool>())
+  {
+    generator->GenerateSurfaceOff();
+  }
+  if (Has(params, "no_appearance") && params["no_appearance"].cast<bool>())
+  {
+    generator->LearnAppearanceOff();
+  }
+  {
+    const ThreadScope threadScope(threads);
+    if (threads > 0)
+    {
+      generator->SetNumberOfWorkUnits(static_cast<itk::ThreadIdType>(threads));
+    }
+    PythonObserver observer(generator, progress);
+    observer.Run();
+  }
+  PyModel result;
+  result.model = ModelType::New();
+  result.model->DeepCopy(generator->GetOutput());
+  if (Has(params, "segmentation_file"))
+  {
+    result.model->SetGenerationParameter("generator.segmentation_file", params["segmentation_file"].cast<std::string>());
+  }
+  if (Has(params, "image_file"))
+  {
+    result.model->SetGenerationParameter("generator.image_file", params["image_file"].cast<std::string>());
+  }
+  py::dict details;
+  details["sensor_spacing_mm"] = generator->GetEffectiveSensorSpacing();
+  details["surface_edge_length_mm"] = generator->GetEffectiveSurfaceEdgeLength();
+  details["object_thickness_mm"] = generator->GetObjectThickness();
+  details["fidelity_dice"] = generator->GetFidelity();
+  details["profiles"] = result.model->GetProfileSettings().IsEnabled();
+  py::dict seconds;
+  for (const auto & step : generator->GetStepTimes())
+  {
+    seconds[py::str(step.first)] = step.second;
+  }
+  details["seconds"] = seconds;
+  const auto * regions = generator->GetRegions();
+  py::object   regionArray = regions != nullptr ? py::object(ToArray(regions)) : py::object(py::none());
+  return py::make_tuple(result, details, regionArray);
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Segmentation
+
+/** Reads an ITK transform file with the checks and messages of `smsm segment --initial-transform`. */
+RegistrationType::TransformType::ConstPointer
+ReadTransformFile(const std::string & fileName)
+{
+  static const bool registered = []() {
+    itk::TransformFactoryBase::RegisterDefaultTransforms();
+    itk::TxtTransformIOFactory::RegisterOneFactory();
+    itk::MatlabTransformIOFactory::RegisterOneFactory();
+    itk::HDF5TransformIOFactory::RegisterOneFactory();
+    return true;
+  }();
+  (void)registered;
+  if (!itksys::SystemTools::FileExists(fileName, true))
+  {
+    itkGenericExceptionMacro("Cannot read transform file '" << fileName << "': no such file.");
+  }
+  {
+    // ITK 5.2's text transform reader crashes on some malformed files: check them first.
+    std::ifstream      in(fileName, std::ios::binary);
+    std::ostringstream text;
+    text << in.rdbuf();
+    itk::SMSMCheckTextTransformFile(text.str(), fileName);
+  }
+  auto reader = itk::TransformFileReaderTemplate<double>::New();
+  reader->SetFileName(fileName);
+  try
+  {
+    reader->Update();
+  }
+  catch (const itk::ExceptionObject &)
+  {
+    throw;
+  }
+  catch (const std::exception & e)
+  {
+    itkGenericExceptionMacro("Cannot read transform file '" << fileName << "': " << e.what());
+  }
+  const auto * list = reader->GetTransformList();
+  if (list->size() != 1)
+  {
+    itkGenericExceptionMacro("Transform file '" << fileName << "' holds " << list->size()
+                                                << " transforms; give one (a composite transform counts as one).");
+  }
+  const auto * transform = dynamic_cast<const RegistrationType::TransformType *>(list->front().GetPointer());
+  if (transform == nullptr)
+  {
+    itkGenericExceptionMacro("Transform file '" << fileName << "' does not hold a 3D transform of doubles.");
+  }
+  return transform;
+}
+
+/** A 4 x 4 homogeneous matrix (LPS, model points to image points) as an ITK affine transform. */
+RegistrationType::TransformType::ConstPointer
+MatrixTransform(const DoubleArray & matrix)
+{
+  if (matrix.ndim() != 2 || matrix.shape(0) != 4 || matrix.shape(1) != 4)
+  {
+    throw py::value_error("initial_transform must be a 4 x 4 matrix or a transform file name");
+  }
+  const auto m = matrix.unchecked<2>();
+  for (unsigned int r = 0; r < 4; ++r)
+  {
+    for (unsigned int c = 0; c < 4; ++c)
+    {
+      if (!std::isfinite(m(r, c)))
+      {
+        throw py::value_error("initial_transform must be finite");
+      }
+    }
+  }
+  if (m(3, 0) != 0.0 || m(3, 1) != 0.0 || m(3, 2) != 0.0 || m(3, 3) != 1.0)
+  {
+    throw py::value_error("initial_transform must be an affine matrix: its last row must be 0, 0, 0, 1");
+  }
+  auto                                         transform = itk::AffineTransform<double, 3>::New();
+  itk::AffineTransform<double, 3>::MatrixType  linear;
+  itk::AffineTransform<double, 3>::OutputVectorType translation;
+  for (unsigned int r = 0; r < 3; ++r)
+  {
+    for (unsigned int c = 0; c < 3; ++c)
+    {
+      linear[r][c] = m(r, c);
+    }
+    translation[r] = m(r, 3);
+  }
+  transform->SetMatrix(linear);
+  transform->SetTranslation(translation);
+  return transform.GetPointer();
+}
+
+RegistrationType::PointListType
+PointsFromPython(const DoubleArray & points, const char * what)
+{
+  if (points.ndim() != 2 || points.shape(1) != 3)
+  {
+    throw py::value_error(std::string(what) + " landmarks must be an array of shape (n, 3)");
+  }
+  RegistrationType::PointListType list;
+  const auto                      a = points.unchecked<2>();
+  for (py::ssize_t i = 0; i < points.shape(0); ++i)
+  {
+    RegistrationType::PointType p;
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      if (!std::isfinite(a(i, d)))
+      {
+        throw py::value_error(std::string(what) + " landmarks must be finite");
+      }
+      p[d] = a(i, d);
+    }
+    list.push_back(p);
+  }
+  return list;
+}
+
+py::dict
+Segment(const PyModel &     model,
+        const FloatArray &  imageData,
+        const DoubleArray & spacing,
+        const DoubleArray & origin,
+        const DoubleArray & direction,
+        const py::object &  initialTransform,
+        const py::object &  landmarks,
+        const py::dict &    params,
+        int                 threads,
+        const py::object &  progress)
+{
+  RejectUnknown(params,
+                { "iterations",
+                  "frame",
+                  "spring_weight",
+                  "torsion_weight",
+                  "intensity_weight",
+                  "contour_weight",
+                  "damping",
+                  "time_step",
+                  "size_invariant",
+                  "absolute_size",
+                  "max_scale_change",
+                  "profile_correlation",
+                  "no_profiles",
+                  "convergence_tolerance" });
+  const Grid grid = GridFromPython(spacing, origin, direction);
+  auto       filter = RegistrationType::New();
+  filter->SetModel(model.model);
+  filter->SetImage(MakeImage(imageData, grid));
+  if (!initialTransform.is_none())
+  {
+    if (py::isinstance<py::str>(initialTransform))
+    {
+      const auto fileName = initialTransform.cast<std::string>();
+      filter->SetInitialTransform(ReadTransformFile(fileName));
+    }
+    else
+    {
+      filter->SetInitialTransform(MatrixTransform(initialTransform.cast<DoubleArray>()));
+    }
+  }
+  if (!landmarks.is_none())
+  {
+    const auto pair = landmarks.cast<py::tuple>();
+    if (pair.size() != 2)
+    {
+      throw py::value_error("landmarks must be a pair (model points, image points)");
+    }
+    RegistrationType::PointListType modelPoints;
+    RegistrationType::PointListType imagePoints;
+    if (py::isinstance<py::str>(pair[0]) && py::isinstance<py::str>(pair[1]))
+    {
+      const auto modelFile = pair[0].cast<std::string>();
+      const auto imageFile = pair[1].cast<std::string>();
+      modelPoints = itk::ReadSMSMLandmarks(modelFile);
+      imagePoints = itk::ReadSMSMLandmarks(imageFile);
+      if (modelPoints.size() != imagePoints.size())
+      {
+        itkGenericExceptionMacro("The landmark files hold different numbers of points: "
+                                 << modelPoints.size() << " in '" << modelFile << "', " << imagePoints.size()
+                                 << " in '" << imageFile << "'.");
+      }
+    }
+    else
+    {
+      modelPoints = PointsFromPython(pair[0].cast<DoubleArray>(), "model");
+      imagePoints = PointsFromPython(pair[1].cast<DoubleArray>(), "image");
+      if (modelPoints.size() != imagePoints.size())
+      {
+        throw py::value_error("landmarks: " + std::to_string(modelPoints.size()) + " model points but " +
+                              std::to_string(imagePoints.size()) + " image points; give pairs");
+      }
+    }
+    filter->SetLandmarks(modelPoints, imagePoints);
+  }
+  if (Has(params, "frame"))
+  {
+    filter->SetTorsionFrame(itk::TorsionFrameFromString(params["frame"].cast<std::string>()));
+  }
+  if (Has(params, "iterations"))
+  {
+    filter->SetMaximumNumberOfIterations(params["iterations"].cast<unsigned int>());
+  }
+  if (Has(params, "spring_weight"))
+  {
+    filter->SetSpringWeight(Number(params, "spring_weight"));
+  }
+  if (Has(params, "torsion_weight"))
+  {
+    filter->SetTorsionWeight(Number(params, "torsion_weight"));
+  }
+  if (Has(params, "intensity_weight"))
+  {
+    filter->SetIntensitySensorWeight(Number(params, "intensity_weight"));
+  }
+  if (Has(params, "contour_weight"))
+  {
+    filter->SetContourSensorWeight(Number(params, "contour_weight"));
+  }
+  if (Has(params, "damping"))
+  {
+    filter->SetDamping(Number(params, "damping"));
+  }
+  if (Has(params, "time_step"))
+  {
+    filter->SetTimeStep(Number(params, "time_step"));
+  }
+  if (Has(params, "absolute_size") && params["absolute_size"].cast<bool>())
+  {
+    filter->SizeInvariantOff();
+  }
+  if (Has(params, "max_scale_change"))
+  {
+    filter->SetMaximumScaleChange(Number(params, "max_scale_change"));
+  }
+  if (Has(params, "profile_correlation"))
+  {
+    filter->SetProfileMinimumCorrelation(Number(params, "profile_correlation"));
+  }
+  if (Has(params, "no_profiles") && params["no_profiles"].cast<bool>())
+  {
+    filter->UseProfilesOff();
+  }
+  if (Has(params, "convergence_tolerance"))
+  {
+    filter->SetConvergenceTolerance(Number(params, "convergence_tolerance"));
+  }
+  filter->SetGlobalWarningDisplay(false); // the warnings are returned
+  {
+    const ThreadScope threadScope(threads);
+    if (threads > 0)
+    {
+      filter->SetNumberOfWorkUnits(static_cast<itk::ThreadIdType>(threads));
+    }
+    PythonObserver observer(filter, progress);
+    observer.Run();
+  }
+  PyModel deformed;
+  deformed.model = ModelType::New();
+  deformed.model->DeepCopy(filter->GetOutputModel());
+  py::dict result;
+  result["segmentation"] = ToArray(filter->GetSegmentation());
+  result["model"] = deformed;
+  result["iterations"] = filter->GetNumberOfIterationsRun();
+  result["converged"] = filter->GetConverged();
+  result["seconds"] = filter->GetElapsedSeconds();
+  result["max_displacement_mm"] = filter->GetLastMaximumDisplacement();
+  result["torsion_frame"] = itk::ToString(filter->GetTorsionFrame());
+  py::list           warnings;
+  std::istringstream lines(filter->GetWarnings());
+  for (std::string line; std::getline(lines, line);)
+  {
+    if (!line.empty())
+    {
+      warnings.append(line);
+    }
+  }
+  result["warnings"] = warnings;
+  return result;
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Phantoms and metrics
+
+std::array<double, 3>
+Triple(const py::dict & params, const char * key, std::array<double, 3> fallback)
+{
+  if (!Has(params, key))
+  {
+    return fallback;
+  }
+  const auto values = params[key].cast<std::vector<double>>();
+  if (values.size() == 1)
+  {
+    return { { values[0], values[0], values[0] } };
+  }
+  if (values.size() != 3)
+  {
+    throw py::value_error(std::string(key) + " must be one number or three");
+  }
+  return { { values[0], values[1], values[2] } };
+}
+
+py::dict
+Phantom(const py::dict & params, bool anotherPatient)
+{
+  RejectUnknown(params,
+                { "kind",
+                  "seed",
+                  "size",
+                  "spacing",
+                  "direction",
+                  "scale",
+                  "rotate",
+                  "rotate_axis",
+                  "translate",
+                  "deform",
+                  "defect",
+                  "noise",
+                  "blur",
+                  "gaps" });
+  itk::SMSMPhantomParameters p;
+  const std::string          kind = Has(params, "kind") ? params["kind"].cast<std::string>() : "ventricle";
+  if (kind == "ventricle" || kind == "lv")
+  {
+    p.kind = itk::SMSMPhantomKind::Ventricle;
+  }
+  else if (kind == "cartilage")
+  {
+    p.kind = itk::SMSMPhantomKind::Cartilage;
+  }
+  else
+  {
+    throw py::value_error("kind must be 'ventricle' (or 'lv') or 'cartilage', not '" + kind + "'");
+  }
+  if (Has(params, "seed"))
+  {
+    p.seed = params["seed"].cast<std::uint32_t>();
+  }
+  const std::array<double, 3> size = Triple(params, "size", { { 128.0, 128.0, 128.0 } });
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    if (size[d] != std::floor(size[d]) || size[d] < 1.0 || size[d] > 1024.0)
+    {
+      throw py::value_error("size must be whole voxel counts from 1 to 1024");
+    }
+    p.size[d] = static_cast<unsigned int>(size[d]);
+  }
+  p.spacing = Triple(params, "spacing", p.spacing);
+  if (Has(params, "direction"))
+  {
+    const DoubleArray direction = params["direction"].cast<DoubleArray>();
+    if (direction.size() != 9)
+    {
+      throw py::value_error("direction must be a 3 x 3 matrix");
+    }
+    for (unsigned int r = 0; r < 3; ++r)
+    {
+      for (unsigned int c = 0; c < 3; ++c)
+      {
+        p.gridDirection[r][c] = direction.data()[3 * r + c];
+      }
+    }
+  }
+  if (Has(params, "scale"))
+  {
+    p.scale = Number(params, "scale");
+  }
+  if (Has(params, "rotate"))
+  {
+    p.rotationDegrees = Number(params, "rotate");
+  }
+  const auto axis = Triple(params, "rotate_axis", { { 1.0, 0.0, 0.0 } });
+  p.rotationAxis = itk::SMSMPhantomVector(axis[0], axis[1], axis[2]);
+  const auto shift = Triple(params, "translate", { { 0.0, 0.0, 0.0 } });
+  p.translation = itk::SMSMPhantomVector(shift[0], shift[1], shift[2]);
+  if (Has(params, "deform"))
+  {
+    p.deformation = Number(params, "deform");
+  }
+  if (Has(params, "defect"))
+  {
+    p.defectFraction = Number(params, "defect");
+  }
+  if (Has(params, "noise"))
+  {
+    p.noise = Number(params, "noise");
+  }
+  if (Has(params, "blur"))
+  {
+    p.blurFWHM = Number(params, "blur");
+  }
+  if (Has(params, "gaps"))
+  {
+    p.gaps = params["gaps"].cast<unsigned int>();
+  }
+  if (anotherPatient)
+  {
+    p = itk::SMSMAnotherPatient(p);
+  }
+  itk::SMSMPhantom phantom;
+  {
+    py::gil_scoped_release release;
+    phantom = itk::MakeSMSMPhantom(p);
+  }
+  py::dict result;
+  result["image"] = ToArray(phantom.image.GetPointer());
+  result["segmentation"] = ToArray(phantom.segmentation.GetPointer());
+  result["regions"] = ToArray(phantom.regions.GetPointer());
+  const py::tuple grid = GridToPython(phantom.image.GetPointer());
+  result["spacing"] = grid[0];
+  result["origin"] = grid[1];
+  result["direction"] = grid[2];
+  result["parameters"] = phantom.parameters;
+  const auto          landmarks = itk::SMSMPhantomLandmarks(phantom);
+  py::array_t<double> points({ static_cast<py::ssize_t>(landmarks.size()), static_cast<py::ssize_t>(3) });
+  auto                a = points.mutable_unchecked<2>();
+  for (std::size_t i = 0; i < landmarks.size(); ++i)
+  {
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      a(i, d) = landmarks[i][d];
+    }
+  }
+  result["landmarks"] = points;
+  result["landmark_names"] = itk::SMSMPhantomLandmarkNames(p.kind);
+  return result;
+}
+
+py::dict
+Evaluate(const FloatArray &  referenceData,
+         const DoubleArray & referenceSpacing,
+         const DoubleArray & referenceOrigin,
+         const DoubleArray & referenceDirection,
+         const FloatArray &  segmentationData,
+         const DoubleArray & spacing,
+         const DoubleArray & origin,
+         const DoubleArray & direction)
+{
+  const auto reference =
+    MakeMask(referenceData, GridFromPython(referenceSpacing, referenceOrigin, referenceDirection));
+  const auto                   segmentation = MakeMask(segmentationData, GridFromPython(spacing, origin, direction));
+  itk::SMSMSegmentationMetrics metrics;
+  {
+    py::gil_scoped_release release;
+    metrics = itk::ComputeSMSMSegmentationMetrics(reference, segmentation);
+  }
+  py::dict result;
+  result["dice"] = metrics.dice;
+  result["jaccard"] = metrics.jaccard;
+  result["hausdorff_mm"] = metrics.hausdorff;
+  result["hausdorff95_mm"] = metrics.hausdorff95;
+  result["mean_surface_distance_mm"] = metrics.meanSurfaceDistance;
+  result["reference_voxels"] = metrics.referenceVoxels;
+  result["segmentation_voxels"] = metrics.segmentationVoxels;
+  result["intersection_voxels"] = metrics.intersectionVoxels;
+  return result;
+}
+} // namespace
+
+PYBIND11_MODULE(_core, m)
+{
+  m.doc() = "The compiled part of the smsm package: the StableMassSpringModels library on plain arrays. Use the "
+            "functions of the smsm package, which take nibabel images, files and NumPy arrays.";
+  m.attr("__version__") = SMSM_VERSION;
+
+  // Errors of the library carry the message the smsm program prints (after "smsm: error: ").
+  py::register_exception_translator([](std::exception_ptr p) {
+    try
+    {
+      if (p)
+      {
+        std::rethrow_exception(p);
+      }
+    }
+    catch (const itk::ExceptionObject & e)
+    {
+      PyErr_SetString(PyExc_RuntimeError, OneLine(e.GetDescription()).c_str());
+    }
+  });
+
+  py::class_<PyModel>(m, "Model", "A Stable Mass-Spring Model held in memory (see smsm.Model).")
+    .def_static("load", &LoadModel, py::arg("path"), "Reads a model file (.vtp).")
+    .def("save", &SaveModel, py::arg("path"), "Writes the model file (.vtp); validates the model first.")
+    .def("copy", &CopyModel, "A deep copy.")
+    .def_property_readonly(
+      "file", [](const PyModel & model) { return model.file; }, "The file read or last written ('' if none).")
+    .def("info", &ModelInfo, "The statistics of `smsm info --json`, as a dict.")
+    .def_property("masses", &Masses, &SetMasses, "Mass positions, (N, 3) float64, mm, world (LPS).")
+    .def_property_readonly(
+      "springs",
+      [](const PyModel & model) {
+        return PerItem<std::int64_t>(model.model->GetSprings(), 2, [](const ModelType::Spring & s, unsigned int c) {
+          return static_cast<std::int64_t>(c == 0 ? s.first : s.second);
+        });
+      },
+      "Spring mass indices, (M, 2) int64.")
+    .def_property_readonly(
+      "faces",
+      [](const PyModel & model) {
+        return PerItem<std::int64_t>(model.model->GetFaces(), 3, [](const ModelType::Face & f, unsigned int c) {
+          return static_cast<std::int64_t>(c == 0 ? f.a : (c == 1 ? f.b : f.c));
+        });
+      },
+      "Face mass indices, (F, 3) int64.")
+    .def_property_readonly(
+      "mass_groups",
+      [](const PyModel & model) {
+        return PerItem<std::int64_t>(model.model->GetMasses(), 1, [](const ModelType::Mass & mass, unsigned int) {
+          return static_cast<std::int64_t>(mass.group);
+        });
+      },
+      "Sensor group of each mass, (N,) int64.")
+    .def_property_readonly(
+      "sensor_kinds",
+      [](const PyModel & model) {
+        return PerItem<std::uint8_t>(model.model->GetMasses(), 1, [](const ModelType::Mass & mass, unsigned int) {
+          return static_cast<std::uint8_t>(mass.sensorKind);
+        });
+      },
+      "Sensor kind of each mass, (N,) uint8: 0 intensity, 1 contour.")
+    .def_property_readonly(
+      "normals",
+      [](const PyModel & model) {
+        return PerItem<double>(model.model->GetMasses(), 3, [](const ModelType::Mass & mass, unsigned int c) {
+          return mass.normal[c];
+        });
+      },
+      "Contour sensor normals, (N, 3) float64 (zero for intensity sensors).")
+    .def_property_readonly(
+      "target_intensities",
+      [](const PyModel & model) {
+        return PerItem<double>(model.model->GetMasses(), 1, [](const ModelType::Mass & mass, unsigned int) {
+          return mass.targetIntensity;
+        });
+      },
+      "Intensity sensor targets, (N,) float64.")
+    .def_property_readonly(
+      "rest_lengths",
+      [](const PyModel & model) {
+        return PerItem<double>(
+          model.model->GetSprings(), 1, [](const ModelType::Spring & s, unsigned int) { return s.restLength; });
+      },
+      "Spring rest lengths, (M,) float64, mm.")
+    .def_property_readonly(
+      "rest_directions",
+      [](const PyModel & model) {
+        return PerItem<double>(model.model->GetSprings(), 3, [](const ModelType::Spring & s, unsigned int c) {
+          return s.restDirection[c];
+        });
+      },
+      "Spring rest directions, (M, 3) float64 unit vectors.")
+    .def_property_readonly(
+      "stiffnesses",
+      [](const PyModel & model) {
+        return PerItem<double>(
+          model.model->GetSprings(), 1, [](const ModelType::Spring & s, unsigned int) { return s.stiffness; });
+      },
+      "Spring stiffnesses, (M,) float64.")
+    .def_property_readonly(
+      "group_names",
+      [](const PyModel & model) {
+        std::vector<std::string> names;
+        for (const auto & group : model.model->GetGroups())
+        {
+          names.push_back(group.name);
+        }
+        return names;
+      },
+      "Names of the sensor groups.")
+    .def_property_readonly(
+      "torsion_frame",
+      [](const PyModel & model) { return itk::ToString(model.model->GetTorsionFrame()); },
+      "Torsion frame: 'world', 'model' or 'mass'.");
+
+  m.def("read_image",
+        &ReadImage,
+        py::arg("path"),
+        py::arg("series_uid") = "",
+        "Reads a 3D image file or DICOM folder as float32: (array [i, j, k], spacing, origin, direction) in LPS.");
+  m.def("generate",
+        &Generate,
+        py::arg("segmentation"),
+        py::arg("spacing"),
+        py::arg("origin"),
+        py::arg("direction"),
+        py::arg("image"),
+        py::arg("params"),
+        py::arg("threads"),
+        py::arg("progress"),
+        "Generates a model: returns (model, details, regions).");
+  m.def("segment",
+        &Segment,
+        py::arg("model"),
+        py::arg("image"),
+        py::arg("spacing"),
+        py::arg("origin"),
+        py::arg("direction"),
+        py::arg("initial_transform"),
+        py::arg("landmarks"),
+        py::arg("params"),
+        py::arg("threads"),
+        py::arg("progress"),
+        "Segments an image: returns a dict of the results.");
+  m.def("phantom",
+        &Phantom,
+        py::arg("params"),
+        py::arg("another_patient"),
+        "Makes a phantom: returns a dict of arrays, grid and landmarks.");
+  m.def("evaluate",
+        &Evaluate,
+        py::arg("reference"),
+        py::arg("reference_spacing"),
+        py::arg("reference_origin"),
+        py::arg("reference_direction"),
+        py::arg("segmentation"),
+        py::arg("spacing"),
+        py::arg("origin"),
+        py::arg("direction"),
+        "Dice, Jaccard and surface distances of a segmentation against a reference.");
+}
