@@ -66,12 +66,13 @@ if [ ${#targets[@]} -eq 0 ]; then
 fi
 
 # -O1 keeps the instrumented code reasonably fast; -g1 (line tables only) is enough for symbolised stacks and
-# keeps the CGAL translation units' compile time and memory down.
+# keeps the CGAL translation units' compile time and memory down. The Python package is left out: an instrumented
+# extension module would need the ASan runtime preloaded into the (uninstrumented) interpreter.
 mkdir -p "$build_dir"
 san="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all -fsanitize-recover=pointer-overflow"
 cmake -S "$src" -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" \
   -DCMAKE_C_FLAGS_DEBUG="-O1 -g1" -DCMAKE_CXX_FLAGS="$san" -DCMAKE_EXE_LINKER_FLAGS="$san" \
-  -DCMAKE_SHARED_LINKER_FLAGS="$san" -DSMSM_BUILD_EXAMPLES=OFF -DSMSM_BUILD_BENCHMARKS=OFF \
+  -DCMAKE_SHARED_LINKER_FLAGS="$san" -DSMSM_BUILD_EXAMPLES=OFF -DSMSM_BUILD_BENCHMARKS=OFF -DSMSM_BUILD_PYTHON=OFF \
   -DCMAKE_CXX_COMPILER=g++ -DCMAKE_C_COMPILER=gcc >"$build_dir/configure.log" 2>&1 ||
   {
     cat "$build_dir/configure.log"

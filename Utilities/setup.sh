@@ -7,7 +7,7 @@ build_dir=${1:-build}
 
 packages=(cmake ninja-build g++ pkg-config libinsighttoolkit5-dev libvtk9-dev libcgal-dev libeigen3-dev
   libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev clang-format xvfb xauth snakemake
-  mricron-data elastix python3-numpy python3-nibabel)
+  mricron-data elastix python3-numpy python3-nibabel python3-dev pybind11-dev python3-pytest)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

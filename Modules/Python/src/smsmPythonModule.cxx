@@ -197,9 +197,8 @@ py::array_t<TPixel, py::array::f_style>
 ToArray(const itk::Image<TPixel, 3> * image)
 {
   const auto                              size = image->GetLargestPossibleRegion().GetSize();
-  py::array_t<TPixel, py::array::f_style> out({ static_cast<py::ssize_t>(size[0]),
-                                                static_cast<py::ssize_t>(size[1]),
-                                                static_cast<py::ssize_t>(size[2]) });
+  py::array_t<TPixel, py::array::f_style> out(
+    { static_cast<py::ssize_t>(size[0]), static_cast<py::ssize_t>(size[1]), static_cast<py::ssize_t>(size[2]) });
   std::memcpy(out.mutable_data(), image->GetBufferPointer(), sizeof(TPixel) * size[0] * size[1] * size[2]);
   return out;
 }
@@ -233,7 +232,7 @@ class ThreadScope
 {
 public:
   explicit ThreadScope(int threads)
-    : m_Threads(threads)
+      : m_Threads(threads)
   {
     if (m_Threads > 0)
     {
@@ -278,8 +277,8 @@ class PythonObserver
 {
 public:
   PythonObserver(itk::ProcessObject * filter, py::object progress)
-    : m_Filter(filter)
-    , m_Progress(std::move(progress))
+      : m_Filter(filter)
+      , m_Progress(std::move(progress))
   {
     const auto onProgress = [this](const itk::EventObject &) { this->Observe(true); };
     const auto onIteration = [this](const itk::EventObject &) { this->Observe(false); };
@@ -477,8 +476,7 @@ void
 SetMasses(PyModel & m, const DoubleArray & positions)
 {
   auto & masses = m.model->GetMasses();
-  if (positions.ndim() != 2 || positions.shape(0) != static_cast<py::ssize_t>(masses.size()) ||
-      positions.shape(1) != 3)
+  if (positions.ndim() != 2 || positions.shape(0) != static_cast<py::ssize_t>(masses.size()) || positions.shape(1) != 3)
   {
     throw py::value_error("masses must be an array of shape (" + std::to_string(masses.size()) + ", 3)");
   }
@@ -681,7 +679,8 @@ Generate(const FloatArray &  segmentationData,
   result.model->DeepCopy(generator->GetOutput());
   if (Has(params, "segmentation_file"))
   {
-    result.model->SetGenerationParameter("generator.segmentation_file", params["segmentation_file"].cast<std::string>());
+    result.model->SetGenerationParameter("generator.segmentation_file",
+                                         params["segmentation_file"].cast<std::string>());
   }
   if (Has(params, "image_file"))
   {
@@ -781,8 +780,8 @@ MatrixTransform(const DoubleArray & matrix)
   {
     throw py::value_error("initial_transform must be an affine matrix: its last row must be 0, 0, 0, 1");
   }
-  auto                                         transform = itk::AffineTransform<double, 3>::New();
-  itk::AffineTransform<double, 3>::MatrixType  linear;
+  auto                                              transform = itk::AffineTransform<double, 3>::New();
+  itk::AffineTransform<double, 3>::MatrixType       linear;
   itk::AffineTransform<double, 3>::OutputVectorType translation;
   for (unsigned int r = 0; r < 3; ++r)
   {
@@ -883,8 +882,8 @@ Segment(const PyModel &     model,
       if (modelPoints.size() != imagePoints.size())
       {
         itkGenericExceptionMacro("The landmark files hold different numbers of points: "
-                                 << modelPoints.size() << " in '" << modelFile << "', " << imagePoints.size()
-                                 << " in '" << imageFile << "'.");
+                                 << modelPoints.size() << " in '" << modelFile << "', " << imagePoints.size() << " in '"
+                                 << imageFile << "'.");
       }
     }
     else
@@ -1143,9 +1142,8 @@ Evaluate(const FloatArray &  referenceData,
          const DoubleArray & origin,
          const DoubleArray & direction)
 {
-  const auto reference =
-    MakeMask(referenceData, GridFromPython(referenceSpacing, referenceOrigin, referenceDirection));
-  const auto                   segmentation = MakeMask(segmentationData, GridFromPython(spacing, origin, direction));
+  const auto reference = MakeMask(referenceData, GridFromPython(referenceSpacing, referenceOrigin, referenceDirection));
+  const auto segmentation = MakeMask(segmentationData, GridFromPython(spacing, origin, direction));
   itk::SMSMSegmentationMetrics metrics;
   {
     py::gil_scoped_release release;
@@ -1228,17 +1226,15 @@ PYBIND11_MODULE(_core, m)
     .def_property_readonly(
       "normals",
       [](const PyModel & model) {
-        return PerItem<double>(model.model->GetMasses(), 3, [](const ModelType::Mass & mass, unsigned int c) {
-          return mass.normal[c];
-        });
+        return PerItem<double>(
+          model.model->GetMasses(), 3, [](const ModelType::Mass & mass, unsigned int c) { return mass.normal[c]; });
       },
       "Contour sensor normals, (N, 3) float64 (zero for intensity sensors).")
     .def_property_readonly(
       "target_intensities",
       [](const PyModel & model) {
-        return PerItem<double>(model.model->GetMasses(), 1, [](const ModelType::Mass & mass, unsigned int) {
-          return mass.targetIntensity;
-        });
+        return PerItem<double>(
+          model.model->GetMasses(), 1, [](const ModelType::Mass & mass, unsigned int) { return mass.targetIntensity; });
       },
       "Intensity sensor targets, (N,) float64.")
     .def_property_readonly(
@@ -1251,9 +1247,8 @@ PYBIND11_MODULE(_core, m)
     .def_property_readonly(
       "rest_directions",
       [](const PyModel & model) {
-        return PerItem<double>(model.model->GetSprings(), 3, [](const ModelType::Spring & s, unsigned int c) {
-          return s.restDirection[c];
-        });
+        return PerItem<double>(
+          model.model->GetSprings(), 3, [](const ModelType::Spring & s, unsigned int c) { return s.restDirection[c]; });
       },
       "Spring rest directions, (M, 3) float64 unit vectors.")
     .def_property_readonly(

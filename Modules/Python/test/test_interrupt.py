@@ -1,0 +1,65 @@
+"""Ctrl-C stops a long segmentation with KeyboardInterrupt, and segment releases the GIL while it runs."""
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import threading
+import time
+
+import smsm
+
+# A segmentation that would run for minutes: convergence never reached (tolerance 0), a high iteration cap.
+CHILD = textwrap.dedent("""
+    import sys, time
+    import nibabel, smsm
+    model = smsm.Model.load(sys.argv[1])
+    image = nibabel.load(sys.argv[2])
+    print("segmenting", flush=True)
+    start = time.monotonic()
+    try:
+        smsm.segment(model, image, iterations=10000000, convergence_tolerance=0.0)
+        print("finished", flush=True)
+    except KeyboardInterrupt:
+        print(f"KeyboardInterrupt after {time.monotonic() - start:.2f} s", flush=True)
+""")
+
+
+def test_ctrl_c_stops_a_long_segmentation(data):
+    child = subprocess.Popen([sys.executable, "-c", CHILD, str(data / "model.vtp"),
+                              str(data / "patient" / "image.nii.gz")],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=os.environ.copy())
+    try:
+        assert child.stdout.readline().strip() == "segmenting"
+        time.sleep(1.5)  # well inside the adaptation (about 10^7 iterations at well under a millisecond each)
+        sent = time.monotonic()
+        child.send_signal(signal.SIGINT)
+        out, err = child.communicate(timeout=60)
+        stopped = time.monotonic() - sent
+    finally:
+        if child.poll() is None:
+            child.kill()
+    assert child.returncode == 0, err
+    assert out.startswith("KeyboardInterrupt after"), (out, err)
+    assert stopped < 5.0
+
+
+def test_segment_releases_the_gil(model, patient):
+    done = threading.Event()
+
+    def run():
+        smsm.segment(model, patient, iterations=3000, convergence_tolerance=0.0)
+        done.set()
+
+    worker = threading.Thread(target=run)
+    start = time.monotonic()
+    worker.start()
+    ticks = 0
+    while not done.is_set():
+        ticks += 1
+        time.sleep(0.001)
+    worker.join()
+    elapsed = time.monotonic() - start
+    # While the segmentation ran, this thread kept running Python code: the GIL was free.
+    assert elapsed > 0.2
+    assert ticks > 50, (ticks, elapsed)

@@ -1,0 +1,163 @@
+"""smsm.segment: the same voxels as `smsm segment`, images in every form, RAS/LPS, placement, progress."""
+import numpy as np
+import nibabel
+import pytest
+
+import smsm
+from conftest import SIZE, SPACING, dice, run_cli, voxels
+
+
+def cli_segment(data, image, tmp_path, *extra):
+    out = tmp_path / "cli.nii.gz"
+    run_cli("segment", data / "model.vtp", image, "-o", out, *extra)
+    return voxels(nibabel.load(out))
+
+
+def test_nibabel_image_gives_the_voxels_of_the_cli(data, patient, truth, tmp_path):
+    cli = cli_segment(data, data / "patient" / "image.nii.gz", tmp_path)
+    result = smsm.segment(smsm.Model.load(data / "model.vtp"), patient)
+    seg = voxels(result.segmentation)
+    assert seg.dtype == np.uint8 and seg.shape == patient.shape
+    assert np.array_equal(seg, cli)
+    np.testing.assert_array_equal(result.segmentation.affine, patient.affine)
+    assert result.converged and 50 < result.iterations < 1000
+    assert dice(seg, voxels(truth)) > 0.9
+    assert result.model.springs.shape == result.model.springs.shape
+    assert not np.array_equal(result.model.masses, smsm.Model.load(data / "model.vtp").masses)
+
+
+def test_file_written_by_nibabel_gives_the_voxels_of_the_cli(data, patient, tmp_path):
+    # An oblique grid (rotated 12 degrees about the RAS z axis through the volume's centre), written by nibabel.
+    angle = np.radians(12.0)
+    rotation = np.eye(4)
+    rotation[:2, :2] = [[np.cos(angle), -np.sin(angle)], [np.sin(angle), np.cos(angle)]]
+    oblique = nibabel.Nifti1Image(voxels(patient).astype(np.float32), rotation @ patient.affine)
+    path = tmp_path / "oblique.nii.gz"
+    nibabel.save(oblique, path)
+    cli = cli_segment(data, path, tmp_path)
+    python = smsm.segment(data / "model.vtp", nibabel.load(path))
+    assert np.array_equal(voxels(python.segmentation), cli)
+    assert voxels(python.segmentation).sum() > 1000
+
+
+def test_path_and_array_inputs_give_the_same_voxels(data, model, patient):
+    from_nibabel = voxels(smsm.segment(model, patient).segmentation)
+    from_path = smsm.segment(model, data / "patient" / "image.nii.gz")
+    assert np.array_equal(voxels(from_path.segmentation), from_nibabel)
+    np.testing.assert_allclose(from_path.segmentation.affine, patient.affine, atol=1e-6)
+    # The phantom's grid in ITK's LPS terms: centred on the origin, identity direction.
+    origin = -(SIZE - 1) * SPACING / 2.0
+    from_array = smsm.segment(model, voxels(patient), spacing=SPACING, origin=(origin, origin, origin),
+                              direction=np.eye(3))
+    assert np.array_equal(voxels(from_array.segmentation), from_nibabel)
+    np.testing.assert_allclose(from_array.segmentation.affine, patient.affine, atol=1e-6)
+
+
+def flip(image, axes):
+    """The same physical image with the given array axes stored reversed, and its affine adjusted."""
+    data = voxels(image)
+    affine = image.affine.copy()
+    for axis in axes:
+        data = np.flip(data, axis)
+        reverse = np.eye(4)
+        reverse[axis, axis] = -1.0
+        reverse[axis, 3] = image.shape[axis] - 1
+        affine = affine @ reverse
+    return nibabel.Nifti1Image(np.ascontiguousarray(data), affine)
+
+
+@pytest.mark.parametrize("axes", [(0,), (2,), (0, 1)])
+def test_reversed_axes_give_the_same_physical_result(model, patient, truth, axes):
+    reference = smsm.segment(model, patient)
+    flipped = flip(patient, axes)
+    result = smsm.segment(model, flipped)
+    np.testing.assert_array_equal(result.segmentation.affine, flipped.affine)
+    back = np.flip(voxels(result.segmentation), axes)
+    assert dice(back, voxels(reference.segmentation)) > 0.995
+    assert dice(back, voxels(truth)) == pytest.approx(dice(voxels(reference.segmentation), voxels(truth)), abs=0.01)
+    assert np.abs(result.model.masses - reference.model.masses).max() < 0.05  # mm
+    # Control: the reversed voxels with the original affine are another physical image (the organ mirrored about
+    # the grid's centre), and the deformed model lands elsewhere.
+    wrong = smsm.segment(model, nibabel.Nifti1Image(voxels(flipped), patient.affine))
+    assert np.linalg.norm(wrong.model.masses - reference.model.masses, axis=1).mean() > 2.0  # mm
+
+
+def test_closest_canonical_orientation_gives_the_same_physical_result(model, patient):
+    canonical = nibabel.as_closest_canonical(patient)  # ITK's LPS grid seen from RAS: i and j reversed
+    assert nibabel.aff2axcodes(canonical.affine) == ("R", "A", "S")
+    assert nibabel.aff2axcodes(patient.affine) == ("L", "P", "S")
+    reference = voxels(smsm.segment(model, patient).segmentation)
+    result = voxels(smsm.segment(model, canonical).segmentation)
+    assert dice(np.flip(result, (0, 1)), reference) > 0.99
+
+
+def test_transform_file_and_matrix_match_the_cli(data, model, patient, tmp_path):
+    transform = tmp_path / "shift.tfm"
+    transform.write_text("#Insight Transform File V1.0\n#Transform 0\nTransform: TranslationTransform_double_3_3\n"
+                         "Parameters: 2 -1.5 1\nFixedParameters:\n")
+    cli = cli_segment(data, data / "patient" / "image.nii.gz", tmp_path, "--initial-transform", transform,
+                      "--iterations", 0)
+    from_file = smsm.segment(model, patient, initial_transform=transform, iterations=0)
+    matrix = np.eye(4)
+    matrix[:3, 3] = [2.0, -1.5, 1.0]
+    from_matrix = smsm.segment(model, patient, initial_transform=matrix, iterations=0)
+    assert from_file.iterations == 0
+    assert np.array_equal(voxels(from_file.segmentation), cli)
+    assert np.array_equal(voxels(from_matrix.segmentation), cli)
+    np.testing.assert_allclose(from_matrix.model.masses, model.masses + [2.0, -1.5, 1.0], atol=1e-9)
+
+
+def test_landmarks_as_files_and_arrays_match_the_cli(data, model, patient, tmp_path):
+    sample = smsm.phantom(size=SIZE, spacing=SPACING)
+    other = smsm.phantom(size=SIZE, spacing=SPACING, seed=7, scale=1.1, rotate=10, rotate_axis=(1, 1, 0),
+                         translate=(4, 0, 0), deform=2, defect=0.25)
+    # The Python phantom is the CLI's, voxel for voxel.
+    assert np.array_equal(voxels(other.image), voxels(patient))
+    files = []
+    for name, points in (("model", sample.landmarks), ("image", other.landmarks)):
+        files.append(tmp_path / f"{name}.csv")
+        files[-1].write_text("x,y,z\n" + "".join(f"{x!r},{y!r},{z!r}\n" for x, y, z in points))
+    cli = cli_segment(data, data / "patient" / "image.nii.gz", tmp_path, "--landmarks", *files)
+    from_files = smsm.segment(model, patient, landmarks=tuple(files))
+    from_arrays = smsm.segment(model, patient, landmarks=(sample.landmarks, other.landmarks))
+    assert np.array_equal(voxels(from_files.segmentation), cli)
+    assert np.array_equal(voxels(from_arrays.segmentation), cli)
+
+
+def test_parameters_reach_the_filter(model, patient):
+    placed = smsm.segment(model, patient, iterations=0)
+    assert placed.iterations == 0
+    np.testing.assert_array_equal(placed.model.masses, model.masses)
+    capped = smsm.segment(model, patient, iterations=20, frame="world", absolute_size=True)
+    assert capped.iterations == 20 and not capped.converged and capped.torsion_frame == "world"
+    assert any("iteration" in w for w in capped.warnings)
+
+
+def test_progress_is_called_with_fractions(model, patient):
+    fractions = []
+    smsm.segment(model, patient, progress=fractions.append)
+    assert len(fractions) > 20
+    assert all(0.0 <= f <= 1.0 for f in fractions)
+    assert fractions == sorted(fractions) and fractions[-1] == 1.0
+
+
+def test_progress_of_generate(data):
+    fractions = []
+    smsm.generate(data / "sample" / "segmentation.nii.gz", progress=lambda f: fractions.append(f))
+    assert len(fractions) > 3 and fractions[-1] == 1.0
+    assert all(0.0 <= f <= 1.0 for f in fractions)
+
+
+def test_exception_in_progress_stops_and_is_raised(model, patient):
+    calls = []
+
+    def progress(fraction):
+        calls.append(fraction)
+        if fraction > 0.3:
+            raise ZeroDivisionError("stop here")
+
+    with pytest.raises(ZeroDivisionError, match="stop here"):
+        smsm.segment(model, patient, progress=progress)
+    assert calls[-1] < 0.4
+    with pytest.raises(TypeError):
+        smsm.segment(model, patient, progress=3)
