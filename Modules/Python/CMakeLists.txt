@@ -21,11 +21,9 @@ endif()
 message(STATUS "smsm Python package: Python ${Python3_VERSION} (${Python3_EXECUTABLE}), pybind11 ${pybind11_VERSION}")
 
 set(SMSM_PYTHON_BUILD_DIR ${PROJECT_BINARY_DIR}/python)
-# Debian's Python reads /usr/lib/python3/dist-packages and /usr/local/lib/pythonX.Y/dist-packages; other
-# Pythons <prefix>/lib/pythonX.Y/site-packages.
-if(Python3_SITEARCH MATCHES "/dist-packages$" AND CMAKE_INSTALL_PREFIX STREQUAL "/usr")
-  set(_smsm_python_dir lib/python3/dist-packages)
-elseif(Python3_SITEARCH MATCHES "/dist-packages$")
+# Debian's Python reads <prefix>/lib/pythonX.Y/dist-packages for the prefixes /usr and /usr/local; other Pythons
+# <prefix>/lib/pythonX.Y/site-packages.
+if(Python3_SITEARCH MATCHES "/dist-packages$")
   set(_smsm_python_dir lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages)
 else()
   set(_smsm_python_dir lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/site-packages)

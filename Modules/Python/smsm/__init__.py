@@ -111,6 +111,9 @@ ImageLike = Union[nibabel.spatialimages.SpatialImage, PathLike, np.ndarray]
 
 @dataclasses.dataclass
 class _Grid:
+    """An image in the form of smsm._core: float32 voxels [i, j, k] (Fortran order), the LPS grid, the RAS affine
+    of results, and the nibabel header and file name of the input when it had them."""
+
     data: np.ndarray
     spacing: np.ndarray
     origin: np.ndarray
@@ -166,6 +169,7 @@ def _as_grid(image, what: str, spacing=None, origin=None, direction=None, series
 
 
 def _checked_voxels(array, what: str) -> np.ndarray:
+    """The voxels as float32 in Fortran order; ValueError for non-real, empty or non-finite ones."""
     array = np.asarray(array)
     if array.dtype == np.bool_:
         array = array.astype(np.uint8)
@@ -180,6 +184,7 @@ def _checked_voxels(array, what: str) -> np.ndarray:
 
 
 def _vector(value, what: str, broadcast: bool = False) -> np.ndarray:
+    """Three finite numbers (or one repeated, with broadcast) as a float64 array; ValueError otherwise."""
     vector = np.asarray(value, dtype=np.float64).reshape(-1)
     if broadcast and vector.size == 1:
         vector = np.repeat(vector, 3)
@@ -207,6 +212,8 @@ def _nifti(data: np.ndarray, grid: _Grid) -> nibabel.Nifti1Image:
 # Parameters: the names and ranges of the smsm program's options.
 
 def _check_number(name, value, low=None, high=None, low_open=False, integer=False):
+    """A finite number within [low, high] (or (low, high] with low_open), whole with integer; ValueError naming
+    the parameter otherwise."""
     if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
         raise ValueError(f"{name}: {value!r} is not a finite number")
     if integer and value != int(value):
@@ -219,12 +226,14 @@ def _check_number(name, value, low=None, high=None, low_open=False, integer=Fals
 
 
 def _check_choice(name, value, choices):
+    """One of the choices (any case), lower-cased; ValueError otherwise."""
     if not isinstance(value, str) or value.lower() not in choices:
         raise ValueError(f"{name}: {value!r} not in {{{', '.join(choices)}}}")
     return value.lower()
 
 
 def _check_bool(name, value):
+    """True or False; ValueError for anything else (a string 'no' is not False)."""
     if not isinstance(value, (bool, np.bool_)):
         raise ValueError(f"{name}: {value!r} is not True or False")
     return bool(value)
@@ -267,6 +276,8 @@ _SEGMENT_PARAMETERS = {
 
 
 def _checked_parameters(table, given: Dict[str, Any], command: str) -> Dict[str, Any]:
+    """The given parameters that are not None, each checked by its entry of the table; ValueError for a name
+    the table does not have."""
     checked = {}
     for name, value in given.items():
         if name not in table:
@@ -278,12 +289,14 @@ def _checked_parameters(table, given: Dict[str, Any], command: str) -> Dict[str,
 
 
 def _checked_threads(threads) -> int:
+    """The thread count for smsm._core: 0 (all cores) for None."""
     if threads is None:
         return 0
     return _check_number("threads", threads, 0, 4096, integer=True)
 
 
 def _checked_progress(progress):
+    """The progress callable or None; TypeError for anything else."""
     if progress is not None and not callable(progress):
         raise TypeError("progress must be a callable taking the fraction done (a float from 0 to 1), or None")
     return progress
@@ -356,6 +369,7 @@ class Model:
 
     @masses.setter
     def masses(self, positions) -> None:
+        """Moves the masses to an (N, 3) array of positions (mm, LPS)."""
         self._core.masses = np.asarray(positions, dtype=np.float64)
 
     @property
@@ -438,6 +452,7 @@ class Model:
         return int(self._core.masses.shape[0])
 
     def __repr__(self) -> str:
+        """A one-line summary: masses, springs, faces and groups."""
         info = self.info()
         return (f"<smsm.Model: {info['sensors']} masses, {info['springs']} springs, {info['faces']} faces, "
                 f"groups {', '.join(self.group_names)}>")

@@ -950,15 +950,26 @@ Segment(const PyModel &     model,
   {
     filter->SetConvergenceTolerance(Number(params, "convergence_tolerance"));
   }
-  filter->SetGlobalWarningDisplay(false); // the warnings are returned
   {
+    // The warnings are returned instead of printed; ITK's switch is global, so it is restored afterwards.
+    const bool        warningDisplay = itk::Object::GetGlobalWarningDisplay();
     const ThreadScope threadScope(threads);
+    itk::Object::SetGlobalWarningDisplay(false);
     if (threads > 0)
     {
       filter->SetNumberOfWorkUnits(static_cast<itk::ThreadIdType>(threads));
     }
     PythonObserver observer(filter, progress);
-    observer.Run();
+    try
+    {
+      observer.Run();
+    }
+    catch (...)
+    {
+      itk::Object::SetGlobalWarningDisplay(warningDisplay);
+      throw;
+    }
+    itk::Object::SetGlobalWarningDisplay(warningDisplay);
   }
   PyModel deformed;
   deformed.model = ModelType::New();
