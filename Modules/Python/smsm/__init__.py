@@ -319,7 +319,10 @@ class Model:
             the marked ``regions`` (a nibabel image: 1 object, 2 inner region); None otherwise.
     """
 
-    __slots__ = ("_core", "generation_details")
+    __slots__ = {
+        "_core": "The model of the compiled extension (smsm._core.Model).",
+        "generation_details": "What the generator chose and measured (a dict), or None: see the class docstring.",
+    }
 
     def __init__(self, core: "_core.Model", generation_details: Optional[Dict[str, Any]] = None):
         """Wraps a model of the compiled extension; use :meth:`load`, :func:`generate` or :func:`segment`."""

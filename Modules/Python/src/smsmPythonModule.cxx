@@ -227,7 +227,9 @@ GridToPython(const TImage * image)
 }
 
 /** Sets ITK's global thread counts for the lifetime of the object (0: leave them), as `smsm --threads N`
- * does for the whole program; the previous values come back afterwards. One call at a time changes them. */
+ * does for the whole program; the previous values come back afterwards. One call at a time changes them: the
+ * lock is taken without the GIL (a call holding it could wait for one whose observer needs the GIL), and it is
+ * recursive (a progress callable may start another call). */
 class ThreadScope
 {
 public:
@@ -236,7 +238,10 @@ public:
   {
     if (m_Threads > 0)
     {
-      m_Lock = std::unique_lock<std::mutex>(Mutex());
+      {
+        py::gil_scoped_release release;
+        m_Lock = std::unique_lock<std::recursive_mutex>(Mutex());
+      }
       m_Default = itk::MultiThreaderBase::GetGlobalDefaultNumberOfThreads();
       m_Maximum = itk::MultiThreaderBase::GetGlobalMaximumNumberOfThreads();
       itk::MultiThreaderBase::SetGlobalMaximumNumberOfThreads(static_cast<itk::ThreadIdType>(m_Threads));
@@ -256,16 +261,16 @@ public:
   operator=(const ThreadScope &) = delete;
 
 private:
-  static std::mutex &
+  static std::recursive_mutex &
   Mutex()
   {
-    static std::mutex mutex;
+    static std::recursive_mutex mutex;
     return mutex;
   }
-  int                          m_Threads;
-  std::unique_lock<std::mutex> m_Lock;
-  itk::ThreadIdType            m_Default{ 0 };
-  itk::ThreadIdType            m_Maximum{ 0 };
+  int                                    m_Threads;
+  std::unique_lock<std::recursive_mutex> m_Lock;
+  itk::ThreadIdType                      m_Default{ 0 };
+  itk::ThreadIdType                      m_Maximum{ 0 };
 };
 
 /** Observes a filter while it runs without the GIL: on its progress events it calls the Python progress

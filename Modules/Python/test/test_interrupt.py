@@ -7,6 +7,8 @@ import textwrap
 import threading
 import time
 
+import numpy as np
+
 import smsm
 
 # A segmentation that would run for minutes: convergence never reached (tolerance 0), a high iteration cap.
@@ -63,3 +65,29 @@ def test_segment_releases_the_gil(model, patient):
     # While the segmentation ran, this thread kept running Python code: the GIL was free.
     assert elapsed > 0.2
     assert ticks > 50, (ticks, elapsed)
+
+
+def test_concurrent_calls_with_threads_and_progress(model, patient):
+    # Two Python threads segment at once, each with a thread count (a process-wide ITK setting taken in turn) and
+    # a progress callable (which needs the GIL while the other call may wait for its turn).
+    expected = np.asarray(smsm.segment(model, patient).segmentation.dataobj)
+    results, errors = [], []
+
+    def run(threads):
+        try:
+            calls = []
+            result = smsm.segment(model, patient, threads=threads, progress=calls.append)
+            results.append((np.asarray(result.segmentation.dataobj), len(calls)))
+        except Exception as error:  # reported below
+            errors.append(error)
+
+    workers = [threading.Thread(target=run, args=(n,)) for n in (1, 2)]
+    for worker in workers:
+        worker.start()
+    for worker in workers:
+        worker.join(timeout=120)
+    assert not any(worker.is_alive() for worker in workers), "deadlock"
+    assert not errors, errors
+    assert len(results) == 2
+    for segmentation, calls in results:
+        assert np.array_equal(segmentation, expected) and calls > 10
