@@ -5,12 +5,19 @@
  *
  *=========================================================================*/
 #include "smsmCommand.h"
+#include "smsmOptions.h"
+#include "smsmOutputs.h"
 
 #include "itkMacro.h"
 #include "itkMultiThreaderBase.h"
+#include "itkOutputWindow.h"
+
+#include <vtkLogger.h>
+#include <vtkObject.h>
+#include <vtkOutputWindow.h>
 
 #include <algorithm>
-#include <csignal>
+#include <cctype>
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -60,11 +67,86 @@ OneLine(std::string text)
     text.erase(0, close + 3);
   }
   std::replace(text.begin(), text.end(), '\n', ' ');
+  // One printable line: control and binary bytes become '?', runs of more than 20 digits (a huge number printed
+  // in full) are cut, and the whole is at most 600 characters.
+  std::string clean;
+  std::size_t digits = 0;
+  for (const char c : text)
+  {
+    const auto u = static_cast<unsigned char>(c);
+    digits = std::isdigit(u) ? digits + 1 : 0;
+    if (digits == 21)
+    {
+      clean += "...";
+    }
+    if (digits > 20)
+    {
+      continue;
+    }
+    clean += (u >= 0x20 && u < 0x7f) ? c : '?';
+  }
+  text = clean.size() > 600 ? clean.substr(0, 600) + "..." : clean;
   while (!text.empty() && (text.back() == ' ' || text.back() == '.'))
   {
     text.pop_back();
   }
   return text;
+}
+
+/** Output windows that print nothing: ITK's and VTK's own warnings do not reach the terminal (the commands report
+ * what matters in their one-line messages). */
+class SilentItkOutputWindow : public itk::OutputWindow
+{
+public:
+  ITK_DISALLOW_COPY_AND_MOVE(SilentItkOutputWindow);
+  using Self = SilentItkOutputWindow;
+  using Pointer = itk::SmartPointer<Self>;
+  itkNewMacro(Self);
+  void
+  DisplayText(const char *) override
+  {}
+
+protected:
+  SilentItkOutputWindow() = default;
+  ~SilentItkOutputWindow() override = default;
+};
+
+/** The subcommand named on the command line when it is not a known one (empty otherwise). */
+std::string
+UnknownCommand(const CLI::App & app, int argc, char ** argv)
+{
+  for (int i = 1; i < argc; ++i)
+  {
+    const std::string argument = argv[i];
+    if (argument.empty() || argument[0] == '-')
+    {
+      if (argument == "--threads")
+      {
+        ++i;
+      }
+      continue;
+    }
+    for (const CLI::App * sub : app.get_subcommands({}))
+    {
+      if (sub->check_name(argument))
+      {
+        return {};
+      }
+    }
+    return argument;
+  }
+  return {};
+}
+
+std::string
+CommandNames(const CLI::App & app)
+{
+  std::string names;
+  for (const CLI::App * sub : app.get_subcommands({}))
+  {
+    names += (names.empty() ? "" : ", ") + sub->get_name();
+  }
+  return names;
 }
 } // namespace
 
@@ -85,45 +167,6 @@ std::ostream &
 Verbose(const GlobalOptions & global)
 {
   return (global.verbose && !global.quiet) ? std::cerr : g_Null;
-}
-
-namespace
-{
-volatile std::sig_atomic_t g_Interrupted = 0;
-
-extern "C" void
-OnInterrupt(int)
-{
-  g_Interrupted = 1;
-}
-} // namespace
-
-InterruptGuard::InterruptGuard()
-    : m_Int(std::signal(SIGINT, OnInterrupt))
-    , m_Term(std::signal(SIGTERM, OnInterrupt))
-{
-  g_Interrupted = 0;
-}
-
-InterruptGuard::~InterruptGuard()
-{
-  std::signal(SIGINT, m_Int == SIG_ERR ? SIG_DFL : m_Int);
-  std::signal(SIGTERM, m_Term == SIG_ERR ? SIG_DFL : m_Term);
-  g_Interrupted = 0;
-}
-
-bool
-Interrupted()
-{
-  return g_Interrupted != 0;
-}
-
-void
-ThrowInterrupted(const std::string & command)
-{
-  itk::ProcessAborted e(__FILE__, __LINE__);
-  e.SetDescription("smsm " + command + ": interrupted; no output file was written.");
-  throw e;
 }
 
 bool
@@ -177,15 +220,28 @@ main(int argc, char ** argv)
                 "new 3D images by letting the model adapt to them." };
   app.set_version_flag("--version", std::string("smsm ") + SMSM_VERSION);
   app.require_subcommand(1);
+  // The global options also work after the subcommand ("smsm segment ... --quiet").
+  app.fallthrough();
   smsm::GlobalOptions global;
   app.add_flag("-q,--quiet", global.quiet, "Print nothing but errors");
   app.add_flag("-v,--verbose", global.verbose, "Print details of every step");
-  app.add_option("--threads", global.threads, "Number of threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  app.add_option("--threads", global.threads, "Number of threads (0: all cores)")
+    ->check(smsm::InRange(smsm::range::Threads));
+  smsm::InstallSignalHandlers();
+  // VTK's log lines (with colour codes) and warnings never reach the terminal: the commands check what VTK would
+  // complain about (writable folders, ...) and report it in one line.
+  vtkLogger::SetStderrVerbosity(vtkLogger::VERBOSITY_OFF);
+  vtkObject::GlobalWarningDisplayOff();
   for (auto & entry : smsm::Registry())
   {
     entry.second(app, global);
   }
   app.parse_complete_callback([&global]() {
+    if (global.quiet)
+    {
+      itk::Object::GlobalWarningDisplayOff();
+      itk::OutputWindow::SetInstance(smsm::SilentItkOutputWindow::New());
+    }
     if (global.threads > 0)
     {
       itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(global.threads);
@@ -210,12 +266,25 @@ main(int argc, char ** argv)
   }
   catch (const CLI::ParseError & e)
   {
+    const std::string unknown = smsm::UnknownCommand(app, argc, argv);
+    if (!unknown.empty())
+    {
+      std::cerr << "smsm: usage error: unknown command '" << smsm::Printable(unknown, 40)
+                << "'; commands are: " << smsm::CommandNames(app) << " (see smsm --help)" << std::endl;
+      return 2;
+    }
     std::cerr << "smsm: usage error: " << smsm::OneLine(e.what()) << " (see smsm --help)" << std::endl;
     return 2;
   }
   catch (const itk::ExceptionObject & e)
   {
     std::cerr << "smsm: error: " << smsm::OneLine(e.GetDescription()) << std::endl;
+    return 1;
+  }
+  catch (const std::bad_alloc &)
+  {
+    std::cerr << "smsm: error: out of memory; give smaller inputs or parameters (see Documentation/Limits.md)"
+              << std::endl;
     return 1;
   }
   catch (const std::exception & e)

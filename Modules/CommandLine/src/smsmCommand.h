@@ -55,10 +55,11 @@ IsTerminal();
 std::string
 JsonString(const std::string & s);
 
-/** While alive, SIGINT (Ctrl-C) and SIGTERM only set a flag (Interrupted()) instead of ending the process, so a
- * long step can stop cleanly: an observer of the filter's progress turns the flag into AbortGenerateData, the
- * filter throws itk::ProcessAborted, and the command writes no output. Restores the previous handlers and clears
- * the flag when destroyed. One guard at a time. */
+/** While alive, SIGINT (Ctrl-C), SIGTERM and SIGHUP only set a flag (Interrupted()) instead of ending the process,
+ * so a long step can stop cleanly: an observer of the filter's progress turns the flag into AbortGenerateData, the
+ * filter throws itk::ProcessAborted, and the command writes no output. Without a guard (or at a second signal) the
+ * handler removes the temporaries of the command's OutputTransaction and exits with 1 (smsmOutputs.h). Guards
+ * nest. */
 class InterruptGuard
 {
 public:
@@ -67,13 +68,9 @@ public:
   InterruptGuard(const InterruptGuard &) = delete;
   InterruptGuard &
   operator=(const InterruptGuard &) = delete;
-
-private:
-  void (*m_Int)(int);
-  void (*m_Term)(int);
 };
 
-/** True when SIGINT or SIGTERM arrived while an InterruptGuard was alive. */
+/** True when SIGINT, SIGTERM or SIGHUP arrived while an InterruptGuard was alive. */
 bool
 Interrupted();
 

@@ -5,6 +5,8 @@
  *
  *=========================================================================*/
 #include "smsmCommand.h"
+#include "smsmOptions.h"
+#include "smsmOutputs.h"
 
 #include "itkSMSMImageIO.h"
 #include "itkSMSMOtsuBaseline.h"
@@ -92,12 +94,60 @@ RenderModelPicture(const std::string & model, const std::string & png, std::stri
 }
 
 void
+DemoSteps(const DemoOptions &         o,
+          const smsm::GlobalOptions & global,
+          const std::string &         dir,
+          smsm::OutputTransaction &   outputs);
+
+void
 RunDemo(const DemoOptions & o, const smsm::GlobalOptions & global)
 {
-  const bool     cartilage = o.kind == "cartilage";
-  std::ostream & out = smsm::Out(global);
-  itksys::SystemTools::MakeDirectory(o.output);
-  const std::string                           dir = o.output + "/";
+  const bool cartilage = o.kind == "cartilage";
+  // Every file goes to a temporary folder inside the output folder and is moved into place at the end: a demo that
+  // fails or is interrupted leaves none of its files (and removes the output folder when it made it).
+  const bool                                          phantoms = o.sampleSegmentation.empty();
+  std::vector<std::pair<std::string, smsm::FileKind>> files{ { "model.vtp", smsm::FileKind::Model },
+                                                             { "deformed-model.vtp", smsm::FileKind::Model },
+                                                             { "segmentation.nii.gz", smsm::FileKind::Image },
+                                                             { "otsu.nii.gz", smsm::FileKind::Image },
+                                                             { "report.json", smsm::FileKind::Json } };
+  if (!o.noPictures)
+  {
+    files.emplace_back("overlay.png", smsm::FileKind::Png);
+    files.emplace_back("model.png", smsm::FileKind::Png);
+  }
+  if (phantoms)
+  {
+    for (const char * who : { "sample/", "patient/" })
+    {
+      for (const char * name : { "image.nii.gz", "segmentation.nii.gz", "regions.nii.gz" })
+      {
+        files.emplace_back(std::string(who) + name, smsm::FileKind::Image);
+      }
+      files.emplace_back(std::string(who) + "parameters.json", smsm::FileKind::Json);
+    }
+    const unsigned int size = o.size > 0 ? o.size : (cartilage ? 112 : 96);
+    smsm::CheckMemory(2.0 * size * size * size * smsm::limits::PhantomBytesPerVoxel,
+                      "Two phantoms of " + std::to_string(size) + " voxels per axis");
+  }
+  smsm::OutputTransaction outputs("demo");
+  outputs.AddInput(o.sampleSegmentation, "--sample-segmentation");
+  outputs.AddInput(o.sampleImage, "--sample-image");
+  outputs.AddInput(o.patientImage, "--patient-image");
+  outputs.AddInput(o.patientReference, "--patient-reference");
+  const std::string dir = outputs.AddOutputFolder(o.output, files, "--output") + "/";
+  // Errors name the user's files, not the temporary folder.
+  outputs.Write([&]() { DemoSteps(o, global, dir, outputs); });
+}
+
+void
+DemoSteps(const DemoOptions &         o,
+          const smsm::GlobalOptions & global,
+          const std::string &         dir,
+          smsm::OutputTransaction &   outputs)
+{
+  const bool                                  cartilage = o.kind == "cartilage";
+  std::ostream &                              out = smsm::Out(global);
   std::vector<std::pair<std::string, double>> times;
   auto                                        start = std::chrono::steady_clock::now();
 
@@ -108,11 +158,6 @@ RunDemo(const DemoOptions & o, const smsm::GlobalOptions & global)
   MaskType::Pointer  patientReference;
   if (!o.sampleSegmentation.empty())
   {
-    if (o.patientImage.empty())
-    {
-      throw smsm::CommandError("--sample-segmentation needs --patient-image (and optionally --sample-image and "
-                               "--patient-reference)");
-    }
     sampleSegmentation = Binarize(itk::SMSMReadImage<ImageType>(o.sampleSegmentation));
     if (!o.sampleImage.empty())
     {
@@ -226,9 +271,14 @@ RunDemo(const DemoOptions & o, const smsm::GlobalOptions & global)
   }
   report << "}\n}\n";
   report.close();
+  if (!report)
+  {
+    throw smsm::CommandError("Cannot write '" + o.output + "/report.json' (is the disk full?)");
+  }
+  outputs.Commit();
   if (o.json)
   {
-    std::ifstream in(dir + "report.json");
+    std::ifstream in(o.output + "/report.json");
     out << in.rdbuf();
     return;
   }
@@ -287,13 +337,23 @@ SMSM_REGISTER_COMMAND(5, [](CLI::App & app, const smsm::GlobalOptions & global) 
   sub->add_option("--case", o->kind, "Which example: ventricle (with a perfusion defect) or cartilage (with gaps)")
     ->check(CLI::IsMember({ "ventricle", "lv", "cartilage" }))
     ->capture_default_str();
-  sub->add_option("--size", o->size, "Phantom grid size (voxels per axis)")->check(CLI::Range(16u, 512u));
-  sub->add_option("--spacing", o->spacing, "Phantom voxel spacing (mm)")->check(CLI::PositiveNumber);
-  sub->add_option("--seed", o->seed, "Seed of the sample phantom (the patient uses seed + 6)");
-  sub->add_option("--sample-segmentation", o->sampleSegmentation, "Use this sample segmentation instead");
-  sub->add_option("--sample-image", o->sampleImage, "... and this sample image");
-  sub->add_option("--patient-image", o->patientImage, "... and segment this image");
-  sub->add_option("--patient-reference", o->patientReference, "... and compare with this reference segmentation");
+  auto * size = sub->add_option("--size", o->size, "Phantom grid size (voxels per axis)")
+                  ->check(smsm::InRange(smsm::range::DemoSize));
+  auto * spacing =
+    sub->add_option("--spacing", o->spacing, "Phantom voxel spacing (mm)")->check(smsm::InRange(smsm::range::Spacing));
+  auto * seed = sub->add_option("--seed", o->seed, "Seed of the sample phantom (the patient uses seed + 6)")
+                  ->check(smsm::InRange(smsm::range::Seed));
+  auto * patientImage = sub->add_option("--patient-image", o->patientImage, "... and segment this image");
+  auto * sampleSegmentation =
+    sub->add_option("--sample-segmentation", o->sampleSegmentation, "Use this sample segmentation instead")
+      ->needs(patientImage)
+      ->excludes(size)
+      ->excludes(spacing)
+      ->excludes(seed);
+  patientImage->needs(sampleSegmentation);
+  sub->add_option("--sample-image", o->sampleImage, "... and this sample image")->needs(sampleSegmentation);
+  sub->add_option("--patient-reference", o->patientReference, "... and compare with this reference segmentation")
+    ->needs(sampleSegmentation);
   sub->add_flag("--no-pictures", o->noPictures, "Do not render pictures");
   sub->add_flag("--json", o->json, "Print the report as JSON");
   sub->callback([o, &global]() {

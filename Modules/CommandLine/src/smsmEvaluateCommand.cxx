@@ -90,7 +90,11 @@ Evaluate(const EvaluateOptions & options, const smsm::GlobalOptions & global)
   out << "Mean surface distance  " << m.meanSurfaceDistance << " mm\n";
   out << "Voxels                 reference " << m.referenceVoxels << ", segmentation " << m.segmentationVoxels
       << ", both " << m.intersectionVoxels << "\n";
-  if (m.referenceVoxels == 0 || m.segmentationVoxels == 0)
+  if (m.referenceVoxels == 0 && m.segmentationVoxels == 0)
+  {
+    out << "(both are empty: they agree, Dice 1 and distances 0)\n";
+  }
+  else if (m.referenceVoxels == 0 || m.segmentationVoxels == 0)
   {
     out << "(the " << (m.referenceVoxels == 0 ? "reference" : "segmentation")
         << " is empty: there is no surface to measure distances to)\n";

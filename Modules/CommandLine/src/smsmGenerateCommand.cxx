@@ -5,12 +5,15 @@
  *
  *=========================================================================*/
 #include "smsmCommand.h"
+#include "smsmOptions.h"
+#include "smsmOutputs.h"
 
 #include "itkSMSMImageIO.h"
 #include "itkStableMassSpringModelFileWriter.h"
 #include "itkStableMassSpringModelGenerator.h"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <iomanip>
 #include <iostream>
@@ -53,6 +56,85 @@ struct GenerateOptions
   CLI::Option * frameOption{ nullptr };
 };
 
+/** Volume (mm^3) and a surface area estimate (mm^2: the voxel faces between object and background, over 1.5, the
+ * staircase excess of a smooth surface) of the object of a segmentation. */
+template <typename TImage>
+std::pair<double, double>
+ObjectSize(const TImage * image, double label)
+{
+  const auto        size = image->GetLargestPossibleRegion().GetSize();
+  const auto &      spacing = image->GetSpacing();
+  const auto *      buffer = image->GetBufferPointer();
+  const std::size_t nx = size[0];
+  const std::size_t ny = size[1];
+  const std::size_t nz = size[2];
+  const auto        inside = [&](std::size_t i) { return label != 0.0 ? buffer[i] == label : buffer[i] != 0; };
+  double            voxels = 0.0;
+  double            faces[3] = { 0.0, 0.0, 0.0 };
+  for (std::size_t z = 0; z < nz; ++z)
+  {
+    for (std::size_t y = 0; y < ny; ++y)
+    {
+      for (std::size_t x = 0; x < nx; ++x)
+      {
+        const std::size_t i = x + nx * (y + ny * z);
+        if (!inside(i))
+        {
+          continue;
+        }
+        voxels += 1.0;
+        faces[0] += (x == 0 || !inside(i - 1)) + (x + 1 == nx || !inside(i + 1));
+        faces[1] += (y == 0 || !inside(i - nx)) + (y + 1 == ny || !inside(i + nx));
+        faces[2] += (z == 0 || !inside(i - nx * ny)) + (z + 1 == nz || !inside(i + nx * ny));
+      }
+    }
+  }
+  const double area =
+    (faces[0] * spacing[1] * spacing[2] + faces[1] * spacing[0] * spacing[2] + faces[2] * spacing[0] * spacing[1]) /
+    1.5;
+  return { voxels * spacing[0] * spacing[1] * spacing[2], area };
+}
+
+/** Refuses, before the work, a model beyond the limits of Documentation/Limits.md. */
+template <typename TImage>
+void
+CheckModelSize(const GenerateOptions & o, const TImage * segmentation)
+{
+  if (o.spacingOption->count() == 0 && o.edgeOption->count() == 0 && o.innerSpacingOption->count() == 0)
+  {
+    return; // the defaults follow the object and stay within the limits
+  }
+  const auto   object = ObjectSize(segmentation, o.label);
+  const double volume = object.first;
+  const double area = object.second;
+  if (o.spacingOption->count() > 0 || o.innerSpacingOption->count() > 0)
+  {
+    const double spacing = o.spacingOption->count() > 0 ? o.sensorSpacing : o.innerSpacing;
+    const double masses = volume / (spacing * spacing * spacing);
+    if (masses > smsm::limits::MaximumMasses)
+    {
+      throw smsm::CommandError("A sensor spacing of " + smsm::ShortNumber(spacing) + " mm would give about " +
+                               smsm::ShortNumber(masses) + " sensors for this object (" + smsm::ShortNumber(volume) +
+                               " mm^3); the limit is " + smsm::ShortNumber(smsm::limits::MaximumMasses) +
+                               " sensors: give --sensor-spacing (and --inner-spacing) of at least " +
+                               smsm::ShortNumber(std::cbrt(volume / smsm::limits::MaximumMasses)) + " mm");
+    }
+  }
+  if (o.edgeOption->count() > 0 && !o.noSurface)
+  {
+    const double triangle = std::sqrt(3.0) / 4.0 * o.surfaceEdge * o.surfaceEdge;
+    const double faces = area / triangle;
+    if (faces > smsm::limits::MaximumSurfaceFaces)
+    {
+      throw smsm::CommandError(
+        "A surface edge of " + smsm::ShortNumber(o.surfaceEdge) + " mm would give about " + smsm::ShortNumber(faces) +
+        " faces for this object (" + smsm::ShortNumber(area) + " mm^2 of surface); the limit is " +
+        smsm::ShortNumber(smsm::limits::MaximumSurfaceFaces) + " faces: give --surface-edge of at least " +
+        smsm::ShortNumber(std::sqrt(area / (smsm::limits::MaximumSurfaceFaces * std::sqrt(3.0) / 4.0))) + " mm");
+    }
+  }
+}
+
 void
 RunGenerate(const GenerateOptions & o, const smsm::GlobalOptions & global)
 {
@@ -60,8 +142,15 @@ RunGenerate(const GenerateOptions & o, const smsm::GlobalOptions & global)
   const smsm::InterruptGuard interruptGuard;
   using SegmentationType = itk::Image<float, 3>;
   using GeneratorType = itk::StableMassSpringModelGenerator<SegmentationType, itk::Image<float, 3>>;
-  const auto                    start = std::chrono::steady_clock::now();
-  auto                          segmentation = itk::SMSMReadImage<SegmentationType>(o.segmentation, o.seriesUID);
+  // The outputs are checked before any work (none may overwrite an input) and written as one transaction.
+  smsm::OutputTransaction outputs("generate");
+  outputs.AddInput(o.segmentation, "SEGMENTATION");
+  outputs.AddInput(o.image, "--image");
+  const std::string modelFile = outputs.AddOutput(o.output, smsm::FileKind::Model, "--output");
+  const std::string regionsFile = outputs.AddOutput(o.regions, smsm::FileKind::Image, "--regions");
+  const auto        start = std::chrono::steady_clock::now();
+  auto              segmentation = itk::SMSMReadImage<SegmentationType>(o.segmentation, o.seriesUID);
+  CheckModelSize(o, segmentation.GetPointer());
   itk::Image<float, 3>::Pointer image;
   if (!o.image.empty())
   {
@@ -162,27 +251,14 @@ RunGenerate(const GenerateOptions & o, const smsm::GlobalOptions & global)
   {
     model->SetGenerationParameter("generator.image_file", o.image);
   }
-  itk::WriteStableMassSpringModel(model, o.output);
-  try
-  {
-    if (!o.regions.empty())
+  outputs.Write([&]() {
+    itk::WriteStableMassSpringModel(model, modelFile);
+    if (!regionsFile.empty())
     {
-      itk::SMSMWriteImage(generator->GetRegions(), o.regions);
+      itk::SMSMWriteImage(generator->GetRegions(), regionsFile);
     }
-    if (smsm::Interrupted())
-    {
-      smsm::ThrowInterrupted("generate");
-    }
-  }
-  catch (...)
-  {
-    std::remove(o.output.c_str());
-    if (!o.regions.empty() && smsm::Interrupted())
-    {
-      std::remove(o.regions.c_str());
-    }
-    throw;
-  }
+  });
+  outputs.Commit();
 
   const auto     stats = model->ComputeStatistics();
   std::ostream & out = smsm::Out(global);
@@ -244,36 +320,42 @@ SMSM_REGISTER_COMMAND(30, [](CLI::App & app, const smsm::GlobalOptions & global)
     ->required();
   sub->add_option("-o,--output", o->output, "Output model file (.vtp)")->required();
   sub->add_option("--image", o->image, "Sample intensity image on the same grid (target intensities, polarity)");
-  sub->add_option("--label", o->label, "Label value of the object in a label image (default: binary input)");
+  sub->add_option("--label", o->label, "Label value of the object in a label image (default: binary input)")
+    ->check(smsm::InRange(smsm::range::Label));
   sub->add_option("--preset", o->preset, "Parameters of a named case; explicit options override them")
     ->check(CLI::IsMember({ "ventricle", "lv", "cartilage" }));
   o->innerOption = sub->add_option("--inner", o->inner, "Inner region: none, fill (holes) or hull (convex hull)")
                      ->check(CLI::IsMember({ "none", "fill", "hull" }));
   o->spacingOption =
     sub->add_option("--sensor-spacing", o->sensorSpacing, "Abstraction level: centroid neighbourhood radius (mm)")
-      ->check(CLI::PositiveNumber);
+      ->check(smsm::InRange(smsm::range::SensorSpacing));
   o->spacingOption->description("Abstraction level: centroid neighbourhood radius (mm; default: from the object's "
                                 "thickness and the voxel size)");
   o->innerSpacingOption =
     sub->add_option("--inner-spacing", o->innerSpacing, "Neighbourhood radius of the inner group (mm)")
-      ->check(CLI::PositiveNumber);
-  o->intensityOption = sub->add_option("--intensity", o->intensity, "Given target intensity of the object sensors");
+      ->check(smsm::InRange(smsm::range::SensorSpacing));
+  o->intensityOption = sub->add_option("--intensity", o->intensity, "Given target intensity of the object sensors")
+                         ->check(smsm::InRange(smsm::range::Intensity));
   o->innerIntensityOption =
-    sub->add_option("--inner-intensity", o->innerIntensity, "Given target intensity of the inner sensors");
+    sub->add_option("--inner-intensity", o->innerIntensity, "Given target intensity of the inner sensors")
+      ->check(smsm::InRange(smsm::range::Intensity));
   sub->add_option("--tolerance", o->tolerance, "Intensity sensor tolerance (0: from the image)")
-    ->check(CLI::NonNegativeNumber);
+    ->check(smsm::InRange(smsm::range::Tolerance));
   o->pruneOption =
     sub->add_option("--prune-factor", o->pruneFactor, "Prune Delaunay edges longer than this times the local spacing")
-      ->check(CLI::Range(1.0, 100.0));
+      ->check(smsm::InRange(smsm::range::PruneFactor));
   sub->add_option("--min-component", o->minComponent, "Remove region components smaller than this (mm^3)")
-    ->check(CLI::NonNegativeNumber);
-  o->facesOption =
-    sub->add_option("--surface-faces", o->surfaceFaces, "Target face count of the surface")->check(CLI::PositiveNumber);
+    ->check(smsm::InRange(smsm::range::MinimumComponent));
+  o->facesOption = sub->add_option("--surface-faces", o->surfaceFaces, "Target face count of the surface")
+                     ->check(smsm::InRange(smsm::range::SurfaceFaces));
   o->edgeOption = sub->add_option("--surface-edge", o->surfaceEdge, "Target edge length of the surface (mm)")
-                    ->check(CLI::PositiveNumber);
+                    ->check(smsm::InRange(smsm::range::SurfaceEdge))
+                    ->excludes(o->facesOption);
   sub->add_option("--polarity", o->polarity, "Contour polarity: 1 object brighter, -1 darker, 0 from the image")
-    ->check(CLI::Range(-1, 1));
-  sub->add_flag("--no-surface", o->noSurface, "Volumetric submodels only");
+    ->check(smsm::InRange(smsm::range::Polarity));
+  sub->add_flag("--no-surface", o->noSurface, "Volumetric submodels only")
+    ->excludes(o->facesOption)
+    ->excludes(o->edgeOption);
   sub->add_flag("--no-appearance",
                 o->noAppearance,
                 "Do not learn per-sensor appearance from the image (one target per group, one contour polarity)");

@@ -5,6 +5,8 @@
  *
  *=========================================================================*/
 #include "smsmCommand.h"
+#include "smsmOptions.h"
+#include "smsmOutputs.h"
 
 #include "itkRegionMarkingFilter.h"
 #include "itkSMSMImageIO.h"
@@ -35,7 +37,10 @@ RunMarkRegions(const MarkRegionsOptions & options, const smsm::GlobalOptions & g
 {
   using InputImageType = itk::Image<float, 3>;
   using FilterType = itk::RegionMarkingFilter<InputImageType>;
-  const auto start = std::chrono::steady_clock::now();
+  const auto              start = std::chrono::steady_clock::now();
+  smsm::OutputTransaction outputs("mark-regions");
+  outputs.AddInput(options.segmentation, "SEGMENTATION");
+  const std::string outputFile = outputs.AddOutput(options.output, smsm::FileKind::Image, "--output");
 
   InputImageType::Pointer input = itk::SMSMReadImage<InputImageType>(options.segmentation);
   smsm::Verbose(global) << "read " << options.segmentation << ": size " << input->GetLargestPossibleRegion().GetSize()
@@ -48,7 +53,8 @@ RunMarkRegions(const MarkRegionsOptions & options, const smsm::GlobalOptions & g
   filter->SetMinimumComponentVolume(options.minimumComponentVolume);
   filter->SetFullyConnected(options.fullyConnected);
   filter->Update();
-  itk::SMSMWriteImage(filter->GetOutput(), options.output);
+  outputs.Write([&]() { itk::SMSMWriteImage(filter->GetOutput(), outputFile); });
+  outputs.Commit();
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   const bool     withInner = filter->GetInnerRegionMethod() != FilterType::InnerRegionEnum::None;
@@ -140,17 +146,10 @@ SMSM_REGISTER_COMMAND(20, [](CLI::App & app, const smsm::GlobalOptions & global)
     ->add_option("--min-component",
                  options->minimumComponentVolume,
                  "Connected components smaller than this volume in mm^3 are removed (0 keeps all)")
-    ->check(CLI::Validator(
-      [](std::string & text) {
-        char *       end = nullptr;
-        const double value = std::strtod(text.c_str(), &end);
-        return (end != text.c_str() && *end == '\0' && std::isfinite(value) && value >= 0.0)
-                 ? std::string()
-                 : "'" + text + "' is not a volume >= 0 mm^3";
-      },
-      "MM3"))
+    ->check(smsm::InRange(smsm::range::MinimumComponent))
     ->capture_default_str();
   sub->add_option("--label", options->label, "Input value of the object (0: the input must be binary)")
+    ->check(smsm::InRange(smsm::range::Label))
     ->capture_default_str();
   sub->add_flag("--fully-connected", options->fullyConnected, "26-connected components (default: face-connected)");
   sub->add_flag("--json", options->json, "Print the statistics as JSON");

@@ -5,6 +5,8 @@
  *
  *=========================================================================*/
 #include "smsmCommand.h"
+#include "smsmOptions.h"
+#include "smsmOutputs.h"
 
 #include "itkSMSMPhantom.h"
 
@@ -34,7 +36,6 @@ struct PhantomOptions
   double        noise{ -1.0 };
   double        blur{ -1.0 };
   unsigned int  gaps{ 0 };
-  bool          quiet{ false };
   CLI::Option * defectOption{ nullptr };
   CLI::Option * gapsOption{ nullptr };
 };
@@ -68,9 +69,13 @@ ParseList(const std::string & text, const std::string & option)
 
 /** One value (used for all three axes) or exactly three. */
 std::array<double, 3>
-ParseTriple(const std::string & text, const std::string & option, bool allowSingle)
+ParseTriple(const std::string & text, const std::string & option, bool allowSingle, const smsm::NumberRange & range)
 {
   const std::vector<double> values = ParseList(text, option);
+  for (const double value : values)
+  {
+    smsm::CheckInRange(value, range, option);
+  }
   if (values.size() == 1 && allowSingle)
   {
     return { { values[0], values[0], values[0] } };
@@ -106,36 +111,28 @@ RunPhantom(const PhantomOptions & o, const smsm::GlobalOptions & global)
   p.seed = o.seed;
   if (!o.size.empty())
   {
-    const std::array<double, 3> size = ParseTriple(o.size, "--size", true);
+    const std::array<double, 3> size = ParseTriple(o.size, "--size", true, smsm::range::PhantomSize);
     for (unsigned int d = 0; d < 3; ++d)
     {
-      if (size[d] != std::floor(size[d]) || size[d] < 0.0)
-      {
-        throw CLI::ValidationError("--size", "'" + o.size + "' must be whole, non-negative voxel counts");
-      }
-      if (size[d] > 1024.0)
-      {
-        std::ostringstream message;
-        message << "Phantom size " << size[d] << " along axis " << d
-                << " is out of range: give 1 to 1024 voxels per axis.";
-        throw smsm::CommandError(message.str());
-      }
       p.size[d] = static_cast<unsigned int>(size[d]);
     }
   }
   if (!o.spacing.empty())
   {
-    p.spacing = ParseTriple(o.spacing, "--spacing", true);
+    p.spacing = ParseTriple(o.spacing, "--spacing", true, smsm::range::Spacing);
   }
+  smsm::CheckMemory(static_cast<double>(p.size[0]) * p.size[1] * p.size[2] * smsm::limits::PhantomBytesPerVoxel,
+                    "A phantom of " + std::to_string(p.size[0]) + "x" + std::to_string(p.size[1]) + "x" +
+                      std::to_string(p.size[2]) + " voxels");
   p.scale = o.scale;
   p.rotationDegrees = o.rotate;
   if (!o.rotateAxis.empty())
   {
-    p.rotationAxis = ToVector(ParseTriple(o.rotateAxis, "--rotate-axis", false));
+    p.rotationAxis = ToVector(ParseTriple(o.rotateAxis, "--rotate-axis", false, smsm::range::Translation));
   }
   if (!o.translate.empty())
   {
-    p.translation = ToVector(ParseTriple(o.translate, "--translate", false));
+    p.translation = ToVector(ParseTriple(o.translate, "--translate", false, smsm::range::Translation));
   }
   p.deformation = o.deform;
   p.defectFraction = o.defect;
@@ -143,9 +140,18 @@ RunPhantom(const PhantomOptions & o, const smsm::GlobalOptions & global)
   p.blurFWHM = o.blur;
   p.gaps = o.gaps;
 
-  const itk::SMSMPhantom phantom = itk::MakeSMSMPhantom(p);
+  // The four files appear together, or none of them (a transaction in the output folder).
+  smsm::OutputTransaction outputs("phantom");
+  const std::string       folder = outputs.AddOutputFolder(o.output,
+                                                     { { "image.nii.gz", smsm::FileKind::Image },
+                                                             { "segmentation.nii.gz", smsm::FileKind::Image },
+                                                             { "regions.nii.gz", smsm::FileKind::Image },
+                                                             { "parameters.json", smsm::FileKind::Json } },
+                                                     "--output");
+  const itk::SMSMPhantom  phantom = itk::MakeSMSMPhantom(p);
   smsm::Verbose(global) << "phantom made; writing " << o.output << "\n";
-  itk::WriteSMSMPhantom(phantom, o.output);
+  outputs.Write([&]() { itk::WriteSMSMPhantom(phantom, folder); });
+  outputs.Commit();
 
   // One-line summary.
   std::size_t           counts[3] = { 0, 0, 0 };
@@ -156,7 +162,6 @@ RunPhantom(const PhantomOptions & o, const smsm::GlobalOptions & global)
     ++counts[std::min<unsigned char>(regions[i], 2)];
   }
   const double voxel = p.spacing[0] * p.spacing[1] * p.spacing[2];
-  if (!o.quiet)
   {
     std::ostream & out = smsm::Out(global);
     out << std::setprecision(6) << "phantom " << itk::SMSMPhantomKindName(p.kind) << " " << p.size[0] << "x"
@@ -192,21 +197,30 @@ SMSM_REGISTER_COMMAND(10, [](CLI::App & app, const smsm::GlobalOptions & global)
     ->required()
     ->check(CLI::IsMember({ "lv", "ventricle", "cartilage" }));
   sub->add_option("-o,--output", o->output, "Output folder (created when needed)")->required();
-  sub->add_option("--seed", o->seed, "Seed of the deformation, gap positions and noise")->capture_default_str();
+  sub->add_option("--seed", o->seed, "Seed of the deformation, gap positions and noise")
+    ->check(smsm::InRange(smsm::range::Seed))
+    ->capture_default_str();
   sub->add_option("--size", o->size, "Grid size in voxels: N or X,Y,Z (default 128)");
   sub->add_option("--spacing", o->spacing, "Voxel spacing in mm: S or X,Y,Z (default 1)");
-  sub->add_option("--scale", o->scale, "Isotropic scale of the shape")->capture_default_str();
+  sub->add_option("--scale", o->scale, "Isotropic scale of the shape")
+    ->check(smsm::InRange(smsm::range::Scale))
+    ->capture_default_str();
   sub->add_option("--rotate", o->rotate, "Rotation of the shape in degrees about --rotate-axis through the origin")
+    ->check(smsm::InRange(smsm::range::Angle))
     ->capture_default_str();
   sub->add_option("--rotate-axis", o->rotateAxis, "Rotation axis X,Y,Z (default 1,0,0)");
   sub->add_option("--translate", o->translate, "Translation X,Y,Z in mm (default 0,0,0)");
   sub->add_option("--deform", o->deform, "Amplitude in mm of a smooth random deformation (0: none)")
+    ->check(smsm::InRange(smsm::range::Deformation))
     ->capture_default_str();
   o->defectOption =
-    sub->add_option("--defect", o->defect, "lv: fraction of the wall in the perfusion defect, in [0, 1)");
-  sub->add_option("--noise", o->noise, "Relative noise level (default: lv 0.1, cartilage 0.2)");
-  sub->add_option("--blur", o->blur, "Blur FWHM in mm (default: lv 8, cartilage 1; 0: none)");
-  o->gapsOption = sub->add_option("--gaps", o->gaps, "cartilage: number of unossified holes shown in the image only");
-  sub->add_flag("-q,--quiet", o->quiet, "Print nothing but errors");
+    sub->add_option("--defect", o->defect, "lv: fraction of the wall in the perfusion defect, in [0, 0.99]")
+      ->check(smsm::InRange(smsm::range::DefectFraction));
+  sub->add_option("--noise", o->noise, "Relative noise level (default: lv 0.1, cartilage 0.2)")
+    ->check(smsm::InRange(smsm::range::Noise));
+  sub->add_option("--blur", o->blur, "Blur FWHM in mm (default: lv 8, cartilage 1; 0: none)")
+    ->check(smsm::InRange(smsm::range::Blur));
+  o->gapsOption = sub->add_option("--gaps", o->gaps, "cartilage: number of unossified holes shown in the image only")
+                    ->check(smsm::InRange(smsm::range::Gaps));
   sub->callback([o, &global]() { RunPhantom(*o, global); });
 });

@@ -5,6 +5,8 @@
  *
  *=========================================================================*/
 #include "smsmCommand.h"
+#include "smsmOptions.h"
+#include "smsmOutputs.h"
 
 #include "itkSMSMImageIO.h"
 #include "itkSMSMRendering.h"
@@ -141,9 +143,22 @@ RenderModel(RenderOptions & options, const smsm::GlobalOptions & global)
 {
   ApplyBackground(options);
   // Read the model first: a bad file is reported without starting a virtual display.
+  const auto declare = [&options](smsm::OutputTransaction & outputs) {
+    outputs.AddInput(options.input, "MODEL");
+    return outputs.AddOutput(options.output, smsm::FileKind::Png, "--output");
+  };
+  {
+    // The output is checked before a virtual display is started (EnsureDisplay may rerun this command under
+    // xvfb-run, which replaces this process: no temporary may be open then).
+    smsm::OutputTransaction check("render");
+    declare(check);
+  }
   itk::StableMassSpringModel::Pointer model = itk::ReadStableMassSpringModel(options.input);
   EnsureDisplay(options.render, global);
-  itk::RenderSMSMModel(*model, options.output, options.render);
+  smsm::OutputTransaction outputs("render");
+  const std::string       pngFile = declare(outputs);
+  outputs.Write([&]() { itk::RenderSMSMModel(*model, pngFile, options.render); });
+  outputs.Commit();
   smsm::Out(global) << "wrote " << options.output << " (" << options.render.width << " x " << options.render.height
                     << ")\n";
 }
@@ -171,6 +186,11 @@ RenderSlices(RenderOptions & options, const smsm::GlobalOptions & global)
 {
   ApplyBackground(options);
   using FloatImageType = itk::Image<float, 3>;
+  smsm::OutputTransaction outputs("render-slices");
+  outputs.AddInput(options.input, "IMAGE");
+  outputs.AddInput(options.segmentation, "--segmentation");
+  outputs.AddInput(options.reference, "--reference");
+  const std::string                     pngFile = outputs.AddOutput(options.output, smsm::FileKind::Png, "--output");
   FloatImageType::Pointer               image = itk::SMSMReadImage<FloatImageType>(options.input, options.seriesUID);
   itk::Image<unsigned char, 3>::Pointer segmentation;
   itk::Image<unsigned char, 3>::Pointer reference;
@@ -183,7 +203,8 @@ RenderSlices(RenderOptions & options, const smsm::GlobalOptions & global)
     reference = ReadMask(options.reference);
   }
   // The slices are composed in memory: no display needed.
-  itk::RenderSMSMSlices(image, segmentation, reference, options.output, options.render);
+  outputs.Write([&]() { itk::RenderSMSMSlices(image, segmentation, reference, pngFile, options.render); });
+  outputs.Commit();
   smsm::Out(global) << "wrote " << options.output << " (" << options.render.width << " x " << options.render.height
                     << ")\n";
 }
@@ -194,12 +215,14 @@ AddCommonOptions(CLI::App * sub, RenderOptions & options)
   sub->add_option("-o,--output", options.output, "PNG file to write")->required();
   sub->add_option("--width", options.render.width, "Width in pixels")
     ->capture_default_str()
-    ->check(CLI::Range(16, 8192));
+    ->check(smsm::InRange(smsm::range::PictureSize));
   sub->add_option("--height", options.render.height, "Height in pixels")
     ->capture_default_str()
-    ->check(CLI::Range(16, 8192));
+    ->check(smsm::InRange(smsm::range::PictureSize));
   sub->add_option("--title", options.render.title, "Text at the top of the picture");
-  sub->add_option("--background", options.background, "Background colour R G B (0-1 or 0-255)")->expected(3);
+  sub->add_option("--background", options.background, "Background colour R G B (0-1 or 0-255)")
+    ->expected(3)
+    ->check(smsm::InRange(smsm::range::Colour));
 }
 } // namespace
 
@@ -214,8 +237,10 @@ SMSM_REGISTER_COMMAND(60, [](CLI::App & app, const smsm::GlobalOptions & global)
   sub->add_option("--view", options->render.view, "Named view: front, side, top or iso")
     ->capture_default_str()
     ->check(CLI::IsMember({ "front", "side", "top", "iso" }, CLI::ignore_case));
-  sub->add_option("--azimuth", options->render.azimuth, "Further camera turn about the model's up axis (degrees)");
-  sub->add_option("--elevation", options->render.elevation, "Further camera tilt (degrees)");
+  sub->add_option("--azimuth", options->render.azimuth, "Further camera turn about the model's up axis (degrees)")
+    ->check(smsm::InRange(smsm::range::Angle));
+  sub->add_option("--elevation", options->render.elevation, "Further camera tilt (degrees)")
+    ->check(smsm::InRange(smsm::range::Angle));
   sub->callback([options, &global]() { RenderModel(*options, global); });
 });
 

@@ -5,6 +5,9 @@
  *
  *=========================================================================*/
 #include "smsmCommand.h"
+#include "smsmChecks.h"
+#include "smsmOptions.h"
+#include "smsmOutputs.h"
 
 #include "itkHDF5TransformIOFactory.h"
 #include "itkMatlabTransformIOFactory.h"
@@ -18,7 +21,9 @@
 #include "itkTransformFileReader.h"
 #include "itkTxtTransformIOFactory.h"
 
+#include <chrono>
 #include <cstdio>
+#include <memory>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -109,19 +114,34 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
 {
   // Caught from here on, so that an interrupt while the inputs are read ends the command the same way.
   const smsm::InterruptGuard interruptGuard;
-  auto                       model = itk::ReadStableMassSpringModel(options.model);
-  auto                       image = itk::SMSMReadImage<ImageType>(options.image);
-  auto                       filter = FilterType::New();
+  // The outputs are checked before any work (none may overwrite an input) and written as one transaction.
+  smsm::OutputTransaction outputs("segment");
+  outputs.AddInput(options.model, "MODEL");
+  outputs.AddInput(options.image, "IMAGE");
+  outputs.AddInput(options.initialTransform, "--initial-transform");
+  for (const std::string & file : options.landmarks)
+  {
+    outputs.AddInput(file, "--landmarks");
+  }
+  const std::string segmentationFile = outputs.AddOutput(options.output, smsm::FileKind::Image, "--output");
+  const std::string modelFile = outputs.AddOutput(options.outputModel, smsm::FileKind::Model, "--output-model");
+  auto              model = itk::ReadStableMassSpringModel(options.model);
+  auto              image = itk::SMSMReadImage<ImageType>(options.image);
+  auto              filter = FilterType::New();
   filter->SetModel(model);
   filter->SetImage(image);
   if (!options.initialTransform.empty())
   {
-    filter->SetInitialTransform(ReadTransform(options.initialTransform));
+    const auto transform = ReadTransform(options.initialTransform);
+    smsm::CheckInitialTransform(transform, *model, image, options.initialTransform);
+    filter->SetInitialTransform(transform);
   }
   if (!options.landmarks.empty())
   {
     const auto modelPoints = itk::ReadSMSMLandmarks(options.landmarks[0]);
     const auto imagePoints = itk::ReadSMSMLandmarks(options.landmarks[1]);
+    smsm::CheckLandmarksSpread(modelPoints, options.landmarks[0]);
+    smsm::CheckLandmarksSpread(imagePoints, options.landmarks[1]);
     if (modelPoints.size() != imagePoints.size())
     {
       itkGenericExceptionMacro("The landmark files hold different numbers of points: "
@@ -195,6 +215,21 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
                 << raw->GetLastMaximumDisplacement() << " mm   " << std::flush;
     });
   }
+  if (!progress && !global.quiet)
+  {
+    // Not a terminal (a log, a pipe): one line every 10 seconds, so a long run shows it is alive.
+    auto last = std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
+    filter->AddObserver(itk::IterationEvent(), [raw, last](const itk::EventObject &) {
+      const auto now = std::chrono::steady_clock::now();
+      if (now - *last >= std::chrono::seconds(10))
+      {
+        *last = now;
+        std::cerr << "segment: iteration " << raw->GetCurrentIteration() << " of at most "
+                  << raw->GetMaximumNumberOfIterations() << ", max displacement " << std::setprecision(3)
+                  << raw->GetLastMaximumDisplacement() << " mm" << std::endl;
+      }
+    });
+  }
   if (global.verbose && !global.quiet)
   {
     filter->AddObserver(itk::IterationEvent(), [raw, &global](const itk::EventObject &) {
@@ -244,27 +279,6 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
   {
     smsm::ThrowInterrupted("segment");
   }
-  itk::SMSMWriteImage(filter->GetSegmentation(), options.output);
-  try
-  {
-    if (!options.outputModel.empty())
-    {
-      itk::WriteStableMassSpringModel(filter->GetOutputModel(), options.outputModel);
-    }
-    if (smsm::Interrupted())
-    {
-      smsm::ThrowInterrupted("segment");
-    }
-  }
-  catch (...)
-  {
-    std::remove(options.output.c_str());
-    if (!options.outputModel.empty() && smsm::Interrupted())
-    {
-      std::remove(options.outputModel.c_str());
-    }
-    throw;
-  }
   std::size_t voxels = 0;
   for (itk::ImageRegionConstIterator<SegmentationType> it(filter->GetSegmentation(),
                                                           filter->GetSegmentation()->GetLargestPossibleRegion());
@@ -273,6 +287,15 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
   {
     voxels += it.Get() ? 1 : 0;
   }
+  smsm::CheckSegmentationNotEmpty(voxels, options.output);
+  outputs.Write([&]() {
+    itk::SMSMWriteImage(filter->GetSegmentation(), segmentationFile);
+    if (!modelFile.empty())
+    {
+      itk::WriteStableMassSpringModel(filter->GetOutputModel(), modelFile);
+    }
+  });
+  outputs.Commit();
   const auto &   spacing = image->GetSpacing();
   const double   volume = voxels * spacing[0] * spacing[1] * spacing[2];
   std::ostream & out = smsm::Out(global);
@@ -314,24 +337,26 @@ SMSM_REGISTER_COMMAND(40, [](CLI::App & app, const smsm::GlobalOptions & global)
   sub->add_option("IMAGE", options->image, "Image (NIfTI, NRRD, MetaImage, ... or a DICOM folder)")->required();
   sub->add_option("-o,--output", options->output, "Output segmentation image")->required();
   sub->add_option("--output-model", options->outputModel, "Write the deformed model (.vtp)");
-  sub->add_option(
+  auto * initialTransform = sub->add_option(
     "--initial-transform", options->initialTransform, "ITK transform file mapping model points to image points");
   sub->add_option("--landmarks", options->landmarks, "Landmark pairs: MODEL.csv IMAGE.csv (x,y,z per line, mm)")
-    ->expected(2);
+    ->expected(2)
+    ->excludes(initialTransform);
   sub->add_option("--frame", options->frame, "Torsion reference frame (default: the model's)")
     ->check(CLI::IsMember({ "world", "model", "mass" }, CLI::ignore_case));
   sub->add_option("--iterations", options->iterations, "Maximum number of iterations (0: place only; default 1000)")
-    ->check(CLI::Range(0, 100000000));
+    ->check(smsm::InRange(smsm::range::Iterations));
   sub->add_option("--spring-weight", options->springWeight, "Spring weight (default 20)")
-    ->check(CLI::NonNegativeNumber);
+    ->check(smsm::InRange(smsm::range::Weight));
   sub->add_option("--torsion-weight", options->torsionWeight, "Torsion weight (default 25)")
-    ->check(CLI::NonNegativeNumber);
+    ->check(smsm::InRange(smsm::range::Weight));
   sub->add_option("--intensity-weight", options->intensityWeight, "Intensity sensor weight (default 6)")
-    ->check(CLI::NonNegativeNumber);
+    ->check(smsm::InRange(smsm::range::Weight));
   sub->add_option("--contour-weight", options->contourWeight, "Contour sensor weight (default 30)")
-    ->check(CLI::NonNegativeNumber);
-  sub->add_option("--damping", options->damping, "Damping (default 4)")->check(CLI::NonNegativeNumber);
-  sub->add_option("--time-step", options->timeStep, "Time step (default 0.05)")->check(CLI::PositiveNumber);
+    ->check(smsm::InRange(smsm::range::Weight));
+  sub->add_option("--damping", options->damping, "Damping (default 4)")->check(smsm::InRange(smsm::range::Damping));
+  sub->add_option("--time-step", options->timeStep, "Time step (default 0.05)")
+    ->check(smsm::InRange(smsm::range::TimeStep));
   auto * sizeInvariant = sub->add_flag(
     "--size-invariant", options->sizeInvariant, "Rest lengths relative to the current model size (the default)");
   sub
@@ -343,12 +368,12 @@ SMSM_REGISTER_COMMAND(40, [](CLI::App & app, const smsm::GlobalOptions & global)
     ->add_option("--max-scale-change",
                  options->maximumScaleChange,
                  "Size-invariant mode: the model's size stays within 1/(1+B) and 1+B of the sample's (default 0.25)")
-    ->check(CLI::Range(0.0, 10.0));
+    ->check(smsm::InRange(smsm::range::MaximumScaleChange));
   sub
     ->add_option("--profile-correlation",
                  options->profileCorrelation,
                  "Learned contour profiles: the correlation a candidate edge needs (default 0.5)")
-    ->check(CLI::Range(-1.0, 0.99));
+    ->check(smsm::InRange(smsm::range::ProfileCorrelation));
   sub->add_flag("--no-profiles",
                 options->noProfiles,
                 "Ignore the model's learned contour profiles: contour sensors look for edges of their polarity");

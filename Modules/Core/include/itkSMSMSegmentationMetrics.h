@@ -25,8 +25,9 @@ namespace itk
  *   hausdorff is the maximum, hausdorff95 the 95th percentile (linear interpolation between the sorted
  *   distances) and meanSurfaceDistance the mean of the pooled distances.
  *
- * When the reference or the segmentation is empty, dice and jaccard are 0 and the three distances are
- * +infinity (there is no surface to measure against).
+ * Empty masks: when both the reference and the segmentation are empty they agree perfectly, so dice and jaccard
+ * are 1 and the three distances are 0. When only one of them is empty, dice and jaccard are 0 and the three
+ * distances are +infinity (there is no surface to measure against; `smsm evaluate --json` writes null).
  *
  * \ingroup StableMassSpringModels
  */

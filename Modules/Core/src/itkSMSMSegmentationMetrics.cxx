@@ -189,6 +189,13 @@ ComputeSMSMSegmentationMetrics(const Image<unsigned char, 3> * reference, const 
     result.intersectionVoxels += (inR && inS);
   }
   const double infinity = std::numeric_limits<double>::infinity();
+  if (result.referenceVoxels == 0 && result.segmentationVoxels == 0)
+  {
+    // Two empty sets agree: a perfect score, no distance between them.
+    result.dice = 1.0;
+    result.jaccard = 1.0;
+    return result;
+  }
   if (result.referenceVoxels == 0 || result.segmentationVoxels == 0)
   {
     result.hausdorff = infinity;

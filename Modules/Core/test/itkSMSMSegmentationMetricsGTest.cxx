@@ -217,14 +217,30 @@ TEST(SMSMSegmentationMetrics, ConcentricSpheresOnAnObliqueAnisotropicGrid)
   EXPECT_NEAR(swapped.meanSurfaceDistance, m.meanSurfaceDistance, 1e-9);
 }
 
-TEST(SMSMSegmentationMetrics, EmptyImagesGiveZeroDiceAndInfiniteDistances)
+// Issue 17: two empty masks agree (Dice 1, distances 0); one empty mask against a non-empty one: Dice 0 and
+// infinite distances.
+TEST(SMSMSegmentationMetrics, TwoEmptyImagesAgreePerfectly)
+{
+  auto       empty = MakeGrid(16, Isotropic(1.0), Identity());
+  auto       other = MakeGrid(16, Isotropic(1.0), Identity());
+  const auto m = itk::ComputeSMSMSegmentationMetrics(empty, other);
+  std::cout << m << std::endl;
+  EXPECT_EQ(m.dice, 1.0);
+  EXPECT_EQ(m.jaccard, 1.0);
+  EXPECT_EQ(m.hausdorff, 0.0);
+  EXPECT_EQ(m.hausdorff95, 0.0);
+  EXPECT_EQ(m.meanSurfaceDistance, 0.0);
+  EXPECT_EQ(m.referenceVoxels, 0u);
+  EXPECT_EQ(m.segmentationVoxels, 0u);
+}
+
+TEST(SMSMSegmentationMetrics, OneEmptyImageGivesZeroDiceAndInfiniteDistances)
 {
   auto full = MakeGrid(16, Isotropic(1.0), Identity());
   auto empty = MakeGrid(16, Isotropic(1.0), Identity());
   PaintSphere(full, At(0, 0, 0), 4.0);
-  for (const auto & m : { itk::ComputeSMSMSegmentationMetrics(full, empty),
-                          itk::ComputeSMSMSegmentationMetrics(empty, full),
-                          itk::ComputeSMSMSegmentationMetrics(empty, empty) })
+  for (const auto & m :
+       { itk::ComputeSMSMSegmentationMetrics(full, empty), itk::ComputeSMSMSegmentationMetrics(empty, full) })
   {
     std::cout << m << std::endl;
     EXPECT_EQ(m.dice, 0.0);

@@ -139,7 +139,8 @@ Printable(const std::string & line)
   std::string           shown = line.substr(0, maximumLength);
   for (char & c : shown)
   {
-    if (static_cast<unsigned char>(c) < 0x20 && c != '\t')
+    // Control characters and bytes outside printable ASCII (binary data, broken UTF-8) never reach a terminal.
+    if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) >= 0x7f)
     {
       c = '?';
     }

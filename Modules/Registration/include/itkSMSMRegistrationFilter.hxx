@@ -422,10 +422,33 @@ SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
   {
     if (!m_Converged)
     {
+      // Name the cause: a model that hardly moves is held back by the integration, not by oscillation.
       std::ostringstream msg;
-      msg << "The adaptation did not converge within " << m_MaximumNumberOfIterations
-          << " iterations (last maximum displacement " << m_LastMaximumDisplacement
-          << " mm); raise the iteration cap or the damping.";
+      msg << "The adaptation did not converge within " << m_MaximumNumberOfIterations << " iterations";
+      const bool   still = m_LastMaximumDisplacement < m_ConvergenceTolerance;
+      const double dampingSteps = m_Damping * m_TimeStep;
+      if (still && dampingSteps > 100.0)
+      {
+        msg << ": the model hardly moves (last maximum displacement " << m_LastMaximumDisplacement
+            << " mm) although its forces are not in balance, because the time step (" << m_TimeStep
+            << ") times the damping (" << m_Damping << ") is so large that each step covers only 1/(1 + "
+            << dampingSteps << ") of the way to equilibrium; lower the time step (default 0.05).";
+      }
+      else if (still && m_TimeStep < 1e-3)
+      {
+        msg << ": the model hardly moves (last maximum displacement " << m_LastMaximumDisplacement
+            << " mm) because the time step (" << m_TimeStep << ") is very small; raise the time step (default 0.05).";
+      }
+      else if (still)
+      {
+        msg << ": the model moves slowly (last maximum displacement " << m_LastMaximumDisplacement
+            << " mm) but its forces are not yet in balance; raise the iteration cap.";
+      }
+      else
+      {
+        msg << " (last maximum displacement " << m_LastMaximumDisplacement
+            << " mm); raise the iteration cap or the damping.";
+      }
       this->Warn(msg.str());
     }
     const double clampedShare =

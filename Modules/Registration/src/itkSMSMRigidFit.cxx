@@ -131,6 +131,24 @@ SMSMFitSimilarity(const std::vector<SMSMVector3> & source, const std::vector<SMS
                                                                           "undetermined. Use points that span a plane "
                                                                           "or, better, a volume.");
   }
+  // The target side too: collinear target points map a volume onto a line (issue 17).
+  {
+    Eigen::Matrix3d Cy = Eigen::Matrix3d::Zero();
+    for (std::size_t i = 0; i < target.size(); ++i)
+    {
+      const Eigen::Vector3d y = Eigen::Vector3d(target[i][0], target[i][1], target[i][2]) - my;
+      Cy += y * y.transpose();
+    }
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> targetSpread(Cy);
+    const Eigen::Vector3d                                tv = targetSpread.eigenvalues(); // ascending
+    if (!(tv(2) > 0.0) || tv(1) < 1e-10 * tv(2))
+    {
+      itkGenericExceptionMacro("Cannot fit a similarity transform: the "
+                               << target.size()
+                               << " target points are collinear (or coincide), so they cannot place a volume. Use "
+                                  "points that span a plane or, better, a volume.");
+    }
+  }
   SMSMSimilarityTransform result;
   double                  sv[3];
   const SMSMMatrix3       R = SMSMNearestRotation(FromEigen(H), sv);
