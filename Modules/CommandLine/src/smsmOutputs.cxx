@@ -142,7 +142,7 @@ OnSignal(int)
       ::rmdir(g_Created[i]);
     }
   }
-  Say("\nsmsm: error: interrupted; no output file was written\n");
+  Say("smsm: error: interrupted; no output file was written\n");
   ::_exit(1);
 }
 
@@ -417,7 +417,9 @@ OutputTransaction::TemporaryFolderFor(const std::string & directory)
   }
   if (!itksys::SystemTools::FileIsDirectory(directory))
   {
-    throw CommandError("Cannot write into " + Quote(directory) + ": the folder does not exist; create it first");
+    throw CommandError("Cannot write into " + Quote(directory) +
+                       (itksys::SystemTools::FileExists(directory) ? ": it is a file, not a folder; give another path"
+                                                                   : ": the folder does not exist; create it first"));
   }
   if (::access(directory.c_str(), W_OK | X_OK) != 0)
   {

@@ -51,7 +51,7 @@ Folder()
 }
 
 Result
-Run(const std::string & arguments, const std::string & prefix = "")
+RunSmsm(const std::string & arguments, const std::string & prefix = "")
 {
   const std::string log = "/tmp/smsm-bad-input-cli-" + std::to_string(static_cast<long>(::getpid())) + ".log";
   const std::string command =
@@ -116,10 +116,10 @@ protected:
   static void
   SetUpTestSuite()
   {
-    ASSERT_EQ(Run("phantom lv -o ph --size 40 --spacing 2 --quiet").exitCode, 0);
-    ASSERT_EQ(Run("generate ph/segmentation.nii.gz --image ph/image.nii.gz --preset lv -o model.vtp --quiet").exitCode,
-              0);
-    ASSERT_EQ(Run("phantom lv -o other --size 30 --spacing 2 --quiet").exitCode, 0);
+    ASSERT_EQ(RunSmsm("phantom lv -o ph --size 40 --spacing 2 --quiet").exitCode, 0);
+    ASSERT_EQ(
+      RunSmsm("generate ph/segmentation.nii.gz --image ph/image.nii.gz --preset lv -o model.vtp --quiet").exitCode, 0);
+    ASSERT_EQ(RunSmsm("phantom lv -o other --size 30 --spacing 2 --quiet").exitCode, 0);
     using MaskType = itk::Image<unsigned char, 3>;
     auto empty = MaskType::New();
     empty->SetRegions(MaskType::SizeType{ { 12, 12, 12 } });
@@ -208,12 +208,13 @@ const std::string Segment = "segment model.vtp ph/image.nii.gz ";
 // ---- 3. Destroyed input -----------------------------------------------------------------------------------------
 TEST_F(BadInputCommand, OutputThatIsAnInputIsRefused)
 {
-  ExpectRefused(Run(Segment + "-o ph/image.nii.gz"), 2, "is the input IMAGE");
-  ExpectRefused(Run(Segment + "-o ./ph/../ph/image.nii.gz"), 2, "is the input IMAGE");
-  ExpectRefused(Run(Segment + "-o s.nii.gz --output-model model.vtp"), 2, "is the input MODEL");
-  ExpectRefused(
-    Run("generate ph/segmentation.nii.gz -o m2.vtp --regions ph/segmentation.nii.gz"), 2, "is the input SEGMENTATION");
-  ExpectRefused(Run("mark-regions ph/segmentation.nii.gz -o ph//segmentation.nii.gz"), 2, "is the input");
+  ExpectRefused(RunSmsm(Segment + "-o ph/image.nii.gz"), 2, "is the input IMAGE");
+  ExpectRefused(RunSmsm(Segment + "-o ./ph/../ph/image.nii.gz"), 2, "is the input IMAGE");
+  ExpectRefused(RunSmsm(Segment + "-o s.nii.gz --output-model model.vtp"), 2, "is the input MODEL");
+  ExpectRefused(RunSmsm("generate ph/segmentation.nii.gz -o m2.vtp --regions ph/segmentation.nii.gz"),
+                2,
+                "is the input SEGMENTATION");
+  ExpectRefused(RunSmsm("mark-regions ph/segmentation.nii.gz -o ph//segmentation.nii.gz"), 2, "is the input");
 }
 
 TEST_F(BadInputCommand, HardLinkAndSymbolicLinkToAnInputAreRefused)
@@ -221,35 +222,36 @@ TEST_F(BadInputCommand, HardLinkAndSymbolicLinkToAnInputAreRefused)
   ASSERT_EQ(::link((Folder() + "/ph/image.nii.gz").c_str(), (Folder() + "/hard.nii.gz").c_str()), 0);
   ASSERT_EQ(::symlink("ph/image.nii.gz", (Folder() + "/soft.nii.gz").c_str()), 0);
   m_Before = Snapshot(Folder());
-  ExpectRefused(Run(Segment + "-o hard.nii.gz"), 2, "is the input IMAGE");
-  ExpectRefused(Run(Segment + "-o soft.nii.gz"), 2, "is the input IMAGE");
+  ExpectRefused(RunSmsm(Segment + "-o hard.nii.gz"), 2, "is the input IMAGE");
+  ExpectRefused(RunSmsm(Segment + "-o soft.nii.gz"), 2, "is the input IMAGE");
   std::remove((Folder() + "/hard.nii.gz").c_str());
   std::remove((Folder() + "/soft.nii.gz").c_str());
 }
 
 TEST_F(BadInputCommand, OutputInsideAFolderInputIsRefused)
 {
-  ExpectRefused(Run("mark-regions series -o series/regions.nii.gz"), 2, "inside the input folder");
-  ExpectRefused(Run("render-slices series -o series/slices.png"), 2, "inside the input folder");
+  ExpectRefused(RunSmsm("mark-regions series -o series/regions.nii.gz"), 2, "inside the input folder");
+  ExpectRefused(RunSmsm("render-slices series -o series/slices.png"), 2, "inside the input folder");
 }
 
 TEST_F(BadInputCommand, OutputOfTheWrongKindIsRefused)
 {
-  ExpectRefused(Run("render-slices ph/image.nii.gz -o ph/image.nii.gz"), 2, "ending in .png");
-  ExpectRefused(Run(Segment + "-o seg.png"), 2, "ending in .nii.gz, .nii, .nrrd, .nhdr, .mha or .mhd");
-  ExpectRefused(Run("generate ph/segmentation.nii.gz -o model.nii.gz"), 2, "ending in .vtp");
-  ExpectRefused(Run(Segment + "-o s.nii.gz --output-model deformed.nii"), 2, "ending in .vtp");
-  ExpectRefused(Run("render model.vtp -o picture.vtp"), 2, "ending in .png");
+  ExpectRefused(RunSmsm("render-slices ph/image.nii.gz -o ph/image.nii.gz"), 2, "ending in .png");
+  ExpectRefused(RunSmsm(Segment + "-o seg.png"), 2, "ending in .nii.gz, .nii, .nrrd, .nhdr, .mha or .mhd");
+  ExpectRefused(RunSmsm("generate ph/segmentation.nii.gz -o model.nii.gz"), 2, "ending in .vtp");
+  ExpectRefused(RunSmsm(Segment + "-o s.nii.gz --output-model deformed.nii"), 2, "ending in .vtp");
+  ExpectRefused(RunSmsm("render model.vtp -o picture.vtp"), 2, "ending in .png");
 }
 
 // ---- 4. Partial output ------------------------------------------------------------------------------------------
 TEST_F(BadInputCommand, FailingDemoLeavesNothing)
 {
   // The reference is on another grid: the demo fails at its evaluation, after its model and segmentation.
-  ExpectRefused(Run("demo -o demo-out --no-pictures --sample-segmentation ph/segmentation.nii.gz --sample-image "
-                    "ph/image.nii.gz --patient-image ph/image.nii.gz --patient-reference other/segmentation.nii.gz"),
-                1,
-                "");
+  ExpectRefused(
+    RunSmsm("demo -o demo-out --no-pictures --sample-segmentation ph/segmentation.nii.gz --sample-image "
+            "ph/image.nii.gz --patient-image ph/image.nii.gz --patient-reference other/segmentation.nii.gz"),
+    1,
+    "");
   EXPECT_FALSE(itksys::SystemTools::FileExists(Folder() + "/demo-out"));
 }
 
@@ -260,23 +262,24 @@ TEST_F(BadInputCommand, InterruptedCommandsLeaveNothing)
     GTEST_SKIP() << "no timeout program";
   }
   // SIGHUP is handled like SIGTERM: a phantom being made (no polling), and an adaptation (polling).
-  Result phantom = Run("phantom lv -o big --size 300", "timeout --preserve-status -s HUP 1 ");
+  Result phantom = RunSmsm("phantom lv -o big --size 300", "timeout --preserve-status -s HUP 1 ");
   EXPECT_EQ(phantom.exitCode, 1);
   EXPECT_TRUE(phantom.Says("interrupted"));
+  EXPECT_EQ(std::count(phantom.output.begin(), phantom.output.end(), '\n'), 1) << phantom.output;
   EXPECT_FALSE(itksys::SystemTools::FileExists(Folder() + "/big"));
-  Result segment = Run(Segment + "-o hup.nii.gz --output-model hup.vtp --time-step 0.0001 --iterations 100000000",
-                       "timeout --preserve-status -s HUP 1.5 ");
+  Result segment = RunSmsm(Segment + "-o hup.nii.gz --output-model hup.vtp --time-step 0.0001 --iterations 100000000",
+                           "timeout --preserve-status -s HUP 1.5 ");
   EXPECT_EQ(segment.exitCode, 1);
   EXPECT_TRUE(segment.Says("interrupted"));
-  Result term = Run("phantom lv -o big2 --size 300", "timeout --preserve-status -s TERM 1 ");
+  Result term = RunSmsm("phantom lv -o big2 --size 300", "timeout --preserve-status -s TERM 1 ");
   EXPECT_EQ(term.exitCode, 1);
   ExpectNothingChanged();
 }
 
 TEST_F(BadInputCommand, SuccessfulCommandsLeaveOnlyTheirOutputs)
 {
-  ASSERT_EQ(Run("render-slices ph/image.nii.gz -o slices.png --width 64 --height 32").exitCode, 0);
-  ASSERT_EQ(Run("phantom cartilage -o ph2 --size 24 --spacing 3").exitCode, 0);
+  ASSERT_EQ(RunSmsm("render-slices ph/image.nii.gz -o slices.png --width 64 --height 32").exitCode, 0);
+  ASSERT_EQ(RunSmsm("phantom cartilage -o ph2 --size 24 --spacing 3").exitCode, 0);
   const auto            after = Snapshot(Folder());
   std::set<std::string> added;
   for (const auto & file : after)
@@ -300,49 +303,51 @@ TEST_F(BadInputCommand, SuccessfulCommandsLeaveOnlyTheirOutputs)
 // ---- 5. Options -------------------------------------------------------------------------------------------------
 TEST_F(BadInputCommand, NonFiniteOrOutOfRangeNumbersAreUsageErrors)
 {
-  ExpectRefused(Run(Segment + "-o s.nii.gz --time-step nan"), 2, "--time-step: nan is not a finite number");
-  ExpectRefused(Run(Segment + "-o s.nii.gz --damping inf"), 2, "--damping: inf is not a finite number");
-  ExpectRefused(Run(Segment + "-o s.nii.gz --contour-weight nan"), 2, "--contour-weight");
-  ExpectRefused(Run(Segment + "-o s.nii.gz --spring-weight -1"), 2, "give a number in [0, 1e+06]");
-  ExpectRefused(Run(Segment + "-o s.nii.gz --iterations 2.5"), 2, "not a whole number");
-  ExpectRefused(Run("generate ph/segmentation.nii.gz -o m.vtp --tolerance nan"), 2, "--tolerance");
-  ExpectRefused(Run("generate ph/segmentation.nii.gz -o m.vtp --intensity nan"), 2, "--intensity");
-  ExpectRefused(Run("generate ph/segmentation.nii.gz -o m.vtp --surface-edge nan"), 2, "--surface-edge");
-  ExpectRefused(Run("generate ph/segmentation.nii.gz -o m.vtp --prune-factor nan"), 2, "--prune-factor");
-  ExpectRefused(Run("phantom lv -o p --noise -1"), 2, "--noise: -1 is out of range; give a number in [0, 10]");
-  ExpectRefused(Run("phantom lv -o p --blur -3"), 2, "--blur");
-  ExpectRefused(Run("phantom lv -o p --spacing 0"), 2, "--spacing");
-  ExpectRefused(Run("render-slices ph/image.nii.gz -o x.png --width nan"), 2, "--width");
-  ExpectRefused(Run("--threads -2 info model.vtp"), 2, "--threads");
+  ExpectRefused(RunSmsm(Segment + "-o s.nii.gz --time-step nan"), 2, "--time-step: nan is not a finite number");
+  ExpectRefused(RunSmsm(Segment + "-o s.nii.gz --damping inf"), 2, "--damping: inf is not a finite number");
+  ExpectRefused(RunSmsm(Segment + "-o s.nii.gz --contour-weight nan"), 2, "--contour-weight");
+  ExpectRefused(RunSmsm(Segment + "-o s.nii.gz --spring-weight -1"), 2, "give a number in [0, 1e+06]");
+  ExpectRefused(RunSmsm(Segment + "-o s.nii.gz --iterations 2.5"), 2, "not a whole number");
+  ExpectRefused(RunSmsm("generate ph/segmentation.nii.gz -o m.vtp --tolerance nan"), 2, "--tolerance");
+  ExpectRefused(RunSmsm("generate ph/segmentation.nii.gz -o m.vtp --intensity nan"), 2, "--intensity");
+  ExpectRefused(RunSmsm("generate ph/segmentation.nii.gz -o m.vtp --surface-edge nan"), 2, "--surface-edge");
+  ExpectRefused(RunSmsm("generate ph/segmentation.nii.gz -o m.vtp --prune-factor nan"), 2, "--prune-factor");
+  ExpectRefused(RunSmsm("phantom lv -o p --noise -1"), 2, "--noise: -1 is out of range; give a number in [0, 10]");
+  ExpectRefused(RunSmsm("phantom lv -o p --blur -3"), 2, "--blur");
+  ExpectRefused(RunSmsm("phantom lv -o p --spacing 0"), 2, "--spacing");
+  ExpectRefused(RunSmsm("render-slices ph/image.nii.gz -o x.png --width nan"), 2, "--width");
+  ExpectRefused(RunSmsm("--threads -2 info model.vtp"), 2, "--threads");
 }
 
 TEST_F(BadInputCommand, ContradictoryOptionsAreUsageErrors)
 {
   ExpectRefused(
-    Run(Segment + "-o s.nii.gz --initial-transform shift.tfm --landmarks model.csv model.csv"), 2, "excludes");
-  ExpectRefused(Run("generate ph/segmentation.nii.gz -o m.vtp --surface-faces 100 --surface-edge 3"), 2, "excludes");
-  ExpectRefused(Run("generate ph/segmentation.nii.gz -o m.vtp --no-surface --surface-edge 3"), 2, "excludes");
-  ExpectRefused(Run("demo -o d --sample-segmentation ph/segmentation.nii.gz --patient-image ph/image.nii.gz --size 20"),
-                2,
-                "excludes");
-  ExpectRefused(Run("demo -o d --sample-segmentation ph/segmentation.nii.gz"), 2, "requires");
+    RunSmsm(Segment + "-o s.nii.gz --initial-transform shift.tfm --landmarks model.csv model.csv"), 2, "excludes");
+  ExpectRefused(
+    RunSmsm("generate ph/segmentation.nii.gz -o m.vtp --surface-faces 100 --surface-edge 3"), 2, "excludes");
+  ExpectRefused(RunSmsm("generate ph/segmentation.nii.gz -o m.vtp --no-surface --surface-edge 3"), 2, "excludes");
+  ExpectRefused(
+    RunSmsm("demo -o d --sample-segmentation ph/segmentation.nii.gz --patient-image ph/image.nii.gz --size 20"),
+    2,
+    "excludes");
+  ExpectRefused(RunSmsm("demo -o d --sample-segmentation ph/segmentation.nii.gz"), 2, "requires");
 }
 
 TEST_F(BadInputCommand, DegeneratePlacementsAreErrors)
 {
-  ExpectRefused(Run(Segment + "-o s.nii.gz --landmarks model.csv collinear.csv"), 1, "collinear");
-  ExpectRefused(Run(Segment + "-o s.nii.gz --landmarks model.csv same.csv"), 1, "all the same point");
-  ExpectRefused(Run(Segment + "-o s.nii.gz --initial-transform tiny.tfm"), 1, "scales the model by 0.001");
-  ExpectRefused(Run(Segment + "-o s.nii.gz --initial-transform singular.tfm"), 1, "it is singular");
-  ExpectRefused(Run(Segment + "-o s.nii.gz --initial-transform far.tfm"), 1, "entirely outside the image");
+  ExpectRefused(RunSmsm(Segment + "-o s.nii.gz --landmarks model.csv collinear.csv"), 1, "collinear");
+  ExpectRefused(RunSmsm(Segment + "-o s.nii.gz --landmarks model.csv same.csv"), 1, "all the same point");
+  ExpectRefused(RunSmsm(Segment + "-o s.nii.gz --initial-transform tiny.tfm"), 1, "scales the model by 0.001");
+  ExpectRefused(RunSmsm(Segment + "-o s.nii.gz --initial-transform singular.tfm"), 1, "it is singular");
+  ExpectRefused(RunSmsm(Segment + "-o s.nii.gz --initial-transform far.tfm"), 1, "entirely outside the image");
 }
 
 TEST_F(BadInputCommand, GlobalOptionsWorkAfterTheSubcommand)
 {
-  Result quiet = Run(Segment + "-o q.nii.gz --iterations 5 --quiet --threads 1");
+  Result quiet = RunSmsm(Segment + "-o q.nii.gz --iterations 5 --quiet --threads 1");
   EXPECT_EQ(quiet.exitCode, 0);
   EXPECT_EQ(quiet.output, "");
-  Result info = Run("info model.vtp --threads 2 -q");
+  Result info = RunSmsm("info model.vtp --threads 2 -q");
   EXPECT_EQ(info.exitCode, 0);
   EXPECT_EQ(info.output, "");
   std::remove((Folder() + "/q.nii.gz").c_str());
@@ -351,22 +356,25 @@ TEST_F(BadInputCommand, GlobalOptionsWorkAfterTheSubcommand)
 // ---- 6. Resources -----------------------------------------------------------------------------------------------
 TEST_F(BadInputCommand, ModelsBeyondTheLimitsAreRefusedUpFront)
 {
+  ExpectRefused(RunSmsm("generate ph/segmentation.nii.gz -o m.vtp --surface-faces 4000000000"),
+                2,
+                "give a whole number in [4, 1e+06]");
+  ExpectRefused(RunSmsm("generate ph/segmentation.nii.gz -o m.vtp --surface-faces 1e7"), 2, "[4, 1e+06]");
   ExpectRefused(
-    Run("generate ph/segmentation.nii.gz -o m.vtp --surface-faces 4000000000"), 2, "give a whole number in [4, 1e+06]");
-  ExpectRefused(Run("generate ph/segmentation.nii.gz -o m.vtp --surface-faces 1e7"), 2, "[4, 1e+06]");
-  ExpectRefused(Run("generate ph/segmentation.nii.gz -o m.vtp --surface-edge 0.005"), 1, "the limit is 1e+06 faces");
-  ExpectRefused(Run("generate ph/segmentation.nii.gz -o m.vtp --sensor-spacing 0.01"), 1, "the limit is 1e+06 sensors");
+    RunSmsm("generate ph/segmentation.nii.gz -o m.vtp --surface-edge 0.005"), 1, "the limit is 1e+06 faces");
+  ExpectRefused(
+    RunSmsm("generate ph/segmentation.nii.gz -o m.vtp --sensor-spacing 0.01"), 1, "the limit is 1e+06 sensors");
 }
 
 TEST_F(BadInputCommand, PhantomBeyondTheMemoryIsRefusedUpFront)
 {
   const long   pages = ::sysconf(_SC_PHYS_PAGES);
   const double memory = static_cast<double>(pages) * ::sysconf(_SC_PAGESIZE);
-  if (memory > 0.75 * 1024.0 * 1024.0 * 1024.0 * 24.0)
+  if (0.75 * memory >= 1024.0 * 1024.0 * 1024.0 * 24.0)
   {
     GTEST_SKIP() << "this machine could make a 1024^3 phantom";
   }
-  ExpectRefused(Run("phantom lv -o huge --size 1024"), 1, "of memory; the limit is 75%");
+  ExpectRefused(RunSmsm("phantom lv -o huge --size 1024"), 1, "of memory; the limit is 75%");
 }
 
 // ---- 7. Messages ------------------------------------------------------------------------------------------------
@@ -374,14 +382,14 @@ TEST_F(BadInputCommand, WriteErrorsNameTheUsersPath)
 {
   WriteText("plain.txt", "not a folder");
   m_Before = Snapshot(Folder());
-  ExpectRefused(Run(Segment + "-o missing-folder/s.nii.gz"), 1, "'missing-folder': the folder does not exist");
-  ExpectRefused(Run(Segment + "-o plain.txt/s.nii.gz"), 1, "'plain.txt'");
+  ExpectRefused(RunSmsm(Segment + "-o missing-folder/s.nii.gz"), 1, "'missing-folder': the folder does not exist");
+  ExpectRefused(RunSmsm(Segment + "-o plain.txt/s.nii.gz"), 1, "'plain.txt': it is a file, not a folder");
   if (::geteuid() != 0)
   {
     itksys::SystemTools::MakeDirectory(Folder() + "/locked");
     ::chmod((Folder() + "/locked").c_str(), 0555);
     m_Before = Snapshot(Folder());
-    const Result locked = Run(Segment + "-o locked/s.nii.gz");
+    const Result locked = RunSmsm(Segment + "-o locked/s.nii.gz");
     ExpectRefused(locked, 1, "'locked': the folder is not writable");
     EXPECT_FALSE(locked.Says("disk space") || locked.Says("\x1b"));
     ::chmod((Folder() + "/locked").c_str(), 0755);
@@ -392,46 +400,46 @@ TEST_F(BadInputCommand, WriteErrorsNameTheUsersPath)
 
 TEST_F(BadInputCommand, MessagesArePrintableShortAndHelpful)
 {
-  const Result binary = Run(Segment + "-o s.nii.gz --landmarks model.csv binary.csv");
+  const Result binary = RunSmsm(Segment + "-o s.nii.gz --landmarks model.csv binary.csv");
   ExpectRefused(binary, 1, "binary.csv");
   for (const char c : binary.output)
   {
     const auto u = static_cast<unsigned char>(c);
     EXPECT_TRUE(c == '\n' || (u >= 0x20 && u < 0x7f)) << "byte " << static_cast<int>(u) << " in the message";
   }
-  const Result huge = Run(Segment + "-o s.nii.gz --iterations 1e300");
+  const Result huge = RunSmsm(Segment + "-o s.nii.gz --iterations 1e300");
   ExpectRefused(huge, 2, "1e+300 is out of range");
   EXPECT_LT(huge.output.size(), 200u);
-  const Result huge2 = Run(Segment + "-o s.nii.gz --time-step 1e300");
+  const Result huge2 = RunSmsm(Segment + "-o s.nii.gz --time-step 1e300");
   ExpectRefused(huge2, 2, "1e+300 is out of range");
   EXPECT_LT(huge2.output.size(), 200u);
-  ExpectRefused(Run("segmnet model.vtp"), 2, "unknown command 'segmnet'; commands are: ");
-  ExpectRefused(Run("--quiet bogus"), 2, "unknown command 'bogus'");
+  ExpectRefused(RunSmsm("segmnet model.vtp"), 2, "unknown command 'segmnet'; commands are: ");
+  ExpectRefused(RunSmsm("--quiet bogus"), 2, "unknown command 'bogus'");
 }
 
 // ---- 8. Semantics -----------------------------------------------------------------------------------------------
 TEST_F(BadInputCommand, TwoEmptyMasksAgree)
 {
-  const Result both = Run("evaluate empty1.nii.gz empty2.nii.gz --json");
+  const Result both = RunSmsm("evaluate empty1.nii.gz empty2.nii.gz --json");
   EXPECT_EQ(both.exitCode, 0);
   EXPECT_TRUE(both.Says("\"dice\": 1,")) << both.output;
   EXPECT_TRUE(both.Says("\"hausdorff_mm\": 0,")) << both.output;
-  const Result one = Run("evaluate empty1.nii.gz cube.nii.gz --json");
+  const Result one = RunSmsm("evaluate empty1.nii.gz cube.nii.gz --json");
   EXPECT_EQ(one.exitCode, 0);
   EXPECT_TRUE(one.Says("\"dice\": 0,")) << one.output;
   EXPECT_TRUE(one.Says("\"hausdorff_mm\": null")) << one.output;
-  const Result text = Run("evaluate empty1.nii.gz empty2.nii.gz");
+  const Result text = RunSmsm("evaluate empty1.nii.gz empty2.nii.gz");
   EXPECT_TRUE(text.Says("both are empty")) << text.output;
   ExpectNothingChanged();
 }
 
 TEST_F(BadInputCommand, HugeTimeStepNamesTheRealCause)
 {
-  const Result result = Run(Segment + "-o t.nii.gz --time-step 1e6 --iterations 30");
+  const Result result = RunSmsm(Segment + "-o t.nii.gz --time-step 1e6 --iterations 30");
   EXPECT_EQ(result.exitCode, 0);
   EXPECT_TRUE(result.Says("lower the time step")) << result.output;
   EXPECT_FALSE(result.Says("raise the iteration cap or the damping")) << result.output;
-  const Result small = Run(Segment + "-o t.nii.gz --time-step 1e-6 --iterations 30");
+  const Result small = RunSmsm(Segment + "-o t.nii.gz --time-step 1e-6 --iterations 30");
   EXPECT_TRUE(small.Says("raise the time step")) << small.output;
   std::remove((Folder() + "/t.nii.gz").c_str());
 }
