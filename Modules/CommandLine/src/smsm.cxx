@@ -216,6 +216,7 @@ JsonString(const std::string & s)
 int
 main(int argc, char ** argv)
 {
+  smsm::InstallSignalHandlers();
   CLI::App app{ "smsm: Stable Mass-Spring Models. Generate a model from one sample segmentation, then segment "
                 "new 3D images by letting the model adapt to them." };
   app.set_version_flag("--version", std::string("smsm ") + SMSM_VERSION);
@@ -227,7 +228,6 @@ main(int argc, char ** argv)
   app.add_flag("-v,--verbose", global.verbose, "Print details of every step");
   app.add_option("--threads", global.threads, "Number of threads (0: all cores)")
     ->check(smsm::InRange(smsm::range::Threads));
-  smsm::InstallSignalHandlers();
   // VTK's log lines (with colour codes) and warnings never reach the terminal: the commands check what VTK would
   // complain about (writable folders, ...) and report it in one line.
   vtkLogger::SetStderrVerbosity(vtkLogger::VERBOSITY_OFF);

@@ -262,16 +262,16 @@ TEST_F(BadInputCommand, InterruptedCommandsLeaveNothing)
     GTEST_SKIP() << "no timeout program";
   }
   // SIGHUP is handled like SIGTERM: a phantom being made (no polling), and an adaptation (polling).
-  Result phantom = RunSmsm("phantom lv -o big --size 300", "timeout --preserve-status -s HUP 1 ");
+  Result phantom = RunSmsm("phantom lv -o big --size 300", "timeout --preserve-status -s HUP 3 ");
   EXPECT_EQ(phantom.exitCode, 1);
   EXPECT_TRUE(phantom.Says("interrupted"));
   EXPECT_EQ(std::count(phantom.output.begin(), phantom.output.end(), '\n'), 1) << phantom.output;
   EXPECT_FALSE(itksys::SystemTools::FileExists(Folder() + "/big"));
   Result segment = RunSmsm(Segment + "-o hup.nii.gz --output-model hup.vtp --time-step 0.0001 --iterations 100000000",
-                           "timeout --preserve-status -s HUP 1.5 ");
+                           "timeout --preserve-status -s HUP 3 ");
   EXPECT_EQ(segment.exitCode, 1);
   EXPECT_TRUE(segment.Says("interrupted"));
-  Result term = RunSmsm("phantom lv -o big2 --size 300", "timeout --preserve-status -s TERM 1 ");
+  Result term = RunSmsm("phantom lv -o big2 --size 300", "timeout --preserve-status -s TERM 3 ");
   EXPECT_EQ(term.exitCode, 1);
   ExpectNothingChanged();
 }

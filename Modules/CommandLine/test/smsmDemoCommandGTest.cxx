@@ -60,11 +60,11 @@ TEST(SmsmDemo, VentricleEndToEndBeatsOtsu)
 TEST(SmsmDemo, ErrorsAreOneLine)
 {
   itk::SMSMTest::TemporaryFolder folder("smsm-demo-errors");
-  // A sample segmentation without a patient image is a runtime error with a message.
+  // A sample segmentation without a patient image is a usage error that names the missing option (issue 17).
   auto result = itk::SMSMTest::RunCommand(std::string(SMSM_EXECUTABLE) + " demo -o '" + folder.File("x") +
                                             "' --sample-segmentation /nonexistent.nii.gz",
                                           folder.Path());
-  EXPECT_EQ(result.exitCode, 1) << result.output;
+  EXPECT_EQ(result.exitCode, 2) << result.output;
   EXPECT_NE(result.output.find("--patient-image"), std::string::npos) << result.output;
   // An unknown case is a usage error.
   result = itk::SMSMTest::RunCommand(std::string(SMSM_EXECUTABLE) + " demo --case liver", folder.Path());
