@@ -466,6 +466,24 @@ TEST(SMSMRegistrationFilter, Landmarks)
   few->SetLandmarks(three, three);
   EXPECT_THROW(few->Update(), itk::ExceptionObject);
   EXPECT_THROW(few->SetLandmarks(three, modelPoints), itk::ExceptionObject);
+  // Collinear landmarks on the image side only (issue 17): they would flatten the model onto a line.
+  FilterType::PointListType imageLine;
+  for (std::size_t i = 0; i < modelPoints.size(); ++i)
+  {
+    imageLine.push_back(ModelType::PointType(V3{ 2.0 * i, 1.0 * i, 0.5 * i }.data()));
+  }
+  auto flat = MakeFilter(model, image);
+  flat->SetLandmarks(modelPoints, imageLine);
+  try
+  {
+    flat->Update();
+    ADD_FAILURE() << "collinear image landmarks were accepted";
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    EXPECT_NE(std::string(e.GetDescription()).find("target points are collinear"), std::string::npos)
+      << e.GetDescription();
+  }
 }
 
 TEST(SMSMRegistrationFilter, Determinism)
