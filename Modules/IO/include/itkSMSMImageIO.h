@@ -14,18 +14,282 @@
 #include "itkGDCMImageIO.h"
 #include "itkGDCMSeriesFileNames.h"
 #include "itkImageIOFactory.h"
+#include "itkSMSMImageInputCheck.h"
+#include "itkSMSMIsolatedImageRead.h"
+#include "itksys/Directory.hxx"
 #include "itksys/SystemTools.hxx"
 
+#include <algorithm>
 #include <cstdio>
 #include <string>
+#include <type_traits>
 #include <unistd.h>
 #include <vector>
 
 namespace itk
 {
 
+namespace SMSMImageInputDetail
+{
+/** Throws the one-line message for a library exception met while reading `path`. */
+[[noreturn]] inline void
+ThrowLibraryError(const std::string & path, const char * what, const ExceptionObject & e)
+{
+  const std::string reason = SMSMCleanLibraryMessage(e.GetDescription());
+  itkGenericExceptionMacro("Cannot read image '" << path << "': " << what
+                                                 << (reason.empty() ? std::string() : " (" + reason + ")")
+                                                 << "; the file is damaged or not a valid image.");
+}
+
+/** The ImageIO that reads `path`, with its information read and checked (3D, real scalar pixels, finite
+ * positive spacing, finite origin, orthonormal direction unless `dimensionOnly`). */
+inline ImageIOBase::Pointer
+OpenImageFile(const std::string & path, bool dimensionOnly)
+{
+  if (!dimensionOnly && SMSMIsNiftiFileName(path))
+  {
+    SMSMCheckNiftiFile(path, 3);
+  }
+  if (!dimensionOnly)
+  {
+    SMSMCheckTextHeaderFile(path);
+  }
+  ImageIOBase::Pointer io = ImageIOFactory::CreateImageIO(path.c_str(), ImageIOFactory::IOFileModeEnum::ReadMode);
+  if (io.IsNull())
+  {
+    itkGenericExceptionMacro("Cannot read image '" << path
+                                                   << "': ITK does not recognise its format (NIfTI .nii/.nii.gz, "
+                                                      "NRRD .nrrd/.nhdr, MetaImage .mha/.mhd and DICOM are read).");
+  }
+  io->SetFileName(path);
+  try
+  {
+    io->ReadImageInformation();
+  }
+  catch (const ExceptionObject & e)
+  {
+    ThrowLibraryError(path, "its header cannot be read", e);
+  }
+  if (!dimensionOnly)
+  {
+    SMSMCheckImageIOInformation(*io, path, 3);
+  }
+  return io;
+}
+
+template <typename TImage>
+SMSMImageGeometry
+GeometryOf(const TImage * image)
+{
+  SMSMImageGeometry geometry;
+  const auto        size = image->GetLargestPossibleRegion().GetSize();
+  for (unsigned int i = 0; i < 3; ++i)
+  {
+    geometry.size[i] = size[i];
+    geometry.spacing[i] = image->GetSpacing()[i];
+    geometry.origin[i] = image->GetOrigin()[i];
+    for (unsigned int j = 0; j < 3; ++j)
+    {
+      geometry.direction[3 * i + j] = image->GetDirection()[i][j];
+    }
+  }
+  geometry.bytes = static_cast<std::uint64_t>(image->GetLargestPossibleRegion().GetNumberOfPixels()) *
+                   sizeof(typename TImage::PixelType);
+  return geometry;
+}
+
+/** Checks the image as read and hands it to the caller. */
+template <typename TImage>
+void
+SendImage(const TImage * image, const std::string & path, SMSMImageReadChannel & channel)
+{
+  const SMSMImageGeometry geometry = GeometryOf(image);
+  SMSMCheckImageGeometry(geometry.size, geometry.spacing, geometry.origin, geometry.direction, path);
+  channel.SendImage(geometry, image->GetBufferPointer());
+}
+
+/** Reads one image file (run in the reading process). */
+template <typename TImage>
+void
+ReadFile(const std::string & path, SMSMImageReadChannel & channel)
+{
+  Object::GlobalWarningDisplayOff();
+  ImageIOBase::Pointer io = OpenImageFile(path, false);
+  auto                 reader = ImageFileReader<TImage>::New();
+  reader->SetImageIO(io);
+  reader->SetFileName(path);
+  try
+  {
+    reader->Update();
+  }
+  catch (const ExceptionObject & e)
+  {
+    ThrowLibraryError(path, "its voxels cannot be read", e);
+  }
+  SendImage(reader->GetOutput(), path, channel);
+}
+
+/** Reads the DICOM series of a folder (run in the reading process). Every file is first opened alone, under
+ * its own name as the stage, so that a file the DICOM library cannot survive is named. */
+template <typename TImage>
+void
+ReadDicomFolder(const std::string & path, const std::string & seriesUID, SMSMImageReadChannel & channel)
+{
+  Object::GlobalWarningDisplayOff();
+  {
+    itksys::Directory directory;
+    directory.Load(path);
+    std::vector<std::string> files;
+    for (unsigned long i = 0; i < directory.GetNumberOfFiles(); ++i)
+    {
+      const std::string file = path + "/" + directory.GetFile(i);
+      if (!itksys::SystemTools::FileIsDirectory(file))
+      {
+        files.push_back(file);
+      }
+    }
+    std::sort(files.begin(), files.end());
+    auto probe = GDCMImageIO::New();
+    for (const std::string & file : files)
+    {
+      channel.SetStage("'" + file + "'");
+      probe->CanReadFile(file.c_str());
+    }
+  }
+  channel.SetStage("the DICOM files of '" + path + "'");
+  auto names = GDCMSeriesFileNames::New();
+  names->SetUseSeriesDetails(true);
+  names->SetDirectory(path);
+  const auto & uids = names->GetSeriesUIDs();
+  if (uids.empty())
+  {
+    itkGenericExceptionMacro("Cannot read image folder '" << path << "': it holds no DICOM series.");
+  }
+  // With series details on, GDCM's identifiers are the SeriesInstanceUID followed by further tags (series
+  // number, ...), so a series is named either by its identifier or by the SeriesInstanceUID of its files.
+  std::string chosen;
+  std::size_t mostSlices = 0;
+  std::string known;
+  for (const std::string & uid : uids)
+  {
+    const std::vector<std::string> & files = names->GetFileNames(uid);
+    const std::size_t                n = files.size();
+    std::string                      instanceUID;
+    if (!files.empty())
+    {
+      auto header = GDCMImageIO::New();
+      header->SetFileName(files.front());
+      try
+      {
+        header->ReadImageInformation();
+        header->GetValueFromTag("0020|000e", instanceUID);
+      }
+      catch (const ExceptionObject &)
+      {
+        instanceUID.clear();
+      }
+      while (!instanceUID.empty() && (instanceUID.back() == ' ' || instanceUID.back() == '\0'))
+      {
+        instanceUID.pop_back();
+      }
+    }
+    known += " " + (instanceUID.empty() ? uid : instanceUID) + " (" + std::to_string(n) + " slices)";
+    const bool named = !seriesUID.empty() && (uid == seriesUID || instanceUID == seriesUID);
+    if ((seriesUID.empty() || named) && n > mostSlices)
+    {
+      chosen = uid;
+      mostSlices = n;
+    }
+  }
+  if (chosen.empty())
+  {
+    itkGenericExceptionMacro("DICOM folder '" << path << "' has no series with UID '" << seriesUID
+                                              << "'; its series are:" << known);
+  }
+  const std::vector<std::string> & files = names->GetFileNames(chosen);
+  {
+    // The first file's information: pixels must be real scalars (an RGB series is refused, not averaged).
+    auto header = GDCMImageIO::New();
+    header->SetFileName(files.front());
+    channel.SetStage("'" + files.front() + "'");
+    try
+    {
+      header->ReadImageInformation();
+    }
+    catch (const ExceptionObject & e)
+    {
+      ThrowLibraryError(files.front(), "its DICOM header cannot be read", e);
+    }
+    if (header->GetNumberOfComponents() != 1 || header->GetPixelType() != IOPixelEnum::SCALAR)
+    {
+      itkGenericExceptionMacro("Cannot read image folder '"
+                               << path << "': its DICOM series has "
+                               << ImageIOBase::GetPixelTypeAsString(header->GetPixelType())
+                               << " pixels, not real scalars; convert it to a greyscale series first.");
+    }
+  }
+  channel.SetStage("the " + std::to_string(files.size()) + " files of the DICOM series in '" + path + "'");
+  using ReaderType = ImageSeriesReader<TImage>;
+  auto reader = ReaderType::New();
+  reader->SetImageIO(GDCMImageIO::New());
+  reader->SetFileNames(files);
+  try
+  {
+    reader->Update();
+  }
+  catch (const ExceptionObject & e)
+  {
+    ThrowLibraryError(path, "its DICOM series cannot be read", e);
+  }
+  SendImage(reader->GetOutput(), path, channel);
+}
+
+/** Reads through SMSMReadImageIsolated into a new image of type TImage. */
+template <typename TImage>
+typename TImage::Pointer
+ReadIsolated(const std::string & path, const std::function<void(SMSMImageReadChannel &)> & read)
+{
+  typename TImage::Pointer image;
+  SMSMReadImageIsolated(path, read, [&](const SMSMImageGeometry & geometry) -> void * {
+    image = TImage::New();
+    typename TImage::SizeType      size;
+    typename TImage::SpacingType   spacing;
+    typename TImage::PointType     origin;
+    typename TImage::DirectionType direction;
+    for (unsigned int i = 0; i < 3; ++i)
+    {
+      size[i] = static_cast<SizeValueType>(geometry.size[i]);
+      spacing[i] = geometry.spacing[i];
+      origin[i] = geometry.origin[i];
+      for (unsigned int j = 0; j < 3; ++j)
+      {
+        direction[i][j] = geometry.direction[3 * i + j];
+      }
+    }
+    image->SetRegions(size);
+    image->SetSpacing(spacing);
+    image->SetOrigin(origin);
+    image->SetDirection(direction);
+    if (geometry.dimensions != 3 ||
+        geometry.bytes != static_cast<std::uint64_t>(image->GetLargestPossibleRegion().GetNumberOfPixels()) *
+                            sizeof(typename TImage::PixelType))
+    {
+      itkGenericExceptionMacro("Cannot read image '" << path << "': the reading process sent a malformed image.");
+    }
+    image->Allocate();
+    return image->GetBufferPointer();
+  });
+  if (image.IsNull())
+  {
+    itkGenericExceptionMacro("Cannot read image '" << path << "': the reading process sent no image.");
+  }
+  return image;
+}
+} // namespace SMSMImageInputDetail
+
 /** Reads the header of an image file and returns its number of dimensions; throws with a clear message
- * when the file is missing or not an image ITK can read. */
+ * when the file is missing or not an image ITK can read. The header is read in a child process
+ * (SMSMReadImageIsolated), so a malformed file cannot end the caller. */
 inline unsigned int
 SMSMReadImageDimension(const std::string & fileName)
 {
@@ -33,99 +297,63 @@ SMSMReadImageDimension(const std::string & fileName)
   {
     itkGenericExceptionMacro("Cannot read image '" << fileName << "': no such file or folder.");
   }
-  ImageIOBase::Pointer io = ImageIOFactory::CreateImageIO(fileName.c_str(), ImageIOFactory::IOFileModeEnum::ReadMode);
-  if (io.IsNull())
-  {
-    itkGenericExceptionMacro("Cannot read image '" << fileName
-                                                   << "': ITK does not recognise its format (NIfTI .nii/.nii.gz, "
-                                                      "NRRD .nrrd/.nhdr, MetaImage .mha/.mhd and DICOM are read).");
-  }
-  io->SetFileName(fileName);
-  io->ReadImageInformation();
-  return io->GetNumberOfDimensions();
+  unsigned int dimensions = 0;
+  SMSMReadImageIsolated(
+    fileName,
+    [&](SMSMImageReadChannel & channel) {
+      Object::GlobalWarningDisplayOff();
+      const ImageIOBase::Pointer io = SMSMImageInputDetail::OpenImageFile(fileName, true);
+      SMSMImageGeometry          geometry;
+      geometry.dimensions = io->GetNumberOfDimensions();
+      channel.SendImage(geometry, nullptr);
+    },
+    [&](const SMSMImageGeometry & geometry) -> void * {
+      dimensions = geometry.dimensions;
+      return nullptr;
+    });
+  return dimensions;
 }
 
 /** Reads a 3D image from any ITK-readable file (NIfTI, NRRD, MetaImage, ...) or from a folder holding a
  * DICOM series. In a folder with several series, the one with the most slices is read, or the one named
- * by seriesUID. Throws an itk::ExceptionObject that says what is wrong (missing file, unknown format,
- * not 3D, no DICOM series, unknown series UID). */
+ * by seriesUID.
+ *
+ * Every image the module reads comes through here, and is checked before and after ITK reads it:
+ * - a NIfTI or Analyze header (both byte orders, NIfTI-1 and NIfTI-2) is parsed by SMSMCheckNiftiFile before
+ *   ITK sees it: dimensions, real scalar datatype, spacing, vox_offset, qform and sform, and a data part (for
+ *   .gz the whole decompressed stream, with its CRC) at least as long as the header says;
+ * - a NRRD or MetaImage text header is checked where ITK would substitute defaults or read short
+ *   (SMSMCheckTextHeaderFile);
+ * - for every format, the ImageIO's information (SMSMCheckImageIOInformation): 3D, one real scalar component,
+ *   finite positive spacing, finite origin, orthonormal direction; and the image as read
+ *   (SMSMCheckImageGeometry);
+ * - the file is read in a child process (SMSMReadImageIsolated): a library that aborts on a malformed file
+ *   (GDCM's assertions) becomes an exception, and library diagnostics do not reach the terminal.
+ * Throws an itk::ExceptionObject with a one-line message that names the file, says what is wrong and what to
+ * do (missing file, unknown format, not 3D, damaged or truncated file, non-scalar pixels, bad geometry, no
+ * DICOM series, unknown series UID). */
 template <typename TImage>
 typename TImage::Pointer
 SMSMReadImage(const std::string & path, const std::string & seriesUID = "")
 {
   static_assert(TImage::ImageDimension == 3, "SMSMReadImage reads 3D images");
+  static_assert(std::is_arithmetic<typename TImage::PixelType>::value, "SMSMReadImage reads real scalar pixels");
   if (path.empty())
   {
     itkGenericExceptionMacro("No image file name given.");
   }
+  if (!itksys::SystemTools::FileExists(path))
+  {
+    itkGenericExceptionMacro("Cannot read image '" << path << "': no such file or folder.");
+  }
   if (itksys::SystemTools::FileIsDirectory(path))
   {
-    auto names = GDCMSeriesFileNames::New();
-    names->SetUseSeriesDetails(true);
-    names->SetDirectory(path);
-    const auto & uids = names->GetSeriesUIDs();
-    if (uids.empty())
-    {
-      itkGenericExceptionMacro("Cannot read image folder '" << path << "': it holds no DICOM series.");
-    }
-    // With series details on, GDCM's identifiers are the SeriesInstanceUID followed by further tags (series
-    // number, ...), so a series is named either by its identifier or by the SeriesInstanceUID of its files.
-    std::string chosen;
-    std::size_t mostSlices = 0;
-    std::string known;
-    for (const std::string & uid : uids)
-    {
-      const std::vector<std::string> & files = names->GetFileNames(uid);
-      const std::size_t                n = files.size();
-      std::string                      instanceUID;
-      if (!files.empty())
-      {
-        auto header = GDCMImageIO::New();
-        header->SetFileName(files.front());
-        try
-        {
-          header->ReadImageInformation();
-          header->GetValueFromTag("0020|000e", instanceUID);
-        }
-        catch (const ExceptionObject &)
-        {
-          instanceUID.clear();
-        }
-        while (!instanceUID.empty() && (instanceUID.back() == ' ' || instanceUID.back() == '\0'))
-        {
-          instanceUID.pop_back();
-        }
-      }
-      known += " " + (instanceUID.empty() ? uid : instanceUID) + " (" + std::to_string(n) + " slices)";
-      const bool named = !seriesUID.empty() && (uid == seriesUID || instanceUID == seriesUID);
-      if ((seriesUID.empty() || named) && n > mostSlices)
-      {
-        chosen = uid;
-        mostSlices = n;
-      }
-    }
-    if (chosen.empty())
-    {
-      itkGenericExceptionMacro("DICOM folder '" << path << "' has no series with UID '" << seriesUID
-                                                << "'; its series are:" << known);
-    }
-    using ReaderType = ImageSeriesReader<TImage>;
-    auto reader = ReaderType::New();
-    reader->SetImageIO(GDCMImageIO::New());
-    reader->SetFileNames(names->GetFileNames(chosen));
-    reader->Update();
-    return reader->GetOutput();
+    return SMSMImageInputDetail::ReadIsolated<TImage>(path, [&](SMSMImageReadChannel & channel) {
+      SMSMImageInputDetail::ReadDicomFolder<TImage>(path, seriesUID, channel);
+    });
   }
-  const unsigned int dimension = SMSMReadImageDimension(path);
-  if (dimension != 3)
-  {
-    itkGenericExceptionMacro("Image '" << path << "' has " << dimension
-                                       << " dimensions; Stable Mass-Spring Models work on 3D volumes.");
-  }
-  auto reader = ImageFileReader<TImage>::New();
-  reader->SetFileName(path);
-  reader->Update();
-  return reader->GetOutput();
+  return SMSMImageInputDetail::ReadIsolated<TImage>(
+    path, [&](SMSMImageReadChannel & channel) { SMSMImageInputDetail::ReadFile<TImage>(path, channel); });
 }
 
 /** Writes an image; the file appears under its name only when complete (written to a temporary name in

@@ -1,0 +1,110 @@
+/*=========================================================================
+ *
+ *  StableMassSpringModels
+ *  Licensed under the Apache License, Version 2.0.
+ *
+ *=========================================================================*/
+#ifndef itkSMSMImageInputCheck_h
+#define itkSMSMImageInputCheck_h
+
+#include "itkImageIOBase.h"
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+namespace itk
+{
+
+/** \brief What a NIfTI-1, NIfTI-2 or Analyze 7.5 header says, as parsed by SMSMParseNiftiHeader.
+ *
+ * The values are the header's own, before ITK's reader substitutes defaults (a spacing of 0 or NaN becomes 1
+ * there, a negative one flips an axis).
+ * \ingroup StableMassSpringModels */
+struct SMSMNiftiHeader
+{
+  int           version = 1;       // 1 (NIfTI-1 or Analyze 7.5) or 2 (NIfTI-2)
+  bool          analyze = false;   // no NIfTI magic: an Analyze 7.5 header
+  bool          singleFile = true; // "n+1"/"n+2": header and data in one file; "ni1"/"ni2": .hdr + .img
+  bool          byteSwapped = false;
+  std::int64_t  dim[8] = {};
+  int           datatype = 0;
+  int           bitpix = 0;
+  double        pixdim[8] = {};
+  double        voxOffset = 0.0;
+  double        sclSlope = 0.0;
+  double        sclInter = 0.0;
+  int           qformCode = 0;
+  int           sformCode = 0;
+  double        quatern[3] = {}; // b, c, d
+  double        qoffset[3] = {};
+  double        srow[3][4] = {};
+  std::uint64_t dataBytes = 0;  // product of dim[1..dim[0]] times bitpix / 8
+  std::uint64_t dataOffset = 0; // where the voxels start in the data file
+};
+
+/** Parses the first `length` bytes of a NIfTI-1 (348-byte), NIfTI-2 (540-byte) or Analyze 7.5 header, in
+ * either byte order. Throws an itk::ExceptionObject naming `fileName` when the bytes are too short or the
+ * header size field is neither 348 nor 540 in either byte order. */
+SMSMNiftiHeader
+SMSMParseNiftiHeader(const void * bytes, std::size_t length, const std::string & fileName);
+
+/** Refuses, with an itk::ExceptionObject naming `fileName`, a header an SMSM command would read wrongly: a
+ * dim[0] outside 1..7, a used dimension of size 0 or less, fewer than `dimension` dimensions or more than
+ * `dimension` with a size above 1 (time series, vector components), pixels that are not real scalars
+ * (complex, RGB, RGBA, binary, 128-bit float), a bitpix that does not match the datatype, a spacing that is
+ * not finite and positive, a vox_offset that is not finite or lies inside the header, non-finite scaling, a
+ * qform or sform with non-finite values, and an sform (used when qform_code is 0) whose axes are not
+ * orthogonal. Fills in `header.dataBytes` and `header.dataOffset`. */
+void
+SMSMCheckNiftiHeader(SMSMNiftiHeader & header, const std::string & fileName, unsigned int dimension = 3);
+
+/** Counts the bytes of a gzip (or plain) file through zlib, up to `limit` bytes (then it stops and returns
+ * `limit`). Throws an itk::ExceptionObject naming `fileName` when the gzip stream is cut short, fails its
+ * CRC or is otherwise damaged. */
+std::uint64_t
+SMSMCountDecompressedBytes(const std::string & fileName, std::uint64_t limit);
+
+/** True for the names ITK's NIfTI reader reads: .nii, .nii.gz, .hdr, .img, .img.gz (any case). */
+bool
+SMSMIsNiftiFileName(const std::string & fileName);
+
+/** Checks a NIfTI or Analyze file before ITK reads it: the header (SMSMCheckNiftiHeader) and that the data
+ * holds at least as many bytes as the header says (for .gz files the decompressed stream, which must also be
+ * complete and pass its CRC). Throws an itk::ExceptionObject naming `fileName`. */
+void
+SMSMCheckNiftiFile(const std::string & fileName, unsigned int dimension = 3);
+
+/** Checks the text header of a NRRD (.nrrd, .nhdr) or MetaImage (.mha, .mhd) file before ITK reads it, where
+ * ITK would substitute defaults or read silently short: a NRRD spacing that is not finite and positive (ITK
+ * makes a NaN spacing 1 mm), a NRRD space direction that is not finite or of zero length, and uncompressed
+ * MetaImage voxel data shorter than DimSize and ElementType say (ITK's MetaImage reader leaves the rest
+ * zero). Other files are left alone. Throws an itk::ExceptionObject naming `fileName`. */
+void
+SMSMCheckTextHeaderFile(const std::string & fileName);
+
+/** Checks what an ImageIO says after ReadImageInformation: `dimension` dimensions (more are accepted when
+ * their size is 1), sizes of at least 1, one real scalar component, a finite positive spacing, a finite
+ * origin and an orthonormal direction. Throws an itk::ExceptionObject naming `fileName`. */
+void
+SMSMCheckImageIOInformation(const ImageIOBase & io, const std::string & fileName, unsigned int dimension = 3);
+
+/** Checks the geometry of a 3D image as read: sizes of at least 1, finite positive spacing, finite origin,
+ * orthonormal direction (columns of unit length and orthogonal within 1e-4). Throws an
+ * itk::ExceptionObject naming `fileName`. */
+void
+SMSMCheckImageGeometry(const std::uint64_t size[3],
+                       const double        spacing[3],
+                       const double        origin[3],
+                       const double        direction[9],
+                       const std::string & fileName);
+
+/** Turns the text of a library exception into a short clause for a one-line message: ITK's "itk::ERROR:
+ * Class(0x...):" prefixes, source locations, pointer addresses and NRRD's "trouble" chains are dropped, lines
+ * are joined with "; " and the result is cut at about 200 characters. */
+std::string
+SMSMCleanLibraryMessage(const std::string & text);
+
+} // end namespace itk
+
+#endif
