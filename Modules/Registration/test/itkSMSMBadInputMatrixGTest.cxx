@@ -8,6 +8,7 @@
 // naming the problem or a correct result. (Model files from a newer format version and springs that reference
 // missing masses are in itkStableMassSpringModelFileIOGTest; collinear landmarks and a model placed outside the
 // image in itkSMSMRegistrationFilterGTest.) Also: the whole pipeline is deterministic.
+#include "../../IO/test/itkSMSMBadImageFiles.h"
 #include "itkSMSMImageIO.h"
 #include "itkSMSMPhantom.h"
 #include "itkSMSMRegistrationFilter.h"
@@ -186,6 +187,37 @@ TEST(SMSMBadInput, WrongDimension)
     std::cout << file << ": " << message << std::endl;
     EXPECT_NE(message.find("dimensions"), std::string::npos);
     std::remove(file.c_str());
+  }
+}
+
+TEST(SMSMBadInput, ImageFilesThatWouldReadWrongOrAbort)
+{
+  // Issue 17, classes 1 and 2: each of these read silently wrong (or aborted the process) before the checked
+  // read path; now each is refused with the file's name and a key phrase. All variants are in
+  // itkSMSMImageInputGTest; here two of each class.
+  itk::SMSMTest::TemporaryFolder      folder("smsm-bad-image");
+  std::vector<smsmimagetest::BadFile> files = smsmimagetest::BadImageFiles(folder);
+  const std::vector<std::string>      chosen = { "cut-half.nii",  "cut-trailer.nii.gz", "vox-offset-past-end.nii",
+                                                 "dim3-zero.nii", "dim0-eight.nii",     "complex64.nii",
+                                                 "rgb24.nii",     "spacing-nan.nii.gz", "spacing-negative.nii",
+                                                 "sform-nan.nii", "sform-sheared.nii",  "bad-header.nrrd",
+                                                 "garbage.h5" };
+  for (const auto & d : smsmimagetest::DicomFiles())
+  {
+    files.push_back(d);
+  }
+  for (const auto & bad : files)
+  {
+    if (bad.name.find(".dcm") == std::string::npos && std::find(chosen.begin(), chosen.end(), bad.name) == chosen.end())
+    {
+      continue;
+    }
+    const std::string file = folder.File(bad.name);
+    smsmimagetest::WriteBytes(file, bad.bytes);
+    const auto message = MessageOf([&]() { itk::SMSMReadImage<FloatImageType>(file); });
+    std::cout << bad.name << ": " << message << std::endl;
+    EXPECT_NE(message.find(file), std::string::npos) << bad.name;
+    EXPECT_NE(message.find(bad.phrase), std::string::npos) << bad.name;
   }
 }
 

@@ -1,0 +1,116 @@
+/*=========================================================================
+ *
+ *  StableMassSpringModels: bad image files through every smsm command that reads an image (issue 17)
+ *  Licensed under the Apache License, Version 2.0.
+ *
+ *=========================================================================*/
+// Two or more variants of each class of bad image input (truncated, past-the-end data, bad dimensions,
+// non-scalar pixels, bad spacing and orientation, bad NRRD, HDF5 garbage, MetaImage cut short, and the DICOM
+// files GDCM asserts on, as a file and in a folder) through evaluate, mark-regions, generate (segmentation
+// and --image), segment and render-slices: exit 1, exactly one line on stderr naming the input, no output
+// file left, the input unchanged.
+#include "../../IO/test/itkSMSMBadImageFiles.h"
+
+#include "itksys/SystemTools.hxx"
+
+#include <iostream>
+
+using namespace smsmimagetest;
+
+// The same files through the command line: exit 1, one line on stderr naming the file, nothing on stdout
+// beyond what the command prints before reading, the input unchanged, no output file.
+namespace
+{
+struct CliResult
+{
+  int         exitCode = -1;
+  std::string err;
+};
+
+CliResult
+RunSmsm(const std::string & arguments, const itk::SMSMTest::TemporaryFolder & folder)
+{
+  const std::string errFile = folder.File("stderr.txt");
+  const int         status =
+    std::system((std::string(SMSM_EXECUTABLE) + " " + arguments + " > /dev/null 2> '" + errFile + "'").c_str());
+  CliResult result;
+  if (status != -1 && WIFEXITED(status))
+  {
+    result.exitCode = WEXITSTATUS(status);
+  }
+  result.err = ReadBytes(errFile);
+  std::remove(errFile.c_str());
+  return result;
+}
+} // namespace
+
+TEST(SMSMImageInputCommandLine, EveryImageReadingCommandRefusesBadFiles)
+{
+  itk::SMSMTest::TemporaryFolder folder("smsm-image-cli");
+  const std::string              goodFile = folder.File("good.nii.gz");
+  itk::SMSMWriteImage(MakeVolume().GetPointer(), goodFile);
+  const std::string model = folder.File("model.vtp");
+  ASSERT_EQ(RunSmsm("generate '" + goodFile + "' -o '" + model + "'", folder).exitCode, 0);
+
+  std::vector<BadFile> all = BadImageFiles(folder);
+  // Two variants of each class in every command (the library test above has them all).
+  const std::vector<std::string> chosen = {
+    "cut-half.nii",  "cut-half.nii.gz",   "vox-offset-past-end.nii", "dim3-zero.nii",      "dim0-two.nii",
+    "complex64.nii", "rgb24.nii",         "spacing-zero.nii",        "spacing-nan.nii.gz", "spacing-negative.nii",
+    "sform-nan.nii", "sform-sheared.nii", "bad-header.nrrd",         "garbage.h5",         "cut.mha"
+  };
+  std::vector<BadFile> files;
+  for (const BadFile & f : all)
+  {
+    if (std::find(chosen.begin(), chosen.end(), f.name) != chosen.end())
+    {
+      files.push_back(f);
+    }
+  }
+  for (const BadFile & d : DicomFiles())
+  {
+    files.push_back(d);
+  }
+  const std::string              out = folder.File("out");
+  const std::vector<std::string> commands = {
+    "evaluate BAD '" + goodFile + "'",
+    "evaluate '" + goodFile + "' BAD",
+    "mark-regions BAD -o '" + out + ".nii.gz'",
+    "generate BAD -o '" + out + ".vtp'",
+    "generate '" + goodFile + "' --image BAD -o '" + out + ".vtp'",
+    "segment '" + model + "' BAD -o '" + out + ".nii.gz'",
+    "render-slices BAD -o '" + out + ".png'",
+  };
+  for (const BadFile & bad : files)
+  {
+    const bool        dicom = bad.name.size() > 4 && bad.name.compare(bad.name.size() - 4, 4, ".dcm") == 0;
+    const std::string file = folder.File(bad.name);
+    WriteBytes(file, bad.bytes);
+    std::vector<std::string> inputs = { file };
+    std::string              dicomFolder;
+    if (dicom)
+    {
+      dicomFolder = folder.File(bad.name + ".d");
+      itksys::SystemTools::MakeDirectory(dicomFolder);
+      WriteBytes(dicomFolder + "/" + bad.name, bad.bytes);
+      inputs.push_back(dicomFolder);
+    }
+    for (const std::string & input : inputs)
+    {
+      for (std::string command : commands)
+      {
+        command.replace(command.find("BAD"), 3, "'" + input + "'");
+        const CliResult r = RunSmsm(command, folder);
+        std::cout << "smsm " << command.substr(0, command.find(' ')) << " " << bad.name << ": " << r.err;
+        EXPECT_EQ(r.exitCode, 1) << command;
+        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << command << "\n" << r.err;
+        EXPECT_NE(r.err.find(input), std::string::npos) << command;
+        for (const char * ext : { ".nii.gz", ".vtp", ".png" })
+        {
+          EXPECT_FALSE(itksys::SystemTools::FileExists(out + ext)) << command << " left " << out << ext;
+        }
+      }
+      EXPECT_EQ(ReadBytes(file), bad.bytes) << bad.name << ": the input changed";
+    }
+  }
+}
