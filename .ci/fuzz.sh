@@ -44,16 +44,24 @@ export TMPDIR=${TMPDIR:-/tmp}
 # so the fuzzer starts from every input that once broke something.
 corpus=$build_dir/corpus
 rm -rf "$corpus" "$build_dir/artifacts"
-mkdir -p "$corpus/model" "$corpus/transform" "$corpus/landmarks" "$build_dir/artifacts"
+mkdir -p "$corpus/model" "$corpus/transform" "$corpus/landmarks" "$corpus/image" "$build_dir/artifacts"
 cp Testing/Fuzzing/Seeds/model/* "$corpus/model/"
 "$build_dir/smsmFuzzSeeds" "$corpus/model"
 cp Testing/Fuzzing/Seeds/transforms/* "$corpus/transform/"
 cp Testing/Fuzzing/Seeds/landmarks/* "$corpus/landmarks/"
+# Image input seeds (NIfTI headers in both byte orders and NIfTI-2, .nii, .nii.gz, NRRD, MetaImage): written at
+# run time by smsmImageFuzzSeeds, which fails when a good seed does not pass the checks.
+"$build_dir/smsmImageFuzzSeeds" "$corpus/image"
 
-declare -A regression=([smsmModelFileFuzzer]=model [smsmTransformFileFuzzer]=transform [smsmLandmarkFileFuzzer]=landmarks)
-declare -A max_len=([smsmModelFileFuzzer]=16384 [smsmTransformFileFuzzer]=2048 [smsmLandmarkFileFuzzer]=2048)
+declare -A regression=([smsmModelFileFuzzer]=model [smsmTransformFileFuzzer]=transform [smsmLandmarkFileFuzzer]=landmarks
+  [smsmImageHeaderFuzzer]=image)
+declare -A max_len=([smsmModelFileFuzzer]=16384 [smsmTransformFileFuzzer]=2048 [smsmLandmarkFileFuzzer]=2048
+  [smsmImageHeaderFuzzer]=4096)
+# The image input checks are small and fast (about 1e4 inputs/s): 40 s (SMSM_FUZZ_IMAGE_SECONDS) reach their
+# coverage plateau and keep the stage within a minute of what it was.
+declare -A target_seconds=([smsmImageHeaderFuzzer]=${SMSM_FUZZ_IMAGE_SECONDS:-40})
 failed=()
-for target in smsmModelFileFuzzer smsmTransformFileFuzzer smsmLandmarkFileFuzzer; do
+for target in smsmModelFileFuzzer smsmTransformFileFuzzer smsmLandmarkFileFuzzer smsmImageHeaderFuzzer; do
   exe=$build_dir/$target
   if [ ! -x "$exe" ]; then
     echo "fuzz: $target was not built"
@@ -83,9 +91,10 @@ for target in smsmModelFileFuzzer smsmTransformFileFuzzer smsmLandmarkFileFuzzer
     fi
     cp "${inputs[@]}" "$corpus/$kind/"
   fi
-  echo "--- $target: fuzzing for $seconds s"
+  target_time=${target_seconds[$target]:-$seconds}
+  echo "--- $target: fuzzing for $target_time s"
   # A fixed seed (SMSM_FUZZ_SEED, default 1) makes the CI run reproducible; set another one to explore further.
-  if ! "$exe" -seed="${SMSM_FUZZ_SEED:-1}" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len="${max_len[$target]}" \
+  if ! "$exe" -seed="${SMSM_FUZZ_SEED:-1}" -max_total_time="$target_time" -timeout=10 -rss_limit_mb=2048 -max_len="${max_len[$target]}" \
     -print_final_stats=1 -artifact_prefix="$build_dir/artifacts/$target-" "$corpus/$kind" \
     >"$build_dir/$target.log" 2>&1; then
     tail -n 80 "$build_dir/$target.log"

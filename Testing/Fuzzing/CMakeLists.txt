@@ -74,10 +74,10 @@ find_package(ZLIB REQUIRED)
 set(SMSM_FUZZ_SANITIZERS -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
 
 # The module's parser code, instrumented for coverage (fuzzer-no-link) and checked by the sanitizers: the Core
-# sources, the model file reader and the landmark file parser.
+# sources, the model file reader, the landmark file parser and the image input checks.
 file(GLOB SMSM_FUZZ_CORE_SOURCES CONFIGURE_DEPENDS ${SMSM_SOURCE_DIR}/Modules/Core/src/*.cxx)
 set(SMSM_FUZZ_SOURCES ${SMSM_FUZZ_CORE_SOURCES} ${SMSM_SOURCE_DIR}/Modules/IO/src/itkStableMassSpringModelFileIO.cxx
-  ${SMSM_SOURCE_DIR}/Modules/IO/src/itkSMSMLandmarkFile.cxx)
+  ${SMSM_SOURCE_DIR}/Modules/IO/src/itkSMSMLandmarkFile.cxx ${SMSM_SOURCE_DIR}/Modules/IO/src/itkSMSMImageInputCheck.cxx)
 
 add_library(smsm_fuzz_code STATIC ${SMSM_FUZZ_SOURCES})
 foreach(part Core IO)
@@ -87,7 +87,7 @@ target_compile_options(smsm_fuzz_code PUBLIC ${SMSM_FUZZ_SANITIZERS} PRIVATE -fs
 target_link_libraries(smsm_fuzz_code PUBLIC ${ITK_LIBRARIES} ${VTK_LIBRARIES} Eigen3::Eigen ZLIB::ZLIB)
 target_link_options(smsm_fuzz_code PUBLIC ${SMSM_FUZZ_SANITIZERS})
 
-set(_targets smsmModelFileFuzzer smsmTransformFileFuzzer smsmLandmarkFileFuzzer)
+set(_targets smsmModelFileFuzzer smsmTransformFileFuzzer smsmLandmarkFileFuzzer smsmImageHeaderFuzzer)
 foreach(target ${_targets})
   add_executable(${target} ${target}.cxx)
   target_link_libraries(${target} PRIVATE smsm_fuzz_code)
@@ -98,4 +98,7 @@ endforeach()
 # Writes the seed corpus for the model-file fuzzer: real model files written by the library.
 add_executable(smsmFuzzSeeds smsmFuzzSeeds.cxx)
 target_link_libraries(smsmFuzzSeeds PRIVATE smsm_fuzz_code)
-vtk_module_autoinit(TARGETS smsmFuzzSeeds ${_targets} MODULES ${VTK_LIBRARIES})
+# Writes the seed corpus for the image input fuzzer (NIfTI headers and files, gzip, NRRD, MetaImage).
+add_executable(smsmImageFuzzSeeds smsmImageFuzzSeeds.cxx)
+target_link_libraries(smsmImageFuzzSeeds PRIVATE smsm_fuzz_code)
+vtk_module_autoinit(TARGETS smsmFuzzSeeds smsmImageFuzzSeeds ${_targets} MODULES ${VTK_LIBRARIES})
