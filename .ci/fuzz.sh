@@ -57,9 +57,9 @@ declare -A regression=([smsmModelFileFuzzer]=model [smsmTransformFileFuzzer]=tra
   [smsmImageHeaderFuzzer]=image)
 declare -A max_len=([smsmModelFileFuzzer]=16384 [smsmTransformFileFuzzer]=2048 [smsmLandmarkFileFuzzer]=2048
   [smsmImageHeaderFuzzer]=4096)
-# The image input checks are small and fast (about 1e4 inputs/s): 40 s (SMSM_FUZZ_IMAGE_SECONDS) reach their
-# coverage plateau and keep the stage within a minute of what it was.
-declare -A target_seconds=([smsmImageHeaderFuzzer]=${SMSM_FUZZ_IMAGE_SECONDS:-40})
+# The image input checks are small (about 1,400 inputs/s instrumented, each writing a file): 30 s
+# (SMSM_FUZZ_IMAGE_SECONDS) keep the stage, build included, within a minute of what it was.
+declare -A target_seconds=([smsmImageHeaderFuzzer]=${SMSM_FUZZ_IMAGE_SECONDS:-30})
 failed=()
 for target in smsmModelFileFuzzer smsmTransformFileFuzzer smsmLandmarkFileFuzzer smsmImageHeaderFuzzer; do
   exe=$build_dir/$target

@@ -25,7 +25,7 @@ fi
 # The fast subset. Each entry is a GoogleTest file name (without .cxx); entries whose file does not exist (yet)
 # are skipped with a note. Chosen because together they run every hand-written data structure and parser of
 # the module (the model and its Validate/Append/Anchor, the spatial hash, the .vtp reader/writer and its fuzz
-# regression inputs, the generation filters: region marking and its exact convex hull, thinning, Delaunay springs, surface mesh and its
+# regression inputs, the image input checks and the forked image reader, the generation filters: region marking and its exact convex hull, thinning, Delaunay springs, surface mesh and its
 # quadric simplification, the line-scan and zeroed-buffer helpers, the concurrent step runner, assembly, the
 # registration dynamics and the voxeliser on balls) on small grids in a few seconds each even when instrumented (the registration ball tests
 # about 10 s). Left out: the phantom registration and whole-pipeline tests (minutes under ASan; the same code
@@ -41,6 +41,7 @@ subset=(
   itkStableMassSpringModelFileIOGTest
   itkSMSMFuzzRegressionGTest
   itkSMSMLandmarkFileGTest
+  itkSMSMImageInputGTest
   itkSMSMSegmentationMetricsGTest
   itkRegionMarkingFilterGTest
   itkSensorCentroidThinningFilterGTest

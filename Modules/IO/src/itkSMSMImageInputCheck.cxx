@@ -295,7 +295,8 @@ SMSMCheckNiftiHeader(SMSMNiftiHeader & header, const std::string & fileName, uns
                                   "qform or sform): fix the header, e.g. with nibabel or 3D Slicer.");
     }
   }
-  if (!std::isfinite(header.voxOffset) || header.voxOffset < 0.0)
+  // 2^62 bounds the offset well inside what a 64-bit count holds (and what any file holds).
+  if (!std::isfinite(header.voxOffset) || header.voxOffset < 0.0 || header.voxOffset > 4.6e18)
   {
     itkGenericExceptionMacro(<< prefix << "its NIfTI vox_offset is " << header.voxOffset << "; the header is damaged.");
   }
@@ -398,6 +399,21 @@ SMSMCheckNiftiHeader(SMSMNiftiHeader & header, const std::string & fileName, uns
   header.dataBytes = bytes;
 }
 
+namespace
+{
+/** zlib's error text without the file name it starts with. */
+std::string
+GzipReason(const char * text, const std::string & fileName)
+{
+  std::string why = text != nullptr ? text : "";
+  if (why.compare(0, fileName.size() + 2, fileName + ": ") == 0)
+  {
+    why = why.substr(fileName.size() + 2);
+  }
+  return why;
+}
+} // namespace
+
 std::uint64_t
 SMSMCountDecompressedBytes(const std::string & fileName, std::uint64_t limit)
 {
@@ -415,7 +431,7 @@ SMSMCountDecompressedBytes(const std::string & fileName, std::uint64_t limit)
     {
       int               code = Z_OK;
       const char *      text = gzerror(file, &code);
-      const std::string why = text != nullptr ? text : "";
+      const std::string why = GzipReason(text, fileName);
       gzclose(file);
       itkGenericExceptionMacro("Cannot read image '" << fileName << "': its gzip data is damaged (" << why
                                                      << "); the file is corrupt, get a fresh copy.");
@@ -427,7 +443,7 @@ SMSMCountDecompressedBytes(const std::string & fileName, std::uint64_t limit)
       const char * text = gzerror(file, &code);
       if (code != Z_OK)
       {
-        const std::string why = text != nullptr ? text : "";
+        const std::string why = GzipReason(text, fileName);
         gzclose(file);
         itkGenericExceptionMacro("Cannot read image '" << fileName << "': its gzip data is cut short (" << why
                                                        << "); the file is truncated, get a complete copy.");
