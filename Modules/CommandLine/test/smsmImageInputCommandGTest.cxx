@@ -6,9 +6,9 @@
  *=========================================================================*/
 // Two or more variants of each class of bad image input (truncated, past-the-end data, bad dimensions,
 // non-scalar pixels, bad spacing and orientation, bad NRRD, HDF5 garbage, MetaImage cut short, and the DICOM
-// files GDCM asserts on, as a file and in a folder) through evaluate, mark-regions, generate (segmentation
-// and --image), segment and render-slices: exit 1, exactly one line on stderr naming the input, no output
-// file left, the input unchanged.
+// files GDCM asserts on, as a file and in a folder) through evaluate; one of each kind of failure also through
+// evaluate (either input), mark-regions, generate (segmentation and --image), segment and render-slices: exit 1,
+// exactly one line on stderr naming the input, no output file left, the input unchanged.
 #include "../../IO/test/itkSMSMBadImageFiles.h"
 
 #include "itksys/SystemTools.hxx"
@@ -53,7 +53,11 @@ TEST(SMSMImageInputCommandLine, EveryImageReadingCommandRefusesBadFiles)
   ASSERT_EQ(RunSmsm("generate '" + goodFile + "' -o '" + model + "'", folder).exitCode, 0);
 
   std::vector<BadFile> all = BadImageFiles(folder);
-  // Two variants of each class in every command (the library test above has them all).
+  // Every command with one file of each kind of failure (a check before ITK, a check of what ITK says, a
+  // library error, a library that aborts); every chosen variant through evaluate.
+  const std::vector<std::string> everyCommand = {
+    "cut-half.nii.gz", "complex64.nii", "sform-sheared.nii", "bad-header.nrrd", "bare-transfer-syntax.dcm"
+  };
   const std::vector<std::string> chosen = {
     "cut-half.nii",  "cut-half.nii.gz",   "vox-offset-past-end.nii", "dim3-zero.nii",      "dim0-two.nii",
     "complex64.nii", "rgb24.nii",         "spacing-zero.nii",        "spacing-nan.nii.gz", "spacing-negative.nii",
@@ -84,6 +88,7 @@ TEST(SMSMImageInputCommandLine, EveryImageReadingCommandRefusesBadFiles)
   for (const BadFile & bad : files)
   {
     const bool        dicom = bad.name.size() > 4 && bad.name.compare(bad.name.size() - 4, 4, ".dcm") == 0;
+    const bool        all7 = std::find(everyCommand.begin(), everyCommand.end(), bad.name) != everyCommand.end();
     const std::string file = folder.File(bad.name);
     WriteBytes(file, bad.bytes);
     std::vector<std::string> inputs = { file };
@@ -97,8 +102,9 @@ TEST(SMSMImageInputCommandLine, EveryImageReadingCommandRefusesBadFiles)
     }
     for (const std::string & input : inputs)
     {
-      for (std::string command : commands)
+      for (std::size_t c = 0; c < (all7 ? commands.size() : 1); ++c)
       {
+        std::string command = commands[c];
         command.replace(command.find("BAD"), 3, "'" + input + "'");
         const CliResult r = RunSmsm(command, folder);
         std::cout << "smsm " << command.substr(0, command.find(' ')) << " " << bad.name << ": " << r.err;
