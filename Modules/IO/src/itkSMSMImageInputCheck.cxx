@@ -523,7 +523,14 @@ SMSMCheckNiftiFile(const std::string & fileName, unsigned int dimension)
   // Count the decompressed stream to its end for a gzip file (a cut or corrupt stream is found only there);
   // plain files are measured.
   std::uint64_t have = 0;
-  if (EndsWith(Lower(dataFile), ".gz"))
+  // A gzip stream is known by its magic bytes, whatever the name says (ITK's NIfTI reader reads both ways).
+  bool gzipped = false;
+  {
+    std::ifstream in(dataFile, std::ios::binary);
+    char          magic[2] = { 0, 0 };
+    gzipped = static_cast<bool>(in.read(magic, 2)) && magic[0] == '\x1f' && magic[1] == '\x8b';
+  }
+  if (gzipped)
   {
     have = SMSMCountDecompressedBytes(dataFile, std::numeric_limits<std::uint64_t>::max());
   }

@@ -141,13 +141,13 @@ SignalName(int sig)
   switch (sig)
   {
     case SIGABRT:
-      return "SIGABRT, an assertion of the image library";
+      return "SIGABRT, a failed assertion";
     case SIGSEGV:
-      return "SIGSEGV, a memory fault in the image library";
+      return "SIGSEGV, a memory fault";
     case SIGBUS:
       return "SIGBUS";
     case SIGFPE:
-      return "SIGFPE, an arithmetic fault in the image library";
+      return "SIGFPE, an arithmetic fault";
     case SIGILL:
       return "SIGILL";
     case SIGKILL:
@@ -333,7 +333,7 @@ SMSMReadImageIsolated(const std::string &                                      p
     {
       itkGenericExceptionMacro("Reading image '" << path << "' was interrupted.");
     }
-    itkGenericExceptionMacro("Cannot read image '" << path << "': the image library stopped on malformed data" << where
+    itkGenericExceptionMacro("Cannot read image '" << path << "': an image library crashed on malformed data" << where
                                                    << " (" << SignalName(sig)
                                                    << "); the file is damaged or not a valid image: replace it"
                                                    << (stage.empty() || stage == path ? "" : " or remove it") << ".");

@@ -8,6 +8,7 @@
 // reader. The contract: reading gives a valid model or an itk::ExceptionObject, nothing else. The tests below
 // also refuse hand-made departures of a real model file from the subset the reader reads, so they stay
 // meaningful if the fuzz inputs ever change.
+#include "itkSMSMImageInputCheck.h"
 #include "itkStableMassSpringModelFileReader.h"
 #include "itkStableMassSpringModelFileWriter.h"
 #include "itkTransformFileReader.h"
@@ -17,7 +18,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <exception>
+#include <iostream>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -300,5 +303,40 @@ TEST(SMSMFuzzRegression, TransformInputsReadOrThrow)
       // ITK 5.2's text transform reader throws std::out_of_range for some malformed lines.
       std::cout << itksys::SystemTools::GetFilenameName(file) << ": std::exception: " << e.what() << std::endl;
     }
+  }
+}
+
+TEST(SMSMFuzzRegression, EveryImageInputIsRefusedOrPassesTheChecks)
+{
+  // Inputs of smsmImageHeaderFuzzer (first byte: 0 header bytes, 1 .nii, 2 .nii.gz, 3 NRRD, 4 MetaImage) that
+  // once broke a check: each is now refused with a message naming it, or passes.
+  const std::vector<std::string> files = FilesIn(RegressionDirectory("image"));
+  std::cout << files.size() << " image regression inputs" << std::endl;
+  static const char * extensions[] = { "", ".nii", ".nii.gz", ".nrrd", ".mha" };
+  for (const std::string & file : files)
+  {
+    const std::string input = ReadText(file);
+    ASSERT_FALSE(input.empty()) << file;
+    const unsigned int mode = static_cast<unsigned char>(input[0]) % 5;
+    const std::string  name = ::testing::TempDir() + "/smsm-image-regression" + extensions[mode];
+    try
+    {
+      if (mode == 0)
+      {
+        auto header = itk::SMSMParseNiftiHeader(input.data() + 1, input.size() - 1, name);
+        itk::SMSMCheckNiftiHeader(header, name);
+      }
+      else
+      {
+        std::ofstream(name, std::ios::binary) << input.substr(1);
+        mode <= 2 ? itk::SMSMCheckNiftiFile(name) : itk::SMSMCheckTextHeaderFile(name);
+      }
+    }
+    catch (const itk::ExceptionObject & e)
+    {
+      std::cout << file << ": " << e.GetDescription() << std::endl;
+      EXPECT_NE(std::string(e.GetDescription()).find(name), std::string::npos) << file;
+    }
+    std::remove(name.c_str());
   }
 }
