@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fcntl.h>
+#include <sys/resource.h>
 #include <sys/types.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -212,6 +213,9 @@ SMSMReadImageIsolated(const std::string &                                      p
     {
       std::signal(sig, SIG_DFL);
     }
+    // A reader that dies on a malformed file leaves no core file behind.
+    const struct rlimit noCore = { 0, 0 };
+    ::setrlimit(RLIMIT_CORE, &noCore);
     const int null = ::open("/dev/null", O_RDWR);
     if (null >= 0)
     {
