@@ -1,0 +1,165 @@
+/*=========================================================================
+ *
+ *  StableMassSpringModels: the checked image input path (issue 17, classes 1, 2 and the image messages of 7)
+ *  Licensed under the Apache License, Version 2.0.
+ *
+ *=========================================================================*/
+// Every damaged or misleading image file (itkSMSMBadImageFiles.h) is refused by itk::SMSMReadImage with one
+// line that names the file, the input unchanged; good files still read exactly as written, in both NIfTI byte
+// orders and in NRRD and MetaImage. The same files through every command: smsmImageInputCommandGTest.
+#include "itkSMSMBadImageFiles.h"
+#include "itkSMSMImageInputCheck.h"
+
+#include "gtest/gtest.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <functional>
+#include <iostream>
+#include <limits>
+#include <sstream>
+#include <vector>
+
+using namespace smsmimagetest;
+
+TEST(SMSMImageInput, BadFilesAreRefusedWithTheirName)
+{
+  itk::SMSMTest::TemporaryFolder folder("smsm-image-input");
+  std::vector<BadFile>           files = BadImageFiles(folder);
+  for (const BadFile & d : DicomFiles())
+  {
+    files.push_back(d);
+  }
+  for (const BadFile & bad : files)
+  {
+    const std::string file = folder.File(bad.name);
+    WriteBytes(file, bad.bytes);
+    const std::string message = MessageOf([&]() { itk::SMSMReadImage<ImageType>(file); });
+    std::cout << bad.name << ": " << message << std::endl;
+    EXPECT_NE(message.find("'" + file + "'"), std::string::npos) << bad.name << ": the message names no file";
+    EXPECT_NE(message.find(bad.phrase), std::string::npos) << bad.name << ": no '" << bad.phrase << "'";
+    EXPECT_EQ(message.find('\n'), std::string::npos) << bad.name << ": not one line";
+    EXPECT_EQ(message.find("0x"), std::string::npos) << bad.name << ": a pointer address";
+    EXPECT_EQ(ReadBytes(file), bad.bytes) << bad.name << ": the input changed";
+  }
+}
+
+TEST(SMSMImageInput, DamagedDicomInAFolderNamesTheFile)
+{
+  for (const BadFile & bad : DicomFiles())
+  {
+    itk::SMSMTest::TemporaryFolder folder("smsm-dicom-folder");
+    const std::string              file = folder.File(bad.name);
+    WriteBytes(file, bad.bytes);
+    WriteBytes(folder.File("notes.txt"), "not an image\n");
+    const std::string message = MessageOf([&]() { itk::SMSMReadImage<ImageType>(folder.Path()); });
+    std::cout << bad.name << " in a folder: " << message << std::endl;
+    EXPECT_NE(message.find("'" + folder.Path() + "'"), std::string::npos);
+    EXPECT_NE(message.find(bad.name), std::string::npos) << "the damaged file is not named";
+    EXPECT_EQ(message.find('\n'), std::string::npos);
+  }
+}
+
+TEST(SMSMImageInput, DimensionQueryOfADamagedDicomFileThrows)
+{
+  itk::SMSMTest::TemporaryFolder folder("smsm-dicom-dimension");
+  const BadFile                  bad = DicomFiles().front();
+  WriteBytes(folder.File(bad.name), bad.bytes);
+  const std::string message = MessageOf([&]() { itk::SMSMReadImageDimension(folder.File(bad.name)); });
+  EXPECT_NE(message.find(bad.name), std::string::npos);
+}
+
+TEST(SMSMImageInput, GoodFilesReadExactlyInBothByteOrders)
+{
+  itk::SMSMTest::TemporaryFolder                   folder("smsm-image-good");
+  const auto                                       expected = MakeVolume();
+  const Bytes                                      little = GoodNifti(folder);
+  const std::vector<std::pair<std::string, Bytes>> files = {
+    { "little.nii", little },
+    { "little.nii.gz", Gzip(little, folder.File("scratch.gz")) },
+    { "big.nii", BigEndian(little) },
+    { "big.nii.gz", Gzip(BigEndian(little), folder.File("scratch.gz")) },
+  };
+  for (const auto & f : files)
+  {
+    WriteBytes(folder.File(f.first), f.second);
+  }
+  itk::SMSMWriteImage(expected.GetPointer(), folder.File("written.nrrd"));
+  itk::SMSMWriteImage(expected.GetPointer(), folder.File("written.mha"), false);
+  itk::SMSMWriteImage(expected.GetPointer(), folder.File("written-compressed.mha"), true);
+  for (const std::string name : { "little.nii",
+                                  "little.nii.gz",
+                                  "big.nii",
+                                  "big.nii.gz",
+                                  "written.nrrd",
+                                  "written.mha",
+                                  "written-compressed.mha" })
+  {
+    const auto image = itk::SMSMReadImage<ImageType>(folder.File(name));
+    ASSERT_EQ(image->GetLargestPossibleRegion(), expected->GetLargestPossibleRegion()) << name;
+    for (unsigned int i = 0; i < 3; ++i)
+    {
+      EXPECT_NEAR(image->GetSpacing()[i], expected->GetSpacing()[i], 1e-6) << name;
+      EXPECT_NEAR(image->GetOrigin()[i], expected->GetOrigin()[i], 1e-5) << name;
+    }
+    EXPECT_EQ(image->GetDirection(), expected->GetDirection()) << name;
+    EXPECT_EQ(std::memcmp(image->GetBufferPointer(),
+                          expected->GetBufferPointer(),
+                          expected->GetLargestPossibleRegion().GetNumberOfPixels() * sizeof(float)),
+              0)
+      << name << ": voxels differ";
+  }
+  // The parser sees both byte orders as the same header.
+  const auto  a = itk::SMSMParseNiftiHeader(little.data(), little.size(), "little.nii");
+  const Bytes big = BigEndian(little);
+  const auto  b = itk::SMSMParseNiftiHeader(big.data(), big.size(), "big.nii");
+  EXPECT_FALSE(a.byteSwapped);
+  EXPECT_TRUE(b.byteSwapped);
+  for (int i = 0; i < 8; ++i)
+  {
+    EXPECT_EQ(a.dim[i], b.dim[i]);
+    EXPECT_EQ(a.pixdim[i], b.pixdim[i]);
+  }
+  EXPECT_EQ(a.datatype, 16);
+  EXPECT_EQ(a.voxOffset, b.voxOffset);
+}
+
+TEST(SMSMImageInput, NiftiTwoHeadersAreParsed)
+{
+  // A NIfTI-2 header (540 bytes, 64-bit fields) of a 16x16x0 float image: parsed, then refused for dim[3] = 0.
+  Bytes header(544, '\0');
+  Put<std::int32_t>(header, 0, 540);
+  std::memcpy(&header[4], "n+2\0\r\n\032\n", 8);
+  Put<std::int16_t>(header, 12, 16);
+  Put<std::int16_t>(header, 14, 32);
+  const std::int64_t dim[8] = { 3, 16, 16, 0, 1, 1, 1, 1 };
+  const double       pixdim[8] = { 1, 1, 1, 1, 1, 1, 1, 1 };
+  std::memcpy(&header[16], dim, sizeof(dim));
+  std::memcpy(&header[104], pixdim, sizeof(pixdim));
+  Put<std::int64_t>(header, 168, 544);
+  auto parsed = itk::SMSMParseNiftiHeader(header.data(), header.size(), "two.nii");
+  EXPECT_EQ(parsed.version, 2);
+  EXPECT_EQ(parsed.dim[2], 16);
+  const std::string message = MessageOf([&]() { itk::SMSMCheckNiftiHeader(parsed, "two.nii"); });
+  EXPECT_NE(message.find("dim[3] = 0"), std::string::npos) << message;
+  Put<std::int64_t>(header, 40, 16);
+  parsed = itk::SMSMParseNiftiHeader(header.data(), header.size(), "two.nii");
+  EXPECT_NO_THROW(itk::SMSMCheckNiftiHeader(parsed, "two.nii"));
+  EXPECT_EQ(parsed.dataBytes, 16u * 16u * 16u * 4u);
+  EXPECT_EQ(parsed.dataOffset, 544u);
+}
+
+TEST(SMSMImageInput, LibraryMessagesAreCleaned)
+{
+  const std::string raw = "/usr/include/ITK-5.2/itkImageFileReader.hxx:123:\nitk::ERROR: NrrdImageIO(0x55d0c2a1b2c0): "
+                          "ReadImageInformation: Error reading x.nrrd:\n[nrrd] nrrdLoad: trouble reading \"x.nrrd\"\n"
+                          "[nrrd] _nrrdReadNrrdParse_type: couldn't parse type \"flot\"\n";
+  const std::string clean = itk::SMSMCleanLibraryMessage(raw);
+  std::cout << clean << std::endl;
+  EXPECT_EQ(clean.find("0x"), std::string::npos);
+  EXPECT_EQ(clean.find('\n'), std::string::npos);
+  EXPECT_EQ(clean.find("hxx"), std::string::npos);
+  EXPECT_NE(clean.find("couldn't parse type"), std::string::npos);
+}
