@@ -33,6 +33,10 @@ itk_module(StableMassSpringModels
     ITKStatistics
     ITKImageLabel
     ITKIOPNG
+    ITKRegistrationMethodsv4
+    ITKMetricsv4
+    ITKOptimizersv4
+    ITKSpatialObjects
   TEST_DEPENDS
     ITKTestKernel
     ITKDeformableMesh

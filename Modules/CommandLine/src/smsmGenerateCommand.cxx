@@ -41,6 +41,7 @@ struct GenerateOptions
   int           polarity{ 0 };
   bool          noSurface{ false };
   bool          noAppearance{ false };
+  bool          noPlacementImage{ false };
   bool          json{ false };
   CLI::Option * innerOption{ nullptr };
   CLI::Option * spacingOption{ nullptr };
@@ -127,6 +128,10 @@ RunGenerate(const GenerateOptions & o, const smsm::GlobalOptions & global)
   if (o.noAppearance)
   {
     generator->LearnAppearanceOff();
+  }
+  if (o.noPlacementImage)
+  {
+    generator->StorePlacementImageOff();
   }
   // Generation, then the files. A failed or interrupted generation writes nothing; each file appears only when
   // complete (temporary name, then rename); when the second file fails or an interrupt comes while writing,
@@ -281,6 +286,10 @@ SMSM_REGISTER_COMMAND(30, [](CLI::App & app, const smsm::GlobalOptions & global)
                      ->check(CLI::IsMember({ "world", "model", "mass" }));
   sub->add_option("--regions", o->regions, "Also write the marked region label image");
   sub->add_option("--series-uid", o->seriesUID, "DICOM series to read from a folder with several");
+  sub->add_flag("--no-placement-image",
+                o->noPlacementImage,
+                "Leave out the compact sample copy that lets the model place itself in new images (segment "
+                "--placement auto)");
   sub->add_flag("--json", o->json, "Print the summary as JSON");
   sub->callback([o, &global]() { RunGenerate(*o, global); });
 });

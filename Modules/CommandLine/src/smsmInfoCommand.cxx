@@ -39,6 +39,9 @@ PrintInfo(const InfoOptions & options, const smsm::GlobalOptions & global)
   {
     profiled += mass.profile.empty() ? 0 : 1;
   }
+  const ModelType::PlacementImage & placement = model->GetPlacementImage();
+  // Stored as 16-bit intensities and an 8-bit mask (before the file's compression).
+  const std::size_t placementBytes = 3 * placement.GetNumberOfVoxels();
   if (options.json)
   {
     out << "{\n  \"file\": " << smsm::JsonString(options.model) << ",\n";
@@ -57,6 +60,18 @@ PrintInfo(const InfoOptions & options, const smsm::GlobalOptions & global)
       out << "null";
     }
     out << ",\n  \"contour_profiles\": " << profiled << ",\n";
+    out << "  \"placement_image\": ";
+    if (placement.IsEmpty())
+    {
+      out << "null,\n";
+    }
+    else
+    {
+      out << "{\"size\": [" << placement.size[0] << ", " << placement.size[1] << ", " << placement.size[2]
+          << "], \"spacing_mm\": " << placement.spacing[0] << ", \"source\": \""
+          << (placement.fromMask ? "smoothed sample mask" : "sample image") << "\", \"bytes\": " << placementBytes
+          << "},\n";
+    }
     out << "  \"surface\": {\"closed\": " << (surface.closed ? "true" : "false")
         << ", \"manifold\": " << (surface.manifold ? "true" : "false")
         << ", \"consistently_oriented\": " << (surface.consistentlyOriented ? "true" : "false")
@@ -131,6 +146,18 @@ PrintInfo(const InfoOptions & options, const smsm::GlobalOptions & global)
   else
   {
     out << "  appearance: no learned profiles (contour sensors use their polarity)\n";
+  }
+  if (placement.IsEmpty())
+  {
+    out << "  placement image: none (no automatic placement; segment starts at the rest position)\n";
+  }
+  else
+  {
+    out << "  placement image: " << placement.size[0] << " x " << placement.size[1] << " x " << placement.size[2]
+        << " voxels of " << placement.spacing[0] << " mm ("
+        << (placement.fromMask ? "the smoothed sample mask" : "the sample image") << "), " << std::fixed
+        << std::setprecision(1) << placementBytes / 1024.0 << " KiB before compression\n"
+        << std::defaultfloat;
   }
   for (const auto & entry : model->GetGenerationParameters())
   {

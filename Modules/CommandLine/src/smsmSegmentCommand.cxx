@@ -7,6 +7,7 @@
 #include "smsmCommand.h"
 
 #include "itkHDF5TransformIOFactory.h"
+#include "itkIdentityTransform.h"
 #include "itkMatlabTransformIOFactory.h"
 #include "itkSMSMImageIO.h"
 #include "itkSMSMLandmarkFile.h"
@@ -16,6 +17,7 @@
 #include "itkTransformFactoryBase.h"
 #include "itkSMSMTransformFileCheck.h"
 #include "itkTransformFileReader.h"
+#include "itkTransformFileWriter.h"
 #include "itkTxtTransformIOFactory.h"
 
 #include <cstdio>
@@ -23,6 +25,7 @@
 #include <iomanip>
 #include <iostream>
 #include <sstream>
+#include <unistd.h>
 
 namespace
 {
@@ -37,6 +40,9 @@ struct SegmentOptions
   std::string              output;
   std::string              outputModel;
   std::string              initialTransform;
+  std::string              placement;
+  bool                     placementAffine{ false };
+  std::string              outputTransform;
   std::vector<std::string> landmarks;
   std::string              frame;
   int                      iterations{ -1 };
@@ -54,8 +60,8 @@ struct SegmentOptions
   bool                     json{ false };
 };
 
-FilterType::TransformType::ConstPointer
-ReadTransform(const std::string & fileName)
+void
+RegisterTransformIO()
 {
   static const bool registered = []() {
     itk::TransformFactoryBase::RegisterDefaultTransforms();
@@ -65,6 +71,40 @@ ReadTransform(const std::string & fileName)
     return true;
   }();
   (void)registered;
+}
+
+/** Writes a transform (ITK transform file: .tfm/.txt, .mat, .h5) under a temporary name, then renames it. */
+void
+WriteTransform(const FilterType::TransformType * transform, const std::string & fileName)
+{
+  RegisterTransformIO();
+  const std::string directory = itksys::SystemTools::GetFilenamePath(fileName);
+  const std::string temporary = (directory.empty() ? std::string() : directory + "/") + ".smsm-writing-" +
+                                std::to_string(static_cast<long>(::getpid())) + "-" +
+                                itksys::SystemTools::GetFilenameName(fileName);
+  auto writer = itk::TransformFileWriterTemplate<double>::New();
+  writer->SetFileName(temporary);
+  writer->SetInput(transform);
+  try
+  {
+    writer->Update();
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    std::remove(temporary.c_str());
+    itkGenericExceptionMacro("Cannot write transform file '" << fileName << "': " << e.GetDescription());
+  }
+  if (std::rename(temporary.c_str(), fileName.c_str()) != 0)
+  {
+    std::remove(temporary.c_str());
+    itkGenericExceptionMacro("Cannot write transform file '" << fileName << "': renaming the temporary file failed.");
+  }
+}
+
+FilterType::TransformType::ConstPointer
+ReadTransform(const std::string & fileName)
+{
+  RegisterTransformIO();
   if (!itksys::SystemTools::FileExists(fileName, true))
   {
     itkGenericExceptionMacro("Cannot read transform file '" << fileName << "': no such file.");
@@ -109,11 +149,57 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
 {
   // Caught from here on, so that an interrupt while the inputs are read ends the command the same way.
   const smsm::InterruptGuard interruptGuard;
-  auto                       model = itk::ReadStableMassSpringModel(options.model);
-  auto                       image = itk::SMSMReadImage<ImageType>(options.image);
-  auto                       filter = FilterType::New();
+  // Placement: auto (the model's own, from its placement image), rest (where it lies in the sample's frame) or
+  // none (no automatic placement: the initial transform or landmarks when given, else the rest position).
+  const bool  placementGiven = !options.initialTransform.empty() || !options.landmarks.empty();
+  std::string placement = options.placement;
+  if (!placement.empty() && placement != "none" && placementGiven)
+  {
+    throw CLI::ValidationError("--placement",
+                               "--placement " + placement +
+                                 " cannot be combined with --initial-transform or --landmarks "
+                                 "(they give the placement; use --placement none or leave it out)");
+  }
+  if (options.placementAffine && placement != "auto" && !(placement.empty() && !placementGiven))
+  {
+    throw CLI::ValidationError("--placement-affine", "--placement-affine refines the automatic placement only");
+  }
+  if (!options.outputTransform.empty() && !options.landmarks.empty())
+  {
+    throw CLI::ValidationError("--output-transform",
+                               "--output-transform writes the automatic placement's (or the initial) transform, "
+                               "not a landmark placement");
+  }
+  auto model = itk::ReadStableMassSpringModel(options.model);
+  if (placement.empty())
+  {
+    placement = placementGiven ? "none" : (model->HasPlacementImage() ? "auto" : "none");
+    if (!placementGiven && !model->HasPlacementImage() && !global.quiet)
+    {
+      std::cerr << "smsm: note: the model has no placement image (a model file of format version 1 or 2, or made "
+                   "with --no-placement-image), so it cannot place itself: it starts at its rest position; generate "
+                   "it again for automatic placement, or give --initial-transform or --landmarks."
+                << std::endl;
+    }
+  }
+  if (placement == "auto" && !model->HasPlacementImage())
+  {
+    throw smsm::CommandError("--placement auto: the model '" + options.model +
+                             "' has no placement image (a model file of format version 1 or 2, or made with "
+                             "--no-placement-image); generate it again, or use --placement rest, "
+                             "--initial-transform or --landmarks.");
+  }
+  auto image = itk::SMSMReadImage<ImageType>(options.image);
+  auto filter = FilterType::New();
   filter->SetModel(model);
   filter->SetImage(image);
+  if (placement == "auto")
+  {
+    filter->AutomaticPlacementOn();
+    itk::SMSMAutomaticPlacementOptions placementOptions;
+    placementOptions.affine = options.placementAffine;
+    filter->SetAutomaticPlacementOptions(placementOptions);
+  }
   if (!options.initialTransform.empty())
   {
     filter->SetInitialTransform(ReadTransform(options.initialTransform));
@@ -244,12 +330,26 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
   {
     smsm::ThrowInterrupted("segment");
   }
+  const itk::SMSMAutomaticPlacementResult & found = filter->GetAutomaticPlacementResult();
   itk::SMSMWriteImage(filter->GetSegmentation(), options.output);
   try
   {
     if (!options.outputModel.empty())
     {
       itk::WriteStableMassSpringModel(filter->GetOutputModel(), options.outputModel);
+    }
+    if (!options.outputTransform.empty())
+    {
+      FilterType::TransformType::ConstPointer transform = found.transform.GetPointer();
+      if (transform.IsNull())
+      {
+        transform = filter->GetInitialTransform();
+      }
+      if (transform.IsNull())
+      {
+        transform = itk::IdentityTransform<double, 3>::New().GetPointer();
+      }
+      WriteTransform(transform, options.outputTransform);
     }
     if (smsm::Interrupted())
     {
@@ -262,6 +362,10 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
     if (!options.outputModel.empty() && smsm::Interrupted())
     {
       std::remove(options.outputModel.c_str());
+    }
+    if (!options.outputTransform.empty() && smsm::Interrupted())
+    {
+      std::remove(options.outputTransform.c_str());
     }
     throw;
   }
@@ -284,6 +388,16 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
         << ",\n  \"converged\": " << (filter->GetConverged() ? "true" : "false")
         << ",\n  \"seconds\": " << filter->GetElapsedSeconds()
         << ",\n  \"max_displacement_mm\": " << filter->GetLastMaximumDisplacement()
+        << ",\n  \"placement\": " << smsm::JsonString(placement);
+    if (found.transform)
+    {
+      out << ",\n  \"automatic_placement\": {\"transform\": " << smsm::JsonString(found.transform->GetNameOfClass())
+          << ", \"metric\": " << found.metric << ", \"rest_metric\": " << found.restMetric
+          << ", \"scale\": " << found.scale << ", \"rotation_degrees\": " << found.rotationDegrees
+          << ", \"centre_shift_mm\": " << found.centreShift << ", \"overlap\": " << found.overlap
+          << ", \"seconds\": " << found.seconds << "}";
+    }
+    out << ",\n  \"output_transform\": " << smsm::JsonString(options.outputTransform)
         << ",\n  \"torsion_frame\": " << smsm::JsonString(itk::ToString(filter->GetTorsionFrame()))
         << ",\n  \"segmented_voxels\": " << voxels << ",\n  \"segmented_volume_mm3\": " << volume
         << ",\n  \"warnings\": " << smsm::JsonString(filter->GetWarnings()) << "\n}\n";
@@ -296,6 +410,20 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
     {
       std::cerr << "smsm: warning: " << line << std::endl;
     }
+  }
+  if (found.transform)
+  {
+    out << "placement: automatic (" << (options.placementAffine ? "affine" : "similarity") << "), mutual information "
+        << std::fixed << std::setprecision(3) << -found.metric << " (at rest " << -found.restMetric << "), scale "
+        << found.scale << ", rotation " << std::setprecision(1) << found.rotationDegrees << " deg, centre moved "
+        << found.centreShift << " mm, " << std::setprecision(0) << 100.0 * found.overlap << "% inside, "
+        << std::setprecision(2) << found.seconds << " s" << (options.outputTransform.empty() ? "" : " -> ")
+        << options.outputTransform << "\n"
+        << std::defaultfloat;
+  }
+  else
+  {
+    out << "placement: " << (placementGiven ? "given" : "rest position") << "\n";
   }
   out << "segment: " << filter->GetNumberOfIterationsRun() << " iterations, "
       << (filter->GetConverged() ? "converged" : "not converged") << ", " << std::fixed << std::setprecision(3)
@@ -316,6 +444,19 @@ SMSM_REGISTER_COMMAND(40, [](CLI::App & app, const smsm::GlobalOptions & global)
   sub->add_option("--output-model", options->outputModel, "Write the deformed model (.vtp)");
   sub->add_option(
     "--initial-transform", options->initialTransform, "ITK transform file mapping model points to image points");
+  sub
+    ->add_option("--placement",
+                 options->placement,
+                 "Where the model starts: auto (it places itself from its placement image; the default when it has "
+                 "one and no --initial-transform or --landmarks are given), rest (where it lies in the sample), "
+                 "none (no automatic placement: the given transform or landmarks, else rest)")
+    ->check(CLI::IsMember({ "none", "rest", "auto" }));
+  sub->add_flag("--placement-affine",
+                options->placementAffine,
+                "Automatic placement: refine an affine transform after the similarity");
+  sub->add_option("--output-transform",
+                  options->outputTransform,
+                  "Write the placement transform (ITK transform file, e.g. .tfm; reusable with --initial-transform)");
   sub->add_option("--landmarks", options->landmarks, "Landmark pairs: MODEL.csv IMAGE.csv (x,y,z per line, mm)")
     ->expected(2);
   sub->add_option("--frame", options->frame, "Torsion reference frame (default: the model's)")

@@ -10,10 +10,12 @@
 #define itkStableMassSpringModel_h
 
 #include "itkDataObject.h"
+#include "itkMatrix.h"
 #include "itkObjectFactory.h"
 #include "itkPoint.h"
 #include "itkVector.h"
 
+#include <array>
 #include <cstdint>
 #include <map>
 #include <ostream>
@@ -177,6 +179,39 @@ public:
     IsEnabled() const
     {
       return step > 0.0 && levels > 0;
+    }
+  };
+
+  /** A compact copy of the sample image around the object, for automatic placement in a new image
+   * (SMSMAutomaticPlacement): a box around the object with a margin, on a coarse isotropic grid, with its
+   * geometry in the model's frame (the sample's world coordinates), and the sample's object mask (object and
+   * inner region) on the same grid. Empty when the model has none. */
+  struct PlacementImage
+  {
+    /** Voxels along each index axis. */
+    std::array<std::uint32_t, 3> size{ { 0, 0, 0 } };
+    /** World position of voxel (0, 0, 0) (mm). */
+    PointType origin{ 0.0 };
+    /** Voxel spacing (mm, > 0). */
+    VectorType spacing{ 1.0 };
+    /** Direction cosines (columns are the index axes in world coordinates; orthonormal). */
+    Matrix<double, 3, 3> direction{ Matrix<double, 3, 3>::GetIdentity() };
+    /** Intensities, x fastest (size[0] size[1] size[2] values). */
+    std::vector<float> intensities;
+    /** 1 inside the sample's object (object and inner region), 0 outside; same layout. */
+    std::vector<std::uint8_t> mask;
+    /** True when no sample image was given: the intensities are then the sample mask, smoothed. */
+    bool fromMask{ false };
+
+    bool
+    IsEmpty() const
+    {
+      return intensities.empty();
+    }
+    std::size_t
+    GetNumberOfVoxels() const
+    {
+      return std::size_t{ size[0] } * size[1] * size[2];
     }
   };
 
@@ -373,6 +408,29 @@ public:
   {
     return m_ProfileSettings;
   }
+  /** The compact sample copy for automatic placement (see PlacementImage). SetPlacementImage() throws an
+   * itk::ExceptionObject naming the problem for an inconsistent one (sizes 2-1024 whose product matches the
+   * buffers, positive finite spacing, finite origin, orthonormal direction, finite intensities, a mask of 0/1
+   * with at least one voxel set); an empty one removes it. */
+  void
+  SetPlacementImage(const PlacementImage & image);
+  const PlacementImage &
+  GetPlacementImage() const
+  {
+    return m_PlacementImage;
+  }
+  bool
+  HasPlacementImage() const
+  {
+    return !m_PlacementImage.IsEmpty();
+  }
+  void
+  RemovePlacementImage();
+  /** Throws an itk::ExceptionObject naming the problem when the placement image is inconsistent (see
+   * SetPlacementImage()); an empty one is fine. */
+  static void
+  ValidatePlacementImage(const PlacementImage & image);
+
   /** Parameters the model was generated with (stored in the model file). */
   void
   SetGenerationParameter(const std::string & key, const std::string & value);
@@ -402,12 +460,14 @@ public:
   /** Throws an itk::ExceptionObject naming the first defect found: a mass, spring or face index out of
    * range, a mass in a group that does not exist, a non-finite position, a non-positive mass value, a
    * self-spring, a duplicate spring, a zero-length spring, a non-finite or non-unit rest direction, a
-   * degenerate face (repeated mass or zero area) or a face over masses that are not in one surface group. */
+   * degenerate face (repeated mass or zero area), a face over masses that are not in one surface group, or an
+   * inconsistent placement image. */
   void
   Validate() const;
 
   /** Appends all groups, masses, springs and faces of another model; group and mass indices of the
-   * other model are shifted. Returns the index of the other model's first mass in this model. */
+   * other model are shifted. The other model's placement image (and profile settings) are taken when this model
+   * has none. Returns the index of the other model's first mass in this model. */
   MassIndexType
   Append(const Self & other);
 
@@ -445,6 +505,7 @@ private:
   TorsionFrame             m_TorsionFrame{ TorsionFrame::Model };
   ParameterMap             m_GenerationParameters;
   ProfileSettings          m_ProfileSettings;
+  PlacementImage           m_PlacementImage;
 };
 
 } // end namespace itk

@@ -433,6 +433,14 @@ StableMassSpringModel::Validate() const
                                                                        << "; it must be positive.");
     }
   }
+  try
+  {
+    ValidatePlacementImage(m_PlacementImage);
+  }
+  catch (const ExceptionObject & e)
+  {
+    itkExceptionMacro("Invalid model: " << e.GetDescription());
+  }
   std::unordered_map<std::uint64_t, std::size_t> seen;
   seen.reserve(m_Springs.size());
   for (std::size_t s = 0; s < m_Springs.size(); ++s)
@@ -520,6 +528,10 @@ StableMassSpringModel::Append(const Self & other)
   {
     m_ProfileSettings = other.m_ProfileSettings;
   }
+  if (m_PlacementImage.IsEmpty())
+  {
+    m_PlacementImage = other.m_PlacementImage;
+  }
   m_Groups.insert(m_Groups.end(), other.m_Groups.begin(), other.m_Groups.end());
   m_Masses.reserve(m_Masses.size() + other.m_Masses.size());
   for (Mass m : other.m_Masses)
@@ -560,6 +572,90 @@ StableMassSpringModel::DeepCopy(const Self * other)
   m_TorsionFrame = other->m_TorsionFrame;
   m_GenerationParameters = other->m_GenerationParameters;
   m_ProfileSettings = other->m_ProfileSettings;
+  m_PlacementImage = other->m_PlacementImage;
+  this->Modified();
+}
+
+void
+StableMassSpringModel::ValidatePlacementImage(const PlacementImage & image)
+{
+  if (image.IsEmpty() && image.mask.empty())
+  {
+    return;
+  }
+  for (unsigned int d = 0; d < Dimension; ++d)
+  {
+    if (image.size[d] < 2 || image.size[d] > 1024)
+    {
+      itkGenericExceptionMacro("the placement image has " << image.size[d] << " voxels along axis " << d
+                                                          << " (2 to 1024 are allowed).");
+    }
+    if (!(image.spacing[d] > 0.0) || !std::isfinite(image.spacing[d]))
+    {
+      itkGenericExceptionMacro("the placement image has spacing " << image.spacing[d] << " along axis " << d
+                                                                  << "; it must be positive and finite.");
+    }
+    if (!std::isfinite(image.origin[d]))
+    {
+      itkGenericExceptionMacro("the placement image has a non-finite origin.");
+    }
+  }
+  for (unsigned int r = 0; r < Dimension; ++r)
+  {
+    for (unsigned int c = 0; c < Dimension; ++c)
+    {
+      double dot = 0.0;
+      for (unsigned int k = 0; k < Dimension; ++k)
+      {
+        dot += image.direction[k][r] * image.direction[k][c];
+      }
+      const double expected = r == c ? 1.0 : 0.0;
+      if (!std::isfinite(dot) || !(std::abs(dot - expected) <= 1e-4))
+      {
+        itkGenericExceptionMacro("the placement image's direction cosines are not orthonormal.");
+      }
+    }
+  }
+  const std::size_t voxels = image.GetNumberOfVoxels();
+  if (image.intensities.size() != voxels || image.mask.size() != voxels)
+  {
+    itkGenericExceptionMacro("the placement image has " << image.intensities.size() << " intensities and "
+                                                        << image.mask.size() << " mask values, but its size asks for "
+                                                        << voxels << ".");
+  }
+  if (!std::all_of(image.intensities.begin(), image.intensities.end(), [](float v) { return std::isfinite(v); }))
+  {
+    itkGenericExceptionMacro("the placement image has a non-finite intensity.");
+  }
+  if (!std::all_of(image.mask.begin(), image.mask.end(), [](std::uint8_t v) { return v <= 1; }))
+  {
+    itkGenericExceptionMacro("the placement image's mask has values other than 0 and 1.");
+  }
+  if (std::none_of(image.mask.begin(), image.mask.end(), [](std::uint8_t v) { return v == 1; }))
+  {
+    itkGenericExceptionMacro("the placement image's mask is empty.");
+  }
+}
+
+void
+StableMassSpringModel::SetPlacementImage(const PlacementImage & image)
+{
+  try
+  {
+    ValidatePlacementImage(image);
+  }
+  catch (const ExceptionObject & e)
+  {
+    itkExceptionMacro("Cannot set the placement image: " << e.GetDescription());
+  }
+  m_PlacementImage = image.IsEmpty() ? PlacementImage{} : image;
+  this->Modified();
+}
+
+void
+StableMassSpringModel::RemovePlacementImage()
+{
+  m_PlacementImage = PlacementImage{};
   this->Modified();
 }
 
@@ -640,6 +736,7 @@ StableMassSpringModel::Initialize()
   m_TorsionFrame = TorsionFrame::Model;
   m_GenerationParameters.clear();
   m_ProfileSettings = ProfileSettings{};
+  m_PlacementImage = PlacementImage{};
 }
 
 void
@@ -670,6 +767,17 @@ StableMassSpringModel::PrintSelf(std::ostream & os, Indent indent) const
   os << indent << "ProfileSettings: step " << m_ProfileSettings.step << " mm, sigma " << m_ProfileSettings.sigma
      << " mm, half length " << m_ProfileSettings.halfLength << ", levels " << m_ProfileSettings.levels
      << ", intensity scale " << m_ProfileSettings.intensityScale << std::endl;
+  if (m_PlacementImage.IsEmpty())
+  {
+    os << indent << "PlacementImage: none" << std::endl;
+  }
+  else
+  {
+    os << indent << "PlacementImage: " << m_PlacementImage.size[0] << " x " << m_PlacementImage.size[1] << " x "
+       << m_PlacementImage.size[2] << " voxels, spacing " << m_PlacementImage.spacing << " mm, origin "
+       << m_PlacementImage.origin << (m_PlacementImage.fromMask ? ", smoothed sample mask" : ", sample image")
+       << std::endl;
+  }
   os << indent << "GenerationParameters: " << m_GenerationParameters.size() << std::endl;
   for (const auto & entry : m_GenerationParameters)
   {

@@ -175,6 +175,13 @@ public:
   itkBooleanMacro(LearnAppearance);
 
   /** Torsion reference frame stored in the model (default: model). */
+  /** Store a compact copy of the sample around the object in the model, for automatic placement in new images
+   * (see SMSMMakePlacementImage and SMSMAutomaticPlacement; on by default). Without an intensity image the copy
+   * holds the smoothed object mask. */
+  itkSetMacro(StorePlacementImage, bool);
+  itkGetConstMacro(StorePlacementImage, bool);
+  itkBooleanMacro(StorePlacementImage);
+
   itkSetEnumMacro(TorsionFrame, TorsionFrame);
   itkGetEnumMacro(TorsionFrame, TorsionFrame);
 
@@ -240,6 +247,7 @@ private:
   double                           m_PruneFactor{ 1.8 };
   TorsionFrame                     m_TorsionFrame{ TorsionFrame::Model };
   bool                             m_LearnAppearance{ true };
+  bool                             m_StorePlacementImage{ true };
   double                           m_EffectiveSensorSpacing{ 0.0 };
   double                           m_EffectiveSurfaceEdgeLength{ 0.0 };
   double                           m_ObjectThickness{ 0.0 };

@@ -11,8 +11,10 @@
 
 #include "itkDelaunaySpringFilter.h"
 #include "itkImageRegionConstIterator.h"
+#include "itkCastImageFilter.h"
 #include "itkModelAssemblyFilter.h"
 #include "itkSMSMModelFidelity.h"
+#include "itkSMSMPlacementImage.h"
 #include "itkSMSMSensorAppearance.h"
 #include "itkProgressAccumulator.h"
 #include "itkSMSMAbort.h"
@@ -22,6 +24,7 @@
 #include <chrono>
 #include <cmath>
 #include <sstream>
+#include <type_traits>
 
 namespace itk
 {
@@ -265,6 +268,27 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
     this->LearnAppearance(*output, intensity, regions);
     m_StepTimes.emplace_back("sensor appearance", std::chrono::duration<double>(Clock::now() - start).count());
   }
+  if (m_StorePlacementImage)
+  {
+    const auto                             start = Clock::now();
+    typename Image<float, 3>::ConstPointer floatIntensity;
+    if (intensity)
+    {
+      if constexpr (std::is_same<IntensityImageType, Image<float, 3>>::value)
+      {
+        floatIntensity = intensity.GetPointer();
+      }
+      else
+      {
+        auto cast = CastImageFilter<IntensityImageType, Image<float, 3>>::New();
+        cast->SetInput(intensity);
+        cast->Update();
+        floatIntensity = cast->GetOutput();
+      }
+    }
+    output->SetPlacementImage(SMSMMakePlacementImage(floatIntensity, regions, m_ObjectLower, m_ObjectUpper));
+    m_StepTimes.emplace_back("placement image", std::chrono::duration<double>(Clock::now() - start).count());
+  }
   this->RecordParameters(output);
   m_Regions = regions;
   m_StepTimes.emplace_back("total", std::chrono::duration<double>(Clock::now() - total).count());
@@ -407,6 +431,7 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::RecordParameters
   model->SetGenerationParameter("generator.prune_factor", text(m_PruneFactor));
   model->SetGenerationParameter("generator.torsion_frame", ToString(m_TorsionFrame));
   model->SetGenerationParameter("generator.learn_appearance", m_LearnAppearance ? "on" : "off");
+  model->SetGenerationParameter("generator.placement_image", m_StorePlacementImage ? "on" : "off");
   model->SetGenerationParameter("generator.object_thickness_mm", text(m_ObjectThickness));
   model->SetGenerationParameter("generator.effective_sensor_spacing_mm", text(m_EffectiveSensorSpacing));
   model->SetGenerationParameter("generator.effective_surface_edge_length_mm", text(m_EffectiveSurfaceEdgeLength));
@@ -442,6 +467,7 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::PrintSelf(std::o
   os << indent << "PruneFactor: " << m_PruneFactor << std::endl;
   os << indent << "TorsionFrame: " << m_TorsionFrame << std::endl;
   os << indent << "LearnAppearance: " << m_LearnAppearance << std::endl;
+  os << indent << "StorePlacementImage: " << m_StorePlacementImage << std::endl;
   os << indent << "EffectiveSensorSpacing: " << m_EffectiveSensorSpacing << std::endl;
   os << indent << "EffectiveSurfaceEdgeLength: " << m_EffectiveSurfaceEdgeLength << std::endl;
   os << indent << "ObjectThickness: " << m_ObjectThickness << std::endl;

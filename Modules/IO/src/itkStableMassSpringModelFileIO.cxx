@@ -24,6 +24,7 @@
 #include <vtkSmartPointer.h>
 #include <vtkStringArray.h>
 #include <vtkUnsignedCharArray.h>
+#include <vtkUnsignedShortArray.h>
 #include <vtkXMLPolyDataWriter.h>
 
 #include <algorithm>
@@ -317,6 +318,40 @@ SMSMModelToPolyData(const StableMassSpringModel & model)
     settings->SetValue(4, profileSettings.intensityScale);
     polyData->GetFieldData()->AddArray(settings);
   }
+  // Format version 3: the compact sample copy for automatic placement, when the model has one.
+  const ModelType::PlacementImage & placement = model.GetPlacementImage();
+  if (!placement.IsEmpty())
+  {
+    const auto   voxels = static_cast<vtkIdType>(placement.GetNumberOfVoxels());
+    const auto   range = std::minmax_element(placement.intensities.begin(), placement.intensities.end());
+    const double offset = *range.first;
+    const double scale = *range.second > *range.first ? (double{ *range.second } - offset) / 65535.0 : 1.0;
+    auto         geometry = MakeArray<vtkDoubleArray>("SMSMPlacementGeometry", 1, 21);
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      geometry->SetValue(d, placement.size[d]);
+      geometry->SetValue(3 + d, placement.origin[d]);
+      geometry->SetValue(6 + d, placement.spacing[d]);
+      for (unsigned int e = 0; e < 3; ++e)
+      {
+        geometry->SetValue(9 + 3 * d + e, placement.direction[d][e]);
+      }
+    }
+    geometry->SetValue(18, offset);
+    geometry->SetValue(19, scale);
+    geometry->SetValue(20, placement.fromMask ? 1.0 : 0.0);
+    auto intensities = MakeArray<vtkUnsignedShortArray>("SMSMPlacementImage", 1, voxels);
+    auto mask = MakeArray<vtkUnsignedCharArray>("SMSMPlacementMask", 1, voxels);
+    for (vtkIdType i = 0; i < voxels; ++i)
+    {
+      const double level = std::round((placement.intensities[i] - offset) / scale);
+      intensities->SetValue(i, static_cast<unsigned short>(std::clamp(level, 0.0, 65535.0)));
+      mask->SetValue(i, placement.mask[i]);
+    }
+    polyData->GetFieldData()->AddArray(geometry);
+    polyData->GetFieldData()->AddArray(intensities);
+    polyData->GetFieldData()->AddArray(mask);
+  }
   return polyData;
 }
 
@@ -443,6 +478,7 @@ struct ArrayType
 constexpr ArrayType Float64{ "Float64", 8, true, true };
 constexpr ArrayType Int64{ "Int64", 8, true, false };
 constexpr ArrayType Int32{ "Int32", 4, true, false };
+constexpr ArrayType UInt16{ "UInt16", 2, false, false };
 constexpr ArrayType UInt8{ "UInt8", 1, false, false };
 
 /** Reads one model file. Every check that fails throws an itk::ExceptionObject naming the file. */
@@ -1113,6 +1149,64 @@ ModelFileParser::Read()
         profileValues[c] = static_cast<float>(v);
       }
     }
+  }
+
+  // Format version 3: the compact sample copy for automatic placement (optional).
+  if (FindArray(*fieldData, "SMSMPlacementGeometry") != nullptr)
+  {
+    if (fileVersion < 3)
+    {
+      Corrupt("it has a placement image (SMSMPlacementGeometry), which a version-" + std::to_string(fileVersion) +
+              " file never has");
+    }
+    const auto                g = Numbers(*fieldData, "SMSMPlacementGeometry", Float64, 21);
+    ModelType::PlacementImage placement;
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      if (!(g[d] >= 2.0 && g[d] <= 1024.0 && g[d] == std::floor(g[d])))
+      {
+        Corrupt("its placement image has a size of " + std::to_string(g[d]) + " voxels along axis " +
+                std::to_string(d) + " (a whole number 2-1024)");
+      }
+      placement.size[d] = static_cast<std::uint32_t>(g[d]);
+      placement.origin[d] = g[3 + d];
+      placement.spacing[d] = g[6 + d];
+      for (unsigned int e = 0; e < 3; ++e)
+      {
+        placement.direction[d][e] = g[9 + 3 * d + e];
+      }
+    }
+    const double offset = g[18];
+    const double scale = g[19];
+    if (!std::isfinite(offset) || !(scale > 0.0) || !std::isfinite(scale) || (g[20] != 0.0 && g[20] != 1.0))
+    {
+      Corrupt("its placement image has an intensity offset " + std::to_string(offset) + ", scale " +
+              std::to_string(scale) + " and source flag " + std::to_string(g[20]) + " (finite, positive, 0 or 1)");
+    }
+    placement.fromMask = g[20] == 1.0;
+    const std::uint64_t voxels = placement.GetNumberOfVoxels();
+    const auto          intensities = Numbers(*fieldData, "SMSMPlacementImage", UInt16, voxels);
+    const auto          mask = Numbers(*fieldData, "SMSMPlacementMask", UInt8, voxels);
+    placement.intensities.resize(static_cast<std::size_t>(voxels));
+    placement.mask.resize(static_cast<std::size_t>(voxels));
+    for (std::size_t i = 0; i < placement.intensities.size(); ++i)
+    {
+      placement.intensities[i] = static_cast<float>(offset + scale * intensities[i]);
+      placement.mask[i] = static_cast<std::uint8_t>(mask[i]);
+    }
+    try
+    {
+      model->SetPlacementImage(placement);
+    }
+    catch (const ExceptionObject & e)
+    {
+      Corrupt(e.GetDescription());
+    }
+  }
+  else if (FindArray(*fieldData, "SMSMPlacementImage") != nullptr ||
+           FindArray(*fieldData, "SMSMPlacementMask") != nullptr)
+  {
+    Corrupt("it has a placement image or mask but no SMSMPlacementGeometry");
   }
 
   // Springs (lines) and faces (triangles); cell data covers the vertices, then the lines, then the triangles.

@@ -11,6 +11,7 @@
 #include "itkProcessObject.h"
 #include "itkSMSMDynamicsEngine.h"
 #include "itkStableMassSpringModel.h"
+#include "itkSMSMAutomaticPlacement.h"
 #include "itkTransform.h"
 
 #include <map>
@@ -38,7 +39,8 @@ namespace itk
  * similarity (rotation, isotropic scale, translation; Umeyama, no reflections) is fitted from the
  * (transformed) model landmarks to the image landmarks, and a thin-plate spline interpolating the
  * residuals at the landmarks corrects every mass elastically, so every model landmark lands exactly on
- * its image landmark. Without either, the model is used where it is (identity).
+ * its image landmark. Without either, the model is used where it is (identity), or, with AutomaticPlacementOn(),
+ * where SMSMFindAutomaticPlacement finds it from the model's placement image.
  *
  * \par Adaptation
  * The forces are those of SMSMDynamicsEngine (springs, torsion in the world, model or mass frame,
@@ -142,6 +144,33 @@ public:
   GetInitialTransform() const
   {
     return m_InitialTransform.GetPointer();
+  }
+
+  /** Automatic placement (off by default): when on, and neither an initial transform nor landmarks are given,
+   * the model places itself in the image from its placement image before it adapts (SMSMFindAutomaticPlacement:
+   * a similarity, or an affine with the options' flag, found by a global search and ImageRegistrationMethodv4).
+   * Update() then throws when the model has no placement image (format versions 1 and 2, or generated without
+   * one). The transform found, its metric and warnings are in GetAutomaticPlacementResult(); the warnings also
+   * go to GetWarnings(). */
+  itkSetMacro(AutomaticPlacement, bool);
+  itkGetConstMacro(AutomaticPlacement, bool);
+  itkBooleanMacro(AutomaticPlacement);
+  void
+  SetAutomaticPlacementOptions(const SMSMAutomaticPlacementOptions & options)
+  {
+    m_AutomaticPlacementOptions = options;
+    this->Modified();
+  }
+  const SMSMAutomaticPlacementOptions &
+  GetAutomaticPlacementOptions() const
+  {
+    return m_AutomaticPlacementOptions;
+  }
+  /** The automatic placement of the last Update() (its transform is null when none ran). */
+  const SMSMAutomaticPlacementResult &
+  GetAutomaticPlacementResult() const
+  {
+    return m_AutomaticPlacementResult;
   }
 
   /** Landmark pairs: modelPoints[i] (model coordinates) corresponds to imagePoints[i] (image world
@@ -344,6 +373,10 @@ private:
   PointListType                        m_ModelLandmarks;
   PointListType                        m_ImageLandmarks;
   std::map<std::string, double>        m_GroupWeights;
+  bool                                 m_AutomaticPlacement{ false };
+  SMSMAutomaticPlacementOptions        m_AutomaticPlacementOptions;
+  SMSMAutomaticPlacementResult         m_AutomaticPlacementResult;
+  bool                                 m_UsedAutomaticPlacement{ false };
 
   double           m_SpringWeight{ 20.0 };
   double           m_TorsionWeight{ 25.0 };

@@ -270,9 +270,22 @@ SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
   m_EffectiveMaximumStepLength = m_MaximumStepLength > 0.0 ? m_MaximumStepLength : 0.5 * minimumSpacing;
   m_EffectiveGradientSigma = m_GradientSigma >= 0.0 ? m_GradientSigma : std::cbrt(spacing[0] * spacing[1] * spacing[2]);
 
-  // Placement.
+  // Placement: the initial transform and the landmarks, or the model's own (automatic) placement.
+  m_AutomaticPlacementResult = SMSMAutomaticPlacementResult{};
+  m_UsedAutomaticPlacement = false;
+  typename TransformType::ConstPointer transform = m_InitialTransform;
+  if (m_AutomaticPlacement && m_InitialTransform.IsNull() && m_ModelLandmarks.empty())
+  {
+    m_AutomaticPlacementResult = SMSMFindAutomaticPlacement(*input, image, m_AutomaticPlacementOptions);
+    m_UsedAutomaticPlacement = true;
+    transform = m_AutomaticPlacementResult.transform.GetPointer();
+    for (const std::string & warning : m_AutomaticPlacementResult.warnings)
+    {
+      this->Warn("Automatic placement: " + warning + ".");
+    }
+  }
   std::vector<SMSMVector3> positions =
-    SMSMPlaceModel(*input, m_InitialTransform.GetPointer(), m_ModelLandmarks, m_ImageLandmarks);
+    SMSMPlaceModel(*input, transform.GetPointer(), m_ModelLandmarks, m_ImageLandmarks);
   m_InitialPositions.resize(positions.size());
   for (std::size_t i = 0; i < positions.size(); ++i)
   {
@@ -519,6 +532,8 @@ SMSMRegistrationFilter<TImage, TSegmentation>::PrintSelf(std::ostream & os, Inde
   os << indent << "InitialTransform: " << (m_InitialTransform ? m_InitialTransform->GetNameOfClass() : "(none)")
      << std::endl;
   os << indent << "Landmarks: " << m_ModelLandmarks.size() << " pairs" << std::endl;
+  os << indent << "AutomaticPlacement: " << m_AutomaticPlacement << " (affine " << m_AutomaticPlacementOptions.affine
+     << ", used " << m_UsedAutomaticPlacement << ", metric " << m_AutomaticPlacementResult.metric << ")" << std::endl;
   os << indent << "GroupWeights:";
   for (const auto & entry : m_GroupWeights)
   {

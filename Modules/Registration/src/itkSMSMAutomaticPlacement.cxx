@@ -1,0 +1,784 @@
+/*=========================================================================
+ *
+ *  StableMassSpringModels
+ *  Licensed under the Apache License, Version 2.0.
+ *
+ *=========================================================================*/
+#include "itkSMSMAutomaticPlacement.h"
+
+#include "itkAffineTransform.h"
+#include "itkImageMaskSpatialObject.h"
+#include "itkImageRegionConstIterator.h"
+#include "itkImageRegistrationMethodv4.h"
+#include "itkMattesMutualInformationImageToImageMetricv4.h"
+#include "itkMultiThreaderBase.h"
+#include "itkRegionOfInterestImageFilter.h"
+#include "itkRegistrationParameterScalesFromPhysicalShift.h"
+#include "itkRegularStepGradientDescentOptimizerv4.h"
+#include "itkSignedMaurerDistanceMapImageFilter.h"
+#include "itkSimilarity3DTransform.h"
+#include "itkSmoothingRecursiveGaussianImageFilter.h"
+#include "itkVersor.h"
+
+#include <algorithm>
+#include <array>
+#include <cstdlib>
+#include <ctime>
+#include <iostream>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+
+namespace itk
+{
+namespace
+{
+using FloatImageType = Image<float, 3>;
+using MaskImageType = Image<unsigned char, 3>;
+using SimilarityType = Similarity3DTransform<double>;
+using AffineType = AffineTransform<double, 3>;
+using Matrix3 = Matrix<double, 3, 3>;
+using PointType = Point<double, 3>;
+using VectorType = Vector<double, 3>;
+using MetricType = MattesMutualInformationImageToImageMetricv4<FloatImageType, FloatImageType>;
+using MaskSpatialObjectType = ImageMaskSpatialObject<3>;
+
+constexpr unsigned int SearchBins = 16;
+constexpr double       MinimumOverlap = 0.7;
+constexpr std::size_t  MaximumSearchPositions = 4096;
+constexpr std::size_t  MaximumSearchPoints = 400;
+
+template <typename TImage>
+typename TImage::Pointer
+MakeImage(const StableMassSpringModel::PlacementImage & placement)
+{
+  auto                         image = TImage::New();
+  typename TImage::SizeType    size;
+  typename TImage::PointType   origin;
+  typename TImage::SpacingType spacing;
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    size[d] = placement.size[d];
+    origin[d] = placement.origin[d];
+    spacing[d] = placement.spacing[d];
+  }
+  image->SetRegions(typename TImage::RegionType(size));
+  image->SetOrigin(origin);
+  image->SetSpacing(spacing);
+  image->SetDirection(placement.direction);
+  image->Allocate();
+  return image;
+}
+
+FloatImageType::Pointer
+Smooth(const FloatImageType * image, double sigma)
+{
+  bool large = sigma > 0.0;
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    large = large && image->GetLargestPossibleRegion().GetSize(d) >= 4;
+  }
+  auto copy = FloatImageType::New();
+  if (!large)
+  {
+    copy->Graft(image);
+    return copy;
+  }
+  auto smooth = SmoothingRecursiveGaussianImageFilter<FloatImageType, FloatImageType>::New();
+  smooth->SetInput(image);
+  smooth->SetSigma(sigma);
+  smooth->SetNumberOfWorkUnits(1);
+  smooth->Update();
+  FloatImageType::Pointer result = smooth->GetOutput();
+  result->DisconnectPipeline();
+  return result;
+}
+
+/** Physical point to continuous index of an image: index = A (p - origin). */
+struct IndexMap
+{
+  Matrix3   a;
+  PointType origin;
+  long      size[3]{ 0, 0, 0 };
+  explicit IndexMap(const FloatImageType * image)
+  {
+    Matrix3 scaled;
+    for (unsigned int r = 0; r < 3; ++r)
+    {
+      for (unsigned int c = 0; c < 3; ++c)
+      {
+        scaled[r][c] = image->GetInverseDirection()[r][c] / image->GetSpacing()[r];
+      }
+      size[r] = static_cast<long>(image->GetLargestPossibleRegion().GetSize(r));
+    }
+    a = scaled;
+    origin = image->GetOrigin();
+  }
+  bool
+  Inside(const PointType & p) const
+  {
+    const VectorType q = a * (p - origin);
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      if (!(q[d] >= -0.5 && q[d] <= size[d] - 0.5))
+      {
+        return false;
+      }
+    }
+    return true;
+  }
+};
+
+/** The value at the given quantile of an image's voxels. */
+std::pair<double, double>
+Range(std::vector<float> values)
+{
+  if (values.empty())
+  {
+    return { 0.0, 1.0 };
+  }
+  const auto lo = values.begin() + static_cast<std::ptrdiff_t>(0.01 * (values.size() - 1));
+  std::nth_element(values.begin(), lo, values.end());
+  const double low = *lo;
+  const auto   hi = values.begin() + static_cast<std::ptrdiff_t>(0.99 * (values.size() - 1));
+  std::nth_element(values.begin(), hi, values.end());
+  const double high = *hi;
+  return { low, high > low ? high : low + 1.0 };
+}
+
+unsigned int
+Bin(double value, const std::pair<double, double> & range)
+{
+  const double t = (value - range.first) / (range.second - range.first);
+  return static_cast<unsigned int>(std::clamp(t * SearchBins, 0.0, SearchBins - 1.0));
+}
+
+double
+Entropy(const std::vector<unsigned int> & counts, double total)
+{
+  double h = 0.0;
+  for (const unsigned int c : counts)
+  {
+    if (c > 0)
+    {
+      const double p = c / total;
+      h -= p * std::log(p);
+    }
+  }
+  return h;
+}
+
+/** A start of the global search: a rotation about the object's centre and where the centre goes. */
+struct Candidate
+{
+  double       score{ -1.0 };
+  unsigned int rotation{ 0 };
+  PointType    centre;
+};
+
+std::vector<Matrix3>
+CandidateRotations(double degrees)
+{
+  std::vector<Matrix3> rotations(1, Matrix3::GetIdentity());
+  if (!(degrees > 0.0))
+  {
+    return rotations;
+  }
+  const double angle = degrees * itk::Math::pi / 180.0;
+  const double directions[7][3] = { { 1, 0, 0 },  { 0, 1, 0 },  { 0, 0, 1 }, { 1, 1, 1 },
+                                    { 1, 1, -1 }, { 1, -1, 1 }, { -1, 1, 1 } };
+  for (const auto & d : directions)
+  {
+    VectorType axis;
+    for (unsigned int k = 0; k < 3; ++k)
+    {
+      axis[k] = d[k];
+    }
+    axis.Normalize();
+    for (const double sign : { 1.0, -1.0 })
+    {
+      Versor<double> versor;
+      versor.Set(axis, sign * angle);
+      rotations.push_back(versor.GetMatrix());
+    }
+  }
+  return rotations;
+}
+
+/** Mattes mutual information of the placement image and the image under a transform, over the mask's voxels;
+ * 0 when too few voxels land inside the image. */
+double
+EvaluateMetric(const FloatImageType *          fixed,
+               const FloatImageType *          moving,
+               const MaskSpatialObjectType *   mask,
+               const Transform<double, 3, 3> * transform)
+{
+  auto metric = MetricType::New();
+  metric->SetNumberOfHistogramBins(24);
+  metric->SetUseMovingImageGradientFilter(false);
+  metric->SetUseFixedImageGradientFilter(false);
+  metric->SetMaximumNumberOfWorkUnits(1);
+  metric->SetFixedImage(fixed);
+  metric->SetMovingImage(moving);
+  metric->SetFixedImageMask(mask);
+  auto copy = transform->Clone();
+  metric->SetMovingTransform(copy);
+  try
+  {
+    metric->Initialize();
+    return metric->GetValue();
+  }
+  catch (const ExceptionObject &)
+  {
+    return 0.0;
+  }
+}
+
+/** Refines a transform in place with ImageRegistrationMethodv4: Mattes mutual information on the masked
+ * placement image, regular-step gradient descent with scales from physical shifts. */
+template <typename TTransform>
+void
+Refine(const FloatImageType *                fixed,
+       const FloatImageType *                moving,
+       const MaskSpatialObjectType *         mask,
+       TTransform *                          transform,
+       const std::vector<unsigned int> &     shrink,
+       const std::vector<double> &           sigmas,
+       unsigned int                          iterations,
+       double                                maximumStep,
+       const SMSMAutomaticPlacementOptions & options)
+{
+  using OptimizerType = RegularStepGradientDescentOptimizerv4<double>;
+  using RegistrationType = ImageRegistrationMethodv4<FloatImageType, FloatImageType, TTransform>;
+  using ScalesType = RegistrationParameterScalesFromPhysicalShift<MetricType>;
+  auto metric = MetricType::New();
+  metric->SetNumberOfHistogramBins(24);
+  metric->SetUseMovingImageGradientFilter(false);
+  metric->SetUseFixedImageGradientFilter(false);
+  metric->SetMaximumNumberOfWorkUnits(1);
+  metric->SetFixedImageMask(mask);
+  auto scales = ScalesType::New();
+  scales->SetMetric(metric);
+  auto optimizer = OptimizerType::New();
+  optimizer->SetScalesEstimator(scales);
+  optimizer->SetDoEstimateLearningRateOnce(true);
+  optimizer->SetMaximumStepSizeInPhysicalUnits(maximumStep);
+  optimizer->SetLearningRate(1.0);
+  optimizer->SetMinimumStepLength(1e-6);
+  optimizer->SetRelaxationFactor(0.6);
+  optimizer->SetGradientMagnitudeTolerance(1e-8);
+  optimizer->SetNumberOfIterations(iterations);
+  optimizer->SetNumberOfWorkUnits(1);
+  auto registration = RegistrationType::New();
+  registration->SetFixedImage(fixed);
+  registration->SetMovingImage(moving);
+  registration->SetMetric(metric);
+  registration->SetOptimizer(optimizer);
+  registration->SetInitialTransform(transform);
+  registration->InPlaceOn();
+  registration->SetNumberOfWorkUnits(1);
+  const auto                                          levels = static_cast<unsigned int>(shrink.size());
+  typename RegistrationType::ShrinkFactorsArrayType   shrinkFactors(levels);
+  typename RegistrationType::SmoothingSigmasArrayType smoothingSigmas(levels);
+  for (unsigned int l = 0; l < levels; ++l)
+  {
+    shrinkFactors[l] = shrink[l];
+    smoothingSigmas[l] = sigmas[l];
+  }
+  registration->SetNumberOfLevels(levels);
+  registration->SetShrinkFactorsPerLevel(shrinkFactors);
+  registration->SetSmoothingSigmasPerLevel(smoothingSigmas);
+  registration->SmoothingSigmasAreSpecifiedInPhysicalUnitsOn();
+  registration->SetMetricSamplingStrategy(RegistrationType::MetricSamplingStrategyEnum::RANDOM);
+  registration->SetMetricSamplingPercentage(0.4);
+  registration->MetricSamplingReinitializeSeed(static_cast<int>(options.seed));
+  registration->Update();
+}
+} // namespace
+
+SMSMAutomaticPlacementResult
+SMSMPlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
+                       const Image<float, 3> *                       image,
+                       const SMSMAutomaticPlacementOptions &         options)
+{
+  if (placement.IsEmpty())
+  {
+    itkGenericExceptionMacro("The model has no placement image, so it cannot place itself; use --placement rest, "
+                             "--initial-transform or --landmarks.");
+  }
+  if (image == nullptr || image->GetLargestPossibleRegion().GetNumberOfPixels() == 0)
+  {
+    itkGenericExceptionMacro("No image to place the model in.");
+  }
+  StableMassSpringModel::ValidatePlacementImage(placement);
+  SMSMAutomaticPlacementResult result;
+  const double                 s = placement.spacing[0];
+  const bool                   debug = std::getenv("SMSM_PLACEMENT_DEBUG") != nullptr;
+  std::clock_t                 tick = std::clock();
+  const auto                   stage = [&](const char * name) {
+    if (debug)
+    {
+      std::cerr << "placement: " << name << " " << double(std::clock() - tick) / CLOCKS_PER_SEC << " s cpu"
+                << std::endl;
+    }
+    tick = std::clock();
+  };
+
+  // The placement image, its object mask and the mask dilated by 3 voxels (the metric's region).
+  auto fixed = MakeImage<FloatImageType>(placement);
+  std::copy(placement.intensities.begin(), placement.intensities.end(), fixed->GetBufferPointer());
+  auto objectMask = MakeImage<MaskImageType>(placement);
+  std::copy(placement.mask.begin(), placement.mask.end(), objectMask->GetBufferPointer());
+  auto distance = SignedMaurerDistanceMapImageFilter<MaskImageType, FloatImageType>::New();
+  distance->SetInput(objectMask);
+  distance->SetUseImageSpacing(true);
+  distance->SquaredDistanceOff();
+  distance->InsideIsPositiveOff();
+  distance->SetBackgroundValue(0);
+  distance->SetNumberOfWorkUnits(1);
+  distance->Update();
+  auto dilated = MakeImage<MaskImageType>(placement);
+  {
+    const float *   d = distance->GetOutput()->GetBufferPointer();
+    unsigned char * out = dilated->GetBufferPointer();
+    for (std::size_t i = 0; i < placement.GetNumberOfVoxels(); ++i)
+    {
+      out[i] = (placement.mask[i] != 0 || d[i] <= 3.0 * s) ? 1 : 0;
+    }
+  }
+  auto maskObject = MaskSpatialObjectType::New();
+  maskObject->SetImage(dilated);
+  maskObject->Update();
+
+  // The object's centre (the centroid of its mask), the centre of every rotation.
+  PointType              centre;
+  VectorType             sum(0.0);
+  std::size_t            objectVoxels = 0;
+  std::vector<PointType> objectPoints;
+  for (ImageRegionConstIteratorWithIndex<MaskImageType> it(objectMask, objectMask->GetLargestPossibleRegion());
+       !it.IsAtEnd();
+       ++it)
+  {
+    if (it.Get() != 0)
+    {
+      PointType p;
+      objectMask->TransformIndexToPhysicalPoint(it.GetIndex(), p);
+      sum += p.GetVectorFromOrigin();
+      objectPoints.push_back(p);
+      ++objectVoxels;
+    }
+  }
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    centre[d] = sum[d] / static_cast<double>(objectVoxels);
+  }
+
+  stage("setup");
+  // 1. The global search, on copies smoothed with sigma two coarse voxels.
+  const double              searchSigma = 2.0 * s;
+  FloatImageType::Pointer   fixedSmooth = Smooth(fixed, searchSigma);
+  FloatImageType::Pointer   movingSmooth = Smooth(image, searchSigma);
+  const IndexMap            movingMap(movingSmooth);
+  const long                nx = movingMap.size[0];
+  const long                ny = movingMap.size[1];
+  const long                nz = movingMap.size[2];
+  std::vector<float>        movingValues(movingSmooth->GetBufferPointer(),
+                                  movingSmooth->GetBufferPointer() +
+                                    movingSmooth->GetBufferedRegion().GetNumberOfPixels());
+  const auto                movingRange = Range(movingValues);
+  std::vector<std::uint8_t> movingBins(movingValues.size());
+  for (std::size_t i = 0; i < movingValues.size(); ++i)
+  {
+    movingBins[i] = static_cast<std::uint8_t>(Bin(movingValues[i], movingRange));
+  }
+  std::vector<PointType> searchPoints;
+  std::vector<float>     searchValues;
+  for (ImageRegionConstIteratorWithIndex<MaskImageType> it(dilated, dilated->GetLargestPossibleRegion()); !it.IsAtEnd();
+       ++it)
+  {
+    const auto & index = it.GetIndex();
+    if (it.Get() != 0 && index[0] % 2 == 0 && index[1] % 2 == 0 && index[2] % 2 == 0)
+    {
+      PointType p;
+      dilated->TransformIndexToPhysicalPoint(index, p);
+      searchPoints.push_back(p);
+      searchValues.push_back(fixedSmooth->GetPixel(index));
+    }
+  }
+  if (searchPoints.size() > MaximumSearchPoints)
+  {
+    const double           stride = static_cast<double>(searchPoints.size()) / MaximumSearchPoints;
+    std::vector<PointType> points;
+    std::vector<float>     values;
+    for (std::size_t k = 0; k < MaximumSearchPoints; ++k)
+    {
+      const auto i = static_cast<std::size_t>(k * stride);
+      points.push_back(searchPoints[i]);
+      values.push_back(searchValues[i]);
+    }
+    searchPoints.swap(points);
+    searchValues.swap(values);
+  }
+  const auto                fixedRange = Range(searchValues);
+  std::vector<unsigned int> fixedBins(searchValues.size());
+  for (std::size_t i = 0; i < searchValues.size(); ++i)
+  {
+    fixedBins[i] = Bin(searchValues[i], fixedRange);
+  }
+
+  // The lattice of positions of the object's centre: over the image's physical box.
+  PointType lo;
+  PointType hi;
+  lo.Fill(1e300);
+  hi.Fill(-1e300);
+  for (unsigned int corner = 0; corner < 8; ++corner)
+  {
+    ContinuousIndex<double, 3> index;
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      index[d] = ((corner >> d) & 1u) ? movingMap.size[d] - 1 : 0;
+    }
+    PointType p;
+    movingSmooth->TransformContinuousIndexToPhysicalPoint(index, p);
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      lo[d] = std::min(lo[d], p[d]);
+      hi[d] = std::max(hi[d], p[d]);
+    }
+  }
+  double      step = 2.0 * s;
+  std::size_t counts[3];
+  for (;;)
+  {
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      counts[d] = static_cast<std::size_t>(std::floor((hi[d] - lo[d]) / step)) + 1;
+    }
+    if (counts[0] * counts[1] * counts[2] <= MaximumSearchPositions)
+    {
+      break;
+    }
+    step *= 1.1;
+  }
+  std::vector<PointType> positions;
+  for (std::size_t k = 0; k < counts[2]; ++k)
+  {
+    for (std::size_t j = 0; j < counts[1]; ++j)
+    {
+      for (std::size_t i = 0; i < counts[0]; ++i)
+      {
+        PointType         p;
+        const std::size_t ijk[3] = { i, j, k };
+        for (unsigned int d = 0; d < 3; ++d)
+        {
+          p[d] = 0.5 * (lo[d] + hi[d]) + (static_cast<double>(ijk[d]) - 0.5 * (counts[d] - 1)) * step;
+        }
+        positions.push_back(p);
+      }
+    }
+  }
+  const std::vector<Matrix3>          rotations = CandidateRotations(options.candidateRotationDegrees);
+  std::vector<std::vector<Candidate>> found(rotations.size());
+  MultiThreaderBase::New()->ParallelizeArray(
+    0,
+    static_cast<SizeValueType>(rotations.size()),
+    [&](SizeValueType r) {
+      // Index offsets of the rotated points relative to the centre's index, rounded to whole voxels (the search
+      // images are smoothed over two voxels, so the rounding costs nothing that matters).
+      const std::size_t n = searchPoints.size();
+      std::vector<long> ox(n);
+      std::vector<long> oy(n);
+      std::vector<long> oz(n);
+      std::vector<long> linear(n);
+      for (std::size_t i = 0; i < n; ++i)
+      {
+        const VectorType offset = movingMap.a * (rotations[r] * (searchPoints[i] - centre));
+        ox[i] = std::lround(offset[0]);
+        oy[i] = std::lround(offset[1]);
+        oz[i] = std::lround(offset[2]);
+        linear[i] = (oz[i] * ny + oy[i]) * nx + ox[i];
+      }
+      std::vector<unsigned int> joint(SearchBins * SearchBins);
+      std::vector<unsigned int> marginalA(SearchBins);
+      std::vector<unsigned int> marginalB(SearchBins);
+      for (const PointType & position : positions)
+      {
+        const VectorType base = movingMap.a * (position - movingMap.origin);
+        const long       bx = std::lround(base[0]);
+        const long       by = std::lround(base[1]);
+        const long       bz = std::lround(base[2]);
+        const long       bl = (bz * ny + by) * nx + bx;
+        std::fill(joint.begin(), joint.end(), 0u);
+        std::size_t inside = 0;
+        for (std::size_t i = 0; i < n; ++i)
+        {
+          const long x = bx + ox[i];
+          const long y = by + oy[i];
+          const long z = bz + oz[i];
+          if (x < 0 || y < 0 || z < 0 || x >= nx || y >= ny || z >= nz)
+          {
+            continue;
+          }
+          ++joint[fixedBins[i] * SearchBins + movingBins[static_cast<std::size_t>(bl + linear[i])]];
+          ++inside;
+        }
+        if (inside < MinimumOverlap * n || inside == 0)
+        {
+          continue;
+        }
+        std::fill(marginalA.begin(), marginalA.end(), 0u);
+        std::fill(marginalB.begin(), marginalB.end(), 0u);
+        for (unsigned int a = 0; a < SearchBins; ++a)
+        {
+          for (unsigned int b = 0; b < SearchBins; ++b)
+          {
+            marginalA[a] += joint[a * SearchBins + b];
+            marginalB[b] += joint[a * SearchBins + b];
+          }
+        }
+        const double total = static_cast<double>(inside);
+        const double hab = Entropy(joint, total);
+        const double score = hab > 0.0 ? (Entropy(marginalA, total) + Entropy(marginalB, total)) / hab : 1.0;
+        found[r].push_back({ score, static_cast<unsigned int>(r), position });
+      }
+    },
+    nullptr);
+  stage("search");
+  std::vector<Candidate> candidates;
+  for (const auto & list : found)
+  {
+    candidates.insert(candidates.end(), list.begin(), list.end());
+  }
+  if (candidates.empty())
+  {
+    std::ostringstream msg;
+    msg << "Automatic placement failed: the model's placement image (the object with its margin, "
+        << placement.size[0] * s << " x " << placement.size[1] * s << " x " << placement.size[2] * s
+        << " mm) does not overlap the image (" << (hi[0] - lo[0]) << " x " << (hi[1] - lo[1]) << " x "
+        << (hi[2] - lo[2]) << " mm) by " << 100 * MinimumOverlap
+        << "% anywhere; use --placement rest or an --initial-transform.";
+    itkGenericExceptionMacro(<< msg.str());
+  }
+  std::stable_sort(
+    candidates.begin(), candidates.end(), [](const Candidate & a, const Candidate & b) { return a.score > b.score; });
+
+  // 2. The best distinct starts (and the rest position), refined; the best final metric wins.
+  std::vector<SimilarityType::Pointer> starts;
+  auto                                 makeStart = [&](const Matrix3 & rotation, const PointType & target) {
+    auto transform = SimilarityType::New();
+    transform->SetCenter(centre);
+    Versor<double> versor;
+    versor.Set(rotation);
+    transform->SetRotation(versor);
+    transform->SetTranslation(target - centre);
+    return transform;
+  };
+  std::vector<Candidate> chosen;
+  for (const Candidate & c : candidates)
+  {
+    if (chosen.size() >= std::max(1u, options.refinedCandidates))
+    {
+      break;
+    }
+    const bool close = std::any_of(chosen.begin(), chosen.end(), [&](const Candidate & other) {
+      return other.rotation == c.rotation && other.centre.EuclideanDistanceTo(c.centre) < 3.0 * step;
+    });
+    if (!close)
+    {
+      chosen.push_back(c);
+      starts.push_back(makeStart(rotations[c.rotation], c.centre));
+    }
+  }
+  const IndexMap fullMap(image);
+  std::size_t    restInside = 0;
+  for (const PointType & p : objectPoints)
+  {
+    restInside += fullMap.Inside(p) ? 1 : 0;
+  }
+  const bool restOverlaps = restInside >= MinimumOverlap * objectPoints.size();
+  if (restOverlaps)
+  {
+    starts.push_back(makeStart(Matrix3::GetIdentity(), centre));
+    result.restMetric = EvaluateMetric(fixed, image, maskObject, starts.back());
+    if (debug)
+    {
+      std::cerr << "placement: rest metric " << result.restMetric << std::endl;
+    }
+  }
+  // The part of the image the starts can reach: the placement image's box mapped by every start, with a margin
+  // of half its size, so that the smoothing below does not grow with the image.
+  FloatImageType::ConstPointer moving = image;
+  {
+    ContinuousIndex<double, 3> first;
+    ContinuousIndex<double, 3> last;
+    first.Fill(1e300);
+    last.Fill(-1e300);
+    double extent = 0.0;
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      extent = std::max(extent, placement.size[d] * s);
+    }
+    for (const auto & start : starts)
+    {
+      for (unsigned int corner = 0; corner < 8; ++corner)
+      {
+        ContinuousIndex<double, 3> index;
+        for (unsigned int d = 0; d < 3; ++d)
+        {
+          index[d] = ((corner >> d) & 1u) ? placement.size[d] - 1 : 0;
+        }
+        PointType p;
+        fixed->TransformContinuousIndexToPhysicalPoint(index, p);
+        const PointType q = start->TransformPoint(p);
+        for (unsigned int sign = 0; sign < 8; ++sign)
+        {
+          PointType r = q;
+          for (unsigned int d = 0; d < 3; ++d)
+          {
+            r[d] += ((sign >> d) & 1u) ? 0.5 * extent : -0.5 * extent;
+          }
+          ContinuousIndex<double, 3> c;
+          image->TransformPhysicalPointToContinuousIndex(r, c);
+          for (unsigned int d = 0; d < 3; ++d)
+          {
+            first[d] = std::min(first[d], c[d]);
+            last[d] = std::max(last[d], c[d]);
+          }
+        }
+      }
+    }
+    const auto &               largest = image->GetLargestPossibleRegion();
+    FloatImageType::RegionType crop;
+    bool                       valid = true;
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      const double lower = std::max<double>(largest.GetIndex(d), std::floor(first[d]));
+      const double upper = std::min<double>(largest.GetUpperIndex()[d], std::ceil(last[d]));
+      valid = valid && upper - lower >= 3.0;
+      crop.SetIndex(d, static_cast<IndexValueType>(valid ? lower : largest.GetIndex(d)));
+      crop.SetSize(d, valid ? static_cast<SizeValueType>(upper - lower + 1) : 1);
+    }
+    if (valid && crop.GetNumberOfPixels() < largest.GetNumberOfPixels())
+    {
+      auto roi = RegionOfInterestImageFilter<FloatImageType, FloatImageType>::New();
+      roi->SetInput(image);
+      roi->SetRegionOfInterest(crop);
+      roi->Update();
+      moving = roi->GetOutput();
+    }
+  }
+  // Every start refined on the coarse level (images smoothed by one coarse voxel, shrunk by 2); the one with the
+  // best metric is then refined on two levels.
+  FloatImageType::Pointer fixedCoarse = Smooth(fixed, s);
+  FloatImageType::Pointer movingCoarse = Smooth(moving, s);
+  stage("crop and smooth");
+  double                  best = NumericTraits<double>::max();
+  SimilarityType::Pointer winner;
+  for (const auto & start : starts)
+  {
+    try
+    {
+      Refine<SimilarityType>(fixedCoarse, movingCoarse, maskObject, start, { 2 }, { 0.0 }, 40, s, options);
+    }
+    catch (const ExceptionObject &)
+    {
+      continue; // the start drifted out of the image
+    }
+    const double value = EvaluateMetric(fixedCoarse, movingCoarse, maskObject, start);
+
+    if (debug)
+    {
+      std::cerr << "placement: candidate metric " << value << " scale " << start->GetScale() << std::endl;
+    }
+    stage("refine");
+    if (value < best)
+    {
+      best = value;
+      winner = start;
+    }
+  }
+  if (winner.IsNull())
+  {
+    itkGenericExceptionMacro("Automatic placement failed: no start could be registered to the image; use "
+                             "--placement rest or an --initial-transform.");
+  }
+  {
+    auto refined = SimilarityType::New();
+    refined->SetFixedParameters(winner->GetFixedParameters());
+    refined->SetParameters(winner->GetParameters());
+    try
+    {
+      Refine<SimilarityType>(fixed, moving, maskObject, refined, { 2, 1 }, { s, 0.0 }, 30, 0.5 * s, options);
+      winner = refined;
+    }
+    catch (const ExceptionObject &)
+    {
+      // keep the coarse result
+    }
+  }
+  best = EvaluateMetric(fixed, moving, maskObject, winner);
+  stage("final");
+  result.metric = best;
+
+  result.scale = winner->GetScale();
+  result.rotationDegrees = 2.0 * std::acos(std::min(1.0, std::abs(winner->GetVersor().GetW()))) * 180.0 / itk::Math::pi;
+  result.centreShift = winner->TransformPoint(centre).EuclideanDistanceTo(centre);
+  result.transform = winner.GetPointer();
+
+  // 3. Optionally an affine refinement.
+  if (options.affine)
+  {
+    auto affine = AffineType::New();
+    affine->SetCenter(centre);
+    affine->SetMatrix(winner->GetMatrix());
+    affine->SetTranslation(winner->GetTranslation());
+    try
+    {
+      Refine<AffineType>(fixed, moving, maskObject, affine, { 1 }, { 0.0 }, 30, 0.5 * s, options);
+      const double value = EvaluateMetric(fixed, moving, maskObject, affine);
+      if (value <= best)
+      {
+        result.metric = value;
+        result.scale = std::cbrt(std::abs(vnl_determinant(affine->GetMatrix().GetVnlMatrix())));
+        result.transform = affine.GetPointer();
+      }
+    }
+    catch (const ExceptionObject &)
+    {
+      // keep the similarity
+    }
+  }
+
+  // Reliability.
+  std::size_t inside = 0;
+  for (const PointType & p : objectPoints)
+  {
+    inside += fullMap.Inside(result.transform->TransformPoint(p)) ? 1 : 0;
+  }
+  result.overlap = static_cast<double>(inside) / static_cast<double>(objectPoints.size());
+  std::ostringstream text;
+  if (-result.metric < 0.1)
+  {
+    text.str("");
+    text << "the placement's mutual information is weak (" << -result.metric
+         << " nats, below 0.1): the image may not show the model's object; check the placement (--iterations 0) "
+            "or give an --initial-transform";
+    result.warnings.push_back(text.str());
+  }
+  if (result.overlap < 0.9)
+  {
+    text.str("");
+    text << "only " << std::lround(100 * result.overlap) << "% of the model's object lands inside the image";
+    result.warnings.push_back(text.str());
+  }
+  if (result.scale < 0.7 || result.scale > 1.45)
+  {
+    text.str("");
+    text << "the placement scales the model by " << result.scale
+         << ", outside 0.7-1.45: the image's object may be another structure";
+    result.warnings.push_back(text.str());
+  }
+  return result;
+}
+
+} // end namespace itk
