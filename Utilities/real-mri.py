@@ -28,6 +28,14 @@ TEST_MIN_PLACED_DICE = 0.75  # each structure's placed model (--iterations 0) ag
 TEST_MAX_ADAPTED_LOSS = 0.0  # the adapted Dice must be >= placed Dice - this
 TEST_MIN_ADAPTED_DICE = 0.88  # and at least this
 TEST_DEFAULT_LABELS = "3 147"
+TEST_MAX_MOVED_LOSS = 0.02  # the moved protocol's adapted Dice must be >= the unmoved one - this (issue 19)
+
+# The moved protocol (issue 19): the target image moved by a known rigid motion about its centre, the model
+# places itself (smsm segment --placement auto).
+MOTION_DEGREES = 15.0
+MOTION_AXIS = (0.2, 0.3, 1.0)
+MOTION_TRANSLATION_MM = 20.0
+MOTION_DIRECTION = (0.6, -0.6, 0.53)
 
 DEFAULT_LABELS = "1 3 4 37 45 147 153 196"
 TEMPLATES = "/usr/share/mricron/templates"
@@ -183,6 +191,24 @@ def read_mask_on(path, shape, affine):
     return data
 
 
+def rotation_matrix(axis, degrees):
+    axis = np.asarray(axis, float) / np.linalg.norm(axis)
+    a = math.radians(degrees)
+    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    return np.eye(3) + math.sin(a) * k + (1 - math.cos(a)) * k @ k
+
+
+def rigid_motion(shape, affine):
+    """The moved protocol's motion (world mm, RAS, 4x4): rotation about the image's centre, then the translation."""
+    centre = affine[:3, :3] @ ((np.asarray(shape[:3]) - 1) / 2.0) + affine[:3, 3]
+    r = rotation_matrix(MOTION_AXIS, MOTION_DEGREES)
+    t = MOTION_TRANSLATION_MM * np.asarray(MOTION_DIRECTION, float) / np.linalg.norm(MOTION_DIRECTION)
+    m = np.eye(4)
+    m[:3, :3] = r
+    m[:3, 3] = centre - r @ centre + t
+    return m
+
+
 # ---------------------------------------------------------------------------------------------------- elastix
 
 ELASTIX_COMMON = """(FixedInternalImagePixelType "float")
@@ -270,6 +296,21 @@ def run_elastix(work, image_path, flipped_image, flipped_labels, log_file, threa
         if os.path.exists(os.path.join(warp_dir, name)):
             return os.path.join(warp_dir, name), seconds
     raise RuntimeError("transformix wrote no result in " + warp_dir)
+
+
+def run_elastix_affine(work, fixed_path, moving_path, log_file, threads):
+    """elastix's affine stage alone (moving -> fixed); returns its wall-clock seconds."""
+    out = os.path.join(work, "elastix-affine")
+    shutil.rmtree(out, ignore_errors=True)
+    os.makedirs(out)
+    affine_txt = os.path.join(out, "affine.txt")
+    with open(affine_txt, "w") as f:
+        f.write(ELASTIX_AFFINE)
+    cmd = ["elastix", "-f", fixed_path, "-m", moving_path, "-out", out, "-p", affine_txt]
+    if threads:
+        cmd += ["-threads", str(threads)]
+    _, seconds = run(cmd, log_file)
+    return seconds
 
 
 # ---------------------------------------------------------------------------------------------------- PNG
@@ -491,6 +532,9 @@ def main():
                         help="report folder (default %(default)s)")
     parser.add_argument("--no-elastix", action="store_true", help="do not run the elastix peer")
     parser.add_argument("--no-png", action="store_true", help="do not write the slice overlays")
+    parser.add_argument("--no-moved", action="store_true",
+                        help="do not run the moved protocol (target moved by a known rigid motion, automatic "
+                             "placement)")
     parser.add_argument("--threads", type=int, default=0, help="elastix/transformix threads (default: theirs)")
     parser.add_argument("--test", action="store_true", help="the ctest mode: check thresholds, no elastix, no report")
     args = parser.parse_args()
@@ -536,6 +580,17 @@ def main():
     nib.save(nib.Nifti1Image(np.ascontiguousarray(image[::-1]), affine, image_img.header), flipped_image)
     nib.save(nib.Nifti1Image(np.ascontiguousarray(atlas[::-1]), labels_img.affine, labels_img.header), flipped_labels)
     flipped_atlas = atlas[::-1]
+    moved = not args.no_moved
+    if moved:
+        motion = rigid_motion(image.shape, affine)
+        # The image moved in the world: the same voxels on a moved grid (affine motion @ A), so no interpolation
+        # blurs it (trilinear resampling alone costs label 3 0.04 Dice, even placed by the true motion) and the truth
+        # is the same voxels.
+        moved_affine = motion @ affine
+        moved_image_path = os.path.join(work, "moved-image.nii.gz")
+        nib.save(nib.Nifti1Image(image, moved_affine, image_img.header), moved_image_path)
+        log("moved protocol: the image moved by %.0f degrees about %s and %.0f mm" %
+            (MOTION_DEGREES, MOTION_AXIS, MOTION_TRANSLATION_MM))
 
     # 2. The elastix peer: one registration for all structures.
     warped_atlas = None
@@ -550,6 +605,14 @@ def main():
         except RuntimeError as error:
             print("real-mri: elastix failed: %s" % error, file=sys.stderr)
             elastix_state = "failed"
+
+    elastix_affine_seconds = None
+    if use_elastix and moved:
+        try:
+            elastix_affine_seconds = run_elastix_affine(work, moved_image_path, flipped_image, log_file, args.threads)
+            log("elastix affine stage on the moved pair: %.1f s" % elastix_affine_seconds)
+        except RuntimeError as error:
+            print("real-mri: elastix (affine, moved pair) failed: %s" % error, file=sys.stderr)
 
     # 3. Ours, per structure.
     rows = []
@@ -573,9 +636,20 @@ def main():
                                             flipped_image, "-o", model, "--json"], log_file)
             row["fidelity"] = find_fidelity(parse_json(out))
             placed_path = os.path.join(d, "placed.nii.gz")
-            run([smsm, "segment", model, image_path, "-o", placed_path, "--iterations", "0", "--json"], log_file)
+            run([smsm, "segment", model, image_path, "-o", placed_path, "--iterations", "0", "--placement", "rest",
+                 "--json"], log_file)
             seg_path = os.path.join(d, "segmentation.nii.gz")
-            out, row["segmentation_s"] = run([smsm, "segment", model, image_path, "-o", seg_path, "--json"], log_file)
+            out, row["segmentation_s"] = run([smsm, "segment", model, image_path, "-o", seg_path, "--placement",
+                                              "rest", "--json"], log_file)
+            if moved:
+                moved_seg = os.path.join(d, "moved-segmentation.nii.gz")
+                moved_out, row["moved_segmentation_s"] = run(
+                    [smsm, "segment", model, moved_image_path, "-o", moved_seg, "--placement", "auto",
+                     "--output-transform", os.path.join(d, "moved-placement.tfm"), "--json"], log_file)
+                moved_json = parse_json(moved_out).get("automatic_placement", {})
+                row["placement_s"] = moved_json.get("seconds")
+                row["placement_mi"] = -moved_json["metric"] if "metric" in moved_json else None
+                row["moved_dice"] = dice(read_mask_on(moved_seg, truth.shape, moved_affine) != 0, truth)
         except RuntimeError as error:
             print("real-mri: label %d: %s" % (label, error), file=sys.stderr)
             row["error"] = str(error).splitlines()[0]
@@ -608,6 +682,9 @@ def main():
                row["iterations"], "converged" if row["converged"] else "not converged", fmt(row["fidelity"]),
                row["generation_s"], row["segmentation_s"],
                ", elastix %.3f" % row["elastix_dice"] if "elastix_dice" in row else ""))
+        if "moved_dice" in row:
+            log("label %4d: moved protocol: adapted %.3f after automatic placement (%.2f s, mutual information %s)"
+                % (label, row["moved_dice"], row["placement_s"] or float("nan"), fmt(row["placement_mi"])))
         if not args.test and not args.no_png:
             png_dir = os.path.join(args.out, "real-mri")
             os.makedirs(png_dir, exist_ok=True)
@@ -616,7 +693,7 @@ def main():
 
     if args.test:
         return check(rows, labels)
-    write_report(args.out, rows, elastix_state, elastix_seconds, smsm)
+    write_report(args.out, rows, elastix_state, elastix_seconds, smsm, elastix_affine_seconds)
     return 2 if elastix_state == "not installed" else (1 if any("error" in r for r in rows) else 0)
 
 
@@ -638,6 +715,9 @@ def check(rows, labels):
             failures.append("label %d: placed Dice %.3f < %.3f" % (r["label"], placed, TEST_MIN_PLACED_DICE))
         if adapted < TEST_MIN_ADAPTED_DICE:
             failures.append("label %d: adapted Dice %.3f < %.3f" % (r["label"], adapted, TEST_MIN_ADAPTED_DICE))
+        if "moved_dice" in r and r["moved_dice"] < adapted - TEST_MAX_MOVED_LOSS:
+            failures.append("label %d: moved protocol Dice %.3f < unmoved %.3f - %.2f"
+                            % (r["label"], r["moved_dice"], adapted, TEST_MAX_MOVED_LOSS))
         if adapted < placed - TEST_MAX_ADAPTED_LOSS:
             failures.append("label %d: adapted Dice %.3f < placed Dice %.3f - %.3f"
                             % (r["label"], adapted, placed, TEST_MAX_ADAPTED_LOSS))
@@ -654,11 +734,11 @@ def mean(values):
     return sum(values) / len(values) if values else None
 
 
-def write_report(out_dir, rows, elastix_state, elastix_seconds, smsm):
+def write_report(out_dir, rows, elastix_state, elastix_seconds, smsm, elastix_affine_seconds=None):
     os.makedirs(out_dir, exist_ok=True)
     fields = ["label", "volume_mm3", "prior_dice", "placed_dice", "adapted_dice", "adapted_hd95", "iterations",
               "converged", "generation_s", "segmentation_s", "fidelity", "elastix_dice", "elastix_hd95",
-              "adapted_volume_mm3"]
+              "adapted_volume_mm3", "moved_dice", "placement_s", "placement_mi", "moved_segmentation_s"]
     with open(os.path.join(out_dir, "real-mri.csv"), "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(fields)
@@ -726,6 +806,36 @@ def write_report(out_dir, rows, elastix_state, elastix_seconds, smsm):
     else:
         lines.append("- elastix: %s%s." % (elastix_state, " (Debian: `apt-get install elastix`)"
                                            if elastix_state == "not installed" else ""))
+    moved_rows = [r for r in ok if "moved_dice" in r]
+    if moved_rows:
+        lines += ["", "## Moved protocol (issue 19): automatic placement",
+                  "",
+                  "The target image moved by a known rigid motion: %.0f degrees about %s through the image's "
+                  "centre, then %.0f mm (the same voxels on a moved grid, affine = motion x affine, so that no "
+                  "interpolation blurs the image and the truth is the same voxels); the same models segment it with "
+                  "`smsm segment M.vtp MOVED_IMAGE --placement auto` (they place themselves from their placement "
+                  "image, then adapt). Placement time: the `automatic_placement.seconds` of the JSON summary "
+                  "(downsampling of the image included); elastix: its affine stage alone (the parameters above) "
+                  "registering the flipped image to the moved image, the same pair." %
+                  (MOTION_DEGREES, MOTION_AXIS, MOTION_TRANSLATION_MM),
+                  "",
+                  "| label | unmoved adapted Dice | moved adapted Dice | difference | placement (s) | "
+                  "mutual information | segmentation (s) |",
+                  "|---:|---:|---:|---:|---:|---:|---:|"]
+        for r in moved_rows:
+            lines.append("| %d | %s | %s | %+.3f | %s | %s | %s |"
+                         % (r["label"], fmt(r["adapted_dice"]), fmt(r["moved_dice"]),
+                            r["moved_dice"] - r["adapted_dice"], fmt(r.get("placement_s"), 2),
+                            fmt(r.get("placement_mi")), fmt(r.get("moved_segmentation_s"), 2)))
+        lines.append("| **mean** | **%s** | **%s** | | **%s** | | |"
+                     % (fmt(mean([r["adapted_dice"] for r in moved_rows])),
+                        fmt(mean([r["moved_dice"] for r in moved_rows])),
+                        fmt(mean([r.get("placement_s") for r in moved_rows]), 2)))
+        lines.append("")
+        lines.append("- elastix affine stage on the same pair: %s." %
+                     ("%.1f s wall-clock" % elastix_affine_seconds if elastix_affine_seconds is not None
+                      else elastix_state))
+        lines.append("")
     lines.append("- Adapted volume / truth volume: %s."
                  % ", ".join("%d: %.2f" % (r["label"], r["adapted_volume_mm3"] / r["volume_mm3"]) for r in ok))
     source = smsm_source(smsm)

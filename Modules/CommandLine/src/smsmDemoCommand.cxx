@@ -134,9 +134,23 @@ RunDemo(const DemoOptions & o, const smsm::GlobalOptions & global)
     sample.spacing = { { spacing, spacing, spacing } };
     sample.seed = o.seed;
     // Another patient: larger, shifted, turned and deformed, with a perfusion defect or unossified gaps.
-    const itk::SMSMPhantomParameters patient = itk::SMSMAnotherPatient(sample);
-    const auto                       samplePhantom = itk::MakeSMSMPhantom(sample);
-    const auto                       patientPhantom = itk::MakeSMSMPhantom(patient);
+    itk::SMSMPhantomParameters patient = itk::SMSMAnotherPatient(sample);
+    // ... and clearly off the sample's frame (on a larger grid, so it stays in view), so that the model has to
+    // find its place first (automatic placement).
+    if (cartilage)
+    {
+      patient.rotationDegrees = 20.0;
+      patient.translation = patient.translation + itk::SMSMPhantomVector(9.0, -6.0, 4.0);
+    }
+    else
+    {
+      patient.rotationDegrees = 25.0;
+      patient.translation = patient.translation + itk::SMSMPhantomVector(21.0, -12.0, 6.0);
+    }
+    const unsigned int grown = size + size / 6;
+    patient.size = { { grown, grown, grown } };
+    const auto samplePhantom = itk::MakeSMSMPhantom(sample);
+    const auto patientPhantom = itk::MakeSMSMPhantom(patient);
     itk::WriteSMSMPhantom(samplePhantom, dir + "sample");
     itk::WriteSMSMPhantom(patientPhantom, dir + "patient");
     sampleImage = samplePhantom.image;
@@ -167,9 +181,12 @@ RunDemo(const DemoOptions & o, const smsm::GlobalOptions & global)
   auto registration = RegistrationType::New();
   registration->SetModel(model);
   registration->SetImage(patientImage);
-  // The filter's defaults suit a patient of another size than the sample (size-invariant rest lengths).
+  // The filter's defaults suit a patient of another size than the sample (size-invariant rest lengths); the model
+  // finds its place in the patient by itself.
+  registration->SetAutomaticPlacement(model->HasPlacementImage());
   registration->Update();
-  MaskType::Pointer segmentation = registration->GetSegmentation();
+  const itk::SMSMAutomaticPlacementResult & placement = registration->GetAutomaticPlacementResult();
+  MaskType::Pointer                         segmentation = registration->GetSegmentation();
   itk::WriteStableMassSpringModel(registration->GetOutputModel(), dir + "deformed-model.vtp");
   itk::SMSMWriteImage(segmentation.GetPointer(), dir + "segmentation.nii.gz");
   times.emplace_back("segmentation", Seconds(start));
@@ -212,6 +229,12 @@ RunDemo(const DemoOptions & o, const smsm::GlobalOptions & global)
          << ", \"mean_degree\": " << stats.meanDegree
          << "},\n  \"segmentation\": {\"iterations\": " << registration->GetNumberOfIterationsRun()
          << ", \"converged\": " << (registration->GetConverged() ? "true" : "false") << "},\n";
+  if (placement.transform)
+  {
+    report << "  \"placement\": {\"mutual_information\": " << -placement.metric << ", \"scale\": " << placement.scale
+           << ", \"rotation_degrees\": " << placement.rotationDegrees
+           << ", \"centre_shift_mm\": " << placement.centreShift << ", \"seconds\": " << placement.seconds << "},\n";
+  }
   if (patientReference)
   {
     report << "  \"smsm\": {\"dice\": " << smsmMetrics.dice << ", \"hausdorff95_mm\": " << smsmMetrics.hausdorff95
@@ -245,6 +268,12 @@ RunDemo(const DemoOptions & o, const smsm::GlobalOptions & global)
   for (const auto & step : generator->GetStepTimes())
   {
     out << " " << step.first << " " << std::setprecision(3) << step.second << ";";
+  }
+  if (placement.transform)
+  {
+    out << "\n  placement: automatic, the model moved " << std::setprecision(1) << placement.centreShift
+        << " mm, turned " << placement.rotationDegrees << " deg, scaled " << std::setprecision(2) << placement.scale
+        << " (mutual information " << -placement.metric << ", " << placement.seconds << " s)";
   }
   out << "\n  segmentation: " << registration->GetNumberOfIterationsRun() << " iterations, "
       << (registration->GetConverged() ? "converged" : "not converged") << ", " << std::setprecision(3)

@@ -13,10 +13,13 @@
 
 #include "gtest/gtest.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <limits>
 #include <regex>
 
 namespace
@@ -283,11 +286,13 @@ TEST(StableMassSpringModelFileIO, NewerFormatVersionIsRefused)
   // 32768 bytes, 4 in the last, 12 compressed) and of the zlib-compressed Int32.
   const std::regex versionArray("<DataArray[^>]*Name=\"SMSMFormatVersion\"[^>]*>[^<]*</DataArray>");
   ASSERT_TRUE(std::regex_search(text, versionArray)) << "no SMSMFormatVersion array in the file";
-  const std::map<int, std::string> encoded = {
-    { 0, "eJxjYGBgAAAABAAB" }, { 1, "eJxjZGBgAAAACAAC" }, { 2, "eJxjYmBgAAAADAAD" }, { 3, "eJxjZmBgAAAAEAAE" }
-  };
-  ASSERT_EQ(itk::StableMassSpringModelFileReader::FormatVersion, 2);
-  for (const int version : { 1, 2, 3, 0 })
+  const std::map<int, std::string> encoded = { { 0, "eJxjYGBgAAAABAAB" },
+                                               { 1, "eJxjZGBgAAAACAAC" },
+                                               { 2, "eJxjYmBgAAAADAAD" },
+                                               { 3, "eJxjZmBgAAAAEAAE" },
+                                               { 4, "eJxjYWBgAAAAFAAF" } };
+  ASSERT_EQ(itk::StableMassSpringModelFileReader::FormatVersion, 3);
+  for (const int version : { 1, 2, 3, 4, 0 })
   {
     const std::string edited =
       std::regex_replace(text,
@@ -297,9 +302,9 @@ TEST(StableMassSpringModelFileIO, NewerFormatVersionIsRefused)
                            encoded.at(version) + "</DataArray>");
     const std::string name = folder.File("version" + std::to_string(version) + ".vtp");
     WriteTextFile(name, edited);
-    if (version == 1 || version == 2)
+    if (version >= 1 && version <= 3)
     {
-      // The edit itself is sound: versions 1 (no profiles) and 2 read.
+      // The edit itself is sound: versions 1 (no profiles), 2 and 3 read.
       EXPECT_NO_THROW(itk::ReadStableMassSpringModel(name));
     }
     else
@@ -307,6 +312,92 @@ TEST(StableMassSpringModelFileIO, NewerFormatVersionIsRefused)
       ExpectReadError(name, "format version is " + std::to_string(version));
     }
   }
+}
+
+namespace
+{
+ModelType::PlacementImage
+SmallPlacementImage()
+{
+  ModelType::PlacementImage placement;
+  placement.size = { { 5, 4, 3 } };
+  placement.origin[0] = -3.5;
+  placement.origin[1] = 2.25;
+  placement.origin[2] = 10.0;
+  placement.spacing.Fill(2.5);
+  placement.direction.SetIdentity();
+  for (std::size_t i = 0; i < placement.GetNumberOfVoxels(); ++i)
+  {
+    placement.intensities.push_back(static_cast<float>(100.0 + 37.5 * std::sin(0.7 * i)));
+    placement.mask.push_back(i % 3 == 0 ? 1 : 0);
+  }
+  return placement;
+}
+} // namespace
+
+TEST(StableMassSpringModelFileIO, PlacementImageRoundTrips)
+{
+  itk::SMSMTest::TemporaryFolder  folder;
+  const std::string               file = folder.File("placed.vtp");
+  auto                            model = AwkwardModel();
+  const ModelType::PlacementImage placement = SmallPlacementImage();
+  model->SetPlacementImage(placement);
+  itk::WriteStableMassSpringModel(model, file);
+  const auto read = itk::ReadStableMassSpringModel(file);
+  ASSERT_TRUE(read->HasPlacementImage());
+  const ModelType::PlacementImage & back = read->GetPlacementImage();
+  EXPECT_EQ(back.size, placement.size);
+  EXPECT_EQ(back.mask, placement.mask);
+  EXPECT_FALSE(back.fromMask);
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    EXPECT_EQ(back.origin[d], placement.origin[d]);
+    EXPECT_EQ(back.spacing[d], placement.spacing[d]);
+  }
+  // 16-bit levels over the intensity range: within half a level (75 / 65535 / 2).
+  for (std::size_t i = 0; i < placement.intensities.size(); ++i)
+  {
+    EXPECT_NEAR(back.intensities[i], placement.intensities[i], 1e-3);
+  }
+  // Without it, the file has none.
+  model->RemovePlacementImage();
+  itk::WriteStableMassSpringModel(model, file);
+  EXPECT_FALSE(itk::ReadStableMassSpringModel(file)->HasPlacementImage());
+}
+
+TEST(StableMassSpringModelFileIO, BadPlacementImagesAreRefused)
+{
+  ModelType::PlacementImage placement = SmallPlacementImage();
+  auto                      model = AwkwardModel();
+  auto                      bad = placement;
+  bad.spacing[1] = 0.0;
+  EXPECT_THROW(model->SetPlacementImage(bad), itk::ExceptionObject);
+  bad = placement;
+  bad.intensities.pop_back();
+  EXPECT_THROW(model->SetPlacementImage(bad), itk::ExceptionObject);
+  bad = placement;
+  bad.intensities[3] = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_THROW(model->SetPlacementImage(bad), itk::ExceptionObject);
+  bad = placement;
+  std::fill(bad.mask.begin(), bad.mask.end(), 0);
+  EXPECT_THROW(model->SetPlacementImage(bad), itk::ExceptionObject);
+  bad = placement;
+  bad.direction[0][0] = 2.0;
+  EXPECT_THROW(model->SetPlacementImage(bad), itk::ExceptionObject);
+
+  // A version-2 file with a placement image is corrupt.
+  itk::SMSMTest::TemporaryFolder folder;
+  const std::string              file = folder.File("placed.vtp");
+  model->SetPlacementImage(placement);
+  itk::WriteStableMassSpringModel(model, file);
+  const std::regex  versionArray("<DataArray[^>]*Name=\"SMSMFormatVersion\"[^>]*>[^<]*</DataArray>");
+  const std::string edited =
+    std::regex_replace(ReadTextFile(file),
+                       versionArray,
+                       "<DataArray type=\"Int32\" Name=\"SMSMFormatVersion\" NumberOfTuples=\"1\" format=\"binary\">"
+                       "AQAAAACAAAAEAAAADAAAAA==eJxjYmBgAAAADAAD</DataArray>");
+  WriteTextFile(folder.File("v2.vtp"), edited);
+  ExpectReadError(folder.File("v2.vtp"), "version-2 file never has");
 }
 
 TEST(StableMassSpringModelFileIO, SpringsReferencingMissingMassesAreRefused)
