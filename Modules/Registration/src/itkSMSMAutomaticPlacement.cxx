@@ -40,7 +40,30 @@ using AffineType = AffineTransform<double, 3>;
 using Matrix3 = Matrix<double, 3, 3>;
 using PointType = Point<double, 3>;
 using VectorType = Vector<double, 3>;
-using MetricType = MattesMutualInformationImageToImageMetricv4<FloatImageType, FloatImageType>;
+using MattesType = MattesMutualInformationImageToImageMetricv4<FloatImageType, FloatImageType>;
+
+/** Mattes mutual information on one work unit: its threaders otherwise split the samples into as many work units
+ * as the global default, and the joint histogram's sum then depends on the number of threads. */
+class OneWorkUnitMattesMetric : public MattesType
+{
+public:
+  ITK_DISALLOW_COPY_AND_MOVE(OneWorkUnitMattesMetric);
+  using Self = OneWorkUnitMattesMetric;
+  using Superclass = MattesType;
+  using Pointer = SmartPointer<Self>;
+  itkNewMacro(Self);
+  itkTypeMacro(OneWorkUnitMattesMetric, MattesType);
+
+protected:
+  OneWorkUnitMattesMetric()
+  {
+    this->m_DenseGetValueAndDerivativeThreader->SetNumberOfWorkUnits(1);
+    this->m_SparseGetValueAndDerivativeThreader->SetNumberOfWorkUnits(1);
+    this->SetMaximumNumberOfWorkUnits(1);
+  }
+  ~OneWorkUnitMattesMetric() override = default;
+};
+using MetricType = OneWorkUnitMattesMetric;
 using MaskSpatialObjectType = ImageMaskSpatialObject<3>;
 
 constexpr unsigned int SearchBins = 16;
