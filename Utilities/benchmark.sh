@@ -5,13 +5,18 @@
 #
 # Usage: bash Utilities/benchmark.sh [BUILD_DIR] [--mesh3] [--sizes "64 128 256 512"] [--repeats R]
 #        bash Utilities/benchmark.sh --real [--smsm PATH] [--labels "1 3 4 37 45 147 153 196"] [BUILD_DIR]
+#        bash Utilities/benchmark.sh --placement [--smsm PATH] [BUILD_DIR]
 #   BUILD_DIR   build directory (default: build-bench; with --real: build); configured here when needed
 #   --mesh3     also build and run the CGAL Mesh_3 peer (-DSMSM_BENCHMARK_MESH3=ON; ~3 GB of compiler memory)
 #   --sizes     grid sizes (voxels per axis) of the scaling study
 #   --repeats   runs per measurement below 256^3 (default 5; 3 from 256^3 on; the peers run once from 512^3 on)
 #   --real      instead: the real-MRI benchmark (Utilities/real-mri.py: INIA19 mirror protocol, ours and elastix)
 #               -> Documentation/benchmarks/real-mri.md, real-mri.csv, real-mri/*.png; needs mricron-data, elastix,
-#               python3-numpy, python3-nibabel; builds only the smsm target when there is no smsm program
+#               python3-numpy, python3-nibabel; builds only the smsm target when there is no smsm program; with the
+#               moved protocol (issue 19: the target moved 15 degrees and 20 mm, automatic placement, next to
+#               elastix's affine stage on the same pair)
+#   --placement instead: automatic placement on moved phantoms (Utilities/placement-benchmark.py: capture range,
+#               Dice next to the true transform, time) -> Documentation/benchmarks/placement.md
 #   --smsm      (--real) the smsm program to measure (default: BUILD_DIR's smsm, bin/ or Modules/)
 #   --labels    (--real) the labels L to run (default: the eight of issue 16)
 # Installs nothing beyond what Utilities/setup.sh installs (it runs setup.sh when one of those packages is missing).
@@ -34,9 +39,10 @@ while [ $# -gt 0 ]; do
     --sizes) sizes=$2; shift ;;
     --repeats) repeats=$2; shift ;;
     --real) real=1 ;;
+    --placement) real=placement ;;
     --smsm) smsm=$2; shift ;;
     --labels) labels=$2; shift ;;
-    -h|--help) sed -n '2,19p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,24p' "$0"; exit 0 ;;
     -*) echo "unknown option $1" >&2; exit 2 ;;
     *) build_dir=$1; build_dir_given=1 ;;
   esac
@@ -75,6 +81,9 @@ if [ -n "$real" ]; then
   fi
   python=python3
   /usr/bin/python3 -c "import numpy, nibabel" 2>/dev/null && python=/usr/bin/python3
+  if [ "$real" = placement ]; then
+    exec "$python" Utilities/placement-benchmark.py --smsm "$smsm" --out "$out" --work "$build_dir/placement-benchmark"
+  fi
   real_args=(--smsm "$smsm" --out "$out" --work "$build_dir/real-mri")
   [ -n "$labels" ] && real_args+=(--labels "$labels")
   exec "$python" Utilities/real-mri.py "${real_args[@]}"

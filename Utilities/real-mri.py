@@ -762,7 +762,7 @@ def write_report(out_dir, rows, elastix_state, elastix_seconds, smsm, elastix_af
         "`inia19-t1-brain.nii.gz` and `inia19-NeuroMaps.nii.gz` (168 x 206 x 128, 0.5 mm). Image and labels are "
         "flipped by index along the first axis (same affine); the model is built from the flipped label L with the "
         "flipped image as sample image (`smsm generate FLIPPED_LABELS --label L --image FLIPPED_IMAGE`, defaults) "
-        "and segments the unflipped image from its rest position (`smsm segment M.vtp IMAGE`, defaults); the truth is "
+        "and segments the unflipped image from its rest position (`smsm segment M.vtp IMAGE --placement rest`, defaults otherwise); the truth is "
         "label L + 1000. Prior: the flipped label L against the truth. Placed: `--iterations 0`. "
         "elastix: the flipped image registered to the image (affine then B-spline, Mattes mutual information, "
         "4 levels, adaptive stochastic gradient descent, 250 + 400 iterations per level, final grid 8 mm), "
