@@ -14,6 +14,7 @@
 #include <iostream>
 #include <limits>
 #include <random>
+#include <sstream>
 
 namespace
 {
@@ -364,4 +365,53 @@ TEST(SMSMPointLocator, MatchesBruteForce)
   empty.Build({}, 1.0);
   EXPECT_EQ(empty.FindClosest(far), itk::SMSMPointLocator::InvalidIndex);
   EXPECT_THROW(locator.Build(points, 0.0), itk::ExceptionObject);
+}
+
+TEST(StableMassSpringModel, PlacementImageIsCopiedAppendedAndCleared)
+{
+  using ModelType = itk::StableMassSpringModel;
+  ModelType::PlacementImage placement;
+  placement.size = { { 3, 3, 2 } };
+  placement.spacing.Fill(4.0);
+  placement.intensities.assign(placement.GetNumberOfVoxels(), 1.5f);
+  placement.mask.assign(placement.GetNumberOfVoxels(), 0);
+  placement.mask[4] = 1;
+  auto model = ModelType::New();
+  EXPECT_FALSE(model->HasPlacementImage());
+  model->SetPlacementImage(placement);
+  EXPECT_TRUE(model->HasPlacementImage());
+  EXPECT_NO_THROW(model->Validate());
+
+  auto copy = ModelType::New();
+  copy->DeepCopy(model);
+  EXPECT_TRUE(copy->HasPlacementImage());
+  EXPECT_EQ(copy->GetPlacementImage().intensities, placement.intensities);
+
+  // Append keeps this model's placement image, or takes the other's when it has none.
+  auto appended = ModelType::New();
+  appended->Append(*model);
+  EXPECT_TRUE(appended->HasPlacementImage());
+  auto other = ModelType::New();
+  auto second = placement;
+  second.intensities.assign(second.GetNumberOfVoxels(), 7.0f);
+  other->SetPlacementImage(second);
+  appended->Append(*other);
+  EXPECT_EQ(appended->GetPlacementImage().intensities[0], 1.5f);
+
+  // Bad ones are refused with the reason.
+  auto bad = placement;
+  bad.size[2] = 1;
+  EXPECT_THROW(model->SetPlacementImage(bad), itk::ExceptionObject);
+  bad = placement;
+  bad.mask[0] = 2;
+  EXPECT_THROW(model->SetPlacementImage(bad), itk::ExceptionObject);
+  EXPECT_TRUE(model->HasPlacementImage()) << "a refused image leaves the old one";
+
+  model->RemovePlacementImage();
+  EXPECT_FALSE(model->HasPlacementImage());
+  copy->Initialize();
+  EXPECT_FALSE(copy->HasPlacementImage());
+  std::ostringstream text;
+  appended->Print(text);
+  EXPECT_NE(text.str().find("PlacementImage: 3 x 3 x 2"), std::string::npos);
 }
