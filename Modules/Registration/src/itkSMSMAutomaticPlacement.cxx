@@ -22,9 +22,6 @@
 
 #include <algorithm>
 #include <array>
-#include <cstdlib>
-#include <ctime>
-#include <iostream>
 #include <cmath>
 #include <numeric>
 #include <sstream>
@@ -336,16 +333,6 @@ SMSMPlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
   StableMassSpringModel::ValidatePlacementImage(placement);
   SMSMAutomaticPlacementResult result;
   const double                 s = placement.spacing[0];
-  const bool                   debug = std::getenv("SMSM_PLACEMENT_DEBUG") != nullptr;
-  std::clock_t                 tick = std::clock();
-  const auto                   stage = [&](const char * name) {
-    if (debug)
-    {
-      std::cerr << "placement: " << name << " " << double(std::clock() - tick) / CLOCKS_PER_SEC << " s cpu"
-                << std::endl;
-    }
-    tick = std::clock();
-  };
 
   // The placement image, its object mask and the mask dilated by 3 voxels (the metric's region).
   auto fixed = MakeImage<FloatImageType>(placement);
@@ -396,7 +383,6 @@ SMSMPlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
     centre[d] = sum[d] / static_cast<double>(objectVoxels);
   }
 
-  stage("setup");
   // 1. The global search, on copies smoothed with sigma two coarse voxels.
   const double              searchSigma = 2.0 * s;
   FloatImageType::Pointer   fixedSmooth = Smooth(fixed, searchSigma);
@@ -566,7 +552,6 @@ SMSMPlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
       }
     },
     nullptr);
-  stage("search");
   std::vector<Candidate> candidates;
   for (const auto & list : found)
   {
@@ -623,10 +608,6 @@ SMSMPlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
   {
     starts.push_back(makeStart(Matrix3::GetIdentity(), centre));
     result.restMetric = EvaluateMetric(fixed, image, maskObject, starts.back());
-    if (debug)
-    {
-      std::cerr << "placement: rest metric " << result.restMetric << std::endl;
-    }
   }
   // The part of the image the starts can reach: the placement image's box mapped by every start, with a margin
   // of half its size, so that the smoothing below does not grow with the image.
@@ -694,7 +675,6 @@ SMSMPlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
   // best metric is then refined on two levels.
   FloatImageType::Pointer fixedCoarse = Smooth(fixed, s);
   FloatImageType::Pointer movingCoarse = Smooth(moving, s);
-  stage("crop and smooth");
   double                  best = NumericTraits<double>::max();
   SimilarityType::Pointer winner;
   for (const auto & start : starts)
@@ -709,11 +689,6 @@ SMSMPlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
     }
     const double value = EvaluateMetric(fixedCoarse, movingCoarse, maskObject, start);
 
-    if (debug)
-    {
-      std::cerr << "placement: candidate metric " << value << " scale " << start->GetScale() << std::endl;
-    }
-    stage("refine");
     if (value < best)
     {
       best = value;
@@ -740,7 +715,6 @@ SMSMPlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
     }
   }
   best = EvaluateMetric(fixed, moving, maskObject, winner);
-  stage("final");
   result.metric = best;
 
   result.scale = winner->GetScale();
