@@ -383,57 +383,135 @@ SMSMPlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
     centre[d] = sum[d] / static_cast<double>(objectVoxels);
   }
 
-  // 1. The global search, on copies smoothed with sigma two coarse voxels.
-  const double              searchSigma = 2.0 * s;
-  FloatImageType::Pointer   fixedSmooth = Smooth(fixed, searchSigma);
-  FloatImageType::Pointer   movingSmooth = Smooth(image, searchSigma);
-  const IndexMap            movingMap(movingSmooth);
-  const long                nx = movingMap.size[0];
-  const long                ny = movingMap.size[1];
-  const long                nz = movingMap.size[2];
-  std::vector<float>        movingValues(movingSmooth->GetBufferPointer(),
-                                  movingSmooth->GetBufferPointer() +
-                                    movingSmooth->GetBufferedRegion().GetNumberOfPixels());
-  const auto                movingRange = Range(movingValues);
-  std::vector<std::uint8_t> movingBins(movingValues.size());
-  for (std::size_t i = 0; i < movingValues.size(); ++i)
-  {
-    movingBins[i] = static_cast<std::uint8_t>(Bin(movingValues[i], movingRange));
-  }
-  std::vector<PointType> searchPoints;
-  std::vector<float>     searchValues;
+  // 1. The global search: normalised mutual information of the placement image and the image, both smoothed, for
+  // the object's centre on a lattice over the image and each candidate rotation. When the image is large for the
+  // object, the lattice is coarser than two voxels: it is searched on copies smoothed over half its step, then the
+  // best starts again on a fine lattice (two voxels) around them, on copies smoothed over two voxels.
+  std::vector<MaskImageType::IndexType> searchIndices;
   for (ImageRegionConstIteratorWithIndex<MaskImageType> it(dilated, dilated->GetLargestPossibleRegion()); !it.IsAtEnd();
        ++it)
   {
     const auto & index = it.GetIndex();
     if (it.Get() != 0 && index[0] % 2 == 0 && index[1] % 2 == 0 && index[2] % 2 == 0)
     {
-      PointType p;
-      dilated->TransformIndexToPhysicalPoint(index, p);
-      searchPoints.push_back(p);
-      searchValues.push_back(fixedSmooth->GetPixel(index));
+      searchIndices.push_back(index);
     }
   }
-  if (searchPoints.size() > MaximumSearchPoints)
+  if (searchIndices.size() > MaximumSearchPoints)
   {
-    const double           stride = static_cast<double>(searchPoints.size()) / MaximumSearchPoints;
-    std::vector<PointType> points;
-    std::vector<float>     values;
+    const double                          stride = static_cast<double>(searchIndices.size()) / MaximumSearchPoints;
+    std::vector<MaskImageType::IndexType> kept;
     for (std::size_t k = 0; k < MaximumSearchPoints; ++k)
     {
-      const auto i = static_cast<std::size_t>(k * stride);
-      points.push_back(searchPoints[i]);
-      values.push_back(searchValues[i]);
+      kept.push_back(searchIndices[static_cast<std::size_t>(k * stride)]);
     }
-    searchPoints.swap(points);
-    searchValues.swap(values);
+    searchIndices.swap(kept);
   }
-  const auto                fixedRange = Range(searchValues);
-  std::vector<unsigned int> fixedBins(searchValues.size());
-  for (std::size_t i = 0; i < searchValues.size(); ++i)
+  std::vector<PointType> searchPoints(searchIndices.size());
+  for (std::size_t i = 0; i < searchIndices.size(); ++i)
   {
-    fixedBins[i] = Bin(searchValues[i], fixedRange);
+    dilated->TransformIndexToPhysicalPoint(searchIndices[i], searchPoints[i]);
   }
+  const IndexMap movingMap(image);
+  const long     nx = movingMap.size[0];
+  const long     ny = movingMap.size[1];
+  const long     nz = movingMap.size[2];
+  struct SearchLevel
+  {
+    std::vector<std::uint8_t> movingBins;
+    std::vector<unsigned int> fixedBins;
+  };
+  const auto prepare = [&](double sigma) {
+    SearchLevel                   level;
+    const FloatImageType::Pointer fixedSmooth = Smooth(fixed, sigma);
+    const FloatImageType::Pointer movingSmooth = Smooth(image, sigma);
+    const float *                 values = movingSmooth->GetBufferPointer();
+    const std::size_t             count = movingSmooth->GetBufferedRegion().GetNumberOfPixels();
+    const auto                    movingRange = Range(std::vector<float>(values, values + count));
+    level.movingBins.resize(count);
+    for (std::size_t i = 0; i < count; ++i)
+    {
+      level.movingBins[i] = static_cast<std::uint8_t>(Bin(values[i], movingRange));
+    }
+    std::vector<float> fixedValues(searchIndices.size());
+    for (std::size_t i = 0; i < searchIndices.size(); ++i)
+    {
+      fixedValues[i] = fixedSmooth->GetPixel(searchIndices[i]);
+    }
+    const auto fixedRange = Range(fixedValues);
+    level.fixedBins.resize(fixedValues.size());
+    for (std::size_t i = 0; i < fixedValues.size(); ++i)
+    {
+      level.fixedBins[i] = Bin(fixedValues[i], fixedRange);
+    }
+    return level;
+  };
+  const std::vector<Matrix3> rotations = CandidateRotations(options.candidateRotationDegrees);
+  // The score of every position of a lattice for one rotation (positions where 70% of the mask lands inside).
+  const auto scan = [&](const SearchLevel &            level,
+                        unsigned int                   r,
+                        const std::vector<PointType> & positions,
+                        std::vector<Candidate> &       out) {
+    // Index offsets of the rotated points relative to the centre's index, rounded to whole voxels (the search
+    // images are smoothed over two voxels at least, so the rounding costs nothing that matters).
+    const std::size_t n = searchPoints.size();
+    std::vector<long> ox(n);
+    std::vector<long> oy(n);
+    std::vector<long> oz(n);
+    std::vector<long> linear(n);
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      const VectorType offset = movingMap.a * (rotations[r] * (searchPoints[i] - centre));
+      ox[i] = std::lround(offset[0]);
+      oy[i] = std::lround(offset[1]);
+      oz[i] = std::lround(offset[2]);
+      linear[i] = (oz[i] * ny + oy[i]) * nx + ox[i];
+    }
+    std::vector<unsigned int> joint(SearchBins * SearchBins);
+    std::vector<unsigned int> marginalA(SearchBins);
+    std::vector<unsigned int> marginalB(SearchBins);
+    for (const PointType & position : positions)
+    {
+      const VectorType base = movingMap.a * (position - movingMap.origin);
+      const long       bx = std::lround(base[0]);
+      const long       by = std::lround(base[1]);
+      const long       bz = std::lround(base[2]);
+      const long       bl = (bz * ny + by) * nx + bx;
+      std::fill(joint.begin(), joint.end(), 0u);
+      std::size_t inside = 0;
+      for (std::size_t i = 0; i < n; ++i)
+      {
+        const long x = bx + ox[i];
+        const long y = by + oy[i];
+        const long z = bz + oz[i];
+        if (x < 0 || y < 0 || z < 0 || x >= nx || y >= ny || z >= nz)
+        {
+          continue;
+        }
+        ++joint[level.fixedBins[i] * SearchBins + level.movingBins[static_cast<std::size_t>(bl + linear[i])]];
+        ++inside;
+      }
+      if (inside < MinimumOverlap * n || inside == 0)
+      {
+        continue;
+      }
+      std::fill(marginalA.begin(), marginalA.end(), 0u);
+      std::fill(marginalB.begin(), marginalB.end(), 0u);
+      for (unsigned int a = 0; a < SearchBins; ++a)
+      {
+        for (unsigned int b = 0; b < SearchBins; ++b)
+        {
+          marginalA[a] += joint[a * SearchBins + b];
+          marginalB[b] += joint[a * SearchBins + b];
+        }
+      }
+      const double total = static_cast<double>(inside);
+      const double hab = Entropy(joint, total);
+      const double score = hab > 0.0 ? (Entropy(marginalA, total) + Entropy(marginalB, total)) / hab : 1.0;
+      out.push_back({ score, r, position });
+    }
+  };
+  const auto byScore = [](const Candidate & a, const Candidate & b) { return a.score > b.score; };
 
   // The lattice of positions of the object's centre: over the image's physical box.
   PointType lo;
@@ -448,15 +526,16 @@ SMSMPlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
       index[d] = ((corner >> d) & 1u) ? movingMap.size[d] - 1 : 0;
     }
     PointType p;
-    movingSmooth->TransformContinuousIndexToPhysicalPoint(index, p);
+    image->TransformContinuousIndexToPhysicalPoint(index, p);
     for (unsigned int d = 0; d < 3; ++d)
     {
       lo[d] = std::min(lo[d], p[d]);
       hi[d] = std::max(hi[d], p[d]);
     }
   }
-  double      step = 2.0 * s;
-  std::size_t counts[3];
+  const double fineStep = 2.0 * s;
+  double       step = fineStep;
+  std::size_t  counts[3];
   for (;;)
   {
     for (unsigned int d = 0; d < 3; ++d)
@@ -486,76 +565,72 @@ SMSMPlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
       }
     }
   }
-  const std::vector<Matrix3>          rotations = CandidateRotations(options.candidateRotationDegrees);
+  const bool                          twoStages = step > 1.05 * fineStep;
+  const SearchLevel                   fine = prepare(fineStep);
+  const SearchLevel                   coarse = twoStages ? prepare(0.5 * step) : SearchLevel{};
   std::vector<std::vector<Candidate>> found(rotations.size());
   MultiThreaderBase::New()->ParallelizeArray(
     0,
     static_cast<SizeValueType>(rotations.size()),
-    [&](SizeValueType r) {
-      // Index offsets of the rotated points relative to the centre's index, rounded to whole voxels (the search
-      // images are smoothed over two voxels, so the rounding costs nothing that matters).
-      const std::size_t n = searchPoints.size();
-      std::vector<long> ox(n);
-      std::vector<long> oy(n);
-      std::vector<long> oz(n);
-      std::vector<long> linear(n);
-      for (std::size_t i = 0; i < n; ++i)
-      {
-        const VectorType offset = movingMap.a * (rotations[r] * (searchPoints[i] - centre));
-        ox[i] = std::lround(offset[0]);
-        oy[i] = std::lround(offset[1]);
-        oz[i] = std::lround(offset[2]);
-        linear[i] = (oz[i] * ny + oy[i]) * nx + ox[i];
-      }
-      std::vector<unsigned int> joint(SearchBins * SearchBins);
-      std::vector<unsigned int> marginalA(SearchBins);
-      std::vector<unsigned int> marginalB(SearchBins);
-      for (const PointType & position : positions)
-      {
-        const VectorType base = movingMap.a * (position - movingMap.origin);
-        const long       bx = std::lround(base[0]);
-        const long       by = std::lround(base[1]);
-        const long       bz = std::lround(base[2]);
-        const long       bl = (bz * ny + by) * nx + bx;
-        std::fill(joint.begin(), joint.end(), 0u);
-        std::size_t inside = 0;
-        for (std::size_t i = 0; i < n; ++i)
-        {
-          const long x = bx + ox[i];
-          const long y = by + oy[i];
-          const long z = bz + oz[i];
-          if (x < 0 || y < 0 || z < 0 || x >= nx || y >= ny || z >= nz)
-          {
-            continue;
-          }
-          ++joint[fixedBins[i] * SearchBins + movingBins[static_cast<std::size_t>(bl + linear[i])]];
-          ++inside;
-        }
-        if (inside < MinimumOverlap * n || inside == 0)
-        {
-          continue;
-        }
-        std::fill(marginalA.begin(), marginalA.end(), 0u);
-        std::fill(marginalB.begin(), marginalB.end(), 0u);
-        for (unsigned int a = 0; a < SearchBins; ++a)
-        {
-          for (unsigned int b = 0; b < SearchBins; ++b)
-          {
-            marginalA[a] += joint[a * SearchBins + b];
-            marginalB[b] += joint[a * SearchBins + b];
-          }
-        }
-        const double total = static_cast<double>(inside);
-        const double hab = Entropy(joint, total);
-        const double score = hab > 0.0 ? (Entropy(marginalA, total) + Entropy(marginalB, total)) / hab : 1.0;
-        found[r].push_back({ score, static_cast<unsigned int>(r), position });
-      }
-    },
+    [&](SizeValueType r) { scan(twoStages ? coarse : fine, static_cast<unsigned int>(r), positions, found[r]); },
     nullptr);
   std::vector<Candidate> candidates;
   for (const auto & list : found)
   {
     candidates.insert(candidates.end(), list.begin(), list.end());
+  }
+  std::stable_sort(candidates.begin(), candidates.end(), byScore);
+  if (twoStages)
+  {
+    // The best distinct coarse starts, each searched again on a fine lattice of +-step around it.
+    constexpr std::size_t  FineStarts = 16;
+    std::vector<Candidate> seeds;
+    for (const Candidate & c : candidates)
+    {
+      if (seeds.size() >= FineStarts)
+      {
+        break;
+      }
+      const bool close = std::any_of(seeds.begin(), seeds.end(), [&](const Candidate & other) {
+        return other.rotation == c.rotation && other.centre.EuclideanDistanceTo(c.centre) < 1.5 * step;
+      });
+      if (!close)
+      {
+        seeds.push_back(c);
+      }
+    }
+    const int                           half = std::min(5, static_cast<int>(std::ceil(step / fineStep)));
+    const double                        localStep = step / half;
+    std::vector<std::vector<Candidate>> local(seeds.size());
+    MultiThreaderBase::New()->ParallelizeArray(
+      0,
+      static_cast<SizeValueType>(seeds.size()),
+      [&](SizeValueType k) {
+        std::vector<PointType> around;
+        for (int z = -half; z <= half; ++z)
+        {
+          for (int y = -half; y <= half; ++y)
+          {
+            for (int x = -half; x <= half; ++x)
+            {
+              PointType p = seeds[k].centre;
+              p[0] += x * localStep;
+              p[1] += y * localStep;
+              p[2] += z * localStep;
+              around.push_back(p);
+            }
+          }
+        }
+        scan(fine, seeds[k].rotation, around, local[k]);
+      },
+      nullptr);
+    candidates.clear();
+    for (const auto & list : local)
+    {
+      candidates.insert(candidates.end(), list.begin(), list.end());
+    }
+    std::stable_sort(candidates.begin(), candidates.end(), byScore);
+    step = localStep;
   }
   if (candidates.empty())
   {
@@ -567,8 +642,6 @@ SMSMPlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
         << "% anywhere; use --placement rest or an --initial-transform.";
     itkGenericExceptionMacro(<< msg.str());
   }
-  std::stable_sort(
-    candidates.begin(), candidates.end(), [](const Candidate & a, const Candidate & b) { return a.score > b.score; });
 
   // 2. The best distinct starts (and the rest position), refined; the best final metric wins.
   std::vector<SimilarityType::Pointer> starts;
