@@ -94,6 +94,23 @@ main(int argc, char * argv[])
     auto model = MakeModel();
     itk::WriteStableMassSpringModel(model, dir + "/model-binary-zlib.vtp");
     itk::WriteStableMassSpringModel(itk::StableMassSpringModel::New(), dir + "/model-empty.vtp");
+    // Format version 3: the same model with a small placement image.
+    itk::StableMassSpringModel::PlacementImage placement;
+    placement.size = { { 4, 3, 2 } };
+    placement.spacing.Fill(2.0);
+    for (std::size_t i = 0; i < placement.GetNumberOfVoxels(); ++i)
+    {
+      placement.intensities.push_back(static_cast<float>(10 * i));
+      placement.mask.push_back(i % 2 == 0 ? 1 : 0);
+    }
+    auto placed = MakeModel();
+    placed->SetPlacementImage(placement);
+    itk::WriteStableMassSpringModel(placed, dir + "/model-placement-image.vtp");
+    if (!itk::ReadStableMassSpringModel(dir + "/model-placement-image.vtp")->HasPlacementImage())
+    {
+      std::cerr << "model-placement-image.vtp does not read back with its placement image" << std::endl;
+      return 1;
+    }
     auto back = itk::ReadStableMassSpringModel(dir + "/model-binary-zlib.vtp");
     if (back->GetNumberOfMasses() != model->GetNumberOfMasses() ||
         back->GetNumberOfSprings() != model->GetNumberOfSprings() ||
