@@ -427,7 +427,14 @@ SMSMPlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
     const FloatImageType::Pointer movingSmooth = Smooth(image, sigma);
     const float *                 values = movingSmooth->GetBufferPointer();
     const std::size_t             count = movingSmooth->GetBufferedRegion().GetNumberOfPixels();
-    const auto                    movingRange = Range(std::vector<float>(values, values + count));
+    // The range from every 7th voxel: a percentile needs no more.
+    std::vector<float> sampled;
+    sampled.reserve(count / 7 + 1);
+    for (std::size_t i = 0; i < count; i += 7)
+    {
+      sampled.push_back(values[i]);
+    }
+    const auto movingRange = Range(std::move(sampled));
     level.movingBins.resize(count);
     for (std::size_t i = 0; i < count; ++i)
     {
@@ -599,7 +606,7 @@ SMSMPlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
         seeds.push_back(c);
       }
     }
-    const int                           half = std::min(5, static_cast<int>(std::ceil(step / fineStep)));
+    const int                           half = std::min(4, static_cast<int>(std::ceil(step / fineStep)));
     const double                        localStep = step / half;
     std::vector<std::vector<Candidate>> local(seeds.size());
     MultiThreaderBase::New()->ParallelizeArray(
@@ -682,12 +689,12 @@ SMSMPlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
     starts.push_back(makeStart(Matrix3::GetIdentity(), centre));
     result.restMetric = EvaluateMetric(fixed, image, maskObject, starts.back());
   }
-  // The part of the image the starts can reach: the placement image's box mapped by every start, with a margin
-  // of half its size, so that the smoothing below does not grow with the image.
-  FloatImageType::ConstPointer moving = image;
-  {
-    ContinuousIndex<double, 3> first;
-    ContinuousIndex<double, 3> last;
+  // The part of the image a start can reach: the placement image's box mapped by it, with a margin of half its
+  // size, so that the smoothing below does not grow with the image.
+  const auto cropFor = [&](const std::vector<SimilarityType::Pointer> & list) {
+    FloatImageType::ConstPointer moving = image;
+    ContinuousIndex<double, 3>   first;
+    ContinuousIndex<double, 3>   last;
     first.Fill(1e300);
     last.Fill(-1e300);
     double extent = 0.0;
@@ -695,7 +702,7 @@ SMSMPlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
     {
       extent = std::max(extent, placement.size[d] * s);
     }
-    for (const auto & start : starts)
+    for (const auto & start : list)
     {
       for (unsigned int corner = 0; corner < 8; ++corner)
       {
@@ -743,15 +750,16 @@ SMSMPlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
       roi->Update();
       moving = roi->GetOutput();
     }
-  }
+    return moving;
+  };
   // Every start refined on the coarse level (images smoothed by one coarse voxel, shrunk by 2); the one with the
   // best metric is then refined on two levels.
   FloatImageType::Pointer fixedCoarse = Smooth(fixed, s);
-  FloatImageType::Pointer movingCoarse = Smooth(moving, s);
   double                  best = NumericTraits<double>::max();
   SimilarityType::Pointer winner;
   for (const auto & start : starts)
   {
+    const FloatImageType::Pointer movingCoarse = Smooth(cropFor({ start }), s);
     try
     {
       Refine<SimilarityType>(fixedCoarse, movingCoarse, maskObject, start, { 2 }, { 0.0 }, 40, s, options);
@@ -773,6 +781,7 @@ SMSMPlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
     itkGenericExceptionMacro("Automatic placement failed: no start could be registered to the image; use "
                              "--placement rest or an --initial-transform.");
   }
+  const FloatImageType::ConstPointer moving = cropFor({ winner });
   {
     auto refined = SimilarityType::New();
     refined->SetFixedParameters(winner->GetFixedParameters());
