@@ -8,7 +8,7 @@
 #define itkSMSMPlacementImage_h
 
 #include "itkImage.h"
-#include "itkSMSMRigidFit.h"
+#include "detail/itkSMSMRigidFit.h"
 #include "itkStableMassSpringModel.h"
 
 namespace itk
