@@ -10,6 +10,7 @@
 #include "smsmOutputs.h"
 
 #include "itkHDF5TransformIOFactory.h"
+#include "itkIdentityTransform.h"
 #include "itkMatlabTransformIOFactory.h"
 #include "itkSMSMImageIO.h"
 #include "itkSMSMLandmarkFile.h"
@@ -19,6 +20,7 @@
 #include "itkTransformFactoryBase.h"
 #include "itkSMSMTransformFileCheck.h"
 #include "itkTransformFileReader.h"
+#include "itkTransformFileWriter.h"
 #include "itkTxtTransformIOFactory.h"
 
 #include <chrono>
@@ -28,6 +30,7 @@
 #include <iomanip>
 #include <iostream>
 #include <sstream>
+#include <unistd.h>
 
 namespace
 {
@@ -42,6 +45,9 @@ struct SegmentOptions
   std::string              output;
   std::string              outputModel;
   std::string              initialTransform;
+  std::string              placement;
+  bool                     placementAffine{ false };
+  std::string              outputTransform;
   std::vector<std::string> landmarks;
   std::string              frame;
   int                      iterations{ -1 };
@@ -59,8 +65,8 @@ struct SegmentOptions
   bool                     json{ false };
 };
 
-FilterType::TransformType::ConstPointer
-ReadTransform(const std::string & fileName)
+void
+RegisterTransformIO()
 {
   static const bool registered = []() {
     itk::TransformFactoryBase::RegisterDefaultTransforms();
@@ -70,6 +76,23 @@ ReadTransform(const std::string & fileName)
     return true;
   }();
   (void)registered;
+}
+
+/** Writes a transform (ITK transform file: .tfm/.txt, .mat, .h5); the output transaction renames it into place. */
+void
+WriteTransform(const FilterType::TransformType * transform, const std::string & fileName)
+{
+  RegisterTransformIO();
+  auto writer = itk::TransformFileWriterTemplate<double>::New();
+  writer->SetFileName(fileName);
+  writer->SetInput(transform);
+  writer->Update();
+}
+
+FilterType::TransformType::ConstPointer
+ReadTransform(const std::string & fileName)
+{
+  RegisterTransformIO();
   if (!itksys::SystemTools::FileExists(fileName, true))
   {
     itkGenericExceptionMacro("Cannot read transform file '" << fileName << "': no such file.");
@@ -114,6 +137,27 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
 {
   // Caught from here on, so that an interrupt while the inputs are read ends the command the same way.
   const smsm::InterruptGuard interruptGuard;
+  // Placement: auto (the model's own, from its placement image), rest (where it lies in the sample's frame) or
+  // none (no automatic placement: the initial transform or landmarks when given, else the rest position).
+  const bool  placementGiven = !options.initialTransform.empty() || !options.landmarks.empty();
+  std::string placement = options.placement;
+  if (!placement.empty() && placement != "none" && placementGiven)
+  {
+    throw CLI::ValidationError("--placement",
+                               "--placement " + placement +
+                                 " cannot be combined with --initial-transform or --landmarks "
+                                 "(they give the placement; use --placement none or leave it out)");
+  }
+  if (options.placementAffine && placement != "auto" && !(placement.empty() && !placementGiven))
+  {
+    throw CLI::ValidationError("--placement-affine", "--placement-affine refines the automatic placement only");
+  }
+  if (!options.outputTransform.empty() && !options.landmarks.empty())
+  {
+    throw CLI::ValidationError("--output-transform",
+                               "--output-transform writes the automatic placement's (or the initial) transform, "
+                               "not a landmark placement");
+  }
   // The outputs are checked before any work (none may overwrite an input) and written as one transaction.
   smsm::OutputTransaction outputs("segment");
   outputs.AddInput(options.model, "MODEL");
@@ -125,11 +169,38 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
   }
   const std::string segmentationFile = outputs.AddOutput(options.output, smsm::FileKind::Image, "--output");
   const std::string modelFile = outputs.AddOutput(options.outputModel, smsm::FileKind::Model, "--output-model");
-  auto              model = itk::ReadStableMassSpringModel(options.model);
-  auto              image = itk::SMSMReadImage<ImageType>(options.image);
-  auto              filter = FilterType::New();
+  const std::string transformFile =
+    outputs.AddOutput(options.outputTransform, smsm::FileKind::Any, "--output-transform");
+  auto model = itk::ReadStableMassSpringModel(options.model);
+  if (placement.empty())
+  {
+    placement = placementGiven ? "none" : (model->HasPlacementImage() ? "auto" : "none");
+    if (!placementGiven && !model->HasPlacementImage() && !global.quiet)
+    {
+      std::cerr << "smsm: note: the model has no placement image (a model file of format version 1 or 2, or made "
+                   "with --no-placement-image), so it cannot place itself: it starts at its rest position; generate "
+                   "it again for automatic placement, or give --initial-transform or --landmarks."
+                << std::endl;
+    }
+  }
+  if (placement == "auto" && !model->HasPlacementImage())
+  {
+    throw smsm::CommandError("--placement auto: the model '" + options.model +
+                             "' has no placement image (a model file of format version 1 or 2, or made with "
+                             "--no-placement-image); generate it again, or use --placement rest, "
+                             "--initial-transform or --landmarks.");
+  }
+  auto image = itk::SMSMReadImage<ImageType>(options.image);
+  auto filter = FilterType::New();
   filter->SetModel(model);
   filter->SetImage(image);
+  if (placement == "auto")
+  {
+    filter->AutomaticPlacementOn();
+    itk::SMSMAutomaticPlacementOptions placementOptions;
+    placementOptions.affine = options.placementAffine;
+    filter->SetAutomaticPlacementOptions(placementOptions);
+  }
   if (!options.initialTransform.empty())
   {
     const auto transform = ReadTransform(options.initialTransform);
@@ -279,7 +350,8 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
   {
     smsm::ThrowInterrupted("segment");
   }
-  std::size_t voxels = 0;
+  const itk::SMSMAutomaticPlacementResult & found = filter->GetAutomaticPlacementResult();
+  std::size_t                               voxels = 0;
   for (itk::ImageRegionConstIterator<SegmentationType> it(filter->GetSegmentation(),
                                                           filter->GetSegmentation()->GetLargestPossibleRegion());
        !it.IsAtEnd();
@@ -294,6 +366,19 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
     {
       itk::WriteStableMassSpringModel(filter->GetOutputModel(), modelFile);
     }
+    if (!transformFile.empty())
+    {
+      FilterType::TransformType::ConstPointer transform = found.transform.GetPointer();
+      if (transform.IsNull())
+      {
+        transform = filter->GetInitialTransform();
+      }
+      if (transform.IsNull())
+      {
+        transform = itk::IdentityTransform<double, 3>::New().GetPointer();
+      }
+      WriteTransform(transform, transformFile);
+    }
   });
   outputs.Commit();
   const auto &   spacing = image->GetSpacing();
@@ -307,6 +392,16 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
         << ",\n  \"converged\": " << (filter->GetConverged() ? "true" : "false")
         << ",\n  \"seconds\": " << filter->GetElapsedSeconds()
         << ",\n  \"max_displacement_mm\": " << filter->GetLastMaximumDisplacement()
+        << ",\n  \"placement\": " << smsm::JsonString(placement);
+    if (found.transform)
+    {
+      out << ",\n  \"automatic_placement\": {\"transform\": " << smsm::JsonString(found.transform->GetNameOfClass())
+          << ", \"metric\": " << found.metric << ", \"rest_metric\": " << found.restMetric
+          << ", \"scale\": " << found.scale << ", \"rotation_degrees\": " << found.rotationDegrees
+          << ", \"centre_shift_mm\": " << found.centreShift << ", \"overlap\": " << found.overlap
+          << ", \"seconds\": " << found.seconds << "}";
+    }
+    out << ",\n  \"output_transform\": " << smsm::JsonString(options.outputTransform)
         << ",\n  \"torsion_frame\": " << smsm::JsonString(itk::ToString(filter->GetTorsionFrame()))
         << ",\n  \"segmented_voxels\": " << voxels << ",\n  \"segmented_volume_mm3\": " << volume
         << ",\n  \"warnings\": " << smsm::JsonString(filter->GetWarnings()) << "\n}\n";
@@ -319,6 +414,20 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
     {
       std::cerr << "smsm: warning: " << line << std::endl;
     }
+  }
+  if (found.transform)
+  {
+    out << "placement: automatic (" << (options.placementAffine ? "affine" : "similarity") << "), mutual information "
+        << std::fixed << std::setprecision(3) << -found.metric << " (at rest " << -found.restMetric << "), scale "
+        << found.scale << ", rotation " << std::setprecision(1) << found.rotationDegrees << " deg, centre moved "
+        << found.centreShift << " mm, " << std::setprecision(0) << 100.0 * found.overlap << "% inside, "
+        << std::setprecision(2) << found.seconds << " s" << (options.outputTransform.empty() ? "" : " -> ")
+        << options.outputTransform << "\n"
+        << std::defaultfloat;
+  }
+  else
+  {
+    out << "placement: " << (placementGiven ? "given" : "rest position") << "\n";
   }
   out << "segment: " << filter->GetNumberOfIterationsRun() << " iterations, "
       << (filter->GetConverged() ? "converged" : "not converged") << ", " << std::fixed << std::setprecision(3)
@@ -339,6 +448,19 @@ SMSM_REGISTER_COMMAND(40, [](CLI::App & app, const smsm::GlobalOptions & global)
   sub->add_option("--output-model", options->outputModel, "Write the deformed model (.vtp)");
   auto * initialTransform = sub->add_option(
     "--initial-transform", options->initialTransform, "ITK transform file mapping model points to image points");
+  sub
+    ->add_option("--placement",
+                 options->placement,
+                 "Where the model starts: auto (it places itself from its placement image; the default when it has "
+                 "one and no --initial-transform or --landmarks are given), rest (where it lies in the sample), "
+                 "none (no automatic placement: the given transform or landmarks, else rest)")
+    ->check(CLI::IsMember({ "none", "rest", "auto" }));
+  sub->add_flag("--placement-affine",
+                options->placementAffine,
+                "Automatic placement: refine an affine transform after the similarity");
+  sub->add_option("--output-transform",
+                  options->outputTransform,
+                  "Write the placement transform (ITK transform file, e.g. .tfm; reusable with --initial-transform)");
   sub->add_option("--landmarks", options->landmarks, "Landmark pairs: MODEL.csv IMAGE.csv (x,y,z per line, mm)")
     ->expected(2)
     ->excludes(initialTransform);
