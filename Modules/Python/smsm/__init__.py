@@ -272,6 +272,8 @@ _SEGMENT_PARAMETERS = {
     "profile_correlation": lambda n, v: _check_number(n, v, -1.0, 0.99),
     "no_profiles": _check_bool,
     "convergence_tolerance": lambda n, v: _check_number(n, v, 0.0, 1e6),
+    "placement": lambda n, v: _check_choice(n, v, ("auto", "rest", "none")),
+    "placement_affine": _check_bool,
 }
 
 
@@ -547,6 +549,12 @@ class SegmentationResult:
         max_displacement_mm: the largest mass displacement of the last step.
         torsion_frame: the torsion frame used.
         warnings: the library's warnings (also issued as :class:`SMSMWarning`).
+        placement: how the model was placed: 'auto', 'rest' or 'none' (see :func:`segment`).
+        automatic_placement: with placement 'auto', what it found: ``transform`` (4 x 4, model points to
+            image points, LPS mm; usable as ``initial_transform``), ``transform_class``, ``metric`` (Mattes
+            mutual information, negative, lower is better), ``rest_metric``, ``scale``, ``rotation_degrees``,
+            ``centre_shift_mm``, ``overlap`` (the fraction of the model's mask inside the image) and
+            ``seconds``; None otherwise.
     """
 
     segmentation: nibabel.Nifti1Image
@@ -557,6 +565,8 @@ class SegmentationResult:
     max_displacement_mm: float
     torsion_frame: str
     warnings: List[str]
+    placement: str = "none"
+    automatic_placement: Optional[Dict[str, Any]] = None
 
 
 def segment(model: Union[Model, PathLike],
@@ -591,8 +601,12 @@ def segment(model: Union[Model, PathLike],
         **params: the other options of ``smsm segment``, with underscores: ``frame`` ('world', 'model', 'mass'),
             ``spring_weight``, ``torsion_weight``, ``intensity_weight``, ``contour_weight``, ``damping`` (all
             >= 0), ``time_step`` (> 0), ``absolute_size`` (bool; the original SMSM's absolute rest lengths),
-            ``max_scale_change`` (0 to 10), ``profile_correlation`` (-1 to 0.99), ``no_profiles`` (bool); and
-            ``convergence_tolerance`` (mm, >= 0; default 0.005), which the program does not offer.
+            ``max_scale_change`` (0 to 10), ``profile_correlation`` (-1 to 0.99), ``no_profiles`` (bool);
+            ``placement`` ('auto': the model places itself from its placement image, the default when it has
+            one and neither ``initial_transform`` nor ``landmarks`` is given; 'rest': where it lay in the
+            sample; 'none': the given transform or landmarks, else rest), ``placement_affine`` (bool: refine
+            an affine after the automatic similarity); and ``convergence_tolerance`` (mm, >= 0; default
+            0.005), which the program does not offer.
 
     Returns:
         A :class:`SegmentationResult`.
@@ -640,7 +654,9 @@ def segment(model: Union[Model, PathLike],
                               seconds=float(raw["seconds"]),
                               max_displacement_mm=float(raw["max_displacement_mm"]),
                               torsion_frame=str(raw["torsion_frame"]),
-                              warnings=list(raw["warnings"]))
+                              warnings=list(raw["warnings"]),
+                              placement=str(raw["placement"]),
+                              automatic_placement=raw["automatic_placement"])
 
 
 # ----------------------------------------------------------------------------------------------------------

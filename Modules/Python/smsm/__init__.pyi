@@ -89,6 +89,8 @@ class SegmentationResult:
     max_displacement_mm: float
     torsion_frame: str
     warnings: List[str]
+    placement: str
+    automatic_placement: Optional[Dict[str, Any]]
 
 class Phantom:
     """A synthetic phantom with exact ground truth."""
@@ -149,7 +151,9 @@ def segment(model: Union[Model, PathLike],
             max_scale_change: Optional[float] = ...,
             profile_correlation: Optional[float] = ...,
             no_profiles: Optional[bool] = ...,
-            convergence_tolerance: Optional[float] = ...) -> SegmentationResult:
+            convergence_tolerance: Optional[float] = ...,
+            placement: Optional[str] = ...,
+            placement_affine: Optional[bool] = ...) -> SegmentationResult:
     """Segments an image by letting a model adapt to it (smsm segment)."""
 
 def read_image(path: PathLike, series_uid: Optional[str] = ...) -> nibabel.Nifti1Image:

@@ -13,6 +13,7 @@
 #include <pybind11/stl.h>
 
 #include "itkAffineTransform.h"
+#include "itkMatrixOffsetTransformBase.h"
 #include "itkHDF5TransformIOFactory.h"
 #include "itkMatlabTransformIOFactory.h"
 #include "itkMultiThreaderBase.h"
@@ -427,6 +428,22 @@ ModelInfo(const PyModel & m)
     profiled += mass.profile.empty() ? 0 : 1;
   }
   info["contour_profiles"] = profiled;
+  const ModelType::PlacementImage & placement = model.GetPlacementImage();
+  if (placement.IsEmpty())
+  {
+    info["placement_image"] = py::none();
+  }
+  else
+  {
+    py::dict placementInfo;
+    placementInfo["size"] =
+      py::cast(std::vector<std::size_t>{ placement.size[0], placement.size[1], placement.size[2] });
+    placementInfo["spacing_mm"] = placement.spacing[0];
+    placementInfo["source"] = placement.fromMask ? "smoothed sample mask" : "sample image";
+    // As `smsm info`: 16-bit intensities and an 8-bit mask, before the file's compression.
+    placementInfo["bytes"] = 3 * placement.GetNumberOfVoxels();
+    info["placement_image"] = placementInfo;
+  }
   py::dict surfaceInfo;
   surfaceInfo["closed"] = surface.closed;
   surfaceInfo["manifold"] = surface.manifold;
@@ -852,10 +869,45 @@ Segment(const PyModel &     model,
                   "max_scale_change",
                   "profile_correlation",
                   "no_profiles",
-                  "convergence_tolerance" });
+                  "convergence_tolerance",
+                  "placement",
+                  "placement_affine" });
   const Grid grid = GridFromPython(spacing, origin, direction);
   auto       filter = RegistrationType::New();
   filter->SetModel(model.model);
+  // Placement, as `smsm segment --placement`: auto (from the model's placement image; the default when the model
+  // has one and neither a transform nor landmarks are given), rest, or none (the given transform or landmarks,
+  // else the rest position).
+  const bool  placementGiven = !initialTransform.is_none() || !landmarks.is_none();
+  std::string placement = Has(params, "placement") ? params["placement"].cast<std::string>() : std::string();
+  const bool  placementAffine = Has(params, "placement_affine") && params["placement_affine"].cast<bool>();
+  if (!placement.empty() && placement != "none" && placementGiven)
+  {
+    throw py::value_error("placement='" + placement +
+                          "' cannot be combined with initial_transform or landmarks (they give the placement; use "
+                          "placement='none' or leave it out)");
+  }
+  if (placement.empty())
+  {
+    placement = !placementGiven && model.model->HasPlacementImage() ? "auto" : "none";
+  }
+  if (placementAffine && placement != "auto")
+  {
+    throw py::value_error("placement_affine refines the automatic placement only (placement='auto')");
+  }
+  if (placement == "auto")
+  {
+    if (!model.model->HasPlacementImage())
+    {
+      itkGenericExceptionMacro("placement 'auto': the model has no placement image (a model file of format version 1 "
+                               "or 2, or made with --no-placement-image); generate it again, or use placement "
+                               "'rest', an initial transform or landmarks.");
+    }
+    filter->AutomaticPlacementOn();
+    itk::SMSMAutomaticPlacementOptions placementOptions;
+    placementOptions.affine = placementAffine;
+    filter->SetAutomaticPlacementOptions(placementOptions);
+  }
   filter->SetImage(MakeImage(imageData, grid));
   if (!initialTransform.is_none())
   {
@@ -987,6 +1039,37 @@ Segment(const PyModel &     model,
   result["seconds"] = filter->GetElapsedSeconds();
   result["max_displacement_mm"] = filter->GetLastMaximumDisplacement();
   result["torsion_frame"] = itk::ToString(filter->GetTorsionFrame());
+  result["placement"] = placement;
+  const itk::SMSMAutomaticPlacementResult & found = filter->GetAutomaticPlacementResult();
+  using MatrixOffsetType = itk::MatrixOffsetTransformBase<double, 3, 3>;
+  const auto * linear = dynamic_cast<const MatrixOffsetType *>(found.transform.GetPointer());
+  if (placement == "auto" && linear != nullptr)
+  {
+    DoubleArray matrix({ 4, 4 });
+    auto        m = matrix.mutable_unchecked<2>();
+    for (unsigned int r = 0; r < 4; ++r)
+    {
+      for (unsigned int c = 0; c < 4; ++c)
+      {
+        m(r, c) = r == 3 ? (c == 3 ? 1.0 : 0.0) : (c == 3 ? linear->GetOffset()[r] : linear->GetMatrix()[r][c]);
+      }
+    }
+    py::dict automatic;
+    automatic["transform"] = matrix;
+    automatic["transform_class"] = std::string(found.transform->GetNameOfClass());
+    automatic["metric"] = found.metric;
+    automatic["rest_metric"] = found.restMetric;
+    automatic["scale"] = found.scale;
+    automatic["rotation_degrees"] = found.rotationDegrees;
+    automatic["centre_shift_mm"] = found.centreShift;
+    automatic["overlap"] = found.overlap;
+    automatic["seconds"] = found.seconds;
+    result["automatic_placement"] = automatic;
+  }
+  else
+  {
+    result["automatic_placement"] = py::none();
+  }
   py::list           warnings;
   std::istringstream lines(filter->GetWarnings());
   for (std::string line; std::getline(lines, line);)

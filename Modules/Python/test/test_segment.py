@@ -68,9 +68,9 @@ def flip(image, axes):
 
 @pytest.mark.parametrize("axes", [(0,), (2,), (0, 1)])
 def test_reversed_axes_give_the_same_physical_result(model, patient, truth, axes):
-    reference = smsm.segment(model, patient)
+    reference = smsm.segment(model, patient, placement="rest")
     flipped = flip(patient, axes)
-    result = smsm.segment(model, flipped)
+    result = smsm.segment(model, flipped, placement="rest")
     np.testing.assert_array_equal(result.segmentation.affine, flipped.affine)
     back = np.flip(voxels(result.segmentation), axes)
     assert dice(back, voxels(reference.segmentation)) > 0.995
@@ -78,7 +78,7 @@ def test_reversed_axes_give_the_same_physical_result(model, patient, truth, axes
     assert np.abs(result.model.masses - reference.model.masses).max() < 0.05  # mm
     # Control: the reversed voxels with the original affine are another physical image (the organ mirrored about
     # the grid's centre), and the deformed model lands elsewhere.
-    wrong = smsm.segment(model, nibabel.Nifti1Image(voxels(flipped), patient.affine))
+    wrong = smsm.segment(model, nibabel.Nifti1Image(voxels(flipped), patient.affine), placement="rest")
     assert np.linalg.norm(wrong.model.masses - reference.model.masses, axis=1).mean() > 2.0  # mm
 
 
@@ -86,8 +86,8 @@ def test_closest_canonical_orientation_gives_the_same_physical_result(model, pat
     canonical = nibabel.as_closest_canonical(patient)  # ITK's LPS grid seen from RAS: i and j reversed
     assert nibabel.aff2axcodes(canonical.affine) == ("R", "A", "S")
     assert nibabel.aff2axcodes(patient.affine) == ("L", "P", "S")
-    reference = voxels(smsm.segment(model, patient).segmentation)
-    result = voxels(smsm.segment(model, canonical).segmentation)
+    reference = voxels(smsm.segment(model, patient, placement="rest").segmentation)
+    result = voxels(smsm.segment(model, canonical, placement="rest").segmentation)
     assert dice(np.flip(result, (0, 1)), reference) > 0.99
 
 
@@ -125,10 +125,10 @@ def test_landmarks_as_files_and_arrays_match_the_cli(data, model, patient, tmp_p
 
 
 def test_parameters_reach_the_filter(model, patient):
-    placed = smsm.segment(model, patient, iterations=0)
+    placed = smsm.segment(model, patient, iterations=0, placement="rest")
     assert placed.iterations == 0
     np.testing.assert_array_equal(placed.model.masses, model.masses)
-    capped = smsm.segment(model, patient, iterations=20, frame="world", absolute_size=True)
+    capped = smsm.segment(model, patient, iterations=20, frame="world", absolute_size=True, placement="rest")
     assert capped.iterations == 20 and not capped.converged and capped.torsion_frame == "world"
     assert any("iteration" in w for w in capped.warnings)
 
@@ -157,7 +157,29 @@ def test_exception_in_progress_stops_and_is_raised(model, patient):
             raise ZeroDivisionError("stop here")
 
     with pytest.raises(ZeroDivisionError, match="stop here"):
-        smsm.segment(model, patient, progress=progress)
+        smsm.segment(model, patient, progress=progress, placement="rest")
     assert calls[-1] < 0.4
     with pytest.raises(TypeError):
         smsm.segment(model, patient, progress=3)
+
+
+def test_the_model_places_itself_by_default(model, patient, truth):
+    # The model carries a placement image, so it places itself, as `smsm segment` does; the transform it found,
+    # given back as the initial transform, starts the adaptation at the same place.
+    assert model.info()["placement_image"]["bytes"] > 0
+    placed = smsm.segment(model, patient)
+    assert placed.placement == "auto"
+    found = placed.automatic_placement
+    assert found["transform"].shape == (4, 4) and np.array_equal(found["transform"][3], [0, 0, 0, 1])
+    assert found["overlap"] > 0.9 and found["metric"] < found["rest_metric"]
+    assert dice(voxels(placed.segmentation), voxels(truth)) > 0.9
+    again = smsm.segment(model, patient, initial_transform=found["transform"], iterations=0)
+    start = smsm.segment(model, patient, iterations=0)
+    np.testing.assert_allclose(again.model.masses, start.model.masses, atol=1e-6)
+    rest = smsm.segment(model, patient, placement="rest", iterations=0)
+    assert rest.placement == "rest" and rest.automatic_placement is None
+    np.testing.assert_array_equal(rest.model.masses, model.masses)
+    with pytest.raises(ValueError, match="placement"):
+        smsm.segment(model, patient, placement="auto", initial_transform=np.eye(4))
+    with pytest.raises(ValueError, match="placement_affine"):
+        smsm.segment(model, patient, placement="rest", placement_affine=True)
