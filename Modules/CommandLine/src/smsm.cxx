@@ -11,6 +11,7 @@
 #include "itkMacro.h"
 #include "itkMultiThreaderBase.h"
 #include "itkOutputWindow.h"
+#include "itkSMSMMessage.h"
 
 #include <vtkLogger.h>
 #include <vtkObject.h>
@@ -50,48 +51,6 @@ protected:
 };
 NullBuffer   g_NullBuffer;
 std::ostream g_Null(&g_NullBuffer);
-
-std::string
-OneLine(std::string text)
-{
-  // ITK prefixes exception descriptions with "ITK ERROR: " and often "ClassName(0x...): ".
-  const std::string prefix = "ITK ERROR: ";
-  if (text.compare(0, prefix.size(), prefix) == 0)
-  {
-    text.erase(0, prefix.size());
-  }
-  const auto open = text.find("(0x");
-  const auto close = text.find("): ");
-  if (open != std::string::npos && close != std::string::npos && open < close && text.find(' ') > open)
-  {
-    text.erase(0, close + 3);
-  }
-  std::replace(text.begin(), text.end(), '\n', ' ');
-  // One printable line: control and binary bytes become '?', runs of more than 20 digits (a huge number printed
-  // in full) are cut, and the whole is at most 600 characters.
-  std::string clean;
-  std::size_t digits = 0;
-  for (const char c : text)
-  {
-    const auto u = static_cast<unsigned char>(c);
-    digits = std::isdigit(u) ? digits + 1 : 0;
-    if (digits == 21)
-    {
-      clean += "...";
-    }
-    if (digits > 20)
-    {
-      continue;
-    }
-    clean += (u >= 0x20 && u < 0x7f) ? c : '?';
-  }
-  text = clean.size() > 600 ? clean.substr(0, 600) + "..." : clean;
-  while (!text.empty() && (text.back() == ' ' || text.back() == '.'))
-  {
-    text.pop_back();
-  }
-  return text;
-}
 
 /** Output windows that print nothing: ITK's and VTK's own warnings do not reach the terminal (the commands report
  * what matters in their one-line messages). */
@@ -273,12 +232,12 @@ main(int argc, char ** argv)
                 << "'; commands are: " << smsm::CommandNames(app) << " (see smsm --help)" << std::endl;
       return 2;
     }
-    std::cerr << "smsm: usage error: " << smsm::OneLine(e.what()) << " (see smsm --help)" << std::endl;
+    std::cerr << "smsm: usage error: " << itk::SMSMOneLineMessage(e.what()) << " (see smsm --help)" << std::endl;
     return 2;
   }
   catch (const itk::ExceptionObject & e)
   {
-    std::cerr << "smsm: error: " << smsm::OneLine(e.GetDescription()) << std::endl;
+    std::cerr << "smsm: error: " << itk::SMSMOneLineMessage(e.GetDescription()) << std::endl;
     return 1;
   }
   catch (const std::bad_alloc &)
@@ -289,7 +248,7 @@ main(int argc, char ** argv)
   }
   catch (const std::exception & e)
   {
-    std::cerr << "smsm: error: " << smsm::OneLine(e.what()) << std::endl;
+    std::cerr << "smsm: error: " << itk::SMSMOneLineMessage(e.what()) << std::endl;
     return 1;
   }
   return 0;

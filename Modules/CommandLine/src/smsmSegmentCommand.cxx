@@ -9,19 +9,13 @@
 #include "smsmOptions.h"
 #include "smsmOutputs.h"
 
-#include "itkHDF5TransformIOFactory.h"
 #include "itkIdentityTransform.h"
-#include "itkMatlabTransformIOFactory.h"
 #include "itkSMSMImageIO.h"
 #include "itkSMSMLandmarkFile.h"
 #include "itkSMSMRegistrationFilter.h"
+#include "itkSMSMTransformFile.h"
 #include "itkStableMassSpringModelFileReader.h"
 #include "itkStableMassSpringModelFileWriter.h"
-#include "itkTransformFactoryBase.h"
-#include "itkSMSMTransformFileCheck.h"
-#include "itkTransformFileReader.h"
-#include "itkTransformFileWriter.h"
-#include "itkTxtTransformIOFactory.h"
 
 #include <chrono>
 #include <cstdio>
@@ -64,73 +58,6 @@ struct SegmentOptions
   bool                     noProfiles{ false };
   bool                     json{ false };
 };
-
-void
-RegisterTransformIO()
-{
-  static const bool registered = []() {
-    itk::TransformFactoryBase::RegisterDefaultTransforms();
-    itk::TxtTransformIOFactory::RegisterOneFactory();
-    itk::MatlabTransformIOFactory::RegisterOneFactory();
-    itk::HDF5TransformIOFactory::RegisterOneFactory();
-    return true;
-  }();
-  (void)registered;
-}
-
-/** Writes a transform (ITK transform file: .tfm/.txt, .mat, .h5); the output transaction renames it into place. */
-void
-WriteTransform(const FilterType::TransformType * transform, const std::string & fileName)
-{
-  RegisterTransformIO();
-  auto writer = itk::TransformFileWriterTemplate<double>::New();
-  writer->SetFileName(fileName);
-  writer->SetInput(transform);
-  writer->Update();
-}
-
-FilterType::TransformType::ConstPointer
-ReadTransform(const std::string & fileName)
-{
-  RegisterTransformIO();
-  if (!itksys::SystemTools::FileExists(fileName, true))
-  {
-    itkGenericExceptionMacro("Cannot read transform file '" << fileName << "': no such file.");
-  }
-  // ITK 5.2's text transform reader crashes on some malformed files: check them first.
-  {
-    std::ifstream      in(fileName, std::ios::binary);
-    std::ostringstream text;
-    text << in.rdbuf();
-    itk::SMSMCheckTextTransformFile(text.str(), fileName);
-  }
-  auto reader = itk::TransformFileReaderTemplate<double>::New();
-  reader->SetFileName(fileName);
-  try
-  {
-    reader->Update();
-  }
-  catch (const itk::ExceptionObject &)
-  {
-    throw;
-  }
-  catch (const std::exception & e)
-  {
-    itkGenericExceptionMacro("Cannot read transform file '" << fileName << "': " << e.what());
-  }
-  const auto * list = reader->GetTransformList();
-  if (list->size() != 1)
-  {
-    itkGenericExceptionMacro("Transform file '" << fileName << "' holds " << list->size()
-                                                << " transforms; give one (a composite transform counts as one).");
-  }
-  const auto * transform = dynamic_cast<const FilterType::TransformType *>(list->front().GetPointer());
-  if (transform == nullptr)
-  {
-    itkGenericExceptionMacro("Transform file '" << fileName << "' does not hold a 3D transform of doubles.");
-  }
-  return transform;
-}
 
 void
 Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
@@ -203,7 +130,7 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
   }
   if (!options.initialTransform.empty())
   {
-    const auto transform = ReadTransform(options.initialTransform);
+    const auto transform = itk::SMSMReadTransformFile(options.initialTransform);
     smsm::CheckInitialTransform(transform, *model, image, options.initialTransform);
     filter->SetInitialTransform(transform);
   }
@@ -377,7 +304,7 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
       {
         transform = itk::IdentityTransform<double, 3>::New().GetPointer();
       }
-      WriteTransform(transform, transformFile);
+      itk::SMSMWriteTransformFile(transform, transformFile);
     }
   });
   outputs.Commit();

@@ -14,21 +14,17 @@
 
 #include "itkAffineTransform.h"
 #include "itkMatrixOffsetTransformBase.h"
-#include "itkHDF5TransformIOFactory.h"
-#include "itkMatlabTransformIOFactory.h"
 #include "itkMultiThreaderBase.h"
 #include "itkSMSMImageIO.h"
+#include "itkSMSMMessage.h"
 #include "itkSMSMLandmarkFile.h"
 #include "itkSMSMPhantom.h"
 #include "itkSMSMRegistrationFilter.h"
 #include "itkSMSMSegmentationMetrics.h"
-#include "itkSMSMTransformFileCheck.h"
+#include "itkSMSMTransformFile.h"
 #include "itkStableMassSpringModelFileReader.h"
 #include "itkStableMassSpringModelFileWriter.h"
 #include "itkStableMassSpringModelGenerator.h"
-#include "itkTransformFactoryBase.h"
-#include "itkTransformFileReader.h"
-#include "itkTxtTransformIOFactory.h"
 
 #include <algorithm>
 #include <chrono>
@@ -56,30 +52,6 @@ using GeneratorType = itk::StableMassSpringModelGenerator<ImageType, ImageType>;
 using RegistrationType = itk::SMSMRegistrationFilter<ImageType, MaskType>;
 using FloatArray = py::array_t<float, py::array::f_style | py::array::forcecast>;
 using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
-
-/** The message the smsm program prints for an exception (after "smsm: error: "): ITK's "ITK ERROR: " and
- * "ClassName(0x...): " prefixes removed, one line, no trailing full stop. */
-std::string
-OneLine(std::string text)
-{
-  const std::string prefix = "ITK ERROR: ";
-  if (text.compare(0, prefix.size(), prefix) == 0)
-  {
-    text.erase(0, prefix.size());
-  }
-  const auto open = text.find("(0x");
-  const auto close = text.find("): ");
-  if (open != std::string::npos && close != std::string::npos && open < close && text.find(' ') > open)
-  {
-    text.erase(0, close + 3);
-  }
-  std::replace(text.begin(), text.end(), '\n', ' ');
-  while (!text.empty() && (text.back() == ' ' || text.back() == '.'))
-  {
-    text.pop_back();
-  }
-  return text;
-}
 
 /** A model held by Python, with the file it was read from (empty when it was made in memory). */
 struct PyModel
@@ -728,57 +700,6 @@ Generate(const FloatArray &  segmentationData,
 // ---------------------------------------------------------------------------------------------------------
 // Segmentation
 
-/** Reads an ITK transform file with the checks and messages of `smsm segment --initial-transform`. */
-RegistrationType::TransformType::ConstPointer
-ReadTransformFile(const std::string & fileName)
-{
-  static const bool registered = []() {
-    itk::TransformFactoryBase::RegisterDefaultTransforms();
-    itk::TxtTransformIOFactory::RegisterOneFactory();
-    itk::MatlabTransformIOFactory::RegisterOneFactory();
-    itk::HDF5TransformIOFactory::RegisterOneFactory();
-    return true;
-  }();
-  (void)registered;
-  if (!itksys::SystemTools::FileExists(fileName, true))
-  {
-    itkGenericExceptionMacro("Cannot read transform file '" << fileName << "': no such file.");
-  }
-  {
-    // ITK 5.2's text transform reader crashes on some malformed files: check them first.
-    std::ifstream      in(fileName, std::ios::binary);
-    std::ostringstream text;
-    text << in.rdbuf();
-    itk::SMSMCheckTextTransformFile(text.str(), fileName);
-  }
-  auto reader = itk::TransformFileReaderTemplate<double>::New();
-  reader->SetFileName(fileName);
-  try
-  {
-    reader->Update();
-  }
-  catch (const itk::ExceptionObject &)
-  {
-    throw;
-  }
-  catch (const std::exception & e)
-  {
-    itkGenericExceptionMacro("Cannot read transform file '" << fileName << "': " << e.what());
-  }
-  const auto * list = reader->GetTransformList();
-  if (list->size() != 1)
-  {
-    itkGenericExceptionMacro("Transform file '" << fileName << "' holds " << list->size()
-                                                << " transforms; give one (a composite transform counts as one).");
-  }
-  const auto * transform = dynamic_cast<const RegistrationType::TransformType *>(list->front().GetPointer());
-  if (transform == nullptr)
-  {
-    itkGenericExceptionMacro("Transform file '" << fileName << "' does not hold a 3D transform of doubles.");
-  }
-  return transform;
-}
-
 /** A 4 x 4 homogeneous matrix (LPS, model points to image points) as an ITK affine transform. */
 RegistrationType::TransformType::ConstPointer
 MatrixTransform(const DoubleArray & matrix)
@@ -914,7 +835,7 @@ Segment(const PyModel &     model,
     if (py::isinstance<py::str>(initialTransform))
     {
       const auto fileName = initialTransform.cast<std::string>();
-      filter->SetInitialTransform(ReadTransformFile(fileName));
+      filter->SetInitialTransform(itk::SMSMReadTransformFile(fileName));
     }
     else
     {
@@ -1278,7 +1199,7 @@ PYBIND11_MODULE(_core, m)
     }
     catch (const itk::ExceptionObject & e)
     {
-      PyErr_SetString(PyExc_RuntimeError, OneLine(e.GetDescription()).c_str());
+      PyErr_SetString(PyExc_RuntimeError, itk::SMSMOneLineMessage(e.GetDescription()).c_str());
     }
   });
 
