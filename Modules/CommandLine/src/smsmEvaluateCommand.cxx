@@ -31,20 +31,7 @@ struct EvaluateOptions
 MaskType::Pointer
 ReadMask(const std::string & path, const std::string & series)
 {
-  using FloatImageType = itk::Image<float, 3>;
-  FloatImageType::Pointer image = itk::SMSMReadImage<FloatImageType>(path, series);
-  auto                    mask = MaskType::New();
-  mask->CopyInformation(image);
-  mask->SetRegions(image->GetLargestPossibleRegion());
-  mask->Allocate();
-  const float *     in = image->GetBufferPointer();
-  unsigned char *   out = mask->GetBufferPointer();
-  const std::size_t n = image->GetLargestPossibleRegion().GetNumberOfPixels();
-  for (std::size_t i = 0; i < n; ++i)
-  {
-    out[i] = in[i] != 0.0f ? 1 : 0;
-  }
-  return mask;
+  return itk::SMSMNonZeroMask(itk::SMSMReadImage<itk::Image<float, 3>>(path, series));
 }
 
 std::string

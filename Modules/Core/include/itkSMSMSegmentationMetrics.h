@@ -63,6 +63,12 @@ operator<<(std::ostream & os, const SMSMSegmentationMetrics & metrics);
 SMSMSegmentationMetrics
 ComputeSMSMSegmentationMetrics(const Image<unsigned char, 3> * reference, const Image<unsigned char, 3> * segmentation);
 
+/** The binary mask (1 where the image is not 0, NaN included; 0 elsewhere) of any label or binary image read as
+ * float, on its grid: what ComputeSMSMSegmentationMetrics compares.
+ * \ingroup StableMassSpringModels */
+Image<unsigned char, 3>::Pointer
+SMSMNonZeroMask(const Image<float, 3> * image);
+
 } // end namespace itk
 
 #endif

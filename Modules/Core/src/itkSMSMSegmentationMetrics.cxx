@@ -6,6 +6,7 @@
  *=========================================================================*/
 #include "itkSMSMSegmentationMetrics.h"
 
+#include "itkBinaryThresholdImageFilter.h"
 #include "itkMacro.h"
 #include "itkSignedMaurerDistanceMapImageFilter.h"
 
@@ -239,6 +240,26 @@ ComputeSMSMSegmentationMetrics(const Image<unsigned char, 3> * reference, const 
   const std::size_t hi = std::min(lo + 1, pooled.size() - 1);
   result.hausdorff95 = pooled[lo] + (rank - static_cast<double>(lo)) * (pooled[hi] - pooled[lo]);
   return result;
+}
+
+Image<unsigned char, 3>::Pointer
+SMSMNonZeroMask(const Image<float, 3> * image)
+{
+  if (image == nullptr)
+  {
+    itkGenericExceptionMacro("SMSMNonZeroMask: the image is null.");
+  }
+  // Inside [0, 0] is background; everything else (NaN too, which no interval holds) is object.
+  auto threshold = BinaryThresholdImageFilter<Image<float, 3>, Image<unsigned char, 3>>::New();
+  threshold->SetInput(image);
+  threshold->SetLowerThreshold(0.0f);
+  threshold->SetUpperThreshold(0.0f);
+  threshold->SetInsideValue(0);
+  threshold->SetOutsideValue(1);
+  threshold->Update();
+  Image<unsigned char, 3>::Pointer mask = threshold->GetOutput();
+  mask->DisconnectPipeline();
+  return mask;
 }
 
 } // end namespace itk

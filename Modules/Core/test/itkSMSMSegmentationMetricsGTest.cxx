@@ -12,6 +12,7 @@
 
 #include "gtest/gtest.h"
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 
@@ -302,4 +303,30 @@ TEST(SMSMSegmentationMetrics, DifferentGridsThrowNamingTheProperty)
   close->SetOrigin(co);
   EXPECT_NO_THROW(itk::ComputeSMSMSegmentationMetrics(a, close));
   EXPECT_THROW(itk::ComputeSMSMSegmentationMetrics(nullptr, a.GetPointer()), itk::ExceptionObject);
+}
+
+TEST(SMSMSegmentationMetrics, NonZeroMaskMarksEveryNonZeroVoxel)
+{
+  using FloatImage = itk::Image<float, 3>;
+  auto                  image = FloatImage::New();
+  FloatImage::SizeType  size = { { 3, 2, 2 } };
+  FloatImage::IndexType start = { { 4, -1, 2 } };
+  image->SetRegions(FloatImage::RegionType(start, size));
+  FloatImage::SpacingType spacing;
+  spacing[0] = 0.5;
+  spacing[1] = 1.5;
+  spacing[2] = 2.0;
+  image->SetSpacing(spacing);
+  image->Allocate();
+  const float values[12] = { 0.0f, 1.0f, -2.0f, 0.0f, 255.0f, std::nanf(""), -0.0f, 0.5f, 0.0f, 3.0f, 0.0f, 1e-30f };
+  std::copy(values, values + 12, image->GetBufferPointer());
+  const auto mask = itk::SMSMNonZeroMask(image);
+  EXPECT_EQ(mask->GetLargestPossibleRegion(), image->GetLargestPossibleRegion());
+  EXPECT_EQ(mask->GetSpacing(), image->GetSpacing());
+  const unsigned char expected[12] = { 0, 1, 1, 0, 1, 1, 0, 1, 0, 1, 0, 1 };
+  for (unsigned int i = 0; i < 12; ++i)
+  {
+    EXPECT_EQ(mask->GetBufferPointer()[i], expected[i]) << "voxel " << i << " value " << values[i];
+  }
+  EXPECT_THROW(itk::SMSMNonZeroMask(nullptr), itk::ExceptionObject);
 }

@@ -149,19 +149,7 @@ MakeImage(const FloatArray & data, const Grid & grid)
 MaskType::Pointer
 MakeMask(const FloatArray & data, const Grid & grid)
 {
-  const ImageType::Pointer image = MakeImage(data, grid);
-  auto                     mask = MaskType::New();
-  mask->CopyInformation(image);
-  mask->SetRegions(image->GetLargestPossibleRegion());
-  mask->Allocate();
-  const float *     in = image->GetBufferPointer();
-  unsigned char *   out = mask->GetBufferPointer();
-  const std::size_t n = image->GetLargestPossibleRegion().GetNumberOfPixels();
-  for (std::size_t i = 0; i < n; ++i)
-  {
-    out[i] = in[i] != 0.0f ? 1 : 0;
-  }
-  return mask;
+  return itk::SMSMNonZeroMask(MakeImage(data, grid));
 }
 
 /** The voxels of an image as an [i, j, k] array (copied). */
