@@ -142,12 +142,8 @@ RegionMarkingFilter<TInputImage, TOutputImage>::MarkHullRegion(const MaskImageTy
     index[2] += static_cast<IndexValueType>(k);
     return index;
   };
-  std::vector<std::array<double, 3>> points;
-  const auto                         addPoint = [&](SizeValueType i, SizeValueType j, SizeValueType k) {
-    typename MaskImageType::PointType p;
-    object->TransformIndexToPhysicalPoint(indexOf(i, j, k), p);
-    points.push_back({ p[0], p[1], p[2] });
-  };
+  // The first and last object voxel of each line (j, k); -1 for an empty line.
+  std::vector<std::array<IndexValueType, 2>> ends(c1 * c2, { -1, -1 });
   for (SizeValueType k = 0; k < c2; ++k)
   {
     for (SizeValueType j = 0; j < c1; ++j)
@@ -156,12 +152,51 @@ RegionMarkingFilter<TInputImage, TOutputImage>::MarkHullRegion(const MaskImageTy
       const SizeValueType  first = SMSMFindInLine<true>(row, SizeValueType{ 0 }, c0, std::uint8_t{ 1 });
       if (first < c0)
       {
-        addPoint(first, j, k);
-        const SizeValueType last = SMSMFindLastInLine<true>(row, SizeValueType{ 0 }, c0, std::uint8_t{ 1 });
-        if (last != first)
-        {
-          addPoint(last, j, k);
-        }
+        ends[j + c1 * k] = { static_cast<IndexValueType>(first),
+                             static_cast<IndexValueType>(
+                               SMSMFindLastInLine<true>(row, SizeValueType{ 0 }, c0, std::uint8_t{ 1 })) };
+      }
+    }
+  }
+  // Only the extreme points shape the hull. A line end that lies between the ends of the two neighbouring lines
+  // (along j or along k) and its own line's other end is a convex combination of other ends, so it is left out;
+  // the hull stays the same polytope with far fewer points.
+  const auto interior = [&](SizeValueType j, SizeValueType k, bool last) {
+    const auto between = [&](std::size_t a, std::size_t b) {
+      const auto & e = ends[j + c1 * k];
+      const auto & p = ends[a];
+      const auto & q = ends[b];
+      if (p[0] < 0 || q[0] < 0)
+      {
+        return false;
+      }
+      if (last)
+      {
+        return 2 * e[1] <= p[1] + q[1];
+      }
+      return 2 * e[0] >= p[0] + q[0] && (e[1] > e[0] || 2 * e[0] <= p[1] + q[1]);
+    };
+    return (j > 0 && j + 1 < c1 && between(j - 1 + c1 * k, j + 1 + c1 * k)) ||
+           (k > 0 && k + 1 < c2 && between(j + c1 * (k - 1), j + c1 * (k + 1)));
+  };
+  std::vector<std::array<double, 3>> points;
+  const auto                         addPoint = [&](IndexValueType i, SizeValueType j, SizeValueType k) {
+    typename MaskImageType::PointType p;
+    object->TransformIndexToPhysicalPoint(indexOf(static_cast<SizeValueType>(i), j, k), p);
+    points.push_back({ p[0], p[1], p[2] });
+  };
+  for (SizeValueType k = 0; k < c2; ++k)
+  {
+    for (SizeValueType j = 0; j < c1; ++j)
+    {
+      const auto & e = ends[j + c1 * k];
+      if (e[0] >= 0 && !interior(j, k, false))
+      {
+        addPoint(e[0], j, k);
+      }
+      if (e[1] > e[0] && !interior(j, k, true))
+      {
+        addPoint(e[1], j, k);
       }
     }
   }
@@ -184,7 +219,47 @@ RegionMarkingFilter<TInputImage, TOutputImage>::MarkHullRegion(const MaskImageTy
                                  direction[1][0] * spacing[0],
                                  direction[2][0] * spacing[0] };
   std::uint8_t *              innerBuffer = inner->GetBufferPointer();
-  const auto                  markSlice = [&](SizeValueType k) {
+  // A slice of the crop (a fixed third index) meets only the facets whose vertices lie within a slice of it;
+  // the other facets bound the hull away from the slice, so each slice clips against its own planes.
+  std::vector<SizeValueType> vertexSlice(hull.vertices.size());
+  for (std::size_t v = 0; v < hull.vertices.size(); ++v)
+  {
+    typename MaskImageType::PointType p;
+    for (unsigned int a = 0; a < 3; ++a)
+    {
+      p[a] = hull.vertices[v][a];
+    }
+    const auto index = object->template TransformPhysicalPointToContinuousIndex<double>(p);
+    vertexSlice[v] = static_cast<SizeValueType>(std::lround(index[2]) - crop.GetIndex(2));
+  }
+  std::vector<std::array<SizeValueType, 2>> planeSlices(hull.planes.size(), { c2, 0 });
+  for (std::size_t t = 0; t < hull.triangles.size(); ++t)
+  {
+    if (hull.trianglePlanes[t] == SMSMConvexHull3D::NoPlane)
+    {
+      continue;
+    }
+    auto & range = planeSlices[hull.trianglePlanes[t]];
+    for (const std::size_t v : hull.triangles[t])
+    {
+      range = { std::min(range[0], vertexSlice[v]), std::max(range[1], vertexSlice[v]) };
+    }
+  }
+  std::vector<std::vector<std::array<double, 4>>> slicePlanes(c2);
+  for (std::size_t q = 0; q < hull.planes.size(); ++q)
+  {
+    const SizeValueType first = planeSlices[q][0] > 0 ? planeSlices[q][0] - 1 : 0;
+    const SizeValueType last = std::min(c2 - 1, planeSlices[q][1] + 1);
+    for (SizeValueType k = first; k <= last; ++k)
+    {
+      slicePlanes[k].push_back(hull.planes[q]);
+    }
+  }
+  const auto markSlice = [&](SizeValueType k) {
+    if (slicePlanes[k].empty())
+    {
+      return; // The slice misses the hull.
+    }
     for (SizeValueType j = 0; j < c1; ++j)
     {
       // p0: the centre of the line's voxel at the image's first index along the line.
@@ -194,7 +269,7 @@ RegionMarkingFilter<TInputImage, TOutputImage>::MarkHullRegion(const MaskImageTy
       object->TransformIndexToPhysicalPoint(index, p0);
       double tMin = static_cast<double>(s0);
       double tMax = static_cast<double>(s0 + static_cast<IndexValueType>(c0) - 1);
-      for (const auto & q : hull.planes)
+      for (const auto & q : slicePlanes[k])
       {
         const double a = q[0] * d[0] + q[1] * d[1] + q[2] * d[2];
         const double b = q[3] + tolerance - (q[0] * p0[0] + q[1] * p0[1] + q[2] * p0[2]);

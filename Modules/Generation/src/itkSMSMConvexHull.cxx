@@ -18,6 +18,7 @@
 #include <limits>
 #include <numeric>
 #include <unordered_map>
+#include <utility>
 
 namespace itk
 {
@@ -100,11 +101,12 @@ SMSMComputeConvexHull3D(const std::vector<std::array<double, 3>> & points)
   }
 
   // Facet planes, oriented so that the centroid (strictly inside a solid hull) is on the inner side; the
-  // triangles are reoriented to match (counter-clockwise seen from outside).
-  std::vector<std::array<double, 4>> planes;
+  // triangles are reoriented to match (counter-clockwise seen from outside). Each plane keeps its triangle.
+  std::vector<std::pair<std::array<double, 4>, std::size_t>> planes;
   planes.reserve(hull.triangles.size());
-  for (auto & t : hull.triangles)
+  for (std::size_t triangle = 0; triangle < hull.triangles.size(); ++triangle)
   {
+    auto &       t = hull.triangles[triangle];
     const auto & a = hull.vertices[t[0]];
     const auto & b = hull.vertices[t[1]];
     const auto & c = hull.vertices[t[2]];
@@ -130,7 +132,7 @@ SMSMComputeConvexHull3D(const std::vector<std::array<double, 3>> & points)
       offset = -offset;
       std::swap(t[1], t[2]);
     }
-    planes.push_back({ n[0], n[1], n[2], offset });
+    planes.push_back({ { n[0], n[1], n[2], offset }, triangle });
   }
 
   // Merge the planes of coplanar triangles (flat sides of voxel objects have many), keeping the largest offset.
@@ -142,8 +144,10 @@ SMSMComputeConvexHull3D(const std::vector<std::array<double, 3>> & points)
     scale = std::max({ scale, std::abs(v[0]), std::abs(v[1]), std::abs(v[2]) });
   }
   const double offsetTolerance = 1e-9 * scale;
-  for (const auto & p : planes)
+  hull.trianglePlanes.assign(hull.triangles.size(), SMSMConvexHull3D::NoPlane);
+  for (const auto & [p, triangle] : planes)
   {
+    bool merged = false;
     if (!hull.planes.empty())
     {
       auto & q = hull.planes.back();
@@ -151,10 +155,14 @@ SMSMComputeConvexHull3D(const std::vector<std::array<double, 3>> & points)
           std::abs(p[2] - q[2]) < normalTolerance && std::abs(p[3] - q[3]) < offsetTolerance)
       {
         q[3] = std::max(q[3], p[3]);
-        continue;
+        merged = true;
       }
     }
-    hull.planes.push_back(p);
+    if (!merged)
+    {
+      hull.planes.push_back(p);
+    }
+    hull.trianglePlanes[triangle] = hull.planes.size() - 1;
   }
   return hull;
 }

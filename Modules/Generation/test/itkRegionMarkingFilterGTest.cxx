@@ -14,11 +14,13 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <random>
 #include <cmath>
 #include <functional>
 #include <iostream>
 #include <sstream>
 #include <string>
+#include <tuple>
 
 namespace
 {
@@ -695,53 +697,83 @@ TEST(SMSMConvexHull, CubeAndDegenerateSets)
   EXPECT_EQ(itk::SMSMComputeConvexHull3D({}).dimension, -1);
 }
 
-// The hull marking triangulates only the first and last object voxel of each grid line; the inner region must be
-// exactly the one of the hull of all object voxel centres (brute force here), on a rotated
-// anisotropic grid, and the labelled region must hold every labelled voxel.
+// The hull marking triangulates only the line ends that are not between their neighbours; the inner region must
+// be exactly the one of the hull of all object voxel centres (brute force here), with the same facets, on a
+// rotated anisotropic grid, and the labelled region must hold every labelled voxel. The shapes: a cut shell, a
+// non-convex union of random balls (concave runs of line ends), and a thin rotated slab (lines of one voxel).
 TEST(RegionMarkingFilter, HullOfLineEndsEqualsHullOfAllVoxels)
 {
-  auto image = MakeImageAround(22.0, { 1.0, 0.8, 1.3 }, AxisRotation({ 2.0, -1.0, 3.0 }, 25.0));
-  Voxelise(image.GetPointer(), ShellShape(4.0));
-  FilterType::Pointer filter;
-  auto                output = Mark(image, InnerRegion::Hull, 0.0, false, &filter);
-
-  std::vector<std::array<double, 3>>                points;
-  itk::ImageRegionIteratorWithIndex<LabelImageType> it(image, image->GetBufferedRegion());
-  for (; !it.IsAtEnd(); ++it)
+  std::mt19937                           random(11);
+  std::uniform_real_distribution<double> coordinate(-12.0, 12.0);
+  std::vector<std::array<double, 4>>     balls;
+  for (int b = 0; b < 6; ++b)
   {
-    if (it.Get() == 1)
+    balls.push_back({ coordinate(random), coordinate(random), coordinate(random), 3.0 + 0.3 * coordinate(random) });
+  }
+  const Shape blobs = [&](const PointType & p) -> unsigned char {
+    for (const auto & b : balls)
+    {
+      const double d[3] = { p[0] - b[0], p[1] - b[1], p[2] - b[2] };
+      if (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] <= b[3] * b[3])
+      {
+        return 1;
+      }
+    }
+    return 0;
+  };
+  const Shape slab = [](const PointType & p) -> unsigned char {
+    return std::abs(0.6 * p[0] - 0.48 * p[1] + 0.64 * p[2]) <= 0.45 && Radius(p) < 15.0;
+  };
+  // Each shape with the fewest inner voxels it must have (a slab's hull holds hardly any voxel it does not).
+  const std::vector<std::tuple<const char *, Shape, std::size_t>> shapes{ { "cut shell", ShellShape(4.0), 1000 },
+                                                                          { "random balls", blobs, 1000 },
+                                                                          { "thin slab", slab, 0 } };
+  for (const auto & [name, shape, minimumInner] : shapes)
+  {
+    auto image = MakeImageAround(22.0, { 1.0, 0.8, 1.3 }, AxisRotation({ 2.0, -1.0, 3.0 }, 25.0));
+    Voxelise(image.GetPointer(), shape);
+    FilterType::Pointer filter;
+    auto                output = Mark(image, InnerRegion::Hull, 0.0, false, &filter);
+
+    std::vector<std::array<double, 3>>                points;
+    itk::ImageRegionIteratorWithIndex<LabelImageType> it(image, image->GetBufferedRegion());
+    for (; !it.IsAtEnd(); ++it)
+    {
+      if (it.Get() == 1)
+      {
+        PointType p;
+        image->TransformIndexToPhysicalPoint(it.GetIndex(), p);
+        points.push_back({ p[0], p[1], p[2] });
+      }
+    }
+    const itk::SMSMConvexHull3D hull = itk::SMSMComputeConvexHull3D(points);
+    ASSERT_EQ(hull.dimension, 3) << name;
+    ASSERT_EQ(hull.trianglePlanes.size(), hull.triangles.size()) << name;
+    const double tolerance = 1e-6 * 0.8;
+    const auto & labelled = filter->GetLabelledRegion();
+    std::size_t  inner = 0, differences = 0, outsideLabelled = 0;
+    for (itk::ImageRegionIteratorWithIndex<LabelImageType> out(output, output->GetBufferedRegion()); !out.IsAtEnd();
+         ++out)
     {
       PointType p;
-      image->TransformIndexToPhysicalPoint(it.GetIndex(), p);
-      points.push_back({ p[0], p[1], p[2] });
+      output->TransformIndexToPhysicalPoint(out.GetIndex(), p);
+      bool inside = true;
+      for (const auto & plane : hull.planes)
+      {
+        inside = inside && plane[0] * p[0] + plane[1] * p[1] + plane[2] * p[2] <= plane[3] + tolerance;
+      }
+      const bool expectedInner = inside && image->GetPixel(out.GetIndex()) != 1;
+      inner += expectedInner;
+      differences += (expectedInner != (out.Get() == 2));
+      outsideLabelled += (out.Get() != 0 && !labelled.IsInside(out.GetIndex()));
     }
+    std::cout << name << ": object voxels " << points.size() << ", hull planes (all voxels) " << hull.planes.size()
+              << ", (filter) " << filter->GetNumberOfHullPlanes() << "; inner voxels " << inner << ", differences "
+              << differences << std::endl;
+    EXPECT_GE(inner, minimumInner) << name;
+    EXPECT_EQ(differences, 0u) << name;
+    EXPECT_EQ(outsideLabelled, 0u) << name;
   }
-  const itk::SMSMConvexHull3D hull = itk::SMSMComputeConvexHull3D(points);
-  ASSERT_EQ(hull.dimension, 3);
-  const double tolerance = 1e-6 * 0.8;
-  const auto & labelled = filter->GetLabelledRegion();
-  std::size_t  inner = 0, differences = 0, outsideLabelled = 0;
-  for (itk::ImageRegionIteratorWithIndex<LabelImageType> out(output, output->GetBufferedRegion()); !out.IsAtEnd();
-       ++out)
-  {
-    PointType p;
-    output->TransformIndexToPhysicalPoint(out.GetIndex(), p);
-    bool inside = true;
-    for (const auto & plane : hull.planes)
-    {
-      inside = inside && plane[0] * p[0] + plane[1] * p[1] + plane[2] * p[2] <= plane[3] + tolerance;
-    }
-    const bool expectedInner = inside && image->GetPixel(out.GetIndex()) != 1;
-    inner += expectedInner;
-    differences += (expectedInner != (out.Get() == 2));
-    outsideLabelled += (out.Get() != 0 && !labelled.IsInside(out.GetIndex()));
-  }
-  std::cout << "object voxels " << points.size() << ", hull planes (all voxels) " << hull.planes.size() << ", (filter) "
-            << filter->GetNumberOfHullPlanes() << "; inner voxels " << inner << ", differences " << differences
-            << ", labelled region " << labelled << std::endl;
-  EXPECT_GT(inner, 1000u);
-  EXPECT_EQ(differences, 0u);
-  EXPECT_EQ(outsideLabelled, 0u);
 }
 
 // The hull of a triangular prism of three rods along the first axis: its inner region is the three voxels

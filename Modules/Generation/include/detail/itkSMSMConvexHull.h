@@ -35,6 +35,11 @@ struct SMSMConvexHull3D
   /** Distinct facet planes {nx, ny, nz, c}: unit outward normal n and offset c; the hull is the intersection of
    * the half-spaces n.x <= c. Coplanar triangles share one plane. */
   std::vector<std::array<double, 4>> planes;
+  /** For each triangle, the index of its plane in planes; NoPlane for a numerically degenerate triangle (its
+   * neighbours bound the hull). */
+  std::vector<std::size_t> trianglePlanes;
+
+  static constexpr std::size_t NoPlane = static_cast<std::size_t>(-1);
 };
 
 /** Convex hull of points (physical coordinates). Deterministic (the same points in the same order give the
