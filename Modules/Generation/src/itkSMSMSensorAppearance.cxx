@@ -47,7 +47,7 @@ LearnProfiles(Model &                          model,
     const double h = step * factor;
     if (level > 0) // level 0: the caller's features, smoothed with sigma
     {
-      features.Compute(image, sigma * factor, threader);
+      features.Compute(image, sigma * factor, threader, false);
     }
     for (std::size_t i = 0; i < masses.size(); ++i)
     {
@@ -226,7 +226,7 @@ SMSMLearnSensorAppearance(Model &                          model,
   const double      step = parameters.step > 0.0 ? parameters.step : voxel;
   const double      scale = SMSMInterquartileRange(image);
   SMSMImageFeatures features;
-  features.Compute(image, sigma, threader);
+  features.Compute(image, sigma, threader, false); // the profiles and targets read intensities only
   LearnLocalTargets(model, image, features, regions);
   LearnProfiles(model, image, features, parameters, sigma, step, scale, threader);
   Model::ProfileSettings settings;

@@ -93,7 +93,8 @@ SMSMImageFeatures::Compute(std::vector<float>                 block,
                            const SMSMVector3 &                spacing,
                            const SMSMMatrix3 &                physicalToIndex,
                            double                             sigma,
-                           MultiThreaderBase *                threader)
+                           MultiThreaderBase *                threader,
+                           bool                               gradient)
 {
   const std::size_t n = size[0] * size[1] * size[2];
   if (block.size() != n)
@@ -108,7 +109,7 @@ SMSMImageFeatures::Compute(std::vector<float>                 block,
   m_Spacing = spacing;
   m_PhysicalToIndex = physicalToIndex;
   m_Intensity = std::move(block);
-  m_Gradient.assign(3 * n, 0.0f);
+  m_Gradient.clear();
   m_GradientP99 = 0.0;
   for (unsigned int a = 0; a < 3; ++a)
   {
@@ -127,6 +128,11 @@ SMSMImageFeatures::Compute(std::vector<float>                 block,
       SmoothAxis(m_Intensity, m_Size, axis, sigma / spacing[axis], threader);
     }
   }
+  if (!gradient)
+  {
+    return;
+  }
+  m_Gradient.assign(3 * n, 0.0f);
   const std::size_t   stride[3] = { 1, size[0], size[0] * size[1] };
   const SMSMMatrix3 & M = m_PhysicalToIndex;
   std::vector<float>  magnitude(n);

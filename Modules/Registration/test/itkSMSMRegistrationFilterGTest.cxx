@@ -8,6 +8,7 @@
 
 #include "itkCommand.h"
 #include "itkEuler3DTransform.h"
+#include "detail/itkSMSMImageFeatures.h"
 #include "detail/itkSMSMModelPlacement.h"
 #include "smsmRegistrationTestModels.h"
 
@@ -564,4 +565,69 @@ TEST(SMSMRegistrationFilter, AbortStopsAtTheRequestedIteration)
   EXPECT_TRUE(filter->GetConverged());
   EXPECT_EQ(filter->GetNumberOfIterationsRun(), fresh->GetNumberOfIterationsRun());
   EXPECT_EQ(MaxDistance(Positions(filter->GetOutputModel()), Positions(fresh->GetOutputModel())), 0.0);
+}
+
+// SMSMImageFeatures on a linear ramp over a rotated anisotropic block: the symmetric Gaussian keeps a linear
+// function, and central differences of it are exact, so away from the replicated edges the smoothed intensity
+// is the ramp and the gradient its physical slope. Without gradient the intensities are the same and no
+// gradient is sampled.
+TEST(SMSMImageFeatures, LinearRampKeepsValueAndSlope)
+{
+  const std::array<std::size_t, 3> size{ 30, 24, 20 };
+  const itk::SMSMVector3           spacing{ 0.8, 1.1, 1.5 };
+  const itk::SMSMVector3           origin{ -5.0, 3.0, 2.0 };
+  const double                     c = std::cos(0.4), s = std::sin(0.4);
+  const double                     direction[9] = { c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0 }; // columns: axes
+  itk::SMSMMatrix3                 physicalToIndex{};
+  for (unsigned int a = 0; a < 3; ++a)
+  {
+    for (unsigned int r = 0; r < 3; ++r)
+    {
+      physicalToIndex[3 * a + r] = direction[3 * r + a] / spacing[a]; // (D S)^-1 = S^-1 D^T
+    }
+  }
+  const itk::SMSMVector3 slope{ 2.0, -1.0, 0.5 };
+  const auto             physical = [&](double i, double j, double k) {
+    const double     q[3] = { i * spacing[0], j * spacing[1], k * spacing[2] };
+    itk::SMSMVector3 p{};
+    for (unsigned int r = 0; r < 3; ++r)
+    {
+      p[r] = origin[r] + direction[3 * r] * q[0] + direction[3 * r + 1] * q[1] + direction[3 * r + 2] * q[2];
+    }
+    return p;
+  };
+  const auto ramp = [&](const itk::SMSMVector3 & p) {
+    return 10.0 + slope[0] * p[0] + slope[1] * p[1] + slope[2] * p[2];
+  };
+  std::vector<float> block;
+  for (std::size_t k = 0; k < size[2]; ++k)
+    for (std::size_t j = 0; j < size[1]; ++j)
+      for (std::size_t i = 0; i < size[0]; ++i)
+        block.push_back(static_cast<float>(ramp(physical(double(i), double(j), double(k)))));
+
+  itk::SMSMImageFeatures full;
+  itk::SMSMImageFeatures intensityOnly;
+  full.Compute(block, size, origin, spacing, physicalToIndex, 1.2);
+  intensityOnly.Compute(block, size, origin, spacing, physicalToIndex, 1.2, nullptr, false);
+  // Interior points: more than 4 sigma (4.8 mm, at most 6 voxels) from every face.
+  for (const auto & q : std::vector<itk::SMSMVector3>{ { 15.0, 12.0, 10.0 }, { 8.3, 9.6, 7.2 }, { 20.5, 15.1, 12.9 } })
+  {
+    const itk::SMSMVector3 p = physical(q[0], q[1], q[2]);
+    double                 value = 0.0, value2 = 0.0;
+    itk::SMSMVector3       gradient{};
+    ASSERT_TRUE(full.SampleIntensity(p, value));
+    ASSERT_TRUE(full.SampleGradient(p, gradient));
+    ASSERT_TRUE(intensityOnly.SampleIntensity(p, value2));
+    EXPECT_NEAR(value, ramp(p), 1e-3);
+    EXPECT_EQ(value, value2);
+    for (unsigned int r = 0; r < 3; ++r)
+    {
+      EXPECT_NEAR(gradient[r], slope[r], 1e-3);
+    }
+    EXPECT_FALSE(intensityOnly.SampleGradient(p, gradient));
+  }
+  EXPECT_GT(full.GetGradientMagnitudePercentile99(), 0.0);
+  EXPECT_EQ(intensityOnly.GetGradientMagnitudePercentile99(), 0.0);
+  double value = 0.0;
+  EXPECT_FALSE(full.SampleIntensity(physical(-2.0, 5.0, 5.0), value)); // outside the block
 }

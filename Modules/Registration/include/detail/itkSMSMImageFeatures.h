@@ -38,7 +38,8 @@ namespace itk
 class SMSMImageFeatures
 {
 public:
-  /** Computes the features. sigma <= 0: no smoothing. threader may be null (serial). */
+  /** Computes the features. sigma <= 0: no smoothing. threader may be null (serial). Without gradient, only
+   * the smoothed intensities are computed: SampleGradient then samples nothing and the percentile is 0. */
   void
   Compute(std::vector<float>                 block,
           const std::array<std::size_t, 3> & size,
@@ -46,13 +47,15 @@ public:
           const SMSMVector3 &                spacing,
           const SMSMMatrix3 &                physicalToIndex,
           double                             sigma,
-          MultiThreaderBase *                threader = nullptr);
+          MultiThreaderBase *                threader = nullptr,
+          bool                               gradient = true);
 
   /** The same for a block cut out of an image (SMSMExtractImageBlock). */
   void
-  Compute(const SMSMImageBlock & block, double sigma, MultiThreaderBase * threader = nullptr)
+  Compute(const SMSMImageBlock & block, double sigma, MultiThreaderBase * threader = nullptr, bool gradient = true)
   {
-    this->Compute(block.values, block.size, block.origin, block.spacing, block.physicalToIndex, sigma, threader);
+    this->Compute(
+      block.values, block.size, block.origin, block.spacing, block.physicalToIndex, sigma, threader, gradient);
   }
   /** True when the block holds no voxel (the model lies outside the image). */
   bool
@@ -104,7 +107,7 @@ public:
   {
     std::size_t v;
     double      f[3];
-    if (!this->Locate(q, v, f))
+    if (m_Gradient.empty() || !this->Locate(q, v, f))
     {
       return false;
     }
