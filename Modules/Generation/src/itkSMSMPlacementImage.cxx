@@ -6,6 +6,7 @@
  *=========================================================================*/
 #include "itkSMSMPlacementImage.h"
 
+#include "itkBinShrinkImageFilter.h"
 #include "itkBinaryThresholdImageFilter.h"
 #include "itkImageRegionConstIterator.h"
 #include "itkLinearInterpolateImageFunction.h"
@@ -164,6 +165,25 @@ SMSMMakePlacementImage(const FloatImageType * intensity,
     source = binary->GetOutput();
   }
   source->DisconnectPipeline();
+  // The smoothing's width is many sample voxels on a fine grid: averaging blocks of up to sigma first keeps the
+  // result (the blur grows by about 4%) at a fraction of the cost.
+  using ShrinkType = BinShrinkImageFilter<FloatImageType, FloatImageType>;
+  ShrinkType::ShrinkFactorsType factors;
+  for (unsigned int a = 0; a < 3; ++a)
+  {
+    const SizeValueType extent = source->GetLargestPossibleRegion().GetSize(a);
+    factors[a] = static_cast<unsigned int>(std::clamp<SizeValueType>(
+      static_cast<SizeValueType>(sigma / source->GetSpacing()[a]), 1, std::max<SizeValueType>(1, extent / 4)));
+  }
+  if (factors[0] * factors[1] * factors[2] > 1)
+  {
+    auto shrink = ShrinkType::New();
+    shrink->SetInput(source);
+    shrink->SetShrinkFactors(factors);
+    shrink->Update();
+    source = shrink->GetOutput();
+    source->DisconnectPipeline();
+  }
   bool smoothable = true;
   for (unsigned int a = 0; a < 3; ++a)
   {

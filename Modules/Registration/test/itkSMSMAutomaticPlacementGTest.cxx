@@ -8,6 +8,7 @@
 // 30 degrees, scaled 0.8-1.25, on other grids and orientations) segment as well as when placed from their true
 // transform.
 #include "itkSMSMAutomaticPlacement.h"
+#include "itkSMSMPlacementImage.h"
 #include "itkSMSMPhantom.h"
 #include "itkSMSMRegistrationFilter.h"
 #include "itkSMSMSegmentationMetrics.h"
@@ -296,4 +297,44 @@ TEST(CartilagePlacement, MovedAndRotated)
   std::cout << "cartilage: Dice " << found << " placed automatically (MI " << -result.metric << ", scale "
             << result.scale << ", " << result.seconds << " s), " << placed << " from the true transform" << std::endl;
   EXPECT_GE(found, placed - 0.01);
+}
+
+// The placement image is physical: one phantom on a coarse grid and on a grid 2.5 times finer (where blocks of
+// the fine voxels are averaged before the smoothing) gives the same coarse copy, for the same object box.
+TEST(PlacementImage, SameCopyFromCoarseAndFineSampleGrids)
+{
+  const auto make = [](unsigned int size, double spacing) {
+    itk::SMSMPhantomParameters p;
+    p.kind = itk::SMSMPhantomKind::Ventricle;
+    p.size = { { size, size, size } };
+    p.spacing = { { spacing, spacing, spacing } };
+    p.noise = 0.0;
+    p.blurFWHM = 2.0;
+    return itk::MakeSMSMPhantom(p);
+  };
+  const itk::SMSMPhantom          coarse = make(64, 1.5);
+  const itk::SMSMPhantom          fine = make(160, 0.6);
+  const itk::SMSMVector3          lower{ -25.0, -25.0, -25.0 };
+  const itk::SMSMVector3          upper{ 25.0, 25.0, 25.0 };
+  const ModelType::PlacementImage a = itk::SMSMMakePlacementImage(coarse.image, coarse.segmentation, lower, upper, 20);
+  const ModelType::PlacementImage b = itk::SMSMMakePlacementImage(fine.image, fine.segmentation, lower, upper, 20);
+  ASSERT_EQ(a.size, b.size);
+  ASSERT_EQ(a.GetNumberOfVoxels(), b.GetNumberOfVoxels());
+  double            sa = 0, sb = 0, saa = 0, sbb = 0, sab = 0;
+  std::size_t       sameMask = 0;
+  const std::size_t n = a.GetNumberOfVoxels();
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    sa += a.intensities[i];
+    sb += b.intensities[i];
+    saa += double(a.intensities[i]) * a.intensities[i];
+    sbb += double(b.intensities[i]) * b.intensities[i];
+    sab += double(a.intensities[i]) * b.intensities[i];
+    sameMask += a.mask[i] == b.mask[i];
+  }
+  const double correlation = (sab - sa * sb / n) / std::sqrt((saa - sa * sa / n) * (sbb - sb * sb / n));
+  std::cout << "placement copies: " << a.size[0] << "^3 at " << a.spacing[0] << " mm, correlation " << correlation
+            << ", mask agreement " << double(sameMask) / n << std::endl;
+  EXPECT_GT(correlation, 0.995);
+  EXPECT_GT(double(sameMask) / n, 0.97);
 }
