@@ -21,7 +21,10 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <exception>
+#include <functional>
 #include <string>
+#include <thread>
 #include <type_traits>
 #include <unistd.h>
 #include <vector>
@@ -42,13 +45,14 @@ ThrowLibraryError(const std::string & path, const char * what, const ExceptionOb
 }
 
 /** The ImageIO that reads `path`, with its information read and checked (3D, real scalar pixels, finite
- * positive spacing, finite origin, orthonormal direction unless `dimensionOnly`). */
+ * positive spacing, finite origin, orthonormal direction unless `dimensionOnly`). With `dataCheck`, the check
+ * of a NIfTI file's gzip stream is handed back to run beside the read (see SMSMCheckNiftiFile). */
 inline ImageIOBase::Pointer
-OpenImageFile(const std::string & path, bool dimensionOnly)
+OpenImageFile(const std::string & path, bool dimensionOnly, std::function<void()> * dataCheck = nullptr)
 {
   if (!dimensionOnly && SMSMIsNiftiFileName(path))
   {
-    SMSMCheckNiftiFile(path, 3);
+    SMSMCheckNiftiFile(path, 3, dataCheck);
   }
   if (!dimensionOnly)
   {
@@ -114,17 +118,55 @@ void
 ReadFile(const std::string & path, SMSMImageReadChannel & channel)
 {
   Object::GlobalWarningDisplayOff();
-  ImageIOBase::Pointer io = OpenImageFile(path, false);
-  auto                 reader = ImageFileReader<TImage>::New();
+  std::function<void()> dataCheck;
+  ImageIOBase::Pointer  io = OpenImageFile(path, false, &dataCheck);
+  auto                  reader = ImageFileReader<TImage>::New();
   reader->SetImageIO(io);
   reader->SetFileName(path);
+  // A gzip stream is checked to its end (ITK's reader accepts a cut or corrupt one) on a thread of its own while
+  // ITK decompresses it: the wait is one decompression, not two. The check's verdict comes first.
+  std::exception_ptr checkError;
+  std::thread        checker;
+  if (dataCheck)
+  {
+    checker = std::thread([&dataCheck, &checkError] {
+      try
+      {
+        dataCheck();
+      }
+      catch (...)
+      {
+        checkError = std::current_exception();
+      }
+    });
+  }
+  std::exception_ptr readError;
   try
   {
     reader->Update();
   }
-  catch (const ExceptionObject & e)
+  catch (...)
   {
-    ThrowLibraryError(path, "its voxels cannot be read", e);
+    readError = std::current_exception();
+  }
+  if (checker.joinable())
+  {
+    checker.join();
+  }
+  if (checkError)
+  {
+    std::rethrow_exception(checkError);
+  }
+  if (readError)
+  {
+    try
+    {
+      std::rethrow_exception(readError);
+    }
+    catch (const ExceptionObject & e)
+    {
+      ThrowLibraryError(path, "its voxels cannot be read", e);
+    }
   }
   SendImage(reader->GetOutput(), path, channel);
 }

@@ -11,6 +11,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <string>
 
 namespace itk
@@ -71,9 +72,15 @@ SMSMIsNiftiFileName(const std::string & fileName);
 
 /** Checks a NIfTI or Analyze file before ITK reads it: the header (SMSMCheckNiftiHeader) and that the data
  * holds at least as many bytes as the header says (for .gz files the decompressed stream, which must also be
- * complete and pass its CRC). Throws an itk::ExceptionObject naming `fileName`. */
+ * complete and pass its CRC). Throws an itk::ExceptionObject naming `fileName`.
+ *
+ * With `dataCheck`, a gzip stream is not decompressed here: the header is checked, and *dataCheck is set to
+ * the check of the stream (it throws the same messages), which the caller runs while ITK decompresses the
+ * same stream, and must run before it uses the voxels. Otherwise *dataCheck is left empty. */
 void
-SMSMCheckNiftiFile(const std::string & fileName, unsigned int dimension = 3);
+SMSMCheckNiftiFile(const std::string &     fileName,
+                   unsigned int            dimension = 3,
+                   std::function<void()> * dataCheck = nullptr);
 
 /** Checks the text header of a NRRD (.nrrd, .nhdr) or MetaImage (.mha, .mhd) file before ITK reads it, where
  * ITK would substitute defaults or read silently short: a NRRD spacing that is not finite and positive (ITK

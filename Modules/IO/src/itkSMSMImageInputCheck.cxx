@@ -471,7 +471,7 @@ SMSMIsNiftiFileName(const std::string & fileName)
 }
 
 void
-SMSMCheckNiftiFile(const std::string & fileName, unsigned int dimension)
+SMSMCheckNiftiFile(const std::string & fileName, unsigned int dimension, std::function<void()> * dataCheck)
 {
   const std::string lower = Lower(fileName);
   // The header file and the data file: one .nii(.gz), or an .hdr with its .img (or .img.gz).
@@ -520,26 +520,11 @@ SMSMCheckNiftiFile(const std::string & fileName, unsigned int dimension)
     }
   }
   const std::uint64_t needed = header.dataOffset + header.dataBytes;
-  // Count the decompressed stream to its end for a gzip file (a cut or corrupt stream is found only there);
-  // plain files are measured.
-  std::uint64_t have = 0;
-  // A gzip stream is known by its magic bytes, whatever the name says (ITK's NIfTI reader reads both ways).
-  bool gzipped = false;
-  {
-    std::ifstream in(dataFile, std::ios::binary);
-    char          magic[2] = { 0, 0 };
-    gzipped = static_cast<bool>(in.read(magic, 2)) && magic[0] == '\x1f' && magic[1] == '\x8b';
-  }
-  if (gzipped)
-  {
-    have = SMSMCountDecompressedBytes(dataFile, std::numeric_limits<std::uint64_t>::max());
-  }
-  else
-  {
-    have = static_cast<std::uint64_t>(itksys::SystemTools::FileLength(dataFile));
-  }
-  if (have < needed)
-  {
+  const auto          checkLength = [fileName, needed, header](std::uint64_t have) {
+    if (have >= needed)
+    {
+      return;
+    }
     if (header.dataOffset >= have)
     {
       itkGenericExceptionMacro("Cannot read image '" << fileName << "': its voxels start at byte " << header.dataOffset
@@ -552,7 +537,33 @@ SMSMCheckNiftiFile(const std::string & fileName, unsigned int dimension)
                                                    << header.dim[2] << "x" << header.dim[3] << ", " << header.bitpix
                                                    << " bits) needs " << header.dataBytes
                                                    << "; the file is truncated, get a complete copy.");
+  };
+  // A gzip stream is known by its magic bytes, whatever the name says (ITK's NIfTI reader reads both ways); a cut
+  // or corrupt stream is found only at its end. Plain files are measured.
+  bool gzipped = false;
+  {
+    std::ifstream in(dataFile, std::ios::binary);
+    char          magic[2] = { 0, 0 };
+    gzipped = static_cast<bool>(in.read(magic, 2)) && magic[0] == '\x1f' && magic[1] == '\x8b';
   }
+  if (dataCheck != nullptr)
+  {
+    *dataCheck = nullptr;
+  }
+  if (!gzipped)
+  {
+    checkLength(static_cast<std::uint64_t>(itksys::SystemTools::FileLength(dataFile)));
+    return;
+  }
+  const auto checkStream = [dataFile, checkLength] {
+    checkLength(SMSMCountDecompressedBytes(dataFile, std::numeric_limits<std::uint64_t>::max()));
+  };
+  if (dataCheck != nullptr)
+  {
+    *dataCheck = checkStream;
+    return;
+  }
+  checkStream();
 }
 
 namespace

@@ -126,6 +126,35 @@ TEST(SMSMImageInput, GoodFilesReadExactlyInBothByteOrders)
   EXPECT_EQ(a.voxOffset, b.voxOffset);
 }
 
+// With a data check asked for, SMSMCheckNiftiFile checks a gzip file's header only and hands back the check of
+// its stream, which SMSMReadImage runs beside ITK's decompression: a cut stream is refused by that check, a whole
+// one passes it, and a plain file is measured at once (no check is handed back).
+TEST(SMSMImageInput, GzipStreamCheckIsHandedBackToRunBesideTheRead)
+{
+  itk::SMSMTest::TemporaryFolder folder("smsm-image-deferred");
+  const Bytes                    good = GoodNifti(folder);
+  const Bytes                    gz = Gzip(good, folder.File("scratch.gz"));
+  WriteBytes(folder.File("whole.nii.gz"), gz);
+  WriteBytes(folder.File("cut.nii.gz"), Bytes(gz.begin(), gz.begin() + static_cast<std::ptrdiff_t>(gz.size() / 2)));
+  WriteBytes(folder.File("plain.nii"), good);
+  WriteBytes(folder.File("short.nii"), Bytes(good.begin(), good.end() - 10));
+
+  std::function<void()> check = [] {};
+  itk::SMSMCheckNiftiFile(folder.File("plain.nii"), 3, &check);
+  EXPECT_FALSE(check);
+  EXPECT_NE(MessageOf([&] { itk::SMSMCheckNiftiFile(folder.File("short.nii"), 3, &check); }).find("truncated"),
+            std::string::npos);
+  itk::SMSMCheckNiftiFile(folder.File("whole.nii.gz"), 3, &check);
+  ASSERT_TRUE(check);
+  EXPECT_NO_THROW(check());
+  itk::SMSMCheckNiftiFile(folder.File("cut.nii.gz"), 3, &check); // the header alone is fine
+  ASSERT_TRUE(check);
+  EXPECT_NE(MessageOf(check).find("cut short"), std::string::npos);
+  // Through the reader the cut stream is refused with the check's message, not read with zeros.
+  EXPECT_NE(MessageOf([&] { itk::SMSMReadImage<ImageType>(folder.File("cut.nii.gz")); }).find("cut short"),
+            std::string::npos);
+}
+
 TEST(SMSMImageInput, NiftiTwoHeadersAreParsed)
 {
   // A NIfTI-2 header (540 bytes, 64-bit fields) of a 16x16x0 float image: parsed, then refused for dim[3] = 0.
