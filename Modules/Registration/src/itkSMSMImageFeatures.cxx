@@ -61,22 +61,25 @@ SmoothAxis(std::vector<float> &               data,
   const unsigned int a1 = axis == 0 ? 1 : 0;
   const unsigned int a2 = axis == 2 ? 1 : 2;
   const std::size_t  lines = size[a1] * size[a2];
+  const std::size_t  r = static_cast<std::size_t>(radius);
   Parallel(threader, size[a2], [&](std::size_t i2) {
-    std::vector<double> line(n);
+    // The line with its edge voxels replicated radius times on both sides.
+    std::vector<double> line(n + 2 * r);
     for (std::size_t i1 = 0; i1 < size[a1]; ++i1)
     {
       const std::size_t start = i1 * stride[a1] + i2 * stride[a2];
       for (std::size_t i = 0; i < n; ++i)
       {
-        line[i] = data[start + i * stride[axis]];
+        line[r + i] = data[start + i * stride[axis]];
       }
+      std::fill(line.begin(), line.begin() + radius, line[r]);
+      std::fill(line.end() - radius, line.end(), line[r + n - 1]);
       for (std::size_t i = 0; i < n; ++i)
       {
         double acc = 0.0;
-        for (int k = -radius; k <= radius; ++k)
+        for (std::size_t k = 0; k <= 2 * r; ++k)
         {
-          const long j = std::clamp(static_cast<long>(i) + k, 0L, static_cast<long>(n) - 1);
-          acc += kernel[k + radius] * line[j];
+          acc += kernel[k] * line[i + k];
         }
         data[start + i * stride[axis]] = static_cast<float>(acc);
       }
