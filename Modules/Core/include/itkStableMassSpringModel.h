@@ -426,6 +426,33 @@ public:
   }
   void
   RemovePlacementImage();
+  /** The wide sample copy for the global stage of automatic placement: the object with a margin of its own size
+   * (at least 20 mm) on a coarser grid, so that a small structure is found by the anatomy around it. Validated as
+   * SetPlacementImage(); optional (models of format version 3 have none, and placement then searches the tight
+   * copy). An empty one removes it. */
+  void
+  SetPlacementContext(const PlacementImage & image);
+  const PlacementImage &
+  GetPlacementContext() const
+  {
+    return m_PlacementContext;
+  }
+  bool
+  HasPlacementContext() const
+  {
+    return !m_PlacementContext.IsEmpty();
+  }
+  /** A per-mass quality in [0, 1] of a segmented model (SMSMRegistrationFilter's output: how well each mass's
+   * neighbourhood is supported by the image, see SMSMRegistrationFilter::GetQuality()); empty for a generated
+   * model. Stored in the model file as the point array "Quality", so viewers can colour by it. Throws an
+   * itk::ExceptionObject when the size differs from the number of masses or a value is outside [0, 1]. */
+  void
+  SetMassQuality(const std::vector<float> & quality);
+  const std::vector<float> &
+  GetMassQuality() const
+  {
+    return m_MassQuality;
+  }
   /** Throws an itk::ExceptionObject naming the problem when the placement image is inconsistent (see
    * SetPlacementImage()); an empty one is fine. */
   static void
@@ -506,6 +533,8 @@ private:
   ParameterMap             m_GenerationParameters;
   ProfileSettings          m_ProfileSettings;
   PlacementImage           m_PlacementImage;
+  PlacementImage           m_PlacementContext;
+  std::vector<float>       m_MassQuality;
 };
 
 } // end namespace itk

@@ -433,9 +433,15 @@ StableMassSpringModel::Validate() const
                                                                        << "; it must be positive.");
     }
   }
+  if (!m_MassQuality.empty() && m_MassQuality.size() != m_Masses.size())
+  {
+    itkExceptionMacro("Invalid model: it has " << m_MassQuality.size() << " mass quality values for " << m_Masses.size()
+                                               << " masses.");
+  }
   try
   {
     ValidatePlacementImage(m_PlacementImage);
+    ValidatePlacementImage(m_PlacementContext);
   }
   catch (const ExceptionObject & e)
   {
@@ -531,7 +537,9 @@ StableMassSpringModel::Append(const Self & other)
   if (m_PlacementImage.IsEmpty())
   {
     m_PlacementImage = other.m_PlacementImage;
+    m_PlacementContext = other.m_PlacementContext;
   }
+  m_MassQuality.clear();
   m_Groups.insert(m_Groups.end(), other.m_Groups.begin(), other.m_Groups.end());
   m_Masses.reserve(m_Masses.size() + other.m_Masses.size());
   for (Mass m : other.m_Masses)
@@ -573,6 +581,8 @@ StableMassSpringModel::DeepCopy(const Self * other)
   m_GenerationParameters = other->m_GenerationParameters;
   m_ProfileSettings = other->m_ProfileSettings;
   m_PlacementImage = other->m_PlacementImage;
+  m_PlacementContext = other->m_PlacementContext;
+  m_MassQuality = other->m_MassQuality;
   this->Modified();
 }
 
@@ -656,6 +666,38 @@ void
 StableMassSpringModel::RemovePlacementImage()
 {
   m_PlacementImage = PlacementImage{};
+  m_PlacementContext = PlacementImage{};
+  this->Modified();
+}
+
+void
+StableMassSpringModel::SetMassQuality(const std::vector<float> & quality)
+{
+  if (!quality.empty() && quality.size() != m_Masses.size())
+  {
+    itkExceptionMacro("The mass quality has " << quality.size() << " values, but the model has " << m_Masses.size()
+                                              << " masses.");
+  }
+  if (!std::all_of(quality.begin(), quality.end(), [](float q) { return q >= 0.0f && q <= 1.0f; }))
+  {
+    itkExceptionMacro("A mass quality is outside [0, 1].");
+  }
+  m_MassQuality = quality;
+  this->Modified();
+}
+
+void
+StableMassSpringModel::SetPlacementContext(const PlacementImage & image)
+{
+  try
+  {
+    ValidatePlacementImage(image);
+  }
+  catch (const ExceptionObject & e)
+  {
+    itkExceptionMacro("Cannot set the placement context: " << e.GetDescription());
+  }
+  m_PlacementContext = image.IsEmpty() ? PlacementImage{} : image;
   this->Modified();
 }
 
@@ -737,6 +779,8 @@ StableMassSpringModel::Initialize()
   m_GenerationParameters.clear();
   m_ProfileSettings = ProfileSettings{};
   m_PlacementImage = PlacementImage{};
+  m_PlacementContext = PlacementImage{};
+  m_MassQuality.clear();
 }
 
 void
@@ -777,6 +821,11 @@ StableMassSpringModel::PrintSelf(std::ostream & os, Indent indent) const
        << m_PlacementImage.size[2] << " voxels, spacing " << m_PlacementImage.spacing << " mm, origin "
        << m_PlacementImage.origin << (m_PlacementImage.fromMask ? ", smoothed sample mask" : ", sample image")
        << std::endl;
+  }
+  if (!m_PlacementContext.IsEmpty())
+  {
+    os << indent << "PlacementContext: " << m_PlacementContext.size[0] << " x " << m_PlacementContext.size[1] << " x "
+       << m_PlacementContext.size[2] << " voxels, spacing " << m_PlacementContext.spacing << " mm" << std::endl;
   }
   os << indent << "GenerationParameters: " << m_GenerationParameters.size() << std::endl;
   for (const auto & entry : m_GenerationParameters)

@@ -286,7 +286,23 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
         floatIntensity = cast->GetOutput();
       }
     }
-    output->SetPlacementImage(SMSMMakePlacementImage(floatIntensity, regions, m_ObjectLower, m_ObjectUpper));
+    // The tight copy that placement refines on, and the wide one its global search uses (the object with a margin
+    // of its own extent, at least 20 mm, on a grid of the same number of voxels): a small structure is found by
+    // the anatomy around it. A copy that cannot be made leaves the model without automatic placement, with a
+    // warning; the model itself is fine.
+    try
+    {
+      output->SetPlacementImage(SMSMMakePlacementImage(floatIntensity, regions, m_ObjectLower, m_ObjectUpper));
+      output->SetPlacementContext(
+        SMSMMakePlacementImage(floatIntensity, regions, m_ObjectLower, m_ObjectUpper, 40, 1.0, 20.0));
+    }
+    catch (const ExceptionObject & e)
+    {
+      output->RemovePlacementImage();
+      itkWarningMacro("The model has no placement image, so it cannot place itself in a new image (give it an "
+                      "initial transform or landmarks): "
+                      << e.GetDescription());
+    }
     m_StepTimes.emplace_back("placement image", std::chrono::duration<double>(Clock::now() - start).count());
   }
   this->RecordParameters(output);

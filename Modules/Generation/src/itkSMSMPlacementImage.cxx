@@ -9,6 +9,7 @@
 #include "itkBinShrinkImageFilter.h"
 #include "itkBinaryThresholdImageFilter.h"
 #include "itkImageRegionConstIterator.h"
+#include "itkImageRegionConstIteratorWithIndex.h"
 #include "itkLinearInterpolateImageFunction.h"
 #include "itkNearestNeighborInterpolateImageFunction.h"
 #include "itkRegionOfInterestImageFilter.h"
@@ -70,7 +71,9 @@ SMSMMakePlacementImage(const FloatImageType * intensity,
                        const LabelImageType * regions,
                        const SMSMVector3 &    objectLower,
                        const SMSMVector3 &    objectUpper,
-                       unsigned int           targetVoxels)
+                       unsigned int           targetVoxels,
+                       double                 marginFactor,
+                       double                 minimumMargin)
 {
   if (regions == nullptr)
   {
@@ -86,7 +89,7 @@ SMSMMakePlacementImage(const FloatImageType * intensity,
     itkGenericExceptionMacro("Cannot make a placement image: the object's box is empty.");
   }
   // The box: the object's with a margin, within the sample's physical extent.
-  const double margin = std::max(5.0, 0.25 * largest);
+  const double margin = std::max(minimumMargin, marginFactor * largest);
   SMSMVector3  lower;
   SMSMVector3  upper;
   SMSMVector3  sampleLower{ 1e300, 1e300, 1e300 };
@@ -239,6 +242,25 @@ SMSMMakePlacementImage(const FloatImageType * intensity,
     for (ImageRegionConstIterator<LabelImageType> it(out, out->GetLargestPossibleRegion()); !it.IsAtEnd(); ++it)
     {
       placement.mask.push_back(it.Get() > 0 ? 1 : 0);
+    }
+    // Every object voxel also marks the coarse voxel it lies in, so that an object thinner than the coarse grid
+    // (a rod, a shell, a plate) keeps its mask.
+    for (ImageRegionConstIteratorWithIndex<LabelImageType> it(regions,
+                                                              BoxRegion(regions, objectLower, objectUpper, 1.0));
+         !it.IsAtEnd();
+         ++it)
+    {
+      if (it.Get() == 0)
+      {
+        continue;
+      }
+      LabelImageType::PointType p;
+      regions->TransformIndexToPhysicalPoint(it.GetIndex(), p);
+      LabelImageType::IndexType index;
+      if (out->TransformPhysicalPointToIndex(p, index))
+      {
+        placement.mask[out->ComputeOffset(index)] = 1;
+      }
     }
   }
   if (std::none_of(placement.mask.begin(), placement.mask.end(), [](std::uint8_t v) { return v != 0; }))

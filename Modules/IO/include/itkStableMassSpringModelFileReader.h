@@ -42,7 +42,7 @@ public:
   itkTypeMacro(StableMassSpringModelFileReader, ProcessObject);
 
   /** The newest file format version this reader understands. */
-  static constexpr int FormatVersion = 3;
+  static constexpr int FormatVersion = 4;
 
   itkSetStringMacro(FileName);
   itkGetStringMacro(FileName);

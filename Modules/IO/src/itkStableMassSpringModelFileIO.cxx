@@ -162,6 +162,48 @@ FirstLine(const std::string & text)
   return line;
 }
 
+/** Adds a placement image's geometry, quantised intensities and mask to the field data, as arrays named
+ * prefix + Geometry, Image and Mask; nothing for an empty one. */
+void
+AddPlacementArrays(vtkFieldData &                                fieldData,
+                   const StableMassSpringModel::PlacementImage & placement,
+                   const std::string &                           prefix)
+{
+  if (placement.IsEmpty())
+  {
+    return;
+  }
+  const auto   voxels = static_cast<vtkIdType>(placement.GetNumberOfVoxels());
+  const auto   range = std::minmax_element(placement.intensities.begin(), placement.intensities.end());
+  const double offset = *range.first;
+  const double scale = *range.second > *range.first ? (double{ *range.second } - offset) / 65535.0 : 1.0;
+  auto         geometry = MakeArray<vtkDoubleArray>((prefix + "Geometry").c_str(), 1, 21);
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    geometry->SetValue(d, placement.size[d]);
+    geometry->SetValue(3 + d, placement.origin[d]);
+    geometry->SetValue(6 + d, placement.spacing[d]);
+    for (unsigned int e = 0; e < 3; ++e)
+    {
+      geometry->SetValue(9 + 3 * d + e, placement.direction[d][e]);
+    }
+  }
+  geometry->SetValue(18, offset);
+  geometry->SetValue(19, scale);
+  geometry->SetValue(20, placement.fromMask ? 1.0 : 0.0);
+  auto intensities = MakeArray<vtkUnsignedShortArray>((prefix + "Image").c_str(), 1, voxels);
+  auto mask = MakeArray<vtkUnsignedCharArray>((prefix + "Mask").c_str(), 1, voxels);
+  for (vtkIdType i = 0; i < voxels; ++i)
+  {
+    const double level = std::round((placement.intensities[i] - offset) / scale);
+    intensities->SetValue(i, static_cast<unsigned short>(std::clamp(level, 0.0, 65535.0)));
+    mask->SetValue(i, placement.mask[i]);
+  }
+  fieldData.AddArray(geometry);
+  fieldData.AddArray(intensities);
+  fieldData.AddArray(mask);
+}
+
 /** The model as PolyData: masses as points (with vertex cells), springs as lines, faces as triangles. */
 vtkSmartPointer<vtkPolyData>
 SMSMModelToPolyData(const StableMassSpringModel & model)
@@ -318,39 +360,18 @@ SMSMModelToPolyData(const StableMassSpringModel & model)
     settings->SetValue(4, profileSettings.intensityScale);
     polyData->GetFieldData()->AddArray(settings);
   }
-  // Format version 3: the compact sample copy for automatic placement, when the model has one.
-  const ModelType::PlacementImage & placement = model.GetPlacementImage();
-  if (!placement.IsEmpty())
+  // Format version 3: the compact sample copy for automatic placement, when the model has one; version 4: its
+  // wide copy for the global search, and the per-mass quality of a segmented model.
+  AddPlacementArrays(*polyData->GetFieldData(), model.GetPlacementImage(), "SMSMPlacement");
+  AddPlacementArrays(*polyData->GetFieldData(), model.GetPlacementContext(), "SMSMPlacementContext");
+  if (!model.GetMassQuality().empty())
   {
-    const auto   voxels = static_cast<vtkIdType>(placement.GetNumberOfVoxels());
-    const auto   range = std::minmax_element(placement.intensities.begin(), placement.intensities.end());
-    const double offset = *range.first;
-    const double scale = *range.second > *range.first ? (double{ *range.second } - offset) / 65535.0 : 1.0;
-    auto         geometry = MakeArray<vtkDoubleArray>("SMSMPlacementGeometry", 1, 21);
-    for (unsigned int d = 0; d < 3; ++d)
+    auto quality = MakeArray<vtkDoubleArray>("Quality", 1, nm);
+    for (vtkIdType i = 0; i < nm; ++i)
     {
-      geometry->SetValue(d, placement.size[d]);
-      geometry->SetValue(3 + d, placement.origin[d]);
-      geometry->SetValue(6 + d, placement.spacing[d]);
-      for (unsigned int e = 0; e < 3; ++e)
-      {
-        geometry->SetValue(9 + 3 * d + e, placement.direction[d][e]);
-      }
+      quality->SetValue(i, model.GetMassQuality()[static_cast<std::size_t>(i)]);
     }
-    geometry->SetValue(18, offset);
-    geometry->SetValue(19, scale);
-    geometry->SetValue(20, placement.fromMask ? 1.0 : 0.0);
-    auto intensities = MakeArray<vtkUnsignedShortArray>("SMSMPlacementImage", 1, voxels);
-    auto mask = MakeArray<vtkUnsignedCharArray>("SMSMPlacementMask", 1, voxels);
-    for (vtkIdType i = 0; i < voxels; ++i)
-    {
-      const double level = std::round((placement.intensities[i] - offset) / scale);
-      intensities->SetValue(i, static_cast<unsigned short>(std::clamp(level, 0.0, 65535.0)));
-      mask->SetValue(i, placement.mask[i]);
-    }
-    polyData->GetFieldData()->AddArray(geometry);
-    polyData->GetFieldData()->AddArray(intensities);
-    polyData->GetFieldData()->AddArray(mask);
+    polyData->GetPointData()->AddArray(quality);
   }
   return polyData;
 }
@@ -555,6 +576,9 @@ private:
   Strings(const XMLElement & container, const char * name, std::uint64_t tuples) const;
   std::vector<double>
   Cells(const XMLElement & piece, const char * block, std::uint64_t cells, std::uint64_t size) const;
+  /** The placement image stored under prefix (Geometry, Image, Mask), empty when the file has none. */
+  ModelType::PlacementImage
+  ReadPlacement(const XMLElement & fieldData, const std::string & prefix, int fileVersion, int firstVersion) const;
 
   const std::string & m_Text;
   const std::string & m_Source;
@@ -961,6 +985,65 @@ ToInt(double value)
   return value >= -2147483648.0 && value <= 2147483647.0 ? static_cast<int>(value) : 0;
 }
 
+ModelType::PlacementImage
+ModelFileParser::ReadPlacement(const XMLElement &  fieldData,
+                               const std::string & prefix,
+                               int                 fileVersion,
+                               int                 firstVersion) const
+{
+  ModelType::PlacementImage placement;
+  const std::string         geometryName = prefix + "Geometry";
+  const std::string         imageName = prefix + "Image";
+  const std::string         maskName = prefix + "Mask";
+  if (FindArray(fieldData, geometryName) == nullptr)
+  {
+    if (FindArray(fieldData, imageName) != nullptr || FindArray(fieldData, maskName) != nullptr)
+    {
+      Corrupt("it has " + imageName + " or " + maskName + " but no " + geometryName);
+    }
+    return placement;
+  }
+  if (fileVersion < firstVersion)
+  {
+    Corrupt("it has " + geometryName + ", which a version-" + std::to_string(fileVersion) + " file never has");
+  }
+  const auto g = Numbers(fieldData, geometryName.c_str(), Float64, 21);
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    if (!(g[d] >= 2.0 && g[d] <= 1024.0 && g[d] == std::floor(g[d])))
+    {
+      Corrupt("its " + geometryName + " has a size of " + std::to_string(g[d]) + " voxels along axis " +
+              std::to_string(d) + " (a whole number 2-1024)");
+    }
+    placement.size[d] = static_cast<std::uint32_t>(g[d]);
+    placement.origin[d] = g[3 + d];
+    placement.spacing[d] = g[6 + d];
+    for (unsigned int e = 0; e < 3; ++e)
+    {
+      placement.direction[d][e] = g[9 + 3 * d + e];
+    }
+  }
+  const double offset = g[18];
+  const double scale = g[19];
+  if (!std::isfinite(offset) || !(scale > 0.0) || !std::isfinite(scale) || (g[20] != 0.0 && g[20] != 1.0))
+  {
+    Corrupt("its " + geometryName + " has an intensity offset " + std::to_string(offset) + ", scale " +
+            std::to_string(scale) + " and source flag " + std::to_string(g[20]) + " (finite, positive, 0 or 1)");
+  }
+  placement.fromMask = g[20] == 1.0;
+  const std::uint64_t voxels = placement.GetNumberOfVoxels();
+  const auto          intensities = Numbers(fieldData, imageName.c_str(), UInt16, voxels);
+  const auto          mask = Numbers(fieldData, maskName.c_str(), UInt8, voxels);
+  placement.intensities.resize(static_cast<std::size_t>(voxels));
+  placement.mask.resize(static_cast<std::size_t>(voxels));
+  for (std::size_t i = 0; i < placement.intensities.size(); ++i)
+  {
+    placement.intensities[i] = static_cast<float>(offset + scale * intensities[i]);
+    placement.mask[i] = static_cast<std::uint8_t>(mask[i]);
+  }
+  return placement;
+}
+
 ModelType::Pointer
 ModelFileParser::Read()
 {
@@ -1151,62 +1234,40 @@ ModelFileParser::Read()
     }
   }
 
-  // Format version 3: the compact sample copy for automatic placement (optional).
-  if (FindArray(*fieldData, "SMSMPlacementGeometry") != nullptr)
+  // Format version 3: the compact sample copy for automatic placement (optional); version 4: its wide copy.
+  ModelType::PlacementImage placement = ReadPlacement(*fieldData, "SMSMPlacement", fileVersion, 3);
+  ModelType::PlacementImage context = ReadPlacement(*fieldData, "SMSMPlacementContext", fileVersion, 4);
+  if (placement.IsEmpty() && !context.IsEmpty())
   {
-    if (fileVersion < 3)
+    Corrupt("it has a placement context (SMSMPlacementContextGeometry) but no placement image");
+  }
+  try
+  {
+    model->SetPlacementImage(placement);
+    model->SetPlacementContext(context);
+  }
+  catch (const ExceptionObject & e)
+  {
+    Corrupt(e.GetDescription());
+  }
+  if (FindArray(pd, "Quality") != nullptr)
+  {
+    if (fileVersion < 4)
     {
-      Corrupt("it has a placement image (SMSMPlacementGeometry), which a version-" + std::to_string(fileVersion) +
+      Corrupt("it has a per-mass quality (Quality), which a version-" + std::to_string(fileVersion) +
               " file never has");
     }
-    const auto                g = Numbers(*fieldData, "SMSMPlacementGeometry", Float64, 21);
-    ModelType::PlacementImage placement;
-    for (unsigned int d = 0; d < 3; ++d)
+    const auto         values = Numbers(pd, "Quality", Float64, nm);
+    std::vector<float> quality(values.size());
+    for (std::size_t i = 0; i < values.size(); ++i)
     {
-      if (!(g[d] >= 2.0 && g[d] <= 1024.0 && g[d] == std::floor(g[d])))
+      if (!(values[i] >= 0.0 && values[i] <= 1.0))
       {
-        Corrupt("its placement image has a size of " + std::to_string(g[d]) + " voxels along axis " +
-                std::to_string(d) + " (a whole number 2-1024)");
+        Corrupt("mass " + std::to_string(i) + " has the quality " + std::to_string(values[i]) + " (0 to 1)");
       }
-      placement.size[d] = static_cast<std::uint32_t>(g[d]);
-      placement.origin[d] = g[3 + d];
-      placement.spacing[d] = g[6 + d];
-      for (unsigned int e = 0; e < 3; ++e)
-      {
-        placement.direction[d][e] = g[9 + 3 * d + e];
-      }
+      quality[i] = static_cast<float>(values[i]);
     }
-    const double offset = g[18];
-    const double scale = g[19];
-    if (!std::isfinite(offset) || !(scale > 0.0) || !std::isfinite(scale) || (g[20] != 0.0 && g[20] != 1.0))
-    {
-      Corrupt("its placement image has an intensity offset " + std::to_string(offset) + ", scale " +
-              std::to_string(scale) + " and source flag " + std::to_string(g[20]) + " (finite, positive, 0 or 1)");
-    }
-    placement.fromMask = g[20] == 1.0;
-    const std::uint64_t voxels = placement.GetNumberOfVoxels();
-    const auto          intensities = Numbers(*fieldData, "SMSMPlacementImage", UInt16, voxels);
-    const auto          mask = Numbers(*fieldData, "SMSMPlacementMask", UInt8, voxels);
-    placement.intensities.resize(static_cast<std::size_t>(voxels));
-    placement.mask.resize(static_cast<std::size_t>(voxels));
-    for (std::size_t i = 0; i < placement.intensities.size(); ++i)
-    {
-      placement.intensities[i] = static_cast<float>(offset + scale * intensities[i]);
-      placement.mask[i] = static_cast<std::uint8_t>(mask[i]);
-    }
-    try
-    {
-      model->SetPlacementImage(placement);
-    }
-    catch (const ExceptionObject & e)
-    {
-      Corrupt(e.GetDescription());
-    }
-  }
-  else if (FindArray(*fieldData, "SMSMPlacementImage") != nullptr ||
-           FindArray(*fieldData, "SMSMPlacementMask") != nullptr)
-  {
-    Corrupt("it has a placement image or mask but no SMSMPlacementGeometry");
+    model->SetMassQuality(quality);
   }
 
   // Springs (lines) and faces (triangles); cell data covers the vertices, then the lines, then the triangles.

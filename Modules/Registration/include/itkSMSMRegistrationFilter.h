@@ -245,8 +245,13 @@ public:
   ///@{
   itkSetClampMacro(IntensitySensorRadius, double, 0.0, 1e4);
   itkGetConstMacro(IntensitySensorRadius, double);
-  itkSetClampMacro(ContourSearchDistance, double, 0.0, 1e4);
+  /** How far (mm) contour sensors search along their normal for their edge; negative (the default): automatic,
+   * half the placed model's RMS radius, at least two voxels and at most 6 mm (GetEffectiveContourSearchDistance()).
+   * The search follows the object's size because an edge farther than about half the object's radius is another
+   * structure's: a thin structure a few millimetres from a look-alike neighbour would otherwise slide onto it. */
+  itkSetClampMacro(ContourSearchDistance, double, -1.0, 1e4);
   itkGetConstMacro(ContourSearchDistance, double);
+  itkGetConstMacro(EffectiveContourSearchDistance, double);
   /** Sigma (mm) of the Gaussian smoothing before intensities and gradients are sampled; 0: none;
    * negative (the default): one voxel, the geometric mean of the image's spacings (GetEffectiveGradientSigma()). A
    * fixed sigma in mm over-smooths fine grids (thin plates on a 0.7 mm grid lost 2 Dice points at 1 mm)
@@ -392,7 +397,7 @@ private:
   unsigned int     m_ConvergenceSteps{ 5 };
   unsigned int     m_MaximumNumberOfIterations{ 1000 };
   double           m_IntensitySensorRadius{ 2.0 };
-  double           m_ContourSearchDistance{ 6.0 };
+  double           m_ContourSearchDistance{ -1.0 };
   double           m_GradientSigma{ -1.0 };
   double           m_ContourThreshold{ 0.0 };
   double           m_ContourExponent{ 8.0 };
@@ -422,6 +427,7 @@ private:
   double        m_EffectiveMaximumStepLength{ 0.0 };
   double        m_EffectiveContourThreshold{ 0.0 };
   double        m_EffectiveGradientSigma{ 0.0 };
+  double        m_EffectiveContourSearchDistance{ 6.0 };
   PointListType m_InitialPositions;
   SMSMMatrix3   m_ModelRotation{ 1, 0, 0, 0, 1, 0, 0, 0, 1 };
   std::string   m_Warnings;

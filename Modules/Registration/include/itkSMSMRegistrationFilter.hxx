@@ -224,7 +224,8 @@ SMSMRegistrationFilter<TImage, TSegmentation>::ExtractFeatureBlock(const ImageTy
   {
     const double travel = std::min(m_EffectiveMaximumStepLength * m_MaximumNumberOfIterations, 0.1 * diagonal + 2.0);
     const double coarsest = static_cast<double>(1u << (levels - 1));
-    margin = m_ContourSearchDistance + m_IntensitySensorRadius + 3.0 * coarsest * m_EffectiveGradientSigma + travel;
+    margin =
+      m_EffectiveContourSearchDistance + m_IntensitySensorRadius + 3.0 * coarsest * m_EffectiveGradientSigma + travel;
   }
   block = SMSMExtractImageBlock(image, lower, upper, margin);
 }
@@ -286,6 +287,13 @@ SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
   }
   std::vector<SMSMVector3> positions =
     SMSMPlaceModel(*input, transform.GetPointer(), m_ModelLandmarks, m_ImageLandmarks);
+  m_EffectiveContourSearchDistance = m_ContourSearchDistance;
+  if (m_ContourSearchDistance < 0.0)
+  {
+    const double maximumSpacing = std::max(spacing[0], std::max(spacing[1], spacing[2]));
+    m_EffectiveContourSearchDistance =
+      std::min(6.0, std::max(2.0 * maximumSpacing, 0.5 * SMSMRootMeanSquareRadius(positions)));
+  }
   m_InitialPositions.resize(positions.size());
   for (std::size_t i = 0; i < positions.size(); ++i)
   {
@@ -343,8 +351,8 @@ SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
   parameters.maximumStepLength = m_EffectiveMaximumStepLength;
   parameters.intensitySensorRadius = m_IntensitySensorRadius;
   parameters.intensitySampleSpacing = std::max(0.5 * m_IntensitySensorRadius, 0.5 * minimumSpacing);
-  parameters.contourSearchDistance = m_ContourSearchDistance;
-  parameters.contourSampleStep = std::min(0.5 * minimumSpacing, std::max(m_ContourSearchDistance / 4.0, 1e-3));
+  parameters.contourSearchDistance = m_EffectiveContourSearchDistance;
+  parameters.contourSampleStep = std::min(0.5 * minimumSpacing, std::max(m_EffectiveContourSearchDistance / 4.0, 1e-3));
   parameters.contourExponent = m_ContourExponent;
   parameters.contourDistancePenalty = m_ContourDistancePenalty;
   parameters.profileMinimumCorrelation = m_ProfileMinimumCorrelation;
@@ -383,8 +391,8 @@ SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
       parameters.profileLevel = level;
       parameters.profileStep = profiles.step * factor;
       // Candidates lie half a step apart.
-      parameters.profileSearchSteps =
-        static_cast<unsigned int>(std::clamp(std::lround(2.0 * m_ContourSearchDistance / coarsestStep), 4L, 128L));
+      parameters.profileSearchSteps = static_cast<unsigned int>(
+        std::clamp(std::lround(2.0 * m_EffectiveContourSearchDistance / coarsestStep), 4L, 128L));
     }
     if (level + 1 == levels)
     {
@@ -578,6 +586,7 @@ SMSMRegistrationFilter<TImage, TSegmentation>::PrintSelf(std::ostream & os, Inde
   os << indent << "MaximumNumberOfIterations: " << m_MaximumNumberOfIterations << std::endl;
   os << indent << "IntensitySensorRadius: " << m_IntensitySensorRadius << std::endl;
   os << indent << "ContourSearchDistance: " << m_ContourSearchDistance << std::endl;
+  os << indent << "EffectiveContourSearchDistance: " << m_EffectiveContourSearchDistance << std::endl;
   os << indent << "GradientSigma: " << m_GradientSigma << std::endl;
   os << indent << "ContourThreshold: " << m_ContourThreshold << std::endl;
   os << indent << "ContourExponent: " << m_ContourExponent << std::endl;

@@ -8,6 +8,7 @@
 
 #include "itkAffineTransform.h"
 #include "itkImageMaskSpatialObject.h"
+#include "itkImageRegionConstIteratorWithIndex.h"
 #include "itkImageRegionConstIterator.h"
 #include "itkImageRegistrationMethodv4.h"
 #include "itkMattesMutualInformationImageToImageMetricv4.h"
@@ -67,6 +68,8 @@ constexpr unsigned int SearchBins = 16;
 constexpr double       MinimumOverlap = 0.7;
 constexpr std::size_t  MaximumSearchPositions = 4096;
 constexpr std::size_t  MaximumSearchPoints = 400;
+/** Mutual information (nats) below which a placement is not trusted. */
+constexpr double WeakMetric = 0.1;
 
 template <typename TImage>
 typename TImage::Pointer
@@ -314,81 +317,117 @@ Refine(const FloatImageType *                fixed,
   registration->MetricSamplingReinitializeSeed(static_cast<int>(options.seed));
   registration->Update();
 }
-} // namespace
 
-SMSMAutomaticPlacementResult
-SMSMPlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
-                       const Image<float, 3> *                       image,
-                       const SMSMAutomaticPlacementOptions &         options)
+/** A placement copy as images: intensities, the object mask, and the region the metric is taken over with its
+ * spatial object. */
+struct PreparedCopy
 {
-  if (placement.IsEmpty())
-  {
-    itkGenericExceptionMacro("The model has no placement image, so it cannot place itself; use --placement rest, "
-                             "--initial-transform or --landmarks.");
-  }
-  if (image == nullptr || image->GetLargestPossibleRegion().GetNumberOfPixels() == 0)
-  {
-    itkGenericExceptionMacro("No image to place the model in.");
-  }
-  StableMassSpringModel::ValidatePlacementImage(placement);
-  SMSMAutomaticPlacementResult result;
-  const double                 s = placement.spacing[0];
+  FloatImageType::Pointer        fixed;
+  MaskImageType::Pointer         object;
+  MaskImageType::Pointer         region;
+  MaskSpatialObjectType::Pointer regionObject;
+  double                         spacing{ 1.0 };
+};
 
-  // The placement image, its object mask and the mask dilated by 3 voxels (the metric's region).
-  auto fixed = MakeImage<FloatImageType>(placement);
-  std::copy(placement.intensities.begin(), placement.intensities.end(), fixed->GetBufferPointer());
-  auto objectMask = MakeImage<MaskImageType>(placement);
-  std::copy(placement.mask.begin(), placement.mask.end(), objectMask->GetBufferPointer());
-  auto distance = SignedMaurerDistanceMapImageFilter<MaskImageType, FloatImageType>::New();
-  distance->SetInput(objectMask);
-  distance->SetUseImageSpacing(true);
-  distance->SquaredDistanceOff();
-  distance->InsideIsPositiveOff();
-  distance->SetBackgroundValue(0);
-  distance->SetNumberOfWorkUnits(1);
-  distance->Update();
-  auto dilated = MakeImage<MaskImageType>(placement);
+/** The images of a placement copy. The metric's region is the object mask dilated by 3 voxels for the tight copy,
+ * and every voxel of the wide (context) copy, whose point is the anatomy around the object. */
+PreparedCopy
+PrepareCopy(const StableMassSpringModel::PlacementImage & placement, bool wholeRegion)
+{
+  PreparedCopy copy;
+  copy.spacing = placement.spacing[0];
+  copy.fixed = MakeImage<FloatImageType>(placement);
+  std::copy(placement.intensities.begin(), placement.intensities.end(), copy.fixed->GetBufferPointer());
+  copy.object = MakeImage<MaskImageType>(placement);
+  std::copy(placement.mask.begin(), placement.mask.end(), copy.object->GetBufferPointer());
+  copy.region = MakeImage<MaskImageType>(placement);
+  if (wholeRegion)
   {
+    copy.region->FillBuffer(1);
+  }
+  else
+  {
+    auto distance = SignedMaurerDistanceMapImageFilter<MaskImageType, FloatImageType>::New();
+    distance->SetInput(copy.object);
+    distance->SetUseImageSpacing(true);
+    distance->SquaredDistanceOff();
+    distance->InsideIsPositiveOff();
+    distance->SetBackgroundValue(0);
+    distance->SetNumberOfWorkUnits(1);
+    distance->Update();
     const float *   d = distance->GetOutput()->GetBufferPointer();
-    unsigned char * out = dilated->GetBufferPointer();
+    unsigned char * out = copy.region->GetBufferPointer();
     for (std::size_t i = 0; i < placement.GetNumberOfVoxels(); ++i)
     {
-      out[i] = (placement.mask[i] != 0 || d[i] <= 3.0 * s) ? 1 : 0;
+      out[i] = (placement.mask[i] != 0 || d[i] <= 3.0 * copy.spacing) ? 1 : 0;
     }
   }
-  auto maskObject = MaskSpatialObjectType::New();
-  maskObject->SetImage(dilated);
-  maskObject->Update();
+  copy.regionObject = MaskSpatialObjectType::New();
+  copy.regionObject->SetImage(copy.region);
+  copy.regionObject->Update();
+  return copy;
+}
 
-  // The object's centre (the centroid of its mask), the centre of every rotation.
-  PointType              centre;
-  VectorType             sum(0.0);
-  std::size_t            objectVoxels = 0;
-  std::vector<PointType> objectPoints;
-  for (ImageRegionConstIteratorWithIndex<MaskImageType> it(objectMask, objectMask->GetLargestPossibleRegion());
-       !it.IsAtEnd();
-       ++it)
+/** The physical points of a mask's voxels. */
+std::vector<PointType>
+MaskPoints(const MaskImageType * mask)
+{
+  std::vector<PointType> points;
+  for (ImageRegionConstIteratorWithIndex<MaskImageType> it(mask, mask->GetLargestPossibleRegion()); !it.IsAtEnd(); ++it)
   {
     if (it.Get() != 0)
     {
       PointType p;
-      objectMask->TransformIndexToPhysicalPoint(it.GetIndex(), p);
-      sum += p.GetVectorFromOrigin();
-      objectPoints.push_back(p);
-      ++objectVoxels;
+      mask->TransformIndexToPhysicalPoint(it.GetIndex(), p);
+      points.push_back(p);
     }
   }
-  for (unsigned int d = 0; d < 3; ++d)
-  {
-    centre[d] = sum[d] / static_cast<double>(objectVoxels);
-  }
+  return points;
+}
 
-  // 1. The global search: normalised mutual information of the placement image and the image, both smoothed, for
-  // the object's centre on a lattice over the image and each candidate rotation. When the image is large for the
-  // object, the lattice is coarser than two voxels: it is searched on copies smoothed over half its step, then the
-  // best starts again on a fine lattice (two voxels) around them, on copies smoothed over two voxels.
+/** The physical bounding box of an image's voxel centres. */
+std::pair<PointType, PointType>
+PhysicalBox(const FloatImageType * image)
+{
+  PointType lo;
+  PointType hi;
+  lo.Fill(1e300);
+  hi.Fill(-1e300);
+  const auto & size = image->GetLargestPossibleRegion().GetSize();
+  for (unsigned int corner = 0; corner < 8; ++corner)
+  {
+    ContinuousIndex<double, 3> index;
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      index[d] = ((corner >> d) & 1u) ? static_cast<double>(size[d]) - 1.0 : 0.0;
+    }
+    PointType p;
+    image->TransformContinuousIndexToPhysicalPoint(index, p);
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      lo[d] = std::min(lo[d], p[d]);
+      hi[d] = std::max(hi[d], p[d]);
+    }
+  }
+  return { lo, hi };
+}
+
+/** The global search: the normalised mutual information (16 bins) of the copy and the image, both smoothed, over
+ * at most MaximumSearchPoints voxels of the copy's region, for the object's centre on a lattice over the image and
+ * each candidate rotation, best first. A position counts when 70% of the points land inside the image. When the
+ * image is large for the copy, the lattice is coarser than two copy voxels: it is searched on images smoothed over
+ * half its step, then the best starts again on a fine lattice around them. step returns the final lattice step. */
+std::vector<Candidate>
+GlobalSearch(const PreparedCopy &         copy,
+             const PointType &            centre,
+             const FloatImageType *       image,
+             const std::vector<Matrix3> & rotations,
+             double &                     step)
+{
+  const double                          s = copy.spacing;
   std::vector<MaskImageType::IndexType> searchIndices;
-  for (ImageRegionConstIteratorWithIndex<MaskImageType> it(dilated, dilated->GetLargestPossibleRegion()); !it.IsAtEnd();
+  for (ImageRegionConstIteratorWithIndex<MaskImageType> it(copy.region, copy.region->GetLargestPossibleRegion());
+       !it.IsAtEnd();
        ++it)
   {
     const auto & index = it.GetIndex();
@@ -410,7 +449,7 @@ SMSMPlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
   std::vector<PointType> searchPoints(searchIndices.size());
   for (std::size_t i = 0; i < searchIndices.size(); ++i)
   {
-    dilated->TransformIndexToPhysicalPoint(searchIndices[i], searchPoints[i]);
+    copy.region->TransformIndexToPhysicalPoint(searchIndices[i], searchPoints[i]);
   }
   const IndexMap movingMap(image);
   const long     nx = movingMap.size[0];
@@ -423,7 +462,7 @@ SMSMPlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
   };
   const auto prepare = [&](double sigma) {
     SearchLevel                   level;
-    const FloatImageType::Pointer fixedSmooth = Smooth(fixed, sigma);
+    const FloatImageType::Pointer fixedSmooth = Smooth(copy.fixed, sigma);
     const FloatImageType::Pointer movingSmooth = Smooth(image, sigma);
     const float *                 values = movingSmooth->GetBufferPointer();
     const std::size_t             count = movingSmooth->GetBufferedRegion().GetNumberOfPixels();
@@ -453,8 +492,7 @@ SMSMPlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
     }
     return level;
   };
-  const std::vector<Matrix3> rotations = CandidateRotations(options.candidateRotationDegrees);
-  // The score of every position of a lattice for one rotation (positions where 70% of the mask lands inside).
+  // The score of every position of a lattice for one rotation.
   const auto scan = [&](const SearchLevel &            level,
                         unsigned int                   r,
                         const std::vector<PointType> & positions,
@@ -521,28 +559,10 @@ SMSMPlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
   const auto byScore = [](const Candidate & a, const Candidate & b) { return a.score > b.score; };
 
   // The lattice of positions of the object's centre: over the image's physical box.
-  PointType lo;
-  PointType hi;
-  lo.Fill(1e300);
-  hi.Fill(-1e300);
-  for (unsigned int corner = 0; corner < 8; ++corner)
-  {
-    ContinuousIndex<double, 3> index;
-    for (unsigned int d = 0; d < 3; ++d)
-    {
-      index[d] = ((corner >> d) & 1u) ? movingMap.size[d] - 1 : 0;
-    }
-    PointType p;
-    image->TransformContinuousIndexToPhysicalPoint(index, p);
-    for (unsigned int d = 0; d < 3; ++d)
-    {
-      lo[d] = std::min(lo[d], p[d]);
-      hi[d] = std::max(hi[d], p[d]);
-    }
-  }
+  const auto [lo, hi] = PhysicalBox(image);
   const double fineStep = 2.0 * s;
-  double       step = fineStep;
-  std::size_t  counts[3];
+  step = fineStep;
+  std::size_t counts[3];
   for (;;)
   {
     for (unsigned int d = 0; d < 3; ++d)
@@ -587,72 +607,288 @@ SMSMPlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
     candidates.insert(candidates.end(), list.begin(), list.end());
   }
   std::stable_sort(candidates.begin(), candidates.end(), byScore);
-  if (twoStages)
+  if (!twoStages)
   {
-    // The best distinct coarse starts, each searched again on a fine lattice of +-step around it.
-    constexpr std::size_t  FineStarts = 16;
-    std::vector<Candidate> seeds;
-    for (const Candidate & c : candidates)
+    return candidates;
+  }
+  // The best distinct coarse starts, each searched again on a fine lattice of +-step around it.
+  constexpr std::size_t  FineStarts = 16;
+  std::vector<Candidate> seeds;
+  for (const Candidate & c : candidates)
+  {
+    if (seeds.size() >= FineStarts)
     {
-      if (seeds.size() >= FineStarts)
-      {
-        break;
-      }
-      const bool close = std::any_of(seeds.begin(), seeds.end(), [&](const Candidate & other) {
-        return other.rotation == c.rotation && other.centre.EuclideanDistanceTo(c.centre) < 1.5 * step;
-      });
-      if (!close)
-      {
-        seeds.push_back(c);
-      }
+      break;
     }
-    const int                           half = std::min(4, static_cast<int>(std::ceil(step / fineStep)));
-    const double                        localStep = step / half;
-    std::vector<std::vector<Candidate>> local(seeds.size());
-    MultiThreaderBase::New()->ParallelizeArray(
-      0,
-      static_cast<SizeValueType>(seeds.size()),
-      [&](SizeValueType k) {
-        std::vector<PointType> around;
-        for (int z = -half; z <= half; ++z)
+    const bool close = std::any_of(seeds.begin(), seeds.end(), [&](const Candidate & other) {
+      return other.rotation == c.rotation && other.centre.EuclideanDistanceTo(c.centre) < 1.5 * step;
+    });
+    if (!close)
+    {
+      seeds.push_back(c);
+    }
+  }
+  const int                           half = std::min(4, static_cast<int>(std::ceil(step / fineStep)));
+  const double                        localStep = step / half;
+  std::vector<std::vector<Candidate>> local(seeds.size());
+  MultiThreaderBase::New()->ParallelizeArray(
+    0,
+    static_cast<SizeValueType>(seeds.size()),
+    [&](SizeValueType k) {
+      std::vector<PointType> around;
+      for (int z = -half; z <= half; ++z)
+      {
+        for (int y = -half; y <= half; ++y)
         {
-          for (int y = -half; y <= half; ++y)
+          for (int x = -half; x <= half; ++x)
           {
-            for (int x = -half; x <= half; ++x)
-            {
-              PointType p = seeds[k].centre;
-              p[0] += x * localStep;
-              p[1] += y * localStep;
-              p[2] += z * localStep;
-              around.push_back(p);
-            }
+            PointType p = seeds[k].centre;
+            p[0] += x * localStep;
+            p[1] += y * localStep;
+            p[2] += z * localStep;
+            around.push_back(p);
           }
         }
-        scan(fine, seeds[k].rotation, around, local[k]);
-      },
-      nullptr);
-    candidates.clear();
-    for (const auto & list : local)
-    {
-      candidates.insert(candidates.end(), list.begin(), list.end());
-    }
-    std::stable_sort(candidates.begin(), candidates.end(), byScore);
-    step = localStep;
+      }
+      scan(fine, seeds[k].rotation, around, local[k]);
+    },
+    nullptr);
+  candidates.clear();
+  for (const auto & list : local)
+  {
+    candidates.insert(candidates.end(), list.begin(), list.end());
   }
+  std::stable_sort(candidates.begin(), candidates.end(), byScore);
+  step = localStep;
+  return candidates;
+}
+
+/** The part of the image a pose can reach: the copy's box mapped by it, with a margin of half the box's size, so
+ * that the smoothing of the refinement does not grow with the image. */
+FloatImageType::ConstPointer
+CropFor(const FloatImageType * image, const FloatImageType * fixed, const Transform<double, 3, 3> * pose)
+{
+  FloatImageType::ConstPointer moving = image;
+  ContinuousIndex<double, 3>   first;
+  ContinuousIndex<double, 3>   last;
+  first.Fill(1e300);
+  last.Fill(-1e300);
+  const auto & size = fixed->GetLargestPossibleRegion().GetSize();
+  double       extent = 0.0;
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    extent = std::max(extent, size[d] * fixed->GetSpacing()[d]);
+  }
+  for (unsigned int corner = 0; corner < 8; ++corner)
+  {
+    ContinuousIndex<double, 3> index;
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      index[d] = ((corner >> d) & 1u) ? static_cast<double>(size[d]) - 1.0 : 0.0;
+    }
+    PointType p;
+    fixed->TransformContinuousIndexToPhysicalPoint(index, p);
+    const PointType q = pose->TransformPoint(p);
+    for (unsigned int sign = 0; sign < 8; ++sign)
+    {
+      PointType r = q;
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        r[d] += ((sign >> d) & 1u) ? 0.5 * extent : -0.5 * extent;
+      }
+      ContinuousIndex<double, 3> c;
+      image->TransformPhysicalPointToContinuousIndex(r, c);
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        first[d] = std::min(first[d], c[d]);
+        last[d] = std::max(last[d], c[d]);
+      }
+    }
+  }
+  const auto &               largest = image->GetLargestPossibleRegion();
+  FloatImageType::RegionType crop;
+  bool                       valid = true;
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    const double lower = std::max<double>(largest.GetIndex(d), std::floor(first[d]));
+    const double upper = std::min<double>(largest.GetUpperIndex()[d], std::ceil(last[d]));
+    valid = valid && upper - lower >= 3.0;
+    crop.SetIndex(d, static_cast<IndexValueType>(valid ? lower : largest.GetIndex(d)));
+    crop.SetSize(d, valid ? static_cast<SizeValueType>(upper - lower + 1) : 1);
+  }
+  if (valid && crop.GetNumberOfPixels() < largest.GetNumberOfPixels())
+  {
+    auto roi = RegionOfInterestImageFilter<FloatImageType, FloatImageType>::New();
+    roi->SetInput(image);
+    roi->SetRegionOfInterest(crop);
+    roi->Update();
+    moving = roi->GetOutput();
+  }
+  return moving;
+}
+
+/** A refined start: its transform, its metric on the copy it was refined on, and how far it moves the object. */
+struct Pose
+{
+  SimilarityType::Pointer transform;
+  double                  metric{ 0.0 };
+  double                  motion{ 0.0 };
+  bool                    rest{ false };
+};
+
+/** How far a similarity moves the object (mm): the motion of its centre plus the arc length of the rotation and
+ * the change of size at the object's radius. */
+double
+Motion(const SimilarityType * transform, const PointType & centre, double radius)
+{
+  const double angle = 2.0 * std::acos(std::min(1.0, std::abs(transform->GetVersor().GetW())));
+  return transform->TransformPoint(centre).EuclideanDistanceTo(centre) + radius * angle +
+         radius * std::abs(std::log(std::max(transform->GetScale(), 1e-6)));
+}
+
+bool
+WithinBounds(const SimilarityType * transform, const SMSMAutomaticPlacementOptions & options)
+{
+  const double angle = 2.0 * std::acos(std::min(1.0, std::abs(transform->GetVersor().GetW()))) * 180.0 / itk::Math::pi;
+  const double scale = transform->GetScale();
+  return scale >= options.minimumScale && scale <= options.maximumScale && angle <= options.maximumRotationDegrees;
+}
+
+/** Each start refined on the coarse level of a copy (images smoothed by one copy voxel, shrunk by 2), with its
+ * final metric; starts that leave the image are dropped. */
+std::vector<Pose>
+RefineStarts(const PreparedCopy &                                  copy,
+             const FloatImageType *                                image,
+             std::vector<std::pair<SimilarityType::Pointer, bool>> starts,
+             const PointType &                                     centre,
+             double                                                radius,
+             const SMSMAutomaticPlacementOptions &                 options)
+{
+  const double                  s = copy.spacing;
+  const FloatImageType::Pointer fixedCoarse = Smooth(copy.fixed, s);
+  std::vector<Pose>             poses;
+  for (auto & [start, rest] : starts)
+  {
+    const FloatImageType::Pointer movingCoarse = Smooth(CropFor(image, copy.fixed, start), s);
+    try
+    {
+      Refine<SimilarityType>(
+        fixedCoarse, movingCoarse, copy.regionObject, start.GetPointer(), { 2 }, { 0.0 }, 40, s, options);
+    }
+    catch (const ExceptionObject &)
+    {
+      continue; // the start drifted out of the image
+    }
+    Pose pose;
+    pose.transform = start;
+    pose.metric = EvaluateMetric(fixedCoarse, movingCoarse, copy.regionObject, start);
+    pose.motion = Motion(start, centre, radius);
+    pose.rest = rest;
+    poses.push_back(pose);
+  }
+  return poses;
+}
+
+/** The pose to keep: among the poses within the bounds, those whose metric is within the metric's noise of the
+ * best (a relative 2%), and of those the one that moves the object least. Null when no pose is within the
+ * bounds. */
+const Pose *
+ChoosePose(const std::vector<Pose> & poses, const SMSMAutomaticPlacementOptions & options)
+{
+  double best = 0.0;
+  for (const Pose & pose : poses)
+  {
+    if (WithinBounds(pose.transform, options))
+    {
+      best = std::min(best, pose.metric);
+    }
+  }
+  if (!(best < 0.0))
+  {
+    return nullptr;
+  }
+  const Pose * chosen = nullptr;
+  for (const Pose & pose : poses)
+  {
+    if (WithinBounds(pose.transform, options) && pose.metric <= best * (1.0 - options.metricTolerance) &&
+        (chosen == nullptr || pose.motion < chosen->motion))
+    {
+      chosen = &pose;
+    }
+  }
+  return chosen;
+}
+
+SimilarityType::Pointer
+CopyOf(const SimilarityType * transform)
+{
+  auto copy = SimilarityType::New();
+  copy->SetFixedParameters(transform->GetFixedParameters());
+  copy->SetParameters(transform->GetParameters());
+  return copy;
+}
+} // namespace
+
+SMSMAutomaticPlacementResult
+SMSMPlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
+                       const Image<float, 3> *                       image,
+                       const SMSMAutomaticPlacementOptions &         options,
+                       const StableMassSpringModel::PlacementImage & context)
+{
+  if (placement.IsEmpty())
+  {
+    itkGenericExceptionMacro("The model has no placement image, so it cannot place itself; place it at rest, or "
+                             "give an initial transform or landmarks.");
+  }
+  if (image == nullptr || image->GetLargestPossibleRegion().GetNumberOfPixels() == 0)
+  {
+    itkGenericExceptionMacro("No image to place the model in.");
+  }
+  StableMassSpringModel::ValidatePlacementImage(placement);
+  StableMassSpringModel::ValidatePlacementImage(context);
+  SMSMAutomaticPlacementResult result;
+
+  // The copies: the tight one (object and a small margin) that the pose is refined on, and the wide one (the
+  // object in its anatomy) that the global search and the choice among starts use; models without the wide copy
+  // use the tight one throughout.
+  const PreparedCopy           tight = PrepareCopy(placement, false);
+  const bool                   hasContext = !context.IsEmpty();
+  const PreparedCopy           wide = hasContext ? PrepareCopy(context, true) : tight;
+  const std::vector<PointType> objectPoints = MaskPoints(tight.object);
+  PointType                    centre;
+  centre.Fill(0.0);
+  for (const PointType & p : objectPoints)
+  {
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      centre[d] += p[d] / static_cast<double>(objectPoints.size());
+    }
+  }
+  double radius = 0.0;
+  for (const PointType & p : objectPoints)
+  {
+    radius += p.SquaredEuclideanDistanceTo(centre) / static_cast<double>(objectPoints.size());
+  }
+  radius = std::max(std::sqrt(radius), tight.spacing);
+
+  // 1. The global search over the image.
+  const std::vector<Matrix3>   rotations = CandidateRotations(options.candidateRotationDegrees);
+  double                       step = 0.0;
+  const std::vector<Candidate> candidates = GlobalSearch(wide, centre, image, rotations, step);
   if (candidates.empty())
   {
+    const auto [lo, hi] = PhysicalBox(image);
+    const auto &       size = context.IsEmpty() ? placement.size : context.size;
     std::ostringstream msg;
-    msg << "Automatic placement failed: the model's placement image (the object with its margin, "
-        << placement.size[0] * s << " x " << placement.size[1] * s << " x " << placement.size[2] * s
-        << " mm) does not overlap the image (" << (hi[0] - lo[0]) << " x " << (hi[1] - lo[1]) << " x "
-        << (hi[2] - lo[2]) << " mm) by " << 100 * MinimumOverlap
-        << "% anywhere; use --placement rest or an --initial-transform.";
+    msg << "Automatic placement failed: the model's placement image (" << size[0] * wide.spacing << " x "
+        << size[1] * wide.spacing << " x " << size[2] * wide.spacing << " mm) does not overlap the image ("
+        << (hi[0] - lo[0]) << " x " << (hi[1] - lo[1]) << " x " << (hi[2] - lo[2]) << " mm) by " << 100 * MinimumOverlap
+        << "% anywhere; place the model at rest or give an initial transform.";
     itkGenericExceptionMacro(<< msg.str());
   }
 
-  // 2. The best distinct starts (and the rest position), refined; the best final metric wins.
-  std::vector<SimilarityType::Pointer> starts;
-  auto                                 makeStart = [&](const Matrix3 & rotation, const PointType & target) {
+  // 2. The best distinct starts, and the rest position when the object lies in the image there.
+  const auto makeStart = [&](const Matrix3 & rotation, const PointType & target) {
     auto transform = SimilarityType::New();
     transform->SetCenter(centre);
     Versor<double> versor;
@@ -661,7 +897,8 @@ SMSMPlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
     transform->SetTranslation(target - centre);
     return transform;
   };
-  std::vector<Candidate> chosen;
+  std::vector<std::pair<SimilarityType::Pointer, bool>> starts;
+  std::vector<Candidate>                                chosen;
   for (const Candidate & c : candidates)
   {
     if (chosen.size() >= std::max(1u, options.refinedCandidates))
@@ -674,7 +911,7 @@ SMSMPlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
     if (!close)
     {
       chosen.push_back(c);
-      starts.push_back(makeStart(rotations[c.rotation], c.centre));
+      starts.emplace_back(makeStart(rotations[c.rotation], c.centre), false);
     }
   }
   const IndexMap fullMap(image);
@@ -686,125 +923,119 @@ SMSMPlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
   const bool restOverlaps = restInside >= MinimumOverlap * objectPoints.size();
   if (restOverlaps)
   {
-    starts.push_back(makeStart(Matrix3::GetIdentity(), centre));
-    result.restMetric = EvaluateMetric(fixed, image, maskObject, starts.back());
+    starts.emplace_back(makeStart(Matrix3::GetIdentity(), centre), true);
+    result.restMetric = EvaluateMetric(tight.fixed, image, tight.regionObject, starts.back().first);
   }
-  // The part of the image a start can reach: the placement image's box mapped by it, with a margin of half its
-  // size, so that the smoothing below does not grow with the image.
-  const auto cropFor = [&](const std::vector<SimilarityType::Pointer> & list) {
-    FloatImageType::ConstPointer moving = image;
-    ContinuousIndex<double, 3>   first;
-    ContinuousIndex<double, 3>   last;
-    first.Fill(1e300);
-    last.Fill(-1e300);
-    double extent = 0.0;
-    for (unsigned int d = 0; d < 3; ++d)
+
+  // 3. Every start refined on the wide copy's coarse level; the bounds are limits of the search, and among the
+  // poses that match equally well the least motion wins.
+  const std::vector<Pose> poses = RefineStarts(wide, image, starts, centre, radius, options);
+  const Pose *            pose = ChoosePose(poses, options);
+  SimilarityType::Pointer winner;
+  if (pose == nullptr)
+  {
+    if (!restOverlaps)
     {
-      extent = std::max(extent, placement.size[d] * s);
+      std::ostringstream msg;
+      msg << "Automatic placement failed: no pose within the search's limits (scale " << options.minimumScale << "-"
+          << options.maximumScale << ", rotation up to " << options.maximumRotationDegrees
+          << " degrees) matches the image, and the model's rest position lies outside it; place the model with an "
+             "initial transform or landmarks, or check that the image shows the model's structure.";
+      itkGenericExceptionMacro(<< msg.str());
     }
-    for (const auto & start : list)
-    {
-      for (unsigned int corner = 0; corner < 8; ++corner)
+    result.trusted = false;
+    result.fallback = "rest";
+    result.warnings.push_back("no pose within the search's limits matches the image, so the model starts at its "
+                              "rest position; check the result, or give an initial transform or landmarks");
+    winner = makeStart(Matrix3::GetIdentity(), centre);
+  }
+  else
+  {
+    winner = CopyOf(pose->transform);
+    result.atRest = pose->rest;
+    // 4. The winner refined on the tight copy: first its coarse level (when the winner comes from the wide copy),
+    // then two levels. The wide copy vets each step: a refinement that leaves the limits, or that matches the
+    // anatomy around the object worse than the metric's noise allows, is not kept (a low-contrast structure's tight
+    // copy alone can pull the pose onto a look-alike).
+    const auto wideMetric = [&](const SimilarityType * t) {
+      return EvaluateMetric(wide.fixed, CropFor(image, wide.fixed, t), wide.regionObject, t);
+    };
+    double     vetted = hasContext ? wideMetric(winner) : 0.0;
+    const auto accept = [&](const SimilarityType * candidate) {
+      if (!WithinBounds(candidate, options))
       {
-        ContinuousIndex<double, 3> index;
-        for (unsigned int d = 0; d < 3; ++d)
+        return false;
+      }
+      if (!hasContext)
+      {
+        return true;
+      }
+      const double value = wideMetric(candidate);
+      if (value <= vetted * (1.0 - options.metricTolerance))
+      {
+        vetted = std::min(vetted, value);
+        return true;
+      }
+      return false;
+    };
+    if (hasContext)
+    {
+      auto start = CopyOf(winner);
+      try
+      {
+        Refine<SimilarityType>(Smooth(tight.fixed, tight.spacing),
+                               Smooth(CropFor(image, tight.fixed, start), tight.spacing),
+                               tight.regionObject,
+                               start.GetPointer(),
+                               { 2 },
+                               { 0.0 },
+                               40,
+                               tight.spacing,
+                               options);
+        if (accept(start))
         {
-          index[d] = ((corner >> d) & 1u) ? placement.size[d] - 1 : 0;
-        }
-        PointType p;
-        fixed->TransformContinuousIndexToPhysicalPoint(index, p);
-        const PointType q = start->TransformPoint(p);
-        for (unsigned int sign = 0; sign < 8; ++sign)
-        {
-          PointType r = q;
-          for (unsigned int d = 0; d < 3; ++d)
-          {
-            r[d] += ((sign >> d) & 1u) ? 0.5 * extent : -0.5 * extent;
-          }
-          ContinuousIndex<double, 3> c;
-          image->TransformPhysicalPointToContinuousIndex(r, c);
-          for (unsigned int d = 0; d < 3; ++d)
-          {
-            first[d] = std::min(first[d], c[d]);
-            last[d] = std::max(last[d], c[d]);
-          }
+          winner = start;
         }
       }
+      catch (const ExceptionObject &)
+      {
+        // keep the wide copy's pose
+      }
     }
-    const auto &               largest = image->GetLargestPossibleRegion();
-    FloatImageType::RegionType crop;
-    bool                       valid = true;
-    for (unsigned int d = 0; d < 3; ++d)
-    {
-      const double lower = std::max<double>(largest.GetIndex(d), std::floor(first[d]));
-      const double upper = std::min<double>(largest.GetUpperIndex()[d], std::ceil(last[d]));
-      valid = valid && upper - lower >= 3.0;
-      crop.SetIndex(d, static_cast<IndexValueType>(valid ? lower : largest.GetIndex(d)));
-      crop.SetSize(d, valid ? static_cast<SizeValueType>(upper - lower + 1) : 1);
-    }
-    if (valid && crop.GetNumberOfPixels() < largest.GetNumberOfPixels())
-    {
-      auto roi = RegionOfInterestImageFilter<FloatImageType, FloatImageType>::New();
-      roi->SetInput(image);
-      roi->SetRegionOfInterest(crop);
-      roi->Update();
-      moving = roi->GetOutput();
-    }
-    return moving;
-  };
-  // Every start refined on the coarse level (images smoothed by one coarse voxel, shrunk by 2); the one with the
-  // best metric is then refined on two levels.
-  FloatImageType::Pointer fixedCoarse = Smooth(fixed, s);
-  double                  best = NumericTraits<double>::max();
-  SimilarityType::Pointer winner;
-  for (const auto & start : starts)
-  {
-    const FloatImageType::Pointer movingCoarse = Smooth(cropFor({ start }), s);
+    auto refined = CopyOf(winner);
     try
     {
-      Refine<SimilarityType>(fixedCoarse, movingCoarse, maskObject, start, { 2 }, { 0.0 }, 40, s, options);
-    }
-    catch (const ExceptionObject &)
-    {
-      continue; // the start drifted out of the image
-    }
-    const double value = EvaluateMetric(fixedCoarse, movingCoarse, maskObject, start);
-
-    if (value < best)
-    {
-      best = value;
-      winner = start;
-    }
-  }
-  if (winner.IsNull())
-  {
-    itkGenericExceptionMacro("Automatic placement failed: no start could be registered to the image; use "
-                             "--placement rest or an --initial-transform.");
-  }
-  const FloatImageType::ConstPointer moving = cropFor({ winner });
-  {
-    auto refined = SimilarityType::New();
-    refined->SetFixedParameters(winner->GetFixedParameters());
-    refined->SetParameters(winner->GetParameters());
-    try
-    {
-      Refine<SimilarityType>(fixed, moving, maskObject, refined, { 2, 1 }, { s, 0.0 }, 30, 0.5 * s, options);
-      winner = refined;
+      Refine<SimilarityType>(tight.fixed,
+                             CropFor(image, tight.fixed, refined),
+                             tight.regionObject,
+                             refined.GetPointer(),
+                             { 2, 1 },
+                             { tight.spacing, 0.0 },
+                             30,
+                             0.5 * tight.spacing,
+                             options);
+      if (accept(refined))
+      {
+        winner = refined;
+      }
     }
     catch (const ExceptionObject &)
     {
       // keep the coarse result
     }
   }
-  best = EvaluateMetric(fixed, moving, maskObject, winner);
-  result.metric = best;
-
+  const FloatImageType::ConstPointer moving = CropFor(image, tight.fixed, winner);
+  result.metric = EvaluateMetric(tight.fixed, moving, tight.regionObject, winner);
+  if (hasContext)
+  {
+    result.contextMetric = EvaluateMetric(wide.fixed, CropFor(image, wide.fixed, winner), wide.regionObject, winner);
+  }
   result.scale = winner->GetScale();
   result.rotationDegrees = 2.0 * std::acos(std::min(1.0, std::abs(winner->GetVersor().GetW()))) * 180.0 / itk::Math::pi;
   result.centreShift = winner->TransformPoint(centre).EuclideanDistanceTo(centre);
   result.transform = winner.GetPointer();
 
-  // 3. Optionally an affine refinement.
+  // 5. Optionally an affine refinement.
   if (options.affine)
   {
     auto affine = AffineType::New();
@@ -813,12 +1044,14 @@ SMSMPlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
     affine->SetTranslation(winner->GetTranslation());
     try
     {
-      Refine<AffineType>(fixed, moving, maskObject, affine, { 1 }, { 0.0 }, 30, 0.5 * s, options);
-      const double value = EvaluateMetric(fixed, moving, maskObject, affine);
-      if (value <= best)
+      Refine<AffineType>(
+        tight.fixed, moving, tight.regionObject, affine, { 1 }, { 0.0 }, 30, 0.5 * tight.spacing, options);
+      const double value = EvaluateMetric(tight.fixed, moving, tight.regionObject, affine);
+      const double scale = std::cbrt(std::abs(vnl_determinant(affine->GetMatrix().GetVnlMatrix())));
+      if (value <= result.metric && scale >= options.minimumScale && scale <= options.maximumScale)
       {
         result.metric = value;
-        result.scale = std::cbrt(std::abs(vnl_determinant(affine->GetMatrix().GetVnlMatrix())));
+        result.scale = scale;
         result.transform = affine.GetPointer();
       }
     }
@@ -828,7 +1061,7 @@ SMSMPlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
     }
   }
 
-  // Reliability.
+  // 6. Reliability.
   std::size_t inside = 0;
   for (const PointType & p : objectPoints)
   {
@@ -836,25 +1069,19 @@ SMSMPlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
   }
   result.overlap = static_cast<double>(inside) / static_cast<double>(objectPoints.size());
   std::ostringstream text;
-  if (-result.metric < 0.1)
+  if (-result.metric < WeakMetric)
   {
-    text.str("");
-    text << "the placement's mutual information is weak (" << -result.metric
-         << " nats, below 0.1): the image may not show the model's object; check the placement (--iterations 0) "
-            "or give an --initial-transform";
+    result.trusted = false;
+    text << "the placement's mutual information is weak (" << -result.metric << " nats, below " << WeakMetric
+         << "): the image may not show the model's object; check the placement (place only, no iterations) or give "
+            "an initial transform";
     result.warnings.push_back(text.str());
   }
   if (result.overlap < 0.9)
   {
+    result.trusted = false;
     text.str("");
     text << "only " << std::lround(100 * result.overlap) << "% of the model's object lands inside the image";
-    result.warnings.push_back(text.str());
-  }
-  if (result.scale < 0.7 || result.scale > 1.45)
-  {
-    text.str("");
-    text << "the placement scales the model by " << result.scale
-         << ", outside 0.7-1.45: the image's object may be another structure";
     result.warnings.push_back(text.str());
   }
   return result;

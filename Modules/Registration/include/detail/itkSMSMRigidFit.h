@@ -10,6 +10,7 @@
 // This header deliberately includes no ITK and no Eigen header: its implementation uses Eigen 3.4 and
 // must include it before any ITK header (Debian's ITK bundles an older Eigen).
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <vector>
 
@@ -19,6 +20,33 @@ namespace itk
 /** A 3-vector and a row-major 3x3 matrix as plain arrays (millimetres for points). */
 using SMSMVector3 = std::array<double, 3>;
 using SMSMMatrix3 = std::array<double, 9>;
+
+/** Root mean square distance of points from their centroid (mm); 0 for no points. */
+inline double
+SMSMRootMeanSquareRadius(const std::vector<SMSMVector3> & points)
+{
+  if (points.empty())
+  {
+    return 0.0;
+  }
+  SMSMVector3 centroid{ 0.0, 0.0, 0.0 };
+  for (const SMSMVector3 & p : points)
+  {
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      centroid[d] += p[d] / static_cast<double>(points.size());
+    }
+  }
+  double sum = 0.0;
+  for (const SMSMVector3 & p : points)
+  {
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      sum += (p[d] - centroid[d]) * (p[d] - centroid[d]);
+    }
+  }
+  return std::sqrt(sum / static_cast<double>(points.size()));
+}
 
 /** The rotation R (det R = +1) that maximises trace(R^T H), i.e. the best rotation of a point set onto
  * another when H = sum_i w_i (y_i - c_y)(x_i - c_x)^T is their cross-covariance (Kabsch; reflections are
