@@ -249,29 +249,34 @@ def run_label(smsm, work, sets, label, conditions, failures):
             f.write("#Insight Transform File V1.0\n#Transform 0\nTransform: TranslationTransform_double_3_3\n"
                     "Parameters: %r %r %r\nFixedParameters: \n" % tuple(float(x) for x in v))
         cases = [("wrong start", t["image"], ["--placement", "none", "--initial-transform", tfm])]
-        # A target without the structure: the truth's region (grown by 1 mm) filled with the median of the shell
-        # around it.
-        grown = truth.copy()
+        # A target without the structure: the image cut 5 mm beyond the structure's box, keeping the largest part
+        # (a scan whose field of view misses the structure).
+        idx = np.argwhere(truth)
+        lo, hi = idx.min(axis=0) - 10, idx.max(axis=0) + 10
+        slabs = []
         for axis in range(3):
-            for shift in (-2, -1, 1, 2):
-                grown |= np.roll(truth, shift, axis)
-        shell = grown.copy()
-        for axis in range(3):
-            for shift in (-4, -3, 3, 4):
-                shell |= np.roll(grown, shift, axis)
-        shell &= ~grown
-        erased = t["array"].copy()
-        values = erased[shell]
-        erased[grown] = float(np.median(values[values > 0])) if (values > 0).any() else 0.0
+            slabs.append((max(0, lo[axis]), axis, 0, max(0, lo[axis])))
+            slabs.append((truth.shape[axis] - min(truth.shape[axis], hi[axis] + 1), axis, min(truth.shape[axis], hi[axis] + 1), truth.shape[axis]))
+        _, axis, first, last = max(slabs)
+        cut = [slice(None)] * 3
+        cut[axis] = slice(first, last)
+        offset = np.zeros(4)
+        offset[axis], offset[3] = first, 1.0
+        cut_affine = t["affine"].copy()
+        cut_affine[:3, 3] = (t["affine"] @ offset)[:3]
         erased_path = os.path.join(d, "target-without.nii.gz")
-        save(erased, t["affine"], erased_path)
+        save(np.ascontiguousarray(t["array"][tuple(cut)]), cut_affine, erased_path)
+        cut_truth = truth[tuple(cut)]
         cases.append(("without structure", erased_path, []))
         for name, target_path, extra in cases:
             row = {"label": label, "condition": name, "volume_mm3": float(truth.sum()) * 0.125}
             try:
                 out = os.path.join(d, name.replace(" ", "-") + ".nii.gz")
                 j, row["segmentation_s"] = segment(smsm, model, target_path, out, log_file, extra)
-                row["adapted_dice"] = dice_of(out, truth, t["affine"])
+                if name == "without structure":
+                    row["adapted_dice"] = dice_of(out, cut_truth, cut_affine)
+                else:
+                    row["adapted_dice"] = dice_of(out, truth, t["affine"])
                 row.update(quality_fields(j))
                 row["json"] = j
             except RuntimeError as error:
@@ -356,13 +361,14 @@ def summarise(rows, elastix, conditions):
         mean_adapted, mean_ela = mean([r["adapted_dice"] for r in ok]), mean(ela)
         lines.append("| %s | %d%s | %s | %s | %s | %s | %s | %s | %d of %d | %d of %d | %d | %d | %d | %d | %d | %s | %s |" % (
             condition, len(ok), " (%d failed)" % len(failed) if failed else "",
-            fmt(mean([r.get("prior_dice") for r in ok])), fmt(mean([r["placed_dice"] for r in ok])),
+            fmt(mean([r.get("prior_dice") for r in ok])), fmt(mean([r.get("placed_dice") for r in ok])),
             fmt(mean_adapted), fmt(mean([r.get("rest_dice") for r in ok])), fmt(mean_ela),
             "%+.3f" % (mean_adapted - mean_ela) if mean_adapted is not None and mean_ela is not None else "-",
-            sum(1 for r in within if r["placed_dice"] >= 0 and r["adapted_dice"] >= r["rest_dice"] - 0.01), len(within),
-            sum(1 for r in ok if r["adapted_dice"] >= r["placed_dice"] - 0.005), len(ok),
+            sum(1 for r in within if r["adapted_dice"] >= r["rest_dice"] - 0.01), len(within),
+            sum(1 for r in ok if r.get("placed_dice") is not None and r["adapted_dice"] >= r["placed_dice"] - 0.005),
+            sum(1 for r in ok if r.get("placed_dice") is not None),
             sum(1 for r in ok if r.get("prior_dice") is not None and r["adapted_dice"] < r["prior_dice"]),
-            sum(1 for r in ok if r["adapted_dice"] < r["placed_dice"]),
+            sum(1 for r in ok if r.get("placed_dice") is not None and r["adapted_dice"] < r["placed_dice"]),
             sum(1 for r in ok if r["adapted_dice"] < 0.5),
             sum(1 for r in ok if r["adapted_dice"] < 0.5 and not r.get("review")),
             sum(1 for r in ok if r.get("review")),
@@ -406,6 +412,7 @@ def write_report(out, rows, elastix, conditions, labels, args):
             lines.append("")
             lines.append("- elastix on %s: %.0f s." % (key, elastix[(key, "seconds")]))
     small = [r for r in rows if r["condition"] in ("native", "1mm") and "adapted_dice" in r and r["volume_mm3"] < 300]
+    refused = [r for r in rows if "error" in r]
     if small:
         lines += ["", "## Labels of 100-300 mm^3", "", "| condition | labels | prior | placed | adapted | rest |",
                   "|---|---:|---:|---:|---:|---:|"]
@@ -415,6 +422,9 @@ def write_report(out, rows, elastix, conditions, labels, args):
                 lines.append("| %s | %d | %s | %s | %s | %s |" % (
                     c, len(s), fmt(mean([r.get("prior_dice") for r in s])), fmt(mean([r["placed_dice"] for r in s])),
                     fmt(mean([r["adapted_dice"] for r in s])), fmt(mean([r.get("rest_dice") for r in s]))))
+    if refused:
+        lines += ["", "Refused with an error (no segmentation written): %d runs: %s." % (
+            len(refused), ", ".join("%d %s" % (r["label"], r["condition"]) for r in refused))]
     scored = [r for r in rows if r.get("quality") is not None and "adapted_dice" in r]
     bad = [r["quality"] for r in scored if r["adapted_dice"] < 0.5]
     good = [r["quality"] for r in scored if r["adapted_dice"] > 0.8]

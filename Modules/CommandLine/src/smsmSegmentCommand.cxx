@@ -278,6 +278,7 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
     smsm::ThrowInterrupted("segment");
   }
   const itk::SMSMAutomaticPlacementResult & found = filter->GetAutomaticPlacementResult();
+  const itk::SMSMSegmentationQuality &      quality = filter->GetQuality();
   std::size_t                               voxels = 0;
   for (itk::ImageRegionConstIterator<SegmentationType> it(filter->GetSegmentation(),
                                                           filter->GetSegmentation()->GetLargestPossibleRegion());
@@ -317,6 +318,7 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
         << ",\n  \"output_model\": " << smsm::JsonString(options.outputModel)
         << ",\n  \"iterations\": " << filter->GetNumberOfIterationsRun()
         << ",\n  \"converged\": " << (filter->GetConverged() ? "true" : "false")
+        << ",\n  \"status\": " << smsm::JsonString(filter->GetStatus())
         << ",\n  \"seconds\": " << filter->GetElapsedSeconds()
         << ",\n  \"max_displacement_mm\": " << filter->GetLastMaximumDisplacement()
         << ",\n  \"placement\": " << smsm::JsonString(placement);
@@ -326,8 +328,20 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
           << ", \"metric\": " << found.metric << ", \"rest_metric\": " << found.restMetric
           << ", \"scale\": " << found.scale << ", \"rotation_degrees\": " << found.rotationDegrees
           << ", \"centre_shift_mm\": " << found.centreShift << ", \"overlap\": " << found.overlap
+          << ", \"context_metric\": " << found.contextMetric << ", \"trusted\": " << (found.trusted ? "true" : "false")
+          << ", \"fallback\": " << (found.fallback.empty() ? "null" : smsm::JsonString(found.fallback))
           << ", \"seconds\": " << found.seconds << "}";
     }
+    out << ",\n  \"quality\": {\"score\": " << quality.score << ", \"review\": " << (quality.review ? "true" : "false")
+        << ", \"review_threshold\": " << itk::SMSMSegmentationQuality::ReviewThreshold
+        << ", \"confident_contour_share\": " << quality.confidentContourShare << ", \"strain\": " << quality.strain
+        << ", \"scale_change\": " << quality.scaleChange << ", \"drift\": " << quality.drift
+        << ", \"anatomy_match\": " << quality.anatomyMatch << ", \"reasons\": [";
+    for (std::size_t r = 0; r < quality.reasons.size(); ++r)
+    {
+      out << (r ? ", " : "") << smsm::JsonString(quality.reasons[r]);
+    }
+    out << "]}";
     out << ",\n  \"output_transform\": " << smsm::JsonString(options.outputTransform)
         << ",\n  \"torsion_frame\": " << smsm::JsonString(itk::ToString(filter->GetTorsionFrame()))
         << ",\n  \"segmented_voxels\": " << voxels << ",\n  \"segmented_volume_mm3\": " << volume
@@ -348,6 +362,7 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
         << std::fixed << std::setprecision(3) << -found.metric << " (at rest " << -found.restMetric << "), scale "
         << found.scale << ", rotation " << std::setprecision(1) << found.rotationDegrees << " deg, centre moved "
         << found.centreShift << " mm, " << std::setprecision(0) << 100.0 * found.overlap << "% inside, "
+        << (found.trusted ? "" : (found.fallback.empty() ? "not trusted, " : "not trusted: started at rest, "))
         << std::setprecision(2) << found.seconds << " s" << (options.outputTransform.empty() ? "" : " -> ")
         << options.outputTransform << "\n"
         << std::defaultfloat;
@@ -356,9 +371,19 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
   {
     out << "placement: " << (placementGiven ? "given" : "rest position") << "\n";
   }
-  out << "segment: " << filter->GetNumberOfIterationsRun() << " iterations, "
-      << (filter->GetConverged() ? "converged" : "not converged") << ", " << std::fixed << std::setprecision(3)
-      << filter->GetElapsedSeconds() << " s, max displacement " << std::setprecision(4)
+  if (quality.review && !global.quiet)
+  {
+    std::cerr << "smsm: warning: the quality score is " << std::setprecision(2) << quality.score << ", below "
+              << itk::SMSMSegmentationQuality::ReviewThreshold << ": review this result";
+    for (std::size_t r = 0; r < quality.reasons.size(); ++r)
+    {
+      std::cerr << (r ? "; " : " (") << quality.reasons[r] << (r + 1 == quality.reasons.size() ? ")" : "");
+    }
+    std::cerr << std::defaultfloat << std::endl;
+  }
+  out << "segment: " << filter->GetNumberOfIterationsRun() << " iterations, " << filter->GetStatus() << ", quality "
+      << std::fixed << std::setprecision(2) << quality.score << (quality.review ? " (review)" : "") << ", "
+      << std::setprecision(3) << filter->GetElapsedSeconds() << " s, max displacement " << std::setprecision(4)
       << filter->GetLastMaximumDisplacement() << " mm, " << voxels << " voxels (" << std::setprecision(1) << volume
       << " mm^3) -> " << options.output << "\n";
 }

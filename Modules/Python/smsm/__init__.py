@@ -378,6 +378,12 @@ class Model:
         self._core.masses = np.asarray(positions, dtype=np.float64)
 
     @property
+    def mass_quality(self) -> Optional[np.ndarray]:
+        """Per-mass quality in [0, 1] of a segmented model, shape (N,): the mean confidence of the contour sensors
+        around each mass (low where the image did not show the boundary); None for a generated model."""
+        return self._core.mass_quality
+
+    @property
     def springs(self) -> np.ndarray:
         """The two mass indices of each spring, shape (M, 2), int64."""
         return self._core.springs
@@ -544,7 +550,12 @@ class SegmentationResult:
             image's grid, with its affine.
         model: the deformed model (the input's springs and faces; only the mass positions differ).
         iterations: the number of adaptation steps run.
-        converged: whether the model came to rest before the iteration cap.
+        converged: whether the result stopped changing (at the voxel scale) before the iteration cap.
+        status: 'converged', 'not converged', or 'placed only' (no iterations).
+        quality: how far the result can be trusted: ``score`` in [0, 1], ``review`` (True when the score is
+            below ``review_threshold``, 0.5: look at this result), its parts ``confident_contour_share``,
+            ``strain``, ``scale_change``, ``drift``, and ``reasons`` (what lowered the score). The deformed
+            model carries a per-mass quality (``model.mass_quality``).
         seconds: the time of the adaptation.
         max_displacement_mm: the largest mass displacement of the last step.
         torsion_frame: the torsion frame used.
@@ -553,8 +564,10 @@ class SegmentationResult:
         automatic_placement: with placement 'auto', what it found: ``transform`` (4 x 4, model points to
             image points, LPS mm; usable as ``initial_transform``), ``transform_class``, ``metric`` (Mattes
             mutual information, negative, lower is better), ``rest_metric``, ``scale``, ``rotation_degrees``,
-            ``centre_shift_mm``, ``overlap`` (the fraction of the model's mask inside the image) and
-            ``seconds``; None otherwise.
+            ``centre_shift_mm``, ``overlap`` (the fraction of the model's mask inside the image),
+            ``context_metric`` (the metric on the model's wide copy), ``trusted`` (False when the placement is
+            not to be trusted), ``fallback`` ('rest' when no pose matched and the model started at rest, else
+            None) and ``seconds``; None otherwise.
     """
 
     segmentation: nibabel.Nifti1Image
@@ -567,6 +580,8 @@ class SegmentationResult:
     warnings: List[str]
     placement: str = "none"
     automatic_placement: Optional[Dict[str, Any]] = None
+    status: str = ""
+    quality: Optional[Dict[str, Any]] = None
 
 
 def segment(model: Union[Model, PathLike],
@@ -656,7 +671,9 @@ def segment(model: Union[Model, PathLike],
                               torsion_frame=str(raw["torsion_frame"]),
                               warnings=list(raw["warnings"]),
                               placement=str(raw["placement"]),
-                              automatic_placement=raw["automatic_placement"])
+                              automatic_placement=raw["automatic_placement"],
+                              status=str(raw["status"]),
+                              quality=dict(raw["quality"]))
 
 
 # ----------------------------------------------------------------------------------------------------------

@@ -37,6 +37,9 @@ class Model:
     @masses.setter
     def masses(self, positions: np.ndarray) -> None: ...
     @property
+    def mass_quality(self) -> Optional[np.ndarray]:
+        """(N,) float64 per-mass quality in [0, 1] of a segmented model; None for a generated one."""
+    @property
     def springs(self) -> np.ndarray:
         """(M, 2) int64 mass indices."""
     @property
@@ -91,6 +94,8 @@ class SegmentationResult:
     warnings: List[str]
     placement: str
     automatic_placement: Optional[Dict[str, Any]]
+    status: str
+    quality: Optional[Dict[str, Any]]
 
 class Phantom:
     """A synthetic phantom with exact ground truth."""

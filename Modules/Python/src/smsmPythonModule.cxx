@@ -945,6 +945,19 @@ Segment(const PyModel &     model,
   result["model"] = deformed;
   result["iterations"] = filter->GetNumberOfIterationsRun();
   result["converged"] = filter->GetConverged();
+  result["status"] = std::string(filter->GetStatus());
+  const itk::SMSMSegmentationQuality & quality = filter->GetQuality();
+  py::dict                             assessed;
+  assessed["score"] = quality.score;
+  assessed["review"] = quality.review;
+  assessed["review_threshold"] = itk::SMSMSegmentationQuality::ReviewThreshold;
+  assessed["confident_contour_share"] = quality.confidentContourShare;
+  assessed["strain"] = quality.strain;
+  assessed["scale_change"] = quality.scaleChange;
+  assessed["drift"] = quality.drift;
+  assessed["anatomy_match"] = quality.anatomyMatch;
+  assessed["reasons"] = quality.reasons;
+  result["quality"] = assessed;
   result["seconds"] = filter->GetElapsedSeconds();
   result["max_displacement_mm"] = filter->GetLastMaximumDisplacement();
   result["torsion_frame"] = itk::ToString(filter->GetTorsionFrame());
@@ -972,6 +985,9 @@ Segment(const PyModel &     model,
     automatic["rotation_degrees"] = found.rotationDegrees;
     automatic["centre_shift_mm"] = found.centreShift;
     automatic["overlap"] = found.overlap;
+    automatic["context_metric"] = found.contextMetric;
+    automatic["trusted"] = found.trusted;
+    automatic["fallback"] = found.fallback.empty() ? py::object(py::none()) : py::object(py::str(found.fallback));
     automatic["seconds"] = found.seconds;
     result["automatic_placement"] = automatic;
   }
@@ -1199,6 +1215,23 @@ PYBIND11_MODULE(_core, m)
       "file", [](const PyModel & model) { return model.file; }, "The file read or last written ('' if none).")
     .def("info", &ModelInfo, "The statistics of `smsm info --json`, as a dict.")
     .def_property("masses", &Masses, &SetMasses, "Mass positions, (N, 3) float64, mm, world (LPS).")
+    .def_property_readonly(
+      "mass_quality",
+      [](const PyModel & model) -> py::object {
+        const std::vector<float> & quality = model.model->GetMassQuality();
+        if (quality.empty())
+        {
+          return py::none();
+        }
+        py::array_t<double> out(static_cast<py::ssize_t>(quality.size()));
+        auto                a = out.mutable_unchecked<1>();
+        for (std::size_t i = 0; i < quality.size(); ++i)
+        {
+          a(i) = quality[i];
+        }
+        return std::move(out);
+      },
+      "Per-mass quality in [0, 1] of a segmented model (None for a generated one).")
     .def_property_readonly(
       "springs",
       [](const PyModel & model) {

@@ -114,6 +114,16 @@ SMSMPlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
                        const SMSMAutomaticPlacementOptions &         options = {},
                        const StableMassSpringModel::PlacementImage & context = {});
 
+/** How well a placement copy matches the image under a transform (model points to image points): the Mattes
+ * mutual information (nats, positive, higher is better; 0 when too little of the copy lands in the image), over
+ * the copy's object dilated by 3 voxels, or over all of it with wholeRegion (the wide copy). The image should be
+ * downsampled to about the copy's spacing (SMSMDownsampleForPlacement). \ingroup StableMassSpringModels */
+double
+SMSMPlacementCopyMatch(const StableMassSpringModel::PlacementImage & copy,
+                       bool                                          wholeRegion,
+                       const Image<float, 3> *                       image,
+                       const Transform<double, 3, 3> *               transform);
+
 /** A float copy of an image averaged over bins of whole voxels, so that its spacing is about the given spacing
  * (never finer than the image's). \ingroup StableMassSpringModels */
 template <typename TImage>

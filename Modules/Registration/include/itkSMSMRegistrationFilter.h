@@ -12,6 +12,7 @@
 #include "detail/itkSMSMDynamicsEngine.h"
 #include "itkStableMassSpringModel.h"
 #include "itkSMSMAutomaticPlacement.h"
+#include "itkSMSMSegmentationQuality.h"
 #include "itkTransform.h"
 
 #include <map>
@@ -50,9 +51,11 @@ namespace itk
  * margin (FeatureMargin, automatic by default), intersected with the image; a model partly or fully
  * outside the image is fine (sensors see nothing outside). The adaptation stops when, for
  * ConvergenceSteps consecutive steps, no mass moved more than ConvergenceTolerance mm (nor is further than
- * that from the equilibrium of its forces: net force over the stiffness acting on it), or after
- * MaximumNumberOfIterations steps
- * (0: place and voxelise only).
+ * that from the equilibrium of its forces: net force over the stiffness acting on it), or when, over
+ * ConvergenceWindow steps, no mass moved by more than a tenth of the smallest voxel spacing in all (the result no
+ * longer changes at the voxel scale; on coarse level l both tolerances are 2^l times larger), or after
+ * MaximumNumberOfIterations steps (0: place and voxelise only; GetStatus() then says "placed only"). Every result
+ * carries a quality score (GetQuality(), SMSMSegmentationQuality) and a per-mass quality in the output model.
  *
  * \par Defaults (physical units: mm, image intensity units)
  * Weights: springs 20, torsion 25, intensity sensors 6, torsion constant 1 (as reported by Dornheim et al.
@@ -236,6 +239,10 @@ public:
   itkGetConstMacro(ConvergenceTolerance, double);
   itkSetClampMacro(ConvergenceSteps, unsigned int, 1, 1000000);
   itkGetConstMacro(ConvergenceSteps, unsigned int);
+  /** The adaptation has also converged when, over this many consecutive steps, no mass moved by more than a tenth
+   * of the image's smallest voxel spacing: the result no longer changes at the voxel scale. Default 50. */
+  itkSetClampMacro(ConvergenceWindow, unsigned int, 1, 1000000);
+  itkGetConstMacro(ConvergenceWindow, unsigned int);
   /** 0: place the model and voxelise it, without adaptation. */
   itkSetClampMacro(MaximumNumberOfIterations, unsigned int, 0, 100000000);
   itkGetConstMacro(MaximumNumberOfIterations, unsigned int);
@@ -312,6 +319,15 @@ public:
   itkGetConstMacro(ActiveIntensitySensors, SizeValueType);
   itkGetConstMacro(NumberOfIterationsRun, unsigned int);
   itkGetConstMacro(Converged, bool);
+  /** "converged", "not converged", or "placed only" (no iterations: the model was placed and voxelised). */
+  itkGetStringMacro(Status);
+  /** How far the result can be trusted (see SMSMSegmentationQuality): the score, its parts, and whether to review
+   * it. The per-mass quality is also in the output model (StableMassSpringModel::GetMassQuality). */
+  const SMSMSegmentationQuality &
+  GetQuality() const
+  {
+    return m_Quality;
+  }
   itkGetConstMacro(ElapsedSeconds, double);
   /** Seconds spent computing the image features. */
   itkGetConstMacro(FeatureSeconds, double);
@@ -395,6 +411,7 @@ private:
   double           m_MaximumStepLength{ 0.0 };
   double           m_ConvergenceTolerance{ 0.005 };
   unsigned int     m_ConvergenceSteps{ 5 };
+  unsigned int     m_ConvergenceWindow{ 50 };
   unsigned int     m_MaximumNumberOfIterations{ 1000 };
   double           m_IntensitySensorRadius{ 2.0 };
   double           m_ContourSearchDistance{ -1.0 };
@@ -409,28 +426,31 @@ private:
   double           m_ScalePrior{ 0.2 };
   unsigned int     m_SurfaceRefinementLevels{ 2 };
 
-  unsigned int  m_CurrentIteration{ 0 };
-  double        m_LastMaximumDisplacement{ 0.0 };
-  double        m_SpringEnergy{ 0.0 };
-  double        m_TorsionEnergy{ 0.0 };
-  double        m_IntensityEnergy{ 0.0 };
-  double        m_ContourEnergy{ 0.0 };
-  double        m_KineticEnergy{ 0.0 };
-  SizeValueType m_ActiveContourSensors{ 0 };
-  SizeValueType m_ActiveIntensitySensors{ 0 };
-  unsigned int  m_NumberOfIterationsRun{ 0 };
-  bool          m_Converged{ false };
-  double        m_ElapsedSeconds{ 0.0 };
-  double        m_FeatureSeconds{ 0.0 };
-  SizeValueType m_FeatureVoxels{ 0 };
-  SizeValueType m_ClampedMassSteps{ 0 };
-  double        m_EffectiveMaximumStepLength{ 0.0 };
-  double        m_EffectiveContourThreshold{ 0.0 };
-  double        m_EffectiveGradientSigma{ 0.0 };
-  double        m_EffectiveContourSearchDistance{ 6.0 };
-  PointListType m_InitialPositions;
-  SMSMMatrix3   m_ModelRotation{ 1, 0, 0, 0, 1, 0, 0, 0, 1 };
-  std::string   m_Warnings;
+  unsigned int             m_CurrentIteration{ 0 };
+  double                   m_LastMaximumDisplacement{ 0.0 };
+  double                   m_SpringEnergy{ 0.0 };
+  double                   m_TorsionEnergy{ 0.0 };
+  double                   m_IntensityEnergy{ 0.0 };
+  double                   m_ContourEnergy{ 0.0 };
+  double                   m_KineticEnergy{ 0.0 };
+  SizeValueType            m_ActiveContourSensors{ 0 };
+  SizeValueType            m_ActiveIntensitySensors{ 0 };
+  unsigned int             m_NumberOfIterationsRun{ 0 };
+  bool                     m_Converged{ false };
+  double                   m_ElapsedSeconds{ 0.0 };
+  double                   m_FeatureSeconds{ 0.0 };
+  SizeValueType            m_FeatureVoxels{ 0 };
+  SizeValueType            m_ClampedMassSteps{ 0 };
+  double                   m_EffectiveMaximumStepLength{ 0.0 };
+  double                   m_EffectiveContourThreshold{ 0.0 };
+  double                   m_EffectiveGradientSigma{ 0.0 };
+  double                   m_EffectiveContourSearchDistance{ 6.0 };
+  PointListType            m_InitialPositions;
+  std::vector<SMSMVector3> m_PlacedPositions;
+  SMSMSegmentationQuality  m_Quality;
+  std::string              m_Status;
+  SMSMMatrix3              m_ModelRotation{ 1, 0, 0, 0, 1, 0, 0, 0, 1 };
+  std::string              m_Warnings;
 };
 
 } // end namespace itk

@@ -243,6 +243,8 @@ SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
   }
   m_Warnings.clear();
   m_Converged = false;
+  m_Quality = SMSMSegmentationQuality{};
+  m_Status.clear();
   m_NumberOfIterationsRun = 0;
   m_CurrentIteration = 0;
   m_ClampedMassSteps = 0;
@@ -294,6 +296,7 @@ SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
     m_EffectiveContourSearchDistance =
       std::min(6.0, std::max(2.0 * maximumSpacing, 0.5 * SMSMRootMeanSquareRadius(positions)));
   }
+  m_PlacedPositions = positions;
   m_InitialPositions.resize(positions.size());
   for (std::size_t i = 0; i < positions.size(); ++i)
   {
@@ -408,6 +411,11 @@ SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
       level == 0 ? m_MaximumNumberOfIterations - m_NumberOfIterationsRun : m_MaximumNumberOfIterations / levels;
     unsigned int quiet = 0;
     m_Converged = false;
+    // Converged also when, over a window of ConvergenceWindow steps, no mass moved by more than a tenth of a voxel
+    // (2^l tenths on level l): the result no longer changes at the voxel scale.
+    std::vector<SMSMVector3> windowStart = engine.GetPositions();
+    unsigned int             windowSteps = 0;
+    const double             voxelTolerance = 0.1 * minimumSpacing * factor;
     for (unsigned int step = 0; step < budget; ++step)
     {
       const SMSMDynamicsEngine::StepResult result = engine.Step(threader);
@@ -432,6 +440,24 @@ SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
       {
         m_Converged = true;
         break;
+      }
+      if (++windowSteps >= m_ConvergenceWindow)
+      {
+        const std::vector<SMSMVector3> & now = engine.GetPositions();
+        double                           moved = 0.0;
+        for (std::size_t i = 0; i < now.size(); ++i)
+        {
+          moved = std::max(
+            moved,
+            std::hypot(now[i][0] - windowStart[i][0], now[i][1] - windowStart[i][1], now[i][2] - windowStart[i][2]));
+        }
+        if (moved < voxelTolerance)
+        {
+          m_Converged = true;
+          break;
+        }
+        windowStart = now;
+        windowSteps = 0;
       }
       // An observer of the IterationEvent or the ProgressEvent may abort: the outputs are released and
       // itk::ProcessAborted is thrown.
@@ -520,6 +546,22 @@ SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
       output->GetMasses()[i].normal = normals[i];
     }
   }
+  double anatomy = -1.0;
+  if (input->HasPlacementImage())
+  {
+    const double copySpacing =
+      input->HasPlacementContext() ? input->GetPlacementContext().spacing[0] : input->GetPlacementImage().spacing[0];
+    anatomy = SMSMResultAnatomyMatch(*input, finalPositions, SMSMDownsampleForPlacement(image, copySpacing));
+  }
+  m_Quality =
+    SMSMAssessSegmentation(*input,
+                           m_PlacedPositions,
+                           finalPositions,
+                           adapt ? engine.GetContourConfidences() : std::vector<double>(finalPositions.size(), 1.0),
+                           m_UsedAutomaticPlacement ? &m_AutomaticPlacementResult : nullptr,
+                           anatomy);
+  output->SetMassQuality(m_Quality.massQuality);
+  m_Status = !adapt ? "placed only" : (m_Converged ? "converged" : "not converged");
   output->Modified();
   this->UpdateProgress(0.9f);
 
@@ -583,6 +625,7 @@ SMSMRegistrationFilter<TImage, TSegmentation>::PrintSelf(std::ostream & os, Inde
   os << indent << "MaximumStepLength: " << m_MaximumStepLength << std::endl;
   os << indent << "ConvergenceTolerance: " << m_ConvergenceTolerance << std::endl;
   os << indent << "ConvergenceSteps: " << m_ConvergenceSteps << std::endl;
+  os << indent << "ConvergenceWindow: " << m_ConvergenceWindow << std::endl;
   os << indent << "MaximumNumberOfIterations: " << m_MaximumNumberOfIterations << std::endl;
   os << indent << "IntensitySensorRadius: " << m_IntensitySensorRadius << std::endl;
   os << indent << "ContourSearchDistance: " << m_ContourSearchDistance << std::endl;
@@ -605,6 +648,8 @@ SMSMRegistrationFilter<TImage, TSegmentation>::PrintSelf(std::ostream & os, Inde
   os << indent << "ActiveIntensitySensors: " << m_ActiveIntensitySensors << std::endl;
   os << indent << "NumberOfIterationsRun: " << m_NumberOfIterationsRun << std::endl;
   os << indent << "Converged: " << m_Converged << std::endl;
+  os << indent << "Status: " << m_Status << std::endl;
+  os << indent << "QualityScore: " << m_Quality.score << (m_Quality.review ? " (review)" : "") << std::endl;
   os << indent << "ElapsedSeconds: " << m_ElapsedSeconds << std::endl;
   os << indent << "FeatureSeconds: " << m_FeatureSeconds << std::endl;
   os << indent << "FeatureVoxels: " << m_FeatureVoxels << std::endl;

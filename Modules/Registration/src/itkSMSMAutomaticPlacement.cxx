@@ -1069,10 +1069,11 @@ SMSMPlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
   }
   result.overlap = static_cast<double>(inside) / static_cast<double>(objectPoints.size());
   std::ostringstream text;
-  if (-result.metric < WeakMetric)
+  const double       evidence = hasContext ? -result.contextMetric : -result.metric;
+  if (evidence < WeakMetric)
   {
     result.trusted = false;
-    text << "the placement's mutual information is weak (" << -result.metric << " nats, below " << WeakMetric
+    text << "the placement's mutual information is weak (" << evidence << " nats, below " << WeakMetric
          << "): the image may not show the model's object; check the placement (place only, no iterations) or give "
             "an initial transform";
     result.warnings.push_back(text.str());
@@ -1085,6 +1086,20 @@ SMSMPlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
     result.warnings.push_back(text.str());
   }
   return result;
+}
+
+double
+SMSMPlacementCopyMatch(const StableMassSpringModel::PlacementImage & copy,
+                       bool                                          wholeRegion,
+                       const Image<float, 3> *                       image,
+                       const Transform<double, 3, 3> *               transform)
+{
+  if (copy.IsEmpty() || image == nullptr || transform == nullptr)
+  {
+    return 0.0;
+  }
+  const PreparedCopy prepared = PrepareCopy(copy, wholeRegion);
+  return -EvaluateMetric(prepared.fixed, CropFor(image, prepared.fixed, transform), prepared.regionObject, transform);
 }
 
 } // end namespace itk

@@ -763,6 +763,7 @@ SMSMDynamicsEngine::ComputeMass(std::size_t i)
         AddScaled(f, pull, w * confidence);
         result.energy[3] = 0.5 * w * confidence * Dot(pull, pull);
         result.contourActive = 1;
+        result.confidence = static_cast<float>(confidence);
       }
       else
       {
@@ -830,6 +831,7 @@ SMSMDynamicsEngine::ComputeMass(std::size_t i)
           AddScaled(f, n, w * ramp * target);
           result.energy[3] = 0.5 * w * ramp * target * target;
           result.contourActive = 1;
+          result.confidence = static_cast<float>(std::clamp(ramp, 0.0, 1.0));
         }
       }
     }
@@ -983,10 +985,24 @@ SMSMDynamicsEngine::SearchProfile(std::size_t i, const V3 & n, double & offset, 
   const double distinct = rival > -2.0 ? std::clamp((score[best] - rival) / 0.2, 0.0, 1.0) : 1.0;
   const double minimum = std::clamp(P.profileMinimumCorrelation, -1.0, 0.999);
   const double match = (correlation[best] - minimum) / (1.0 - minimum);
-  const double edge = std::min(1.0, strength[best] / (0.5 * std::max(P.profileGain, 1e-12) * learnedStrength));
+  // Edge strength relative to the learned one: a window with less than a quarter of it (a flat profile, where the
+  // image shows no boundary) pulls nothing, and the pull ramps in up to half of it.
+  const double relative = strength[best] / (std::max(P.profileGain, 1e-12) * learnedStrength);
+  const double edge = std::clamp((relative - 0.25) / 0.25, 0.0, 1.0);
   offset = target * delta;
   confidence = std::clamp(match, 0.0, 1.0) * edge * distinct;
   return confidence > 0.0;
+}
+
+std::vector<double>
+SMSMDynamicsEngine::GetContourConfidences() const
+{
+  std::vector<double> confidences(m_Results.size(), 0.0);
+  for (std::size_t i = 0; i < m_Results.size(); ++i)
+  {
+    confidences[i] = m_Results[i].confidence;
+  }
+  return confidences;
 }
 
 SMSMDynamicsEngine::StepResult

@@ -59,12 +59,12 @@ namespace itk
  *   not at the end of the range (the edge may lie beyond) is refined by a parabola to s*. Its edge point
  *   y = x + s* n is blended with the previous step's, y = (y + y_prev) / 2, so that a mass between two
  *   candidates settles, and f_i += w_C w_g c (y - x) with the
- *   confidence c = (r - r_min) / (1 - r_min) times min(1, E / (0.5 g E0)) (E the window's edge strength, sum
- *   |d|, E0 the learned one, g the gain of this image relative to the sample) times min(1, (score - rival) / 0.2)
- *   (rival: the best other candidate outside the window; two edges that match about as well give no force).
- *   A mass whose own boundary is not found (a defect, an ambiguous neighbour) so gets no force, and the
- *   springs and torsion carry it. Polarity and edge strength are each sensor's own: a structure darker than
- *   one neighbour and brighter than another is followed on both sides.
+ *   confidence c = (r - r_min) / (1 - r_min) times clamp((E / (g E0) - 0.25) / 0.25, 0, 1) (E the window's edge
+ * strength, sum |d|, E0 the learned one, g the gain of this image relative to the sample; 0 below E = 0.25 g E0, where
+ * the image shows no boundary) times min(1, (score - rival) / 0.2) (rival: the best other candidate outside the window;
+ * two edges that match about as well give no force). A mass whose own boundary is not found (a defect, an ambiguous
+ * neighbour) so gets no force, and the springs and torsion carry it. Polarity and edge strength are each sensor's own:
+ * a structure darker than one neighbour and brighter than another is followed on both sides.
  * - Size invariance has a prior on scale and a bound: the springs use s' = s^(1 - lambda), clamped to
  *   [1 / (1 + b), 1 + b], so a model that grows or shrinks feels a gentle pull back to the sample's size; and a
  *   step after which s leaves [1 / (1 + b), 1 + b] is scaled back about the centroid, so image forces cannot
@@ -175,6 +175,10 @@ public:
   {
     return m_ModelRotation;
   }
+  /** Per mass, the confidence in [0, 1] of its contour sensor's match in the last step (0 for intensity sensors and
+   * for contour sensors that found no edge). */
+  std::vector<double>
+  GetContourConfidences() const;
   /** The current size factor s (1 unless size invariant). */
   double
   GetSizeFactor() const
@@ -288,6 +292,7 @@ private:
     uint8_t clamped;
     uint8_t contourActive;
     uint8_t intensityActive;
+    float   confidence;
     uint8_t finite;
   };
   std::vector<MassResult> m_Results;
