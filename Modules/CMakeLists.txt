@@ -83,6 +83,12 @@ if(SMSM_BUILD_TESTING)
              COMMAND ${SMSM_PYTHON3} ${PROJECT_SOURCE_DIR}/Utilities/real-mri.py --test --smsm $<TARGET_FILE:smsm>
                      --work ${CMAKE_CURRENT_BINARY_DIR}/real-mri-test)
     set_tests_properties(smsmRealMRI PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS real)
+    # The broad benchmark's check (issue 24): three labels, one of them small (109, 102 mm^3), with the defaults
+    # (automatic placement); each result is good or flagged for review.
+    add_test(NAME smsmRealMRIBroad
+             COMMAND ${SMSM_PYTHON3} ${PROJECT_SOURCE_DIR}/Utilities/real-mri-broad.py --test --smsm
+                     $<TARGET_FILE:smsm> --work ${CMAKE_CURRENT_BINARY_DIR}/real-mri-broad-test)
+    set_tests_properties(smsmRealMRIBroad PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS real)
   endif()
 endif()
 

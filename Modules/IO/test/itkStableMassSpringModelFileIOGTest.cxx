@@ -286,13 +286,11 @@ TEST(StableMassSpringModelFileIO, NewerFormatVersionIsRefused)
   // 32768 bytes, 4 in the last, 12 compressed) and of the zlib-compressed Int32.
   const std::regex versionArray("<DataArray[^>]*Name=\"SMSMFormatVersion\"[^>]*>[^<]*</DataArray>");
   ASSERT_TRUE(std::regex_search(text, versionArray)) << "no SMSMFormatVersion array in the file";
-  const std::map<int, std::string> encoded = { { 0, "eJxjYGBgAAAABAAB" },
-                                               { 1, "eJxjZGBgAAAACAAC" },
-                                               { 2, "eJxjYmBgAAAADAAD" },
-                                               { 3, "eJxjZmBgAAAAEAAE" },
-                                               { 4, "eJxjYWBgAAAAFAAF" } };
-  ASSERT_EQ(itk::StableMassSpringModelFileReader::FormatVersion, 3);
-  for (const int version : { 1, 2, 3, 4, 0 })
+  const std::map<int, std::string> encoded = { { 0, "eJxjYGBgAAAABAAB" }, { 1, "eJxjZGBgAAAACAAC" },
+                                               { 2, "eJxjYmBgAAAADAAD" }, { 3, "eJxjZmBgAAAAEAAE" },
+                                               { 4, "eJxjYWBgAAAAFAAF" }, { 5, "eJxjZWBgAAAAGAAG" } };
+  ASSERT_EQ(itk::StableMassSpringModelFileReader::FormatVersion, 4);
+  for (const int version : { 1, 2, 3, 4, 5, 0 })
   {
     const std::string edited =
       std::regex_replace(text,
@@ -302,9 +300,9 @@ TEST(StableMassSpringModelFileIO, NewerFormatVersionIsRefused)
                            encoded.at(version) + "</DataArray>");
     const std::string name = folder.File("version" + std::to_string(version) + ".vtp");
     WriteTextFile(name, edited);
-    if (version >= 1 && version <= 3)
+    if (version >= 1 && version <= 4)
     {
-      // The edit itself is sound: versions 1 (no profiles), 2 and 3 read.
+      // The edit itself is sound: versions 1 (no profiles) to 4 read.
       EXPECT_NO_THROW(itk::ReadStableMassSpringModel(name));
     }
     else
@@ -438,4 +436,57 @@ TEST(StableMassSpringModelFileIO, WriterRejectsWrongExtensionAndMissingFolder)
   itksys::Directory directory;
   directory.Load(folder.Path());
   EXPECT_EQ(directory.GetNumberOfFiles(), 2u); // "." and ".."
+}
+
+// Format version 4: the wide placement copy and the per-mass quality of a segmented model round-trip; a version-3
+// file with either is corrupt, and so is a quality outside [0, 1].
+TEST(StableMassSpringModelFileIO, PlacementContextAndMassQualityRoundTrip)
+{
+  itk::SMSMTest::TemporaryFolder  folder;
+  auto                            model = AwkwardModel();
+  const ModelType::PlacementImage placement = SmallPlacementImage();
+  ModelType::PlacementImage       context = placement;
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    context.spacing[d] = 2.0 * placement.spacing[d];
+    context.origin[d] = placement.origin[d] - 3.0;
+  }
+  model->SetPlacementImage(placement);
+  model->SetPlacementContext(context);
+  std::vector<float> quality(model->GetNumberOfMasses());
+  for (std::size_t i = 0; i < quality.size(); ++i)
+  {
+    quality[i] = static_cast<float>(i % 5) / 4.0f;
+  }
+  model->SetMassQuality(quality);
+  const std::string file = folder.File("quality.vtp");
+  itk::WriteStableMassSpringModel(model, file);
+  const auto read = itk::ReadStableMassSpringModel(file);
+  ASSERT_TRUE(read->HasPlacementContext());
+  EXPECT_EQ(read->GetPlacementContext().size, context.size);
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    EXPECT_DOUBLE_EQ(read->GetPlacementContext().spacing[d], context.spacing[d]);
+    EXPECT_DOUBLE_EQ(read->GetPlacementContext().origin[d], context.origin[d]);
+  }
+  EXPECT_EQ(read->GetPlacementContext().mask, context.mask);
+  ASSERT_EQ(read->GetMassQuality().size(), quality.size());
+  for (std::size_t i = 0; i < quality.size(); ++i)
+  {
+    EXPECT_FLOAT_EQ(read->GetMassQuality()[i], quality[i]);
+  }
+  // The same file declared as version 3 is corrupt.
+  const std::regex  versionArray("<DataArray[^>]*Name=\"SMSMFormatVersion\"[^>]*>[^<]*</DataArray>");
+  const std::string edited =
+    std::regex_replace(ReadTextFile(file),
+                       versionArray,
+                       "<DataArray type=\"Int32\" Name=\"SMSMFormatVersion\" NumberOfTuples=\"1\" format=\"binary\">"
+                       "AQAAAACAAAAEAAAADAAAAA==eJxjZmBgAAAAEAAE</DataArray>");
+  WriteTextFile(folder.File("v3.vtp"), edited);
+  ExpectReadError(folder.File("v3.vtp"), "version-3 file never has");
+  // Bad values are refused when set.
+  quality[0] = 1.5f;
+  EXPECT_THROW(model->SetMassQuality(quality), itk::ExceptionObject);
+  quality.pop_back();
+  EXPECT_THROW(model->SetMassQuality(quality), itk::ExceptionObject);
 }

@@ -183,3 +183,27 @@ def test_the_model_places_itself_by_default(model, patient, truth):
         smsm.segment(model, patient, placement="auto", initial_transform=np.eye(4))
     with pytest.raises(ValueError, match="placement_affine"):
         smsm.segment(model, patient, placement="rest", placement_affine=True)
+
+
+def test_quality_and_status_are_reported_as_by_the_cli(data, model, patient, tmp_path):
+    import json
+    result = smsm.segment(model, patient)
+    quality = result.quality
+    assert result.status == "converged"
+    assert 0.0 <= quality["score"] <= 1.0 and quality["review"] == (quality["score"] < quality["review_threshold"])
+    assert not quality["review"], quality
+    for key in ("confident_contour_share", "strain", "scale_change", "drift", "anatomy_match", "reasons"):
+        assert key in quality
+    per_mass = result.model.mass_quality
+    assert per_mass.shape == (len(result.model.masses),) and per_mass.min() >= 0.0 and per_mass.max() <= 1.0
+    assert smsm.Model.load(data / "model.vtp").mass_quality is None
+    # The deformed model keeps its per-mass quality through a file.
+    path = tmp_path / "deformed.vtp"
+    result.model.save(path)
+    np.testing.assert_allclose(smsm.Model.load(path).mass_quality, per_mass, atol=1e-6)
+    cli = json.loads(run_cli("segment", data / "model.vtp", data / "patient" / "image.nii.gz", "-o",
+                             tmp_path / "cli.nii.gz", "--json", quiet=False).stdout)
+    assert cli["status"] == result.status
+    assert abs(cli["quality"]["score"] - quality["score"]) < 1e-6
+    placed = smsm.segment(model, patient, iterations=0)
+    assert placed.status == "placed only" and not placed.converged

@@ -253,7 +253,7 @@ TEST_F(VentriclePlacement, BadInputThrows)
   {
     const std::string text = e.GetDescription();
     EXPECT_NE(text.find("does not overlap"), std::string::npos) << text;
-    EXPECT_NE(text.find("--placement rest"), std::string::npos) << text;
+    EXPECT_NE(text.find("at rest"), std::string::npos) << text;
   }
 }
 
