@@ -462,6 +462,8 @@ def main():
     parser.add_argument("--no-elastix", action="store_true")
     parser.add_argument("--failures", action="store_true", help="also the failure cases of the quality score")
     parser.add_argument("--test", action="store_true")
+    parser.add_argument("--resume", action="store_true", help="keep the labels already in WORK/rows.jsonl")
+    parser.add_argument("--report-only", action="store_true", help="write the report from WORK/rows.jsonl")
     args = parser.parse_args()
     smsm = os.path.abspath(args.smsm) if args.smsm else real_mri.default_smsm()
     if not os.path.exists(os.path.join(args.templates, real_mri.LABELS_NAME)):
@@ -478,11 +480,26 @@ def main():
                                                                          args.jobs, smsm))
     rows = []
     start = time.time()
+    # Rows are appended to WORK/rows.jsonl as each label finishes; --resume keeps the labels already there.
+    journal = os.path.join(work, "rows.jsonl")
+    if (args.resume or args.report_only) and os.path.exists(journal):
+        with open(journal) as f:
+            rows = [json.loads(line) for line in f if line.strip()]
+        done = {r["label"] for r in rows}
+        labels_to_run = [] if args.report_only else [label for label in labels if label not in done]
+        log("resuming: %d labels done, %d to run" % (len(done), len(labels_to_run)))
+    else:
+        open(journal, "w").close()
+        labels_to_run = labels
     with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
         futures = {pool.submit(run_label, smsm, work, sets, label, conditions, args.failures): label
-                   for label in labels}
+                   for label in labels_to_run}
         for future in concurrent.futures.as_completed(futures):
-            for r in future.result():
+            result = future.result()
+            with open(journal, "a") as f:
+                for r in result:
+                    f.write(json.dumps(r, default=str) + "\n")
+            for r in result:
                 rows.append(r)
                 log("label %4d %-17s placed %s adapted %s rest %s quality %s%s%s" % (
                     r["label"], r["condition"], fmt(r.get("placed_dice")), fmt(r.get("adapted_dice")),
@@ -505,8 +522,9 @@ def main():
         if not failures:
             log("real-mri-broad test: passed on labels %s" % " ".join(map(str, labels)))
         return 1 if failures else 0
-    elastix = {} if args.no_elastix else elastix_dice(work, sets, conditions, labels, args.threads)
-    write_report(args.out, rows, elastix, conditions, labels, args)
+    done_labels = sorted({r["label"] for r in rows})
+    elastix = {} if args.no_elastix else elastix_dice(work, sets, conditions, done_labels, args.threads)
+    write_report(args.out, rows, elastix, conditions, done_labels, args)
     return 0
 
 

@@ -240,7 +240,8 @@ public:
   itkSetClampMacro(ConvergenceSteps, unsigned int, 1, 1000000);
   itkGetConstMacro(ConvergenceSteps, unsigned int);
   /** The adaptation has also converged when, over this many consecutive steps, no mass moved by more than a tenth
-   * of the image's smallest voxel spacing: the result no longer changes at the voxel scale. Default 50. */
+   * of the image's smallest voxel spacing, and no mass is that far from the equilibrium of its forces: the result
+   * no longer changes at the voxel scale. Default 50. */
   itkSetClampMacro(ConvergenceWindow, unsigned int, 1, 1000000);
   itkGetConstMacro(ConvergenceWindow, unsigned int);
   /** 0: place the model and voxelise it, without adaptation. */

@@ -451,7 +451,9 @@ SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
             moved,
             std::hypot(now[i][0] - windowStart[i][0], now[i][1] - windowStart[i][1], now[i][2] - windowStart[i][2]));
         }
-        if (moved < voxelTolerance)
+        // Near equilibrium too (convergenceMeasure includes each mass's distance from the equilibrium of its
+        // forces), so that a model held still by a tiny time step does not count as converged.
+        if (moved < voxelTolerance && result.convergenceMeasure < voxelTolerance)
         {
           m_Converged = true;
           break;
