@@ -336,3 +336,82 @@ TEST(ThinObjects, CurvedSheet)
                            }),
                            "curved sheet");
 }
+
+// Where the image shows no boundary, the model holds its shape: a ball whose neighbour on one side has the ball's
+// own intensity (the boundary there is invisible) does not grow into the neighbour, and fewer of its contour
+// sensors find a confident match than on the ball alone.
+namespace
+{
+ImageType::Pointer
+BallImage(bool neighbour, MaskType::Pointer * mask = nullptr)
+{
+  auto                image = ImageType::New();
+  ImageType::SizeType size{ { 64, 64, 64 } };
+  image->SetRegions(ImageType::RegionType(size));
+  ImageType::SpacingType spacing;
+  spacing.Fill(1.0);
+  image->SetSpacing(spacing);
+  image->Allocate();
+  MaskType::Pointer ball = MaskType::New();
+  ball->CopyInformation(image);
+  ball->SetRegions(image->GetLargestPossibleRegion());
+  ball->Allocate();
+  unsigned int state = 99;
+  for (itk::ImageRegionIteratorWithIndex<ImageType> it(image, image->GetLargestPossibleRegion()); !it.IsAtEnd(); ++it)
+  {
+    const auto & i = it.GetIndex();
+    const double x = i[0] - 31.5, y = i[1] - 31.5, z = i[2] - 31.5;
+    const bool   inside = x * x + y * y + z * z <= 14.0 * 14.0;
+    const bool   slab = neighbour && x > 8.0 && std::abs(y) < 9.0 && std::abs(z) < 9.0;
+    state = state * 1664525u + 1013904223u;
+    const float noise = 4.0f * (static_cast<float>(state >> 8) / static_cast<float>(1u << 24) - 0.5f);
+    it.Set((inside || slab ? 100.0f : 20.0f) + noise);
+    ball->SetPixel(i, inside ? 1 : 0);
+  }
+  if (mask != nullptr)
+  {
+    *mask = ball;
+  }
+  return image;
+}
+} // namespace
+
+TEST(NoDriftWithoutEvidence, InvisibleBoundaryHoldsTheShape)
+{
+  MaskType::Pointer ball;
+  const auto        sample = BallImage(false, &ball);
+  auto              generator = itk::StableMassSpringModelGenerator<MaskType, ImageType>::New();
+  generator->SetSegmentation(ball);
+  generator->SetIntensityImage(sample);
+  generator->Update();
+  const ModelType::Pointer model = generator->GetOutput();
+  const auto               segment = [&](const ImageType * image) {
+    auto registration = RegistrationType::New();
+    registration->SetModel(model);
+    registration->SetImage(image);
+    registration->Update();
+    return registration;
+  };
+  const auto   alone = segment(BallImage(false));
+  const auto   joined = segment(BallImage(true));
+  const auto   metricsAlone = itk::ComputeSMSMSegmentationMetrics(ball, alone->GetSegmentation());
+  const auto   metricsJoined = itk::ComputeSMSMSegmentationMetrics(ball, joined->GetSegmentation());
+  const double shareAlone = alone->GetQuality().confidentContourShare;
+  const double shareJoined = joined->GetQuality().confidentContourShare;
+  std::cout << "ball alone: Dice " << metricsAlone.dice << ", confident contour sensors " << shareAlone
+            << "; with a neighbour of its intensity: Dice " << metricsJoined.dice << ", " << shareJoined << std::endl;
+  EXPECT_GT(metricsAlone.dice, 0.95);
+  EXPECT_GT(metricsJoined.dice, 0.94);
+  EXPECT_LT(shareJoined, shareAlone - 0.05);
+  // The volume grows into the neighbour by less than 10% (the slab's sides, a few millimetres out, still give some
+  // sensors an edge of their polarity).
+  std::size_t volume = 0;
+  for (itk::ImageRegionConstIterator<MaskType> it(joined->GetSegmentation(),
+                                                  joined->GetSegmentation()->GetLargestPossibleRegion());
+       !it.IsAtEnd();
+       ++it)
+  {
+    volume += it.Get() ? 1 : 0;
+  }
+  EXPECT_LT(volume, 1.10 * (4.0 / 3.0) * M_PI * 14.0 * 14.0 * 14.0);
+}
