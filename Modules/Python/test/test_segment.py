@@ -153,12 +153,12 @@ def test_exception_in_progress_stops_and_is_raised(model, patient):
 
     def progress(fraction):
         calls.append(fraction)
-        if fraction > 0.3:
+        if fraction > 0.12:  # during the adaptation (iteration 25 of 1000), whatever its length
             raise ZeroDivisionError("stop here")
 
     with pytest.raises(ZeroDivisionError, match="stop here"):
         smsm.segment(model, patient, progress=progress, placement="rest")
-    assert calls[-1] < 0.4
+    assert calls[-1] < 0.2
     with pytest.raises(TypeError):
         smsm.segment(model, patient, progress=3)
 

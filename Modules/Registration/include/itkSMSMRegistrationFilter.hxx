@@ -268,6 +268,20 @@ SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
   {
     itkExceptionMacro("The model is not valid: " << e.GetDescription());
   }
+  if constexpr (!NumericTraits<typename ImageType::PixelType>::is_integer)
+  {
+    // Non-finite voxels would reach the placement's and the quality's registration metrics (which abort on them).
+    SizeValueType nonFinite = 0;
+    for (ImageRegionConstIterator<ImageType> it(image, image->GetLargestPossibleRegion()); !it.IsAtEnd(); ++it)
+    {
+      nonFinite += std::isfinite(static_cast<double>(it.Get())) ? 0 : 1;
+    }
+    if (nonFinite > 0)
+    {
+      itkExceptionMacro("The image has " << nonFinite << " non-finite voxels (NaN or infinite); replace them (for "
+                                         "example by the background value) before segmenting.");
+    }
+  }
   const auto & spacing = image->GetSpacing();
   const double minimumSpacing = std::min(spacing[0], std::min(spacing[1], spacing[2]));
   m_EffectiveMaximumStepLength = m_MaximumStepLength > 0.0 ? m_MaximumStepLength : 0.5 * minimumSpacing;

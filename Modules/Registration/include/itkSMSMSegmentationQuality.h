@@ -29,11 +29,11 @@ namespace itk
  * - scale: |ln| of the final size (RMS radius) relative to the sample's (1 at 0.2, 0 at 0.6);
  * - drift: the motion of the centroid during the adaptation relative to the RMS radius (1 at 0.25, 0 at 0.75): the
  *   adaptation should refine the placement, not move the model somewhere else;
- * - anatomy: how well the model's wide placement copy (the sample around the object) matches the image at the
- *   result's pose (the similarity from the rest shape to the final masses), as mutual information (1 at 0.25 nats,
- *   0 at 0.1; 1 for models without a placement image): a model that adapted to the wrong place, or to an image
- *   that does not show the structure, finds other anatomy around it; halved when automatic placement was not
- *   trusted.
+ * - anatomy: how well the model's placement copies (the sample around the object) match the image at the
+ *   result's pose (the similarity from the rest shape to the final masses), as mutual information, the better of
+ *   the tight and the wide copy (1 at 0.25 nats, 0 at 0.1; 1 for models without a placement image): a model that
+ *   adapted to the wrong place, or to an image that does not show the structure, finds other anatomy there;
+ *   halved when automatic placement was not trusted.
  * The score is the product of the factors, so one failing part is enough to lower it, and a result is marked for
  * review when the score is below ReviewThreshold (0.5). The thresholds were calibrated on the INIA19 benchmark
  * (Documentation/benchmarks/real-mri-broad.md), failures included.
@@ -74,9 +74,9 @@ SMSMAssessSegmentation(const StableMassSpringModel &        model,
                        const SMSMAutomaticPlacementResult * placement,
                        double                               anatomyMatch = -1.0);
 
-/** The match of the model's wide placement copy (its tight copy when it has none) with the image at the pose of a
- * result: the similarity that maps the model's rest shape onto the final mass positions (Umeyama). image is the
- * image downsampled for placement (SMSMDownsampleForPlacement); -1 when the model has no placement image or the
+/** The match of the model's placement copies (the better of the tight and the wide one) with the image at the
+ * pose of a result: the similarity that maps the model's rest shape onto the final mass positions (Umeyama). image is
+ * the image downsampled for placement (SMSMDownsampleForPlacement); -1 when the model has no placement image or the
  * pose cannot be fitted. \ingroup StableMassSpringModels */
 double
 SMSMResultAnatomyMatch(const StableMassSpringModel &    model,

@@ -1069,7 +1069,9 @@ SMSMPlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
   }
   result.overlap = static_cast<double>(inside) / static_cast<double>(objectPoints.size());
   std::ostringstream text;
-  const double       evidence = hasContext ? -result.contextMetric : -result.metric;
+  // The better of the two copies' matches: a structure of little contrast is recognised by its surroundings, one in
+  // a uniform background by itself.
+  const double evidence = std::max(-result.metric, hasContext ? -result.contextMetric : 0.0);
   if (evidence < WeakMetric)
   {
     result.trusted = false;

@@ -131,7 +131,7 @@ SMSMAssessSegmentation(const StableMassSpringModel &        model,
                             "the model is strained",
                             "the model changed its size",
                             "the model drifted from its placement",
-                            "the placement is not trusted" };
+                            "the image around the result does not look like the sample around the object" };
   for (unsigned int f = 0; f < 5; ++f)
   {
     if (quality.factors[f] < 0.8)
@@ -207,9 +207,12 @@ SMSMResultAnatomyMatch(const StableMassSpringModel &    model,
   }
   pose->SetMatrix(matrix);
   pose->SetTranslation(translation);
-  const bool context = model.HasPlacementContext();
-  return SMSMPlacementCopyMatch(
-    context ? model.GetPlacementContext() : model.GetPlacementImage(), context, image, pose);
+  // The better of the two copies: the wide one recognises a structure of little contrast by its surroundings, the
+  // tight one a structure whose surroundings carry no information (a uniform background).
+  const double tight = SMSMPlacementCopyMatch(model.GetPlacementImage(), false, image, pose);
+  const double wide =
+    model.HasPlacementContext() ? SMSMPlacementCopyMatch(model.GetPlacementContext(), true, image, pose) : 0.0;
+  return std::max(tight, wide);
 }
 
 } // end namespace itk
