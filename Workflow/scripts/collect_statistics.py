@@ -3,7 +3,8 @@
 Run by Snakemake (rule statistics, `snakemake.input` / `snakemake.params` / `snakemake.output`), or by hand:
     python3 collect_statistics.py OUTPUT_DIR NAME...   (writes OUTPUT_DIR/statistics.csv)
 Columns: image, iterations, converged, seconds, voxels, volume_mm3, dice, hausdorff95_mm (the last two empty
-for images without a reference).
+for images without a reference), error (empty when the image was segmented; else why it was not, and the other
+columns empty; or why its evaluation failed, with dice and hausdorff95_mm empty).
 """
 import csv
 import gzip
@@ -13,7 +14,7 @@ import os
 import struct
 import sys
 
-COLUMNS = ["image", "iterations", "converged", "seconds", "voxels", "volume_mm3", "dice", "hausdorff95_mm"]
+COLUMNS = ["image", "iterations", "converged", "seconds", "voxels", "volume_mm3", "dice", "hausdorff95_mm", "error"]
 
 
 def read_json(path):
@@ -79,8 +80,22 @@ def number(value):
     return str(value)
 
 
+def printable(text, limit=500):
+    """One printable line: control and non-ASCII characters become '?'."""
+    text = "".join(c if " " <= c <= "~" else "?" for c in " ".join(str(text).split()))
+    return text if len(text) <= limit else text[:limit] + "..."
+
+
 def row(name, summary_path, segmentation_path, benchmark_path, evaluation_path):
-    summary = read_json(summary_path)
+    result = {column: None for column in COLUMNS}
+    result["image"] = name
+    try:
+        summary = read_json(summary_path)
+    except (OSError, ValueError) as e:
+        summary = {"error": "cannot read the summary of segment: %s" % e}
+    if "error" in summary:
+        result["error"] = "segment: " + printable(summary["error"])
+        return {k: number(v) for k, v in result.items()}
     seconds = first(summary, "seconds.total", "seconds.registration", "elapsed_seconds", "seconds")
     if isinstance(seconds, dict) or seconds is None:
         seconds = benchmark_seconds(benchmark_path)
@@ -88,43 +103,55 @@ def row(name, summary_path, segmentation_path, benchmark_path, evaluation_path):
     volume = first(summary, "segmented_volume_mm3", "segmentation.volume_mm3", "volume_mm3", "volume")
     if (voxels is None or volume is None) and segmentation_path.endswith((".nii", ".nii.gz")):
         voxels, volume = nifti_foreground(segmentation_path)
-    result = {
-        "image": name,
+    result.update({
         "iterations": first(summary, "iterations", "iterations_run", "registration.iterations"),
         "converged": first(summary, "converged", "registration.converged"),
         "seconds": seconds,
         "voxels": voxels,
         "volume_mm3": volume,
-        "dice": None,
-        "hausdorff95_mm": None,
-    }
+    })
     if evaluation_path:
-        evaluation = read_json(evaluation_path)
-        result["dice"] = first(evaluation, "dice")
-        h95 = first(evaluation, "hausdorff95_mm", "hausdorff95")
-        # smsm evaluate prints an infinite distance (an empty segmentation) as null.
-        result["hausdorff95_mm"] = h95 if h95 is not None else float("inf")
-    return {k: number(v) for k, v in result.items()}
+        try:
+            evaluation = read_json(evaluation_path)
+        except (OSError, ValueError) as e:
+            evaluation = {"error": "cannot read the evaluation: %s" % e}
+        if "error" in evaluation:
+            result["error"] = "evaluate: " + printable(evaluation["error"])
+        else:
+            result["dice"] = first(evaluation, "dice")
+            h95 = first(evaluation, "hausdorff95_mm", "hausdorff95")
+            # smsm evaluate prints an infinite distance (an empty segmentation) as null.
+            result["hausdorff95_mm"] = h95 if h95 is not None else float("inf")
+    return {k: (v if k in ("image", "error") else number(v)) for k, v in result.items()}
 
 
 def write_table(path, rows):
+    """Writes the table completely or not at all: a full disk raises OSError and leaves no partial file."""
     os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-    temporary = path + ".writing"
-    with open(temporary, "w", newline="", encoding="utf-8") as f:
-        writer = csv.DictWriter(f, fieldnames=COLUMNS, lineterminator="\n")
-        writer.writeheader()
-        writer.writerows(rows)
-    os.replace(temporary, path)
+    temporary = os.path.join(os.path.dirname(path) or ".", ".writing-%d-%s" % (os.getpid(), os.path.basename(path)))
+    try:
+        with open(temporary, "w", newline="", encoding="utf-8", errors="surrogateescape") as f:
+            writer = csv.DictWriter(f, fieldnames=COLUMNS, lineterminator="\n")
+            writer.writeheader()
+            writer.writerows(rows)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(temporary, path)
+    except BaseException:
+        if os.path.exists(temporary):
+            os.remove(temporary)
+        raise
 
 
 def main_snakemake(sm):
     names = list(sm.params.names)
-    evaluated = set(sm.params.evaluated)
     evaluations = dict(zip(sm.params.evaluated, sm.input.evaluations))
     rows = []
     for i, name in enumerate(names):
-        rows.append(row(name, sm.input.summaries[i], sm.input.segmentations[i], sm.input.benchmarks[i],
-                        evaluations.get(name) if name in evaluated else None))
+        rows.append(row(name, sm.input.summaries[i], sm.params.segmentations[i], sm.params.benchmarks[i],
+                        evaluations.get(name)))
+    for name, reason in sorted(dict(getattr(sm.params, "skipped", {}) or {}).items()):
+        rows.append({**{column: "" for column in COLUMNS}, "image": name, "error": "not processed: " + reason})
     write_table(sm.output[0], rows)
 
 

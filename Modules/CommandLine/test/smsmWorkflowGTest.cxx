@@ -7,6 +7,7 @@
 // Makes a sample and three small left-ventricle phantoms with smsm phantom, runs the workflow locally with
 // `snakemake --cores 2` in a temporary folder, and checks the cohort table: one row per image, with Dice and
 // 95% Hausdorff against the phantoms' ground truth. Skipped (with the reason) only when snakemake is missing.
+#include "itksys/Directory.hxx"
 #include "itksys/SystemTools.hxx"
 
 #include <gtest/gtest.h>
@@ -196,4 +197,191 @@ TEST_F(Workflow, SegmentsAndEvaluatesThreePhantoms)
   EXPECT_TRUE(itksys::SystemTools::FileExists(m_Directory + "/results/model.vtp", true));
   ASSERT_EQ(RunShell(snakemake + " --dry-run", runLog), 0) << ReadText(runLog);
   EXPECT_NE(ReadText(runLog).find("Nothing to be done"), std::string::npos) << ReadText(runLog);
+}
+
+namespace
+{
+/** The rows of a CSV file (RFC 4180: quoted fields may hold commas, quotes and line breaks). */
+std::vector<std::vector<std::string>>
+ParseCSV(const std::string & text)
+{
+  std::vector<std::vector<std::string>> rows;
+  std::vector<std::string>              row;
+  std::string                           field;
+  bool                                  quoted = false;
+  for (std::size_t i = 0; i < text.size(); ++i)
+  {
+    const char c = text[i];
+    if (quoted)
+    {
+      if (c == '"' && i + 1 < text.size() && text[i + 1] == '"')
+      {
+        field += '"';
+        ++i;
+      }
+      else if (c == '"')
+      {
+        quoted = false;
+      }
+      else
+      {
+        field += c;
+      }
+    }
+    else if (c == '"')
+    {
+      quoted = true;
+    }
+    else if (c == ',')
+    {
+      row.push_back(field);
+      field.clear();
+    }
+    else if (c == '\n')
+    {
+      row.push_back(field);
+      field.clear();
+      rows.push_back(row);
+      row.clear();
+    }
+    else if (c != '\r')
+    {
+      field += c;
+    }
+  }
+  return rows;
+}
+
+/** Files anywhere below the folder whose name starts with the prefix. */
+std::vector<std::string>
+FindFiles(const std::string & folder, const std::string & prefix)
+{
+  std::vector<std::string> found;
+  itksys::Directory        directory;
+  directory.Load(folder);
+  for (unsigned long i = 0; i < directory.GetNumberOfFiles(); ++i)
+  {
+    const std::string name = directory.GetFile(i);
+    if (name == "." || name == "..")
+    {
+      continue;
+    }
+    const std::string path = folder + "/" + name;
+    if (name.rfind(prefix, 0) == 0)
+    {
+      found.push_back(path);
+    }
+    if (itksys::SystemTools::FileIsDirectory(path) && !itksys::SystemTools::FileIsSymlink(path))
+    {
+      const auto below = FindFiles(path, prefix);
+      found.insert(found.end(), below.begin(), below.end());
+    }
+  }
+  return found;
+}
+} // namespace
+
+TEST_F(Workflow, HostileNamesAndBadImagesDoNotBreakTheCohort)
+{
+  if (RunShell("snakemake --version", m_Directory + "/snakemake-version.txt") != 0)
+  {
+    GTEST_SKIP() << "snakemake is not installed (Debian: apt-get install snakemake); the cohort workflow "
+                    "cannot run";
+  }
+  const std::string smsm = std::string("\"") + SMSM_EXECUTABLE + "\"";
+  const std::string snakefile = SourceDirectory() + "/Workflow/Snakefile";
+  const std::string log = m_Directory + "/phantom.log";
+  ASSERT_EQ(RunShell(smsm + " phantom lv -o \"" + m_Directory + "/sample\" --size 32 --spacing 4 --seed 1 -q", log), 0)
+    << ReadText(log);
+  ASSERT_EQ(RunShell(smsm + " phantom lv -o \"" + m_Directory + "/patient\" --size 32 --spacing 4 --seed 2 -q", log), 0)
+    << ReadText(log);
+  ASSERT_TRUE(itksys::SystemTools::MakeDirectory(m_Directory + "/images"));
+  ASSERT_TRUE(itksys::SystemTools::MakeDirectory(m_Directory + "/references"));
+  const std::string image = ReadText(m_Directory + "/patient/image.nii.gz");
+  const std::string reference = ReadText(m_Directory + "/patient/segmentation.nii.gz");
+  ASSERT_GT(image.size(), 1000u);
+  // Names that would run a command if a shell saw them; each would create a file starting with PWNED.
+  const std::vector<std::string> hostile = {
+    "x' || touch PWNED1 || '",
+    "$(touch PWNED2) `touch PWNED3` and spaces",
+    "-o \"; touch PWNED4; \"",
+  };
+  // Snakemake itself cannot pass a name with a line break to a job: it gets a row saying so.
+  const std::string lineBreak = "line\nbreak; touch PWNED5";
+  std::ofstream(m_Directory + "/images/" + lineBreak + ".nii.gz", std::ios::binary) << image;
+  const std::vector<std::string> good = { "plain" };
+  for (const std::string & name : good)
+  {
+    std::ofstream(m_Directory + "/images/" + name + ".nii.gz", std::ios::binary) << image;
+  }
+  for (const std::string & name : hostile)
+  {
+    std::ofstream(m_Directory + "/images/" + name + ".nii.gz", std::ios::binary) << image;
+    std::ofstream(m_Directory + "/references/" + name + ".nii.gz", std::ios::binary) << reference;
+  }
+  // A truncated image and a file that is not an image at all.
+  std::ofstream(m_Directory + "/images/truncated.nii.gz", std::ios::binary) << image.substr(0, image.size() / 2);
+  std::ofstream(m_Directory + "/images/notes.nii.gz") << "these are my notes, not an image\n";
+  {
+    std::ofstream config(m_Directory + "/config.yaml");
+    config << "smsm: " << SMSM_EXECUTABLE << "\n"
+           << "sample:\n  segmentation: sample/segmentation.nii.gz\n  image: sample/image.nii.gz\n"
+           << "images: images/{name}.nii.gz\n"
+           << "references: references/{name}.nii.gz\n"
+           << "output: results\n"
+           << "segment_options: \"--iterations 30\"\n"
+           << "threads: 1\n";
+  }
+  const std::string snakemake = "snakemake --snakefile \"" + snakefile + "\" --configfile \"" + m_Directory +
+                                "/config.yaml\" --directory \"" + m_Directory + "\" --cores 2";
+  const std::string runLog = m_Directory + "/snakemake.log";
+  const int         status = RunShell(snakemake, runLog);
+  const std::string runText = ReadText(runLog);
+  ASSERT_EQ(status, 0) << runText.substr(runText.size() > 4000 ? runText.size() - 4000 : 0);
+
+  // Nothing in a name was executed.
+  EXPECT_TRUE(FindFiles(m_Directory, "PWNED").empty()) << FindFiles(m_Directory, "PWNED").front();
+
+  // Every image has its row: the good ones segmented (and evaluated where a reference exists), the bad ones with
+  // their error.
+  const auto rows = ParseCSV(ReadText(m_Directory + "/results/statistics.csv"));
+  ASSERT_FALSE(rows.empty());
+  std::map<std::string, std::size_t> column;
+  for (std::size_t i = 0; i < rows[0].size(); ++i)
+  {
+    column[rows[0][i]] = i;
+  }
+  ASSERT_EQ(column.count("error"), 1u);
+  std::map<std::string, std::vector<std::string>> byName;
+  for (std::size_t r = 1; r < rows.size(); ++r)
+  {
+    ASSERT_EQ(rows[r].size(), rows[0].size());
+    byName[rows[r][column["image"]]] = rows[r];
+  }
+  EXPECT_EQ(byName.size(), good.size() + hostile.size() + 3);
+  ASSERT_EQ(byName.count(lineBreak), 1u);
+  EXPECT_NE(byName[lineBreak][column["error"]].find("line break"), std::string::npos);
+  for (const std::string & name : hostile)
+  {
+    ASSERT_EQ(byName.count(name), 1u) << name;
+    const auto & row = byName[name];
+    EXPECT_EQ(row[column["error"]], "") << name;
+    EXPECT_GT(std::atof(row[column["voxels"]].c_str()), 0.0) << name;
+    EXPECT_GT(std::atof(row[column["dice"]].c_str()), 0.0) << name;
+    EXPECT_TRUE(itksys::SystemTools::FileExists(m_Directory + "/results/segmentations/" + name + ".nii.gz", true));
+  }
+  ASSERT_EQ(byName.count("plain"), 1u);
+  EXPECT_EQ(byName["plain"][column["error"]], "");
+  EXPECT_GT(std::atof(byName["plain"][column["voxels"]].c_str()), 0.0);
+  for (const char * bad : { "truncated", "notes" })
+  {
+    ASSERT_EQ(byName.count(bad), 1u) << bad;
+    const std::string error = byName[bad][column["error"]];
+    EXPECT_EQ(error.rfind("segment: error: ", 0), 0u) << bad << ": " << error;
+    EXPECT_NE(error.find(std::string(bad) + ".nii.gz"), std::string::npos) << error;
+    EXPECT_EQ(byName[bad][column["voxels"]], "") << bad;
+    EXPECT_FALSE(itksys::SystemTools::FileExists(m_Directory + "/results/segmentations/" + bad + ".nii.gz"));
+  }
+  EXPECT_NE(byName["truncated"][column["error"]].find("truncated"), std::string::npos)
+    << byName["truncated"][column["error"]];
 }
