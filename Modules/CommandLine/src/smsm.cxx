@@ -19,6 +19,10 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -134,13 +138,67 @@ IsTerminal()
   return ::isatty(STDERR_FILENO) != 0;
 }
 
+std::ostream &
+Out(const GlobalOptions & global, bool json)
+{
+  return json ? std::cout : Out(global);
+}
+
+namespace
+{
+/** Length of the valid UTF-8 sequence starting at text[i] (1 to 4), or 0 when the bytes there are not one. */
+std::size_t
+Utf8SequenceLength(const std::string & text, std::size_t i)
+{
+  const auto          byte = [&](std::size_t k) { return static_cast<unsigned char>(text[k]); };
+  const unsigned char lead = byte(i);
+  std::size_t         length = 0;
+  unsigned int        low = 0x80;
+  unsigned int        high = 0xbf;
+  if (lead >= 0xc2 && lead <= 0xdf)
+  {
+    length = 2;
+  }
+  else if (lead >= 0xe0 && lead <= 0xef)
+  {
+    length = 3;
+    low = lead == 0xe0 ? 0xa0 : 0x80;  // no overlong forms
+    high = lead == 0xed ? 0x9f : 0xbf; // no UTF-16 surrogates
+  }
+  else if (lead >= 0xf0 && lead <= 0xf4)
+  {
+    length = 4;
+    low = lead == 0xf0 ? 0x90 : 0x80;
+    high = lead == 0xf4 ? 0x8f : 0xbf; // at most U+10FFFF
+  }
+  if (length == 0 || i + length > text.size())
+  {
+    return 0;
+  }
+  if (byte(i + 1) < low || byte(i + 1) > high)
+  {
+    return 0;
+  }
+  for (std::size_t k = 2; k < length; ++k)
+  {
+    if (byte(i + k) < 0x80 || byte(i + k) > 0xbf)
+    {
+      return 0;
+    }
+  }
+  return length;
+}
+} // namespace
+
 std::string
 JsonString(const std::string & s)
 {
   std::ostringstream out;
   out << '"';
-  for (const char c : s)
+  for (std::size_t i = 0; i < s.size(); ++i)
   {
+    const char c = s[i];
+    const auto u = static_cast<unsigned char>(c);
     switch (c)
     {
       case '"':
@@ -156,18 +214,39 @@ JsonString(const std::string & s)
         out << "\\t";
         break;
       default:
-        if (static_cast<unsigned char>(c) < 0x20)
+        if (u < 0x20 || u == 0x7f)
         {
-          out << "\\u" << std::hex << std::setw(4) << std::setfill('0') << static_cast<int>(c) << std::dec;
+          out << "\\u" << std::hex << std::setw(4) << std::setfill('0') << static_cast<int>(u) << std::dec;
+        }
+        else if (u < 0x80)
+        {
+          out << c;
+        }
+        else if (const std::size_t length = Utf8SequenceLength(s, i))
+        {
+          out << s.substr(i, length);
+          i += length - 1;
         }
         else
         {
-          out << c;
+          out << "\\ufffd"; // a byte that is not UTF-8 (a Latin-1 file name): the replacement character
         }
     }
   }
   out << '"';
   return out.str();
+}
+
+std::string
+JsonNumber(double value)
+{
+  if (!std::isfinite(value))
+  {
+    return "null";
+  }
+  char buffer[64];
+  std::snprintf(buffer, sizeof(buffer), "%.10g", value);
+  return buffer;
 }
 
 } // namespace smsm
@@ -186,7 +265,7 @@ main(int argc, char ** argv)
   app.add_flag("-q,--quiet", global.quiet, "Print nothing but errors");
   app.add_flag("-v,--verbose", global.verbose, "Print details of every step");
   app.add_option("--threads", global.threads, "Number of threads (0: all cores)")
-    ->check(smsm::InRange(smsm::range::Threads));
+    ->transform(smsm::InRange(smsm::range::Threads));
   // VTK's log lines (with colour codes) and warnings never reach the terminal: the commands check what VTK would
   // complain about (writable folders, ...) and report it in one line.
   vtkLogger::SetStderrVerbosity(vtkLogger::VERBOSITY_OFF);
@@ -249,6 +328,17 @@ main(int argc, char ** argv)
   catch (const std::exception & e)
   {
     std::cerr << "smsm: error: " << itk::SMSMOneLineMessage(e.what()) << std::endl;
+    return 1;
+  }
+  // What went to standard output (JSON, a summary) may have been redirected to a file on a full disk.
+  errno = 0;
+  std::cout.flush();
+  if (std::fflush(stdout) != 0 || std::ferror(stdout) != 0 || !std::cout)
+  {
+    const int error = errno;
+    std::cerr << "smsm: error: cannot write to standard output"
+              << (error != 0 ? std::string(": ") + std::strerror(error) : std::string())
+              << "; the printed output is incomplete" << std::endl;
     return 1;
   }
   return 0;

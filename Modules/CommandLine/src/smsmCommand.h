@@ -43,6 +43,10 @@ RegisterCommand(int order, CommandSetup setup);
 /** Prints unless --quiet. */
 std::ostream &
 Out(const GlobalOptions & global);
+/** Where requested JSON goes: standard output even with --quiet (which silences the text, not what was asked
+ * for); the text output (Out) otherwise. */
+std::ostream &
+Out(const GlobalOptions & global, bool json);
 /** Prints only with --verbose. */
 std::ostream &
 Verbose(const GlobalOptions & global);
@@ -51,9 +55,14 @@ Verbose(const GlobalOptions & global);
 bool
 IsTerminal();
 
-/** JSON string literal for s. */
+/** JSON string literal for s: valid UTF-8 is kept, control characters are escaped, and each byte that is not
+ * part of valid UTF-8 (a Latin-1 file name) becomes U+FFFD, so that every JSON parser reads the output. */
 std::string
 JsonString(const std::string & s);
+
+/** A JSON number (10 significant digits), or null for NaN and infinities, which JSON cannot hold. */
+std::string
+JsonNumber(double value);
 
 /** While alive, SIGINT (Ctrl-C), SIGTERM and SIGHUP only set a flag (Interrupted()) instead of ending the process,
  * so a long step can stop cleanly: an observer of the filter's progress turns the flag into AbortGenerateData, the

@@ -267,42 +267,42 @@ DemoSteps(const DemoOptions &         o,
     times.emplace_back("pictures", Seconds(start));
   }
 
-  const auto    stats = model->ComputeStatistics();
-  std::ofstream report(dir + "report.json");
+  const auto         stats = model->ComputeStatistics();
+  std::ostringstream report;
   report << "{\n  \"case\": " << smsm::JsonString(o.kind) << ",\n  \"model\": {\"sensors\": " << stats.sensors
          << ", \"springs\": " << stats.springs << ", \"faces\": " << stats.faces
-         << ", \"mean_degree\": " << stats.meanDegree
+         << ", \"mean_degree\": " << smsm::JsonNumber(stats.meanDegree)
          << "},\n  \"segmentation\": {\"iterations\": " << registration->GetNumberOfIterationsRun()
          << ", \"converged\": " << (registration->GetConverged() ? "true" : "false") << "},\n";
   if (placement.transform)
   {
-    report << "  \"placement\": {\"mutual_information\": " << -placement.metric << ", \"scale\": " << placement.scale
-           << ", \"rotation_degrees\": " << placement.rotationDegrees
-           << ", \"centre_shift_mm\": " << placement.centreShift << ", \"seconds\": " << placement.seconds << "},\n";
+    report << "  \"placement\": {\"mutual_information\": " << smsm::JsonNumber(-placement.metric)
+           << ", \"scale\": " << smsm::JsonNumber(placement.scale)
+           << ", \"rotation_degrees\": " << smsm::JsonNumber(placement.rotationDegrees)
+           << ", \"centre_shift_mm\": " << smsm::JsonNumber(placement.centreShift)
+           << ", \"seconds\": " << smsm::JsonNumber(placement.seconds) << "},\n";
   }
   if (patientReference)
   {
-    report << "  \"smsm\": {\"dice\": " << smsmMetrics.dice << ", \"hausdorff95_mm\": " << smsmMetrics.hausdorff95
-           << ", \"mean_surface_distance_mm\": " << smsmMetrics.meanSurfaceDistance << "},\n";
-    report << "  \"otsu\": {\"dice\": " << otsuMetrics.dice << ", \"hausdorff95_mm\": " << otsuMetrics.hausdorff95
-           << ", \"mean_surface_distance_mm\": " << otsuMetrics.meanSurfaceDistance << "},\n";
+    report << "  \"smsm\": {\"dice\": " << smsm::JsonNumber(smsmMetrics.dice)
+           << ", \"hausdorff95_mm\": " << smsm::JsonNumber(smsmMetrics.hausdorff95)
+           << ", \"mean_surface_distance_mm\": " << smsm::JsonNumber(smsmMetrics.meanSurfaceDistance) << "},\n";
+    report << "  \"otsu\": {\"dice\": " << smsm::JsonNumber(otsuMetrics.dice)
+           << ", \"hausdorff95_mm\": " << smsm::JsonNumber(otsuMetrics.hausdorff95)
+           << ", \"mean_surface_distance_mm\": " << smsm::JsonNumber(otsuMetrics.meanSurfaceDistance) << "},\n";
   }
   report << "  \"seconds\": {";
   for (std::size_t i = 0; i < times.size(); ++i)
   {
-    report << (i ? ", " : "") << smsm::JsonString(times[i].first) << ": " << times[i].second;
+    report << (i ? ", " : "") << smsm::JsonString(times[i].first) << ": " << smsm::JsonNumber(times[i].second);
   }
   report << "}\n}\n";
-  report.close();
-  if (!report)
-  {
-    throw smsm::CommandError("Cannot write '" + o.output + "/report.json' (is the disk full?)");
-  }
+  itk::SMSMWriteFileContents(dir + "report.json", report.str(), "the report");
   outputs.Commit();
   if (o.json)
   {
     std::ifstream in(o.output + "/report.json");
-    out << in.rdbuf();
+    smsm::Out(global, true) << in.rdbuf();
     return;
   }
 
@@ -367,11 +367,11 @@ SMSM_REGISTER_COMMAND(5, [](CLI::App & app, const smsm::GlobalOptions & global) 
     ->check(CLI::IsMember({ "ventricle", "lv", "cartilage" }))
     ->capture_default_str();
   auto * size = sub->add_option("--size", o->size, "Phantom grid size (voxels per axis)")
-                  ->check(smsm::InRange(smsm::range::DemoSize));
-  auto * spacing =
-    sub->add_option("--spacing", o->spacing, "Phantom voxel spacing (mm)")->check(smsm::InRange(smsm::range::Spacing));
+                  ->transform(smsm::InRange(smsm::range::DemoSize));
+  auto * spacing = sub->add_option("--spacing", o->spacing, "Phantom voxel spacing (mm)")
+                     ->transform(smsm::InRange(smsm::range::Spacing));
   auto * seed = sub->add_option("--seed", o->seed, "Seed of the sample phantom (the patient uses seed + 6)")
-                  ->check(smsm::InRange(smsm::range::Seed));
+                  ->transform(smsm::InRange(smsm::range::Seed));
   auto * patientImage = sub->add_option("--patient-image", o->patientImage, "... and segment this image");
   auto * sampleSegmentation =
     sub->add_option("--sample-segmentation", o->sampleSegmentation, "Use this sample segmentation instead")

@@ -34,18 +34,6 @@ ReadMask(const std::string & path, const std::string & series)
   return itk::SMSMNonZeroMask(itk::SMSMReadImage<itk::Image<float, 3>>(path, series));
 }
 
-std::string
-JsonNumber(double value)
-{
-  if (!std::isfinite(value))
-  {
-    return "null";
-  }
-  std::ostringstream out;
-  out << std::setprecision(10) << value;
-  return out.str();
-}
-
 void
 Evaluate(const EvaluateOptions & options, const smsm::GlobalOptions & global)
 {
@@ -54,15 +42,15 @@ Evaluate(const EvaluateOptions & options, const smsm::GlobalOptions & global)
   smsm::Verbose(global) << "reference " << options.reference << ": " << reference->GetLargestPossibleRegion().GetSize()
                         << " voxels of " << reference->GetSpacing() << " mm\n";
   const itk::SMSMSegmentationMetrics m = itk::ComputeSMSMSegmentationMetrics(reference, segmentation);
-  std::ostream &                     out = smsm::Out(global);
+  std::ostream &                     out = smsm::Out(global, options.json);
   if (options.json)
   {
     out << "{\n  \"reference\": " << smsm::JsonString(options.reference)
         << ",\n  \"segmentation\": " << smsm::JsonString(options.segmentation)
-        << ",\n  \"dice\": " << JsonNumber(m.dice) << ",\n  \"jaccard\": " << JsonNumber(m.jaccard)
-        << ",\n  \"hausdorff_mm\": " << JsonNumber(m.hausdorff)
-        << ",\n  \"hausdorff95_mm\": " << JsonNumber(m.hausdorff95)
-        << ",\n  \"mean_surface_distance_mm\": " << JsonNumber(m.meanSurfaceDistance)
+        << ",\n  \"dice\": " << smsm::JsonNumber(m.dice) << ",\n  \"jaccard\": " << smsm::JsonNumber(m.jaccard)
+        << ",\n  \"hausdorff_mm\": " << smsm::JsonNumber(m.hausdorff)
+        << ",\n  \"hausdorff95_mm\": " << smsm::JsonNumber(m.hausdorff95)
+        << ",\n  \"mean_surface_distance_mm\": " << smsm::JsonNumber(m.meanSurfaceDistance)
         << ",\n  \"reference_voxels\": " << m.referenceVoxels
         << ",\n  \"segmentation_voxels\": " << m.segmentationVoxels
         << ",\n  \"intersection_voxels\": " << m.intersectionVoxels << "\n}\n";

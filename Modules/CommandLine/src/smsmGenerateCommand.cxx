@@ -266,16 +266,16 @@ RunGenerate(const GenerateOptions & o, const smsm::GlobalOptions & global)
   outputs.Commit();
 
   const auto     stats = model->ComputeStatistics();
-  std::ostream & out = smsm::Out(global);
+  std::ostream & out = smsm::Out(global, o.json);
   if (o.json)
   {
     out << "{\"model\": " << smsm::JsonString(o.output) << ", \"sensors\": " << stats.sensors
         << ", \"springs\": " << stats.springs << ", \"faces\": " << stats.faces
-        << ", \"mean_degree\": " << stats.meanDegree
-        << ", \"sensor_spacing_mm\": " << generator->GetEffectiveSensorSpacing()
-        << ", \"surface_edge_length_mm\": " << generator->GetEffectiveSurfaceEdgeLength()
-        << ", \"object_thickness_mm\": " << generator->GetObjectThickness()
-        << ", \"fidelity_dice\": " << generator->GetFidelity()
+        << ", \"mean_degree\": " << smsm::JsonNumber(stats.meanDegree)
+        << ", \"sensor_spacing_mm\": " << smsm::JsonNumber(generator->GetEffectiveSensorSpacing())
+        << ", \"surface_edge_length_mm\": " << smsm::JsonNumber(generator->GetEffectiveSurfaceEdgeLength())
+        << ", \"object_thickness_mm\": " << smsm::JsonNumber(generator->GetObjectThickness())
+        << ", \"fidelity_dice\": " << smsm::JsonNumber(generator->GetFidelity())
         << ", \"profiles\": " << (model->GetProfileSettings().IsEnabled() ? "true" : "false") << ", \"groups\": [";
     for (std::size_t g = 0; g < stats.perGroup.size(); ++g)
     {
@@ -283,10 +283,10 @@ RunGenerate(const GenerateOptions & o, const smsm::GlobalOptions & global)
           << ", \"sensors\": " << stats.perGroup[g].sensors << ", \"springs\": " << stats.perGroup[g].springs
           << ", \"faces\": " << stats.perGroup[g].faces << "}";
     }
-    out << "], \"seconds\": {\"read\": " << readSeconds;
+    out << "], \"seconds\": {\"read\": " << smsm::JsonNumber(readSeconds);
     for (const auto & step : generator->GetStepTimes())
     {
-      out << ", " << smsm::JsonString(step.first) << ": " << step.second;
+      out << ", " << smsm::JsonString(step.first) << ": " << smsm::JsonNumber(step.second);
     }
     out << "}}" << std::endl;
     return;
@@ -326,38 +326,38 @@ SMSM_REGISTER_COMMAND(30, [](CLI::App & app, const smsm::GlobalOptions & global)
   sub->add_option("-o,--output", o->output, "Output model file (.vtp)")->required();
   sub->add_option("--image", o->image, "Sample intensity image on the same grid (target intensities, polarity)");
   sub->add_option("--label", o->label, "Label value of the object in a label image (default: binary input)")
-    ->check(smsm::InRange(smsm::range::Label));
+    ->transform(smsm::InRange(smsm::range::Label));
   sub->add_option("--preset", o->preset, "Parameters of a named case; explicit options override them")
     ->check(CLI::IsMember({ "ventricle", "lv", "cartilage" }));
   o->innerOption = sub->add_option("--inner", o->inner, "Inner region: none, fill (holes) or hull (convex hull)")
                      ->check(CLI::IsMember({ "none", "fill", "hull" }));
   o->spacingOption =
     sub->add_option("--sensor-spacing", o->sensorSpacing, "Abstraction level: centroid neighbourhood radius (mm)")
-      ->check(smsm::InRange(smsm::range::SensorSpacing));
+      ->transform(smsm::InRange(smsm::range::SensorSpacing));
   o->spacingOption->description("Abstraction level: centroid neighbourhood radius (mm; default: from the object's "
                                 "thickness and the voxel size)");
   o->innerSpacingOption =
     sub->add_option("--inner-spacing", o->innerSpacing, "Neighbourhood radius of the inner group (mm)")
-      ->check(smsm::InRange(smsm::range::SensorSpacing));
+      ->transform(smsm::InRange(smsm::range::SensorSpacing));
   o->intensityOption = sub->add_option("--intensity", o->intensity, "Given target intensity of the object sensors")
-                         ->check(smsm::InRange(smsm::range::Intensity));
+                         ->transform(smsm::InRange(smsm::range::Intensity));
   o->innerIntensityOption =
     sub->add_option("--inner-intensity", o->innerIntensity, "Given target intensity of the inner sensors")
-      ->check(smsm::InRange(smsm::range::Intensity));
+      ->transform(smsm::InRange(smsm::range::Intensity));
   sub->add_option("--tolerance", o->tolerance, "Intensity sensor tolerance (0: from the image)")
-    ->check(smsm::InRange(smsm::range::Tolerance));
+    ->transform(smsm::InRange(smsm::range::Tolerance));
   o->pruneOption =
     sub->add_option("--prune-factor", o->pruneFactor, "Prune Delaunay edges longer than this times the local spacing")
-      ->check(smsm::InRange(smsm::range::PruneFactor));
+      ->transform(smsm::InRange(smsm::range::PruneFactor));
   sub->add_option("--min-component", o->minComponent, "Remove region components smaller than this (mm^3)")
-    ->check(smsm::InRange(smsm::range::MinimumComponent));
+    ->transform(smsm::InRange(smsm::range::MinimumComponent));
   o->facesOption = sub->add_option("--surface-faces", o->surfaceFaces, "Target face count of the surface")
-                     ->check(smsm::InRange(smsm::range::SurfaceFaces));
+                     ->transform(smsm::InRange(smsm::range::SurfaceFaces));
   o->edgeOption = sub->add_option("--surface-edge", o->surfaceEdge, "Target edge length of the surface (mm)")
-                    ->check(smsm::InRange(smsm::range::SurfaceEdge))
+                    ->transform(smsm::InRange(smsm::range::SurfaceEdge))
                     ->excludes(o->facesOption);
   sub->add_option("--polarity", o->polarity, "Contour polarity: 1 object brighter, -1 darker, 0 from the image")
-    ->check(smsm::InRange(smsm::range::Polarity));
+    ->transform(smsm::InRange(smsm::range::Polarity));
   sub->add_flag("--no-surface", o->noSurface, "Volumetric submodels only")
     ->excludes(o->facesOption)
     ->excludes(o->edgeOption);

@@ -5,6 +5,7 @@
  *
  *=========================================================================*/
 #include "smsmCommand.h"
+#include "smsmOptions.h"
 
 #include "itkStableMassSpringModelFileReader.h"
 
@@ -28,7 +29,7 @@ PrintInfo(const InfoOptions & options, const smsm::GlobalOptions & global)
   const ModelType::Statistics   stats = model->ComputeStatistics();
   const ModelType::SurfaceCheck surface = model->CheckSurface();
   const auto                    yesNo = [](bool b) { return b ? "yes" : "no"; };
-  std::ostream &                out = smsm::Out(global);
+  std::ostream &                out = smsm::Out(global, options.json);
   // The rest surface's fidelity to its sample, when the generator measured it (models of format version 2).
   const auto   fidelityEntry = model->GetGenerationParameters().find("generator.fidelity_dice");
   const bool   hasFidelity = fidelityEntry != model->GetGenerationParameters().end();
@@ -47,18 +48,11 @@ PrintInfo(const InfoOptions & options, const smsm::GlobalOptions & global)
     out << "{\n  \"file\": " << smsm::JsonString(options.model) << ",\n";
     out << "  \"sensors\": " << stats.sensors << ",\n  \"springs\": " << stats.springs
         << ",\n  \"faces\": " << stats.faces << ",\n  \"groups\": " << stats.groups
-        << ",\n  \"mean_degree\": " << stats.meanDegree << ",\n  \"inter_group_springs\": " << stats.interGroupSprings
-        << ",\n";
+        << ",\n  \"mean_degree\": " << smsm::JsonNumber(stats.meanDegree)
+        << ",\n  \"inter_group_springs\": " << stats.interGroupSprings << ",\n";
     out << "  \"torsion_frame\": " << smsm::JsonString(itk::ToString(model->GetTorsionFrame())) << ",\n";
     out << "  \"fidelity_dice\": ";
-    if (hasFidelity)
-    {
-      out << fidelity;
-    }
-    else
-    {
-      out << "null";
-    }
+    out << (hasFidelity ? smsm::JsonNumber(fidelity) : std::string("null"));
     out << ",\n  \"contour_profiles\": " << profiled << ",\n";
     out << "  \"placement_image\": ";
     if (placement.IsEmpty())
@@ -68,7 +62,7 @@ PrintInfo(const InfoOptions & options, const smsm::GlobalOptions & global)
     else
     {
       out << "{\"size\": [" << placement.size[0] << ", " << placement.size[1] << ", " << placement.size[2]
-          << "], \"spacing_mm\": " << placement.spacing[0] << ", \"source\": \""
+          << "], \"spacing_mm\": " << smsm::JsonNumber(placement.spacing[0]) << ", \"source\": \""
           << (placement.fromMask ? "smoothed sample mask" : "sample image") << "\", \"bytes\": " << placementBytes
           << "},\n";
     }
@@ -76,7 +70,7 @@ PrintInfo(const InfoOptions & options, const smsm::GlobalOptions & global)
         << ", \"manifold\": " << (surface.manifold ? "true" : "false")
         << ", \"consistently_oriented\": " << (surface.consistentlyOriented ? "true" : "false")
         << ", \"components\": " << surface.components << ", \"euler_characteristic\": " << surface.eulerCharacteristic
-        << ", \"enclosed_volume_mm3\": " << surface.enclosedVolume << "},\n";
+        << ", \"enclosed_volume_mm3\": " << smsm::JsonNumber(surface.enclosedVolume) << "},\n";
     out << "  \"per_group\": [";
     for (std::size_t g = 0; g < stats.perGroup.size(); ++g)
     {
@@ -87,7 +81,7 @@ PrintInfo(const InfoOptions & options, const smsm::GlobalOptions & global)
       out << (g ? ",\n    " : "\n    ") << "{\"name\": " << smsm::JsonString(gs.name)
           << ", \"kind\": " << smsm::JsonString(kind.str()) << ", \"label\": " << model->GetGroup(g).sourceLabel
           << ", \"sensors\": " << gs.sensors << ", \"springs\": " << gs.springs << ", \"links\": " << gs.links
-          << ", \"faces\": " << gs.faces << ", \"mean_degree\": " << gs.meanDegree;
+          << ", \"faces\": " << gs.faces << ", \"mean_degree\": " << smsm::JsonNumber(gs.meanDegree);
       if (gs.faces > 0)
       {
         out << ", \"closed\": " << (gsurface.closed ? "true" : "false")
@@ -105,7 +99,7 @@ PrintInfo(const InfoOptions & options, const smsm::GlobalOptions & global)
     out << "\n  }\n}\n";
     return;
   }
-  out << options.model << "\n";
+  out << smsm::Printable(options.model, 400) << "\n";
   out << "  sensors " << stats.sensors << ", springs " << stats.springs << ", faces " << stats.faces << ", groups "
       << stats.groups << ", mean degree " << std::fixed << std::setprecision(2) << stats.meanDegree
       << ", links between groups " << stats.interGroupSprings << "\n";
@@ -113,9 +107,9 @@ PrintInfo(const InfoOptions & options, const smsm::GlobalOptions & global)
   for (std::size_t g = 0; g < stats.perGroup.size(); ++g)
   {
     const auto & gs = stats.perGroup[g];
-    out << "  group " << g << " '" << gs.name << "' (" << gs.kind << ", label " << model->GetGroup(g).sourceLabel
-        << "): sensors " << gs.sensors << ", springs " << gs.springs << ", links " << gs.links << ", faces " << gs.faces
-        << ", mean degree " << gs.meanDegree;
+    out << "  group " << g << " '" << smsm::Printable(gs.name, 200) << "' (" << gs.kind << ", label "
+        << model->GetGroup(g).sourceLabel << "): sensors " << gs.sensors << ", springs " << gs.springs << ", links "
+        << gs.links << ", faces " << gs.faces << ", mean degree " << gs.meanDegree;
     if (gs.faces > 0)
     {
       const ModelType::SurfaceCheck gsurface = model->CheckSurface(static_cast<ModelType::GroupIndexType>(g));
@@ -161,7 +155,8 @@ PrintInfo(const InfoOptions & options, const smsm::GlobalOptions & global)
   }
   for (const auto & entry : model->GetGenerationParameters())
   {
-    smsm::Verbose(global) << "  parameter " << entry.first << " = " << entry.second << "\n";
+    smsm::Verbose(global) << "  parameter " << smsm::Printable(entry.first, 200) << " = "
+                          << smsm::Printable(entry.second, 400) << "\n";
   }
 }
 } // namespace

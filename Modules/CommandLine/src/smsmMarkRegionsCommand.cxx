@@ -58,7 +58,7 @@ RunMarkRegions(const MarkRegionsOptions & options, const smsm::GlobalOptions & g
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   const bool     withInner = filter->GetInnerRegionMethod() != FilterType::InnerRegionEnum::None;
-  std::ostream & out = smsm::Out(global);
+  std::ostream & out = smsm::Out(global, options.json);
   if (options.json)
   {
     const auto region = [&](const char *       name,
@@ -69,15 +69,15 @@ RunMarkRegions(const MarkRegionsOptions & options, const smsm::GlobalOptions & g
                             itk::SizeValueType removed,
                             itk::SizeValueType removedVoxels) {
       out << "{\"name\": \"" << name << "\", \"label\": " << label << ", \"voxels\": " << voxels
-          << ", \"volume_mm3\": " << volume << ", \"components\": " << components
+          << ", \"volume_mm3\": " << smsm::JsonNumber(volume) << ", \"components\": " << components
           << ", \"removed_components\": " << removed << ", \"removed_voxels\": " << removedVoxels << "}";
     };
     out << "{\n  \"input\": " << smsm::JsonString(options.segmentation)
         << ",\n  \"output\": " << smsm::JsonString(options.output)
         << ",\n  \"inner_method\": " << smsm::JsonString(itk::ToString(filter->GetInnerRegionMethod()))
-        << ",\n  \"minimum_component_volume_mm3\": " << options.minimumComponentVolume
+        << ",\n  \"minimum_component_volume_mm3\": " << smsm::JsonNumber(options.minimumComponentVolume)
         << ",\n  \"fully_connected\": " << (options.fullyConnected ? "true" : "false")
-        << ",\n  \"voxel_volume_mm3\": " << filter->GetVoxelVolume()
+        << ",\n  \"voxel_volume_mm3\": " << smsm::JsonNumber(filter->GetVoxelVolume())
         << ",\n  \"hull_planes\": " << filter->GetNumberOfHullPlanes() << ",\n  \"regions\": [\n    ";
     region("object",
            FilterType::ObjectLabel,
@@ -146,10 +146,10 @@ SMSM_REGISTER_COMMAND(20, [](CLI::App & app, const smsm::GlobalOptions & global)
     ->add_option("--min-component",
                  options->minimumComponentVolume,
                  "Connected components smaller than this volume in mm^3 are removed (0 keeps all)")
-    ->check(smsm::InRange(smsm::range::MinimumComponent))
+    ->transform(smsm::InRange(smsm::range::MinimumComponent))
     ->capture_default_str();
   sub->add_option("--label", options->label, "Input value of the object (0: the input must be binary)")
-    ->check(smsm::InRange(smsm::range::Label))
+    ->transform(smsm::InRange(smsm::range::Label))
     ->capture_default_str();
   sub->add_flag("--fully-connected", options->fullyConnected, "26-connected components (default: face-connected)");
   sub->add_flag("--json", options->json, "Print the statistics as JSON");

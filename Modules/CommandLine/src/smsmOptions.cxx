@@ -45,56 +45,27 @@ Printable(const std::string & text, std::size_t maxLength)
 std::string
 RangeText(const NumberRange & range)
 {
-  return std::string(range.whole ? "a whole number in " : "a number in ") + (range.minimumOpen ? "(" : "[") +
-         ShortNumber(range.minimum) + ", " + ShortNumber(range.maximum) + "]";
+  return itk::SMSMRangeText(range);
 }
-
-namespace
-{
-/** Empty when the value is acceptable, else what is wrong. */
-std::string
-Problem(double value, const NumberRange & range)
-{
-  if (!std::isfinite(value))
-  {
-    return ShortNumber(value) + " is not a finite number; give " + RangeText(range);
-  }
-  if (range.whole && value != std::floor(value))
-  {
-    return ShortNumber(value) + " is not a whole number; give " + RangeText(range);
-  }
-  const bool below = range.minimumOpen ? !(value > range.minimum) : !(value >= range.minimum);
-  if (below || !(value <= range.maximum))
-  {
-    return ShortNumber(value) + " is out of range; give " + RangeText(range);
-  }
-  return {};
-}
-} // namespace
 
 CLI::Validator
 InRange(const NumberRange & range)
 {
   return CLI::Validator(
     [range](std::string & text) -> std::string {
-      const char * begin = text.c_str();
-      char *       end = nullptr;
-      errno = 0;
-      const double value = std::strtod(begin, &end);
-      if (text.empty() || end == begin || *end != '\0')
+      double            value = 0.0;
+      const std::string syntax = itk::SMSMParseDecimal(text, value);
+      if (!syntax.empty())
       {
-        return "'" + Printable(text, 40) + "' is not a number; give " + RangeText(range);
+        return "'" + Printable(text, 40) + "' " + syntax + "; give " + RangeText(range);
       }
-      if (errno == ERANGE && std::isinf(value))
+      const std::string problem = itk::SMSMRangeProblem(value, range);
+      if (problem.empty())
       {
-        return "'" + Printable(text, 40) + "' is too large; give " + RangeText(range);
-      }
-      const std::string problem = Problem(value, range);
-      if (problem.empty() && range.whole)
-      {
-        // CLI11 converts whole numbers from their digits; "1e3" would not convert.
+        // CLI11 converts whole numbers from their digits (with base prefixes) and reals with strtod: give it the
+        // value in a form both read exactly.
         char buffer[64];
-        std::snprintf(buffer, sizeof(buffer), "%.0f", value);
+        std::snprintf(buffer, sizeof(buffer), range.whole ? "%.0f" : "%.17g", value);
         text = buffer;
       }
       return problem;
@@ -105,7 +76,7 @@ InRange(const NumberRange & range)
 void
 CheckInRange(double value, const NumberRange & range, const std::string & option)
 {
-  const std::string problem = Problem(value, range);
+  const std::string problem = itk::SMSMRangeProblem(value, range);
   if (!problem.empty())
   {
     throw CLI::ValidationError(option, problem);
@@ -140,4 +111,3 @@ CheckMemory(double bytes, const std::string & what)
 }
 
 } // namespace smsm
-static_assert(smsm::range::SurfaceFaces.maximum == smsm::limits::MaximumSurfaceFaces, "one face limit");

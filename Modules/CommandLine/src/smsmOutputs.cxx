@@ -10,8 +10,10 @@
 #include "smsmOptions.h"
 
 #include "itkMacro.h"
+#include "itksys/Directory.hxx"
 #include "itksys/SystemTools.hxx"
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <csignal>
@@ -321,6 +323,37 @@ ReplaceAll(std::string & text, const std::string & from, const std::string & to)
 }
 
 std::atomic<unsigned long> g_Counter{ 0 };
+
+/** The data files written beside a MetaImage (.mhd) or NRRD (.nhdr) header, named after it ("x.zraw",
+ * "x.raw.gz"): (temporary path, final path) pairs. */
+std::vector<std::pair<std::string, std::string>>
+CompanionFiles(const std::string & temporary, const std::string & final)
+{
+  std::vector<std::pair<std::string, std::string>> files;
+  const std::string                                lower = itksys::SystemTools::LowerCase(final);
+  if (!EndsWith(lower, ".mhd") && !EndsWith(lower, ".nhdr"))
+  {
+    return files;
+  }
+  const std::string name = itksys::SystemTools::GetFilenameName(temporary);
+  const std::string stem = itksys::SystemTools::GetFilenameWithoutLastExtension(name) + ".";
+  const std::string from = FolderOf(temporary);
+  const std::string to = FolderOf(final);
+  itksys::Directory directory;
+  if (directory.Load(from))
+  {
+    for (unsigned long i = 0; i < directory.GetNumberOfFiles(); ++i)
+    {
+      const std::string entry = directory.GetFile(i);
+      if (entry != name && entry.compare(0, stem.size(), stem) == 0 &&
+          !itksys::SystemTools::FileIsDirectory(from + "/" + entry))
+      {
+        files.emplace_back(from + "/" + entry, to + "/" + entry);
+      }
+    }
+  }
+  return files;
+}
 } // namespace
 
 // -----------------------------------------------------------------------------------------------------------------
@@ -509,23 +542,34 @@ OutputTransaction::AddOutputFolder(const std::string &                          
 std::string
 OutputTransaction::UserPath(const std::string & text) const
 {
-  std::string       result = text;
-  const std::string writing = "/.writing-" + std::to_string(static_cast<long>(::getpid())) + "-";
+  std::string result = text;
   for (const TemporaryFolder & folder : m_Folders)
   {
     const std::string prefix = folder.finalPath == "." ? std::string() : folder.finalPath + "/";
-    ReplaceAll(result, folder.path + writing, prefix);
     ReplaceAll(result, folder.path + "/", prefix);
   }
-  // The model writer's own temporary suffix.
-  for (std::size_t at = result.find(".writing-"); at != std::string::npos; at = result.find(".writing-", at))
+  // The writers' own temporary names (itk::SMSMTemporaryFileName): ".writing-PID-N-name".
+  for (std::size_t at = result.find(".writing-"); at != std::string::npos; at = result.find(".writing-", at + 1))
   {
     std::size_t end = at + 9;
-    while (end < result.size() && (std::isdigit(static_cast<unsigned char>(result[end])) || result[end] == '-'))
+    for (int number = 0; number < 2; ++number)
     {
+      const std::size_t digits = end;
+      while (end < result.size() && std::isdigit(static_cast<unsigned char>(result[end])))
+      {
+        ++end;
+      }
+      if (end == digits || end >= result.size() || result[end] != '-')
+      {
+        end = at;
+        break;
+      }
       ++end;
     }
-    result.erase(at, end - at);
+    if (end > at)
+    {
+      result.erase(at, end - at);
+    }
   }
   return result;
 }
@@ -570,6 +614,7 @@ OutputTransaction::Commit()
     ThrowInterrupted(m_Command);
   }
   std::vector<const Output *> renamed;
+  std::vector<std::string>    companions; // data files of MetaImage (.mhd) and NRRD (.nhdr) headers, moved along
   for (const Output & file : m_Files)
   {
     if (!itksys::SystemTools::FileExists(file.temporary, true))
@@ -585,14 +630,36 @@ OutputTransaction::Commit()
         m_CreatedFolders.push_back(parent);
       }
     }
-    if (std::rename(file.temporary.c_str(), file.final.c_str()) != 0)
+    std::vector<std::pair<std::string, std::string>> moves;
+    for (const auto & companion : CompanionFiles(file.temporary, file.final))
     {
-      const std::string why = std::strerror(errno);
-      for (const Output * done : renamed)
+      const bool declared = std::any_of(
+        m_Files.begin(), m_Files.end(), [&](const Output & other) { return other.temporary == companion.first; });
+      if (!declared)
       {
-        std::remove(done->final.c_str());
+        moves.push_back(companion);
       }
-      throw CommandError("Cannot write " + Quote(file.final) + ": " + why + "; no output file was written");
+    }
+    moves.emplace_back(file.temporary, file.final);
+    for (const auto & move : moves)
+    {
+      if (std::rename(move.first.c_str(), move.second.c_str()) != 0)
+      {
+        const std::string why = std::strerror(errno);
+        for (const Output * done : renamed)
+        {
+          std::remove(done->final.c_str());
+        }
+        for (const std::string & done : companions)
+        {
+          std::remove(done.c_str());
+        }
+        throw CommandError("Cannot write " + Quote(file.final) + ": " + why + "; no output file was written");
+      }
+      if (move.first != file.temporary)
+      {
+        companions.push_back(move.second);
+      }
     }
     renamed.push_back(&file);
   }

@@ -50,10 +50,8 @@ ParseList(const std::string & text, const std::string & option)
   {
     const std::size_t comma = text.find(',', start);
     const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    char *            end = nullptr;
-    errno = 0;
-    const double value = std::strtod(item.c_str(), &end);
-    if (item.empty() || end != item.c_str() + item.size() || errno == ERANGE || !std::isfinite(value))
+    double            value = 0.0;
+    if (!itk::SMSMParseDecimal(item, value).empty() || !std::isfinite(value))
     {
       throw CLI::ValidationError(option, "'" + text + "' is not a number or a comma-separated list X,Y,Z");
     }
@@ -198,29 +196,29 @@ SMSM_REGISTER_COMMAND(10, [](CLI::App & app, const smsm::GlobalOptions & global)
     ->check(CLI::IsMember({ "lv", "ventricle", "cartilage" }));
   sub->add_option("-o,--output", o->output, "Output folder (created when needed)")->required();
   sub->add_option("--seed", o->seed, "Seed of the deformation, gap positions and noise")
-    ->check(smsm::InRange(smsm::range::Seed))
+    ->transform(smsm::InRange(smsm::range::Seed))
     ->capture_default_str();
   sub->add_option("--size", o->size, "Grid size in voxels: N or X,Y,Z (default 128)");
   sub->add_option("--spacing", o->spacing, "Voxel spacing in mm: S or X,Y,Z (default 1)");
   sub->add_option("--scale", o->scale, "Isotropic scale of the shape")
-    ->check(smsm::InRange(smsm::range::Scale))
+    ->transform(smsm::InRange(smsm::range::Scale))
     ->capture_default_str();
   sub->add_option("--rotate", o->rotate, "Rotation of the shape in degrees about --rotate-axis through the origin")
-    ->check(smsm::InRange(smsm::range::Angle))
+    ->transform(smsm::InRange(smsm::range::Angle))
     ->capture_default_str();
   sub->add_option("--rotate-axis", o->rotateAxis, "Rotation axis X,Y,Z (default 1,0,0)");
   sub->add_option("--translate", o->translate, "Translation X,Y,Z in mm (default 0,0,0)");
   sub->add_option("--deform", o->deform, "Amplitude in mm of a smooth random deformation (0: none)")
-    ->check(smsm::InRange(smsm::range::Deformation))
+    ->transform(smsm::InRange(smsm::range::Deformation))
     ->capture_default_str();
   o->defectOption =
     sub->add_option("--defect", o->defect, "lv: fraction of the wall in the perfusion defect, in [0, 0.99]")
-      ->check(smsm::InRange(smsm::range::DefectFraction));
+      ->transform(smsm::InRange(smsm::range::DefectFraction));
   sub->add_option("--noise", o->noise, "Relative noise level (default: lv 0.1, cartilage 0.2)")
-    ->check(smsm::InRange(smsm::range::Noise));
+    ->transform(smsm::InRange(smsm::range::Noise));
   sub->add_option("--blur", o->blur, "Blur FWHM in mm (default: lv 8, cartilage 1; 0: none)")
-    ->check(smsm::InRange(smsm::range::Blur));
+    ->transform(smsm::InRange(smsm::range::Blur));
   o->gapsOption = sub->add_option("--gaps", o->gaps, "cartilage: number of unossified holes shown in the image only")
-                    ->check(smsm::InRange(smsm::range::Gaps));
+                    ->transform(smsm::InRange(smsm::range::Gaps));
   sub->callback([o, &global]() { RunPhantom(*o, global); });
 });

@@ -215,14 +215,14 @@ AddCommonOptions(CLI::App * sub, RenderOptions & options)
   sub->add_option("-o,--output", options.output, "PNG file to write")->required();
   sub->add_option("--width", options.render.width, "Width in pixels")
     ->capture_default_str()
-    ->check(smsm::InRange(smsm::range::PictureSize));
+    ->transform(smsm::InRange(smsm::range::PictureSize));
   sub->add_option("--height", options.render.height, "Height in pixels")
     ->capture_default_str()
-    ->check(smsm::InRange(smsm::range::PictureSize));
+    ->transform(smsm::InRange(smsm::range::PictureSize));
   sub->add_option("--title", options.render.title, "Text at the top of the picture");
   sub->add_option("--background", options.background, "Background colour R G B (0-1 or 0-255)")
     ->expected(3)
-    ->check(smsm::InRange(smsm::range::Colour));
+    ->transform(smsm::InRange(smsm::range::Colour));
 }
 } // namespace
 
@@ -238,9 +238,9 @@ SMSM_REGISTER_COMMAND(60, [](CLI::App & app, const smsm::GlobalOptions & global)
     ->capture_default_str()
     ->check(CLI::IsMember({ "front", "side", "top", "iso" }, CLI::ignore_case));
   sub->add_option("--azimuth", options->render.azimuth, "Further camera turn about the model's up axis (degrees)")
-    ->check(smsm::InRange(smsm::range::Angle));
+    ->transform(smsm::InRange(smsm::range::Angle));
   sub->add_option("--elevation", options->render.elevation, "Further camera tilt (degrees)")
-    ->check(smsm::InRange(smsm::range::Angle));
+    ->transform(smsm::InRange(smsm::range::Angle));
   sub->callback([options, &global]() { RenderModel(*options, global); });
 });
 

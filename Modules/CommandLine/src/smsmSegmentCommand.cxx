@@ -311,7 +311,7 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
   outputs.Commit();
   const auto &   spacing = image->GetSpacing();
   const double   volume = voxels * spacing[0] * spacing[1] * spacing[2];
-  std::ostream & out = smsm::Out(global);
+  std::ostream & out = smsm::Out(global, options.json);
   if (options.json)
   {
     out << "{\n  \"segmentation\": " << smsm::JsonString(options.output)
@@ -319,24 +319,31 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
         << ",\n  \"iterations\": " << filter->GetNumberOfIterationsRun()
         << ",\n  \"converged\": " << (filter->GetConverged() ? "true" : "false")
         << ",\n  \"status\": " << smsm::JsonString(filter->GetStatus())
-        << ",\n  \"seconds\": " << filter->GetElapsedSeconds()
-        << ",\n  \"max_displacement_mm\": " << filter->GetLastMaximumDisplacement()
+        << ",\n  \"seconds\": " << smsm::JsonNumber(filter->GetElapsedSeconds())
+        << ",\n  \"max_displacement_mm\": " << smsm::JsonNumber(filter->GetLastMaximumDisplacement())
         << ",\n  \"placement\": " << smsm::JsonString(placement);
     if (found.transform)
     {
       out << ",\n  \"automatic_placement\": {\"transform\": " << smsm::JsonString(found.transform->GetNameOfClass())
-          << ", \"metric\": " << found.metric << ", \"rest_metric\": " << found.restMetric
-          << ", \"scale\": " << found.scale << ", \"rotation_degrees\": " << found.rotationDegrees
-          << ", \"centre_shift_mm\": " << found.centreShift << ", \"overlap\": " << found.overlap
-          << ", \"context_metric\": " << found.contextMetric << ", \"trusted\": " << (found.trusted ? "true" : "false")
+          << ", \"metric\": " << smsm::JsonNumber(found.metric)
+          << ", \"rest_metric\": " << smsm::JsonNumber(found.restMetric)
+          << ", \"scale\": " << smsm::JsonNumber(found.scale)
+          << ", \"rotation_degrees\": " << smsm::JsonNumber(found.rotationDegrees)
+          << ", \"centre_shift_mm\": " << smsm::JsonNumber(found.centreShift)
+          << ", \"overlap\": " << smsm::JsonNumber(found.overlap)
+          << ", \"context_metric\": " << smsm::JsonNumber(found.contextMetric)
+          << ", \"trusted\": " << (found.trusted ? "true" : "false")
           << ", \"fallback\": " << (found.fallback.empty() ? "null" : smsm::JsonString(found.fallback))
-          << ", \"seconds\": " << found.seconds << "}";
+          << ", \"seconds\": " << smsm::JsonNumber(found.seconds) << "}";
     }
-    out << ",\n  \"quality\": {\"score\": " << quality.score << ", \"review\": " << (quality.review ? "true" : "false")
-        << ", \"review_threshold\": " << itk::SMSMSegmentationQuality::ReviewThreshold
-        << ", \"confident_contour_share\": " << quality.confidentContourShare << ", \"strain\": " << quality.strain
-        << ", \"scale_change\": " << quality.scaleChange << ", \"drift\": " << quality.drift
-        << ", \"anatomy_match\": " << quality.anatomyMatch << ", \"reasons\": [";
+    out << ",\n  \"quality\": {\"score\": " << smsm::JsonNumber(quality.score)
+        << ", \"review\": " << (quality.review ? "true" : "false")
+        << ", \"review_threshold\": " << smsm::JsonNumber(itk::SMSMSegmentationQuality::ReviewThreshold)
+        << ", \"confident_contour_share\": " << smsm::JsonNumber(quality.confidentContourShare)
+        << ", \"strain\": " << smsm::JsonNumber(quality.strain)
+        << ", \"scale_change\": " << smsm::JsonNumber(quality.scaleChange)
+        << ", \"drift\": " << smsm::JsonNumber(quality.drift)
+        << ", \"anatomy_match\": " << smsm::JsonNumber(quality.anatomyMatch) << ", \"reasons\": [";
     for (std::size_t r = 0; r < quality.reasons.size(); ++r)
     {
       out << (r ? ", " : "") << smsm::JsonString(quality.reasons[r]);
@@ -344,7 +351,7 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
     out << "]}";
     out << ",\n  \"output_transform\": " << smsm::JsonString(options.outputTransform)
         << ",\n  \"torsion_frame\": " << smsm::JsonString(itk::ToString(filter->GetTorsionFrame()))
-        << ",\n  \"segmented_voxels\": " << voxels << ",\n  \"segmented_volume_mm3\": " << volume
+        << ",\n  \"segmented_voxels\": " << voxels << ",\n  \"segmented_volume_mm3\": " << smsm::JsonNumber(volume)
         << ",\n  \"warnings\": " << smsm::JsonString(filter->GetWarnings()) << "\n}\n";
     return;
   }
@@ -419,18 +426,18 @@ SMSM_REGISTER_COMMAND(40, [](CLI::App & app, const smsm::GlobalOptions & global)
   sub->add_option("--frame", options->frame, "Torsion reference frame (default: the model's)")
     ->check(CLI::IsMember({ "world", "model", "mass" }, CLI::ignore_case));
   sub->add_option("--iterations", options->iterations, "Maximum number of iterations (0: place only; default 1000)")
-    ->check(smsm::InRange(smsm::range::Iterations));
+    ->transform(smsm::InRange(smsm::range::Iterations));
   sub->add_option("--spring-weight", options->springWeight, "Spring weight (default 20)")
-    ->check(smsm::InRange(smsm::range::Weight));
+    ->transform(smsm::InRange(smsm::range::Weight));
   sub->add_option("--torsion-weight", options->torsionWeight, "Torsion weight (default 25)")
-    ->check(smsm::InRange(smsm::range::Weight));
+    ->transform(smsm::InRange(smsm::range::Weight));
   sub->add_option("--intensity-weight", options->intensityWeight, "Intensity sensor weight (default 6)")
-    ->check(smsm::InRange(smsm::range::Weight));
+    ->transform(smsm::InRange(smsm::range::Weight));
   sub->add_option("--contour-weight", options->contourWeight, "Contour sensor weight (default 30)")
-    ->check(smsm::InRange(smsm::range::Weight));
-  sub->add_option("--damping", options->damping, "Damping (default 4)")->check(smsm::InRange(smsm::range::Damping));
+    ->transform(smsm::InRange(smsm::range::Weight));
+  sub->add_option("--damping", options->damping, "Damping (default 4)")->transform(smsm::InRange(smsm::range::Damping));
   sub->add_option("--time-step", options->timeStep, "Time step (default 0.05)")
-    ->check(smsm::InRange(smsm::range::TimeStep));
+    ->transform(smsm::InRange(smsm::range::TimeStep));
   auto * sizeInvariant = sub->add_flag(
     "--size-invariant", options->sizeInvariant, "Rest lengths relative to the current model size (the default)");
   sub
@@ -442,12 +449,12 @@ SMSM_REGISTER_COMMAND(40, [](CLI::App & app, const smsm::GlobalOptions & global)
     ->add_option("--max-scale-change",
                  options->maximumScaleChange,
                  "Size-invariant mode: the model's size stays within 1/(1+B) and 1+B of the sample's (default 0.25)")
-    ->check(smsm::InRange(smsm::range::MaximumScaleChange));
+    ->transform(smsm::InRange(smsm::range::MaximumScaleChange));
   sub
     ->add_option("--profile-correlation",
                  options->profileCorrelation,
                  "Learned contour profiles: the correlation a candidate edge needs (default 0.5)")
-    ->check(smsm::InRange(smsm::range::ProfileCorrelation));
+    ->transform(smsm::InRange(smsm::range::ProfileCorrelation));
   sub->add_flag("--no-profiles",
                 options->noProfiles,
                 "Ignore the model's learned contour profiles: contour sensors look for edges of their polarity");

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <regex>
 
 namespace itk
 {
@@ -15,18 +16,13 @@ namespace itk
 std::string
 SMSMOneLineMessage(std::string text)
 {
-  // ITK prefixes exception descriptions with "ITK ERROR: " and often "ClassName(0x...): ".
-  const std::string prefix = "ITK ERROR: ";
-  if (text.compare(0, prefix.size(), prefix) == 0)
-  {
-    text.erase(0, prefix.size());
-  }
-  const auto open = text.find("(0x");
-  const auto close = text.find("): ");
-  if (open != std::string::npos && close != std::string::npos && open < close && text.find(' ') > open)
-  {
-    text.erase(0, close + 3);
-  }
+  // ITK prefixes exception descriptions with "ITK ERROR: " and often "ClassName(0x...): ", also where one message
+  // is quoted inside another ("Cannot read model: ITK ERROR: StableMassSpringModel(0x55ab...): Invalid model").
+  // The prefixes go wherever they are, and so does any other pointer address ("(0x55ab9c3e1210)").
+  static const std::regex prefixes("ITK (ERROR|WARNING): |[A-Za-z_][A-Za-z0-9_:<>]*\\(0x[0-9A-Fa-f]+\\): ");
+  static const std::regex addresses(" ?\\(0x[0-9A-Fa-f]+\\)");
+  text = std::regex_replace(text, prefixes, "");
+  text = std::regex_replace(text, addresses, "");
   std::replace(text.begin(), text.end(), '\n', ' ');
   // One printable line: control and binary bytes become '?', runs of more than 20 digits (a huge number printed
   // in full) are cut, and the whole is at most 600 characters.

@@ -14,13 +14,18 @@
 #include "itkGDCMImageIO.h"
 #include "itkGDCMSeriesFileNames.h"
 #include "itkImageIOFactory.h"
+#include "itkSMSMFileWrite.h"
 #include "itkSMSMImageInputCheck.h"
 #include "itkSMSMIsolatedImageRead.h"
 #include "itksys/Directory.hxx"
 #include "itksys/SystemTools.hxx"
 
 #include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <sys/stat.h>
 #include <cstdio>
+#include <cstring>
 #include <exception>
 #include <functional>
 #include <string>
@@ -337,7 +342,7 @@ SMSMReadImageDimension(const std::string & fileName)
 {
   if (!itksys::SystemTools::FileExists(fileName))
   {
-    itkGenericExceptionMacro("Cannot read image '" << fileName << "': no such file or folder.");
+    itkGenericExceptionMacro("Cannot read image '" << fileName << "': " << SMSMUnreadableFileReason(fileName) << ".");
   }
   unsigned int dimensions = 0;
   SMSMReadImageIsolated(
@@ -386,7 +391,7 @@ SMSMReadImage(const std::string & path, const std::string & seriesUID = "")
   }
   if (!itksys::SystemTools::FileExists(path))
   {
-    itkGenericExceptionMacro("Cannot read image '" << path << "': no such file or folder.");
+    itkGenericExceptionMacro("Cannot read image '" << path << "': " << SMSMUnreadableFileReason(path) << ".");
   }
   if (itksys::SystemTools::FileIsDirectory(path))
   {
@@ -398,35 +403,114 @@ SMSMReadImage(const std::string & path, const std::string & seriesUID = "")
     path, [&](SMSMImageReadChannel & channel) { SMSMImageInputDetail::ReadFile<TImage>(path, channel); });
 }
 
-/** Writes an image; the file appears under its name only when complete (written to a temporary name in
- * the same folder first, then renamed). */
+/** Writes an image; the file appears under its name only when complete and checked. ITK's writers do not all
+ * report a failed write (NIfTI's gzip stream and MetaImage data on a full disk end as short files), so the file is
+ * written to a temporary name in the same folder, flushed to the disk, read back and compared voxel for voxel with
+ * the image, and only then renamed. On failure the temporary file is removed, an existing file of that name keeps
+ * its content, and an itk::ExceptionObject names the file and the cause (a full disk, the file size limit). */
 template <typename TImage>
 void
 SMSMWriteImage(const TImage * image, const std::string & fileName, bool compress = true)
 {
-  // Keep the full extension (.nii.gz) at the end of the temporary name so ITK picks the same format.
+  // A temporary folder beside the file holds the file under its own name (ITK picks the format by the extension;
+  // a MetaImage .mhd or NRRD .nhdr header names its data file beside it, under the final name).
   const std::string directory = itksys::SystemTools::GetFilenamePath(fileName);
   const std::string name = itksys::SystemTools::GetFilenameName(fileName);
-  const std::string temporary = (directory.empty() ? std::string() : directory + "/") + ".writing-" +
-                                std::to_string(static_cast<long>(::getpid())) + "-" + name;
+  const std::string folder = SMSMTemporaryFileName(fileName) + ".d";
+  const std::string temporary = folder + "/" + name;
+  if (::mkdir(folder.c_str(), 0700) != 0)
+  {
+    itkGenericExceptionMacro("Cannot write image '" << fileName << "': " << std::strerror(errno)
+                                                    << "; no file was written under that name");
+  }
+  const auto fail = [&](const std::string & cause) {
+    double            size = 0.0; // of the largest file written (a data file may be larger than its header)
+    itksys::Directory written;
+    written.Load(folder);
+    for (unsigned long i = 0; i < written.GetNumberOfFiles(); ++i)
+    {
+      size = std::max(size, static_cast<double>(itksys::SystemTools::FileLength(folder + "/" + written.GetFile(i))));
+    }
+    const std::string why = SMSMWriteFailureCause(temporary, size);
+    SMSMRemoveFolder(folder);
+    itkGenericExceptionMacro("Cannot write image '" << fileName << "': " << (why.empty() ? cause : why)
+                                                    << "; no file was written under that name");
+  };
   auto writer = ImageFileWriter<TImage>::New();
   writer->SetInput(image);
   writer->SetFileName(temporary);
   writer->SetUseCompression(compress);
   try
   {
+    const SMSMQuietStandardError quiet; // NIfTI prints its write errors; the message below says what failed
     writer->Update();
+  }
+  catch (const ExceptionObject & e)
+  {
+    std::string message = SMSMCleanLibraryMessage(e.GetDescription());
+    for (std::size_t at = message.find(temporary); at != std::string::npos; at = message.find(temporary, at + 1))
+    {
+      message.replace(at, temporary.size(), fileName);
+    }
+    fail(message);
   }
   catch (...)
   {
-    std::remove(temporary.c_str());
+    SMSMRemoveFolder(folder);
     throw;
   }
-  if (std::rename(temporary.c_str(), fileName.c_str()) != 0)
+  // Flush every file written (a header and its data file) to the disk, then read back through the checked reader
+  // (which refuses short and damaged files) and compare voxel for voxel.
+  bool same = false;
+  try
   {
-    std::remove(temporary.c_str());
-    itkGenericExceptionMacro("Cannot write image '" << fileName << "': renaming the temporary file failed.");
+    itksys::Directory written;
+    written.Load(folder);
+    for (unsigned long i = 0; i < written.GetNumberOfFiles(); ++i)
+    {
+      const std::string file = written.GetFile(i);
+      if (file != "." && file != "..")
+      {
+        SMSMSyncWrittenFile(folder + "/" + file, fileName, "image");
+      }
+    }
+    const typename TImage::Pointer back = SMSMReadImage<TImage>(temporary);
+    const auto                     region = image->GetBufferedRegion();
+    same = back->GetLargestPossibleRegion().GetSize() == region.GetSize() &&
+           std::equal(image->GetBufferPointer(),
+                      image->GetBufferPointer() + region.GetNumberOfPixels(),
+                      back->GetBufferPointer(),
+                      [](typename TImage::PixelType a, typename TImage::PixelType b) {
+                        if constexpr (std::is_floating_point<typename TImage::PixelType>::value)
+                        {
+                          return a == b || (std::isnan(a) && std::isnan(b));
+                        }
+                        else
+                        {
+                          return a == b;
+                        }
+                      });
   }
+  catch (const ProcessAborted &)
+  {
+    SMSMRemoveFolder(folder);
+    throw;
+  }
+  catch (const ExceptionObject & e)
+  {
+    const std::string text = e.GetDescription();
+    if (text.rfind("Cannot write", 0) == 0)
+    {
+      SMSMRemoveFolder(folder);
+      throw;
+    }
+    same = false;
+  }
+  if (!same)
+  {
+    fail("the file on disk does not read back as written (is the disk full?)");
+  }
+  SMSMMoveFolderContents(folder, directory, name);
 }
 
 } // end namespace itk

@@ -115,6 +115,24 @@ Ordinal(int axis)
   static const char * names[] = { "first (x)", "second (y)", "third (z)" };
   return axis >= 0 && axis < 3 ? names[axis] : std::to_string(axis + 1);
 }
+
+/** Refuses a spacing or origin beyond float32 (3.4e38): NIfTI stores both as float32, so such an image could not
+ * be written back with its geometry (ITK writes such a spacing as 1). */
+void
+CheckFloatRange(double spacing, double origin, int axis, const std::string & prefix)
+{
+  constexpr double largest = std::numeric_limits<float>::max();
+  if (spacing > largest)
+  {
+    itkGenericExceptionMacro(<< prefix << "its voxel spacing along the " << Ordinal(axis) << " axis is " << spacing
+                             << ", beyond 3.4e+38 (the largest a NIfTI file holds); fix the header.");
+  }
+  if (std::fabs(origin) > largest)
+  {
+    itkGenericExceptionMacro(<< prefix << "its origin along the " << Ordinal(axis) << " axis is " << origin
+                             << ", beyond 3.4e+38 (the largest a NIfTI file holds); fix the header.");
+  }
+}
 } // namespace
 
 SMSMNiftiHeader
@@ -832,6 +850,7 @@ SMSMCheckImageIOInformation(const ImageIOBase & io, const std::string & fileName
     {
       itkGenericExceptionMacro(<< prefix << "its origin is not finite; fix the header.");
     }
+    CheckFloatRange(s, io.GetOrigin(i), static_cast<int>(i), prefix);
   }
   double direction[9];
   for (unsigned int c = 0; c < 3; ++c)
@@ -872,6 +891,7 @@ SMSMCheckImageGeometry(const std::uint64_t size[3],
     {
       itkGenericExceptionMacro(<< prefix << "its origin is not finite; fix the header.");
     }
+    CheckFloatRange(spacing[i], origin[i], i, prefix);
   }
   for (int i = 0; i < 9; ++i)
   {

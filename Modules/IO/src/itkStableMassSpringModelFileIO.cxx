@@ -8,6 +8,8 @@
 #include "itkStableMassSpringModelFileReader.h"
 #include "itkStableMassSpringModelFileWriter.h"
 
+#include "itkSMSMFileWrite.h"
+
 #include "itksys/SystemTools.hxx"
 
 #include <vtkCellArray.h>
@@ -1332,7 +1334,8 @@ ReadStableMassSpringModel(const std::string & fileName)
   }
   if (!itksys::SystemTools::FileExists(fileName, true))
   {
-    itkGenericExceptionMacro("Cannot read model file '" << fileName << "': no such file.");
+    itkGenericExceptionMacro("Cannot read model file '" << fileName << "': " << SMSMUnreadableFileReason(fileName)
+                                                        << ".");
   }
   std::ifstream in(fileName, std::ios::binary);
   if (!in)
@@ -1457,11 +1460,10 @@ StableMassSpringModelFileWriter::GenerateData()
   }
   vtkSmartPointer<vtkPolyData> polyData = SMSMModelToPolyData(*model);
 
-  static std::atomic<unsigned long> counter{ 0 };
-  const std::string                 temporary =
-    m_FileName + ".writing-" + std::to_string(static_cast<long>(::getpid())) + "-" + std::to_string(counter++);
+  // VTK's writer does not check its writes (on a full disk it crashed): it writes into memory, and the file is
+  // written and checked by SMSMWriteFileContents (complete or not at all).
   vtkNew<vtkXMLPolyDataWriter> writer;
-  writer->SetFileName(temporary.c_str());
+  writer->WriteToOutputStringOn();
   writer->SetInputData(polyData);
   writer->SetDataModeToBinary();
   writer->SetCompressorTypeToZLib();
@@ -1474,17 +1476,11 @@ StableMassSpringModelFileWriter::GenerateData()
   }
   if (ok != 1 || writer->GetErrorCode() != 0)
   {
-    std::remove(temporary.c_str());
     itkExceptionMacro("Cannot write model file '"
                       << m_FileName
-                      << "': " << (messages.empty() ? std::string("VTK's writer failed") : FirstLine(messages))
-                      << " (is the folder there and writable?)");
+                      << "': " << (messages.empty() ? std::string("VTK's writer failed") : FirstLine(messages)));
   }
-  if (std::rename(temporary.c_str(), m_FileName.c_str()) != 0)
-  {
-    std::remove(temporary.c_str());
-    itkExceptionMacro("Cannot write model file '" << m_FileName << "': renaming the temporary file failed.");
-  }
+  SMSMWriteFileContents(m_FileName, writer->GetOutputString(), "model file");
 }
 
 void

@@ -1051,15 +1051,7 @@ WriteSMSMPhantom(const SMSMPhantom & phantom, const std::string & directory)
     json << (i ? ", " : "") << "[" << gaps[i][0] << ", " << gaps[i][1] << ", " << gaps[i][2] << "]";
   }
   json << "]\n}\n";
-  {
-    std::ofstream out(jsonName);
-    out << json.str();
-    out.close();
-    if (!out)
-    {
-      itkGenericExceptionMacro("Cannot write '" << jsonName << "'.");
-    }
-  }
+  SMSMWriteFileContents(jsonName, json.str(), "the phantom's parameters");
 }
 
 SMSMPhantomParameters

@@ -193,6 +193,11 @@ def _vector(value, what: str, broadcast: bool = False) -> np.ndarray:
     return vector
 
 
+def _one_or_three(value) -> List[float]:
+    """The numbers of a scalar or a sequence, as Python floats (the library checks that there are one or three)."""
+    return [float(v) for v in np.atleast_1d(np.asarray(value, dtype=np.float64)).reshape(-1)]
+
+
 def _nifti(data: np.ndarray, grid: _Grid) -> nibabel.Nifti1Image:
     """A NIfTI image of voxels on the grid of an input, with the input's affine."""
     image = nibabel.Nifti1Image(np.asarray(data), grid.affine)
@@ -213,16 +218,25 @@ def _nifti(data: np.ndarray, grid: _Grid) -> nibabel.Nifti1Image:
 
 def _check_number(name, value, low=None, high=None, low_open=False, integer=False):
     """A finite number within [low, high] (or (low, high] with low_open), whole with integer; ValueError naming
-    the parameter otherwise."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
-        raise ValueError(f"{name}: {value!r} is not a finite number")
-    if integer and value != int(value):
-        raise ValueError(f"{name}: {value!r} is not a whole number")
-    if low is not None and (value <= low if low_open else value < low):
-        raise ValueError(f"{name}: {value!r} must be {'>' if low_open else '>='} {low}")
-    if high is not None and value > high:
-        raise ValueError(f"{name}: {value!r} must be <= {high}")
-    return int(value) if integer else float(value)
+    the parameter otherwise, in the words of the smsm program ("surface_faces: 1e+09 is out of range; give a whole
+    number in [4, 1e+06]")."""
+    give = ""
+    if low is not None and high is not None:
+        give = "; give %s %s%g, %g]" % ("a whole number in" if integer else "a number in", "(" if low_open else "[",
+                                        low, high)
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{name}: {value!r} is not a number{give}")
+    try:
+        number = float(value)
+    except OverflowError:
+        raise ValueError(f"{name}: {value!r} is too large{give}") from None
+    if not math.isfinite(number):
+        raise ValueError(f"{name}: {number:g} is not a finite number{give}")
+    if integer and number != math.floor(number):
+        raise ValueError(f"{name}: {number:g} is not a whole number{give}")
+    if (low is not None and (number <= low if low_open else number < low)) or (high is not None and number > high):
+        raise ValueError(f"{name}: {number:g} is out of range{give}")
+    return int(number) if integer else number
 
 
 def _check_choice(name, value, choices):
@@ -239,37 +253,53 @@ def _check_bool(name, value):
     return bool(value)
 
 
+# The ranges of the numeric parameters come from the library, where the smsm program reads them too
+# (itkSMSMOptionRanges.h): {(function, name): (minimum, maximum, minimum_open, whole)}.
+_RANGES = {(r["function"], r["name"]): (r["minimum"], r["maximum"], r["minimum_open"], r["whole"])
+           for r in _core.option_ranges()}
+
+
+def _ranged(function, name):
+    """The check of a numeric parameter of the given smsm function against its range of the library's table."""
+    low, high, low_open, whole = _RANGES[(function, name)]
+    return lambda n, v: _check_number(n, v, low, high, low_open=low_open, integer=whole)
+
+
+def _check_ranged(function, name, value):
+    return _ranged(function, name)(name, value)
+
+
 _GENERATE_PARAMETERS = {
     "preset": lambda n, v: _check_choice(n, v, ("ventricle", "lv", "cartilage")),
-    "label": lambda n, v: _check_number(n, v),
+    "label": _ranged("generate", "label"),
     "inner": lambda n, v: _check_choice(n, v, ("none", "fill", "hull")),
-    "sensor_spacing": lambda n, v: _check_number(n, v, 0.0, low_open=True),
-    "inner_spacing": lambda n, v: _check_number(n, v, 0.0, low_open=True),
-    "intensity": lambda n, v: _check_number(n, v),
-    "inner_intensity": lambda n, v: _check_number(n, v),
-    "tolerance": lambda n, v: _check_number(n, v, 0.0),
-    "prune_factor": lambda n, v: _check_number(n, v, 1.0, 100.0),
-    "min_component": lambda n, v: _check_number(n, v, 0.0),
-    "surface_faces": lambda n, v: _check_number(n, v, 0, low_open=True, integer=True),
-    "surface_edge": lambda n, v: _check_number(n, v, 0.0, low_open=True),
-    "polarity": lambda n, v: _check_number(n, v, -1, 1, integer=True),
+    "sensor_spacing": _ranged("generate", "sensor_spacing"),
+    "inner_spacing": _ranged("generate", "inner_spacing"),
+    "intensity": _ranged("generate", "intensity"),
+    "inner_intensity": _ranged("generate", "inner_intensity"),
+    "tolerance": _ranged("generate", "tolerance"),
+    "prune_factor": _ranged("generate", "prune_factor"),
+    "min_component": _ranged("generate", "min_component"),
+    "surface_faces": _ranged("generate", "surface_faces"),
+    "surface_edge": _ranged("generate", "surface_edge"),
+    "polarity": _ranged("generate", "polarity"),
     "no_surface": _check_bool,
     "no_appearance": _check_bool,
     "frame": lambda n, v: _check_choice(n, v, ("world", "model", "mass")),
 }
 
 _SEGMENT_PARAMETERS = {
-    "iterations": lambda n, v: _check_number(n, v, 0, 100000000, integer=True),
+    "iterations": _ranged("segment", "iterations"),
     "frame": lambda n, v: _check_choice(n, v, ("world", "model", "mass")),
-    "spring_weight": lambda n, v: _check_number(n, v, 0.0, 1e6),
-    "torsion_weight": lambda n, v: _check_number(n, v, 0.0, 1e6),
-    "intensity_weight": lambda n, v: _check_number(n, v, 0.0, 1e6),
-    "contour_weight": lambda n, v: _check_number(n, v, 0.0, 1e6),
-    "damping": lambda n, v: _check_number(n, v, 0.0, 1e6),
-    "time_step": lambda n, v: _check_number(n, v, 0.0, 1e6, low_open=True),
+    "spring_weight": _ranged("segment", "spring_weight"),
+    "torsion_weight": _ranged("segment", "torsion_weight"),
+    "intensity_weight": _ranged("segment", "intensity_weight"),
+    "contour_weight": _ranged("segment", "contour_weight"),
+    "damping": _ranged("segment", "damping"),
+    "time_step": _ranged("segment", "time_step"),
     "absolute_size": _check_bool,
-    "max_scale_change": lambda n, v: _check_number(n, v, 0.0, 10.0),
-    "profile_correlation": lambda n, v: _check_number(n, v, -1.0, 0.99),
+    "max_scale_change": _ranged("segment", "max_scale_change"),
+    "profile_correlation": _ranged("segment", "profile_correlation"),
     "no_profiles": _check_bool,
     "convergence_tolerance": lambda n, v: _check_number(n, v, 0.0, 1e6),
     "placement": lambda n, v: _check_choice(n, v, ("auto", "rest", "none")),
@@ -294,7 +324,7 @@ def _checked_threads(threads) -> int:
     """The thread count for smsm._core: 0 (all cores) for None."""
     if threads is None:
         return 0
-    return _check_number("threads", threads, 0, 4096, integer=True)
+    return _check_ranged("generate", "threads", threads)
 
 
 def _checked_progress(progress):
@@ -763,18 +793,18 @@ def phantom(kind: str = "ventricle",
         raise ValueError("gaps: gaps apply to the cartilage phantom only")
     params = {
         "kind": kind,
-        "seed": _check_number("seed", seed, 0, 2**32 - 1, integer=True),
-        "size": [float(v) for v in np.atleast_1d(np.asarray(size, dtype=np.float64))],
-        "spacing": [float(v) for v in np.atleast_1d(np.asarray(spacing, dtype=np.float64))],
-        "scale": _check_number("scale", scale),
-        "rotate": _check_number("rotate", rotate),
-        "rotate_axis": list(_vector(rotate_axis, "rotate_axis")),
-        "translate": list(_vector(translate, "translate")),
-        "deform": _check_number("deform", deform),
-        "defect": None if defect is None else _check_number("defect", defect),
-        "noise": None if noise is None else _check_number("noise", noise),
-        "blur": None if blur is None else _check_number("blur", blur),
-        "gaps": None if gaps is None else _check_number("gaps", gaps, 0, 32, integer=True),
+        "seed": _check_ranged("phantom", "seed", seed),
+        "size": [float(_check_ranged("phantom", "size", v)) for v in _one_or_three(size)],
+        "spacing": [_check_ranged("phantom", "spacing", v) for v in _one_or_three(spacing)],
+        "scale": _check_ranged("phantom", "scale", scale),
+        "rotate": _check_ranged("phantom", "rotate", rotate),
+        "rotate_axis": [_check_ranged("phantom", "rotate_axis", v) for v in _vector(rotate_axis, "rotate_axis")],
+        "translate": [_check_ranged("phantom", "translate", v) for v in _vector(translate, "translate")],
+        "deform": _check_ranged("phantom", "deform", deform),
+        "defect": None if defect is None else _check_ranged("phantom", "defect", defect),
+        "noise": None if noise is None else _check_ranged("phantom", "noise", noise),
+        "blur": None if blur is None else _check_ranged("phantom", "blur", blur),
+        "gaps": None if gaps is None else _check_ranged("phantom", "gaps", gaps),
         "direction": None if direction is None else np.asarray(direction, dtype=np.float64),
     }
     raw = _core.phantom(params, _check_bool("another_patient", another_patient))

@@ -17,6 +17,7 @@
 #include "itkMultiThreaderBase.h"
 #include "itkSMSMImageIO.h"
 #include "itkSMSMMessage.h"
+#include "itkSMSMOptionRanges.h"
 #include "itkSMSMLandmarkFile.h"
 #include "itkSMSMPhantom.h"
 #include "itkSMSMRegistrationFilter.h"
@@ -32,6 +33,7 @@
 #include <cstring>
 #include <exception>
 #include <fstream>
+#include <limits>
 #include <mutex>
 #include <sstream>
 #include <string>
@@ -84,9 +86,14 @@ GridFromPython(const DoubleArray & spacing, const DoubleArray & origin, const Do
     {
       throw py::value_error("spacing must be finite and positive along every axis");
     }
-    if (!std::isfinite(grid.origin[d]))
+    // As for image files: NIfTI (and nibabel's float32 headers) hold at most float32's 3.4e38.
+    if (grid.spacing[d] > std::numeric_limits<float>::max())
     {
-      throw py::value_error("origin must be finite");
+      throw py::value_error("spacing must be at most 3.4e+38 (the largest a NIfTI file holds)");
+    }
+    if (!std::isfinite(grid.origin[d]) || std::fabs(grid.origin[d]) > std::numeric_limits<float>::max())
+    {
+      throw py::value_error("origin must be finite and at most 3.4e+38 in magnitude");
     }
   }
   for (unsigned int i = 0; i < 9; ++i)
@@ -1315,6 +1322,31 @@ PYBIND11_MODULE(_core, m)
       [](const PyModel & model) { return itk::ToString(model.model->GetTorsionFrame()); },
       "Torsion frame: 'world', 'model' or 'mass'.");
 
+  m.def(
+    "option_ranges",
+    []() {
+      py::list table;
+      for (const itk::SMSMOptionRange & entry : itk::SMSMOptionRanges())
+      {
+        if (entry.pythonName[0] == '\0')
+        {
+          continue;
+        }
+        py::dict row;
+        row["command"] = entry.command;
+        row["option"] = entry.option;
+        row["function"] = entry.pythonFunction;
+        row["name"] = entry.pythonName;
+        row["minimum"] = entry.range.minimum;
+        row["maximum"] = entry.range.maximum;
+        row["minimum_open"] = entry.range.minimumOpen;
+        row["whole"] = entry.range.whole;
+        table.append(row);
+      }
+      return table;
+    },
+    "The ranges of the numeric parameters, shared with the smsm program: a list of dicts (command, option, "
+    "function, name, minimum, maximum, minimum_open, whole).");
   m.def("read_image",
         &ReadImage,
         py::arg("path"),

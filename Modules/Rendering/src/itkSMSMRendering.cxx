@@ -6,6 +6,8 @@
  *=========================================================================*/
 #include "itkSMSMRendering.h"
 
+#include "itkSMSMFileWrite.h"
+
 #include "itkContinuousIndex.h"
 #include "itkLinearInterpolateImageFunction.h"
 #include "itkMacro.h"
@@ -77,6 +79,24 @@ CheckWritable(const std::string & pngFile)
   }
 }
 
+/** Writes a VTK picture as a PNG file. VTK's PNG writer does not check its writes, so it encodes into memory and
+ * SMSMWriteFileContents writes the file (complete or not at all, with the cause of a failure). */
+void
+WritePNGImage(vtkImageData * image, const std::string & file)
+{
+  vtkNew<vtkPNGWriter> writer;
+  writer->WriteToMemoryOn();
+  writer->SetInputData(image);
+  writer->Write();
+  vtkUnsignedCharArray * bytes = writer->GetResult();
+  if (writer->GetErrorCode() != 0 || bytes == nullptr || bytes->GetNumberOfValues() == 0)
+  {
+    itkGenericExceptionMacro("Cannot write the PNG file '" << file << "': VTK could not encode the picture.");
+  }
+  SMSMWriteFileContents(
+    file, bytes->GetPointer(0), static_cast<std::size_t>(bytes->GetNumberOfValues()), "the PNG file");
+}
+
 /** Writes RGB bytes (rows top to bottom) as PNG. */
 void
 WritePNG(const std::vector<unsigned char> & rgb, unsigned int width, unsigned int height, const std::string & file)
@@ -92,14 +112,7 @@ WritePNG(const std::vector<unsigned char> & rgb, unsigned int width, unsigned in
                 3 * width,
                 out + 3 * static_cast<std::size_t>(width) * y);
   }
-  vtkNew<vtkPNGWriter> writer;
-  writer->SetFileName(file.c_str());
-  writer->SetInputData(image);
-  writer->Write();
-  if (writer->GetErrorCode() != 0 || !itksys::SystemTools::FileExists(file, true))
-  {
-    itkGenericExceptionMacro("Cannot write the PNG file '" << file << "' (is the folder writable?).");
-  }
+  WritePNGImage(image, file);
 }
 
 /** Draws text with FreeType (no OpenGL) into an RGB canvas, top-left corner at (x, y). Returns the width. */
@@ -555,17 +568,12 @@ RenderSMSMModel(const StableMassSpringModel & model, const std::string & pngFile
                                                             << options.width << " x " << options.height
                                                             << "; the display may be too small.");
   }
-  vtkNew<vtkPNGWriter> writer;
-  writer->SetFileName(pngFile.c_str());
-  writer->SetInputData(picture);
-  writer->Write();
+  vtkNew<vtkImageData> copy;
+  copy->DeepCopy(picture);
   // Release the OpenGL resources while the X connection is still open.
   grab->SetInput(nullptr);
   window->Finalize();
-  if (writer->GetErrorCode() != 0 || !itksys::SystemTools::FileExists(pngFile, true))
-  {
-    itkGenericExceptionMacro("Cannot write the PNG file '" << pngFile << "' (is the folder writable?).");
-  }
+  WritePNGImage(copy, pngFile);
 }
 
 // ---------------------------------------------------------------------------------------------------
