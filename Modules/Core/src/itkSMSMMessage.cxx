@@ -18,9 +18,10 @@ SMSMOneLineMessage(std::string text)
 {
   // ITK prefixes exception descriptions with "ITK ERROR: " and often "ClassName(0x...): ", also where one message
   // is quoted inside another ("Cannot read model: ITK ERROR: StableMassSpringModel(0x55ab...): Invalid model").
-  // The prefixes go wherever they are, and so does any other pointer address ("(0x55ab9c3e1210)").
-  static const std::regex prefixes("ITK (ERROR|WARNING): |[A-Za-z_][A-Za-z0-9_:<>]*\\(0x[0-9A-Fa-f]+\\): ");
-  static const std::regex addresses(" ?\\(0x[0-9A-Fa-f]+\\)");
+  // The prefixes go wherever they are, and so does any other pointer address ("(0x55ab9c3e1210)", 8 or more hex
+  // digits: a short "(0x10)" is part of the message).
+  static const std::regex prefixes("ITK (ERROR|WARNING): |[A-Za-z_][A-Za-z0-9_:<>]*\\(0x[0-9A-Fa-f]{8,}\\): ");
+  static const std::regex addresses(" ?\\(0x[0-9A-Fa-f]{8,}\\)");
   text = std::regex_replace(text, prefixes, "");
   text = std::regex_replace(text, addresses, "");
   std::replace(text.begin(), text.end(), '\n', ' ');

@@ -28,3 +28,15 @@ TEST(SMSMOneLineMessage, KeepsOnlyPrintableShortText)
   const std::string clean = itk::SMSMOneLineMessage(longText);
   EXPECT_EQ(clean, std::string(600, 'a')); // cut to 600; the marker's dots go with the trailing full stops
 }
+
+TEST(SMSMOneLineMessage, RemovesPrefixesAndAddressesInsideMessages)
+{
+  // A message quoting another one keeps no ITK prefix and no pointer address.
+  EXPECT_EQ(itk::SMSMOneLineMessage("Cannot read model file 'm.vtp': ITK ERROR: StableMassSpringModel(0x55ab9c3e1210): "
+                                    "Invalid model: spring 3 has no mass"),
+            "Cannot read model file 'm.vtp': Invalid model: spring 3 has no mass");
+  EXPECT_EQ(itk::SMSMOneLineMessage("ITK ERROR: A(0x55ab9c3e1210): outer: ITK ERROR: B(0x7ffd5e8c9a10): inner"),
+            "outer: inner");
+  EXPECT_EQ(itk::SMSMOneLineMessage("the object (0x00007ffd5e8c9a10) is gone"), "the object is gone");
+  EXPECT_EQ(itk::SMSMOneLineMessage("WARNING then ITK WARNING: Filter(0x1234abcd5678): late"), "WARNING then late");
+}
