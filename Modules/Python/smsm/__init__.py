@@ -533,10 +533,11 @@ def generate(segmentation: ImageLike,
             stops the generation and is raised again.
         spacing, origin, direction: the grid of array inputs (LPS), for the segmentation and the image alike.
         series_uid: the DICOM series to read from a folder with several.
-        **params: the other options of ``smsm generate``, with underscores: ``inner_spacing`` (mm, > 0),
+        **params: the other options of ``smsm generate``, with underscores (ranges as on the command line,
+            from the library's table: Documentation/Limits.md): ``inner_spacing`` (mm, > 0),
             ``intensity`` and ``inner_intensity`` (given target intensities), ``tolerance`` (>= 0; 0: from the
             image), ``prune_factor`` (1 to 100), ``min_component`` (mm^3, >= 0, default 10), ``surface_faces``
-            (> 0), ``surface_edge`` (mm, > 0), ``polarity`` (-1, 0 or 1), ``no_surface`` and ``no_appearance``
+            (4 to 1e6, the face limit), ``surface_edge`` (mm, > 0), ``polarity`` (-1, 0 or 1), ``no_surface`` and ``no_appearance``
             (bool), ``frame`` ('world', 'model' or 'mass').
 
     Returns:
@@ -645,7 +646,7 @@ def segment(model: Union[Model, PathLike],
         series_uid: the DICOM series to read from a folder with several.
         **params: the other options of ``smsm segment``, with underscores: ``frame`` ('world', 'model', 'mass'),
             ``spring_weight``, ``torsion_weight``, ``intensity_weight``, ``contour_weight``, ``damping`` (all
-            >= 0), ``time_step`` (> 0), ``absolute_size`` (bool; the original SMSM's absolute rest lengths),
+            >= 0), ``time_step`` (1e-9 to 1e6), ``absolute_size`` (bool; the original SMSM's absolute rest lengths),
             ``max_scale_change`` (0 to 10), ``profile_correlation`` (-1 to 0.99), ``no_profiles`` (bool);
             ``placement`` ('auto': the model places itself from its placement image, the default when it has
             one and neither ``initial_transform`` nor ``landmarks`` is given; 'rest': where it lay in the
