@@ -170,7 +170,8 @@ def test_phantom_parameters(model):
         smsm.phantom("lv", size=16, gaps=2)
     with pytest.raises(ValueError, match="size"):
         smsm.phantom(size=2000)
-    with pytest.raises(RuntimeError):
+    # Refused up front with the command line's range (the library's table), not by the phantom maker.
+    with pytest.raises(ValueError, match=r"scale: -1 is out of range; give a number in \(0, 100\]"):
         smsm.phantom(size=16, scale=-1.0)
     with pytest.raises(ValueError, match="kind"):
         smsm.phantom("liver")
