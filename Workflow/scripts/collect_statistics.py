@@ -2,8 +2,11 @@
 
 Run by Snakemake (rule statistics, `snakemake.input` / `snakemake.params` / `snakemake.output`), or by hand:
     python3 collect_statistics.py OUTPUT_DIR NAME...   (writes OUTPUT_DIR/statistics.csv)
-Columns: image, iterations, converged, seconds, voxels, volume_mm3, dice, hausdorff95_mm (the last two empty
-for images without a reference), error (empty when the image was segmented; else why it was not, and the other
+Columns: image, iterations, converged, status (converged, not converged, placed only), quality (the score in
+[0, 1]), review (true when the score is below the review threshold: look at this result), placement (auto, rest,
+none), placement_trusted, placement_mutual_information, placement_scale, placement_rotation_degrees,
+placement_shift_mm (automatic placement only), seconds, voxels, volume_mm3, dice, hausdorff95_mm (the last two
+empty for images without a reference), error (empty when the image was segmented; else why it was not, and the other
 columns empty; or why its evaluation failed, with dice and hausdorff95_mm empty).
 """
 import csv
@@ -14,7 +17,9 @@ import os
 import struct
 import sys
 
-COLUMNS = ["image", "iterations", "converged", "seconds", "voxels", "volume_mm3", "dice", "hausdorff95_mm", "error"]
+COLUMNS = ["image", "iterations", "converged", "status", "quality", "review", "placement", "placement_trusted",
+           "placement_mutual_information", "placement_scale", "placement_rotation_degrees",
+           "placement_shift_mm", "seconds", "voxels", "volume_mm3", "dice", "hausdorff95_mm", "error"]
 
 
 def read_json(path):
@@ -106,6 +111,17 @@ def row(name, summary_path, segmentation_path, benchmark_path, evaluation_path):
     result.update({
         "iterations": first(summary, "iterations", "iterations_run", "registration.iterations"),
         "converged": first(summary, "converged", "registration.converged"),
+        "status": first(summary, "status"),
+        "quality": first(summary, "quality.score"),
+        "review": first(summary, "quality.review"),
+        "placement": first(summary, "placement"),
+        "placement_trusted": first(summary, "automatic_placement.trusted"),
+        "placement_mutual_information": (-first(summary, "automatic_placement.metric")
+                                         if isinstance(first(summary, "automatic_placement.metric"), (int, float))
+                                         else None),
+        "placement_scale": first(summary, "automatic_placement.scale"),
+        "placement_rotation_degrees": first(summary, "automatic_placement.rotation_degrees"),
+        "placement_shift_mm": first(summary, "automatic_placement.centre_shift_mm"),
         "seconds": seconds,
         "voxels": voxels,
         "volume_mm3": volume,
@@ -122,7 +138,8 @@ def row(name, summary_path, segmentation_path, benchmark_path, evaluation_path):
             h95 = first(evaluation, "hausdorff95_mm", "hausdorff95")
             # smsm evaluate prints an infinite distance (an empty segmentation) as null.
             result["hausdorff95_mm"] = h95 if h95 is not None else float("inf")
-    return {k: (v if k in ("image", "error") else number(v)) for k, v in result.items()}
+    return {k: (v if k in ("image", "error", "status", "placement") or v is None else number(v))
+            for k, v in result.items()}
 
 
 def write_table(path, rows):

@@ -156,8 +156,19 @@ TEST_F(Workflow, SegmentsAndEvaluatesThreePhantoms)
   {
     column[columns[i]] = i;
   }
-  for (const char * name :
-       { "image", "iterations", "converged", "seconds", "voxels", "volume_mm3", "dice", "hausdorff95_mm" })
+  for (const char * name : { "image",
+                             "iterations",
+                             "converged",
+                             "status",
+                             "quality",
+                             "review",
+                             "placement",
+                             "placement_trusted",
+                             "seconds",
+                             "voxels",
+                             "volume_mm3",
+                             "dice",
+                             "hausdorff95_mm" })
   {
     ASSERT_EQ(column.count(name), 1u) << "column " << name << " missing from: " << header;
   }
@@ -191,6 +202,13 @@ TEST_F(Workflow, SegmentsAndEvaluatesThreePhantoms)
     // 3 mm voxels: 27 mm^3 each.
     EXPECT_NEAR(volume, 27.0 * voxels, 1e-6 * volume + 1e-3);
     EXPECT_GT(std::atof(row[column["iterations"]].c_str()), 0.0);
+    // The quality score is there, in [0, 1], and its review flag agrees with it.
+    const double quality = std::atof(row[column["quality"]].c_str());
+    EXPECT_FALSE(row[column["quality"]].empty());
+    EXPECT_GE(quality, 0.0);
+    EXPECT_LE(quality, 1.0);
+    EXPECT_EQ(row[column["review"]], quality < 0.5 ? "true" : "false");
+    EXPECT_FALSE(row[column["status"]].empty());
   }
 
   // The model was built once, and a second run has nothing to do.
