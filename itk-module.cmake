@@ -37,6 +37,9 @@ itk_module(StableMassSpringModels
     ITKMetricsv4
     ITKOptimizersv4
     ITKSpatialObjects
+  PRIVATE_DEPENDS
+    # GDCM itself: the DICOM series checks read the pixel data element and transfer syntax of each file.
+    ITKGDCM
   TEST_DEPENDS
     ITKTestKernel
     ITKDeformableMesh

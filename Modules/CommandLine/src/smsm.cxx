@@ -266,6 +266,10 @@ main(int argc, char ** argv)
   app.add_flag("-v,--verbose", global.verbose, "Print details of every step");
   app.add_option("--threads", global.threads, "Number of threads (0: all cores)")
     ->transform(smsm::InRange(smsm::range::Threads));
+  app.add_flag("--allow-irregular-slices",
+               global.allowIrregularSlices,
+               "Read a DICOM series whose slices are unevenly spaced (a missing slice) at their mean spacing "
+               "instead of refusing it");
   // VTK's log lines (with colour codes) and warnings never reach the terminal: the commands check what VTK would
   // complain about (writable folders, ...) and report it in one line.
   vtkLogger::SetStderrVerbosity(vtkLogger::VERBOSITY_OFF);

@@ -25,6 +25,8 @@ struct GlobalOptions
   bool quiet{ false };
   bool verbose{ false };
   int  threads{ 0 };
+  /** Read a DICOM series whose slices are unevenly spaced at their mean spacing instead of refusing it. */
+  bool allowIrregularSlices{ false };
 };
 
 /** A runtime error of a subcommand: main() prints its one-line message and exits with 1. */

@@ -158,15 +158,15 @@ DemoSteps(const DemoOptions &         o,
   MaskType::Pointer  patientReference;
   if (!o.sampleSegmentation.empty())
   {
-    sampleSegmentation = Binarize(itk::SMSMReadImage<ImageType>(o.sampleSegmentation));
+    sampleSegmentation = Binarize(itk::SMSMReadImage<ImageType>(o.sampleSegmentation, "", global.allowIrregularSlices));
     if (!o.sampleImage.empty())
     {
-      sampleImage = itk::SMSMReadImage<ImageType>(o.sampleImage);
+      sampleImage = itk::SMSMReadImage<ImageType>(o.sampleImage, "", global.allowIrregularSlices);
     }
-    patientImage = itk::SMSMReadImage<ImageType>(o.patientImage);
+    patientImage = itk::SMSMReadImage<ImageType>(o.patientImage, "", global.allowIrregularSlices);
     if (!o.patientReference.empty())
     {
-      patientReference = Binarize(itk::SMSMReadImage<ImageType>(o.patientReference));
+      patientReference = Binarize(itk::SMSMReadImage<ImageType>(o.patientReference, "", global.allowIrregularSlices));
     }
   }
   else

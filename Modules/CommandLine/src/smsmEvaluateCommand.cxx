@@ -29,16 +29,16 @@ struct EvaluateOptions
 
 /** Reads any image (label or binary, any pixel type) and marks its non-zero voxels. */
 MaskType::Pointer
-ReadMask(const std::string & path, const std::string & series)
+ReadMask(const std::string & path, const std::string & series, const smsm::GlobalOptions & global)
 {
-  return itk::SMSMNonZeroMask(itk::SMSMReadImage<itk::Image<float, 3>>(path, series));
+  return itk::SMSMNonZeroMask(itk::SMSMReadImage<itk::Image<float, 3>>(path, series, global.allowIrregularSlices));
 }
 
 void
 Evaluate(const EvaluateOptions & options, const smsm::GlobalOptions & global)
 {
-  MaskType::Pointer reference = ReadMask(options.reference, options.referenceSeries);
-  MaskType::Pointer segmentation = ReadMask(options.segmentation, options.segmentationSeries);
+  MaskType::Pointer reference = ReadMask(options.reference, options.referenceSeries, global);
+  MaskType::Pointer segmentation = ReadMask(options.segmentation, options.segmentationSeries, global);
   smsm::Verbose(global) << "reference " << options.reference << ": " << reference->GetLargestPossibleRegion().GetSize()
                         << " voxels of " << reference->GetSpacing() << " mm\n";
   const itk::SMSMSegmentationMetrics m = itk::ComputeSMSMSegmentationMetrics(reference, segmentation);

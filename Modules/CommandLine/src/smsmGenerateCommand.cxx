@@ -150,12 +150,12 @@ RunGenerate(const GenerateOptions & o, const smsm::GlobalOptions & global)
   const std::string modelFile = outputs.AddOutput(o.output, smsm::FileKind::Model, "--output");
   const std::string regionsFile = outputs.AddOutput(o.regions, smsm::FileKind::Image, "--regions");
   const auto        start = std::chrono::steady_clock::now();
-  auto              segmentation = itk::SMSMReadImage<SegmentationType>(o.segmentation, o.seriesUID);
+  auto segmentation = itk::SMSMReadImage<SegmentationType>(o.segmentation, o.seriesUID, global.allowIrregularSlices);
   CheckModelSize(o, segmentation.GetPointer());
   itk::Image<float, 3>::Pointer image;
   if (!o.image.empty())
   {
-    image = itk::SMSMReadImage<itk::Image<float, 3>>(o.image, o.seriesUID);
+    image = itk::SMSMReadImage<itk::Image<float, 3>>(o.image, o.seriesUID, global.allowIrregularSlices);
   }
   const double readSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 

@@ -24,6 +24,7 @@ namespace
 struct MarkRegionsOptions
 {
   std::string segmentation;
+  std::string seriesUID;
   std::string output;
   std::string inner{ "none" };
   double      minimumComponentVolume{ 10.0 };
@@ -42,7 +43,8 @@ RunMarkRegions(const MarkRegionsOptions & options, const smsm::GlobalOptions & g
   outputs.AddInput(options.segmentation, "SEGMENTATION");
   const std::string outputFile = outputs.AddOutput(options.output, smsm::FileKind::Image, "--output");
 
-  InputImageType::Pointer input = itk::SMSMReadImage<InputImageType>(options.segmentation);
+  InputImageType::Pointer input =
+    itk::SMSMReadImage<InputImageType>(options.segmentation, options.seriesUID, global.allowIrregularSlices);
   smsm::Verbose(global) << "read " << options.segmentation << ": size " << input->GetLargestPossibleRegion().GetSize()
                         << ", spacing " << input->GetSpacing() << " mm\n";
 
@@ -134,6 +136,7 @@ SMSM_REGISTER_COMMAND(20, [](CLI::App & app, const smsm::GlobalOptions & global)
     "region it encloses (label 2), with small connected components removed");
   sub->add_option("SEGMENTATION", options->segmentation, "Binary or label image (any ITK format, or a DICOM folder)")
     ->required();
+  sub->add_option("--series-uid", options->seriesUID, "DICOM series to read from a SEGMENTATION folder with several");
   sub->add_option("-o,--output", options->output, "Output label image (0 background, 1 object, 2 inner)")->required();
   sub
     ->add_option("--inner",

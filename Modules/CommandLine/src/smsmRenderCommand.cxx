@@ -164,11 +164,11 @@ RenderModel(RenderOptions & options, const smsm::GlobalOptions & global)
 }
 
 itk::Image<unsigned char, 3>::Pointer
-ReadMask(const std::string & path)
+ReadMask(const std::string & path, const smsm::GlobalOptions & global)
 {
   using FloatImageType = itk::Image<float, 3>;
   using MaskType = itk::Image<unsigned char, 3>;
-  FloatImageType::Pointer image = itk::SMSMReadImage<FloatImageType>(path);
+  FloatImageType::Pointer image = itk::SMSMReadImage<FloatImageType>(path, "", global.allowIrregularSlices);
   auto                    mask = MaskType::New();
   mask->CopyInformation(image);
   mask->SetRegions(image->GetLargestPossibleRegion());
@@ -190,17 +190,18 @@ RenderSlices(RenderOptions & options, const smsm::GlobalOptions & global)
   outputs.AddInput(options.input, "IMAGE");
   outputs.AddInput(options.segmentation, "--segmentation");
   outputs.AddInput(options.reference, "--reference");
-  const std::string                     pngFile = outputs.AddOutput(options.output, smsm::FileKind::Png, "--output");
-  FloatImageType::Pointer               image = itk::SMSMReadImage<FloatImageType>(options.input, options.seriesUID);
+  const std::string       pngFile = outputs.AddOutput(options.output, smsm::FileKind::Png, "--output");
+  FloatImageType::Pointer image =
+    itk::SMSMReadImage<FloatImageType>(options.input, options.seriesUID, global.allowIrregularSlices);
   itk::Image<unsigned char, 3>::Pointer segmentation;
   itk::Image<unsigned char, 3>::Pointer reference;
   if (!options.segmentation.empty())
   {
-    segmentation = ReadMask(options.segmentation);
+    segmentation = ReadMask(options.segmentation, global);
   }
   if (!options.reference.empty())
   {
-    reference = ReadMask(options.reference);
+    reference = ReadMask(options.reference, global);
   }
   // The slices are composed in memory: no display needed.
   outputs.Write([&]() { itk::RenderSMSMSlices(image, segmentation, reference, pngFile, options.render); });

@@ -36,6 +36,7 @@ struct SegmentOptions
 {
   std::string              model;
   std::string              image;
+  std::string              seriesUID;
   std::string              output;
   std::string              outputModel;
   std::string              initialTransform;
@@ -117,7 +118,7 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
                              "--no-placement-image); generate it again, or use --placement rest, "
                              "--initial-transform or --landmarks.");
   }
-  auto image = itk::SMSMReadImage<ImageType>(options.image);
+  auto image = itk::SMSMReadImage<ImageType>(options.image, options.seriesUID, global.allowIrregularSlices);
   auto filter = FilterType::New();
   filter->SetModel(model);
   filter->SetImage(image);
@@ -403,6 +404,7 @@ SMSM_REGISTER_COMMAND(40, [](CLI::App & app, const smsm::GlobalOptions & global)
                                       "on the image's grid (and optionally the deformed model)");
   sub->add_option("MODEL", options->model, "Model file (.vtp)")->required();
   sub->add_option("IMAGE", options->image, "Image (NIfTI, NRRD, MetaImage, ... or a DICOM folder)")->required();
+  sub->add_option("--series-uid", options->seriesUID, "DICOM series to read from an IMAGE folder with several");
   sub->add_option("-o,--output", options->output, "Output segmentation image")->required();
   sub->add_option("--output-model", options->outputModel, "Write the deformed model (.vtp)");
   auto * initialTransform = sub->add_option(

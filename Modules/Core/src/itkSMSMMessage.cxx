@@ -26,13 +26,36 @@ SMSMOneLineMessage(std::string text)
   text = std::regex_replace(text, addresses, "");
   std::replace(text.begin(), text.end(), '\n', ' ');
   // One printable line: control and binary bytes become '?', runs of more than 20 digits (a huge number printed
-  // in full) are cut, and the whole is at most 600 characters.
+  // in full) are cut, except inside a DICOM UID (digits and at least two single dots, at most 64 characters, which
+  // the user must be able to copy), and the whole is at most 2000 characters (room for a list of UIDs).
   std::string clean;
   std::size_t digits = 0;
-  for (const char c : text)
+  std::size_t uidEnd = 0;
+  for (std::size_t i = 0; i < text.size(); ++i)
   {
+    const char c = text[i];
     const auto u = static_cast<unsigned char>(c);
-    digits = std::isdigit(u) ? digits + 1 : 0;
+    if (i >= uidEnd && std::isdigit(u) &&
+        (i == 0 || (text[i - 1] != '.' && !std::isdigit(static_cast<unsigned char>(text[i - 1])))))
+    {
+      std::size_t end = i;
+      std::size_t dots = 0;
+      bool        single = true;
+      while (end < text.size() && (std::isdigit(static_cast<unsigned char>(text[end])) || text[end] == '.'))
+      {
+        if (text[end] == '.')
+        {
+          ++dots;
+          single = single && end + 1 < text.size() && std::isdigit(static_cast<unsigned char>(text[end + 1]));
+        }
+        ++end;
+      }
+      if (dots >= 2 && single && end - i <= 64)
+      {
+        uidEnd = end;
+      }
+    }
+    digits = std::isdigit(u) && i >= uidEnd ? digits + 1 : 0;
     if (digits == 21)
     {
       clean += "...";
@@ -43,7 +66,7 @@ SMSMOneLineMessage(std::string text)
     }
     clean += (u >= 0x20 && u < 0x7f) ? c : '?';
   }
-  text = clean.size() > 600 ? clean.substr(0, 600) + "..." : clean;
+  text = clean.size() > 2000 ? clean.substr(0, 2000) + "..." : clean;
   while (!text.empty() && (text.back() == ' ' || text.back() == '.'))
   {
     text.pop_back();

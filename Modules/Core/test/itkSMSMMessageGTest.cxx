@@ -24,9 +24,22 @@ TEST(SMSMOneLineMessage, KeepsOnlyPrintableShortText)
   EXPECT_EQ(itk::SMSMOneLineMessage(std::string("bytes \x01\xff\x7f end")), "bytes ??? end");
   const std::string huge = "range " + std::string(300, '9') + " mm";
   EXPECT_EQ(itk::SMSMOneLineMessage(huge), "range " + std::string(20, '9') + "... mm");
-  const std::string longText(2000, 'a');
+  const std::string longText(3000, 'a');
   const std::string clean = itk::SMSMOneLineMessage(longText);
-  EXPECT_EQ(clean, std::string(600, 'a')); // cut to 600; the marker's dots go with the trailing full stops
+  EXPECT_EQ(clean, std::string(2000, 'a')); // cut to 2000; the marker's dots go with the trailing full stops
+}
+
+TEST(SMSMOneLineMessage, KeepsDicomUidsWhole)
+{
+  // Real UIDs hold runs of more than 20 digits; they stay whole so that the user can copy them.
+  const std::string a = "1.3.12.2.1107.5.2.32.35162.2012021516474845212223548.0.0.0";
+  const std::string b = "2.25.329800735698586629295641978511506172918";
+  EXPECT_EQ(itk::SMSMOneLineMessage("series: " + a + " (20 slices); " + b + " (3 slices)."),
+            "series: " + a + " (20 slices); " + b + " (3 slices)");
+  // A long number with one dot, or a digit run longer than a UID, is still cut.
+  EXPECT_EQ(itk::SMSMOneLineMessage("x " + std::string(30, '1') + ".5 y"), "x " + std::string(20, '1') + "....5 y");
+  const std::string tooLong = "1.2." + std::string(70, '3');
+  EXPECT_EQ(itk::SMSMOneLineMessage(tooLong + " z"), "1.2." + std::string(20, '3') + "... z");
 }
 
 TEST(SMSMOneLineMessage, RemovesPrefixesAndAddressesInsideMessages)

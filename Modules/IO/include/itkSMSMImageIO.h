@@ -14,6 +14,7 @@
 #include "itkGDCMImageIO.h"
 #include "itkGDCMSeriesFileNames.h"
 #include "itkImageIOFactory.h"
+#include "itkSMSMDicomSeriesCheck.h"
 #include "itkSMSMFileWrite.h"
 #include "itkSMSMImageInputCheck.h"
 #include "itkSMSMIsolatedImageRead.h"
@@ -177,10 +178,14 @@ ReadFile(const std::string & path, SMSMImageReadChannel & channel)
 }
 
 /** Reads the DICOM series of a folder (run in the reading process). Every file is first opened alone, under
- * its own name as the stage, so that a file the DICOM library cannot survive is named. */
+ * its own name as the stage, so that a file the DICOM library cannot survive is named; then the series is chosen
+ * (SMSMSelectDicomSeries) and its files checked (SMSMCheckDicomSeries) before ITK stacks them. */
 template <typename TImage>
 void
-ReadDicomFolder(const std::string & path, const std::string & seriesUID, SMSMImageReadChannel & channel)
+ReadDicomFolder(const std::string &    path,
+                const std::string &    seriesUID,
+                bool                   allowIrregularSliceSpacing,
+                SMSMImageReadChannel & channel)
 {
   Object::GlobalWarningDisplayOff();
   {
@@ -204,56 +209,8 @@ ReadDicomFolder(const std::string & path, const std::string & seriesUID, SMSMIma
     }
   }
   channel.SetStage("the DICOM files of '" + path + "'");
-  auto names = GDCMSeriesFileNames::New();
-  names->SetUseSeriesDetails(true);
-  names->SetDirectory(path);
-  const auto & uids = names->GetSeriesUIDs();
-  if (uids.empty())
-  {
-    itkGenericExceptionMacro("Cannot read image folder '" << path << "': it holds no DICOM series.");
-  }
-  // With series details on, GDCM's identifiers are the SeriesInstanceUID followed by further tags (series
-  // number, ...), so a series is named either by its identifier or by the SeriesInstanceUID of its files.
-  std::string chosen;
-  std::size_t mostSlices = 0;
-  std::string known;
-  for (const std::string & uid : uids)
-  {
-    const std::vector<std::string> & files = names->GetFileNames(uid);
-    const std::size_t                n = files.size();
-    std::string                      instanceUID;
-    if (!files.empty())
-    {
-      auto header = GDCMImageIO::New();
-      header->SetFileName(files.front());
-      try
-      {
-        header->ReadImageInformation();
-        header->GetValueFromTag("0020|000e", instanceUID);
-      }
-      catch (const ExceptionObject &)
-      {
-        instanceUID.clear();
-      }
-      while (!instanceUID.empty() && (instanceUID.back() == ' ' || instanceUID.back() == '\0'))
-      {
-        instanceUID.pop_back();
-      }
-    }
-    known += " " + (instanceUID.empty() ? uid : instanceUID) + " (" + std::to_string(n) + " slices)";
-    const bool named = !seriesUID.empty() && (uid == seriesUID || instanceUID == seriesUID);
-    if ((seriesUID.empty() || named) && n > mostSlices)
-    {
-      chosen = uid;
-      mostSlices = n;
-    }
-  }
-  if (chosen.empty())
-  {
-    itkGenericExceptionMacro("DICOM folder '" << path << "' has no series with UID '" << seriesUID
-                                              << "'; its series are:" << known);
-  }
-  const std::vector<std::string> & files = names->GetFileNames(chosen);
+  const std::vector<std::string> files = SMSMSelectDicomSeries(path, seriesUID);
+  SMSMCheckDicomSeries(files, path, allowIrregularSliceSpacing);
   {
     // The first file's information: pixels must be real scalars (an RGB series is refused, not averaged).
     auto header = GDCMImageIO::New();
@@ -362,8 +319,9 @@ SMSMReadImageDimension(const std::string & fileName)
 }
 
 /** Reads a 3D image from any ITK-readable file (NIfTI, NRRD, MetaImage, ...) or from a folder holding a
- * DICOM series. In a folder with several series, the one with the most slices is read, or the one named
- * by seriesUID.
+ * DICOM series. A folder with several series needs `seriesUID` (its SeriesInstanceUID); a series whose slices
+ * are not evenly spaced (a missing slice) is refused unless `allowIrregularSliceSpacing`, which stacks the slices
+ * at their mean spacing (SMSMCheckDicomSeries lists the checks of a series).
  *
  * Every image the module reads comes through here, and is checked before and after ITK reads it:
  * - a NIfTI or Analyze header (both byte orders, NIfTI-1 and NIfTI-2) is parsed by SMSMCheckNiftiFile before
@@ -378,10 +336,10 @@ SMSMReadImageDimension(const std::string & fileName)
  *   (GDCM's assertions) becomes an exception, and library diagnostics do not reach the terminal.
  * Throws an itk::ExceptionObject with a one-line message that names the file, says what is wrong and what to
  * do (missing file, unknown format, not 3D, damaged or truncated file, non-scalar pixels, bad geometry, no
- * DICOM series, unknown series UID). */
+ * DICOM series, several series and none named, unknown series UID, a damaged or inconsistent series). */
 template <typename TImage>
 typename TImage::Pointer
-SMSMReadImage(const std::string & path, const std::string & seriesUID = "")
+SMSMReadImage(const std::string & path, const std::string & seriesUID = "", bool allowIrregularSliceSpacing = false)
 {
   static_assert(TImage::ImageDimension == 3, "SMSMReadImage reads 3D images");
   static_assert(std::is_arithmetic<typename TImage::PixelType>::value, "SMSMReadImage reads real scalar pixels");
@@ -396,7 +354,7 @@ SMSMReadImage(const std::string & path, const std::string & seriesUID = "")
   if (itksys::SystemTools::FileIsDirectory(path))
   {
     return SMSMImageInputDetail::ReadIsolated<TImage>(path, [&](SMSMImageReadChannel & channel) {
-      SMSMImageInputDetail::ReadDicomFolder<TImage>(path, seriesUID, channel);
+      SMSMImageInputDetail::ReadDicomFolder<TImage>(path, seriesUID, allowIrregularSliceSpacing, channel);
     });
   }
   return SMSMImageInputDetail::ReadIsolated<TImage>(

@@ -7,116 +7,20 @@
 #include "itkSMSMImageIO.h"
 #include "itkSMSMTestUtilities.h"
 
+#include "itkSMSMDicomTestSeries.h"
+
 #include "itkEuler3DTransform.h"
-#include "itkGDCMImageIO.h"
-#include "itkImageRegionIteratorWithIndex.h"
-#include "itkImageSeriesWriter.h"
-#include "itkMetaDataObject.h"
-#include "itkNumericSeriesFileNames.h"
 
 #include "gtest/gtest.h"
 
-#include <iomanip>
+#include <functional>
 #include <iostream>
-#include <sstream>
+#include <unistd.h>
+
+using namespace smsmdicomtest;
 
 namespace
 {
-using ImageType = itk::Image<short, 3>;
-using SliceType = itk::Image<short, 2>;
-
-ImageType::Pointer
-MakeVolume(unsigned int nx, unsigned int ny, unsigned int nz, const ImageType::DirectionType & direction)
-{
-  auto                image = ImageType::New();
-  ImageType::SizeType size = { { nx, ny, nz } };
-  image->SetRegions(ImageType::RegionType(size));
-  ImageType::SpacingType spacing;
-  spacing[0] = 0.75;
-  spacing[1] = 0.9;
-  spacing[2] = 2.5;
-  image->SetSpacing(spacing);
-  ImageType::PointType origin;
-  origin[0] = -12.5;
-  origin[1] = 30.25;
-  origin[2] = 104.0;
-  image->SetOrigin(origin);
-  image->SetDirection(direction);
-  image->Allocate();
-  itk::ImageRegionIteratorWithIndex<ImageType> it(image, image->GetLargestPossibleRegion());
-  for (; !it.IsAtEnd(); ++it)
-  {
-    const auto & i = it.GetIndex();
-    // Distinct values per voxel, negative ones too.
-    it.Set(static_cast<short>(i[0] * 7 + i[1] * 131 - i[2] * 53 + (i[0] * i[1]) % 17 - 500));
-  }
-  return image;
-}
-
-std::string
-Join(double a, double b, double c)
-{
-  std::ostringstream out;
-  out << std::setprecision(12) << a << "\\" << b << "\\" << c;
-  return out.str();
-}
-
-/** Writes the volume as a DICOM series (one file per slice) with its geometry in the per-slice headers. */
-void
-WriteDicomSeries(const ImageType *   image,
-                 const std::string & folder,
-                 const std::string & prefix,
-                 const std::string & seriesUID,
-                 int                 seriesNumber)
-{
-  using WriterType = itk::ImageSeriesWriter<ImageType, SliceType>;
-  auto io = itk::GDCMImageIO::New();
-  io->KeepOriginalUIDOn();
-  const unsigned int nz = image->GetLargestPossibleRegion().GetSize()[2];
-  auto               names = itk::NumericSeriesFileNames::New();
-  names->SetStartIndex(1);
-  names->SetEndIndex(nz);
-  names->SetIncrementIndex(1);
-  names->SetSeriesFormat(folder + "/" + prefix + "%03d.dcm");
-
-  const auto &      d = image->GetDirection();
-  const std::string orientation = Join(d[0][0], d[1][0], d[2][0]) + "\\" + Join(d[0][1], d[1][1], d[2][1]);
-  std::vector<itk::MetaDataDictionary> dictionaries(nz);
-  WriterType::DictionaryArrayType      pointers;
-  const std::string                    studyUID = "1.2.826.0.1.3680043.2.1125.7001";
-  for (unsigned int k = 0; k < nz; ++k)
-  {
-    itk::MetaDataDictionary & dict = dictionaries[k];
-    ImageType::IndexType      index = { { 0, 0, static_cast<itk::IndexValueType>(k) } };
-    ImageType::PointType      position;
-    image->TransformIndexToPhysicalPoint(index, position);
-    itk::EncapsulateMetaData<std::string>(dict, "0008|0060", "CT");
-    itk::EncapsulateMetaData<std::string>(dict, "0028|0004", "MONOCHROME2");
-    itk::EncapsulateMetaData<std::string>(dict, "0008|0016", "1.2.840.10008.5.1.4.1.1.2");
-    itk::EncapsulateMetaData<std::string>(dict, "0008|0018", seriesUID + "." + std::to_string(k + 1));
-    itk::EncapsulateMetaData<std::string>(dict, "0020|000d", studyUID);
-    itk::EncapsulateMetaData<std::string>(dict, "0020|000e", seriesUID);
-    itk::EncapsulateMetaData<std::string>(dict, "0020|0011", std::to_string(seriesNumber));
-    itk::EncapsulateMetaData<std::string>(dict, "0020|0013", std::to_string(k + 1));
-    itk::EncapsulateMetaData<std::string>(dict, "0020|0032", Join(position[0], position[1], position[2]));
-    itk::EncapsulateMetaData<std::string>(dict, "0020|0037", orientation);
-    std::ostringstream thickness;
-    thickness << image->GetSpacing()[2];
-    itk::EncapsulateMetaData<std::string>(dict, "0018|0050", thickness.str());
-    itk::EncapsulateMetaData<std::string>(dict, "0018|0088", thickness.str());
-    std::ostringstream pixelSpacing;
-    pixelSpacing << image->GetSpacing()[1] << "\\" << image->GetSpacing()[0];
-    itk::EncapsulateMetaData<std::string>(dict, "0028|0030", pixelSpacing.str());
-    pointers.push_back(&dict);
-  }
-  auto writer = WriterType::New();
-  writer->SetInput(image);
-  writer->SetImageIO(io);
-  writer->SetFileNames(names->GetFileNames());
-  writer->SetMetaDataDictionaryArray(&pointers);
-  writer->Update();
-}
-
 void
 ExpectSameImage(const ImageType * expected, const ImageType * actual, const std::string & what)
 {
@@ -156,6 +60,29 @@ Oblique()
   direction = rotation->GetMatrix();
   return direction;
 }
+
+std::string
+ExpectRefused(const std::string & folder, const std::string & file, const std::string & phrase, const std::string & uid)
+{
+  try
+  {
+    itk::SMSMReadImage<ImageType>(folder, uid);
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    const std::string what = e.GetDescription();
+    EXPECT_NE(what.find(folder), std::string::npos) << what;
+    if (!file.empty())
+    {
+      EXPECT_NE(what.find(file), std::string::npos) << what;
+    }
+    EXPECT_NE(what.find(phrase), std::string::npos) << what;
+    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+    return what;
+  }
+  ADD_FAILURE() << folder << " was read without an error";
+  return {};
+}
 } // namespace
 
 TEST(SMSMDicomSeries, ReadsTheSameVolumeAsNifti)
@@ -183,7 +110,7 @@ TEST(SMSMDicomSeries, ReadsTheSameVolumeAsNifti)
   }
 }
 
-TEST(SMSMDicomSeries, PicksTheLargestSeriesOrTheNamedOne)
+TEST(SMSMDicomSeries, ReadsOnlyTheNamedSeriesOfSeveral)
 {
   itk::SMSMTest::TemporaryFolder folder;
   ImageType::DirectionType       identity;
@@ -195,9 +122,13 @@ TEST(SMSMDicomSeries, PicksTheLargestSeriesOrTheNamedOne)
   // The small series is written first (its files sort first).
   WriteDicomSeries(small, folder.Path(), "a", smallUID, 2);
   WriteDicomSeries(large, folder.Path(), "b", largeUID, 1);
-  const ImageType::Pointer chosen = itk::SMSMReadImage<ImageType>(folder.Path());
+  // Without a series named, none is chosen for the user: the message lists both UIDs in full.
+  const std::string several = ExpectRefused(folder.Path(), "", "holds 2 DICOM series", "");
+  EXPECT_NE(several.find(largeUID + " (12 slices)"), std::string::npos) << several;
+  EXPECT_NE(several.find(smallUID + " (6 slices)"), std::string::npos) << several;
+  const ImageType::Pointer chosen = itk::SMSMReadImage<ImageType>(folder.Path(), largeUID);
   EXPECT_EQ(chosen->GetLargestPossibleRegion().GetSize()[2], 12u);
-  ExpectSameImage(large, chosen, "default series");
+  ExpectSameImage(large, chosen, "named large series");
   // The series is named by its SeriesInstanceUID.
   const ImageType::Pointer named = itk::SMSMReadImage<ImageType>(folder.Path(), smallUID);
   EXPECT_EQ(named->GetLargestPossibleRegion().GetSize()[2], 6u);
@@ -239,4 +170,169 @@ TEST(SMSMDicomSeries, FolderWithoutDicomThrows)
   }
   EXPECT_THROW(itk::SMSMReadImage<ImageType>(folder.File("missing.nii.gz")), itk::ExceptionObject);
   EXPECT_THROW(itk::SMSMReadImage<ImageType>(folder.File("notes.txt")), itk::ExceptionObject);
+}
+
+TEST(SMSMDicomSeries, RefusesEachDefectOfASeries)
+{
+  itk::SMSMTest::TemporaryFolder folder("smsm-dicom-defects");
+  ImageType::DirectionType       identity;
+  identity.SetIdentity();
+  const unsigned int              nx = 24, ny = 20, nz = 10;
+  const ImageType::Pointer        volume = MakeVolume(nx, ny, nz, identity);
+  const std::string               uid = "1.2.826.0.1.3680043.2.1125.7003.1";
+  const std::string               middle = "slice005.dcm";
+  const std::vector<SeriesDefect> defects = {
+    { "cut-short",
+      [&](const std::string & f) {
+        const std::string           file = SliceFile(f, 5);
+        itksys::SystemTools::Stat_t st;
+        itksys::SystemTools::Stat(file, &st);
+        EXPECT_EQ(::truncate(file.c_str(), st.st_size - 101), 0);
+        return file;
+      },
+      "cut short" },
+    { "cut-to-header",
+      [&](const std::string & f) {
+        const std::string           file = SliceFile(f, 5);
+        itksys::SystemTools::Stat_t st;
+        itksys::SystemTools::Stat(file, &st);
+        EXPECT_EQ(::truncate(file.c_str(), st.st_size - nx * ny * 2 + 10), 0);
+        return file;
+      },
+      "cut short" },
+    { "rows-too-many",
+      [&](const std::string & f) {
+        PatchRowsColumns(SliceFile(f, 5), ny + 1, nx);
+        return SliceFile(f, 5);
+      },
+      "Rows or Columns are wrong" },
+    { "columns-too-few",
+      [&](const std::string & f) {
+        PatchRowsColumns(SliceFile(f, 5), ny, nx - 2);
+        return SliceFile(f, 5);
+      },
+      "Rows or Columns are wrong" },
+    { "rows-and-columns-swapped-on-every-slice",
+      [&](const std::string & f) {
+        for (unsigned int k = 1; k <= nz; ++k)
+        {
+          PatchRowsColumns(SliceFile(f, k), ny / 2, nx * 2 + 2);
+        }
+        return SliceFile(f, 1);
+      },
+      "Rows or Columns are wrong" },
+    { "missing-middle-slice",
+      [&](const std::string & f) {
+        std::remove(SliceFile(f, 5).c_str());
+        return SliceFile(f, 6);
+      },
+      "a slice is missing" },
+    { "irregular-spacing",
+      [&](const std::string & f) {
+        PatchText(SliceFile(f, 3), 0x0020, 0x0032, gdcm::VR::DS, "-12.5\\30.25\\110.1");
+        return SliceFile(f, 3);
+      },
+      "a slice is missing" },
+    { "duplicate-position",
+      [&](const std::string & f) {
+        PatchText(SliceFile(f, 4), 0x0020, 0x0032, gdcm::VR::DS, "-12.5\\30.25\\109");
+        return "";
+      },
+      "duplicate" },
+    { "in-plane-shift",
+      [&](const std::string & f) {
+        PatchText(SliceFile(f, 7), 0x0020, 0x0032, gdcm::VR::DS, "-11.5\\30.25\\119");
+        return SliceFile(f, 7);
+      },
+      "within the slice plane" },
+    { "orientation-nan",
+      [&](const std::string & f) {
+        PatchText(SliceFile(f, 5), 0x0020, 0x0037, gdcm::VR::DS, "nan\\0\\0\\0\\1\\0");
+        return SliceFile(f, 5);
+      },
+      "ImageOrientationPatient" },
+    { "orientation-zero",
+      [&](const std::string & f) {
+        for (unsigned int k = 1; k <= nz; ++k)
+        {
+          PatchText(SliceFile(f, k), 0x0020, 0x0037, gdcm::VR::DS, "0\\0\\0\\0\\0\\0");
+        }
+        return SliceFile(f, 1);
+      },
+      "ImageOrientationPatient" },
+    { "orientation-other",
+      [&](const std::string & f) {
+        PatchText(SliceFile(f, 5), 0x0020, 0x0037, gdcm::VR::DS, "1\\0\\0\\0\\0.8\\0.6");
+        return SliceFile(f, 5);
+      },
+      "another orientation" },
+    { "pixel-spacing-zero",
+      [&](const std::string & f) {
+        for (unsigned int k = 1; k <= nz; ++k)
+        {
+          PatchText(SliceFile(f, k), 0x0028, 0x0030, gdcm::VR::DS, "0\\0");
+        }
+        return SliceFile(f, 1);
+      },
+      "PixelSpacing" },
+    { "pixel-spacing-nan",
+      [&](const std::string & f) {
+        PatchText(SliceFile(f, 5), 0x0028, 0x0030, gdcm::VR::DS, "nan\\0.75");
+        return SliceFile(f, 5);
+      },
+      "PixelSpacing" },
+    { "pixel-spacing-other",
+      [&](const std::string & f) {
+        PatchText(SliceFile(f, 5), 0x0028, 0x0030, gdcm::VR::DS, "0.8\\0.75");
+        return SliceFile(f, 5);
+      },
+      "another PixelSpacing" },
+    { "slice-of-other-size",
+      [&](const std::string & f) {
+        // A slice of another size in the same series (its pixel data matches its own Rows and Columns).
+        const ImageType::Pointer other = MakeVolume(nx - 4, ny, nz, identity);
+        const std::string        sub = f + "-other";
+        itksys::SystemTools::MakeDirectory(sub);
+        WriteDicomSeries(other, sub, "slice", uid, 1);
+        itksys::SystemTools::CopyFileAlways(SliceFile(sub, 5), SliceFile(f, 5));
+        itksys::SystemTools::RemoveADirectory(sub);
+        return SliceFile(f, 5);
+      },
+      "is a slice of 20 x 20 pixels" },
+    { "jpeg-declared-raw-data",
+      [&](const std::string & f) {
+        PatchElement(SliceFile(f, 5), TextElement(0x0002, 0x0010, gdcm::VR::UI, "1.2.840.10008.1.2.4.50"), true);
+        return SliceFile(f, 5);
+      },
+      "holds uncompressed pixel data" },
+    { "jpeg2000-declared-raw-data",
+      [&](const std::string & f) {
+        for (unsigned int k = 1; k <= nz; ++k)
+        {
+          PatchElement(SliceFile(f, k), TextElement(0x0002, 0x0010, gdcm::VR::UI, "1.2.840.10008.1.2.4.90"), true);
+        }
+        return SliceFile(f, 1);
+      },
+      "holds uncompressed pixel data" },
+  };
+  for (const SeriesDefect & defect : defects)
+  {
+    SCOPED_TRACE(defect.name);
+    const std::string sub = folder.File(defect.name);
+    itksys::SystemTools::MakeDirectory(sub);
+    WriteDicomSeries(volume, sub, "slice", uid, 1);
+    const std::string file = defect.apply(sub);
+    const std::string what = ExpectRefused(sub, file, defect.phrase, "");
+    std::cout << defect.name << ": " << what << std::endl;
+  }
+  // The good series reads as written; so does one with a missing slice when irregular spacing is allowed, at the
+  // mean spacing of its slices.
+  const std::string good = folder.File("good");
+  itksys::SystemTools::MakeDirectory(good);
+  WriteDicomSeries(volume, good, "slice", uid, 1);
+  ExpectSameImage(volume, itk::SMSMReadImage<ImageType>(good), "good series");
+  std::remove(SliceFile(good, 5).c_str());
+  const ImageType::Pointer gap = itk::SMSMReadImage<ImageType>(good, "", true);
+  EXPECT_EQ(gap->GetLargestPossibleRegion().GetSize()[2], nz - 1);
+  EXPECT_NEAR(gap->GetSpacing()[2], 2.5 * (nz - 1) / (nz - 2), 1e-4);
 }

@@ -8,7 +8,7 @@ Images
 
     - a nibabel image (``nibabel.Nifti1Image`` or any nibabel spatial image), with its affine;
     - a path (``str`` or ``os.PathLike``) to any file ITK reads (NIfTI, NRRD, MetaImage, ...) or to a folder
-      holding a DICOM series (the largest series, or the one named by ``series_uid``);
+      holding a DICOM series (the one series it holds, or the one named by ``series_uid``);
     - a 3D NumPy array indexed ``[i, j, k]`` in ITK index order (the order of nibabel's arrays; an array from
       ITK's own Python, indexed ``[k, j, i]``, needs ``.T``), with the keyword arguments ``spacing`` (mm per
       voxel along i, j, k; required), ``origin`` (mm, default 0) and ``direction`` (3 x 3 direction cosines,
@@ -123,7 +123,8 @@ class _Grid:
     file: Optional[str] = None
 
 
-def _as_grid(image, what: str, spacing=None, origin=None, direction=None, series_uid=None) -> _Grid:
+def _as_grid(image, what: str, spacing=None, origin=None, direction=None, series_uid=None,
+             allow_irregular_slices=False) -> _Grid:
     """Converts an image argument (nibabel image, path or array) to a _Grid; `what` names it in messages."""
     geometry_given = spacing is not None or origin is not None or direction is not None
     if isinstance(image, nibabel.spatialimages.SpatialImage):
@@ -142,7 +143,8 @@ def _as_grid(image, what: str, spacing=None, origin=None, direction=None, series
             raise ValueError(f"{what}: spacing, origin and direction apply to NumPy arrays only; "
                              "a file has its own grid")
         path = os.fspath(image)
-        data, grid_spacing, grid_origin, grid_direction = _core.read_image(path, series_uid or "")
+        data, grid_spacing, grid_origin, grid_direction = _core.read_image(path, series_uid or "",
+                                                                           bool(allow_irregular_slices))
         affine = _ras_affine_from_lps_grid(grid_spacing, grid_origin, grid_direction)
         return _Grid(data, grid_spacing, grid_origin, grid_direction, affine, None, path)
     if isinstance(image, np.ndarray):
@@ -710,17 +712,20 @@ def segment(model: Union[Model, PathLike],
 # ----------------------------------------------------------------------------------------------------------
 # Images, phantoms and metrics
 
-def read_image(path: PathLike, series_uid: Optional[str] = None) -> nibabel.Nifti1Image:
+def read_image(path: PathLike, series_uid: Optional[str] = None,
+               allow_irregular_slices: bool = False) -> nibabel.Nifti1Image:
     """Reads a 3D image as ITK does (any ITK-readable file, or a DICOM series folder) into a float32 NIfTI image.
 
     Args:
         path: the file or folder.
-        series_uid: the DICOM series to read from a folder with several (default: the one with most slices).
+        series_uid: the DICOM series (its SeriesInstanceUID) to read from a folder; needed when it holds several.
+        allow_irregular_slices: read a DICOM series whose slices are unevenly spaced (a missing slice) at their
+            mean spacing instead of refusing it.
 
     Raises:
         RuntimeError: the message of the ``smsm`` program (no such file, unknown format, not 3D, ...).
     """
-    grid = _as_grid(path, "image", series_uid=series_uid)
+    grid = _as_grid(path, "image", series_uid=series_uid, allow_irregular_slices=allow_irregular_slices)
     return _nifti(grid.data, grid)
 
 

@@ -548,12 +548,12 @@ CopyModel(const PyModel & m)
 // Images
 
 py::tuple
-ReadImage(const std::string & path, const std::string & seriesUID)
+ReadImage(const std::string & path, const std::string & seriesUID, bool allowIrregularSlices)
 {
   ImageType::Pointer image;
   {
     py::gil_scoped_release release;
-    image = itk::SMSMReadImage<ImageType>(path, seriesUID);
+    image = itk::SMSMReadImage<ImageType>(path, seriesUID, allowIrregularSlices);
   }
   const py::tuple grid = GridToPython(image.GetPointer());
   return py::make_tuple(ToArray(image.GetPointer()), grid[0], grid[1], grid[2]);
@@ -1351,6 +1351,7 @@ PYBIND11_MODULE(_core, m)
         &ReadImage,
         py::arg("path"),
         py::arg("series_uid") = "",
+        py::arg("allow_irregular_slices") = false,
         "Reads a 3D image file or DICOM folder as float32: (array [i, j, k], spacing, origin, direction) in LPS.");
   m.def("generate",
         &Generate,
