@@ -2,7 +2,8 @@
 # Bounded libFuzzer run of the module's file parsers (Testing/Fuzzing): builds the fuzz targets with clang,
 # replays the regression inputs (Testing/Fuzzing/Regression), then fuzzes each target for SMSM_FUZZ_SECONDS
 # (default 60) from a seed corpus with a fixed seed (SMSM_FUZZ_SEED, default 1), so the CI run is bounded and
-# reproducible. Any crash, sanitizer report, leak, time-out (> 10 s for one input) or out-of-memory (> 2 GB)
+# reproducible. Any crash, sanitizer report, leak, time-out (> 10 s for one input) or out-of-memory (> 2 GB; the
+# model reader > 512 MB, peak or in one allocation)
 # fails the stage, a new find as much as a regression replay; the input that caused it is kept in
 # BUILD_DIR/artifacts. SMSM_FUZZ_STRICT=0 reports new finds without failing (for exploring with other seeds).
 # Usage: bash .ci/fuzz.sh [BUILD_DIR]   (default: build-fuzz)
@@ -60,6 +61,10 @@ declare -A max_len=([smsmModelFileFuzzer]=16384 [smsmTransformFileFuzzer]=2048 [
 # The image input checks are small (about 1,400 inputs/s instrumented, each writing a file): 30 s
 # (SMSM_FUZZ_IMAGE_SECONDS) keep the stage, build included, within a minute of what it was.
 declare -A target_seconds=([smsmImageHeaderFuzzer]=${SMSM_FUZZ_IMAGE_SECONDS:-30})
+# Memory per input: a model file of at most 16 kB (max_len) needs a few MB; 512 MB (peak RSS and any single
+# allocation) makes a memory bomb of the model reader (a compression header or placement image that declares far
+# more than the file holds) fail the run.
+declare -A rss_limit=([smsmModelFileFuzzer]=512)
 failed=()
 for target in smsmModelFileFuzzer smsmTransformFileFuzzer smsmLandmarkFileFuzzer smsmImageHeaderFuzzer; do
   exe=$build_dir/$target
@@ -94,7 +99,9 @@ for target in smsmModelFileFuzzer smsmTransformFileFuzzer smsmLandmarkFileFuzzer
   target_time=${target_seconds[$target]:-$seconds}
   echo "--- $target: fuzzing for $target_time s"
   # A fixed seed (SMSM_FUZZ_SEED, default 1) makes the CI run reproducible; set another one to explore further.
-  if ! "$exe" -seed="${SMSM_FUZZ_SEED:-1}" -max_total_time="$target_time" -timeout=10 -rss_limit_mb=2048 -max_len="${max_len[$target]}" \
+  rss=${rss_limit[$target]:-2048}
+  if ! "$exe" -seed="${SMSM_FUZZ_SEED:-1}" -max_total_time="$target_time" -timeout=10 -rss_limit_mb="$rss" \
+    -malloc_limit_mb="$rss" -max_len="${max_len[$target]}" \
     -print_final_stats=1 -artifact_prefix="$build_dir/artifacts/$target-" "$corpus/$kind" \
     >"$build_dir/$target.log" 2>&1; then
     tail -n 80 "$build_dir/$target.log"

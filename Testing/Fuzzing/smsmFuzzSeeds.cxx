@@ -111,6 +111,38 @@ main(int argc, char * argv[])
       std::cerr << "model-placement-image.vtp does not read back with its placement image" << std::endl;
       return 1;
     }
+    // Contour profiles on the surface masses, and a placement image of 32 x 32 x 16 voxels that compresses well,
+    // so the fuzzer mutates the profile arrays, the placement geometry and highly compressed blocks.
+    auto                                        profiled = MakeModel();
+    itk::StableMassSpringModel::ProfileSettings settings;
+    settings.step = 1.0;
+    settings.sigma = 1.0;
+    settings.halfLength = 3;
+    settings.levels = 2;
+    settings.intensityScale = 50.0;
+    profiled->SetProfileSettings(settings);
+    for (unsigned int i = 0; i < 4; ++i)
+    {
+      auto & profile = profiled->GetMasses()[i].profile;
+      for (unsigned int k = 0; k < settings.Width() * settings.levels; ++k)
+      {
+        profile.push_back(static_cast<float>(k % 7) - 3.0f * i);
+      }
+    }
+    itk::StableMassSpringModel::PlacementImage flat;
+    flat.size = { { 32, 32, 16 } };
+    flat.spacing.Fill(1.0);
+    flat.intensities.assign(flat.GetNumberOfVoxels(), 7.0f);
+    flat.mask.assign(flat.GetNumberOfVoxels(), 0);
+    flat.mask[flat.GetNumberOfVoxels() / 2] = 1;
+    profiled->SetPlacementImage(flat);
+    itk::WriteStableMassSpringModel(profiled, dir + "/model-profiles-placement.vtp");
+    const auto profiledBack = itk::ReadStableMassSpringModel(dir + "/model-profiles-placement.vtp");
+    if (!profiledBack->HasPlacementImage() || profiledBack->GetMasses()[0].profile.size() != settings.Width() * 2)
+    {
+      std::cerr << "model-profiles-placement.vtp does not read back with its profiles and placement image" << std::endl;
+      return 1;
+    }
     auto back = itk::ReadStableMassSpringModel(dir + "/model-binary-zlib.vtp");
     if (back->GetNumberOfMasses() != model->GetNumberOfMasses() ||
         back->GetNumberOfSprings() != model->GetNumberOfSprings() ||

@@ -6,7 +6,8 @@
  *=========================================================================*/
 // The contract checked here: itk::ParseStableMassSpringModel() on any bytes either returns a model that
 // passes Validate() and survives a write/read round trip, or throws itk::ExceptionObject. Any other exception,
-// a crash, a sanitizer report, a hang (-timeout) or a leak fails.
+// a crash, a sanitizer report, a hang (-timeout), a leak or more memory than .ci/fuzz.sh allows (-rss_limit_mb,
+// -malloc_limit_mb: a memory bomb) fails. Accepted placement images and contour profiles are checked too.
 #include "itkStableMassSpringModelFileReader.h"
 #include "itkStableMassSpringModelFileWriter.h"
 
@@ -52,6 +53,34 @@ LLVMFuzzerTestOneInput(const std::uint8_t * data, std::size_t size)
   if (model->GetNumberOfMasses() > 0)
   {
     (void)model->ComputeBoundingBox();
+  }
+  // The placement image and the contour profiles as read: within the reader's bounds and finite.
+  if (model->HasPlacementImage())
+  {
+    const auto & placement = model->GetPlacementImage();
+    itk::StableMassSpringModel::ValidatePlacementImage(placement);
+    if (placement.GetNumberOfVoxels() > (std::size_t{ 1 } << 21))
+    {
+      std::cerr << "accepted placement image beyond the reader's voxel bound" << std::endl;
+      std::abort();
+    }
+  }
+  const auto & settings = model->GetProfileSettings();
+  for (const auto & mass : model->GetMasses())
+  {
+    if (!mass.profile.empty() && mass.profile.size() != settings.Width() * settings.levels)
+    {
+      std::cerr << "accepted contour profile of the wrong length" << std::endl;
+      std::abort();
+    }
+    for (const float v : mass.profile)
+    {
+      if (!std::isfinite(v))
+      {
+        std::cerr << "accepted non-finite contour profile value" << std::endl;
+        std::abort();
+      }
+    }
   }
   // What was read is written again and reads again to the same counts.
   const char *      tmp = std::getenv("TMPDIR");

@@ -184,11 +184,12 @@ TEST(SMSMImageInputCommandLine, DicomSeriesDefectsAndTheirOptions)
   expectRefused("evaluate '" + mixed + "' '" + goodFile + "'", { uidA + " (8 slices)", uidB + " (5 slices)" });
   expectRefused("segment '" + model + "' '" + mixed + "' --series-uid 1.2.3 -o '" + out + "'",
                 { "1.2.3'", uidA + " (8 slices)", uidB + " (5 slices)" });
-  const CliResult named = RunSmsm(
-    "evaluate '" + mixed + "' '" + mixed + "' --reference-series-uid " + uidB + " --segmentation-series-uid " + uidB,
-    folder);
+  const CliResult named = RunSmsm("evaluate '" + mixed + "' '" + mixed + "' --reference-series-uid " + uidB +
+                                    " --segmentation-series-uid " + uidB,
+                                  folder);
   EXPECT_EQ(named.exitCode, 0) << named.err;
-  const CliResult namedRegions = RunSmsm("mark-regions '" + mixed + "' --series-uid " + uidA + " -o '" + out + "'", folder);
+  const CliResult namedRegions =
+    RunSmsm("mark-regions '" + mixed + "' --series-uid " + uidA + " -o '" + out + "'", folder);
   // The series is read; the intensities are not a binary segmentation, which mark-regions says after reading.
   EXPECT_EQ(namedRegions.err.find("DICOM series"), std::string::npos) << namedRegions.err;
   std::remove(out.c_str());

@@ -25,6 +25,12 @@ namespace itk
  * (a plain surface without the model's arrays), a file from a newer format version, or a file whose springs
  * or faces reference missing masses gives an itk::ExceptionObject that says what is wrong and what to do.
  *
+ * Memory is bounded by the model's own counts and the file's size before anything is allocated: a numeric array
+ * must hold exactly its count of values; a string array at most 64 KiB per string; no more sensor groups than
+ * masses; a placement image at most 2^21 voxels (the generator makes at most 41^3); no compressed block may declare
+ * more than zlib can inflate from its compressed size (1032 times), and the decompressed data grows only as zlib
+ * produces it. So a header that declares more than its data holds fails without costing memory.
+ *
  * \ingroup StableMassSpringModels
  */
 class StableMassSpringModelFileReader : public ProcessObject

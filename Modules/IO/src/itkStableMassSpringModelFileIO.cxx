@@ -504,6 +504,11 @@ constexpr ArrayType Int32{ "Int32", 4, true, false };
 constexpr ArrayType UInt16{ "UInt16", 2, false, false };
 constexpr ArrayType UInt8{ "UInt8", 1, false, false };
 
+/** The longest string a model file may hold (StableMassSpringModelFileReader documents it). */
+constexpr std::uint64_t MaximumStringBytes = 65536;
+/** The most voxels a placement image read from a file may have (StableMassSpringModelFileReader documents it). */
+constexpr std::uint64_t MaximumPlacementVoxels = std::uint64_t{ 1 } << 21;
+
 /** Reads one model file. Every check that fails throws an itk::ExceptionObject naming the file. */
 class ModelFileParser
 {
@@ -567,7 +572,7 @@ private:
   const XMLElement *
   FindArray(const XMLElement & container, const std::string & name) const;
   std::vector<unsigned char>
-  Decode(const XMLElement & array, std::uint64_t expectedBytes) const;
+  Decode(const XMLElement & array, std::uint64_t expectedBytes, std::uint64_t maximumBytes = 0) const;
   std::vector<double>
   Numbers(const XMLElement & container,
           const char *       name,
@@ -785,9 +790,13 @@ ModelFileParser::FindArray(const XMLElement & container, const std::string & nam
 
 /** The bytes of an inline binary array: base64 of a header of header_type words (block count, block size, last
  * block's size, each block's compressed size), then base64 of the zlib blocks. `expectedBytes` is the size the
- * array must have, or 0 to take what the header declares (string arrays). */
+ * array must have, or 0 to take what the header declares, up to `maximumBytes` (string arrays).
+ *
+ * Memory follows the data, not the header: a block may not declare more bytes than zlib can inflate from its
+ * compressed size (about 1032 times), and the output grows only as zlib produces it, so a header that declares
+ * far more than its blocks hold fails before it costs memory. */
 std::vector<unsigned char>
-ModelFileParser::Decode(const XMLElement & array, std::uint64_t expectedBytes) const
+ModelFileParser::Decode(const XMLElement & array, std::uint64_t expectedBytes, std::uint64_t maximumBytes) const
 {
   const std::string   name = *array.Attribute("Name");
   const std::string * format = array.Attribute("format");
@@ -828,6 +837,11 @@ ModelFileParser::Decode(const XMLElement & array, std::uint64_t expectedBytes) c
     Corrupt("the array '" + name + "' holds " + std::to_string(total) + " bytes, not the " +
             std::to_string(expectedBytes) + " its size needs");
   }
+  if (expectedBytes == 0 && maximumBytes != 0 && total > maximumBytes)
+  {
+    Corrupt("the array '" + name + "' declares " + std::to_string(total) + " bytes, more than the " +
+            std::to_string(maximumBytes) + " its values can need");
+  }
   const std::size_t          headerCharacters = 4 * (((3 + blocks) * hb + 2) / 3);
   std::vector<unsigned char> packed;
   if (headerCharacters > size || !DecodeBase64(text, headerCharacters, header) ||
@@ -844,16 +858,52 @@ ModelFileParser::Decode(const XMLElement & array, std::uint64_t expectedBytes) c
   {
     Corrupt("the compressed blocks of the array '" + name + "' do not fill its data");
   }
-  std::vector<unsigned char> data(static_cast<std::size_t>(total));
+  // zlib's deflate expands at most 1032 times (a run of zeros); its stream adds a few bytes.
+  for (std::uint64_t b = 0; b < blocks; ++b)
+  {
+    const std::uint64_t packedSize = word(header.data() + (3 + b) * hb);
+    const std::uint64_t blockBytes = b + 1 == blocks && lastSize != 0 ? lastSize : blockSize;
+    if (blockBytes > 1032 * packedSize + 64)
+    {
+      Corrupt("block " + std::to_string(b) + " of the array '" + name + "' declares " + std::to_string(blockBytes) +
+              " bytes, more than its " + std::to_string(packedSize) + " compressed bytes can hold");
+    }
+  }
+  std::vector<unsigned char> data;
   std::size_t                in = 0;
   for (std::uint64_t b = 0; b < blocks; ++b)
   {
     const std::uint64_t packedSize = word(header.data() + (3 + b) * hb);
     const std::uint64_t blockBytes = b + 1 == blocks && lastSize != 0 ? lastSize : blockSize;
-    uLongf              produced = static_cast<uLongf>(blockBytes);
-    if (::uncompress(data.data() + b * blockSize, &produced, packed.data() + in, static_cast<uLong>(packedSize)) !=
-          Z_OK ||
-        produced != blockBytes)
+    const std::size_t   start = data.size();
+    z_stream            stream{};
+    bool                ok = ::inflateInit(&stream) == Z_OK;
+    stream.next_in = const_cast<Bytef *>(packed.data() + in);
+    stream.avail_in = static_cast<uInt>(packedSize);
+    int status = Z_OK;
+    while (ok && status == Z_OK)
+    {
+      // Grow by at most 1 MiB at a time, never past the block's declared size.
+      const std::size_t produced = data.size() - start;
+      const std::size_t chunk = static_cast<std::size_t>(std::min<std::uint64_t>(blockBytes - produced, 1u << 20));
+      if (chunk == 0)
+      {
+        unsigned char probe = 0;
+        stream.next_out = &probe;
+        stream.avail_out = 1;
+        status = ::inflate(&stream, Z_FINISH);
+        ok = status == Z_STREAM_END && stream.avail_out == 1;
+        break;
+      }
+      data.resize(start + produced + chunk);
+      stream.next_out = data.data() + start + produced;
+      stream.avail_out = static_cast<uInt>(chunk);
+      status = ::inflate(&stream, Z_NO_FLUSH);
+      data.resize(start + produced + (chunk - stream.avail_out));
+      ok = status == Z_OK || status == Z_STREAM_END;
+    }
+    ::inflateEnd(&stream);
+    if (!ok || data.size() - start != blockBytes)
     {
       Corrupt("block " + std::to_string(b) + " of the array '" + name + "' does not decompress");
     }
@@ -941,7 +991,8 @@ ModelFileParser::Strings(const XMLElement & container, const char * name, std::u
     Corrupt("the array '" + std::string(name) + "' has " + *array->Attribute("NumberOfTuples") + " values, not " +
             std::to_string(tuples));
   }
-  const std::vector<unsigned char> bytes = Decode(*array, 0);
+  // A string of the model (a group name, an encoded parameter map, a torsion frame) is at most 64 KiB.
+  const std::vector<unsigned char> bytes = Decode(*array, 0, (tuples + 1) * MaximumStringBytes);
   std::vector<std::string>         strings;
   std::string                      current;
   for (const unsigned char c : bytes)
@@ -1034,8 +1085,14 @@ ModelFileParser::ReadPlacement(const XMLElement &  fieldData,
   }
   placement.fromMask = g[20] == 1.0;
   const std::uint64_t voxels = placement.GetNumberOfVoxels();
-  const auto          intensities = Numbers(fieldData, imageName.c_str(), UInt16, voxels);
-  const auto          mask = Numbers(fieldData, maskName.c_str(), UInt8, voxels);
+  if (voxels > MaximumPlacementVoxels)
+  {
+    Corrupt("its " + geometryName + " gives " + std::to_string(placement.size[0]) + " x " +
+            std::to_string(placement.size[1]) + " x " + std::to_string(placement.size[2]) + " voxels, more than the " +
+            std::to_string(MaximumPlacementVoxels) + " a model's placement image can need");
+  }
+  const auto intensities = Numbers(fieldData, imageName.c_str(), UInt16, voxels);
+  const auto mask = Numbers(fieldData, maskName.c_str(), UInt8, voxels);
   placement.intensities.resize(static_cast<std::size_t>(voxels));
   placement.mask.resize(static_cast<std::size_t>(voxels));
   for (std::size_t i = 0; i < placement.intensities.size(); ++i)
@@ -1090,14 +1147,21 @@ ModelFileParser::Read()
                                                         << "; update the StableMassSpringModels module.");
   }
 
-  // Sensor groups, torsion frame and generation parameters.
+  // Sensor groups, torsion frame and generation parameters. Every group has masses, so there are no more
+  // groups than masses.
   auto                model = ModelType::New();
+  const XMLElement &  piece = Required(polyData, "Piece");
+  const std::uint64_t nm = Count(piece, "NumberOfPoints");
   const XMLElement *  names = FindArray(*fieldData, "SMSMGroupNames");
   const std::uint64_t ng = names ? Count(*names, "NumberOfTuples") : 0;
-  const auto          groupNames = Strings(*fieldData, "SMSMGroupNames", ng);
-  const auto          groupKinds = Numbers(*fieldData, "SMSMGroupKinds", Int32, ng);
-  const auto          groupLabels = Numbers(*fieldData, "SMSMGroupLabels", Int32, ng);
-  const auto          groupParameters = Strings(*fieldData, "SMSMGroupParameters", ng);
+  if (ng > std::max<std::uint64_t>(nm, 1))
+  {
+    Corrupt("it declares " + std::to_string(ng) + " sensor groups for " + std::to_string(nm) + " masses");
+  }
+  const auto groupNames = Strings(*fieldData, "SMSMGroupNames", ng);
+  const auto groupKinds = Numbers(*fieldData, "SMSMGroupKinds", Int32, ng);
+  const auto groupLabels = Numbers(*fieldData, "SMSMGroupLabels", Int32, ng);
+  const auto groupParameters = Strings(*fieldData, "SMSMGroupParameters", ng);
   for (std::size_t g = 0; g < ng; ++g)
   {
     ModelType::SensorGroup sg;
@@ -1128,8 +1192,6 @@ ModelFileParser::Read()
   }
 
   // Masses: the points and their arrays.
-  const XMLElement &  piece = Required(polyData, "Piece");
-  const std::uint64_t nm = Count(piece, "NumberOfPoints");
   const std::uint64_t ns = Count(piece, "NumberOfLines");
   const std::uint64_t nf = Count(piece, "NumberOfPolys");
   if (Count(piece, "NumberOfVerts") != nm || Count(piece, "NumberOfStrips") != 0)
