@@ -31,8 +31,9 @@ SMSMSelectDicomSeries(const std::string & folder, const std::string & seriesUID)
  *   element of exactly Rows x Columns x frames x samples x BitsAllocated / 8 bytes (one byte of padding
  *   allowed), so a slice cut short or Rows/Columns that do not match the data are refused; with a compressed
  *   (encapsulated) transfer syntax, pixel data stored as fragments (a JPEG syntax over raw data is refused);
- *   ImagePositionPatient (3 finite numbers), ImageOrientationPatient (6 finite numbers: two orthogonal unit
- *   vectors, within 1e-3) and PixelSpacing (2 finite positive numbers) present and valid;
+ *   in a series of several files, ImagePositionPatient (3 finite numbers), ImageOrientationPatient (6 finite
+ *   numbers: two orthogonal unit vectors, within 1e-3) and PixelSpacing (2 finite positive numbers) present and
+ *   valid (a single, perhaps multi-frame, file keeps its geometry checks to ITK's reading);
  * - the series: every slice with the first one's Rows, Columns, bits, samples, pixel representation,
  *   orientation (within 1e-3) and PixelSpacing (within 0.1%); slice positions that advance along the slice
  *   normal with no in-plane shift (within 5% of a pixel); no two slices at the same position; and, unless

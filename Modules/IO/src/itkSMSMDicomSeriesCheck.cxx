@@ -145,9 +145,11 @@ PixelBytesInFile(const std::string & file, const gdcm::TransferSyntax & syntax, 
   return length;
 }
 
-/** Reads one file of the series and checks what ITK would read silently wrong in it alone. */
+/** Reads one file of the series and checks what ITK would read silently wrong in it alone. The geometry elements
+ * are required of the slices of a series of several files (ITK builds the volume from them); a single file, which
+ * may be a multi-frame image with its geometry per frame, is left to ITK's own checks. */
 DicomSlice
-ReadSlice(const std::string & file, const std::string & folder)
+ReadSlice(const std::string & file, const std::string & folder, bool requireGeometry = true)
 {
   const std::string replace = "replace the file or remove it from the folder";
   gdcm::Reader      reader;
@@ -249,6 +251,10 @@ ReadSlice(const std::string & file, const std::string & folder)
   }
 
   // The geometry ITK builds the volume from.
+  if (!requireGeometry)
+  {
+    return slice;
+  }
   const std::string position = ElementText(dataSet, gdcm::Tag(0x0020, 0x0032));
   const std::string orientation = ElementText(dataSet, gdcm::Tag(0x0020, 0x0037));
   const std::string spacing = ElementText(dataSet, gdcm::Tag(0x0028, 0x0030));
@@ -438,7 +444,7 @@ SMSMCheckDicomSeries(const std::vector<std::string> & files,
   slices.reserve(files.size());
   for (const std::string & file : files)
   {
-    slices.push_back(ReadSlice(file, folder));
+    slices.push_back(ReadSlice(file, folder, files.size() > 1));
   }
   if (slices.size() < 2)
   {
