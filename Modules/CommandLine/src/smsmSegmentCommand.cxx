@@ -260,6 +260,12 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
       std::cerr << "\r" << std::string(90, ' ') << "\r" << std::flush;
     }
   };
+  if (placement == "auto")
+  {
+    const auto & size = model->GetPlacementImage().size;
+    smsm::Verbose(global) << "automatic placement from the model's placement image (" << size[0] << " x " << size[1]
+                          << " x " << size[2] << " voxels)" << std::endl;
+  }
   try
   {
     filter->Update();

@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,11 @@ struct SMSMAutomaticPlacementOptions
   /** Poses whose metric is within this fraction of the best one match equally well; of those, the one that moves
    * the object least is chosen. */
   double metricTolerance{ 0.02 };
+  /** Asked often while the placement runs, on the thread that called it (at every position of the global search
+   * that thread scores, between its steps and at every iteration of the optimizer): once it returns true, the
+   * placement stops and throws itk::ProcessAborted. Empty: never asked. SMSMRegistrationFilter sets it so that an
+   * observer of its ProgressEvent can abort the placement with AbortGenerateDataOn(). */
+  std::function<bool()> abortRequested;
 };
 
 /** What SMSMPlaceAutomatically found. */

@@ -87,7 +87,9 @@ namespace itk
  * GetConverged() and GetElapsedSeconds(). Warnings (iteration cap hit, step cap limiting many masses,
  * model outside the image, no sensor response) go to itkWarningMacro and GetWarnings(). An observer may
  * call AbortGenerateDataOn() at any IterationEvent or ProgressEvent: the adaptation stops after that step,
- * both outputs are released and Update() throws itk::ProcessAborted.
+ * both outputs are released and Update() throws itk::ProcessAborted. The automatic placement fires ProgressEvents
+ * (at most every 10 ms, at its current progress) while it runs, and an abort there stops it within one optimizer
+ * iteration or one search position.
  *
  * Results are bit-identical for any number of threads.
  *

@@ -26,6 +26,7 @@
 #include <cmath>
 #include <numeric>
 #include <sstream>
+#include <thread>
 
 namespace itk
 {
@@ -70,6 +71,41 @@ constexpr std::size_t  MaximumSearchPositions = 4096;
 constexpr std::size_t  MaximumSearchPoints = 400;
 /** Mutual information (nats) below which a placement is not trusted. */
 constexpr double WeakMetric = 0.1;
+
+/** The abort request of the placement running on this thread (SMSMAutomaticPlacementOptions::abortRequested):
+ * polled only on the thread that called SMSMPlaceAutomatically, and true for good once it said so. */
+struct AbortState
+{
+  std::function<bool()> requested;
+  bool                  stopped{ false };
+};
+thread_local AbortState * t_Abort = nullptr;
+
+/** Thrown on the calling thread when an abort is requested; SMSMPlaceAutomatically turns it into
+ * itk::ProcessAborted. Not an ExceptionObject, so the steps that recover from a failed refinement let it pass. */
+struct PlacementAborted
+{};
+
+/** True once an abort is requested (always false on worker threads). */
+bool
+AbortRequested()
+{
+  if (t_Abort == nullptr || t_Abort->stopped || !t_Abort->requested)
+  {
+    return t_Abort != nullptr && t_Abort->stopped;
+  }
+  t_Abort->stopped = t_Abort->requested();
+  return t_Abort->stopped;
+}
+
+void
+ThrowIfAbortRequested()
+{
+  if (AbortRequested())
+  {
+    throw PlacementAborted{};
+  }
+}
 
 template <typename TImage>
 typename TImage::Pointer
@@ -315,7 +351,17 @@ Refine(const FloatImageType *                fixed,
   registration->SetMetricSamplingStrategy(RegistrationType::MetricSamplingStrategyEnum::RANDOM);
   registration->SetMetricSamplingPercentage(0.4);
   registration->MetricSamplingReinitializeSeed(static_cast<int>(options.seed));
+  // An abort request stops the optimizer at its next iteration (on every level), and the refinement then throws.
+  ThrowIfAbortRequested();
+  const auto stopWhenAborted = [raw = optimizer.GetPointer()](const EventObject &) {
+    if (AbortRequested())
+    {
+      raw->StopOptimization();
+    }
+  };
+  optimizer->AddObserver(IterationEvent(), stopWhenAborted);
   registration->Update();
+  ThrowIfAbortRequested();
 }
 
 /** A placement copy as images: intensities, the object mask, and the region the metric is taken over with its
@@ -517,6 +563,10 @@ GlobalSearch(const PreparedCopy &         copy,
     std::vector<unsigned int> marginalB(SearchBins);
     for (const PointType & position : positions)
     {
+      if (AbortRequested())
+      {
+        return;
+      }
       const VectorType base = movingMap.a * (position - movingMap.origin);
       const long       bx = std::lround(base[0]);
       const long       by = std::lround(base[1]);
@@ -601,6 +651,7 @@ GlobalSearch(const PreparedCopy &         copy,
     static_cast<SizeValueType>(rotations.size()),
     [&](SizeValueType r) { scan(twoStages ? coarse : fine, static_cast<unsigned int>(r), positions, found[r]); },
     nullptr);
+  ThrowIfAbortRequested();
   std::vector<Candidate> candidates;
   for (const auto & list : found)
   {
@@ -653,6 +704,7 @@ GlobalSearch(const PreparedCopy &         copy,
       scan(fine, seeds[k].rotation, around, local[k]);
     },
     nullptr);
+  ThrowIfAbortRequested();
   candidates.clear();
   for (const auto & list : local)
   {
@@ -827,13 +879,13 @@ CopyOf(const SimilarityType * transform)
   copy->SetParameters(transform->GetParameters());
   return copy;
 }
-} // namespace
 
+/** SMSMPlaceAutomatically without the handling of an abort request. */
 SMSMAutomaticPlacementResult
-SMSMPlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
-                       const Image<float, 3> *                       image,
-                       const SMSMAutomaticPlacementOptions &         options,
-                       const StableMassSpringModel::PlacementImage & context)
+PlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
+                   const Image<float, 3> *                       image,
+                   const SMSMAutomaticPlacementOptions &         options,
+                   const StableMassSpringModel::PlacementImage & context)
 {
   if (placement.IsEmpty())
   {
@@ -1088,6 +1140,38 @@ SMSMPlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
     result.warnings.push_back(text.str());
   }
   return result;
+}
+} // namespace
+
+SMSMAutomaticPlacementResult
+SMSMPlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
+                       const Image<float, 3> *                       image,
+                       const SMSMAutomaticPlacementOptions &         options,
+                       const StableMassSpringModel::PlacementImage & context)
+{
+  AbortState         state{ options.abortRequested };
+  AbortState * const outer = t_Abort;
+  t_Abort = &state;
+  try
+  {
+    ThrowIfAbortRequested();
+    SMSMAutomaticPlacementResult result = PlaceAutomatically(placement, image, options, context);
+    t_Abort = outer;
+    return result;
+  }
+  catch (const PlacementAborted &)
+  {
+    t_Abort = outer;
+    ProcessAborted aborted(__FILE__, __LINE__);
+    aborted.SetDescription("Automatic placement: aborted on request (SMSMAutomaticPlacementOptions::abortRequested); "
+                           "no placement was found.");
+    throw aborted;
+  }
+  catch (...)
+  {
+    t_Abort = outer;
+    throw;
+  }
 }
 
 double
