@@ -161,7 +161,8 @@ def segment(model: Union[Model, PathLike],
             placement_affine: Optional[bool] = ...) -> SegmentationResult:
     """Segments an image by letting a model adapt to it (smsm segment)."""
 
-def read_image(path: PathLike, series_uid: Optional[str] = ...) -> nibabel.Nifti1Image:
+def read_image(path: PathLike, series_uid: Optional[str] = ...,
+               allow_irregular_slices: bool = ...) -> nibabel.Nifti1Image:
     """Reads a 3D image file or DICOM folder as ITK does."""
 
 def phantom(kind: str = ...,
