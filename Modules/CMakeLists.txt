@@ -18,7 +18,13 @@ if(ITK_SOURCE_DIR)
   # Inside an ITK build tree: let ITK's macros create, export and install the library.
   include_directories(${SMSM_INCLUDE_DIRS} ${SMSM_PRIVATE_INCLUDE_DIRS})
   itk_module_add_library(StableMassSpringModels ${SMSM_SOURCES})
-  target_link_libraries(StableMassSpringModels PRIVATE ${VTK_LIBRARIES} CGAL::CGAL Eigen3::Eigen)
+  target_link_libraries(StableMassSpringModels PRIVATE ${VTK_LIBRARIES} CGAL::CGAL Eigen3::Eigen ${CMAKE_DL_LIBS})
+  # The image reading program (itk::SMSMReadImageIsolated), beside the library.
+  add_executable(smsm-image-reader ${CMAKE_CURRENT_SOURCE_DIR}/IO/reader/smsmImageReader.cxx
+                 ${CMAKE_CURRENT_SOURCE_DIR}/IO/src/itkSMSMImageInputCheck.cxx
+                 ${CMAKE_CURRENT_SOURCE_DIR}/IO/src/itkSMSMIsolatedImageRead.cxx)
+  target_link_libraries(smsm-image-reader PRIVATE ${ITK_LIBRARIES} ${CMAKE_DL_LIBS})
+  set_target_properties(smsm-image-reader PROPERTIES RUNTIME_OUTPUT_DIRECTORY $<TARGET_FILE_DIR:StableMassSpringModels>)
   return()
 endif()
 
@@ -32,8 +38,22 @@ target_include_directories(StableMassSpringModels PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/StableMassSpringModels>)
 target_include_directories(StableMassSpringModels PRIVATE ${SMSM_PRIVATE_INCLUDE_DIRS})
 target_link_libraries(StableMassSpringModels PUBLIC ${ITK_LIBRARIES}
-  PRIVATE ${VTK_LIBRARIES} CGAL::CGAL Eigen3::Eigen)
+  PRIVATE ${VTK_LIBRARIES} CGAL::CGAL Eigen3::Eigen ${CMAKE_DL_LIBS})
 target_compile_options(StableMassSpringModels PRIVATE ${SMSM_WARNING_FLAGS})
+# The image reading program (itk::SMSMReadImageIsolated runs it for every image read): beside the library in the
+# build tree, in libexec when installed; the library finds it there relative to its own folder.
+file(RELATIVE_PATH _smsm_lib_to_libexec ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBDIR}
+     ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBEXECDIR})
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/IO/src/itkSMSMIsolatedImageRead.cxx PROPERTIES
+  COMPILE_DEFINITIONS SMSM_IMAGE_READER_FROM_LIBRARY="${_smsm_lib_to_libexec}")
+# It holds the image input code itself and links ITK alone: a reader starts for every image, and loading VTK and
+# CGAL would cost more than the read of a small image.
+add_executable(smsm-image-reader IO/reader/smsmImageReader.cxx IO/src/itkSMSMImageInputCheck.cxx
+               IO/src/itkSMSMIsolatedImageRead.cxx)
+target_include_directories(smsm-image-reader PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/IO/include)
+target_link_libraries(smsm-image-reader PRIVATE ${ITK_LIBRARIES} ${CMAKE_DL_LIBS})
+target_compile_options(smsm-image-reader PRIVATE ${SMSM_WARNING_FLAGS})
+install(TARGETS smsm-image-reader RUNTIME DESTINATION ${CMAKE_INSTALL_LIBEXECDIR})
 # CGAL translation units are slow to compile; keep their optimisation but not their debug info.
 vtk_module_autoinit(TARGETS StableMassSpringModels MODULES ${VTK_LIBRARIES})
 
@@ -52,6 +72,7 @@ add_executable(smsm ${SMSM_CLI_SOURCES})
 target_link_libraries(smsm PRIVATE StableMassSpringModels CLI11::CLI11 ${VTK_LIBRARIES})
 target_compile_options(smsm PRIVATE ${SMSM_WARNING_FLAGS})
 target_compile_definitions(smsm PRIVATE SMSM_VERSION="${PROJECT_VERSION}")
+add_dependencies(smsm smsm-image-reader)
 vtk_module_autoinit(TARGETS smsm MODULES ${VTK_LIBRARIES})
 install(TARGETS smsm EXPORT StableMassSpringModelsTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
@@ -67,7 +88,7 @@ if(SMSM_BUILD_TESTING)
       target_compile_options(${test_name} PRIVATE ${SMSM_WARNING_FLAGS})
       target_compile_definitions(${test_name} PRIVATE SMSM_EXECUTABLE="$<TARGET_FILE:smsm>"
                                  SMSM_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/${part}/test/Input")
-      add_dependencies(${test_name} smsm)
+      add_dependencies(${test_name} smsm smsm-image-reader)
       gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900
                            WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
     endforeach()

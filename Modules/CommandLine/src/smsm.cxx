@@ -11,6 +11,7 @@
 #include "itkMacro.h"
 #include "itkMultiThreaderBase.h"
 #include "itkOutputWindow.h"
+#include "itkSMSMIsolatedImageRead.h"
 #include "itkSMSMMessage.h"
 
 #include <vtkLogger.h>
@@ -255,6 +256,8 @@ int
 main(int argc, char ** argv)
 {
   smsm::InstallSignalHandlers();
+  // A signal stops an image read in progress (the reading program is killed), not only the next iteration.
+  itk::SMSMSetImageReadInterruptCheck(&smsm::Interrupted);
   CLI::App app{ "smsm: Stable Mass-Spring Models. Generate a model from one sample segmentation, then segment "
                 "new 3D images by letting the model adapt to them." };
   app.set_version_flag("--version", std::string("smsm ") + SMSM_VERSION);

@@ -120,3 +120,71 @@ TEST(SMSMImageInputCommandLine, EveryImageReadingCommandRefusesBadFiles)
     }
   }
 }
+
+// Non-finite voxels through the commands: segment's target and generate's --image with one infinite voxel, and
+// evaluate with all-NaN masks (which agreed with Dice 1) are refused with the count; no output and no temporary
+// folder is left, and no library sees the values (segment aborted in automatic placement before).
+TEST(SMSMImageInputCommandLine, NonFiniteVoxelsAreRefusedByEveryCommand)
+{
+  itk::SMSMTest::TemporaryFolder folder("smsm-image-cli-nonfinite");
+  const std::string              goodFile = folder.File("good.nii.gz");
+  itk::SMSMWriteImage(MakeVolume().GetPointer(), goodFile);
+  const std::string model = folder.File("model.vtp");
+  ASSERT_EQ(RunSmsm("generate '" + goodFile + "' --image '" + goodFile + "' -o '" + model + "'", folder).exitCode, 0);
+  std::vector<BadFile> files;
+  for (const BadFile & f : NonFiniteImageFiles(folder))
+  {
+    for (const char * name : { "float32-inf.nii",
+                               "float32-nan.nii.gz",
+                               "float64-1e39.nii",
+                               "int16-scl-slope-1e38.nii",
+                               "float-inf.nrrd",
+                               "double-1e39.nrrd",
+                               "float-nan.mha",
+                               "float-minus-inf-compressed.mha" })
+    {
+      if (f.name == name)
+      {
+        files.push_back(f);
+      }
+    }
+  }
+  ASSERT_EQ(files.size(), 8u);
+  {
+    // Every voxel NaN.
+    const std::string nrrd = "NRRD0004\ntype: float\ndimension: 3\nsizes: 16 16 16\nspacings: 1 1 1\n"
+                             "endian: little\nencoding: raw\n\n";
+    files.push_back({ "all-nan.nrrd", nrrd + VoxelBytes<float>(ValuesWith(4096, std::nan(""))), " 4096 of its 4096" });
+  }
+  const std::string out = folder.File("out");
+  for (const BadFile & bad : files)
+  {
+    const std::string file = folder.File(bad.name);
+    WriteBytes(file, bad.bytes);
+    for (const std::string & command : { "segment '" + model + "' '" + file + "' -o '" + out + ".nii.gz'",
+                                         "generate '" + goodFile + "' --image '" + file + "' -o '" + out + ".vtp'",
+                                         "evaluate '" + file + "' '" + file + "'",
+                                         "mark-regions '" + file + "' -o '" + out + ".nii.gz'" })
+    {
+      const CliResult r = RunSmsm(command, folder);
+      std::cout << command.substr(0, command.find(' ')) << " " << bad.name << ": " << r.err;
+      EXPECT_EQ(r.exitCode, 1) << command;
+      EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << command << "\n" << r.err;
+      EXPECT_NE(r.err.find(file), std::string::npos) << command;
+      EXPECT_NE(r.err.find(bad.phrase), std::string::npos) << command << ": no '" << bad.phrase << "'";
+      EXPECT_NE(r.err.find("not finite"), std::string::npos) << command;
+      EXPECT_EQ(r.err.find("vnl"), std::string::npos) << command;
+      for (const char * ext : { ".nii.gz", ".vtp" })
+      {
+        EXPECT_FALSE(itksys::SystemTools::FileExists(out + ext)) << command << " left " << out << ext;
+      }
+      itksys::Directory listing;
+      listing.Load(folder.Path());
+      for (unsigned long i = 0; i < listing.GetNumberOfFiles(); ++i)
+      {
+        EXPECT_NE(std::string(listing.GetFile(i)).rfind(".smsm-", 0), 0u) << command << " left " << listing.GetFile(i);
+      }
+    }
+    EXPECT_EQ(ReadBytes(file), bad.bytes) << bad.name << ": the input changed";
+  }
+}

@@ -7,6 +7,7 @@
 #ifndef itkSMSMImageIO_h
 #define itkSMSMImageIO_h
 
+#include "itkCastImageFilter.h"
 #include "itkImage.h"
 #include "itkImageFileReader.h"
 #include "itkImageFileWriter.h"
@@ -27,6 +28,7 @@
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <filesystem>
 #include <functional>
 #include <string>
 #include <thread>
@@ -107,25 +109,35 @@ GeometryOf(const TImage * image)
   return geometry;
 }
 
-/** Checks the image as read and hands it to the caller. */
+/** Refuses an image of floating-point voxels with any that are NaN, infinite or beyond float32's range. */
+template <typename TImage>
+void
+CheckFiniteVoxels(const TImage * image, const std::string & path)
+{
+  if constexpr (std::is_floating_point<typename TImage::PixelType>::value)
+  {
+    const std::size_t n = image->GetLargestPossibleRegion().GetNumberOfPixels();
+    SMSMCheckNonFiniteCount(path, SMSMCountNonFiniteVoxels(image->GetBufferPointer(), n), n);
+  }
+}
+
+/** Checks the image as read (geometry, finite voxels) and hands it to the caller. */
 template <typename TImage>
 void
 SendImage(const TImage * image, const std::string & path, SMSMImageReadChannel & channel)
 {
   const SMSMImageGeometry geometry = GeometryOf(image);
   SMSMCheckImageGeometry(geometry.size, geometry.spacing, geometry.origin, geometry.direction, path);
+  CheckFiniteVoxels(image, path);
   channel.SendImage(geometry, image->GetBufferPointer());
 }
 
-/** Reads one image file (run in the reading process). */
+/** Reads one image file into a TImage, checked as SMSMReadImage describes. */
 template <typename TImage>
-void
-ReadFile(const std::string & path, SMSMImageReadChannel & channel)
+typename TImage::Pointer
+ReadFileImage(const std::string & path, ImageIOBase * io, std::function<void()> & dataCheck)
 {
-  Object::GlobalWarningDisplayOff();
-  std::function<void()> dataCheck;
-  ImageIOBase::Pointer  io = OpenImageFile(path, false, &dataCheck);
-  auto                  reader = ImageFileReader<TImage>::New();
+  auto reader = ImageFileReader<TImage>::New();
   reader->SetImageIO(io);
   reader->SetFileName(path);
   // A gzip stream is checked to its end (ITK's reader accepts a cut or corrupt one) on a thread of its own while
@@ -173,7 +185,32 @@ ReadFile(const std::string & path, SMSMImageReadChannel & channel)
       ThrowLibraryError(path, "its voxels cannot be read", e);
     }
   }
-  SendImage(reader->GetOutput(), path, channel);
+  return reader->GetOutput();
+}
+
+/** Reads one image file (run in the reading process). Floating-point voxels are checked to be finite before
+ * they are converted to an integer pixel type, where NaN and infinity have no value. */
+template <typename TImage>
+void
+ReadFile(const std::string & path, SMSMImageReadChannel & channel)
+{
+  Object::GlobalWarningDisplayOff();
+  std::function<void()>      dataCheck;
+  const ImageIOBase::Pointer io = OpenImageFile(path, false, &dataCheck);
+  const auto                 component = io->GetComponentType();
+  if (!std::is_floating_point<typename TImage::PixelType>::value &&
+      (component == IOComponentEnum::FLOAT || component == IOComponentEnum::DOUBLE))
+  {
+    using DoubleImageType = Image<double, 3>;
+    const auto read = ReadFileImage<DoubleImageType>(path, io, dataCheck);
+    CheckFiniteVoxels(read.GetPointer(), path);
+    auto cast = CastImageFilter<DoubleImageType, TImage>::New();
+    cast->SetInput(read);
+    cast->Update();
+    SendImage(cast->GetOutput(), path, channel);
+    return;
+  }
+  SendImage(ReadFileImage<TImage>(path, io, dataCheck).GetPointer(), path, channel);
 }
 
 /** Reads the DICOM series of a folder (run in the reading process). Every file is first opened alone, under
@@ -190,10 +227,19 @@ ReadDicomFolder(const std::string & path, const std::string & seriesUID, SMSMIma
     for (unsigned long i = 0; i < directory.GetNumberOfFiles(); ++i)
     {
       const std::string file = path + "/" + directory.GetFile(i);
-      if (!itksys::SystemTools::FileIsDirectory(file))
+      if (itksys::SystemTools::FileIsDirectory(file))
       {
-        files.push_back(file);
+        continue;
       }
+      // The DICOM library opens every file of the folder: a FIFO or device there would block it or never end.
+      std::error_code ec;
+      if (!std::filesystem::is_regular_file(file, ec))
+      {
+        itkGenericExceptionMacro("Cannot read image folder '" << path << "': it holds '" << directory.GetFile(i)
+                                                              << "', which is not a regular file (a FIFO, device "
+                                                                 "or socket); remove it from the folder.");
+      }
+      files.push_back(file);
     }
     std::sort(files.begin(), files.end());
     auto probe = GDCMImageIO::New();
@@ -291,13 +337,59 @@ ReadDicomFolder(const std::string & path, const std::string & seriesUID, SMSMIma
   SendImage(reader->GetOutput(), path, channel);
 }
 
+/** Sends the number of dimensions of an image file's header (run in the reading process). */
+inline void
+ReadDimension(const std::string & path, SMSMImageReadChannel & channel)
+{
+  Object::GlobalWarningDisplayOff();
+  const ImageIOBase::Pointer io = OpenImageFile(path, true);
+  SMSMImageGeometry          geometry;
+  geometry.dimensions = io->GetNumberOfDimensions();
+  channel.SendImage(geometry, nullptr);
+}
+
+/** Carries out `request` as a TImage (run in the reading process): the header's dimensions, a DICOM folder's
+ * series or an image file. */
+template <typename TImage>
+void
+RunRead(const SMSMImageReadRequest & request, SMSMImageReadChannel & channel)
+{
+  if (request.dimensionOnly)
+  {
+    ReadDimension(request.path, channel);
+  }
+  else if (itksys::SystemTools::FileIsDirectory(request.path))
+  {
+    ReadDicomFolder<TImage>(request.path, request.seriesUID, channel);
+  }
+  else
+  {
+    ReadFile<TImage>(request.path, channel);
+  }
+}
+
+/** The request to read `path` as a TImage. */
+template <typename TImage>
+SMSMImageReadRequest
+RequestFor(const std::string & path, const std::string & seriesUID, bool dimensionOnly)
+{
+  SMSMImageReadRequest request;
+  request.path = path;
+  request.seriesUID = seriesUID;
+  request.dimensionOnly = dimensionOnly;
+  request.componentType = static_cast<int>(ImageIOBase::MapPixelType<typename TImage::PixelType>::CType);
+  return request;
+}
+
 /** Reads through SMSMReadImageIsolated into a new image of type TImage. */
 template <typename TImage>
 typename TImage::Pointer
-ReadIsolated(const std::string & path, const std::function<void(SMSMImageReadChannel &)> & read)
+ReadIsolated(const SMSMImageReadRequest & request)
 {
+  const std::string &      path = request.path;
   typename TImage::Pointer image;
-  SMSMReadImageIsolated(path, read, [&](const SMSMImageGeometry & geometry) -> void * {
+  const auto               read = [&request](SMSMImageReadChannel & channel) { RunRead<TImage>(request, channel); };
+  SMSMReadImageIsolated(request, read, [&](const SMSMImageGeometry & geometry) -> void * {
     image = TImage::New();
     typename TImage::SizeType      size;
     typename TImage::SpacingType   spacing;
@@ -344,16 +436,12 @@ SMSMReadImageDimension(const std::string & fileName)
   {
     itkGenericExceptionMacro("Cannot read image '" << fileName << "': " << SMSMUnreadableFileReason(fileName) << ".");
   }
+  SMSMCheckImagePath(fileName);
   unsigned int dimensions = 0;
+  using ImageType = Image<float, 3>;
   SMSMReadImageIsolated(
-    fileName,
-    [&](SMSMImageReadChannel & channel) {
-      Object::GlobalWarningDisplayOff();
-      const ImageIOBase::Pointer io = SMSMImageInputDetail::OpenImageFile(fileName, true);
-      SMSMImageGeometry          geometry;
-      geometry.dimensions = io->GetNumberOfDimensions();
-      channel.SendImage(geometry, nullptr);
-    },
+    SMSMImageInputDetail::RequestFor<ImageType>(fileName, "", true),
+    [&](SMSMImageReadChannel & channel) { SMSMImageInputDetail::ReadDimension(fileName, channel); },
     [&](const SMSMImageGeometry & geometry) -> void * {
       dimensions = geometry.dimensions;
       return nullptr;
@@ -374,7 +462,11 @@ SMSMReadImageDimension(const std::string & fileName)
  * - for every format, the ImageIO's information (SMSMCheckImageIOInformation): 3D, one real scalar component,
  *   finite positive spacing, finite origin, orthonormal direction; and the image as read
  *   (SMSMCheckImageGeometry);
- * - the file is read in a child process (SMSMReadImageIsolated): a library that aborts on a malformed file
+ * - the image path and every voxel file a header names must be regular files (a FIFO or device could block or
+ *   never end); a header's voxel files must lie in its folder (SMSMCheckTextHeaderFile);
+ * - voxels that are NaN, infinite or beyond float32's range are refused with their count, in every format and
+ *   for every pixel type (NIfTI's reader would make them 0, the others hand them to the metrics);
+ * - the file is read in a separate process (SMSMReadImageIsolated): a library that aborts on a malformed file
  *   (GDCM's assertions) becomes an exception, and library diagnostics do not reach the terminal.
  * Throws an itk::ExceptionObject with a one-line message that names the file, says what is wrong and what to
  * do (missing file, unknown format, not 3D, damaged or truncated file, non-scalar pixels, bad geometry, no
@@ -393,14 +485,8 @@ SMSMReadImage(const std::string & path, const std::string & seriesUID = "")
   {
     itkGenericExceptionMacro("Cannot read image '" << path << "': " << SMSMUnreadableFileReason(path) << ".");
   }
-  if (itksys::SystemTools::FileIsDirectory(path))
-  {
-    return SMSMImageInputDetail::ReadIsolated<TImage>(path, [&](SMSMImageReadChannel & channel) {
-      SMSMImageInputDetail::ReadDicomFolder<TImage>(path, seriesUID, channel);
-    });
-  }
-  return SMSMImageInputDetail::ReadIsolated<TImage>(
-    path, [&](SMSMImageReadChannel & channel) { SMSMImageInputDetail::ReadFile<TImage>(path, channel); });
+  SMSMCheckImagePath(path);
+  return SMSMImageInputDetail::ReadIsolated<TImage>(SMSMImageInputDetail::RequestFor<TImage>(path, seriesUID, false));
 }
 
 /** Writes an image; the file appears under its name only when complete and checked. ITK's writers do not all

@@ -61,10 +61,12 @@ void
 SMSMCheckNiftiHeader(SMSMNiftiHeader & header, const std::string & fileName, unsigned int dimension = 3);
 
 /** Counts the bytes of a gzip (or plain) file through zlib, up to `limit` bytes (then it stops and returns
- * `limit`). Throws an itk::ExceptionObject naming `fileName` when the gzip stream is cut short, fails its
- * CRC or is otherwise damaged. */
+ * `limit`), handing each decompressed piece to `consume` when given. Throws an itk::ExceptionObject naming
+ * `fileName` when the gzip stream is cut short, fails its CRC or is otherwise damaged. */
 std::uint64_t
-SMSMCountDecompressedBytes(const std::string & fileName, std::uint64_t limit);
+SMSMCountDecompressedBytes(const std::string &                                    fileName,
+                           std::uint64_t                                          limit,
+                           const std::function<void(const char *, std::size_t)> & consume = nullptr);
 
 /** True for the names ITK's NIfTI reader reads: .nii, .nii.gz, .hdr, .img, .img.gz (any case). */
 bool
@@ -83,12 +85,35 @@ SMSMCheckNiftiFile(const std::string &     fileName,
                    std::function<void()> * dataCheck = nullptr);
 
 /** Checks the text header of a NRRD (.nrrd, .nhdr) or MetaImage (.mha, .mhd) file before ITK reads it, where
- * ITK would substitute defaults or read silently short: a NRRD spacing that is not finite and positive (ITK
- * makes a NaN spacing 1 mm), a NRRD space direction that is not finite or of zero length, and uncompressed
- * MetaImage voxel data shorter than DimSize and ElementType say (ITK's MetaImage reader leaves the rest
- * zero). Other files are left alone. Throws an itk::ExceptionObject naming `fileName`. */
+ * ITK would substitute defaults, read silently short, read what it should not, or never return:
+ * - a NRRD spacing that is not finite and positive (ITK makes a NaN spacing 1 mm), a NRRD space direction that
+ *   is not finite or of zero length;
+ * - a NRRD dimension outside 1..16, a MetaImage NDims outside 1..10, sizes below 1 or of more voxels than
+ *   SMSMCheckVoxelCount allows;
+ * - voxel data of another length than the sizes and type say, in every storage: attached or detached, raw,
+ *   gzip or zlib compressed (the stream decompressed and complete), NRRD text and hex, MetaImage HeaderSize
+ *   (-1: at least the voxels), lists and numbered patterns of slice files (each file, and their number). ITK's
+ *   readers leave missing voxels zero or constant and ignore extra data. What cannot be checked is refused
+ *   (NRRD bzip2, compressed lists of files);
+ * - a voxel file that is not a regular file (a FIFO or device blocks or never ends) or lies outside the
+ *   header's folder (a header could name any file as its data), unless its folder is one of the
+ *   colon-separated list in the environment variable SMSM_DATA_FILE_FOLDERS.
+ * Other files are left alone. Throws an itk::ExceptionObject naming `fileName`. */
 void
 SMSMCheckTextHeaderFile(const std::string & fileName);
+
+/** The most voxels an image may have (2^32, 16 GB as float32): a header that gives more is damaged. */
+constexpr std::uint64_t SMSMMaximumImageVoxels = std::uint64_t{ 1 } << 32;
+
+/** Refuses, naming `fileName`, an image of more than SMSMMaximumImageVoxels voxels, or of more than fit this
+ * machine's physical memory as float32 twice (the reading process hands a copy over). */
+void
+SMSMCheckVoxelCount(std::uint64_t voxels, const std::string & fileName);
+
+/** Refuses, naming `fileName`, a path that does not exist or is neither a regular file nor a folder: a FIFO,
+ * device or socket, whose reading may block or never end. Symbolic links are followed. */
+void
+SMSMCheckImagePath(const std::string & fileName);
 
 /** Checks what an ImageIO says after ReadImageInformation: `dimension` dimensions (more are accepted when
  * their size is 1), sizes of at least 1, one real scalar component, a finite positive spacing, a finite
@@ -105,6 +130,20 @@ SMSMCheckImageGeometry(const std::uint64_t size[3],
                        const double        origin[3],
                        const double        direction[9],
                        const std::string & fileName);
+
+/** The number of voxels that are NaN or infinite (float), or beyond float32's range (double): the values the
+ * module cannot use, since it computes in float32. */
+std::uint64_t
+SMSMCountNonFiniteVoxels(const float * voxels, std::size_t n);
+std::uint64_t
+SMSMCountNonFiniteVoxels(const double * voxels, std::size_t n);
+
+/** Refuses an image with `count` (of `total`) voxels that are not finite: an itk::ExceptionObject naming
+ * `fileName`, the count, and what to do. Does nothing when `count` is 0. A non-finite intensity has no meaning
+ * for the module's metrics (mutual information, profiles, Otsu, Dice), so such an image is refused rather
+ * than masked. */
+void
+SMSMCheckNonFiniteCount(const std::string & fileName, std::uint64_t count, std::uint64_t total);
 
 /** Turns the text of a library exception into a short clause for a one-line message: ITK's "itk::ERROR:
  * Class(0x...):" prefixes, source locations, pointer addresses and NRRD's "trouble" chains are dropped, lines

@@ -10,6 +10,7 @@
 #include "itkProcessObject.h"
 #include "itkStableMassSpringModel.h"
 
+#include <cstdint>
 #include <string>
 
 namespace itk
@@ -64,7 +65,13 @@ private:
   std::string m_FileName;
 };
 
-/** Reads a model from a .vtp file (see StableMassSpringModelFileReader). */
+/** The largest model file read (1 GiB): a model within the limits of the format (1,000,000 masses and faces,
+ * a placement image) is far smaller. */
+constexpr std::uintmax_t SMSMMaximumModelFileBytes = std::uintmax_t{ 1 } << 30;
+
+/** Reads a model from a .vtp file (see StableMassSpringModelFileReader). Refuses, naming the file, a path that
+ * is not a regular file (a FIFO blocks, /dev/zero never ends; symbolic links are followed) and a file larger
+ * than SMSMMaximumModelFileBytes. */
 StableMassSpringModel::Pointer
 ReadStableMassSpringModel(const std::string & fileName);
 

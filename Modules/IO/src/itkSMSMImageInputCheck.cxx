@@ -15,9 +15,11 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <unistd.h>
 #include <vector>
 
 namespace itk
@@ -419,6 +421,153 @@ SMSMCheckNiftiHeader(SMSMNiftiHeader & header, const std::string & fileName, uns
 
 namespace
 {
+/** Counts the voxels of a NIfTI data file that cannot be used as float32 values: NaN, infinite, or beyond
+ * float32's range once scaled by scl_slope and scl_inter. ITK's NIfTI reader (nifti_read_buffer) turns NaN and
+ * infinite float voxels into 0 without a word, so they are counted in the file's own bytes. The bytes of the
+ * data file are fed in order from its start. */
+class NiftiVoxelScan
+{
+public:
+  explicit NiftiVoxelScan(const SMSMNiftiHeader & header)
+      : m_Begin(header.dataOffset)
+      , m_End(header.dataOffset + header.dataBytes)
+      , m_Bytes(header.bitpix / 8)
+      , m_Datatype(header.datatype)
+      , m_Swapped(header.byteSwapped)
+      , m_Slope(header.sclSlope)
+      , m_Intercept(header.sclInter)
+  {
+    // nifti1_io uses the scaling only when scl_slope is finite and not 0.
+    m_Scaled = std::isfinite(m_Slope) && m_Slope != 0.0 && (m_Slope != 1.0 || m_Intercept != 0.0);
+    const bool floating = m_Datatype == 16 || m_Datatype == 64;
+    m_Needed = (floating || m_Scaled) && m_Bytes > 0 && m_Bytes <= 8;
+  }
+
+  /** False when no voxel of this datatype and scaling can be non-finite (unscaled integers). */
+  bool
+  Needed() const
+  {
+    return m_Needed;
+  }
+
+  void
+  Feed(const char * data, std::size_t n)
+  {
+    const std::uint64_t start = m_Position;
+    m_Position += n;
+    if (!m_Needed || m_Position <= m_Begin || start >= m_End)
+    {
+      return;
+    }
+    std::size_t       i = start < m_Begin ? static_cast<std::size_t>(m_Begin - start) : 0;
+    const std::size_t last = m_Position > m_End ? n - static_cast<std::size_t>(m_Position - m_End) : n;
+    // A voxel split between two pieces is completed first.
+    while (m_Partial > 0 && m_Partial < 8 && i < last)
+    {
+      m_Voxel[m_Partial++] = static_cast<unsigned char>(data[i++]);
+      if (m_Partial == m_Bytes)
+      {
+        Check(m_Voxel);
+        m_Partial = 0;
+      }
+    }
+    const auto * bytes = reinterpret_cast<const unsigned char *>(data);
+    for (; i + static_cast<std::size_t>(m_Bytes) <= last; i += static_cast<std::size_t>(m_Bytes))
+    {
+      Check(bytes + i);
+    }
+    for (; i < last && m_Partial < 8; ++i)
+    {
+      m_Voxel[m_Partial++] = bytes[i];
+    }
+  }
+
+  std::uint64_t
+  Count() const
+  {
+    return m_Count;
+  }
+
+private:
+  template <typename T>
+  double
+  Value(const unsigned char * voxel) const
+  {
+    unsigned char raw[sizeof(T)];
+    std::memcpy(raw, voxel, sizeof(T));
+    if (m_Swapped)
+    {
+      std::reverse(raw, raw + sizeof(T));
+    }
+    T value;
+    std::memcpy(&value, raw, sizeof(T));
+    return static_cast<double>(value);
+  }
+
+  void
+  Check(const unsigned char * voxel)
+  {
+    double v = 0.0;
+    switch (m_Datatype)
+    {
+      case 2:
+        v = Value<std::uint8_t>(voxel);
+        break;
+      case 4:
+        v = Value<std::int16_t>(voxel);
+        break;
+      case 8:
+        v = Value<std::int32_t>(voxel);
+        break;
+      case 16:
+        v = Value<float>(voxel);
+        break;
+      case 64:
+        v = Value<double>(voxel);
+        break;
+      case 256:
+        v = Value<std::int8_t>(voxel);
+        break;
+      case 512:
+        v = Value<std::uint16_t>(voxel);
+        break;
+      case 768:
+        v = Value<std::uint32_t>(voxel);
+        break;
+      case 1024:
+        v = Value<std::int64_t>(voxel);
+        break;
+      case 1280:
+        v = Value<std::uint64_t>(voxel);
+        break;
+      default:
+        return;
+    }
+    if (m_Scaled)
+    {
+      v = v * m_Slope + m_Intercept;
+    }
+    if (!(std::fabs(v) <= static_cast<double>(std::numeric_limits<float>::max())))
+    {
+      ++m_Count;
+    }
+  }
+
+  std::uint64_t m_Begin;
+  std::uint64_t m_End;
+  int           m_Bytes;
+  int           m_Datatype;
+  bool          m_Swapped;
+  double        m_Slope;
+  double        m_Intercept;
+  bool          m_Scaled = false;
+  bool          m_Needed = false;
+  std::uint64_t m_Position = 0;
+  std::uint64_t m_Count = 0;
+  unsigned char m_Voxel[8] = {};
+  int           m_Partial = 0;
+};
+
 /** zlib's error text without the file name it starts with. */
 std::string
 GzipReason(const char * text, const std::string & fileName)
@@ -433,7 +582,9 @@ GzipReason(const char * text, const std::string & fileName)
 } // namespace
 
 std::uint64_t
-SMSMCountDecompressedBytes(const std::string & fileName, std::uint64_t limit)
+SMSMCountDecompressedBytes(const std::string &                                    fileName,
+                           std::uint64_t                                          limit,
+                           const std::function<void(const char *, std::size_t)> & consume)
 {
   gzFile file = gzopen(fileName.c_str(), "rb");
   if (file == nullptr)
@@ -467,6 +618,10 @@ SMSMCountDecompressedBytes(const std::string & fileName, std::uint64_t limit)
                                                        << "); the file is truncated, get a complete copy.");
       }
       break;
+    }
+    if (consume)
+    {
+      consume(buffer.data(), static_cast<std::size_t>(got));
     }
     total += static_cast<std::uint64_t>(got);
   }
@@ -509,6 +664,13 @@ SMSMCheckNiftiFile(const std::string & fileName, unsigned int dimension, std::fu
   unsigned char headerBytes[NIfTI2HeaderSize] = {};
   std::size_t   got = 0;
   {
+    std::error_code ec;
+    if (std::filesystem::exists(headerFile, ec) && !std::filesystem::is_regular_file(headerFile, ec))
+    {
+      itkGenericExceptionMacro("Cannot read image '" << fileName << "': its header file '" << headerFile
+                                                     << "' is not a regular file (a FIFO or device); give the header "
+                                                        "in a file.");
+    }
     gzFile file = gzopen(headerFile.c_str(), "rb");
     if (file == nullptr)
     {
@@ -536,9 +698,18 @@ SMSMCheckNiftiFile(const std::string & fileName, unsigned int dimension, std::fu
       itkGenericExceptionMacro("Cannot read image '" << fileName << "': its header says the voxels are in a separate "
                                                      << "file, and '" << base << ".img' does not exist.");
     }
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(dataFile, ec))
+    {
+      itkGenericExceptionMacro("Cannot read image '" << fileName << "': its voxel file '" << dataFile
+                                                     << "' is not a regular file (a FIFO or device); the voxels "
+                                                        "must be in a file.");
+    }
   }
   const std::uint64_t needed = header.dataOffset + header.dataBytes;
-  const auto          checkLength = [fileName, needed, header](std::uint64_t have) {
+  const std::uint64_t voxels =
+    header.bitpix >= 8 ? header.dataBytes / static_cast<std::uint64_t>(header.bitpix / 8) : 0;
+  const auto checkLength = [fileName, needed, header](std::uint64_t have) {
     if (have >= needed)
     {
       return;
@@ -571,10 +742,27 @@ SMSMCheckNiftiFile(const std::string & fileName, unsigned int dimension, std::fu
   if (!gzipped)
   {
     checkLength(static_cast<std::uint64_t>(itksys::SystemTools::FileLength(dataFile)));
+    NiftiVoxelScan scan(header);
+    if (scan.Needed())
+    {
+      std::ifstream     in(dataFile, std::ios::binary);
+      std::vector<char> buffer(1 << 20);
+      while (in)
+      {
+        in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+        scan.Feed(buffer.data(), static_cast<std::size_t>(in.gcount()));
+      }
+      SMSMCheckNonFiniteCount(fileName, scan.Count(), voxels);
+    }
     return;
   }
-  const auto checkStream = [dataFile, checkLength] {
-    checkLength(SMSMCountDecompressedBytes(dataFile, std::numeric_limits<std::uint64_t>::max()));
+  const auto checkStream = [dataFile, checkLength, header, fileName, voxels] {
+    NiftiVoxelScan scan(header);
+    const auto     have = SMSMCountDecompressedBytes(dataFile,
+                                                 std::numeric_limits<std::uint64_t>::max(),
+                                                 [&scan](const char * data, std::size_t n) { scan.Feed(data, n); });
+    checkLength(have);
+    SMSMCheckNonFiniteCount(fileName, scan.Count(), voxels);
   };
   if (dataCheck != nullptr)
   {
@@ -598,6 +786,345 @@ Trim(const std::string & s)
   return s.substr(b, e - b + 1);
 }
 
+std::vector<std::string>
+Words(const std::string & s)
+{
+  std::istringstream       in(s);
+  std::vector<std::string> words;
+  std::string              word;
+  while (in >> word)
+  {
+    words.push_back(word);
+  }
+  return words;
+}
+
+/** A whole number from a header field, or `fallback` when the text is not one. */
+long long
+WholeNumber(const std::string & text, long long fallback)
+{
+  char *          end = nullptr;
+  const long long v = std::strtoll(text.c_str(), &end, 10);
+  return end != text.c_str() && *end == '\0' ? v : fallback;
+}
+
+/** The number of voxels of `sizes`, refused (naming `fileName`) when a size is below 1 or the image could not be
+ * held: more than SMSMMaximumImageVoxels voxels. */
+std::uint64_t
+CheckedVoxelCount(const std::vector<long long> & sizes, const std::string & fileName, const char * field)
+{
+  std::uint64_t voxels = 1;
+  for (std::size_t i = 0; i < sizes.size(); ++i)
+  {
+    if (sizes[i] < 1)
+    {
+      itkGenericExceptionMacro("Cannot read image '" << fileName << "': its " << field << " gives the size " << sizes[i]
+                                                     << " along axis " << i + 1
+                                                     << "; sizes must be at least 1: the header is damaged.");
+    }
+    const auto d = static_cast<std::uint64_t>(sizes[i]);
+    voxels = voxels <= SMSMMaximumImageVoxels / d ? voxels * d : SMSMMaximumImageVoxels + 1;
+  }
+  SMSMCheckVoxelCount(voxels, fileName);
+  return voxels;
+}
+
+/** The canonical form of `path` (symbolic links, `.` and `..` resolved), or empty when it has none. */
+std::string
+CanonicalPath(const std::string & path)
+{
+  std::error_code ec;
+  const auto      canonical = std::filesystem::canonical(path.empty() ? std::string(".") : path, ec);
+  return ec ? std::string() : canonical.string();
+}
+
+bool
+IsInside(const std::string & path, const std::string & folder)
+{
+  if (folder.empty() || path.empty())
+  {
+    return false;
+  }
+  if (folder == "/")
+  {
+    return true;
+  }
+  return path.size() > folder.size() && path.compare(0, folder.size(), folder) == 0 && path[folder.size()] == '/';
+}
+
+/** Refuses a voxel file that a header names (`field`) unless it is a regular file (not a FIFO or a device, whose
+ * reading may block or never end) inside the header's folder or a folder of SMSM_DATA_FILE_FOLDERS. */
+void
+CheckDataFileLocation(const std::string & headerFile, const std::string & dataFile, const char * field)
+{
+  const std::string prefix = "Cannot read image '" + headerFile + "': its voxel file '" + dataFile + "' (" + field;
+  std::error_code   ec;
+  const auto        status = std::filesystem::status(dataFile, ec);
+  if (ec || !std::filesystem::exists(status))
+  {
+    itkGenericExceptionMacro(<< prefix << ") does not exist.");
+  }
+  if (!std::filesystem::is_regular_file(status))
+  {
+    itkGenericExceptionMacro(<< prefix
+                             << ") is not a regular file (a folder, FIFO or device); the voxels must be in a file.");
+  }
+  const std::string real = CanonicalPath(dataFile);
+  const std::string folder = CanonicalPath(itksys::SystemTools::GetFilenamePath(headerFile));
+  if (IsInside(real, folder))
+  {
+    return;
+  }
+  const char * allowed = std::getenv("SMSM_DATA_FILE_FOLDERS");
+  if (allowed != nullptr)
+  {
+    std::istringstream folders(allowed);
+    std::string        item;
+    while (std::getline(folders, item, ':'))
+    {
+      if (!item.empty() && IsInside(real, CanonicalPath(item)))
+      {
+        return;
+      }
+    }
+  }
+  itkGenericExceptionMacro(<< prefix << ") lies outside the header's folder '" << folder
+                           << "'; move it beside the header, or allow its folder with the environment variable "
+                              "SMSM_DATA_FILE_FOLDERS.");
+}
+
+/** How voxel data is stored. */
+enum class DataEncoding
+{
+  Raw,
+  Compressed, // a zlib or gzip stream
+  Text,       // numbers separated by white space or commas
+  Hex         // two hexadecimal digits per byte
+};
+
+/** The number of data bytes in `file` from byte `offset` on, as `encoding` gives them (for text: values times
+ * `elementBytes`), counted up to `limit` (then `limit` is returned). A compressed stream must be complete. */
+std::uint64_t
+CountDataBytes(const std::string & headerFile,
+               const std::string & file,
+               std::uint64_t       offset,
+               DataEncoding        encoding,
+               unsigned int        elementBytes,
+               std::uint64_t       limit)
+{
+  std::ifstream in(file, std::ios::binary);
+  in.seekg(static_cast<std::streamoff>(offset));
+  if (!in)
+  {
+    return 0;
+  }
+  if (encoding == DataEncoding::Raw)
+  {
+    const auto length = static_cast<std::uint64_t>(itksys::SystemTools::FileLength(file));
+    return std::min(length > offset ? length - offset : 0, limit);
+  }
+  std::vector<char> buffer(1 << 18);
+  std::uint64_t     total = 0;
+  if (encoding == DataEncoding::Text || encoding == DataEncoding::Hex)
+  {
+    bool          inToken = false;
+    std::uint64_t digits = 0;
+    while (in && total < limit)
+    {
+      in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+      for (std::streamsize i = 0; i < in.gcount() && total < limit; ++i)
+      {
+        const auto c = static_cast<unsigned char>(buffer[static_cast<std::size_t>(i)]);
+        if (encoding == DataEncoding::Hex)
+        {
+          digits += std::isxdigit(c) ? 1 : 0;
+          total = digits / 2;
+          continue;
+        }
+        const bool separator = std::isspace(c) || c == ',';
+        if (!separator && !inToken)
+        {
+          total += elementBytes;
+        }
+        inToken = !separator;
+      }
+    }
+    return std::min(total, limit);
+  }
+  z_stream stream{};
+  if (inflateInit2(&stream, 15 + 32) != Z_OK) // 15 + 32: a zlib or a gzip header
+  {
+    return 0;
+  }
+  std::vector<char> out(1 << 18);
+  int               code = Z_OK;
+  bool              ended = false;
+  while (total < limit)
+  {
+    if (stream.avail_in == 0)
+    {
+      in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+      stream.next_in = reinterpret_cast<Bytef *>(buffer.data());
+      stream.avail_in = static_cast<uInt>(in.gcount());
+      if (stream.avail_in == 0)
+      {
+        break;
+      }
+    }
+    stream.next_out = reinterpret_cast<Bytef *>(out.data());
+    stream.avail_out = static_cast<uInt>(out.size());
+    code = inflate(&stream, Z_NO_FLUSH);
+    total += out.size() - stream.avail_out;
+    if (code == Z_STREAM_END)
+    {
+      // A gzip file may hold several members one after the other.
+      if (stream.avail_in == 0)
+      {
+        in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+        stream.next_in = reinterpret_cast<Bytef *>(buffer.data());
+        stream.avail_in = static_cast<uInt>(in.gcount());
+      }
+      if (stream.avail_in >= 2 && stream.next_in[0] == 0x1f && stream.next_in[1] == 0x8b)
+      {
+        inflateReset(&stream);
+        continue;
+      }
+      ended = true;
+      break;
+    }
+    if (code != Z_OK && code != Z_BUF_ERROR)
+    {
+      inflateEnd(&stream);
+      itkGenericExceptionMacro("Cannot read image '" << headerFile << "': the compressed voxel data of '" << file
+                                                     << "' is damaged (" << (stream.msg ? stream.msg : "zlib error")
+                                                     << "); the file is corrupt, get a fresh copy.");
+    }
+  }
+  inflateEnd(&stream);
+  if (!ended && total < limit)
+  {
+    itkGenericExceptionMacro("Cannot read image '" << headerFile << "': the compressed voxel data of '" << file
+                                                   << "' is cut short after " << total
+                                                   << " bytes; the file is truncated, get a complete copy.");
+  }
+  return std::min(total, limit);
+}
+
+/** Refuses voxel data of another length than the header says: `have` bytes where `needed` are expected (at least
+ * `needed` with `atLeast`). */
+void
+CheckDataLength(const std::string & headerFile,
+                const std::string & dataFile,
+                std::uint64_t       have,
+                std::uint64_t       needed,
+                bool                atLeast,
+                const char *        format)
+{
+  const std::string where = dataFile == headerFile ? "it" : "'" + dataFile + "'";
+  if (have < needed)
+  {
+    itkGenericExceptionMacro("Cannot read image '" << headerFile << "': " << where << " holds " << have
+                                                   << " bytes of voxel data, but its " << format << " header needs "
+                                                   << needed << "; the file is truncated, get a complete copy.");
+  }
+  if (have > needed && !atLeast)
+  {
+    itkGenericExceptionMacro("Cannot read image '" << headerFile << "': " << where << " holds more voxel data than the "
+                                                   << needed << " bytes its " << format
+                                                   << " header says; the header does not describe the data: fix "
+                                                      "its sizes or type.");
+  }
+}
+
+/** The files of a header's list or pattern of voxel files: a printf-like `format` with one %d (flags 0 and a
+ * width allowed) for min..max by step. Anything else in the format is refused (it cannot be checked). */
+std::vector<std::string>
+PatternFiles(const std::string &              headerFile,
+             const std::vector<std::string> & words,
+             const std::string &              folder,
+             const char *                     field)
+{
+  const std::string & format = words[0];
+  const std::size_t   percent = format.find('%');
+  std::size_t         at = percent + 1;
+  bool                zero = false;
+  int                 width = 0;
+  if (at < format.size() && format[at] == '0')
+  {
+    zero = true;
+    ++at;
+  }
+  while (at < format.size() && std::isdigit(static_cast<unsigned char>(format[at])) && width < 100)
+  {
+    width = 10 * width + (format[at++] - '0');
+  }
+  const long long min = WholeNumber(words[1], 0);
+  const long long max = WholeNumber(words[2], -1);
+  const long long step = WholeNumber(words[3], 0);
+  if (at >= format.size() || format[at] != 'd' || format.find('%', at) != std::string::npos || step == 0 ||
+      (max - min) / step < 0 || (max - min) / step > 100000)
+  {
+    itkGenericExceptionMacro("Cannot read image '" << headerFile << "': its " << field << " pattern '" << format << " "
+                                                   << words[1] << " " << words[2] << " " << words[3]
+                                                   << "' is not one %d with a range of up to 100000 files; list the "
+                                                      "files or store the voxels in one file.");
+  }
+  std::vector<std::string> files;
+  for (long long i = min; step > 0 ? i <= max : i >= max; i += step)
+  {
+    std::string number = std::to_string(i < 0 ? -i : i);
+    while (static_cast<int>(number.size()) < width - (i < 0 ? 1 : 0))
+    {
+      number = (zero ? "0" : " ") + number;
+    }
+    const std::string name = format.substr(0, percent) + (i < 0 ? "-" : "") + number + format.substr(at + 1);
+    files.push_back(itksys::SystemTools::FileIsFullPath(name) || folder.empty() ? name : folder + "/" + name);
+  }
+  return files;
+}
+
+/** The voxel files a header names and what is read from each: checked to exist, be regular files within the
+ * header's folder, and hold together exactly what the header describes. */
+struct DataFiles
+{
+  std::vector<std::string> files;         // the header itself for attached data
+  std::uint64_t            offset = 0;    // bytes skipped at the start of each file (attached: the header)
+  bool                     atEnd = false; // the voxels are the last bytes of each file (skip -1)
+  DataEncoding             encoding = DataEncoding::Raw;
+  unsigned int             elementBytes = 0;
+  std::uint64_t            neededBytes = 0; // for all files together
+};
+
+void
+CheckDataFiles(const std::string & headerFile, const DataFiles & data, const char * format, const char * field)
+{
+  if (data.files.empty() || data.neededBytes % data.files.size() != 0)
+  {
+    itkGenericExceptionMacro("Cannot read image '" << headerFile << "': its " << field << " names " << data.files.size()
+                                                   << " voxel files, which do not divide its voxels evenly; the "
+                                                      "header is damaged or files are missing.");
+  }
+  const std::uint64_t each = data.neededBytes / data.files.size();
+  for (const std::string & file : data.files)
+  {
+    if (file != headerFile)
+    {
+      CheckDataFileLocation(headerFile, file, field);
+    }
+    const std::uint64_t offset =
+      data.atEnd ? 0 : data.offset; // with the voxels at the end, the file must hold at least them
+    const std::uint64_t have = CountDataBytes(headerFile, file, offset, data.encoding, data.elementBytes, each + 1);
+    CheckDataLength(headerFile, file, have, each, data.atEnd, format);
+  }
+}
+
+/** The files of `words` (a list's lines, or a pattern), relative to the header's folder. */
+std::string
+InFolder(const std::string & folder, const std::string & name)
+{
+  return itksys::SystemTools::FileIsFullPath(name) || folder.empty() ? name : folder + "/" + name;
+}
+
 void
 CheckNrrdHeader(const std::string & fileName)
 {
@@ -607,12 +1134,23 @@ CheckNrrdHeader(const std::string & fileName)
   {
     return; // not a NRRD header: ITK says what it is not
   }
-  const std::string prefix = "Cannot read image '" + fileName + "': ";
+  const std::string        prefix = "Cannot read image '" + fileName + "': ";
+  const std::string        folder = itksys::SystemTools::GetFilenamePath(fileName);
+  long long                dimension = 0;
+  std::vector<long long>   sizes;
+  unsigned int             elementBytes = 0;
+  std::string              encoding = "raw";
+  std::vector<std::string> dataFile;
+  std::string              dataFileValue;
+  long long                byteSkip = 0;
+  long long                lineSkip = 0;
+  bool                     ended = false;
   for (int lines = 0; lines < 4096 && std::getline(in, line); ++lines)
   {
     line = Trim(line);
     if (line.empty())
     {
+      ended = true;
       break;
     }
     const std::size_t colon = line.find(':');
@@ -671,21 +1209,207 @@ CheckNrrdHeader(const std::string & fileName)
         at = close == std::string::npos ? value.size() : close;
       }
     }
+    else if (key == "dimension")
+    {
+      dimension = WholeNumber(value, -1);
+      if (dimension < 1 || dimension > 16)
+      {
+        itkGenericExceptionMacro(<< prefix << "its NRRD dimension is '" << value
+                                 << "', outside 1..16; the header is damaged.");
+      }
+    }
+    else if (key == "sizes")
+    {
+      sizes.clear();
+      for (const std::string & word : Words(value))
+      {
+        sizes.push_back(WholeNumber(word, -1));
+      }
+    }
+    else if (key == "type")
+    {
+      static const std::pair<std::vector<const char *>, unsigned int> types[] = {
+        { { "signed char", "int8", "int8_t", "uchar", "unsigned char", "uint8", "uint8_t", "char" }, 1 },
+        { { "short",
+            "short int",
+            "signed short",
+            "signed short int",
+            "int16",
+            "int16_t",
+            "ushort",
+            "unsigned short",
+            "unsigned short int",
+            "uint16",
+            "uint16_t" },
+          2 },
+        { { "int", "signed int", "int32", "int32_t", "uint", "unsigned int", "uint32", "uint32_t", "float" }, 4 },
+        { { "longlong",
+            "long long",
+            "long long int",
+            "signed long long",
+            "signed long long int",
+            "int64",
+            "int64_t",
+            "ulonglong",
+            "unsigned long long",
+            "unsigned long long int",
+            "uint64",
+            "uint64_t",
+            "double" },
+          8 },
+      };
+      elementBytes = 0;
+      for (const auto & t : types)
+      {
+        for (const char * name : t.first)
+        {
+          elementBytes = Lower(value) == name ? t.second : elementBytes;
+        }
+      }
+    }
+    else if (key == "encoding")
+    {
+      encoding = Lower(value);
+    }
+    else if (key == "data file" || key == "datafile")
+    {
+      dataFile = Words(value);
+      dataFileValue = value;
+      if (!dataFile.empty() && dataFile[0] == "LIST")
+      {
+        break; // the rest of the header names the files
+      }
+    }
+    else if (key == "byte skip")
+    {
+      byteSkip = WholeNumber(value, -2);
+    }
+    else if (key == "line skip")
+    {
+      lineSkip = WholeNumber(value, -1);
+    }
   }
+  if (dimension < 1 || elementBytes == 0 || static_cast<long long>(sizes.size()) != dimension)
+  {
+    return; // ITK's reader refuses an incomplete header
+  }
+  const std::uint64_t voxels = CheckedVoxelCount(sizes, fileName, "NRRD sizes");
+  DataFiles           data;
+  data.elementBytes = elementBytes;
+  data.neededBytes = voxels * elementBytes;
+  if (encoding == "raw")
+  {
+    data.encoding = DataEncoding::Raw;
+  }
+  else if (encoding == "gzip" || encoding == "gz")
+  {
+    data.encoding = DataEncoding::Compressed;
+  }
+  else if (encoding == "ascii" || encoding == "text" || encoding == "txt")
+  {
+    data.encoding = DataEncoding::Text;
+  }
+  else if (encoding == "hex")
+  {
+    data.encoding = DataEncoding::Hex;
+  }
+  else
+  {
+    itkGenericExceptionMacro(<< prefix << "its NRRD encoding '" << encoding
+                             << "' cannot be checked for completeness; store it raw or gzip-compressed.");
+  }
+  if (byteSkip < -1 || lineSkip < 0 || (byteSkip == -1 && data.encoding != DataEncoding::Raw) ||
+      (byteSkip != 0 && (data.encoding == DataEncoding::Text || data.encoding == DataEncoding::Hex)) ||
+      (lineSkip != 0 && data.encoding != DataEncoding::Raw))
+  {
+    itkGenericExceptionMacro(<< prefix << "its NRRD 'byte skip' (" << byteSkip << ") and 'line skip' (" << lineSkip
+                             << ") cannot be used with its '" << encoding
+                             << "' encoding here; store the voxels without skips.");
+  }
+  data.atEnd = byteSkip == -1;
+  data.offset = static_cast<std::uint64_t>(byteSkip > 0 ? byteSkip : 0);
+  if (dataFile.empty())
+  {
+    if (!ended)
+    {
+      return; // no blank line ends the header: ITK's reader says so
+    }
+    data.files.push_back(fileName);
+    const std::streamoff start = in.tellg();
+    data.offset += start >= 0 ? static_cast<std::uint64_t>(start) : 0;
+  }
+  else if (dataFile[0] == "LIST")
+  {
+    const long long subdim = dataFile.size() > 1 ? WholeNumber(dataFile[1], 0) : dimension - 1;
+    while (std::getline(in, line))
+    {
+      line = Trim(line);
+      if (!line.empty())
+      {
+        data.files.push_back(InFolder(folder, line));
+      }
+    }
+    std::uint64_t expected = 1;
+    for (long long axis = std::max(0LL, subdim); axis < dimension; ++axis)
+    {
+      expected *= static_cast<std::uint64_t>(sizes[static_cast<std::size_t>(axis)]);
+    }
+    if (subdim < 1 || subdim > dimension || data.files.size() != expected)
+    {
+      itkGenericExceptionMacro(<< prefix << "its NRRD 'data file: LIST' names " << data.files.size()
+                               << " files, but its sizes need " << expected
+                               << "; the header is damaged or files are missing.");
+    }
+  }
+  else if (dataFile.size() >= 4 && dataFile[0].find('%') != std::string::npos)
+  {
+    data.files = PatternFiles(fileName, dataFile, folder, "NRRD data file");
+  }
+  else
+  {
+    data.files.push_back(InFolder(folder, dataFileValue));
+  }
+  if (lineSkip > 0)
+  {
+    for (const std::string & file : data.files)
+    {
+      std::ifstream skip(file, std::ios::binary);
+      skip.seekg(static_cast<std::streamoff>(file == fileName ? data.offset : 0));
+      std::string   ignored;
+      std::uint64_t at = file == fileName ? data.offset : 0;
+      for (long long i = 0; i < lineSkip && std::getline(skip, ignored); ++i)
+      {
+        at += ignored.size() + 1;
+      }
+      if (data.files.size() == 1)
+      {
+        data.offset = at + static_cast<std::uint64_t>(byteSkip > 0 ? byteSkip : 0);
+      }
+    }
+    if (data.files.size() != 1)
+    {
+      itkGenericExceptionMacro(<< prefix
+                               << "its NRRD 'line skip' with several voxel files cannot be checked; "
+                                  "store the voxels in one file.");
+    }
+  }
+  CheckDataFiles(fileName, data, "NRRD", "NRRD data file");
 }
 
 void
 CheckMetaImageHeader(const std::string & fileName)
 {
-  std::ifstream in(fileName, std::ios::binary);
-  std::string   line;
-  std::uint64_t elements = 1;
-  int           dimensions = 0;
-  int           channels = 1;
-  int           elementBytes = 0;
-  bool          compressed = false;
-  long long     headerSize = 0;
-  std::string   dataFile;
+  std::ifstream          in(fileName, std::ios::binary);
+  std::string            line;
+  std::vector<long long> sizes;
+  long long              dimensions = 0;
+  long long              channels = 1;
+  unsigned int           elementBytes = 0;
+  bool                   compressed = false;
+  long long              headerSize = 0;
+  std::string            dataFile;
+  const std::string      prefix = "Cannot read image '" + fileName + "': ";
+  const std::string      folder = itksys::SystemTools::GetFilenamePath(fileName);
   for (int lines = 0; lines < 4096 && std::getline(in, line); ++lines)
   {
     const std::size_t equal = line.find('=');
@@ -693,27 +1417,28 @@ CheckMetaImageHeader(const std::string & fileName)
     {
       continue;
     }
-    const std::string  key = Trim(line.substr(0, equal));
-    const std::string  value = Trim(line.substr(equal + 1));
-    std::istringstream values(value);
+    const std::string key = Trim(line.substr(0, equal));
+    const std::string value = Trim(line.substr(equal + 1));
     if (key == "NDims")
     {
-      values >> dimensions;
+      dimensions = WholeNumber(value, -1);
+      if (dimensions < 1 || dimensions > 10)
+      {
+        itkGenericExceptionMacro(<< prefix << "its MetaImage NDims is '" << value
+                                 << "', outside 1..10; the header is damaged.");
+      }
     }
     else if (key == "DimSize")
     {
-      long long d = 0;
-      elements = 1;
-      while (values >> d)
+      sizes.clear();
+      for (const std::string & word : Words(value))
       {
-        elements = d > 0 && elements <= std::numeric_limits<std::uint64_t>::max() / static_cast<std::uint64_t>(d)
-                     ? elements * static_cast<std::uint64_t>(d)
-                     : 0;
+        sizes.push_back(WholeNumber(word, -1));
       }
     }
     else if (key == "ElementNumberOfChannels")
     {
-      values >> channels;
+      channels = WholeNumber(value, -1);
     }
     else if (key == "CompressedData")
     {
@@ -721,13 +1446,14 @@ CheckMetaImageHeader(const std::string & fileName)
     }
     else if (key == "HeaderSize")
     {
-      values >> headerSize;
+      headerSize = WholeNumber(value, -2);
     }
     else if (key == "ElementType")
     {
-      static const std::pair<const char *, int> types[] = {
-        { "MET_CHAR", 1 }, { "MET_UCHAR", 1 },     { "MET_SHORT", 2 },      { "MET_USHORT", 2 }, { "MET_INT", 4 },
-        { "MET_UINT", 4 }, { "MET_LONG_LONG", 8 }, { "MET_ULONG_LONG", 8 }, { "MET_FLOAT", 4 },  { "MET_DOUBLE", 8 },
+      static const std::pair<const char *, unsigned int> types[] = {
+        { "MET_CHAR", 1 },  { "MET_UCHAR", 1 },  { "MET_SHORT", 2 },     { "MET_USHORT", 2 },
+        { "MET_INT", 4 },   { "MET_UINT", 4 },   { "MET_LONG_LONG", 8 }, { "MET_ULONG_LONG", 8 },
+        { "MET_FLOAT", 4 }, { "MET_DOUBLE", 8 }, { "MET_LONG", 4 },      { "MET_ULONG", 4 },
       };
       for (const auto & t : types)
       {
@@ -743,47 +1469,83 @@ CheckMetaImageHeader(const std::string & fileName)
       break;
     }
   }
-  if (dataFile.empty() || compressed || elementBytes == 0 || elements == 0 || channels < 1 || dimensions < 1)
+  if (dataFile.empty() || elementBytes == 0 || channels < 1 || dimensions < 1 ||
+      static_cast<long long>(sizes.size()) < dimensions)
   {
-    return; // ITK's reader judges these (a compressed stream cut short fails to inflate there)
+    return; // ITK's reader judges an incomplete header
   }
-  const std::uint64_t needed =
-    elements * static_cast<std::uint64_t>(channels) * static_cast<std::uint64_t>(elementBytes);
-  std::uint64_t have = 0;
-  std::string   where = fileName;
+  sizes.resize(static_cast<std::size_t>(dimensions));
+  const std::uint64_t voxels = CheckedVoxelCount(sizes, fileName, "MetaImage DimSize");
+  if (static_cast<std::uint64_t>(channels) > SMSMMaximumImageVoxels / voxels)
+  {
+    SMSMCheckVoxelCount(SMSMMaximumImageVoxels + 1, fileName);
+  }
+  DataFiles data;
+  data.elementBytes = elementBytes;
+  data.neededBytes = voxels * static_cast<std::uint64_t>(channels) * elementBytes;
+  data.encoding = compressed ? DataEncoding::Compressed : DataEncoding::Raw;
+  if (headerSize < -1)
+  {
+    itkGenericExceptionMacro(<< prefix << "its MetaImage HeaderSize is not -1 or a size; the header is damaged.");
+  }
+  const std::vector<std::string> words = Words(dataFile);
   if (dataFile == "LOCAL")
   {
+    data.files.push_back(fileName);
     const std::streamoff end = in.tellg();
-    const auto           length = static_cast<std::uint64_t>(itksys::SystemTools::FileLength(fileName));
-    have = end >= 0 && static_cast<std::uint64_t>(end) <= length ? length - static_cast<std::uint64_t>(end) : 0;
+    data.offset = end >= 0 ? static_cast<std::uint64_t>(end) : 0;
   }
-  else if (dataFile.find(' ') == std::string::npos && dataFile.find('%') == std::string::npos && dataFile != "LIST")
+  else if (!words.empty() && words[0] == "LIST")
   {
-    if (headerSize < 0)
+    long long fileDimensions = dimensions - 1;
+    if (words.size() > 1)
     {
-      return; // the voxels are the last bytes of the file: no size to compare
+      fileDimensions = WholeNumber(words[1].substr(0, words[1].size() - (Lower(words[1]).back() == 'd' ? 1 : 0)), 0);
     }
-    const std::string directory = itksys::SystemTools::GetFilenamePath(fileName);
-    where = itksys::SystemTools::FileIsFullPath(dataFile) || directory.empty() ? dataFile : directory + "/" + dataFile;
-    if (!itksys::SystemTools::FileExists(where, true))
+    while (std::getline(in, line))
     {
-      itkGenericExceptionMacro(<< "Cannot read image '" << fileName << "': its voxel file '" << where
-                               << "' (MetaImage ElementDataFile) does not exist.");
+      for (const std::string & word : Words(line))
+      {
+        data.files.push_back(InFolder(folder, word));
+      }
     }
-    const auto length = static_cast<std::uint64_t>(itksys::SystemTools::FileLength(where));
-    have = length > static_cast<std::uint64_t>(headerSize) ? length - static_cast<std::uint64_t>(headerSize) : 0;
+    std::uint64_t expected = 1;
+    for (long long axis = std::max(0LL, fileDimensions); axis < dimensions; ++axis)
+    {
+      expected *= static_cast<std::uint64_t>(sizes[static_cast<std::size_t>(axis)]);
+    }
+    if (fileDimensions < 1 || fileDimensions > dimensions || data.files.size() != expected)
+    {
+      itkGenericExceptionMacro(<< prefix << "its MetaImage 'ElementDataFile = LIST' names " << data.files.size()
+                               << " slice files, but its DimSize needs " << expected
+                               << "; the header is damaged or files are missing.");
+    }
+  }
+  else if (words.size() >= 4 && words[0].find('%') != std::string::npos)
+  {
+    data.files = PatternFiles(fileName, words, folder, "MetaImage ElementDataFile");
   }
   else
   {
-    return; // a list of slice files: ITK's reader checks each
+    data.files.push_back(InFolder(folder, dataFile));
   }
-  if (have < needed)
+  if (compressed && data.files.size() != 1)
   {
-    itkGenericExceptionMacro(<< "Cannot read image '" << fileName
-                             << "': " << (where == fileName ? "it" : "'" + where + "'") << " holds " << have
-                             << " bytes of voxel data, but its MetaImage header needs " << needed
-                             << "; the file is truncated, get a complete copy.");
+    itkGenericExceptionMacro(<< prefix << "its compressed voxels in " << data.files.size()
+                             << " files cannot be checked for completeness; store them in one file.");
   }
+  if (data.files.front() != fileName)
+  {
+    data.atEnd = headerSize == -1;
+    data.offset = headerSize > 0 ? static_cast<std::uint64_t>(headerSize) : 0;
+    if (data.atEnd && compressed)
+    {
+      itkGenericExceptionMacro(<< prefix
+                               << "its MetaImage HeaderSize = -1 with compressed data cannot be "
+                                  "checked; store the voxels without it.");
+    }
+  }
+  CheckDataFiles(fileName, data, "MetaImage", "MetaImage ElementDataFile");
 }
 } // namespace
 
@@ -802,6 +1564,49 @@ SMSMCheckTextHeaderFile(const std::string & fileName)
 }
 
 void
+SMSMCheckVoxelCount(std::uint64_t voxels, const std::string & fileName)
+{
+  if (voxels > SMSMMaximumImageVoxels)
+  {
+    itkGenericExceptionMacro("Cannot read image '" << fileName << "': its header gives more than "
+                                                   << SMSMMaximumImageVoxels
+                                                   << " voxels (2^32), far beyond any scan; the header is damaged.");
+  }
+  // The voxels as float32, twice while the reading process hands them over.
+  const long pages = ::sysconf(_SC_PHYS_PAGES);
+  const long pageSize = ::sysconf(_SC_PAGESIZE);
+  if (pages > 0 && pageSize > 0)
+  {
+    const double needed = 8.0 * static_cast<double>(voxels);
+    const double memory = static_cast<double>(pages) * static_cast<double>(pageSize);
+    if (needed > memory)
+    {
+      itkGenericExceptionMacro("Cannot read image '" << fileName << "': its " << voxels << " voxels need "
+                                                     << std::ceil(needed / 1e9) << " GB to read, more than the "
+                                                     << std::floor(memory / 1e9)
+                                                     << " GB of this machine's memory; crop or resample it first.");
+    }
+  }
+}
+
+void
+SMSMCheckImagePath(const std::string & fileName)
+{
+  std::error_code ec;
+  const auto      status = std::filesystem::status(fileName, ec);
+  if (ec || !std::filesystem::exists(status))
+  {
+    itkGenericExceptionMacro("Cannot read image '" << fileName << "': no such file or folder.");
+  }
+  if (!std::filesystem::is_regular_file(status) && !std::filesystem::is_directory(status))
+  {
+    itkGenericExceptionMacro("Cannot read image '" << fileName
+                                                   << "': it is not a regular file or a folder (a FIFO, device or "
+                                                      "socket, whose reading may never end); give an image file.");
+  }
+}
+
+void
 SMSMCheckImageIOInformation(const ImageIOBase & io, const std::string & fileName, unsigned int dimension)
 {
   const std::string  prefix = "Cannot read image '" + fileName + "': ";
@@ -816,13 +1621,17 @@ SMSMCheckImageIOInformation(const ImageIOBase & io, const std::string & fileName
     itkGenericExceptionMacro(<< prefix << "the image has " << used << " dimensions; Stable Mass-Spring Models work on "
                              << dimension << "D volumes.");
   }
+  std::uint64_t voxels = 1;
   for (unsigned int i = 0; i < n; ++i)
   {
     if (io.GetDimensions(i) < 1)
     {
       itkGenericExceptionMacro(<< prefix << "its size along axis " << i + 1 << " is 0; the file is damaged.");
     }
+    const std::uint64_t d = io.GetDimensions(i);
+    voxels = voxels <= SMSMMaximumImageVoxels / d ? voxels * d : SMSMMaximumImageVoxels + 1;
   }
+  SMSMCheckVoxelCount(voxels, fileName);
   const auto pixel = io.GetPixelType();
   const auto component = io.GetComponentType();
   const bool scalarPixel =
@@ -918,6 +1727,43 @@ SMSMCheckImageGeometry(const std::uint64_t size[3],
       }
     }
   }
+}
+
+void
+SMSMCheckNonFiniteCount(const std::string & fileName, std::uint64_t count, std::uint64_t total)
+{
+  if (count == 0)
+  {
+    return;
+  }
+  itkGenericExceptionMacro("Cannot read image '" << fileName << "': " << count << " of its " << total << " voxels "
+                                                 << (count == 1 ? "is" : "are")
+                                                 << " not finite (NaN, infinite, or beyond float32's range of "
+                                                    "3.4e38); replace them with finite values (for example 0) and "
+                                                    "save the image again.");
+}
+
+std::uint64_t
+SMSMCountNonFiniteVoxels(const float * voxels, std::size_t n)
+{
+  std::uint64_t count = 0;
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    count += std::isfinite(voxels[i]) ? 0 : 1;
+  }
+  return count;
+}
+
+std::uint64_t
+SMSMCountNonFiniteVoxels(const double * voxels, std::size_t n)
+{
+  constexpr double largest = std::numeric_limits<float>::max();
+  std::uint64_t    count = 0;
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    count += std::fabs(voxels[i]) <= largest ? 0 : 1;
+  }
+  return count;
 }
 
 std::string

@@ -8,16 +8,23 @@
 
 #include "itkMacro.h"
 
+#include <atomic>
 #include <cerrno>
 #include <csignal>
 #include <cstdlib>
 #include <cstring>
+#include <dlfcn.h>
 #include <fcntl.h>
-#include <sys/resource.h>
+#include <mutex>
+#include <poll.h>
+#include <spawn.h>
+#include <sys/stat.h>
 #include <sys/types.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <vector>
+
+extern char ** environ;
 
 namespace itk
 {
@@ -51,6 +58,32 @@ WriteAll(int fd, const void * data, std::size_t n)
   return true;
 }
 
+std::atomic<bool (*)()> g_InterruptCheck{ nullptr };
+
+/** Thrown by ReadAll when the interrupt check says so. */
+struct ReadInterrupted
+{};
+
+/** Waits until `fd` can be read, calling the interrupt check every 100 ms. */
+void
+WaitReadable(int fd)
+{
+  for (;;)
+  {
+    pollfd    p{ fd, POLLIN, 0 };
+    const int ready = ::poll(&p, 1, 100);
+    if (ready > 0 || (ready < 0 && errno != EINTR))
+    {
+      return; // data, end of file or an error: read() says which
+    }
+    bool (*check)() = g_InterruptCheck.load();
+    if (check != nullptr && check())
+    {
+      throw ReadInterrupted();
+    }
+  }
+}
+
 /** Reads exactly n bytes; false at end of file or on error. */
 bool
 ReadAll(int fd, void * data, std::size_t n)
@@ -58,6 +91,7 @@ ReadAll(int fd, void * data, std::size_t n)
   auto * p = static_cast<char *>(data);
   while (n > 0)
   {
+    WaitReadable(fd);
     const ssize_t r = ::read(fd, p, n > (1u << 20) ? (1u << 20) : n);
     if (r < 0 && errno == EINTR)
     {
@@ -176,84 +210,161 @@ Reap(pid_t child, bool kill)
   }
   return status;
 }
+
+/** The reading program: SMSM_IMAGE_READER, else beside the module's library, else in its installation's libexec
+ * folder (SMSM_IMAGE_READER_FROM_LIBRARY, relative to the library's folder). Empty when none is found. */
+std::string
+FindReaderProgram(std::string & looked)
+{
+  const char * given = std::getenv("SMSM_IMAGE_READER");
+  if (given != nullptr && given[0] != '\0')
+  {
+    looked = given;
+    return ::access(given, X_OK) == 0 ? std::string(given) : std::string();
+  }
+  static const std::string found = [] {
+    Dl_info info{};
+    if (::dladdr(reinterpret_cast<void *>(&SMSMServeImageRead), &info) == 0 || info.dli_fname == nullptr)
+    {
+      return std::string();
+    }
+    std::string folder = info.dli_fname;
+    folder = folder.find('/') == std::string::npos ? std::string(".") : folder.substr(0, folder.rfind('/'));
+    for (const std::string & candidate : { folder + "/smsm-image-reader",
+#ifdef SMSM_IMAGE_READER_FROM_LIBRARY
+                                           folder + "/" + SMSM_IMAGE_READER_FROM_LIBRARY + "/smsm-image-reader"
+#endif
+         })
+    {
+      if (::access(candidate.c_str(), X_OK) == 0)
+      {
+        return candidate;
+      }
+    }
+    return std::string();
+  }();
+  looked = "the library's folder and its libexec folder";
+  return found;
+}
 } // namespace
 
 void
-SMSMReadImageIsolated(const std::string &                                      path,
+SMSMSetImageReadInterruptCheck(bool (*check)())
+{
+  g_InterruptCheck.store(check);
+}
+
+int
+SMSMServeImageRead(int fd, const std::string & path, const std::function<void(SMSMImageReadChannel &)> & read)
+{
+  PipeChannel channel(fd);
+  int         code = 0;
+  try
+  {
+    read(channel);
+  }
+  catch (const ExceptionObject & e)
+  {
+    const std::string message = e.GetDescription();
+    code = WriteRecord(fd, ErrorRecord, message.data(), message.size()) ? 0 : 4;
+  }
+  catch (const std::bad_alloc &)
+  {
+    const std::string message = "Cannot read image '" + path + "': not enough memory to hold it.";
+    code = WriteRecord(fd, ErrorRecord, message.data(), message.size()) ? 0 : 4;
+  }
+  catch (const std::exception & e)
+  {
+    const std::string message = "Cannot read image '" + path + "': " + e.what() + ".";
+    code = WriteRecord(fd, ErrorRecord, message.data(), message.size()) ? 0 : 4;
+  }
+  catch (...)
+  {
+    code = 5;
+  }
+  ::close(fd);
+  return code;
+}
+
+void
+SMSMReadImageIsolated(const SMSMImageReadRequest &                             request,
                       const std::function<void(SMSMImageReadChannel &)> &      read,
                       const std::function<void *(const SMSMImageGeometry &)> & allocate)
 {
-  const char * inProcess = std::getenv("SMSM_READ_IMAGES_IN_PROCESS");
+  const std::string & path = request.path;
+  const char *        inProcess = std::getenv("SMSM_READ_IMAGES_IN_PROCESS");
   if (inProcess != nullptr && std::string(inProcess) == "1")
   {
     DirectChannel channel(allocate);
     read(channel);
     return;
   }
+  std::string       looked;
+  const std::string program = FindReaderProgram(looked);
+  if (program.empty())
+  {
+    itkGenericExceptionMacro("Cannot read image '" << path << "': the image reading program smsm-image-reader is not "
+                                                   << "in " << looked
+                                                   << "; reinstall the module, or set SMSM_IMAGE_READER to it.");
+  }
+  // Close-on-exec: a reader that another thread starts at the same time must not hold this pipe open.
   int fds[2];
-  if (::pipe(fds) != 0)
+  if (::pipe2(fds, O_CLOEXEC) != 0)
   {
     itkGenericExceptionMacro("Cannot read image '" << path << "': no pipe for the reading process ("
                                                    << std::strerror(errno) << ").");
   }
-  const pid_t child = ::fork();
-  if (child < 0)
+  // The reader writes on its descriptor 3; dup2 onto the same number would keep the close-on-exec flag.
+  if (fds[1] == 3)
   {
-    const int error = errno;
-    ::close(fds[0]);
+    const int moved = ::fcntl(fds[1], F_DUPFD_CLOEXEC, 10);
     ::close(fds[1]);
-    itkGenericExceptionMacro("Cannot read image '" << path << "': cannot start the reading process ("
-                                                   << std::strerror(error) << ").");
+    fds[1] = moved;
   }
-  if (child == 0)
+  const std::string        parent = std::to_string(static_cast<long>(::getpid()));
+  const std::string        component = std::to_string(request.componentType);
+  std::vector<std::string> arguments = {
+    program, "3", parent, component, request.dimensionOnly ? "1" : "0", path, request.seriesUID
+  };
+  std::vector<char *> argv;
+  for (std::string & a : arguments)
   {
-    // The child: read, send, and leave without running the parent's atexit handlers or destructors.
+    argv.push_back(&a[0]);
+  }
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawnattr_t          attributes;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawnattr_init(&attributes);
+  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+  posix_spawn_file_actions_adddup2(&actions, fds[1], 3);
+  // Signals the caller ignores or blocks (Python ignores SIGPIPE) are the defaults again in the reader.
+  sigset_t defaults;
+  sigemptyset(&defaults);
+  for (int sig : { SIGINT, SIGTERM, SIGHUP, SIGPIPE, SIGQUIT })
+  {
+    sigaddset(&defaults, sig);
+  }
+  sigset_t none;
+  sigemptyset(&none);
+  posix_spawnattr_setsigdefault(&attributes, &defaults);
+  posix_spawnattr_setsigmask(&attributes, &none);
+  posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETSIGDEF | POSIX_SPAWN_SETSIGMASK);
+  pid_t     child = -1;
+  const int spawned = ::posix_spawn(&child, program.c_str(), &actions, &attributes, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  posix_spawnattr_destroy(&attributes);
+  ::close(fds[1]);
+  if (spawned != 0)
+  {
     ::close(fds[0]);
-    for (int sig : { SIGINT, SIGTERM, SIGHUP, SIGPIPE })
-    {
-      std::signal(sig, SIG_DFL);
-    }
-    // A reader that dies on a malformed file leaves no core file behind.
-    const struct rlimit noCore = { 0, 0 };
-    ::setrlimit(RLIMIT_CORE, &noCore);
-    const int null = ::open("/dev/null", O_RDWR);
-    if (null >= 0)
-    {
-      ::dup2(null, STDOUT_FILENO);
-      ::dup2(null, STDERR_FILENO);
-      ::close(null);
-    }
-    PipeChannel channel(fds[1]);
-    int         code = 0;
-    try
-    {
-      read(channel);
-    }
-    catch (const ExceptionObject & e)
-    {
-      const std::string message = e.GetDescription();
-      code = WriteRecord(fds[1], ErrorRecord, message.data(), message.size()) ? 0 : 4;
-    }
-    catch (const std::bad_alloc &)
-    {
-      const std::string message = "Cannot read image '" + path + "': not enough memory to hold it.";
-      code = WriteRecord(fds[1], ErrorRecord, message.data(), message.size()) ? 0 : 4;
-    }
-    catch (const std::exception & e)
-    {
-      const std::string message = "Cannot read image '" + path + "': " + e.what() + ".";
-      code = WriteRecord(fds[1], ErrorRecord, message.data(), message.size()) ? 0 : 4;
-    }
-    catch (...)
-    {
-      code = 5;
-    }
-    ::close(fds[1]);
-    ::_exit(code);
+    itkGenericExceptionMacro("Cannot read image '" << path << "': cannot start the reading program '" << program
+                                                   << "' (" << std::strerror(spawned) << ").");
   }
 
-  // The parent: read the records until the image is complete, an error comes, or the pipe ends.
-  ::close(fds[1]);
+  // Read the records until the image is complete, an error comes, or the pipe ends.
   std::string       stage;
   std::string       error;
   bool              done = false;
@@ -311,6 +422,14 @@ SMSMReadImageIsolated(const std::string &                                      p
         break;
       }
     }
+  }
+  catch (const ReadInterrupted &)
+  {
+    ::close(fds[0]);
+    Reap(child, true);
+    ProcessAborted e(__FILE__, __LINE__);
+    e.SetDescription("Reading image '" + path + "' was interrupted.");
+    throw e;
   }
   catch (...)
   {

@@ -35,6 +35,7 @@
 #include <cstdint>
 #include <cstring>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <mutex>
@@ -1332,19 +1333,45 @@ ReadStableMassSpringModel(const std::string & fileName)
   {
     itkGenericExceptionMacro("No model file name given.");
   }
-  if (!itksys::SystemTools::FileExists(fileName, true))
+  std::error_code ec;
+  const auto      status = std::filesystem::status(fileName, ec);
+  if (ec || !std::filesystem::exists(status))
   {
     itkGenericExceptionMacro("Cannot read model file '" << fileName << "': " << SMSMUnreadableFileReason(fileName)
                                                         << ".");
+  }
+  // A FIFO blocks and a device (/dev/zero) never ends: only a regular file is read, and no more of it than the
+  // largest model the format's limits allow.
+  if (!std::filesystem::is_regular_file(status))
+  {
+    itkGenericExceptionMacro("Cannot read model file '"
+                             << fileName
+                             << "': it is not a regular file (a folder, FIFO or device); give a .vtp model file.");
+  }
+  const std::uintmax_t size = std::filesystem::file_size(fileName, ec);
+  if (!ec && size > SMSMMaximumModelFileBytes)
+  {
+    itkGenericExceptionMacro("Cannot read model file '" << fileName << "': it holds " << size
+                                                        << " bytes, more than the " << SMSMMaximumModelFileBytes
+                                                        << " of the largest model file; it is not a model file.");
   }
   std::ifstream in(fileName, std::ios::binary);
   if (!in)
   {
     itkGenericExceptionMacro("Cannot read model file '" << fileName << "': it cannot be opened.");
   }
-  std::ostringstream contents;
-  contents << in.rdbuf();
-  return ParseStableMassSpringModel(contents.str(), fileName);
+  // Read at most one byte past the limit, so that a file that grows while it is read is bounded too.
+  std::string contents(static_cast<std::size_t>(std::min<std::uintmax_t>(ec ? 0 : size, SMSMMaximumModelFileBytes)),
+                       '\0');
+  in.read(&contents[0], static_cast<std::streamsize>(contents.size()));
+  contents.resize(static_cast<std::size_t>(in.gcount()));
+  char more = 0;
+  if (in && in.read(&more, 1) && in.gcount() == 1)
+  {
+    itkGenericExceptionMacro("Cannot read model file '" << fileName << "': it grew while it was read; read it "
+                                                        << "again when it is complete.");
+  }
+  return ParseStableMassSpringModel(contents, fileName);
 }
 
 StableMassSpringModel::Pointer

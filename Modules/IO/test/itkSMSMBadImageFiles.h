@@ -337,7 +337,7 @@ BadImageFiles(const itk::SMSMTest::TemporaryFolder & folder)
                     "endian: little\nencoding: raw\n\n" +
                       voxels,
                     "spacing" });
-  files.push_back({ "cut.nrrd", nrrd + voxels.substr(0, 5000), "voxels cannot be read" });
+  files.push_back({ "cut.nrrd", nrrd + voxels.substr(0, 5000), "truncated" });
   const std::string mha = "ObjectType = Image\nNDims = 3\nDimSize = 16 16 16\nElementType = MET_FLOAT\n"
                           "ElementSpacing = 1 1 1\n";
   files.push_back({ "cut.mha", mha + "ElementDataFile = LOCAL\n" + voxels.substr(0, 5000), "truncated" });
@@ -355,6 +355,138 @@ BadImageFiles(const itk::SMSMTest::TemporaryFolder & folder)
       "spacing" });
   files.push_back({ "garbage.h5", Bytes("\x89HDF\r\n\x1a\n", 8) + Bytes(3000, '\x17'), "garbage.h5" });
   files.push_back({ "garbage.hdf5", Bytes(3000, '\x42'), "garbage.hdf5" });
+  return files;
+}
+/** The bytes of `values` as `T`, in the machine's (little-endian) order. */
+template <typename T>
+inline Bytes
+VoxelBytes(const std::vector<double> & values)
+{
+  Bytes out(values.size() * sizeof(T), '\0');
+  for (std::size_t i = 0; i < values.size(); ++i)
+  {
+    const T v = static_cast<T>(values[i]);
+    std::memcpy(&out[i * sizeof(T)], &v, sizeof(T));
+  }
+  return out;
+}
+
+/** A NIfTI-1 file of the 16^3 grid of GoodNifti() holding `voxels` of NIfTI `datatype` (bitpix from the size of
+ * a voxel), with scl_slope `slope`. */
+inline Bytes
+NiftiWith(const Bytes & good, std::int16_t datatype, const Bytes & voxels, float slope = 1.0f)
+{
+  Bytes b = good.substr(0, 352);
+  Put<std::int16_t>(b, 70, datatype);
+  Put<std::int16_t>(b, 72, static_cast<std::int16_t>(8 * voxels.size() / 4096));
+  Put<float>(b, 112, slope);
+  Put<float>(b, 116, 0.0f);
+  return b + voxels;
+}
+
+/** The voxel values of the non-finite files: 0 and 1, with `bad` voxels set to `value` (spread over the grid). */
+inline std::vector<double>
+ValuesWith(std::size_t bad, double value)
+{
+  std::vector<double> values(4096);
+  for (std::size_t i = 0; i < values.size(); ++i)
+  {
+    values[i] = static_cast<double>(i % 7 == 0);
+  }
+  for (std::size_t k = 0; k < bad; ++k)
+  {
+    values[(k * 997 + 5) % values.size()] = value;
+  }
+  return values;
+}
+
+/** Files with NaN, infinite, or beyond-float32 voxels in every format and floating-point type the module reads,
+ * and integer NIfTI data whose scl_slope takes it beyond float32's range. The phrase gives the count. */
+inline std::vector<BadFile>
+NonFiniteImageFiles(const itk::SMSMTest::TemporaryFolder & folder)
+{
+  const Bytes          good = GoodNifti(folder);
+  const double         nan = std::numeric_limits<double>::quiet_NaN();
+  const double         inf = std::numeric_limits<double>::infinity();
+  std::vector<BadFile> files;
+  const auto           count = [](std::size_t n) { return " " + std::to_string(n) + " of its 4096 voxels"; };
+  const auto           nifti = [&](const std::string & name, const Bytes & bytes, std::size_t n) {
+    files.push_back({ name + ".nii", bytes, count(n) });
+    files.push_back({ name + ".nii.gz", Gzip(bytes, folder.File("scratch.gz")), count(n) });
+    files.push_back({ name + "-big-endian.nii", BigEndian(bytes), count(n) });
+  };
+  nifti("float32-nan", NiftiWith(good, 16, VoxelBytes<float>(ValuesWith(3, nan))), 3);
+  nifti("float32-inf", NiftiWith(good, 16, VoxelBytes<float>(ValuesWith(1, inf))), 1);
+  nifti("float32-minus-inf", NiftiWith(good, 16, VoxelBytes<float>(ValuesWith(2, -inf))), 2);
+  // float64 beyond float32's range, NaN in float64 (the big-endian variant swaps 4-byte words, so only the
+  // plain and gzip files are float64).
+  for (const auto & f : { std::make_pair(std::string("float64-1e39"), std::size_t{ 4 }),
+                          std::make_pair(std::string("float64-nan"), std::size_t{ 5 }) })
+  {
+    const Bytes bytes = NiftiWith(good, 64, VoxelBytes<double>(ValuesWith(f.second, f.second == 4 ? 1e39 : nan)));
+    files.push_back({ f.first + ".nii", bytes, count(f.second) });
+    files.push_back({ f.first + ".nii.gz", Gzip(bytes, folder.File("scratch.gz")), count(f.second) });
+  }
+  // int16 voxels of 1 and 4 with scl_slope 1e38: 4e38 is beyond float32's range, 1e38 is not.
+  {
+    std::vector<double> values(4096, 1.0);
+    for (std::size_t k = 0; k < 6; ++k)
+    {
+      values[k * 601] = 4.0;
+    }
+    const Bytes bytes = NiftiWith(good, 4, VoxelBytes<std::int16_t>(values), 1e38f);
+    files.push_back({ "int16-scl-slope-1e38.nii", bytes, count(6) });
+    files.push_back({ "int16-scl-slope-1e38.nii.gz", Gzip(bytes, folder.File("scratch.gz")), count(6) });
+  }
+  const std::string nrrd = "NRRD0004\ndimension: 3\nsizes: 16 16 16\nspacings: 1 1 1\nendian: little\n";
+  files.push_back(
+    { "float-inf.nrrd", nrrd + "type: float\nencoding: raw\n\n" + VoxelBytes<float>(ValuesWith(1, inf)), count(1) });
+  files.push_back({ "double-1e39.nrrd",
+                    nrrd + "type: double\nencoding: raw\n\n" + VoxelBytes<double>(ValuesWith(2, 1e39)),
+                    count(2) });
+  {
+    const Bytes raw = VoxelBytes<float>(ValuesWith(7, nan));
+    const Bytes gz = Gzip(raw, folder.File("scratch.gz"));
+    files.push_back({ "float-nan-gzip.nrrd", nrrd + "type: float\nencoding: gzip\n\n" + gz, count(7) });
+  }
+  files.push_back({ "float-nan-text.nrrd",
+                    nrrd + "type: float\nencoding: ascii\n\n" + std::string("nan 1 0 ") +
+                      [] {
+                        std::string text;
+                        for (int i = 3; i < 4096; ++i)
+                        {
+                          text += i % 9 == 0 ? "1 " : "0 ";
+                        }
+                        return text;
+                      }(),
+                    count(1) });
+  const std::string mha = "ObjectType = Image\nNDims = 3\nDimSize = 16 16 16\nElementSpacing = 1 1 1\n";
+  files.push_back({ "float-nan.mha",
+                    mha + "ElementType = MET_FLOAT\nElementDataFile = LOCAL\n" + VoxelBytes<float>(ValuesWith(3, nan)),
+                    count(3) });
+  files.push_back(
+    { "double-1e39.mha",
+      mha + "ElementType = MET_DOUBLE\nElementDataFile = LOCAL\n" + VoxelBytes<double>(ValuesWith(9, -1e39)),
+      count(9) });
+  {
+    const Bytes raw = VoxelBytes<float>(ValuesWith(4, -inf));
+    Bytes       packed(compressBound(static_cast<uLong>(raw.size())), '\0');
+    uLongf      length = static_cast<uLongf>(packed.size());
+    compress2(reinterpret_cast<Bytef *>(&packed[0]),
+              &length,
+              reinterpret_cast<const Bytef *>(raw.data()),
+              static_cast<uLong>(raw.size()),
+              6);
+    packed.resize(length);
+    files.push_back({ "float-minus-inf-compressed.mha",
+                      mha + "ElementType = MET_FLOAT\nCompressedData = True\nCompressedDataSize = " +
+                        std::to_string(length) + "\nElementDataFile = LOCAL\n" + packed,
+                      count(4) });
+  }
+  files.push_back({ "float-inf-separate.mhd",
+                    mha + "ElementType = MET_FLOAT\nElementDataFile = float-inf-separate.raw\n",
+                    count(2) });
+  WriteBytes(folder.File("float-inf-separate.raw"), VoxelBytes<float>(ValuesWith(2, inf)));
   return files;
 }
 } // namespace smsmimagetest

@@ -46,6 +46,44 @@ TEST(SMSMImageInput, BadFilesAreRefusedWithTheirName)
   }
 }
 
+// Non-finite voxels (NaN, infinite, float64 or scaled values beyond float32's range) in every format are refused
+// with their count, whatever pixel type the caller reads: NIfTI's reader would make NaN and infinity 0, the others
+// hand them on to the metrics.
+TEST(SMSMImageInput, NonFiniteVoxelsAreRefusedWithTheirCount)
+{
+  itk::SMSMTest::TemporaryFolder folder("smsm-image-nonfinite");
+  for (const BadFile & bad : NonFiniteImageFiles(folder))
+  {
+    const std::string file = folder.File(bad.name);
+    WriteBytes(file, bad.bytes);
+    const std::vector<std::pair<const char *, std::function<void()>>> readers = {
+      { "float", [&] { itk::SMSMReadImage<ImageType>(file); } },
+      { "double", [&] { itk::SMSMReadImage<itk::Image<double, 3>>(file); } },
+      { "unsigned char", [&] { itk::SMSMReadImage<itk::Image<unsigned char, 3>>(file); } },
+    };
+    for (const auto & reader : readers)
+    {
+      const std::string message = MessageOf(reader.second);
+      std::cout << bad.name << " as " << reader.first << ": " << message << std::endl;
+      EXPECT_NE(message.find("'" + file + "'"), std::string::npos) << bad.name << " as " << reader.first;
+      EXPECT_NE(message.find(bad.phrase + (bad.phrase == " 1 of its 4096 voxels" ? " is" : " are") + " not finite"),
+                std::string::npos)
+        << bad.name << " as " << reader.first << ": no '" << bad.phrase << "'";
+      EXPECT_EQ(message.find('\n'), std::string::npos) << bad.name;
+    }
+    EXPECT_EQ(ReadBytes(file), bad.bytes) << bad.name << ": the input changed";
+  }
+  // The same files with finite values read, so the refusal is about the voxels alone: float32 NIfTI with the
+  // largest float, int16 with a slope that stays within range.
+  const Bytes good = GoodNifti(folder);
+  WriteBytes(folder.File("largest.nii"),
+             NiftiWith(good, 16, VoxelBytes<float>(ValuesWith(3, std::numeric_limits<float>::max()))));
+  EXPECT_EQ(itk::SMSMReadImage<ImageType>(folder.File("largest.nii"))->GetBufferPointer()[5],
+            std::numeric_limits<float>::max());
+  WriteBytes(folder.File("scaled.nii"), NiftiWith(good, 4, VoxelBytes<std::int16_t>(ValuesWith(2, 3.0)), 1e38f));
+  EXPECT_FLOAT_EQ(itk::SMSMReadImage<ImageType>(folder.File("scaled.nii"))->GetBufferPointer()[5], 3e38f);
+}
+
 TEST(SMSMImageInput, DamagedDicomInAFolderNamesTheFile)
 {
   for (const BadFile & bad : DicomFiles())

@@ -133,7 +133,7 @@ def _as_grid(image, what: str, spacing=None, origin=None, direction=None, series
         if len(image.shape) != 3:
             raise ValueError(f"{what}: the nibabel image has {len(image.shape)} dimensions; "
                              "Stable Mass-Spring Models work on 3D volumes")
-        data = _checked_voxels(np.asanyarray(image.dataobj), what)
+        data = _checked_voxels(np.asanyarray(image.dataobj), what, image.get_filename())
         grid_spacing, grid_origin, grid_direction = _lps_grid_from_ras_affine(image.affine)
         return _Grid(data, grid_spacing, grid_origin, grid_direction, np.array(image.affine, dtype=np.float64),
                      image.header, image.get_filename())
@@ -168,8 +168,9 @@ def _as_grid(image, what: str, spacing=None, origin=None, direction=None, series
                     f"(not {type(image).__name__})")
 
 
-def _checked_voxels(array, what: str) -> np.ndarray:
-    """The voxels as float32 in Fortran order; ValueError for non-real, empty or non-finite ones."""
+def _checked_voxels(array, what: str, file: Optional[str] = None) -> np.ndarray:
+    """The voxels as float32 in Fortran order; ValueError for non-real, empty or non-finite ones (NaN, infinite,
+    or beyond float32's range), with the message the library gives for such a file."""
     array = np.asarray(array)
     if array.dtype == np.bool_:
         array = array.astype(np.uint8)
@@ -177,9 +178,14 @@ def _checked_voxels(array, what: str) -> np.ndarray:
         raise ValueError(f"{what}: voxels must be real numbers, not {array.dtype}")
     if array.size == 0:
         raise ValueError(f"{what}: the image has no voxels")
-    data = np.asfortranarray(array, dtype=np.float32)
-    if not np.all(np.isfinite(data)):
-        raise ValueError(f"{what}: the image holds NaN or infinite voxels")
+    with np.errstate(over="ignore", invalid="ignore"):
+        data = np.asfortranarray(array, dtype=np.float32)  # beyond float32's range becomes infinite
+    bad = int(data.size - np.count_nonzero(np.isfinite(data)))
+    if bad:
+        where = f"Cannot read image '{file}'" if file else what
+        raise ValueError(f"{where}: {bad} of its {data.size} voxels {'is' if bad == 1 else 'are'} not finite "
+                         "(NaN, infinite, or beyond float32's range of 3.4e38); replace them with finite values "
+                         "(for example 0) and save the image again")
     return data
 
 

@@ -547,13 +547,40 @@ CopyModel(const PyModel & m)
 // ---------------------------------------------------------------------------------------------------------
 // Images
 
+/** The interrupt check of image reads (SMSMSetImageReadInterruptCheck): runs Python's signal handlers, in the
+ * main thread. A KeyboardInterrupt stays pending in the thread's state and ReadImage raises it. */
+bool
+PythonSignalPending()
+{
+  const PyGILState_STATE state = PyGILState_Ensure();
+  const bool             pending = PyErr_CheckSignals() != 0;
+  PyGILState_Release(state);
+  return pending;
+}
+
 py::tuple
 ReadImage(const std::string & path, const std::string & seriesUID)
 {
   ImageType::Pointer image;
+  std::exception_ptr failure;
   {
     py::gil_scoped_release release;
-    image = itk::SMSMReadImage<ImageType>(path, seriesUID);
+    try
+    {
+      image = itk::SMSMReadImage<ImageType>(path, seriesUID);
+    }
+    catch (...)
+    {
+      failure = std::current_exception();
+    }
+  }
+  if (failure)
+  {
+    if (PyErr_Occurred() != nullptr)
+    {
+      throw py::error_already_set(); // Ctrl-C during the read: KeyboardInterrupt
+    }
+    std::rethrow_exception(failure);
   }
   const py::tuple grid = GridToPython(image.GetPointer());
   return py::make_tuple(ToArray(image.GetPointer()), grid[0], grid[1], grid[2]);
@@ -1198,6 +1225,7 @@ PYBIND11_MODULE(_core, m)
   m.doc() = "The compiled part of the smsm package: the StableMassSpringModels library on plain arrays. Use the "
             "functions of the smsm package, which take nibabel images, files and NumPy arrays.";
   m.attr("__version__") = SMSM_VERSION;
+  itk::SMSMSetImageReadInterruptCheck(&PythonSignalPending);
 
   // Errors of the library carry the message the smsm program prints (after "smsm: error: ").
   py::register_exception_translator([](std::exception_ptr p) {

@@ -1,5 +1,7 @@
 """Bad input: ValueError for wrong arguments, RuntimeError with the CLI's message for what the library refuses;
 never a crash."""
+import gzip
+
 import numpy as np
 import nibabel
 import pytest
@@ -175,3 +177,58 @@ def test_phantom_parameters(model):
         smsm.phantom(size=16, scale=-1.0)
     with pytest.raises(ValueError, match="kind"):
         smsm.phantom("liver")
+
+
+def nonfinite_variants(tmp_path):
+    """NIfTI files with NaN, infinite or beyond-float32 voxels, in float32, float64 and scaled int16, each with the
+    number of such voxels."""
+    affine = np.diag([2.0, 2.0, 2.0, 1.0])
+    base = np.zeros((12, 12, 12), np.float32)
+    base[3:9, 3:9, 3:9] = 1.0
+    variants = []
+    for name, dtype, value, count in [("nan32", np.float32, np.nan, 3), ("inf32", np.float32, np.inf, 1),
+                                      ("big64", np.float64, 1e39, 2), ("nan64", np.float64, np.nan, 4)]:
+        # nibabel writes NaN as 0: the values are patched into the voxel bytes of the file it wrote.
+        plain = tmp_path / f"{name}.nii"
+        nibabel.save(nibabel.Nifti1Image(base.astype(dtype), affine), plain)
+        raw = bytearray(plain.read_bytes())
+        voxels_of_file = np.frombuffer(raw, dtype=dtype, offset=352)
+        patched = voxels_of_file.copy()
+        patched[[5, 700, 1000, 1500][:count]] = value
+        raw[352:] = patched.tobytes()
+        plain.write_bytes(bytes(raw))
+        packed = tmp_path / f"{name}.nii.gz"
+        packed.write_bytes(gzip.compress(bytes(raw)))
+        variants += [(plain, count), (packed, count)]
+    scaled = nibabel.Nifti1Image(np.where(base > 0, 4, 1).astype(np.int16), affine)
+    scaled.header.set_slope_inter(1e38, 0.0)  # 4e38 is beyond float32's range
+    path = tmp_path / "scaled16.nii"
+    nibabel.save(scaled, path)
+    variants.append((path, 216))
+    return variants
+
+
+def test_nonfinite_voxels_are_refused_with_their_count(data, model, tmp_path):
+    """A file path, a nibabel image and a NumPy array with NaN, infinite or beyond-float32 voxels are refused with
+    the count, with the message of the command line, never read as 0 or handed to the placement."""
+    for path, count in nonfinite_variants(tmp_path):
+        phrase = f" {count} of its 1728 voxels {'is' if count == 1 else 'are'} not finite"
+        message = same_error(["segment", data / "model.vtp", path, "-o", tmp_path / "out.nii.gz"],
+                             lambda: smsm.segment(model, path))
+        assert phrase in message, message
+        same_error(["generate", path, "-o", tmp_path / "m.vtp"], lambda: smsm.generate(path))
+        same_error(["evaluate", path, path], lambda: smsm.evaluate(path, path))
+        with pytest.raises(RuntimeError, match=phrase):
+            smsm.read_image(path)
+        loaded = nibabel.load(path)
+        with pytest.raises(ValueError) as error:
+            smsm.segment(model, loaded)
+        assert str(error.value) == message
+        with pytest.raises(ValueError) as error:
+            smsm.generate(data / "sample" / "segmentation.nii.gz", image=loaded)
+        assert str(error.value) == message
+        with pytest.raises(ValueError, match=phrase):
+            smsm.segment(model, np.asarray(loaded.dataobj), spacing=2.0)
+        with pytest.raises(ValueError, match=phrase):
+            smsm.evaluate(np.asarray(loaded.dataobj), np.asarray(loaded.dataobj), spacing=2.0)
+    assert not list(tmp_path.glob(".smsm-*")) and not (tmp_path / "out.nii.gz").exists()
