@@ -13,7 +13,12 @@
 
 #include "itksys/SystemTools.hxx"
 
+#include <csignal>
+#include <fcntl.h>
 #include <iostream>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 using namespace smsmimagetest;
 
@@ -31,8 +36,9 @@ CliResult
 RunSmsm(const std::string & arguments, const itk::SMSMTest::TemporaryFolder & folder)
 {
   const std::string errFile = folder.File("stderr.txt");
-  const int         status =
-    std::system((std::string(SMSM_EXECUTABLE) + " " + arguments + " > /dev/null 2> '" + errFile + "'").c_str());
+  const int         status = std::system(
+    ("timeout -s KILL 60 " + std::string(SMSM_EXECUTABLE) + " " + arguments + " > /dev/null 2> '" + errFile + "'")
+      .c_str());
   CliResult result;
   if (status != -1 && WIFEXITED(status))
   {
@@ -186,5 +192,151 @@ TEST(SMSMImageInputCommandLine, NonFiniteVoxelsAreRefusedByEveryCommand)
       }
     }
     EXPECT_EQ(ReadBytes(file), bad.bytes) << bad.name << ": the input changed";
+  }
+}
+
+namespace
+{
+/** The processes whose command line holds `text` (the image reading program of a test's file). */
+std::vector<long>
+ProcessesWith(const std::string & text)
+{
+  std::vector<long> found;
+  itksys::Directory proc;
+  proc.Load("/proc");
+  for (unsigned long i = 0; i < proc.GetNumberOfFiles(); ++i)
+  {
+    const std::string name = proc.GetFile(i);
+    if (name.find_first_not_of("0123456789") != std::string::npos)
+    {
+      continue;
+    }
+    std::string cmdline = ReadBytes("/proc/" + name + "/cmdline");
+    std::replace(cmdline.begin(), cmdline.end(), '\0', ' ');
+    if (cmdline.find("smsm-image-reader") != std::string::npos && cmdline.find(text) != std::string::npos)
+    {
+      found.push_back(std::stol(name));
+    }
+  }
+  return found;
+}
+
+/** A .nii.gz of n^3 zero voxels: small on disk, slow enough to read that a signal arrives during the read. */
+void
+WriteSlowImage(const std::string & file, unsigned int n)
+{
+  itk::SMSMTest::TemporaryFolder scratch("smsm-slow-image");
+  Bytes                          header = GoodNifti(scratch).substr(0, 352);
+  for (int axis = 1; axis <= 3; ++axis)
+  {
+    Put<std::int16_t>(header, 40 + 2 * static_cast<std::size_t>(axis), static_cast<std::int16_t>(n));
+  }
+  gzFile out = gzopen(file.c_str(), "wb1");
+  gzwrite(out, header.data(), static_cast<unsigned int>(header.size()));
+  const std::string plane(static_cast<std::size_t>(n) * n * 4, '\0');
+  for (unsigned int k = 0; k < n; ++k)
+  {
+    gzwrite(out, plane.data(), static_cast<unsigned int>(plane.size()));
+  }
+  gzclose(out);
+}
+} // namespace
+
+// Headers that made the reader spin or block (NDims = 1000000, a NRRD whose data file is a FIFO, a FIFO as the
+// image) end within the time-out with exit 1 and one line; a model path that is a device or FIFO likewise.
+TEST(SMSMImageInputCommandLine, HangingHeadersAndFifosEndWithAnError)
+{
+  itk::SMSMTest::TemporaryFolder folder("smsm-image-cli-hang");
+  const std::string              goodFile = folder.File("good.nii.gz");
+  itk::SMSMWriteImage(MakeVolume().GetPointer(), goodFile);
+  const std::string voxels(16 * 16 * 16 * 4, '\0');
+  WriteBytes(folder.File("ndims.mha"), "ObjectType = Image\nNDims = 1000000\nElementDataFile = LOCAL\n" + voxels);
+  ASSERT_EQ(::mkfifo(folder.File("fifo.raw").c_str(), 0600), 0);
+  ASSERT_EQ(::mkfifo(folder.File("fifo.nii.gz").c_str(), 0600), 0);
+  ASSERT_EQ(::mkfifo(folder.File("fifo.vtp").c_str(), 0600), 0);
+  WriteBytes(folder.File("fifo-data.nhdr"),
+             "NRRD0004\ntype: float\ndimension: 3\nsizes: 16 16 16\nencoding: raw\n"
+             "data file: fifo.raw\n\n");
+  const std::string model = folder.File("model.vtp");
+  ASSERT_EQ(RunSmsm("generate '" + goodFile + "' -o '" + model + "'", folder).exitCode, 0);
+  const std::vector<std::pair<std::string, std::string>> commands = {
+    { "evaluate '" + folder.File("ndims.mha") + "' '" + goodFile + "'", "NDims" },
+    { "segment '" + model + "' '" + folder.File("ndims.mha") + "' -o '" + folder.File("out.nii.gz") + "'", "NDims" },
+    { "evaluate '" + goodFile + "' '" + folder.File("fifo-data.nhdr") + "'", "not a regular file" },
+    { "render-slices '" + folder.File("fifo.nii.gz") + "' -o '" + folder.File("out.png") + "'", "not a regular file" },
+    { "info '" + folder.File("fifo.vtp") + "'", "not a regular file" },
+    { "info /dev/zero", "not a regular file" },
+    { "segment /dev/urandom '" + goodFile + "' -o '" + folder.File("out.nii.gz") + "'", "not a regular file" },
+  };
+  for (const auto & c : commands)
+  {
+    // A hang is killed after 60 s and shows as exit code 137.
+    const CliResult r = RunSmsm(c.first, folder);
+    std::cout << c.first.substr(0, c.first.find(' ')) << ": " << r.err;
+    EXPECT_EQ(r.exitCode, 1) << c.first;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << c.first << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.second), std::string::npos) << c.first;
+  }
+}
+
+// The first SIGTERM stops a read in progress (the command waited for the reader before), and a reading program
+// never outlives its command, even one killed with SIGKILL.
+TEST(SMSMImageInputCommandLine, ASignalStopsAReadAndTheReaderDiesWithItsCommand)
+{
+  itk::SMSMTest::TemporaryFolder folder("smsm-image-cli-signal");
+  const std::string              slow = folder.File("slow.nii.gz");
+  WriteSlowImage(slow, 448);
+  const std::string goodFile = folder.File("good.nii.gz");
+  itk::SMSMWriteImage(MakeVolume().GetPointer(), goodFile);
+  const std::string model = folder.File("model.vtp");
+  ASSERT_EQ(RunSmsm("generate '" + goodFile + "' -o '" + model + "'", folder).exitCode, 0);
+  for (const int sig : { SIGTERM, SIGKILL })
+  {
+    const pid_t child = ::fork();
+    ASSERT_GE(child, 0);
+    if (child == 0)
+    {
+      const std::string err = folder.File("signal-stderr.txt");
+      const int         fd = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+      ::dup2(fd, STDERR_FILENO);
+      ::execl(SMSM_EXECUTABLE,
+              SMSM_EXECUTABLE,
+              "segment",
+              model.c_str(),
+              slow.c_str(),
+              "-o",
+              folder.File("out.nii.gz").c_str(),
+              static_cast<char *>(nullptr));
+      ::_exit(127);
+    }
+    // Wait (at most 60 s) until the reader runs, then signal the command.
+    for (int i = 0; i < 600 && ProcessesWith(slow).empty(); ++i)
+    {
+      ::usleep(100000);
+    }
+    ASSERT_FALSE(ProcessesWith(slow).empty()) << "the reading program did not start";
+    ::kill(child, sig);
+    int status = 0;
+    ::waitpid(child, &status, 0);
+    if (sig == SIGTERM)
+    {
+      EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 1) << status;
+      const std::string err = ReadBytes(folder.File("signal-stderr.txt"));
+      // Stopped inside the read, not at the command's next check after it.
+      EXPECT_NE(err.find("Reading image '" + slow + "' was interrupted"), std::string::npos) << err;
+      EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+    }
+    else
+    {
+      EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) << status;
+    }
+    // The reader is gone (at once for SIGTERM, killed with its parent for SIGKILL); a reader still running after
+    // 30 s has outlived its command.
+    for (int i = 0; i < 300 && !ProcessesWith(slow).empty(); ++i)
+    {
+      ::usleep(100000);
+    }
+    EXPECT_TRUE(ProcessesWith(slow).empty()) << "a reader outlived its command after signal " << sig;
+    EXPECT_FALSE(itksys::SystemTools::FileExists(folder.File("out.nii.gz")));
   }
 }
