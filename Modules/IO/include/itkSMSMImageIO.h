@@ -61,10 +61,8 @@ OpenImageFile(const std::string & path, bool dimensionOnly, std::function<void()
   {
     SMSMCheckNiftiFile(path, 3, dataCheck);
   }
-  if (!dimensionOnly)
-  {
-    SMSMCheckTextHeaderFile(path);
-  }
+  // Also for the dimensions alone: ITK's MetaImage reader never returns from NDims = 1000000.
+  SMSMCheckTextHeaderFile(path);
   ImageIOBase::Pointer io = ImageIOFactory::CreateImageIO(path.c_str(), ImageIOFactory::IOFileModeEnum::ReadMode);
   if (io.IsNull())
   {

@@ -354,6 +354,10 @@ TEST(SMSMImageInput, TruncatedAndAbsurdTextHeadersAreRefused)
     WriteBytes(file, bad.bytes);
     const std::string message = MessageOf([&] { itk::SMSMReadImage<ImageType>(file); });
     std::cout << bad.header << ": " << message << std::endl;
+    if (bad.phrase == "NDims" || bad.phrase == "dimension")
+    {
+      EXPECT_NE(MessageOf([&] { itk::SMSMReadImageDimension(file); }).find(bad.phrase), std::string::npos);
+    }
     EXPECT_NE(message.find("'" + file + "'"), std::string::npos) << bad.header;
     EXPECT_NE(message.find(bad.phrase), std::string::npos) << bad.header << ": no '" << bad.phrase << "'";
     EXPECT_EQ(message.find('\n'), std::string::npos) << bad.header;

@@ -91,3 +91,57 @@ def test_concurrent_calls_with_threads_and_progress(model, patient):
     assert len(results) == 2
     for segmentation, calls in results:
         assert np.array_equal(segmentation, expected) and calls > 10
+
+
+READ_CHILD = textwrap.dedent("""
+    import gzip, sys
+    import smsm
+    # A 448^3 .nii.gz of zeros: a few MB on disk, seconds to read.
+    header = bytearray(352)
+    header[0:4] = (348).to_bytes(4, "little")
+    for i, v in enumerate([3, 448, 448, 448, 1, 1, 1, 1]):
+        header[40 + 2 * i:42 + 2 * i] = v.to_bytes(2, "little")
+    header[70:72] = (16).to_bytes(2, "little")
+    header[72:74] = (32).to_bytes(2, "little")
+    import struct
+    header[76:108] = struct.pack("<8f", 1, 1, 1, 1, 1, 1, 1, 1)
+    header[108:112] = struct.pack("<f", 352.0)
+    header[112:116] = struct.pack("<f", 1.0)
+    header[344:348] = b"n+1\\0"
+    with gzip.open(sys.argv[1], "wb", compresslevel=1) as out:
+        out.write(bytes(header))
+        plane = bytes(448 * 448 * 4)
+        for _ in range(448):
+            out.write(plane)
+    import time
+    start = time.monotonic()
+    smsm.read_image(sys.argv[1])
+    whole = time.monotonic() - start
+    print("reading", flush=True)
+    start = time.monotonic()
+    try:
+        smsm.read_image(sys.argv[1])
+        print("finished", flush=True)
+    except KeyboardInterrupt:
+        print(f"KeyboardInterrupt {time.monotonic() - start:.3f} {whole:.3f}", flush=True)
+""")
+
+
+def test_ctrl_c_stops_an_image_read(tmp_path):
+    """Ctrl-C during smsm.read_image raises KeyboardInterrupt inside the read (the reading program is killed)."""
+    path = tmp_path / "slow.nii.gz"
+    child = subprocess.Popen([sys.executable, "-c", READ_CHILD, str(path)], stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True, env=os.environ.copy())
+    try:
+        assert child.stdout.readline().strip() == "reading"
+        time.sleep(0.2)
+        child.send_signal(signal.SIGINT)
+        out, err = child.communicate(timeout=60)
+    finally:
+        if child.poll() is None:
+            child.kill()
+    assert child.returncode == 0, err
+    words = out.split()
+    assert words[0] == "KeyboardInterrupt", (out, err)
+    # Raised inside the read, not after a whole read returned.
+    assert float(words[1]) < 0.6 * float(words[2]), out
