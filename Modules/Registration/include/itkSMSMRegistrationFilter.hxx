@@ -278,8 +278,9 @@ SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
     }
     if (nonFinite > 0)
     {
-      itkExceptionMacro("The image has " << nonFinite << " non-finite voxels (NaN or infinite); replace them (for "
-                                         "example by the background value) before segmenting.");
+      itkExceptionMacro("The image has " << nonFinite
+                                         << " non-finite voxels (NaN or infinite); replace them (for "
+                                            "example by the background value) before segmenting.");
     }
   }
   const auto & spacing = image->GetSpacing();
