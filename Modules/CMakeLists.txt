@@ -22,6 +22,7 @@ if(ITK_SOURCE_DIR)
   # The image reading program (itk::SMSMReadImageIsolated), beside the library.
   add_executable(smsm-image-reader ${CMAKE_CURRENT_SOURCE_DIR}/IO/reader/smsmImageReader.cxx
                  ${CMAKE_CURRENT_SOURCE_DIR}/IO/src/itkSMSMImageInputCheck.cxx
+                 ${CMAKE_CURRENT_SOURCE_DIR}/IO/src/itkSMSMDicomSeriesCheck.cxx
                  ${CMAKE_CURRENT_SOURCE_DIR}/IO/src/itkSMSMIsolatedImageRead.cxx)
   target_link_libraries(smsm-image-reader PRIVATE ${ITK_LIBRARIES} ${CMAKE_DL_LIBS})
   set_target_properties(smsm-image-reader PROPERTIES RUNTIME_OUTPUT_DIRECTORY $<TARGET_FILE_DIR:StableMassSpringModels>)
@@ -49,7 +50,7 @@ set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/IO/src/itkSMSMIsolatedIm
 # It holds the image input code itself and links ITK alone: a reader starts for every image, and loading VTK and
 # CGAL would cost more than the read of a small image.
 add_executable(smsm-image-reader IO/reader/smsmImageReader.cxx IO/src/itkSMSMImageInputCheck.cxx
-               IO/src/itkSMSMIsolatedImageRead.cxx)
+               IO/src/itkSMSMDicomSeriesCheck.cxx IO/src/itkSMSMIsolatedImageRead.cxx)
 target_include_directories(smsm-image-reader PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/IO/include)
 target_link_libraries(smsm-image-reader PRIVATE ${ITK_LIBRARIES} ${CMAKE_DL_LIBS})
 target_compile_options(smsm-image-reader PRIVATE ${SMSM_WARNING_FLAGS})
