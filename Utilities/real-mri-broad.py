@@ -285,7 +285,7 @@ def run_label(smsm, work, sets, label, conditions, failures):
     return rows
 
 
-def elastix_dice(work, sets, conditions, labels, threads):
+def elastix_dice(work, sets, conditions, labels, threads, reuse=False):
     """Per condition, elastix's warped flipped labels scored against the truth: {(condition, label): Dice}."""
     out = {}
     for condition in conditions:
@@ -294,8 +294,16 @@ def elastix_dice(work, sets, conditions, labels, threads):
         d = os.path.join(work, "elastix-" + condition)
         os.makedirs(d, exist_ok=True)
         log_file = os.path.join(d, "commands.log")
+        cached = os.path.join(d, "elastix", "labels", "result.nii.gz")
         try:
-            warped_path, seconds = real_mri.run_elastix(d, t["image"], s["image"], s["labels"], log_file, threads)
+            if reuse and os.path.exists(cached) and os.path.exists(os.path.join(d, "seconds.txt")):
+                warped_path = cached
+                with open(os.path.join(d, "seconds.txt")) as f:
+                    seconds = float(f.read())
+            else:
+                warped_path, seconds = real_mri.run_elastix(d, t["image"], s["image"], s["labels"], log_file, threads)
+                with open(os.path.join(d, "seconds.txt"), "w") as f:
+                    f.write("%.1f" % seconds)
         except RuntimeError as error:
             log("elastix %s failed: %s" % (condition, str(error).splitlines()[0]))
             continue
@@ -523,7 +531,8 @@ def main():
             log("real-mri-broad test: passed on labels %s" % " ".join(map(str, labels)))
         return 1 if failures else 0
     done_labels = sorted({r["label"] for r in rows})
-    elastix = {} if args.no_elastix else elastix_dice(work, sets, conditions, done_labels, args.threads)
+    elastix = {} if args.no_elastix else elastix_dice(work, sets, conditions, done_labels, args.threads,
+                                                      reuse=args.resume or args.report_only)
     write_report(args.out, rows, elastix, conditions, done_labels, args)
     return 0
 

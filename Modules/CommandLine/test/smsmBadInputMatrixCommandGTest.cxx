@@ -158,6 +158,9 @@ protected:
               "Parameters: 1 0 0\nFixedParameters:\n");
     itksys::SystemTools::MakeDirectory(Folder() + "/series");
     WriteText("series/not-really-dicom.dcm", "DICM");
+    WriteText("shift.tfm",
+              "#Insight Transform File V1.0\n#Transform 0\nTransform: TranslationTransform_double_3_3\n"
+              "Parameters: 6 0 0\nFixedParameters: \n");
   }
 
   void
@@ -267,7 +270,10 @@ TEST_F(BadInputCommand, InterruptedCommandsLeaveNothing)
   EXPECT_TRUE(phantom.Says("interrupted"));
   EXPECT_EQ(std::count(phantom.output.begin(), phantom.output.end(), '\n'), 1) << phantom.output;
   EXPECT_FALSE(itksys::SystemTools::FileExists(Folder() + "/big"));
-  Result segment = RunSmsm(Segment + "-o hup.nii.gz --output-model hup.vtp --time-step 0.0001 --iterations 100000000",
+  // Started 6 mm off (shift.tfm, an input of the suite) with a tiny time step, the adaptation is far from its
+  // equilibrium for a long time.
+  Result segment = RunSmsm(Segment + "-o hup.nii.gz --output-model hup.vtp --initial-transform shift.tfm "
+                                     "--time-step 0.0001 --iterations 100000000",
                            "timeout --preserve-status -s HUP 3 ");
   EXPECT_EQ(segment.exitCode, 1);
   EXPECT_TRUE(segment.Says("interrupted"));

@@ -1420,7 +1420,8 @@ ReadStableMassSpringModel(const std::string & fileName)
   std::ifstream in(fileName, std::ios::binary);
   if (!in)
   {
-    itkGenericExceptionMacro("Cannot read model file '" << fileName << "': it cannot be opened.");
+    itkGenericExceptionMacro("Cannot read model file '" << fileName << "': " << SMSMUnreadableFileReason(fileName)
+                                                        << ".");
   }
   // Read at most one byte past the limit, so that a file that grows while it is read is bounded too.
   std::string contents(static_cast<std::size_t>(std::min<std::uintmax_t>(ec ? 0 : size, SMSMMaximumModelFileBytes)),

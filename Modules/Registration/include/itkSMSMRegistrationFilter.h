@@ -243,7 +243,8 @@ public:
   itkGetConstMacro(ConvergenceSteps, unsigned int);
   /** The adaptation has also converged when, over this many consecutive steps, no mass moved by more than a tenth
    * of the image's smallest voxel spacing, and no mass is that far from the equilibrium of its forces: the result
-   * no longer changes at the voxel scale. Default 50. */
+   * no longer changes at the voxel scale. Default 50. A ConvergenceTolerance of 0 turns both criteria off (the
+   * adaptation runs to the iteration cap). */
   itkSetClampMacro(ConvergenceWindow, unsigned int, 1, 1000000);
   itkGetConstMacro(ConvergenceWindow, unsigned int);
   /** 0: place the model and voxelise it, without adaptation. */

@@ -470,7 +470,7 @@ SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
         m_Converged = true;
         break;
       }
-      if (++windowSteps >= m_ConvergenceWindow)
+      if (m_ConvergenceTolerance > 0.0 && ++windowSteps >= m_ConvergenceWindow)
       {
         const std::vector<SMSMVector3> & now = engine.GetPositions();
         double                           moved = 0.0;
