@@ -77,7 +77,8 @@ set(SMSM_FUZZ_SANITIZERS -fsanitize=address,undefined -fno-omit-frame-pointer -f
 # sources, the model file reader, the landmark file parser and the image input checks.
 file(GLOB SMSM_FUZZ_CORE_SOURCES CONFIGURE_DEPENDS ${SMSM_SOURCE_DIR}/Modules/Core/src/*.cxx)
 set(SMSM_FUZZ_SOURCES ${SMSM_FUZZ_CORE_SOURCES} ${SMSM_SOURCE_DIR}/Modules/IO/src/itkStableMassSpringModelFileIO.cxx
-  ${SMSM_SOURCE_DIR}/Modules/IO/src/itkSMSMLandmarkFile.cxx ${SMSM_SOURCE_DIR}/Modules/IO/src/itkSMSMImageInputCheck.cxx)
+  ${SMSM_SOURCE_DIR}/Modules/IO/src/itkSMSMLandmarkFile.cxx ${SMSM_SOURCE_DIR}/Modules/IO/src/itkSMSMImageInputCheck.cxx
+  ${SMSM_SOURCE_DIR}/Modules/IO/src/itkSMSMFileWrite.cxx)
 
 add_library(smsm_fuzz_code STATIC ${SMSM_FUZZ_SOURCES})
 foreach(part Core IO)
