@@ -158,9 +158,6 @@ protected:
               "Parameters: 1 0 0\nFixedParameters:\n");
     itksys::SystemTools::MakeDirectory(Folder() + "/series");
     WriteText("series/not-really-dicom.dcm", "DICM");
-    WriteText("shift.tfm",
-              "#Insight Transform File V1.0\n#Transform 0\nTransform: TranslationTransform_double_3_3\n"
-              "Parameters: 6 0 0\nFixedParameters: \n");
   }
 
   void
@@ -265,19 +262,18 @@ TEST_F(BadInputCommand, InterruptedCommandsLeaveNothing)
     GTEST_SKIP() << "no timeout program";
   }
   // SIGHUP is handled like SIGTERM: a phantom being made (no polling), and an adaptation (polling).
-  Result phantom = RunSmsm("phantom lv -o big --size 300", "timeout --preserve-status -s HUP 3 ");
+  Result phantom = RunSmsm("phantom lv -o big --size 400", "timeout --preserve-status -s HUP 3 ");
   EXPECT_EQ(phantom.exitCode, 1);
   EXPECT_TRUE(phantom.Says("interrupted"));
   EXPECT_EQ(std::count(phantom.output.begin(), phantom.output.end(), '\n'), 1) << phantom.output;
   EXPECT_FALSE(itksys::SystemTools::FileExists(Folder() + "/big"));
-  // Started 6 mm off (shift.tfm, an input of the suite) with a tiny time step, the adaptation is far from its
-  // equilibrium for a long time.
-  Result segment = RunSmsm(Segment + "-o hup.nii.gz --output-model hup.vtp --initial-transform shift.tfm "
+  // With a tiny time step the adaptation takes far longer than the signal's delay.
+  Result segment = RunSmsm(Segment + "-o hup.nii.gz --output-model hup.vtp "
                                      "--time-step 0.0001 --iterations 100000000",
                            "timeout --preserve-status -s HUP 3 ");
   EXPECT_EQ(segment.exitCode, 1);
   EXPECT_TRUE(segment.Says("interrupted"));
-  Result term = RunSmsm("phantom lv -o big2 --size 300", "timeout --preserve-status -s TERM 3 ");
+  Result term = RunSmsm("phantom lv -o big2 --size 400", "timeout --preserve-status -s TERM 3 ");
   EXPECT_EQ(term.exitCode, 1);
   ExpectNothingChanged();
 }

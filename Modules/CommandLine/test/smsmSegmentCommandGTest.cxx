@@ -160,16 +160,10 @@ TEST(SmsmSegmentCommand, InterruptLeavesNoOutput)
   const std::string f = Folder() + "/interrupt";
   itksys::SystemTools::MakeDirectory(f);
   const std::string log = f + "/log.txt";
-  // Started 6 mm off with a tiny time step, the adaptation is far from its equilibrium for a long time.
-  {
-    std::ofstream shift(Folder() + "/shift.tfm");
-    shift << "#Insight Transform File V1.0\n#Transform 0\nTransform: TranslationTransform_double_3_3\n"
-             "Parameters: 6 0 0\nFixedParameters: \n";
-  }
   const std::string command = "timeout --preserve-status -s INT 1.5 " + std::string(SMSM_EXECUTABLE) + " segment " +
                               Folder() + "/ball.vtp " + Folder() + "/ball.nii.gz -o " + f +
-                              "/seg.nii.gz --output-model " + f + "/out.vtp --initial-transform " + Folder() +
-                              "/shift.tfm --time-step 0.0001 --iterations 100000000 > " + log + " 2>&1";
+                              "/seg.nii.gz --output-model " + f +
+                              "/out.vtp --time-step 0.0001 --iterations 100000000 > " + log + " 2>&1";
   const int     status = std::system(command.c_str());
   std::ifstream in(log);
   std::string   text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

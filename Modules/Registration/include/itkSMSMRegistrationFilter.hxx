@@ -470,7 +470,8 @@ SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
         m_Converged = true;
         break;
       }
-      if (m_ConvergenceTolerance > 0.0 && ++windowSteps >= m_ConvergenceWindow)
+      // Below a time step of 1e-3 stillness says nothing (each step moves the masses too little to tell).
+      if (m_ConvergenceTolerance > 0.0 && m_TimeStep >= 1e-3 && ++windowSteps >= m_ConvergenceWindow)
       {
         const std::vector<SMSMVector3> & now = engine.GetPositions();
         double                           moved = 0.0;
