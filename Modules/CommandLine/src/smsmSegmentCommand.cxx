@@ -350,7 +350,9 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
         << ", \"strain\": " << smsm::JsonNumber(quality.strain)
         << ", \"scale_change\": " << smsm::JsonNumber(quality.scaleChange)
         << ", \"drift\": " << smsm::JsonNumber(quality.drift)
-        << ", \"anatomy_match\": " << smsm::JsonNumber(quality.anatomyMatch) << ", \"reasons\": [";
+        << ", \"anatomy_match\": " << smsm::JsonNumber(quality.anatomyMatch) << ", \"model_fidelity\": "
+        << (quality.modelFidelity >= 0.0 ? smsm::JsonNumber(quality.modelFidelity) : std::string("null"))
+        << ", \"reasons\": [";
     for (std::size_t r = 0; r < quality.reasons.size(); ++r)
     {
       out << (r ? ", " : "") << smsm::JsonString(quality.reasons[r]);

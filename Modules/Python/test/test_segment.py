@@ -192,7 +192,7 @@ def test_quality_and_status_are_reported_as_by_the_cli(data, model, patient, tmp
     assert result.status == "converged"
     assert 0.0 <= quality["score"] <= 1.0 and quality["review"] == (quality["score"] < quality["review_threshold"])
     assert not quality["review"], quality
-    for key in ("confident_contour_share", "strain", "scale_change", "drift", "anatomy_match", "reasons"):
+    for key in ("confident_contour_share", "strain", "scale_change", "drift", "anatomy_match", "model_fidelity", "reasons"):
         assert key in quality
     per_mass = result.model.mass_quality
     assert per_mass.shape == (len(result.model.masses),) and per_mass.min() >= 0.0 and per_mass.max() <= 1.0

@@ -33,7 +33,10 @@ namespace itk
  *   result's pose (the similarity from the rest shape to the final masses), as mutual information, the better of
  *   the tight and the wide copy (1 at 0.25 nats, 0 at 0.1; 1 for models without a placement image): a model that
  *   adapted to the wrong place, or to an image that does not show the structure, finds other anatomy there;
- *   halved when automatic placement was not trusted.
+ *   halved when automatic placement was not trusted;
+ * - fidelity: the Dice of the model's own voxelised rest shape with its sample (recorded at generation as
+ *   generator.fidelity_dice; 1 at 0.9, 0 at 0.7; 1 when not recorded): a model that cannot reproduce its sample
+ *   cannot segment a new image better, which happens when the sample is a few voxels across.
  * The score is the product of the factors, so one failing part is enough to lower it, and a result is marked for
  * review when the score is below ReviewThreshold (0.5). The thresholds were calibrated on the INIA19 benchmark
  * (Documentation/benchmarks/real-mri-broad.md), failures included.
@@ -54,8 +57,10 @@ struct SMSMSegmentationQuality
   double drift{ 0.0 };
   /** Mutual information (nats) of the wide placement copy and the image at the result's pose; -1: not known. */
   double anatomyMatch{ -1.0 };
-  /** The factors of the score: support, strain, scale, drift, anatomy. */
-  double factors[5]{ 0.0, 0.0, 0.0, 0.0, 0.0 };
+  /** The model's fidelity Dice (generator.fidelity_dice); -1: the model does not record it. */
+  double modelFidelity{ -1.0 };
+  /** The factors of the score: support, strain, scale, drift, anatomy, fidelity. */
+  double factors[6]{ 0.0, 0.0, 0.0, 0.0, 0.0, 0.0 };
   /** The parts that lowered the score most, one phrase each (empty when the score is 1). */
   std::vector<std::string> reasons;
   std::vector<float>       massQuality;

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <sstream>
 
 namespace itk
@@ -121,18 +122,33 @@ SMSMAssessSegmentation(const StableMassSpringModel &        model,
   {
     quality.factors[4] *= 0.5;
   }
+  // The model's own fidelity: the Dice of its voxelised rest shape with the sample, which bounds what any result
+  // of it can reach (1 for models that do not record it).
+  const auto fidelityEntry = model.GetGenerationParameters().find("generator.fidelity_dice");
+  if (fidelityEntry != model.GetGenerationParameters().end())
+  {
+    char *       end = nullptr;
+    const double fidelity = std::strtod(fidelityEntry->second.c_str(), &end);
+    if (end != fidelityEntry->second.c_str() && std::isfinite(fidelity) && fidelity > 0.0 && fidelity <= 1.0)
+    {
+      quality.modelFidelity = fidelity;
+    }
+  }
+  quality.factors[5] = quality.modelFidelity >= 0.0 ? Ramp(quality.modelFidelity, 0.9, 0.7) : 1.0;
   quality.score = 1.0;
   for (const double f : quality.factors)
   {
     quality.score *= f;
   }
   quality.review = !(quality.score >= SMSMSegmentationQuality::ReviewThreshold);
-  const char * names[5] = { "few contour sensors found their boundary",
+  const char * names[6] = { "few contour sensors found their boundary",
                             "the model is strained",
                             "the model changed its size",
                             "the model drifted from its placement",
-                            "the image around the result does not look like the sample around the object" };
-  for (unsigned int f = 0; f < 5; ++f)
+                            "the image around the result does not look like the sample around the object",
+                            "the model reproduces its own sample poorly (regenerate it with a finer "
+                            "--surface-edge or --sensor-spacing)" };
+  for (unsigned int f = 0; f < 6; ++f)
   {
     if (quality.factors[f] < 0.8)
     {

@@ -15,8 +15,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
+#include <string>
 
 namespace
 {
@@ -161,6 +163,41 @@ TEST_F(Trust, GoodResultIsTrustedAndConverges)
     EXPECT_GE(q, 0.0f);
     EXPECT_LE(q, 1.0f);
   }
+}
+
+TEST_F(Trust, ModelThatCannotReproduceItsSampleIsFlagged)
+{
+  // The same good run, with the model's recorded fidelity (its own rest shape against its sample) set to values a
+  // model of a structure a few voxels across gets: the score falls with it, and the reason names the remedy.
+  const double recorded = std::stod(s_Model->GetGenerationParameters().at("generator.fidelity_dice"));
+  EXPECT_GE(recorded, 0.9);
+  const auto good = Segment(s_Patient->image, nullptr);
+  EXPECT_NEAR(good->GetQuality().modelFidelity, recorded, 1e-6);
+  EXPECT_DOUBLE_EQ(good->GetQuality().factors[5], 1.0);
+  const ModelType::ParameterMap parameters = s_Model->GetGenerationParameters();
+  for (const double fidelity : { 0.78, 0.7, 0.5 })
+  {
+    auto copy = parameters;
+    copy["generator.fidelity_dice"] = std::to_string(fidelity);
+    s_Model->SetGenerationParameters(copy);
+    const auto   run = Segment(s_Patient->image, nullptr);
+    const auto & quality = run->GetQuality();
+    EXPECT_NEAR(quality.modelFidelity, fidelity, 1e-6);
+    EXPECT_NEAR(quality.factors[5], std::clamp((fidelity - 0.7) / 0.2, 0.0, 1.0), 1e-9);
+    EXPECT_TRUE(quality.review) << fidelity << ": " << quality.score;
+    ASSERT_FALSE(quality.reasons.empty());
+    EXPECT_NE(quality.reasons.back().find("reproduces its own sample poorly"), std::string::npos);
+  }
+  // A model without the record (an older file, a hand-made model) is not penalised.
+  auto copy = parameters;
+  copy.erase("generator.fidelity_dice");
+  s_Model->SetGenerationParameters(copy);
+  const auto   unrecordedRun = Segment(s_Patient->image, nullptr);
+  const auto & unrecorded = unrecordedRun->GetQuality();
+  EXPECT_LT(unrecorded.modelFidelity, 0.0);
+  EXPECT_DOUBLE_EQ(unrecorded.factors[5], 1.0);
+  EXPECT_NEAR(unrecorded.score, good->GetQuality().score, 1e-9);
+  s_Model->SetGenerationParameters(parameters);
 }
 
 TEST_F(Trust, WrongStartIsFlagged)
