@@ -204,10 +204,17 @@ RenderSlices(RenderOptions & options, const smsm::GlobalOptions & global)
     reference = ReadMask(options.reference, global);
   }
   // The slices are composed in memory: no display needed.
-  outputs.Write([&]() { itk::RenderSMSMSlices(image, segmentation, reference, pngFile, options.render); });
+  itk::SMSMSliceRendering drawn;
+  outputs.Write([&]() { drawn = itk::RenderSMSMSlices(image, segmentation, reference, pngFile, options.render); });
   outputs.Commit();
   smsm::Out(global) << "wrote " << options.output << " (" << options.render.width << " x " << options.render.height
-                    << ")\n";
+                    << ", " << options.render.slices << (options.render.slices == 1 ? " slice" : " slices")
+                    << " per view";
+  if (drawn.dice >= 0.0)
+  {
+    smsm::Out(global) << ", Dice " << drawn.dice;
+  }
+  smsm::Out(global) << ")\n";
 }
 
 void
@@ -257,5 +264,13 @@ SMSM_REGISTER_COMMAND(60, [](CLI::App & app, const smsm::GlobalOptions & global)
   sub->add_option("--segmentation", options->segmentation, "Segmentation whose outline is drawn in green");
   sub->add_option("--reference", options->reference, "Reference segmentation whose outline is drawn in magenta");
   sub->add_option("--series-uid", options->seriesUID, "DICOM series to read from an IMAGE folder");
+  sub
+    ->add_option("--slices",
+                 options->render.slices,
+                 "Slices per view: 1 shows the three views through the structure's centroid, more a mosaic with a "
+                 "row per view and the slices spread through the structure")
+    ->capture_default_str()
+    ->check(CLI::Range(1u, itk::SMSMRenderOptions::MaximumSlices));
+  sub->add_flag("!--no-zoom", options->render.zoom, "Show the whole image, not the structure with a margin");
   sub->callback([options, &global]() { RenderSlices(*options, global); });
 });

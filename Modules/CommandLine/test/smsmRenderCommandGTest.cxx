@@ -141,7 +141,26 @@ TEST(SMSMRenderCommand, RenderSlicesNeedsNoDisplay)
   EXPECT_GT(magenta, 100u);
   EXPECT_GT(CountDifferentPixels(picture, itk::RGBPixel<unsigned char>(static_cast<unsigned char>(255))),
             450u * 200u / 4);
+  // Two balls of radii 8 and 6 mm about one centre: Dice 2 x 216 / (512 + 216) in the continuum.
+  EXPECT_NE(result.output.find("Dice 0.5"), std::string::npos) << result.output;
   const auto missing = RunCommand(
     Smsm + " render-slices '" + folder.File("none.nii.gz") + "' -o '" + folder.File("b.png") + "'", folder.Path());
   EXPECT_EQ(missing.exitCode, 1) << missing.output;
+
+  // A mosaic of four slices per view, and the whole image instead of the structure.
+  const auto mosaic = RunCommand(
+    Smsm + " render-slices '" + folder.File("image.nii.gz") + "' -o '" + folder.File("mosaic.png") +
+      "' --segmentation '" + folder.File("segmentation.nii.gz") + "' --slices 4 --no-zoom --width 640 --height 480",
+    folder.Path());
+  ASSERT_EQ(mosaic.exitCode, 0) << mosaic.output;
+  EXPECT_NE(mosaic.output.find("4 slices per view"), std::string::npos) << mosaic.output;
+  const auto tiles = ReadPNG(folder.File("mosaic.png"));
+  EXPECT_GT(itk::SMSMTest::CountColour(tiles, 0, 220, 0), 12u * 20u);
+  for (const char * slices : { "0", "17", "two" })
+  {
+    const auto bad = RunCommand(Smsm + " render-slices '" + folder.File("image.nii.gz") + "' -o '" +
+                                  folder.File("c.png") + "' --slices " + slices,
+                                folder.Path());
+    EXPECT_EQ(bad.exitCode, 2) << slices << ": " << bad.output;
+  }
 }

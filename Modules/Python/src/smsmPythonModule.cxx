@@ -990,7 +990,8 @@ Segment(const PyModel &     model,
   assessed["scale_change"] = quality.scaleChange;
   assessed["drift"] = quality.drift;
   assessed["anatomy_match"] = quality.anatomyMatch;
-  assessed["model_fidelity"] = quality.modelFidelity >= 0.0 ? py::object(py::float_(quality.modelFidelity)) : py::none();
+  assessed["model_fidelity"] =
+    quality.modelFidelity >= 0.0 ? py::object(py::float_(quality.modelFidelity)) : py::none();
   assessed["reasons"] = quality.reasons;
   result["quality"] = assessed;
   result["seconds"] = filter->GetElapsedSeconds();

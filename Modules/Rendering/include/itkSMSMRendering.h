@@ -12,6 +12,7 @@
 
 #include <array>
 #include <string>
+#include <vector>
 
 namespace itk
 {
@@ -38,6 +39,26 @@ struct SMSMRenderOptions
   double massRadius{ 0.0 };
   /** Model pictures: opacity of the faces in [0, 1]. */
   double faceOpacity{ 0.35 };
+  /** Slice pictures: slices per view (1 to MaximumSlices). One gives the three views side by side through the
+   * structure's centroid; more give a mosaic, a row per view with the slices spread evenly through the structure. */
+  unsigned int                  slices{ 1 };
+  static constexpr unsigned int MaximumSlices = 16;
+  /** Slice pictures: show the structure (the segmentation and the reference) with a margin of half its extent,
+   * at least 10 mm, within the image, rather than the whole image. Without a structure the whole image is shown. */
+  bool zoom{ true };
+};
+
+/** What RenderSMSMSlices() drew. */
+struct SMSMSliceRendering
+{
+  /** Dice of the segmentation and the reference (on the segmentation's grid), -1 unless both were given. */
+  double dice{ -1.0 };
+  /** The scale of every panel. */
+  double millimetresPerPixel{ 0.0 };
+  /** True when the panels show the structure, not the whole image. */
+  bool zoomed{ false };
+  /** The physical (LPS) coordinate of each slice along its view's fixed axis: axial z, coronal y, sagittal x. */
+  std::vector<double> slicePositions[3];
 };
 
 /** The colour (RGB bytes) used for sensor group `group`: distinct, saturated colours for the first groups,
@@ -62,19 +83,24 @@ SMSMRenderingDisplayAvailable(std::string * reason = nullptr);
 void
 RenderSMSMModel(const StableMassSpringModel & model, const std::string & pngFile, const SMSMRenderOptions & options);
 
-/** Writes a PNG with three orthogonal slices of `image` side by side (axial: index axes i to the right and j
- * down; coronal: i right, k up; sagittal: j right, k up), drawn with square pixels in physical proportions.
- * The slices pass through the centroid of the segmentation (or of the reference when there is no
- * segmentation, or through the image centre when there is neither). The grey values are windowed between the
- * 1st and 99th percentile of the image. The outline of the segmentation is drawn in green, that of the
- * reference in magenta, with a legend; both may be on other grids than the image (they are sampled at the
- * physical position of every pixel) and both may be null.
+/** Writes a PNG of axial, coronal and sagittal slices of `image` through a structure, with the outlines of the
+ * segmentation (green) and of the reference (magenta, drawn twice as thick and underneath, so that both stay
+ * visible where they coincide), and returns what it drew.
+ *
+ * The views are in the patient's frame, not the image's index frame, so that any storage order or orientation gives
+ * the same picture: the radiological convention (the patient's right on the screen's left; axial with anterior at
+ * the top, coronal and sagittal with superior at the top, sagittal with anterior on the left). Letters at the edges
+ * of every panel name the directions, each panel names its slice (LPS mm), the first panel of each row has a scale
+ * bar, and the legend gives the Dice of the two masks when both are given. options.slices chooses one slice per
+ * view or a mosaic, options.zoom whether to show the structure or the whole image. The masks may lie on other
+ * grids than the image (they are sampled at the physical position of every pixel) and both may be null. The grey
+ * values are windowed between the 1st and 99th percentile of the image; outside the image is black.
  *
  * The picture is composed in memory (no OpenGL), so this needs no display. Throws for a null or empty image,
- * a bad size, or a file that cannot be written.
+ * a bad size or number of slices, or a file that cannot be written.
  *
  * \ingroup StableMassSpringModels */
-void
+SMSMSliceRendering
 RenderSMSMSlices(const Image<float, 3> *         image,
                  const Image<unsigned char, 3> * segmentation,
                  const Image<unsigned char, 3> * reference,

@@ -9,6 +9,7 @@
 #include "itkSMSMFileWrite.h"
 
 #include "itkContinuousIndex.h"
+#include "itkImageRegionConstIteratorWithIndex.h"
 #include "itkLinearInterpolateImageFunction.h"
 #include "itkMacro.h"
 #include "itksys/SystemTools.hxx"
@@ -41,6 +42,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <dlfcn.h>
+#include <iomanip>
+#include <limits>
 #include <sstream>
 #include <vector>
 
@@ -581,10 +584,96 @@ namespace
 {
 using FloatImageType = Image<float, 3>;
 using MaskImageType = Image<unsigned char, 3>;
+using PointType = FloatImageType::PointType;
+
+/** Physical (LPS) bounding box of the non-zero voxels' centres, widened by half a voxel; false for an empty mask. */
+bool
+Bounds(const MaskImageType * mask, PointType & lower, PointType & upper)
+{
+  const auto            region = mask->GetBufferedRegion();
+  const auto            size = region.GetSize();
+  const unsigned char * buffer = mask->GetBufferPointer();
+  std::size_t           lo[3] = { size[0], size[1], size[2] };
+  std::size_t           hi[3] = { 0, 0, 0 };
+  bool                  any = false;
+  std::size_t           i = 0;
+  for (std::size_t z = 0; z < size[2]; ++z)
+  {
+    for (std::size_t y = 0; y < size[1]; ++y)
+    {
+      for (std::size_t x = 0; x < size[0]; ++x, ++i)
+      {
+        if (buffer[i] != 0)
+        {
+          const std::size_t at[3] = { x, y, z };
+          for (unsigned int d = 0; d < 3; ++d)
+          {
+            lo[d] = std::min(lo[d], at[d]);
+            hi[d] = std::max(hi[d], at[d]);
+          }
+          any = true;
+        }
+      }
+    }
+  }
+  if (!any)
+  {
+    return false;
+  }
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    lower[d] = std::numeric_limits<double>::max();
+    upper[d] = std::numeric_limits<double>::lowest();
+  }
+  // The eight corners of the index box, half a voxel out.
+  for (unsigned int corner = 0; corner < 8; ++corner)
+  {
+    ContinuousIndex<double, 3> index;
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      index[d] = region.GetIndex()[d] + ((corner >> d) & 1u ? hi[d] + 0.5 : lo[d] - 0.5);
+    }
+    PointType p;
+    mask->TransformContinuousIndexToPhysicalPoint(index, p);
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      lower[d] = std::min(lower[d], p[d]);
+      upper[d] = std::max(upper[d], p[d]);
+    }
+  }
+  return true;
+}
+
+/** Physical (LPS) bounding box of the whole image (voxel edges). */
+void
+ImageBounds(const FloatImageType * image, PointType & lower, PointType & upper)
+{
+  const auto region = image->GetBufferedRegion();
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    lower[d] = std::numeric_limits<double>::max();
+    upper[d] = std::numeric_limits<double>::lowest();
+  }
+  for (unsigned int corner = 0; corner < 8; ++corner)
+  {
+    ContinuousIndex<double, 3> index;
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      index[d] = region.GetIndex()[d] - 0.5 + ((corner >> d) & 1u ? static_cast<double>(region.GetSize()[d]) : 0.0);
+    }
+    PointType p;
+    image->TransformContinuousIndexToPhysicalPoint(index, p);
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      lower[d] = std::min(lower[d], p[d]);
+      upper[d] = std::max(upper[d], p[d]);
+    }
+  }
+}
 
 /** Centroid (physical) of the non-zero voxels; false for an empty mask. */
 bool
-Centroid(const MaskImageType * mask, FloatImageType::PointType & centroid)
+Centroid(const MaskImageType * mask, PointType & centroid)
 {
   const auto            region = mask->GetBufferedRegion();
   const auto            size = region.GetSize();
@@ -663,7 +752,7 @@ Window(const FloatImageType * image)
 }
 
 bool
-Inside(const MaskImageType * mask, const FloatImageType::PointType & p)
+Inside(const MaskImageType * mask, const PointType & p)
 {
   MaskImageType::IndexType index;
   if (!mask->TransformPhysicalPointToIndex(p, index))
@@ -672,9 +761,95 @@ Inside(const MaskImageType * mask, const FloatImageType::PointType & p)
   }
   return mask->GetPixel(index) != 0;
 }
+
+/** Dice of two masks: voxel by voxel when they share a grid, else with the reference sampled at the
+ * segmentation's voxel centres. -1 when both are empty. */
+double
+Dice(const MaskImageType * segmentation, const MaskImageType * reference)
+{
+  const bool sameGrid =
+    segmentation->GetBufferedRegion() == reference->GetBufferedRegion() &&
+    segmentation->GetOrigin().EuclideanDistanceTo(reference->GetOrigin()) < 1e-6 &&
+    (segmentation->GetSpacing() - reference->GetSpacing()).GetNorm() < 1e-9 &&
+    (segmentation->GetDirection().GetVnlMatrix() - reference->GetDirection().GetVnlMatrix()).frobenius_norm() < 1e-9;
+  std::size_t both = 0;
+  std::size_t a = 0;
+  std::size_t b = 0;
+  if (sameGrid)
+  {
+    const std::size_t n = segmentation->GetBufferedRegion().GetNumberOfPixels();
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      const bool s = segmentation->GetBufferPointer()[i] != 0;
+      const bool r = reference->GetBufferPointer()[i] != 0;
+      a += s;
+      b += r;
+      both += s && r;
+    }
+  }
+  else
+  {
+    for (ImageRegionConstIteratorWithIndex<MaskImageType> it(segmentation, segmentation->GetBufferedRegion());
+         !it.IsAtEnd();
+         ++it)
+    {
+      PointType p;
+      segmentation->TransformIndexToPhysicalPoint(it.GetIndex(), p);
+      const bool s = it.Get() != 0;
+      const bool r = Inside(reference, p);
+      a += s;
+      b += r;
+      both += s && r;
+    }
+  }
+  return a + b > 0 ? 2.0 * both / static_cast<double>(a + b) : -1.0;
+}
+
+/** A round length (1, 2 or 5 times a power of ten, in mm) of at most `limit` mm. */
+double
+ScaleBarLength(double limit)
+{
+  double length = std::pow(10.0, std::floor(std::log10(std::max(limit, 1e-6))));
+  for (const double factor : { 5.0, 2.0 })
+  {
+    if (length * factor <= limit)
+    {
+      return length * factor;
+    }
+  }
+  return length;
+}
+
+std::string
+Millimetres(double value)
+{
+  std::ostringstream text;
+  text << std::fixed << std::setprecision(std::abs(value) < 10.0 && value != std::round(value) ? 1 : 0) << value
+       << " mm";
+  return text.str();
+}
+
+/** One view: the physical (LPS) axes to the right and down on the screen, the fixed axis, and the letters of the
+ * patient's directions at the left, right, top and bottom edges (radiological convention: the patient's right on
+ * the screen's left). */
+struct View
+{
+  const char * name;
+  unsigned int right;
+  double       rightSign;
+  unsigned int down;
+  double       downSign;
+  unsigned int fixed;
+  const char * letters[4];
+};
+constexpr View Views[3] = {
+  { "axial", 0, 1.0, 1, 1.0, 2, { "R", "L", "A", "P" } },
+  { "coronal", 0, 1.0, 2, -1.0, 1, { "R", "L", "S", "I" } },
+  { "sagittal", 1, 1.0, 2, -1.0, 0, { "A", "P", "S", "I" } },
+};
 } // namespace
 
-void
+SMSMSliceRendering
 RenderSMSMSlices(const Image<float, 3> *         image,
                  const Image<unsigned char, 3> * segmentation,
                  const Image<unsigned char, 3> * reference,
@@ -686,63 +861,115 @@ RenderSMSMSlices(const Image<float, 3> *         image,
     itkGenericExceptionMacro("Cannot render slices: no image given.");
   }
   CheckSize(options);
+  if (options.slices < 1 || options.slices > SMSMRenderOptions::MaximumSlices)
+  {
+    itkGenericExceptionMacro("Cannot render slices: " << options.slices << " slices per view were asked for; give 1 to "
+                                                      << SMSMRenderOptions::MaximumSlices << ".");
+  }
   CheckWritable(pngFile);
   const auto region = image->GetBufferedRegion();
-  const auto size = region.GetSize();
   if (region.GetNumberOfPixels() == 0)
   {
     itkGenericExceptionMacro("Cannot render slices: the image is empty.");
   }
-  const auto & spacing = image->GetSpacing();
+  SMSMSliceRendering result;
 
-  // Slice position: centroid of the segmentation, else of the reference, else the image centre.
-  ContinuousIndex<double, 3> centre;
-  for (unsigned int d = 0; d < 3; ++d)
+  // What to show: the box of the structure (segmentation and reference together) with a margin, or the image.
+  PointType lower;
+  PointType upper;
+  PointType structureLower;
+  PointType structureUpper;
+  bool      structure = false;
+  for (const MaskImageType * mask : { segmentation, reference })
   {
-    centre[d] = region.GetIndex()[d] + 0.5 * (size[d] - 1.0);
+    PointType lo;
+    PointType hi;
+    if (mask != nullptr && Bounds(mask, lo, hi))
+    {
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        structureLower[d] = structure ? std::min(structureLower[d], lo[d]) : lo[d];
+        structureUpper[d] = structure ? std::max(structureUpper[d], hi[d]) : hi[d];
+      }
+      structure = true;
+    }
   }
-  FloatImageType::PointType centroid;
-  if ((segmentation && Centroid(segmentation, centroid)) || (reference && Centroid(reference, centroid)))
+  ImageBounds(image, lower, upper);
+  result.zoomed = structure && options.zoom;
+  if (result.zoomed)
   {
-    image->TransformPhysicalPointToContinuousIndex(centroid, centre);
     for (unsigned int d = 0; d < 3; ++d)
     {
-      centre[d] =
-        std::min<double>(std::max<double>(centre[d], region.GetIndex()[d]), region.GetIndex()[d] + size[d] - 1.0);
+      const double margin = std::max(10.0, 0.5 * (structureUpper[d] - structureLower[d]));
+      lower[d] = std::max(lower[d], structureLower[d] - margin);
+      upper[d] = std::min(upper[d], structureUpper[d] + margin);
+      if (!(upper[d] > lower[d])) // a structure outside the image: show it with its margin
+      {
+        lower[d] = structureLower[d] - margin;
+        upper[d] = structureUpper[d] + margin;
+      }
     }
+  }
+  // Slice positions along each view's fixed axis: through the centroid for one slice, else evenly through the
+  // structure (or the image).
+  PointType centre;
+  if (!((segmentation && Centroid(segmentation, centre)) || (reference && Centroid(reference, centre))))
+  {
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      centre[d] = 0.5 * (lower[d] + upper[d]);
+    }
+  }
+  const unsigned int N = options.slices;
+  for (unsigned int v = 0; v < 3; ++v)
+  {
+    const unsigned int a = Views[v].fixed;
+    const double       lo = structure ? structureLower[a] : lower[a];
+    const double       hi = structure ? structureUpper[a] : upper[a];
+    for (unsigned int k = 0; k < N; ++k)
+    {
+      result.slicePositions[v].push_back(N == 1 ? centre[a] : lo + (k + 0.5) * (hi - lo) / N);
+    }
+  }
+  if (segmentation != nullptr && reference != nullptr)
+  {
+    result.dice = Dice(segmentation, reference);
   }
   const std::pair<double, double> window = Window(image);
 
-  // Layout: title band, three panels side by side, legend band.
+  // Layout: a title band, the panels (one row of three views for one slice, else a row per view with a column
+  // per slice), a legend band.
   const unsigned int W = options.width;
   const unsigned int H = options.height;
-  const int          fontSize = std::max(9, static_cast<int>(std::min(W / 3, H) / 28));
+  const unsigned int rows = N == 1 ? 1 : 3;
+  const unsigned int columns = N == 1 ? 3 : N;
+  const int          fontSize = std::max(9, static_cast<int>(std::min(W / columns, H / rows) / 18));
   const int          titleBand = options.title.empty() ? 0 : fontSize * 2;
+  const int          legendBand = fontSize + 10;
   const int          labelBand = fontSize + 6;
-  const int          legendBand = (segmentation || reference) ? fontSize + 10 : 0;
-  const int          panelTop = titleBand + labelBand;
-  const int          panelHeight = static_cast<int>(H) - panelTop - legendBand;
-  const int          slotWidth = static_cast<int>(W) / 3;
-  if (panelHeight < 8 || slotWidth < 8)
+  const int          slotWidth = static_cast<int>(W / columns);
+  const int          slotHeight = (static_cast<int>(H) - titleBand - legendBand) / static_cast<int>(rows);
+  const int          panelWidth = slotWidth - 4;
+  const int          panelHeight = slotHeight - labelBand - 2;
+  if (panelHeight < 16 || panelWidth < 16)
   {
-    itkGenericExceptionMacro("Cannot render slices: " << W << " x " << H << " pixels leave no room for the panels.");
+    itkGenericExceptionMacro("Cannot render slices: " << W << " x " << H << " pixels leave no room for "
+                                                      << rows * columns
+                                                      << " panels; make the picture larger or ask for fewer slices.");
   }
-  // The panels' (u, v) image axes and the fixed axis.
-  const unsigned int uAxis[3] = { 0, 0, 1 };
-  const unsigned int vAxis[3] = { 1, 2, 2 };
-  const unsigned int fixedAxis[3] = { 2, 1, 0 };
-  const bool         vUp[3] = { false, true, true };
-  const char *       names[3] = { "axial", "coronal", "sagittal" };
-  double             mmPerPixel = 0.0;
-  for (int p = 0; p < 3; ++p)
+  // One scale for every panel: the largest extent fits.
+  double mmPerPixel = 0.0;
+  for (const View & view : Views)
   {
-    const double extentU = size[uAxis[p]] * spacing[uAxis[p]];
-    const double extentV = size[vAxis[p]] * spacing[vAxis[p]];
-    mmPerPixel = std::max({ mmPerPixel, extentU / slotWidth, extentV / panelHeight });
+    mmPerPixel = std::max({ mmPerPixel,
+                            (upper[view.right] - lower[view.right]) / panelWidth,
+                            (upper[view.down] - lower[view.down]) / panelHeight });
   }
+  result.millimetresPerPixel = mmPerPixel;
 
   const Colour               background = BackgroundBytes(options.background);
   const Colour               textColour = TextColourOn(options.background);
+  const Colour               letterColour{ { 255, 200, 0 } };
   std::vector<unsigned char> canvas(3 * static_cast<std::size_t>(W) * H);
   for (std::size_t i = 0; i < canvas.size(); i += 3)
   {
@@ -750,49 +977,75 @@ RenderSMSMSlices(const Image<float, 3> *         image,
   }
   auto interpolator = LinearInterpolateImageFunction<FloatImageType, double>::New();
   interpolator->SetInputImage(image);
-
-  for (int p = 0; p < 3; ++p)
-  {
-    const unsigned int         u = uAxis[p];
-    const unsigned int         v = vAxis[p];
-    const int                  pw = std::max(1, static_cast<int>(std::floor(size[u] * spacing[u] / mmPerPixel)));
-    const int                  ph = std::max(1, static_cast<int>(std::floor(size[v] * spacing[v] / mmPerPixel)));
-    const int                  x0 = p * slotWidth + (slotWidth - pw) / 2;
-    const int                  y0 = panelTop + (panelHeight - ph) / 2;
-    std::vector<unsigned char> segMask(static_cast<std::size_t>(pw) * ph, 0);
-    std::vector<unsigned char> refMask(static_cast<std::size_t>(pw) * ph, 0);
+  const int thickness = std::max(1, static_cast<int>(std::min(W, H) / 500));
+  // Outlines: mask pixels with a 4-neighbour outside the mask within `width` pixels.
+  auto outline = [&](const std::vector<unsigned char> & mask, int pw, int ph, int x0, int y0, int width, Colour c) {
     for (int py = 0; py < ph; ++py)
     {
       for (int px = 0; px < pw; ++px)
       {
-        ContinuousIndex<double, 3> index = centre;
-        const double               row = vUp[p] ? (ph - 1 - py) : py;
-        index[u] = region.GetIndex()[u] + (px + 0.5) * mmPerPixel / spacing[u] - 0.5;
-        index[v] = region.GetIndex()[v] + (row + 0.5) * mmPerPixel / spacing[v] - 0.5;
-        double value = window.first;
-        if (interpolator->IsInsideBuffer(index))
+        if (!mask[static_cast<std::size_t>(py) * pw + px])
         {
-          value = interpolator->EvaluateAtContinuousIndex(index);
+          continue;
         }
-        else
+        bool edge = false;
+        for (int k = 1; k <= width && !edge; ++k)
         {
-          // Near the border: nearest voxel.
-          FloatImageType::IndexType nearest;
-          for (unsigned int d = 0; d < 3; ++d)
+          const int nx[4] = { px - k, px + k, px, px };
+          const int ny[4] = { py, py, py - k, py + k };
+          for (int j = 0; j < 4; ++j)
           {
-            nearest[d] = std::min<IndexValueType>(std::max<IndexValueType>(std::lround(index[d]), region.GetIndex()[d]),
-                                                  region.GetIndex()[d] + static_cast<IndexValueType>(size[d]) - 1);
+            edge = edge || nx[j] < 0 || ny[j] < 0 || nx[j] >= pw || ny[j] >= ph ||
+                   !mask[static_cast<std::size_t>(ny[j]) * pw + nx[j]];
           }
-          value = image->GetPixel(nearest);
         }
-        const double    t = (value - window.first) / (window.second - window.first);
-        const auto      grey = static_cast<unsigned char>(std::lround(255.0 * std::min(1.0, std::max(0.0, t))));
-        unsigned char * pixel = &canvas[3 * (static_cast<std::size_t>(y0 + py) * W + (x0 + px))];
-        pixel[0] = pixel[1] = pixel[2] = grey;
-        if (segmentation || reference)
+        if (edge)
         {
-          FloatImageType::PointType point;
-          image->TransformContinuousIndexToPhysicalPoint(index, point);
+          std::copy(c.begin(), c.end(), &canvas[3 * (static_cast<std::size_t>(y0 + py) * W + (x0 + px))]);
+        }
+      }
+    }
+  };
+
+  for (unsigned int v = 0; v < 3; ++v)
+  {
+    const View & view = Views[v];
+    const int    pw = std::max(1, static_cast<int>(std::floor((upper[view.right] - lower[view.right]) / mmPerPixel)));
+    const int    ph = std::max(1, static_cast<int>(std::floor((upper[view.down] - lower[view.down]) / mmPerPixel)));
+    for (unsigned int k = 0; k < N; ++k)
+    {
+      const int                  row = N == 1 ? 0 : static_cast<int>(v);
+      const int                  column = N == 1 ? static_cast<int>(v) : static_cast<int>(k);
+      const int                  slotX = column * slotWidth;
+      const int                  slotY = titleBand + row * slotHeight;
+      const int                  x0 = slotX + 2 + (panelWidth - pw) / 2;
+      const int                  y0 = slotY + labelBand + (panelHeight - ph) / 2;
+      std::vector<unsigned char> segMask(static_cast<std::size_t>(pw) * ph, 0);
+      std::vector<unsigned char> refMask(static_cast<std::size_t>(pw) * ph, 0);
+      for (int py = 0; py < ph; ++py)
+      {
+        for (int px = 0; px < pw; ++px)
+        {
+          PointType point;
+          point[view.fixed] = result.slicePositions[v][k];
+          point[view.right] = view.rightSign > 0 ? lower[view.right] + (px + 0.5) * mmPerPixel
+                                                 : upper[view.right] - (px + 0.5) * mmPerPixel;
+          point[view.down] =
+            view.downSign > 0 ? lower[view.down] + (py + 0.5) * mmPerPixel : upper[view.down] - (py + 0.5) * mmPerPixel;
+          ContinuousIndex<double, 3> index;
+          image->TransformPhysicalPointToContinuousIndex(point, index);
+          unsigned char * pixel = &canvas[3 * (static_cast<std::size_t>(y0 + py) * W + (x0 + px))];
+          if (interpolator->IsInsideBuffer(index))
+          {
+            const double t =
+              (interpolator->EvaluateAtContinuousIndex(index) - window.first) / (window.second - window.first);
+            pixel[0] = pixel[1] = pixel[2] =
+              static_cast<unsigned char>(std::lround(255.0 * std::min(1.0, std::max(0.0, t))));
+          }
+          else
+          {
+            pixel[0] = pixel[1] = pixel[2] = 0; // outside the image
+          }
           if (segmentation)
           {
             segMask[static_cast<std::size_t>(py) * pw + px] = Inside(segmentation, point);
@@ -803,52 +1056,49 @@ RenderSMSMSlices(const Image<float, 3> *         image,
           }
         }
       }
-    }
-    // Outlines: mask pixels with a 4-neighbour outside the mask (reference first, segmentation on top).
-    const int thickness = std::max(1, static_cast<int>(std::min(W, H) / 500));
-    auto      outline = [&](const std::vector<unsigned char> & mask, const Colour & colour) {
-      for (int py = 0; py < ph; ++py)
+      // The reference twice as thick and under the segmentation: where the two coincide, both stay visible.
+      if (reference)
       {
-        for (int px = 0; px < pw; ++px)
+        outline(refMask, pw, ph, x0, y0, 2 * thickness, ReferenceColour);
+      }
+      if (segmentation)
+      {
+        outline(segMask, pw, ph, x0, y0, thickness, SegmentationColour);
+      }
+      // The patient's directions at the panel's edges.
+      const int letterSize = std::max(8, fontSize - 2);
+      DrawText(canvas, W, H, x0 + 2, y0 + ph / 2 - letterSize / 2, view.letters[0], letterSize, letterColour);
+      DrawText(
+        canvas, W, H, x0 + pw - letterSize, y0 + ph / 2 - letterSize / 2, view.letters[1], letterSize, letterColour);
+      DrawText(canvas, W, H, x0 + pw / 2 - letterSize / 3, y0 + 1, view.letters[2], letterSize, letterColour);
+      DrawText(canvas,
+               W,
+               H,
+               x0 + pw / 2 - letterSize / 3,
+               y0 + ph - (4 * letterSize) / 3,
+               view.letters[3],
+               letterSize,
+               letterColour);
+      std::ostringstream label;
+      label << view.name << " "
+            << "xyz"[view.fixed] << " " << Millimetres(result.slicePositions[v][k]);
+      DrawText(canvas, W, H, slotX + 4, slotY + 2, label.str(), fontSize, textColour);
+      // A scale bar in the first panel of each row: a round length of at most a third of the panel.
+      if (column == 0)
+      {
+        const double length = ScaleBarLength(pw * mmPerPixel / 3.0);
+        const int    bar = std::max(1, static_cast<int>(std::lround(length / mmPerPixel)));
+        const int    barY = y0 + ph - 4 - 2 * thickness;
+        for (int y = barY; y < barY + 2 * thickness && y < static_cast<int>(H); ++y)
         {
-          if (!mask[static_cast<std::size_t>(py) * pw + px])
+          for (int x = x0 + 4; x < x0 + 4 + bar && x < static_cast<int>(W); ++x)
           {
-            continue;
-          }
-          bool edge = false;
-          for (int k = 1; k <= thickness && !edge; ++k)
-          {
-            const int nx[4] = { px - k, px + k, px, px };
-            const int ny[4] = { py, py, py - k, py + k };
-            for (int j = 0; j < 4; ++j)
-            {
-              if (nx[j] < 0 || ny[j] < 0 || nx[j] >= pw || ny[j] >= ph ||
-                  !mask[static_cast<std::size_t>(ny[j]) * pw + nx[j]])
-              {
-                edge = true;
-              }
-            }
-          }
-          if (edge)
-          {
-            unsigned char * pixel = &canvas[3 * (static_cast<std::size_t>(y0 + py) * W + (x0 + px))];
-            std::copy(colour.begin(), colour.end(), pixel);
+            std::copy(letterColour.begin(), letterColour.end(), &canvas[3 * (static_cast<std::size_t>(y) * W + x)]);
           }
         }
+        DrawText(canvas, W, H, x0 + 4, barY - (4 * letterSize) / 3 - 2, Millimetres(length), letterSize, letterColour);
       }
-    };
-    if (reference)
-    {
-      outline(refMask, ReferenceColour);
     }
-    if (segmentation)
-    {
-      outline(segMask, SegmentationColour);
-    }
-    std::ostringstream label;
-    label << names[p] << " "
-          << "ijk"[fixedAxis[p]] << " = " << std::lround(centre[fixedAxis[p]]);
-    DrawText(canvas, W, H, p * slotWidth + 4, titleBand + 2, label.str(), fontSize, textColour);
   }
   if (!options.title.empty())
   {
@@ -862,9 +1112,19 @@ RenderSMSMSlices(const Image<float, 3> *         image,
   }
   if (reference)
   {
-    DrawText(canvas, W, H, x, legendY, "reference", fontSize, ReferenceColour);
+    x += DrawText(canvas, W, H, x, legendY, "reference", fontSize, ReferenceColour) + 2 * fontSize;
   }
+  if (result.dice >= 0.0)
+  {
+    std::ostringstream dice;
+    dice << "Dice " << std::fixed << std::setprecision(3) << result.dice;
+    x += DrawText(canvas, W, H, x, legendY, dice.str(), fontSize, textColour) + 2 * fontSize;
+  }
+  std::ostringstream frame;
+  frame << "radiological (R on the left), LPS mm" << (result.zoomed ? ", zoomed" : "");
+  DrawText(canvas, W, H, x, legendY, frame.str(), std::max(8, fontSize - 2), textColour);
   WritePNG(canvas, W, H, pngFile);
+  return result;
 }
 
 } // end namespace itk

@@ -161,6 +161,146 @@ TEST(SMSMRendering, SlicesNeedNoDisplayAndShowBothOutlines)
   EXPECT_EQ(CountColour(plain, 230, 0, 230), 0u);
 }
 
+namespace
+{
+/** A 40 mm box whose patient-left half (LPS x > 0) is bright, stored with the first index axis either along +x or
+ * reversed (origin at the other end, direction column negated): the same physical image. */
+FloatImageType::Pointer
+MakeLeftBrightImage(bool reversed)
+{
+  auto                     image = FloatImageType::New();
+  FloatImageType::SizeType size;
+  size.Fill(40);
+  image->SetRegions(FloatImageType::RegionType(size));
+  FloatImageType::PointType origin;
+  origin.Fill(-19.5);
+  auto direction = image->GetDirection();
+  if (reversed)
+  {
+    origin[0] = 19.5;
+    direction[0][0] = -1.0;
+  }
+  image->SetOrigin(origin);
+  image->SetDirection(direction);
+  image->Allocate();
+  for (itk::ImageRegionIteratorWithIndex<FloatImageType> it(image, image->GetLargestPossibleRegion()); !it.IsAtEnd();
+       ++it)
+  {
+    FloatImageType::PointType p;
+    image->TransformIndexToPhysicalPoint(it.GetIndex(), p);
+    it.Set(p[0] > 0.0 ? 200.0f : 10.0f);
+  }
+  return image;
+}
+
+/** Mean grey of the columns [x0, x1) of the rows [y0, y1) of a picture. */
+double
+MeanGrey(const itk::Image<itk::RGBPixel<unsigned char>, 2> * picture, int x0, int x1, int y0, int y1)
+{
+  double      sum = 0.0;
+  std::size_t n = 0;
+  for (int y = y0; y < y1; ++y)
+  {
+    for (int x = x0; x < x1; ++x)
+    {
+      itk::Index<2> index{ { x, y } };
+      sum += picture->GetPixel(index)[1];
+      ++n;
+    }
+  }
+  return n ? sum / n : 0.0;
+}
+} // namespace
+
+TEST(SMSMRendering, SlicesAreInThePatientsFrameWhateverTheStorageOrder)
+{
+  // Radiological convention: the patient's left (the bright half) is on the screen's right in the axial and the
+  // coronal view, for either storage order of the voxels.
+  itk::SMSMTest::TemporaryFolder folder;
+  itk::SMSMRenderOptions         options;
+  options.width = 600;
+  options.height = 240;
+  options.background = { { 0.0, 0.0, 0.0 } };
+  for (const bool reversed : { false, true })
+  {
+    const auto        image = MakeLeftBrightImage(reversed);
+    const std::string png = folder.File(reversed ? "reversed.png" : "plain.png");
+    ASSERT_NO_THROW(itk::RenderSMSMSlices(image, nullptr, nullptr, png, options));
+    const auto picture = ReadPNG(png);
+    // Panels: three slots of 200 pixels; sample the middle rows of the axial and coronal panels, away from the
+    // letters at the edges.
+    for (const int slot : { 0, 1 })
+    {
+      const int    x0 = slot * 200;
+      const double left = MeanGrey(picture, x0 + 30, x0 + 90, 100, 140);
+      const double right = MeanGrey(picture, x0 + 110, x0 + 170, 100, 140);
+      EXPECT_LT(left, 60.0) << (reversed ? "reversed, " : "plain, ") << "slot " << slot;
+      EXPECT_GT(right, 200.0) << (reversed ? "reversed, " : "plain, ") << "slot " << slot;
+    }
+  }
+}
+
+TEST(SMSMRendering, MosaicSpreadsSlicesThroughTheStructureAndReportsDice)
+{
+  itk::SMSMTest::TemporaryFolder folder;
+  const FloatImageType::Pointer  image = MakeBallImage();
+  const MaskType::Pointer        segmentation = MakeBallMask(image, 0.0, 8.0);
+  const MaskType::Pointer        reference = MakeBallMask(image, 3.0, 7.0);
+  // The Dice of the two masks, counted here.
+  std::size_t       a = 0;
+  std::size_t       b = 0;
+  std::size_t       both = 0;
+  const std::size_t n = image->GetLargestPossibleRegion().GetNumberOfPixels();
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    a += segmentation->GetBufferPointer()[i];
+    b += reference->GetBufferPointer()[i];
+    both += segmentation->GetBufferPointer()[i] && reference->GetBufferPointer()[i];
+  }
+  itk::SMSMRenderOptions options;
+  options.width = 900;
+  options.height = 700;
+  options.slices = 5;
+  const std::string       png = folder.File("mosaic.png");
+  itk::SMSMSliceRendering drawn;
+  ASSERT_NO_THROW(drawn = itk::RenderSMSMSlices(image, segmentation, reference, png, options));
+  EXPECT_NEAR(drawn.dice, 2.0 * both / static_cast<double>(a + b), 1e-12);
+  EXPECT_TRUE(drawn.zoomed);
+  // The structure spans x in [-8, 10] mm and y, z in [-8, 8] mm: five slices per view inside it, in order.
+  const double       lower[3] = { -8.0, -8.0, -8.0 };
+  const double       upper[3] = { 10.0, 8.0, 8.0 };
+  const unsigned int fixedAxis[3] = { 2, 1, 0 };
+  for (unsigned int v = 0; v < 3; ++v)
+  {
+    ASSERT_EQ(drawn.slicePositions[v].size(), 5u);
+    for (unsigned int k = 0; k < 5; ++k)
+    {
+      EXPECT_GT(drawn.slicePositions[v][k], lower[fixedAxis[v]] - 1.0);
+      EXPECT_LT(drawn.slicePositions[v][k], upper[fixedAxis[v]] + 1.0);
+      if (k > 0)
+      {
+        EXPECT_GT(drawn.slicePositions[v][k], drawn.slicePositions[v][k - 1]);
+      }
+    }
+  }
+  const auto picture = ReadPNG(png);
+  EXPECT_GT(CountColour(picture, 0, 220, 0), 15u * 100u);
+  EXPECT_GT(CountColour(picture, 230, 0, 230), 15u * 100u);
+
+  // Zoomed to a small structure (6 mm and 10 mm margins), the picture is finer than the whole image (32 mm
+  // across); zoomed to a large one, it stays within the image.
+  const MaskType::Pointer small = MakeBallMask(image, 0.0, 3.0);
+  const auto              zoomed = itk::RenderSMSMSlices(image, small, nullptr, png, options);
+  options.zoom = false;
+  itk::SMSMSliceRendering whole;
+  ASSERT_NO_THROW(whole = itk::RenderSMSMSlices(image, small, nullptr, png, options));
+  EXPECT_FALSE(whole.zoomed);
+  EXPECT_LT(zoomed.millimetresPerPixel, 0.9 * whole.millimetresPerPixel);
+  EXPECT_LE(drawn.millimetresPerPixel, whole.millimetresPerPixel + 1e-12);
+  // Without a reference there is no Dice.
+  EXPECT_LT(itk::RenderSMSMSlices(image, segmentation, nullptr, png, options).dice, 0.0);
+}
+
 TEST(SMSMRendering, SlicesRejectBadInput)
 {
   itk::SMSMTest::TemporaryFolder folder;
@@ -172,6 +312,11 @@ TEST(SMSMRendering, SlicesRejectBadInput)
   options.width = 300;
   EXPECT_THROW(itk::RenderSMSMSlices(image, nullptr, nullptr, folder.File("missing/a.png"), options),
                itk::ExceptionObject);
+  for (const unsigned int slices : { 0u, itk::SMSMRenderOptions::MaximumSlices + 1 })
+  {
+    options.slices = slices;
+    EXPECT_THROW(itk::RenderSMSMSlices(image, nullptr, nullptr, folder.File("a.png"), options), itk::ExceptionObject);
+  }
 }
 
 TEST(SMSMRendering, ModelWithoutDisplayThrowsInsteadOfAborting)
