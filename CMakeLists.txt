@@ -19,6 +19,7 @@ option(SMSM_BUILD_BENCHMARKS "Build the benchmark programs" ON)
 option(SMSM_BENCHMARK_MESH3 "Build the CGAL Mesh_3 peer benchmark (needs about 3 GB of compiler memory)" OFF)
 option(SMSM_BUILD_PYTHON "Build the Python package smsm (when Python 3 and pybind11 are found)" ON)
 option(SMSM_WARNINGS_AS_ERRORS "Treat compiler warnings in the module's own code as errors" OFF)
+option(SMSM_NIIVUE "Fetch NiiVue (npm) for the interactive viewer of smsm report" ON)
 
 if(NOT ITK_SOURCE_DIR)
   include(CMake/SMSMStandalone.cmake)

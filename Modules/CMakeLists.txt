@@ -75,6 +75,39 @@ target_compile_options(smsm PRIVATE ${SMSM_WARNING_FLAGS})
 target_compile_definitions(smsm PRIVATE SMSM_VERSION="${PROJECT_VERSION}")
 add_dependencies(smsm smsm-image-reader)
 vtk_module_autoinit(TARGETS smsm MODULES ${VTK_LIBRARIES})
+
+# The interactive viewer of `smsm report` embeds NiiVue's browser bundle (BSD-2-Clause), an optional dependency:
+# with SMSM_NIIVUE on, configure fetches the pinned npm package once into the build tree (npm pack, no install
+# scripts run); without npm, or offline, reports have static pictures only. SMSM_NIIVUE_BUNDLE names a local
+# niivue.umd.js instead.
+set(SMSM_NIIVUE_VERSION "0.69.0")
+set(SMSM_NIIVUE_BUNDLE "" CACHE FILEPATH "NiiVue's dist/niivue.umd.js for smsm report (empty: fetch it with npm)")
+if(SMSM_NIIVUE AND NOT SMSM_NIIVUE_BUNDLE)
+  set(_niivue_dir ${CMAKE_BINARY_DIR}/niivue-${SMSM_NIIVUE_VERSION})
+  if(NOT EXISTS ${_niivue_dir}/package/dist/niivue.umd.js)
+    find_program(SMSM_NPM npm)
+    if(SMSM_NPM)
+      file(MAKE_DIRECTORY ${_niivue_dir})
+      execute_process(COMMAND ${SMSM_NPM} pack --silent @niivue/niivue@${SMSM_NIIVUE_VERSION}
+                      WORKING_DIRECTORY ${_niivue_dir} RESULT_VARIABLE _npm_result OUTPUT_VARIABLE _npm_tarball
+                      ERROR_QUIET TIMEOUT 180 OUTPUT_STRIP_TRAILING_WHITESPACE)
+      if(_npm_result EQUAL 0 AND EXISTS ${_niivue_dir}/${_npm_tarball})
+        file(ARCHIVE_EXTRACT INPUT ${_niivue_dir}/${_npm_tarball} DESTINATION ${_niivue_dir}
+             PATTERNS package/dist/niivue.umd.js)
+      endif()
+    endif()
+  endif()
+  if(EXISTS ${_niivue_dir}/package/dist/niivue.umd.js)
+    set(SMSM_NIIVUE_BUNDLE ${_niivue_dir}/package/dist/niivue.umd.js CACHE FILEPATH "" FORCE)
+  else()
+    message(STATUS "NiiVue ${SMSM_NIIVUE_VERSION} could not be fetched with npm: smsm report writes static "
+                   "pictures only (set SMSM_NIIVUE_BUNDLE to a niivue.umd.js)")
+  endif()
+endif()
+if(SMSM_NIIVUE_BUNDLE)
+  target_compile_definitions(smsm PRIVATE SMSM_NIIVUE_BUILD_BUNDLE="${SMSM_NIIVUE_BUNDLE}")
+  install(FILES ${SMSM_NIIVUE_BUNDLE} DESTINATION ${CMAKE_INSTALL_DATADIR}/StableMassSpringModels)
+endif()
 install(TARGETS smsm EXPORT StableMassSpringModelsTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 if(SMSM_BUILD_TESTING)
@@ -105,6 +138,18 @@ if(SMSM_BUILD_TESTING)
              COMMAND ${SMSM_PYTHON3} ${PROJECT_SOURCE_DIR}/Utilities/real-mri.py --test --smsm $<TARGET_FILE:smsm>
                      --work ${CMAKE_CURRENT_BINARY_DIR}/real-mri-test)
     set_tests_properties(smsmRealMRI PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS real)
+    # The report in a real browser (issue 27): headless chromium loads `smsm report`'s page offline, checks that it
+    # has no JavaScript errors, that the viewer draws the outlines and that nothing is loaded from elsewhere.
+    # Skipped (exit 77) without chromium.
+    if(SMSM_NIIVUE_BUNDLE)
+      set(_report_mode "")
+    else()
+      set(_report_mode "--static-only")
+    endif()
+    add_test(NAME smsmReportInBrowser
+             COMMAND ${SMSM_PYTHON3} ${PROJECT_SOURCE_DIR}/Utilities/test-report.py --smsm $<TARGET_FILE:smsm>
+                     --work ${CMAKE_CURRENT_BINARY_DIR}/report-test ${_report_mode})
+    set_tests_properties(smsmReportInBrowser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS report)
     # The broad benchmark's check (issue 24): three labels, one of them small (109, 102 mm^3), with the defaults
     # (automatic placement); each result is good or flagged for review.
     add_test(NAME smsmRealMRIBroad

@@ -271,6 +271,8 @@ Extensions(FileKind kind)
       return { ".png" };
     case FileKind::Json:
       return { ".json" };
+    case FileKind::Html:
+      return { ".html", ".htm" };
     case FileKind::Any:
       break;
   }
@@ -290,6 +292,8 @@ KindName(FileKind kind)
       return "a PNG picture";
     case FileKind::Json:
       return "a JSON file";
+    case FileKind::Html:
+      return "an HTML page";
     case FileKind::Any:
       break;
   }

@@ -29,6 +29,7 @@ enum class FileKind
   Model, // .vtp
   Png,   // .png
   Json,  // .json
+  Html,  // .html, .htm
   Any
 };
 

@@ -945,13 +945,16 @@ RenderSMSMSlices(const Image<float, 3> *         image,
   const unsigned int columns = N == 1 ? 3 : N;
   const int          fontSize = std::max(9, static_cast<int>(std::min(W / columns, H / rows) / 18));
   const int          titleBand = options.title.empty() ? 0 : fontSize * 2;
-  const int          legendBand = fontSize + 10;
-  const int          labelBand = fontSize + 6;
-  const int          slotWidth = static_cast<int>(W / columns);
-  const int          slotHeight = (static_cast<int>(H) - titleBand - legendBand) / static_cast<int>(rows);
-  const int          panelWidth = slotWidth - 4;
-  const int          panelHeight = slotHeight - labelBand - 2;
-  if (panelHeight < 16 || panelWidth < 16)
+  // A picture too small for text (a thumbnail) gets the panels alone.
+  const bool annotate = (static_cast<int>(H) - titleBand) / static_cast<int>(rows) >= 3 * (2 * fontSize + 16) &&
+                        static_cast<int>(W / columns) >= 4 * fontSize;
+  const int legendBand = annotate ? fontSize + 10 : 0;
+  const int labelBand = annotate ? fontSize + 6 : 0;
+  const int slotWidth = static_cast<int>(W / columns);
+  const int slotHeight = (static_cast<int>(H) - titleBand - legendBand) / static_cast<int>(rows);
+  const int panelWidth = slotWidth - 4;
+  const int panelHeight = slotHeight - labelBand - 2;
+  if (panelHeight < 8 || panelWidth < 8)
   {
     itkGenericExceptionMacro("Cannot render slices: " << W << " x " << H << " pixels leave no room for "
                                                       << rows * columns
@@ -1065,6 +1068,10 @@ RenderSMSMSlices(const Image<float, 3> *         image,
       {
         outline(segMask, pw, ph, x0, y0, thickness, SegmentationColour);
       }
+      if (!annotate)
+      {
+        continue;
+      }
       // The patient's directions at the panel's edges.
       const int letterSize = std::max(8, fontSize - 2);
       DrawText(canvas, W, H, x0 + 2, y0 + ph / 2 - letterSize / 2, view.letters[0], letterSize, letterColour);
@@ -1103,6 +1110,11 @@ RenderSMSMSlices(const Image<float, 3> *         image,
   if (!options.title.empty())
   {
     DrawText(canvas, W, H, 6, 4, options.title, fontSize + 4, textColour);
+  }
+  if (!annotate)
+  {
+    WritePNG(canvas, W, H, pngFile);
+    return result;
   }
   int       x = 6;
   const int legendY = static_cast<int>(H) - legendBand + 4;
