@@ -29,6 +29,14 @@ if(ITK_SOURCE_DIR)
   return()
 endif()
 
+# Installed programs find the module's library relative to themselves (RUNPATH $ORIGIN/..), so an install works
+# from any prefix and after the prefix is moved; libraries outside the system folders (an ITK in /opt) are added
+# by their absolute paths. The Python extension sets its own (Python/CMakeLists.txt), the reader below.
+file(RELATIVE_PATH _smsm_bin_to_lib ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}
+     ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBDIR})
+set(CMAKE_INSTALL_RPATH "$ORIGIN/${_smsm_bin_to_lib}")
+set(CMAKE_INSTALL_RPATH_USE_LINK_PATH ON)
+
 add_library(StableMassSpringModels SHARED ${SMSM_SOURCES})
 add_library(SMSM::StableMassSpringModels ALIAS StableMassSpringModels)
 set_target_properties(StableMassSpringModels PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
@@ -54,6 +62,9 @@ add_executable(smsm-image-reader IO/reader/smsmImageReader.cxx IO/src/itkSMSMIma
 target_include_directories(smsm-image-reader PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/IO/include)
 target_link_libraries(smsm-image-reader PRIVATE ${ITK_LIBRARIES} ${CMAKE_DL_LIBS})
 target_compile_options(smsm-image-reader PRIVATE ${SMSM_WARNING_FLAGS})
+file(RELATIVE_PATH _smsm_libexec_to_lib ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBEXECDIR}
+     ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBDIR})
+set_target_properties(smsm-image-reader PROPERTIES INSTALL_RPATH "$ORIGIN/${_smsm_libexec_to_lib}")
 install(TARGETS smsm-image-reader RUNTIME DESTINATION ${CMAKE_INSTALL_LIBEXECDIR})
 # CGAL translation units are slow to compile; keep their optimisation but not their debug info.
 vtk_module_autoinit(TARGETS StableMassSpringModels MODULES ${VTK_LIBRARIES})
@@ -117,4 +128,17 @@ endif()
 # The Python package (smsm), when Python 3 and pybind11 are found.
 if(SMSM_BUILD_PYTHON)
   add_subdirectory(Python)
+endif()
+
+if(SMSM_BUILD_TESTING)
+  # The install runs from any prefix: installed into a temporary prefix that is then moved, the program, its image
+  # reader and the Python package (when built) work from there alone (a few seconds).
+  set(_smsm_install_test_python "")
+  if(TARGET smsm_python_core)
+    set(_smsm_install_test_python ${SMSM_PYTHON3})
+  endif()
+  add_test(NAME smsmInstall
+           COMMAND bash ${PROJECT_SOURCE_DIR}/Testing/Install/smsm-install-test.sh ${PROJECT_BINARY_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/install-test ${_smsm_install_test_python})
+  set_tests_properties(smsmInstall PROPERTIES TIMEOUT 300)
 endif()
