@@ -91,13 +91,13 @@ def main():
             summary = last_json(out)
             if how == "auto":
                 placement = summary.get("automatic_placement", {})
-                warnings = summary.get("warnings", "")
+                warnings = "; ".join(summary.get("warnings") or [])
             ev, _ = run([smsm, "evaluate", truth, seg, "--json"])
             dice[how] = float(last_json(ev)["dice"])
         rows.append((kind, name, dice["auto"], dice["true"], placement, warnings))
         print("%-9s %-36s auto %.3f true %.3f placement %.2f s MI %.3f%s" % (
             kind, name, dice["auto"], dice["true"], placement.get("seconds", float("nan")),
-            -placement.get("metric", 0.0), " WARN " + warnings if warnings else ""), flush=True)
+            placement.get("mutual_information", 0.0), " WARN " + warnings if warnings else ""), flush=True)
     with open("/proc/loadavg") as f:
         load = " ".join(f.read().split()[:3])
     lines = ["# Automatic placement on the phantoms (issue 19)", "",
@@ -113,7 +113,7 @@ def main():
     for (kind, name, auto, true, placement, warnings), case in zip(rows, CASES):
         lines.append("| %s | %s | %s at %s mm | %.3f | %.3f | %+.3f | %.2f | %.3f | %.3f |" % (
             kind, name, case[6], case[7], auto, true, auto - true, placement.get("seconds", float("nan")),
-            -placement.get("metric", 0.0), placement.get("scale", float("nan"))))
+            placement.get("mutual_information", 0.0), placement.get("scale", float("nan"))))
     worst = min(r[2] - r[3] for r in rows)
     lines += ["", "- Worst difference (automatic - true transform): %+.3f Dice." % worst,
               "- Mean placement time: %.2f s; load average after the run: %s (2 cores shared)." % (

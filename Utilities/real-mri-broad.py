@@ -179,8 +179,7 @@ def segment(smsm, model, target, out, log_file, extra=()):
 def quality_fields(j):
     q = j.get("quality") or {}
     placement = j.get("automatic_placement") or {}
-    return {"quality": q.get("score"), "review": q.get("review"), "placement_mi": -placement["metric"]
-            if isinstance(placement.get("metric"), (int, float)) else None,
+    return {"quality": q.get("score"), "review": q.get("review"), "placement_mi": placement.get("mutual_information"),
             "placement_trusted": placement.get("trusted"), "converged": j.get("converged"),
             "iterations": j.get("iterations"), "contour_active": q.get("confident_contour_share")}
 

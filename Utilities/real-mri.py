@@ -653,7 +653,7 @@ def main():
                      "--output-transform", os.path.join(d, "moved-placement.tfm"), "--json"], log_file)
                 moved_json = parse_json(moved_out).get("automatic_placement", {})
                 row["placement_s"] = moved_json.get("seconds")
-                row["placement_mi"] = -moved_json["metric"] if "metric" in moved_json else None
+                row["placement_mi"] = moved_json.get("mutual_information")
                 row["moved_dice"] = dice(read_mask_on(moved_seg, truth.shape, moved_affine) != 0, truth)
         except RuntimeError as error:
             print("real-mri: label %d: %s" % (label, error), file=sys.stderr)

@@ -31,7 +31,7 @@ ldd "$prefix/bin/smsm" | grep "libStableMassSpringModels" | grep -q "$prefix/" |
 "$prefix/bin/smsm" --quiet phantom lv -o sample --size 32 --spacing 3
 "$prefix/bin/smsm" --quiet generate sample/segmentation.nii.gz --image sample/image.nii.gz -o model.vtp
 "$prefix/bin/smsm" --quiet segment model.vtp sample/image.nii.gz -o result.nii.gz --placement rest --iterations 20
-"$prefix/bin/smsm" evaluate sample/segmentation.nii.gz result.nii.gz --json >evaluate.json
+"$prefix/bin/smsm" --json evaluate sample/segmentation.nii.gz result.nii.gz >evaluate.json
 grep -q '"dice"' evaluate.json || fail "the installed smsm evaluate printed no Dice: $(cat evaluate.json)"
 
 if [ -n "$python" ]; then

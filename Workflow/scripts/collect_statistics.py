@@ -116,9 +116,7 @@ def row(name, summary_path, segmentation_path, benchmark_path, evaluation_path):
         "review": first(summary, "quality.review"),
         "placement": first(summary, "placement"),
         "placement_trusted": first(summary, "automatic_placement.trusted"),
-        "placement_mutual_information": (-first(summary, "automatic_placement.metric")
-                                         if isinstance(first(summary, "automatic_placement.metric"), (int, float))
-                                         else None),
+        "placement_mutual_information": first(summary, "automatic_placement.mutual_information"),
         "placement_scale": first(summary, "automatic_placement.scale"),
         "placement_rotation_degrees": first(summary, "automatic_placement.rotation_degrees"),
         "placement_shift_mm": first(summary, "automatic_placement.centre_shift_mm"),

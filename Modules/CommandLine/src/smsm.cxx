@@ -267,6 +267,7 @@ main(int argc, char ** argv)
   smsm::GlobalOptions global;
   app.add_flag("-q,--quiet", global.quiet, "Print nothing but errors");
   app.add_flag("-v,--verbose", global.verbose, "Print details of every step");
+  app.add_flag("--json", global.json, "Print the command's result as JSON on standard output (also with --quiet)");
   app.add_option("--threads", global.threads, "Number of threads (0: all cores)")
     ->transform(smsm::InRange(smsm::range::Threads));
   app.add_flag("--allow-irregular-slices",
@@ -277,6 +278,13 @@ main(int argc, char ** argv)
   // complain about (writable folders, ...) and report it in one line.
   vtkLogger::SetStderrVerbosity(vtkLogger::VERBOSITY_OFF);
   vtkObject::GlobalWarningDisplayOff();
+  // ITK's warnings (itkWarningMacro of a filter) as the program's own one-line messages, without ITK's source
+  // paths and addresses; --quiet replaces this window with a silent one.
+  {
+    auto window = itk::SMSMOneLineOutputWindow::New();
+    window->SetCallback([](const std::string & line) { std::cerr << "smsm: warning: " << line << std::endl; });
+    itk::OutputWindow::SetInstance(window);
+  }
   for (auto & entry : smsm::Registry())
   {
     entry.second(app, global);

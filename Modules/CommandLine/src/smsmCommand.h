@@ -27,6 +27,8 @@ struct GlobalOptions
   int  threads{ 0 };
   /** Read a DICOM series whose slices are unevenly spaced at their mean spacing instead of refusing it. */
   bool allowIrregularSlices{ false };
+  /** Print the command's result as one JSON object on standard output (also with --quiet). */
+  bool json{ false };
 };
 
 /** A runtime error of a subcommand: main() prints its one-line message and exits with 1. */

@@ -48,7 +48,6 @@ struct DemoOptions
   std::string  patientImage;
   std::string  patientReference;
   bool         noPictures{ false };
-  bool         json{ false };
 };
 
 double
@@ -299,7 +298,7 @@ DemoSteps(const DemoOptions &         o,
   report << "}\n}\n";
   itk::SMSMWriteFileContents(dir + "report.json", report.str(), "the report");
   outputs.Commit();
-  if (o.json)
+  if (global.json)
   {
     std::ifstream in(o.output + "/report.json");
     smsm::Out(global, true) << in.rdbuf();
@@ -384,7 +383,6 @@ SMSM_REGISTER_COMMAND(5, [](CLI::App & app, const smsm::GlobalOptions & global) 
   sub->add_option("--patient-reference", o->patientReference, "... and compare with this reference segmentation")
     ->needs(sampleSegmentation);
   sub->add_flag("--no-pictures", o->noPictures, "Do not render pictures");
-  sub->add_flag("--json", o->json, "Print the report as JSON");
   sub->callback([o, &global]() {
     DemoOptions options = *o;
     if (options.kind == "lv")

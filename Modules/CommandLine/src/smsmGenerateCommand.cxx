@@ -45,7 +45,6 @@ struct GenerateOptions
   bool          noSurface{ false };
   bool          noAppearance{ false };
   bool          noPlacementImage{ false };
-  bool          json{ false };
   CLI::Option * innerOption{ nullptr };
   CLI::Option * spacingOption{ nullptr };
   CLI::Option * innerSpacingOption{ nullptr };
@@ -265,9 +264,18 @@ RunGenerate(const GenerateOptions & o, const smsm::GlobalOptions & global)
   });
   outputs.Commit();
 
-  const auto     stats = model->ComputeStatistics();
-  std::ostream & out = smsm::Out(global, o.json);
-  if (o.json)
+  const auto stats = model->ComputeStatistics();
+  // The generator's total covers its steps; the command's total includes reading the inputs.
+  std::vector<std::pair<std::string, double>> stepTimes = generator->GetStepTimes();
+  for (auto & step : stepTimes)
+  {
+    if (step.first == "total")
+    {
+      step.second += readSeconds;
+    }
+  }
+  std::ostream & out = smsm::Out(global, global.json);
+  if (global.json)
   {
     out << "{\"model\": " << smsm::JsonString(o.output) << ", \"sensors\": " << stats.sensors
         << ", \"springs\": " << stats.springs << ", \"faces\": " << stats.faces
@@ -284,7 +292,7 @@ RunGenerate(const GenerateOptions & o, const smsm::GlobalOptions & global)
           << ", \"faces\": " << stats.perGroup[g].faces << "}";
     }
     out << "], \"seconds\": {\"read\": " << smsm::JsonNumber(readSeconds);
-    for (const auto & step : generator->GetStepTimes())
+    for (const auto & step : stepTimes)
     {
       out << ", " << smsm::JsonString(step.first) << ": " << smsm::JsonNumber(step.second);
     }
@@ -309,7 +317,7 @@ RunGenerate(const GenerateOptions & o, const smsm::GlobalOptions & global)
                                                   : "none (no sample image, or --no-appearance)")
       << "\n";
   out << "time per step (s): read " << std::setprecision(3) << readSeconds;
-  for (const auto & step : generator->GetStepTimes())
+  for (const auto & step : stepTimes)
   {
     out << ", " << step.first << " " << step.second;
   }
@@ -372,6 +380,5 @@ SMSM_REGISTER_COMMAND(30, [](CLI::App & app, const smsm::GlobalOptions & global)
                 o->noPlacementImage,
                 "Leave out the compact sample copy that lets the model place itself in new images (segment "
                 "--placement auto)");
-  sub->add_flag("--json", o->json, "Print the summary as JSON");
   sub->callback([o, &global]() { RunGenerate(*o, global); });
 });

@@ -18,7 +18,6 @@ namespace
 struct InfoOptions
 {
   std::string model;
-  bool        json{ false };
 };
 
 void
@@ -29,7 +28,7 @@ PrintInfo(const InfoOptions & options, const smsm::GlobalOptions & global)
   const ModelType::Statistics   stats = model->ComputeStatistics();
   const ModelType::SurfaceCheck surface = model->CheckSurface();
   const auto                    yesNo = [](bool b) { return b ? "yes" : "no"; };
-  std::ostream &                out = smsm::Out(global, options.json);
+  std::ostream &                out = smsm::Out(global, global.json);
   // The rest surface's fidelity to its sample, when the generator measured it (models of format version 2).
   const auto   fidelityEntry = model->GetGenerationParameters().find("generator.fidelity_dice");
   const bool   hasFidelity = fidelityEntry != model->GetGenerationParameters().end();
@@ -43,7 +42,7 @@ PrintInfo(const InfoOptions & options, const smsm::GlobalOptions & global)
   const ModelType::PlacementImage & placement = model->GetPlacementImage();
   // Stored as 16-bit intensities and an 8-bit mask (before the file's compression).
   const std::size_t placementBytes = 3 * placement.GetNumberOfVoxels();
-  if (options.json)
+  if (global.json)
   {
     out << "{\n  \"file\": " << smsm::JsonString(options.model) << ",\n";
     out << "  \"sensors\": " << stats.sensors << ",\n  \"springs\": " << stats.springs
@@ -167,6 +166,5 @@ SMSM_REGISTER_COMMAND(90, [](CLI::App & app, const smsm::GlobalOptions & global)
                                       "Print a model's statistics: sensors, springs, faces per group, mean "
                                       "degree, and whether its surface is closed and manifold");
   sub->add_option("MODEL", options->model, "Model file (.vtp)")->required();
-  sub->add_flag("--json", options->json, "Print the statistics as JSON");
   sub->callback([options, &global]() { PrintInfo(*options, global); });
 });

@@ -30,7 +30,6 @@ struct MarkRegionsOptions
   double      minimumComponentVolume{ 10.0 };
   double      label{ 0.0 };
   bool        fullyConnected{ false };
-  bool        json{ false };
 };
 
 void
@@ -60,8 +59,8 @@ RunMarkRegions(const MarkRegionsOptions & options, const smsm::GlobalOptions & g
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   const bool     withInner = filter->GetInnerRegionMethod() != FilterType::InnerRegionEnum::None;
-  std::ostream & out = smsm::Out(global, options.json);
-  if (options.json)
+  std::ostream & out = smsm::Out(global, global.json);
+  if (global.json)
   {
     const auto region = [&](const char *       name,
                             int                label,
@@ -155,6 +154,5 @@ SMSM_REGISTER_COMMAND(20, [](CLI::App & app, const smsm::GlobalOptions & global)
     ->transform(smsm::InRange(smsm::range::Label))
     ->capture_default_str();
   sub->add_flag("--fully-connected", options->fullyConnected, "26-connected components (default: face-connected)");
-  sub->add_flag("--json", options->json, "Print the statistics as JSON");
   sub->callback([options, &global]() { RunMarkRegions(*options, global); });
 });

@@ -160,6 +160,26 @@ RunPhantom(const PhantomOptions & o, const smsm::GlobalOptions & global)
     ++counts[std::min<unsigned char>(regions[i], 2)];
   }
   const double voxel = p.spacing[0] * p.spacing[1] * p.spacing[2];
+  if (global.json)
+  {
+    std::ostream & out = smsm::Out(global, true);
+    out << "{\"folder\": " << smsm::JsonString(o.output)
+        << ", \"kind\": " << smsm::JsonString(itk::SMSMPhantomKindName(p.kind)) << ", \"size\": [" << p.size[0] << ", "
+        << p.size[1] << ", " << p.size[2] << "], \"spacing_mm\": [" << smsm::JsonNumber(p.spacing[0]) << ", "
+        << smsm::JsonNumber(p.spacing[1]) << ", " << smsm::JsonNumber(p.spacing[2]) << "], \"seed\": " << p.seed
+        << ", \"object_volume_mm3\": " << smsm::JsonNumber(counts[1] * voxel)
+        << ", \"inner_volume_mm3\": " << smsm::JsonNumber(counts[2] * voxel)
+        << ", \"files\": [\"image.nii.gz\", \"segmentation.nii.gz\", \"regions.nii.gz\", \"parameters.json\"], "
+           "\"parameters\": {";
+    bool first = true;
+    for (const auto & entry : phantom.parameters)
+    {
+      out << (first ? "" : ", ") << smsm::JsonString(entry.first) << ": " << smsm::JsonString(entry.second);
+      first = false;
+    }
+    out << "}}" << std::endl;
+    return;
+  }
   {
     std::ostream & out = smsm::Out(global);
     out << std::setprecision(6) << "phantom " << itk::SMSMPhantomKindName(p.kind) << " " << p.size[0] << "x"

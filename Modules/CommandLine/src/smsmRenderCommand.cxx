@@ -138,6 +138,35 @@ ApplyBackground(RenderOptions & options)
   }
 }
 
+/** The picture written: one line, or with --json its file, size and inputs; render-slices' also its slices per
+ * view and the Dice it shows (absent inputs and Dice are null). */
+void
+PrintWritten(const RenderOptions &       options,
+             const char *                inputName,
+             const smsm::GlobalOptions & global,
+             double                      dice = -1.0)
+{
+  if (global.json)
+  {
+    const auto fileOrNull = [](const std::string & file) {
+      return file.empty() ? std::string("null") : smsm::JsonString(file);
+    };
+    std::ostream & out = smsm::Out(global, true);
+    out << "{\"picture\": " << smsm::JsonString(options.output) << ", \"" << inputName
+        << "\": " << smsm::JsonString(options.input);
+    if (std::string(inputName) == "image")
+    {
+      out << ", \"segmentation\": " << fileOrNull(options.segmentation)
+          << ", \"reference\": " << fileOrNull(options.reference) << ", \"slices\": " << options.render.slices
+          << ", \"dice\": " << (dice >= 0.0 ? smsm::JsonNumber(dice) : std::string("null"));
+    }
+    out << ", \"width\": " << options.render.width << ", \"height\": " << options.render.height << "}" << std::endl;
+    return;
+  }
+  smsm::Out(global) << "wrote " << options.output << " (" << options.render.width << " x " << options.render.height
+                    << ")\n";
+}
+
 void
 RenderModel(RenderOptions & options, const smsm::GlobalOptions & global)
 {
@@ -159,8 +188,7 @@ RenderModel(RenderOptions & options, const smsm::GlobalOptions & global)
   const std::string       pngFile = declare(outputs);
   outputs.Write([&]() { itk::RenderSMSMModel(*model, pngFile, options.render); });
   outputs.Commit();
-  smsm::Out(global) << "wrote " << options.output << " (" << options.render.width << " x " << options.render.height
-                    << ")\n";
+  PrintWritten(options, "model", global);
 }
 
 itk::Image<unsigned char, 3>::Pointer
@@ -207,6 +235,11 @@ RenderSlices(RenderOptions & options, const smsm::GlobalOptions & global)
   itk::SMSMSliceRendering drawn;
   outputs.Write([&]() { drawn = itk::RenderSMSMSlices(image, segmentation, reference, pngFile, options.render); });
   outputs.Commit();
+  if (global.json)
+  {
+    PrintWritten(options, "image", global, drawn.dice);
+    return;
+  }
   smsm::Out(global) << "wrote " << options.output << " (" << options.render.width << " x " << options.render.height
                     << ", " << options.render.slices << (options.render.slices == 1 ? " slice" : " slices")
                     << " per view";

@@ -57,7 +57,6 @@ struct SegmentOptions
   double                   maximumScaleChange{ -1.0 };
   double                   profileCorrelation{ -2.0 };
   bool                     noProfiles{ false };
-  bool                     json{ false };
 };
 
 void
@@ -318,11 +317,15 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
   outputs.Commit();
   const auto &   spacing = image->GetSpacing();
   const double   volume = voxels * spacing[0] * spacing[1] * spacing[2];
-  std::ostream & out = smsm::Out(global, options.json);
-  if (options.json)
+  std::ostream & out = smsm::Out(global, global.json);
+  if (global.json)
   {
+    // Outputs not asked for are null; the warnings one string each (also with --quiet).
+    const auto fileOrNull = [](const std::string & file) {
+      return file.empty() ? std::string("null") : smsm::JsonString(file);
+    };
     out << "{\n  \"segmentation\": " << smsm::JsonString(options.output)
-        << ",\n  \"output_model\": " << smsm::JsonString(options.outputModel)
+        << ",\n  \"output_model\": " << fileOrNull(options.outputModel)
         << ",\n  \"iterations\": " << filter->GetNumberOfIterationsRun()
         << ",\n  \"converged\": " << (filter->GetConverged() ? "true" : "false")
         << ",\n  \"status\": " << smsm::JsonString(filter->GetStatus())
@@ -332,13 +335,13 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
     if (found.transform)
     {
       out << ",\n  \"automatic_placement\": {\"transform\": " << smsm::JsonString(found.transform->GetNameOfClass())
-          << ", \"metric\": " << smsm::JsonNumber(found.metric)
-          << ", \"rest_metric\": " << smsm::JsonNumber(found.restMetric)
+          << ", \"mutual_information\": " << smsm::JsonNumber(-found.metric)
+          << ", \"rest_mutual_information\": " << smsm::JsonNumber(-found.restMetric)
           << ", \"scale\": " << smsm::JsonNumber(found.scale)
           << ", \"rotation_degrees\": " << smsm::JsonNumber(found.rotationDegrees)
           << ", \"centre_shift_mm\": " << smsm::JsonNumber(found.centreShift)
           << ", \"overlap\": " << smsm::JsonNumber(found.overlap)
-          << ", \"context_metric\": " << smsm::JsonNumber(found.contextMetric)
+          << ", \"context_mutual_information\": " << smsm::JsonNumber(-found.contextMetric)
           << ", \"trusted\": " << (found.trusted ? "true" : "false")
           << ", \"fallback\": " << (found.fallback.empty() ? "null" : smsm::JsonString(found.fallback))
           << ", \"seconds\": " << smsm::JsonNumber(found.seconds) << "}";
@@ -358,10 +361,21 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
       out << (r ? ", " : "") << smsm::JsonString(quality.reasons[r]);
     }
     out << "]}";
-    out << ",\n  \"output_transform\": " << smsm::JsonString(options.outputTransform)
+    out << ",\n  \"output_transform\": " << fileOrNull(options.outputTransform)
         << ",\n  \"torsion_frame\": " << smsm::JsonString(itk::ToString(filter->GetTorsionFrame()))
         << ",\n  \"segmented_voxels\": " << voxels << ",\n  \"segmented_volume_mm3\": " << smsm::JsonNumber(volume)
-        << ",\n  \"warnings\": " << smsm::JsonString(filter->GetWarnings()) << "\n}\n";
+        << ",\n  \"warnings\": [";
+    std::istringstream warnings(filter->GetWarnings());
+    bool               first = true;
+    for (std::string line; std::getline(warnings, line);)
+    {
+      if (!line.empty())
+      {
+        out << (first ? "" : ", ") << smsm::JsonString(line);
+        first = false;
+      }
+    }
+    out << "]\n}\n";
     return;
   }
   std::istringstream warnings(filter->GetWarnings());
@@ -468,6 +482,5 @@ SMSM_REGISTER_COMMAND(40, [](CLI::App & app, const smsm::GlobalOptions & global)
   sub->add_flag("--no-profiles",
                 options->noProfiles,
                 "Ignore the model's learned contour profiles: contour sensors look for edges of their polarity");
-  sub->add_flag("--json", options->json, "Print the summary as JSON");
   sub->callback([options, &global]() { Segment(*options, global); });
 });

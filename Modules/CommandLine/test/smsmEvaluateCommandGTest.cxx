@@ -123,3 +123,48 @@ TEST(SMSMEvaluateCommand, DifferentGridsExitWithOne)
     RunCommand(std::string(SMSM_EXECUTABLE) + " evaluate '" + folder.File("reference.nii.gz") + "'", folder.Path());
   EXPECT_EQ(usage.exitCode, 2);
 }
+
+// An atlas of two labels against the binary segmentation of one: --label N compares that structure, without it a
+// warning says what to give; two label maps give every label's measures.
+TEST(SMSMEvaluateCommand, LabelOfAnAtlasAndEveryLabelOfTwoLabelMaps)
+{
+  itk::SMSMTest::TemporaryFolder folder;
+  auto                           atlas = Ball(-8.0, 6.0);
+  const auto                     right = Ball(8.0, 6.0);
+  for (std::size_t i = 0; i < atlas->GetLargestPossibleRegion().GetNumberOfPixels(); ++i)
+  {
+    auto & v = atlas->GetBufferPointer()[i];
+    v = v ? 1 : (right->GetBufferPointer()[i] ? 2 : 0);
+  }
+  itk::SMSMWriteImage(atlas.GetPointer(), folder.File("atlas.nii.gz"));
+  itk::SMSMWriteImage(right.GetPointer(), folder.File("right.nii.gz"));
+  const std::string smsm = "cd '" + folder.Path() + "' && " + std::string(SMSM_EXECUTABLE) + " ";
+
+  const auto whole = RunCommand(smsm + "evaluate atlas.nii.gz right.nii.gz", folder.Path());
+  EXPECT_EQ(whole.exitCode, 0) << whole.output;
+  EXPECT_NE(whole.output.find("smsm: warning: The reference has 2 labels (1, 2) but the segmentation is a binary "
+                              "mask"),
+            std::string::npos)
+    << whole.output;
+  EXPECT_NE(whole.output.find("give --label"), std::string::npos) << whole.output;
+
+  const auto labelled = RunCommand(smsm + "--json evaluate atlas.nii.gz right.nii.gz --label 2", folder.Path());
+  EXPECT_EQ(labelled.exitCode, 0) << labelled.output;
+  EXPECT_EQ(JsonValue(labelled.output, "dice"), 1.0) << labelled.output;
+  EXPECT_NE(labelled.output.find("\"label\": 2"), std::string::npos) << labelled.output;
+  EXPECT_NE(labelled.output.find("\"warnings\": []"), std::string::npos) << labelled.output;
+  EXPECT_EQ(labelled.output.find("smsm: warning"), std::string::npos) << labelled.output;
+
+  const auto missing = RunCommand(smsm + "evaluate atlas.nii.gz right.nii.gz --label 5", folder.Path());
+  EXPECT_EQ(missing.exitCode, 1) << missing.output;
+  EXPECT_EQ(missing.output,
+            "smsm: error: Label 5 is not in the reference, which has 2 labels (1, 2); give one of its "
+            "labels with --label / label=\n");
+
+  const auto maps = RunCommand(smsm + "--json evaluate atlas.nii.gz atlas.nii.gz", folder.Path());
+  EXPECT_EQ(maps.exitCode, 0) << maps.output;
+  EXPECT_NE(maps.output.find("\"per_label\": [\n    {\"label\": 1,"), std::string::npos) << maps.output;
+  EXPECT_NE(maps.output.find("{\"label\": 2,"), std::string::npos) << maps.output;
+  const auto table = RunCommand(smsm + "evaluate atlas.nii.gz atlas.nii.gz", folder.Path());
+  EXPECT_NE(table.output.find("Per label (both are label maps):"), std::string::npos) << table.output;
+}

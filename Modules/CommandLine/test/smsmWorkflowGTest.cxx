@@ -164,6 +164,7 @@ TEST_F(Workflow, SegmentsAndEvaluatesThreePhantoms)
                              "review",
                              "placement",
                              "placement_trusted",
+                             "placement_mutual_information",
                              "seconds",
                              "voxels",
                              "volume_mm3",
@@ -209,6 +210,11 @@ TEST_F(Workflow, SegmentsAndEvaluatesThreePhantoms)
     EXPECT_LE(quality, 1.0);
     EXPECT_EQ(row[column["review"]], quality < 0.5 ? "true" : "false");
     EXPECT_FALSE(row[column["status"]].empty());
+    // An automatic placement reports its mutual information as smsm segment prints it (positive).
+    if (row[column["placement"]] == "auto")
+    {
+      EXPECT_GT(std::atof(row[column["placement_mutual_information"]].c_str()), 0.0) << row[column["image"]];
+    }
   }
 
   // The model was built once, and a second run has nothing to do.

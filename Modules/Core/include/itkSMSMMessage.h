@@ -7,6 +7,11 @@
 #ifndef itkSMSMMessage_h
 #define itkSMSMMessage_h
 
+#include "itkObjectFactory.h"
+#include "itkOutputWindow.h"
+
+#include <functional>
+#include <mutex>
 #include <string>
 
 namespace itk
@@ -21,6 +26,48 @@ namespace itk
  * \ingroup StableMassSpringModels */
 std::string
 SMSMOneLineMessage(std::string text);
+
+/** A warning or message that ITK prints through its output window ("WARNING: In /path/file.hxx, line 170\n
+ * ClassName (0x55...): text\n\n") as one printable line: the source location, the class name and address removed,
+ * then cleaned as SMSMOneLineMessage() does. Empty when nothing but the prefix is left.
+ * \ingroup StableMassSpringModels */
+std::string
+SMSMOneLineWarning(std::string text);
+
+/** \class SMSMOneLineOutputWindow
+ * \brief An itk::OutputWindow that hands every text ITK displays (itkWarningMacro, itkGenericOutputMacro, ...) to a
+ * callback as one line (SMSMOneLineWarning()), instead of printing ITK's multi-line text with source paths.
+ *
+ * The smsm program installs one that prints "smsm: warning: <line>" (unless --quiet); the Python package one that
+ * raises the lines as Python warnings. Texts that reduce to nothing are dropped. Thread-safe: the callback is
+ * called under a lock, one text at a time. Without a callback nothing is shown.
+ * \ingroup StableMassSpringModels */
+class SMSMOneLineOutputWindow : public OutputWindow
+{
+public:
+  ITK_DISALLOW_COPY_AND_MOVE(SMSMOneLineOutputWindow);
+  using Self = SMSMOneLineOutputWindow;
+  using Superclass = OutputWindow;
+  using Pointer = SmartPointer<Self>;
+  using ConstPointer = SmartPointer<const Self>;
+  itkNewMacro(Self);
+  itkTypeMacro(SMSMOneLineOutputWindow, OutputWindow);
+
+  using CallbackType = std::function<void(const std::string &)>;
+  void
+  SetCallback(CallbackType callback);
+
+  void
+  DisplayText(const char * text) override;
+
+protected:
+  SMSMOneLineOutputWindow() = default;
+  ~SMSMOneLineOutputWindow() override = default;
+
+private:
+  std::mutex   m_Mutex;
+  CallbackType m_Callback;
+};
 
 } // end namespace itk
 

@@ -10,7 +10,11 @@
 #include "itkImage.h"
 
 #include <cstddef>
+#include <limits>
 #include <ostream>
+#include <string>
+#include <utility>
+#include <vector>
 
 namespace itk
 {
@@ -68,6 +72,67 @@ ComputeSMSMSegmentationMetrics(const Image<unsigned char, 3> * reference, const 
  * \ingroup StableMassSpringModels */
 Image<unsigned char, 3>::Pointer
 SMSMNonZeroMask(const Image<float, 3> * image);
+
+/** What an image given as a segmentation holds: its distinct non-zero values (sorted; at most 4096, then `more`),
+ * whether they are all integers, and the lowest and highest of them (over every voxel, also past 4096 values).
+ * \ingroup StableMassSpringModels */
+struct SMSMLabelContent
+{
+  std::vector<double> labels;
+  bool                more{ false };
+  bool                integer{ true };
+  double              lowest{ 0.0 };
+  double              highest{ 0.0 };
+  /** At most one non-zero value, an integer: a binary mask. */
+  bool
+  IsBinary() const
+  {
+    return !more && integer && labels.size() <= 1;
+  }
+  /** Several integer labels, not too many to list: a label map (an atlas). */
+  bool
+  IsLabelMap() const
+  {
+    return !more && integer && labels.size() > 1;
+  }
+  /** "3 labels (1, 2, 7)", "725 labels, from 1 to 1725", "more than 4096 distinct values, from -1024 to 3071". */
+  std::string
+  Describe() const;
+};
+
+SMSMLabelContent
+SMSMLabelsOf(const Image<float, 3> * image);
+
+/** The result of SMSMEvaluateSegmentation(). */
+struct SMSMLabelEvaluation
+{
+  /** Of the object: label `label` (when given), else every non-zero voxel. */
+  SMSMSegmentationMetrics metrics;
+  /** The label compared (NaN when none was given). */
+  double label{ std::numeric_limits<double>::quiet_NaN() };
+  /** When both images are label maps and no label was given: the metrics of every label of either, in order. */
+  std::vector<std::pair<double, SMSMSegmentationMetrics>> perLabel;
+  /** What the numbers do not say by themselves, one line each: a label map compared with a binary mask as a
+   * whole, an image that looks like intensities rather than a segmentation. */
+  std::vector<std::string> warnings;
+};
+
+/** Compares a segmentation with a reference on the same grid, either of which may be a binary mask or a label
+ * map (an atlas), with the measures of ComputeSMSMSegmentationMetrics().
+ *
+ * - `label` given (finite): the reference's object is its voxels equal to `label`; the segmentation's are its
+ *   voxels equal to `label` when it holds that label, else its non-zero voxels when it is a binary mask (the
+ *   output of a segmentation). The label missing from the reference, or a segmentation with several labels but
+ *   not this one, throws an itk::ExceptionObject that lists the labels (or their count and range).
+ * - no label (NaN): every non-zero voxel is object. When both are label maps, perLabel holds the measures of each
+ *   label (computed on the label's bounding box, padded by one voxel). When one is a label map and the other a
+ *   binary mask, or an image holds non-integer values or more than 4096 of them (an intensity image such as a
+ *   CT given as a segmentation), a warning says so and what to give instead.
+ * \ingroup StableMassSpringModels */
+SMSMLabelEvaluation
+SMSMEvaluateSegmentation(const Image<float, 3> * reference,
+                         const Image<float, 3> * segmentation,
+                         double                  label = std::numeric_limits<double>::quiet_NaN());
 
 } // end namespace itk
 

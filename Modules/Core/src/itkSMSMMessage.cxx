@@ -74,4 +74,33 @@ SMSMOneLineMessage(std::string text)
   return text;
 }
 
+std::string
+SMSMOneLineWarning(std::string text)
+{
+  // "WARNING: In /path/file.hxx, line 170" (or ERROR, DEBUG) on a line of its own, then "ClassName (0x...): ".
+  static const std::regex location("(WARNING|ERROR|DEBUG|Debug): In [^\\n]*, line [0-9]+\\s*");
+  static const std::regex owner("^\\s*[A-Za-z_][A-Za-z0-9_:<>]* \\(0x[0-9A-Fa-f]+\\): ");
+  text = std::regex_replace(text, location, "");
+  text = std::regex_replace(text, owner, "");
+  return SMSMOneLineMessage(text);
+}
+
+void
+SMSMOneLineOutputWindow::SetCallback(CallbackType callback)
+{
+  const std::lock_guard<std::mutex> lock(m_Mutex);
+  m_Callback = std::move(callback);
+}
+
+void
+SMSMOneLineOutputWindow::DisplayText(const char * text)
+{
+  const std::string                 line = SMSMOneLineWarning(text == nullptr ? std::string() : std::string(text));
+  const std::lock_guard<std::mutex> lock(m_Mutex);
+  if (!line.empty() && m_Callback)
+  {
+    m_Callback(line);
+  }
+}
+
 } // end namespace itk

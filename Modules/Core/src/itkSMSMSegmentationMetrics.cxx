@@ -7,12 +7,16 @@
 #include "itkSMSMSegmentationMetrics.h"
 
 #include "itkBinaryThresholdImageFilter.h"
+#include "itkImageRegionConstIterator.h"
+#include "itkImageRegionConstIteratorWithIndex.h"
+#include "itkImageRegionIterator.h"
 #include "itkMacro.h"
 #include "itkSignedMaurerDistanceMapImageFilter.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -260,6 +264,211 @@ SMSMNonZeroMask(const Image<float, 3> * image)
   Image<unsigned char, 3>::Pointer mask = threshold->GetOutput();
   mask->DisconnectPipeline();
   return mask;
+}
+
+std::string
+SMSMLabelContent::Describe() const
+{
+  std::ostringstream out;
+  if (more)
+  {
+    out << "more than " << labels.size() << " distinct values, from " << lowest << " to " << highest;
+  }
+  else if (!integer)
+  {
+    out << labels.size() << " distinct values, not all integers, from " << lowest << " to " << highest;
+  }
+  else if (labels.size() > 24)
+  {
+    out << labels.size() << " labels, from " << lowest << " to " << highest;
+  }
+  else
+  {
+    out << labels.size() << (labels.size() == 1 ? " label (" : " labels (");
+    for (std::size_t i = 0; i < labels.size(); ++i)
+    {
+      out << (i ? ", " : "") << labels[i];
+    }
+    out << ")";
+  }
+  return out.str();
+}
+
+SMSMLabelContent
+SMSMLabelsOf(const Image<float, 3> * image)
+{
+  if (image == nullptr)
+  {
+    itkGenericExceptionMacro("SMSMLabelsOf: the image is null.");
+  }
+  constexpr std::size_t maxLabels = 4096;
+  SMSMLabelContent      content;
+  std::set<double>      labels;
+  double                lowest = std::numeric_limits<double>::infinity();
+  double                highest = -std::numeric_limits<double>::infinity();
+  const float *         voxels = image->GetBufferPointer();
+  const std::size_t     n = image->GetBufferedRegion().GetNumberOfPixels();
+  float                 last = 0.0f;
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    const float v = voxels[i];
+    if (v == 0.0f || v == last)
+    {
+      continue;
+    }
+    last = v;
+    lowest = std::min(lowest, static_cast<double>(v));
+    highest = std::max(highest, static_cast<double>(v));
+    content.integer = content.integer && std::floor(v) == v;
+    if (labels.size() < maxLabels)
+    {
+      labels.insert(v);
+    }
+    else if (labels.count(v) == 0)
+    {
+      content.more = true;
+    }
+  }
+  content.labels.assign(labels.begin(), labels.end());
+  content.lowest = labels.empty() ? 0.0 : lowest;
+  content.highest = labels.empty() ? 0.0 : highest;
+  return content;
+}
+
+namespace
+{
+/** The mask of the voxels equal to `label` (every non-zero voxel when it is NaN) in `region` of the image, as an
+ * image of its own that covers that region (in the same place in the world). */
+Image<unsigned char, 3>::Pointer
+MaskOf(const Image<float, 3> * image, double label, const Image<float, 3>::RegionType & region)
+{
+  auto                               mask = Image<unsigned char, 3>::New();
+  Image<unsigned char, 3>::PointType origin;
+  image->TransformIndexToPhysicalPoint(region.GetIndex(), origin);
+  mask->SetRegions(Image<unsigned char, 3>::RegionType(region.GetSize()));
+  mask->SetSpacing(image->GetSpacing());
+  mask->SetDirection(image->GetDirection());
+  mask->SetOrigin(origin);
+  mask->Allocate();
+  const bool                                   all = std::isnan(label);
+  ImageRegionConstIterator<Image<float, 3>>    in(image, region);
+  ImageRegionIterator<Image<unsigned char, 3>> out(mask, mask->GetLargestPossibleRegion());
+  for (; !in.IsAtEnd(); ++in, ++out)
+  {
+    const float v = in.Get();
+    out.Set((all ? v != 0.0f : static_cast<double>(v) == label) ? 1 : 0);
+  }
+  return mask;
+}
+
+/** The bounding box of the voxels equal to `label` in either image, padded by one voxel (within the image). */
+Image<float, 3>::RegionType
+BoxOf(const Image<float, 3> * a, const Image<float, 3> * b, double label)
+{
+  const auto                 largest = a->GetLargestPossibleRegion();
+  Image<float, 3>::IndexType lower = largest.GetUpperIndex();
+  Image<float, 3>::IndexType upper = largest.GetIndex();
+  bool                       found = false;
+  for (const Image<float, 3> * image : { a, b })
+  {
+    for (ImageRegionConstIteratorWithIndex<Image<float, 3>> it(image, largest); !it.IsAtEnd(); ++it)
+    {
+      if (static_cast<double>(it.Get()) == label)
+      {
+        found = true;
+        for (unsigned int d = 0; d < 3; ++d)
+        {
+          lower[d] = std::min(lower[d], it.GetIndex()[d]);
+          upper[d] = std::max(upper[d], it.GetIndex()[d]);
+        }
+      }
+    }
+  }
+  if (!found)
+  {
+    return largest;
+  }
+  Image<float, 3>::RegionType box;
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    lower[d] = std::max(lower[d] - 1, largest.GetIndex()[d]);
+    upper[d] = std::min(upper[d] + 1, largest.GetUpperIndex()[d]);
+    box.SetIndex(d, lower[d]);
+    box.SetSize(d, static_cast<SizeValueType>(upper[d] - lower[d] + 1));
+  }
+  return box;
+}
+} // namespace
+
+SMSMLabelEvaluation
+SMSMEvaluateSegmentation(const Image<float, 3> * reference, const Image<float, 3> * segmentation, double label)
+{
+  if (reference == nullptr || segmentation == nullptr)
+  {
+    itkGenericExceptionMacro("SMSMEvaluateSegmentation: the reference or the segmentation is null.");
+  }
+  // The grids first, so that a wrong pair is told as such before its labels are compared.
+  CheckSameGrid(SMSMNonZeroMask(reference), SMSMNonZeroMask(segmentation));
+  SMSMLabelEvaluation    result;
+  const SMSMLabelContent ref = SMSMLabelsOf(reference);
+  const SMSMLabelContent seg = SMSMLabelsOf(segmentation);
+  const auto             whole = reference->GetLargestPossibleRegion();
+  if (!std::isnan(label))
+  {
+    if (!std::isfinite(label))
+    {
+      itkGenericExceptionMacro("The label " << label << " is not a number; give the integer label to compare.");
+    }
+    if (!std::binary_search(ref.labels.begin(), ref.labels.end(), label))
+    {
+      itkGenericExceptionMacro("Label " << label << " is not in the reference, which has " << ref.Describe()
+                                        << "; give one of its labels with --label / label=.");
+    }
+    const bool segmentationHasLabel = std::binary_search(seg.labels.begin(), seg.labels.end(), label);
+    if (!segmentationHasLabel && !seg.IsBinary())
+    {
+      itkGenericExceptionMacro("Label " << label << " is not in the segmentation, which has " << seg.Describe()
+                                        << " (not a binary mask either); give the segmentation of label " << label
+                                        << ", or a binary mask of it.");
+    }
+    result.label = label;
+    result.metrics = ComputeSMSMSegmentationMetrics(MaskOf(reference, label, whole),
+                                                    MaskOf(segmentation, segmentationHasLabel ? label : NAN, whole));
+    return result;
+  }
+  result.metrics = ComputeSMSMSegmentationMetrics(SMSMNonZeroMask(reference), SMSMNonZeroMask(segmentation));
+  for (const auto & entry : { std::make_pair("reference", &ref), std::make_pair("segmentation", &seg) })
+  {
+    if (entry.second->more || !entry.second->integer)
+    {
+      result.warnings.push_back(std::string("The ") + entry.first + " holds " + entry.second->Describe() +
+                                ": it looks like an intensity image (a CT or MRI), not a segmentation, and all its "
+                                "non-zero voxels were compared; give a binary mask or a label map (and --label / "
+                                "label= for one structure).");
+    }
+  }
+  if (ref.IsLabelMap() && seg.IsLabelMap())
+  {
+    std::set<double> labels(ref.labels.begin(), ref.labels.end());
+    labels.insert(seg.labels.begin(), seg.labels.end());
+    for (const double l : labels)
+    {
+      const auto box = BoxOf(reference, segmentation, l);
+      result.perLabel.emplace_back(
+        l, ComputeSMSMSegmentationMetrics(MaskOf(reference, l, box), MaskOf(segmentation, l, box)));
+    }
+  }
+  else if (ref.IsLabelMap() != seg.IsLabelMap() && (ref.IsBinary() || seg.IsBinary()))
+  {
+    const bool        referenceIsMap = ref.IsLabelMap();
+    const std::string map = referenceIsMap ? "reference" : "segmentation";
+    const std::string binary = referenceIsMap ? "segmentation" : "reference";
+    result.warnings.push_back("The " + map + " has " + (referenceIsMap ? ref : seg).Describe() + " but the " + binary +
+                              " is a binary mask: all non-zero voxels were compared, not one structure; give "
+                              "--label / label= with the " +
+                              map + "'s label of the structure.");
+  }
+  return result;
 }
 
 } // end namespace itk

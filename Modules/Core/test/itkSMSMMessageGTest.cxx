@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <string>
+#include <vector>
 
 TEST(SMSMOneLineMessage, RemovesItkPrefixesAndLineBreaks)
 {
@@ -52,4 +53,56 @@ TEST(SMSMOneLineMessage, RemovesPrefixesAndAddressesInsideMessages)
             "outer: inner");
   EXPECT_EQ(itk::SMSMOneLineMessage("the object (0x00007ffd5e8c9a10) is gone"), "the object is gone");
   EXPECT_EQ(itk::SMSMOneLineMessage("WARNING then ITK WARNING: Filter(0x1234abcd5678): late"), "WARNING then late");
+}
+
+namespace
+{
+/** An object that warns as a filter does (itkWarningMacro: ITK's source location, class name and address). */
+class WarningObject : public itk::Object
+{
+public:
+  ITK_DISALLOW_COPY_AND_MOVE(WarningObject);
+  using Self = WarningObject;
+  using Pointer = itk::SmartPointer<Self>;
+  itkNewMacro(Self);
+  itkTypeMacro(WarningObject, itk::Object);
+  void
+  Warn(const std::string & text)
+  {
+    itkWarningMacro(<< text);
+  }
+
+protected:
+  WarningObject() = default;
+  ~WarningObject() override = default;
+};
+} // namespace
+
+TEST(SMSMOneLineWarning, RemovesTheSourceLocationTheClassAndTheAddress)
+{
+  EXPECT_EQ(
+    itk::SMSMOneLineWarning("WARNING: In /work/Modules/Generation/include/itkStableMassSpringModelGenerator.hxx, "
+                            "line 170\nStableMassSpringModelGenerator (0x5591902dabf0): No sample intensity "
+                            "image.\nGive an image.\n\n"),
+    "No sample intensity image. Give an image");
+  EXPECT_EQ(itk::SMSMOneLineWarning("Plain text\n"), "Plain text");
+  EXPECT_EQ(itk::SMSMOneLineWarning("WARNING: In /a/b.cxx, line 3\n\n"), "");
+}
+
+TEST(SMSMOneLineOutputWindow, HandsEveryItkWarningToItsCallbackAsOneLine)
+{
+  const itk::OutputWindow::Pointer previous = itk::OutputWindow::GetInstance();
+  auto                             window = itk::SMSMOneLineOutputWindow::New();
+  std::vector<std::string>         lines;
+  window->SetCallback([&lines](const std::string & line) { lines.push_back(line); });
+  itk::OutputWindow::SetInstance(window);
+  const bool display = itk::Object::GetGlobalWarningDisplay();
+  itk::Object::GlobalWarningDisplayOn();
+  auto object = WarningObject::New();
+  object->Warn("The adaptation did not converge;\nraise the cap.");
+  object->Warn("");
+  itk::Object::SetGlobalWarningDisplay(display);
+  itk::OutputWindow::SetInstance(previous);
+  ASSERT_EQ(lines.size(), 1u);
+  EXPECT_EQ(lines[0], "The adaptation did not converge; raise the cap");
 }

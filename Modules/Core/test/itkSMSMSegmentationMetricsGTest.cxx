@@ -13,6 +13,8 @@
 #include "gtest/gtest.h"
 
 #include <algorithm>
+#include <functional>
+#include <string>
 #include <cmath>
 #include <iostream>
 
@@ -329,4 +331,144 @@ TEST(SMSMSegmentationMetrics, NonZeroMaskMarksEveryNonZeroVoxel)
     EXPECT_EQ(mask->GetBufferPointer()[i], expected[i]) << "voxel " << i << " value " << values[i];
   }
   EXPECT_THROW(itk::SMSMNonZeroMask(nullptr), itk::ExceptionObject);
+}
+
+namespace
+{
+using FloatImageType = itk::Image<float, 3>;
+
+/** A 24^3 image of 1 mm: value label inside the box [lo, hi] (voxel indices, inclusive), others left as they are. */
+void
+FillBox(FloatImageType * image, int lo, int hi, float label, int dx = 0)
+{
+  for (itk::ImageRegionIteratorWithIndex<FloatImageType> it(image, image->GetLargestPossibleRegion()); !it.IsAtEnd();
+       ++it)
+  {
+    const auto & i = it.GetIndex();
+    if (i[0] - dx >= lo && i[0] - dx <= hi && i[1] >= lo && i[1] <= hi && i[2] >= lo && i[2] <= hi)
+    {
+      it.Set(label);
+    }
+  }
+}
+
+FloatImageType::Pointer
+EmptyImage()
+{
+  auto                       image = FloatImageType::New();
+  FloatImageType::RegionType region;
+  FloatImageType::SizeType   size{ { 24, 24, 24 } };
+  region.SetSize(size);
+  image->SetRegions(region);
+  image->Allocate();
+  image->FillBuffer(0.0f);
+  return image;
+}
+
+std::string
+ErrorOf(const std::function<void()> & f)
+{
+  try
+  {
+    f();
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    return e.GetDescription();
+  }
+  return {};
+}
+} // namespace
+
+// An atlas (labels 1, 2, 3 in three boxes) against the binary segmentation of label 2 (a box one voxel off).
+TEST(SMSMEvaluateSegmentation, LabelOfAnAtlasAgainstABinaryMask)
+{
+  auto atlas = EmptyImage();
+  FillBox(atlas, 1, 6, 1.0f);
+  FillBox(atlas, 8, 15, 2.0f);
+  FillBox(atlas, 17, 22, 3.0f);
+  auto mask = EmptyImage();
+  FillBox(mask, 8, 15, 1.0f, 1);
+  // Label 2 against the mask: 7 of the box's 8 columns overlap.
+  const auto labelled = itk::SMSMEvaluateSegmentation(atlas, mask, 2.0);
+  EXPECT_EQ(labelled.label, 2.0);
+  EXPECT_EQ(labelled.metrics.referenceVoxels, 512u);
+  EXPECT_EQ(labelled.metrics.intersectionVoxels, 448u);
+  EXPECT_NEAR(labelled.metrics.dice, 2.0 * 448 / 1024, 1e-12);
+  EXPECT_TRUE(labelled.warnings.empty());
+  EXPECT_TRUE(labelled.perLabel.empty());
+  // Without a label: all non-zero voxels, and a warning that says to give one.
+  const auto whole = itk::SMSMEvaluateSegmentation(atlas, mask);
+  EXPECT_EQ(whole.metrics.referenceVoxels, 216u + 512u + 216u);
+  ASSERT_EQ(whole.warnings.size(), 1u);
+  EXPECT_NE(whole.warnings[0].find("reference has 3 labels (1, 2, 3) but the segmentation is a binary mask"),
+            std::string::npos)
+    << whole.warnings[0];
+  EXPECT_NE(whole.warnings[0].find("--label"), std::string::npos) << whole.warnings[0];
+  // A label the reference does not have: its labels are listed.
+  EXPECT_NE(ErrorOf([&] {
+              itk::SMSMEvaluateSegmentation(atlas, mask, 5.0);
+            }).find("Label 5 is not in the reference, which has 3 labels (1, 2, 3)"),
+            std::string::npos);
+  // A segmentation with other labels only.
+  auto other = EmptyImage();
+  FillBox(other, 1, 6, 7.0f);
+  FillBox(other, 8, 15, 9.0f);
+  EXPECT_NE(ErrorOf([&] {
+              itk::SMSMEvaluateSegmentation(atlas, other, 2.0);
+            }).find("Label 2 is not in the segmentation, which has 2 labels (7, 9)"),
+            std::string::npos);
+}
+
+TEST(SMSMEvaluateSegmentation, EveryLabelOfTwoLabelMaps)
+{
+  auto reference = EmptyImage();
+  FillBox(reference, 1, 6, 1.0f);
+  FillBox(reference, 8, 15, 2.0f);
+  auto segmentation = EmptyImage();
+  FillBox(segmentation, 1, 6, 1.0f);     // label 1 exact
+  FillBox(segmentation, 8, 15, 2.0f, 1); // label 2 one voxel off
+  FillBox(segmentation, 18, 20, 4.0f);   // a label the reference lacks
+  const auto evaluation = itk::SMSMEvaluateSegmentation(reference, segmentation);
+  EXPECT_TRUE(evaluation.warnings.empty());
+  ASSERT_EQ(evaluation.perLabel.size(), 3u);
+  EXPECT_EQ(evaluation.perLabel[0].first, 1.0);
+  EXPECT_EQ(evaluation.perLabel[0].second.dice, 1.0);
+  EXPECT_EQ(evaluation.perLabel[0].second.hausdorff95, 0.0);
+  EXPECT_EQ(evaluation.perLabel[1].first, 2.0);
+  EXPECT_NEAR(evaluation.perLabel[1].second.dice, 2.0 * 448 / 1024, 1e-12);
+  EXPECT_NEAR(evaluation.perLabel[1].second.hausdorff, 1.0, 1e-9);
+  // The per-label measures (on the label's box) equal those on the whole grid.
+  const auto full = itk::SMSMEvaluateSegmentation(reference, segmentation, 2.0);
+  EXPECT_EQ(evaluation.perLabel[1].second.hausdorff95, full.metrics.hausdorff95);
+  EXPECT_EQ(evaluation.perLabel[1].second.meanSurfaceDistance, full.metrics.meanSurfaceDistance);
+  EXPECT_EQ(evaluation.perLabel[2].first, 4.0);
+  EXPECT_EQ(evaluation.perLabel[2].second.referenceVoxels, 0u);
+  EXPECT_EQ(evaluation.perLabel[2].second.dice, 0.0);
+}
+
+TEST(SMSMEvaluateSegmentation, AnIntensityImageGivenAsASegmentationIsNamed)
+{
+  auto  ct = EmptyImage();
+  float value = -1024.0f;
+  for (itk::ImageRegionIteratorWithIndex<FloatImageType> it(ct, ct->GetLargestPossibleRegion()); !it.IsAtEnd(); ++it)
+  {
+    it.Set(value);
+    value += 0.5f;
+  }
+  auto mask = EmptyImage();
+  FillBox(mask, 8, 15, 1.0f);
+  const auto evaluation = itk::SMSMEvaluateSegmentation(mask, ct);
+  ASSERT_EQ(evaluation.warnings.size(), 1u);
+  EXPECT_NE(evaluation.warnings[0].find("The segmentation holds more than 4096 distinct values, from -1024 to 5887.5"),
+            std::string::npos)
+    << evaluation.warnings[0];
+  EXPECT_NE(evaluation.warnings[0].find("intensity image"), std::string::npos) << evaluation.warnings[0];
+  // Another grid is refused as before, before any label is looked at.
+  auto small = FloatImageType::New();
+  small->SetRegions(FloatImageType::SizeType{ { 8, 8, 8 } });
+  small->Allocate();
+  small->FillBuffer(1.0f);
+  EXPECT_NE(ErrorOf([&] { itk::SMSMEvaluateSegmentation(mask, small, 2.0); }).find("different grids"),
+            std::string::npos);
 }

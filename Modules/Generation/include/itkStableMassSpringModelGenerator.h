@@ -13,6 +13,7 @@
 #include "itkRegionMarkingFilter.h"
 #include "itkStableMassSpringModel.h"
 
+#include <mutex>
 #include <string>
 #include <utility>
 #include <vector>
@@ -206,6 +207,16 @@ public:
     return m_StepTimes;
   }
 
+  /** The step running now, by the names of GetStepTimes() ("region marking", "sensor thinning (object)", ...,
+   * "placement image"); empty before and after Update(). For progress observers, which may run on the steps'
+   * threads. */
+  std::string
+  GetCurrentStep() const
+  {
+    const std::lock_guard<std::mutex> lock(m_CurrentStepMutex);
+    return m_CurrentStep;
+  }
+
 protected:
   StableMassSpringModelGenerator();
   ~StableMassSpringModelGenerator() override = default;
@@ -259,6 +270,15 @@ private:
   std::string                      m_Preset{ "none" };
   StepTimes                        m_StepTimes;
   typename LabelImageType::Pointer m_Regions;
+  mutable std::mutex               m_CurrentStepMutex;
+  std::string                      m_CurrentStep;
+
+  void
+  SetCurrentStep(const std::string & step)
+  {
+    const std::lock_guard<std::mutex> lock(m_CurrentStepMutex);
+    m_CurrentStep = step;
+  }
 };
 
 } // end namespace itk

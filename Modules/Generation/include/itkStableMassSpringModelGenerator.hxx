@@ -100,6 +100,7 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
 {
   using Clock = std::chrono::steady_clock;
   m_StepTimes.clear();
+  this->SetCurrentStep("");
   m_Regions = nullptr;
   const auto total = Clock::now();
   this->VerifyIntensityGrid();
@@ -110,6 +111,7 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
   auto progress = ProgressAccumulator::New();
   progress->SetMiniPipelineFilter(this);
   const auto run = [&](ProcessObject * step, const std::string & name) {
+    this->SetCurrentStep(name);
     const auto start = Clock::now();
     step->Update();
     SMSMThrowIfAborted(this);
@@ -264,12 +266,14 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
   output->Graft(assembly->GetOutput());
   if (intensity && m_LearnAppearance)
   {
+    this->SetCurrentStep("sensor appearance");
     const auto start = Clock::now();
     this->LearnAppearance(*output, intensity, regions);
     m_StepTimes.emplace_back("sensor appearance", std::chrono::duration<double>(Clock::now() - start).count());
   }
   if (m_StorePlacementImage)
   {
+    this->SetCurrentStep("placement image");
     const auto                             start = Clock::now();
     typename Image<float, 3>::ConstPointer floatIntensity;
     if (intensity)
@@ -308,6 +312,7 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
   this->RecordParameters(output);
   m_Regions = regions;
   m_StepTimes.emplace_back("total", std::chrono::duration<double>(Clock::now() - total).count());
+  this->SetCurrentStep("");
 }
 
 template <typename TSegmentation, typename TIntensityImage>
@@ -469,6 +474,7 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::PrintSelf(std::o
 {
   Superclass::PrintSelf(os, indent);
   os << indent << "Preset: " << m_Preset << std::endl;
+  os << indent << "CurrentStep: " << this->GetCurrentStep() << std::endl;
   os << indent << "InputObjectLabel: " << m_InputObjectLabel << std::endl;
   os << indent << "InnerRegionMethod: " << m_InnerRegionMethod << std::endl;
   os << indent << "MinimumComponentVolume: " << m_MinimumComponentVolume << std::endl;

@@ -577,6 +577,63 @@ TEST(RegionMarkingFilter, MoreThan255ComponentsAreCountedWith32BitLabels)
   EXPECT_EQ(filter->GetNumberOfObjectComponents(), 200u);
 }
 
+// The labels a message names: every one when there are few, else their count and full range, whatever order
+// they appear in (an atlas whose small labels lie in its last slices); never a list cut off after a comma.
+TEST(RegionMarkingFilter, LabelMessagesNameEveryLabelOrTheirCountAndRange)
+{
+  DirectionType identity;
+  identity.SetIdentity();
+  const auto messageOf = [](const FloatImageType * image, double label) {
+    try
+    {
+      itk::SMSMScanSegmentation(image, label, "Test");
+    }
+    catch (const itk::ExceptionObject & e)
+    {
+      return std::string(e.GetDescription());
+    }
+    return std::string();
+  };
+  // Labels 100..199 in the first slices, then 1..9 in the last: the small labels come last in memory order.
+  auto atlas = MakeImage<FloatImageType>({ 20, 20, 20 }, { 1.0, 1.0, 1.0 }, { 0.0, 0.0, 0.0 }, identity);
+  for (int l = 0; l < 100; ++l)
+  {
+    atlas->SetPixel({ { l % 20, l / 20, 0 } }, static_cast<float>(100 + l));
+  }
+  for (int l = 1; l <= 9; ++l)
+  {
+    atlas->SetPixel({ { l, 0, 19 } }, static_cast<float>(l));
+  }
+  for (const double label : { 0.0, 99.0 })
+  {
+    const std::string message = messageOf(atlas, label);
+    std::cout << "message: " << message << std::endl;
+    EXPECT_NE(message.find("109 labels, from 1 to 199"), std::string::npos) << message;
+    EXPECT_EQ(message.find(", ."), std::string::npos) << message;
+    EXPECT_EQ(message.find("..."), std::string::npos) << message;
+    EXPECT_EQ(message.find(",;"), std::string::npos) << message;
+  }
+  // Few labels: all of them, the last one seen included.
+  auto few = MakeImage<FloatImageType>({ 8, 8, 8 }, { 1.0, 1.0, 1.0 }, { 0.0, 0.0, 0.0 }, identity);
+  few->SetPixel({ { 7, 7, 7 } }, 2.0f);
+  for (int l = 0; l < 5; ++l)
+  {
+    few->SetPixel({ { l, 0, 0 } }, static_cast<float>(40 + l));
+  }
+  const std::string fewMessage = messageOf(few, 3.0);
+  EXPECT_NE(fewMessage.find("label 3 is not in the segmentation, which has 6 labels (2, 40, 41, 42, 43, 44)"),
+            std::string::npos)
+    << fewMessage;
+  // A CT or an intensity image given as a segmentation: more distinct values than any atlas; the range is exact.
+  auto ct = MakeImage<FloatImageType>({ 80, 80, 2 }, { 1.0, 1.0, 1.0 }, { 0.0, 0.0, 0.0 }, identity);
+  for (int k = 0; k < 2; ++k)
+    for (int j = 0; j < 80; ++j)
+      for (int i = 0; i < 80; ++i)
+        ct->SetPixel({ { i, j, k } }, static_cast<float>(-1000 + i + 80 * j + 6400 * k));
+  const std::string ctMessage = messageOf(ct, 0.0);
+  EXPECT_NE(ctMessage.find("more than 4096 distinct values, from -1000 to 11799"), std::string::npos) << ctMessage;
+}
+
 TEST(RegionMarkingFilter, BadInputThrowsClearMessages)
 {
   DirectionType identity;

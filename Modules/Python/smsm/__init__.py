@@ -31,6 +31,7 @@ Errors
 """
 
 import dataclasses
+import inspect
 import math
 import numbers
 import os
@@ -59,6 +60,13 @@ __all__ = [
 
 class SMSMWarning(UserWarning):
     """A warning of the library (for example: the adaptation hit its iteration cap)."""
+
+
+def _issue_library_warnings(stacklevel: int = 3) -> None:
+    """Raises ITK's warnings collected since the last call (one line each, as ``smsm`` prints them after
+    ``smsm: warning:``) as :class:`SMSMWarning`, attributed to the caller of the public function."""
+    for line in _core.take_warnings():
+        warnings.warn(line, SMSMWarning, stacklevel=stacklevel)
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -336,9 +344,19 @@ def _checked_threads(threads) -> int:
 
 
 def _checked_progress(progress):
-    """The progress callable or None; TypeError for anything else."""
-    if progress is not None and not callable(progress):
-        raise TypeError("progress must be a callable taking the fraction done (a float from 0 to 1), or None")
+    """The progress callable as one taking (fraction, stage), or None; TypeError for anything else. A callable
+    that takes one argument only (the fraction) keeps working: it is called with the fraction alone."""
+    if progress is None:
+        return None
+    if not callable(progress):
+        raise TypeError("progress must be a callable taking the fraction done (a float from 0 to 1) and the "
+                        "stage's name, or None")
+    try:
+        inspect.signature(progress).bind(0.0, "stage")
+    except TypeError:
+        return lambda fraction, stage: progress(fraction)
+    except ValueError:
+        pass  # no signature to inspect (a builtin such as print, which takes both)
     return progress
 
 
@@ -517,7 +535,7 @@ def generate(segmentation: ImageLike,
              sensor_spacing: Optional[float] = None,
              inner: Optional[str] = None,
              threads: Optional[int] = None,
-             progress: Optional[Callable[[float], Any]] = None,
+             progress: Optional[Callable[..., Any]] = None,
              *,
              spacing=None,
              origin=None,
@@ -537,8 +555,10 @@ def generate(segmentation: ImageLike,
             object's thickness and the voxel size).
         inner: the inner region: 'none' (the default without a preset), 'fill' (holes) or 'hull' (convex hull).
         threads: the number of threads (None or 0: all cores). The model is the same for any number.
-        progress: called with the fraction done (0 to 1) as the generation proceeds; an exception it raises
-            stops the generation and is raised again.
+        progress: called with the fraction done (0 to 1) and the step running ('region marking', 'sensor
+            thinning (object)', 'Delaunay springs (object)', 'surface mesh', 'assembly', 'sensor appearance',
+            'placement image'); ``progress=print`` prints both. A callable of one argument gets the fraction
+            alone. An exception it raises stops the generation and is raised again.
         spacing, origin, direction: the grid of array inputs (LPS), for the segmentation and the image alike.
         series_uid: the DICOM series to read from a folder with several.
         **params: the other options of ``smsm generate``, with underscores (ranges as on the command line,
@@ -574,8 +594,11 @@ def generate(segmentation: ImageLike,
         checked["segmentation_file"] = seg.file
     if img is not None and img.file:
         checked["image_file"] = img.file
-    core, details, regions = _core.generate(seg.data, seg.spacing, seg.origin, seg.direction,
-                                            None if img is None else img.data, checked, threads, progress)
+    try:
+        core, details, regions = _core.generate(seg.data, seg.spacing, seg.origin, seg.direction,
+                                                None if img is None else img.data, checked, threads, progress)
+    finally:
+        _issue_library_warnings()
     details["regions"] = None if regions is None else _nifti(regions, seg)
     return Model(core, details)
 
@@ -601,10 +624,11 @@ class SegmentationResult:
         warnings: the library's warnings (also issued as :class:`SMSMWarning`).
         placement: how the model was placed: 'auto', 'rest' or 'none' (see :func:`segment`).
         automatic_placement: with placement 'auto', what it found: ``transform`` (4 x 4, model points to
-            image points, LPS mm; usable as ``initial_transform``), ``transform_class``, ``metric`` (Mattes
-            mutual information, negative, lower is better), ``rest_metric``, ``scale``, ``rotation_degrees``,
+            image points, LPS mm; usable as ``initial_transform``), ``transform_class``, ``mutual_information``
+            (Mattes mutual information, higher is better; ITK's metric with its sign turned, as ``smsm segment``
+            prints it), ``rest_mutual_information`` (at the rest position), ``scale``, ``rotation_degrees``,
             ``centre_shift_mm``, ``overlap`` (the fraction of the model's mask inside the image),
-            ``context_metric`` (the metric on the model's wide copy), ``trusted`` (False when the placement is
+            ``context_mutual_information`` (on the model's wide copy), ``trusted`` (False when the placement is
             not to be trusted), ``fallback`` ('rest' when no pose matched and the model started at rest, else
             None) and ``seconds``; None otherwise.
     """
@@ -629,7 +653,7 @@ def segment(model: Union[Model, PathLike],
             landmarks: Optional[Tuple[Any, Any]] = None,
             iterations: Optional[int] = None,
             threads: Optional[int] = None,
-            progress: Optional[Callable[[float], Any]] = None,
+            progress: Optional[Callable[..., Any]] = None,
             *,
             spacing=None,
             origin=None,
@@ -648,8 +672,10 @@ def segment(model: Union[Model, PathLike],
             arrays (LPS mm); at least 4 pairs, not collinear. Applied after the initial transform.
         iterations: the iteration cap (0: place and voxelise only; default 1000).
         threads: the number of threads (None or 0: all cores). The result is the same for any number.
-        progress: called with the fraction done (0 to 1); an exception it raises stops the segmentation and is
-            raised again.
+        progress: called with the fraction done (0 to 1) and the stage: 'placement' (the placement and the
+            sensors' set-up, up to 0.1), 'adaptation' (the iterations, up to 0.9), 'voxelisation'. A callable of
+            one argument gets the fraction alone. An exception it raises stops the segmentation and is raised
+            again.
         spacing, origin, direction: the grid of an array image (LPS).
         series_uid: the DICOM series to read from a folder with several.
         **params: the other options of ``smsm segment``, with underscores: ``frame`` ('world', 'model', 'mass'),
@@ -697,8 +723,11 @@ def segment(model: Union[Model, PathLike],
             for points, which in zip(landmarks, ("model", "image")):
                 if points.ndim != 2 or points.shape[1] != 3:
                     raise ValueError(f"landmarks: the {which} points must be an array of shape (n, 3)")
-    raw = _core.segment(model._core, grid.data, grid.spacing, grid.origin, grid.direction, initial_transform,
-                        landmarks, checked, threads, progress)
+    try:
+        raw = _core.segment(model._core, grid.data, grid.spacing, grid.origin, grid.direction, initial_transform,
+                            landmarks, checked, threads, progress)
+    finally:
+        _issue_library_warnings()
     for line in raw["warnings"]:
         warnings.warn(line, SMSMWarning, stacklevel=2)
     return SegmentationResult(segmentation=_nifti(raw["segmentation"], grid),
@@ -830,23 +859,39 @@ def phantom(kind: str = "ventricle",
                    parameters=dict(raw["parameters"]))
 
 
-def evaluate(reference: ImageLike, segmentation: ImageLike, *, spacing=None, origin=None,
-             direction=None) -> Dict[str, float]:
-    """Compares a segmentation with a reference on the same grid (``smsm evaluate``): non-zero voxels are object.
+def evaluate(reference: ImageLike, segmentation: ImageLike, label: Optional[int] = None, *, spacing=None,
+             origin=None, direction=None) -> Dict[str, Any]:
+    """Compares a segmentation with a reference on the same grid (``smsm evaluate``).
 
     Args:
-        reference: the reference (ground truth) segmentation.
+        reference: the reference (ground truth) segmentation: a binary mask or a label map (an atlas).
         segmentation: the segmentation to judge, on the reference's grid.
+        label: compare the reference's label ``label`` with the segmentation's (or with the whole segmentation
+            when it is a binary mask, as :func:`segment` gives); None: every non-zero voxel is object.
         spacing, origin, direction: the grid of array inputs (LPS), for both.
 
     Returns:
         dice, jaccard, hausdorff_mm, hausdorff95_mm, mean_surface_distance_mm (between the object boundaries),
-        and reference_voxels, segmentation_voxels, intersection_voxels.
+        reference_voxels, segmentation_voxels, intersection_voxels; ``label`` (the label compared, or None);
+        ``per_label``: when both are label maps and no label is given, one dict of the same measures (and its
+        ``label``) for every label of either, else []; ``warnings``: what the numbers do not say by themselves
+        (a label map compared with a binary mask as a whole, an intensity image given as a segmentation), also
+        raised as :class:`SMSMWarning`.
 
     Raises:
-        RuntimeError: the two are not on one grid (the library's message).
+        ValueError: a label that is not an integer.
+        RuntimeError: the two are not on one grid, or the label is not in the reference (the library's message,
+            which lists its labels).
     """
+    if label is not None:
+        if isinstance(label, bool) or not isinstance(label, numbers.Real) or not math.isfinite(label) \
+                or float(label) != int(label):
+            raise ValueError(f"label: give an integer label (not {label!r})")
     ref = _as_grid(reference, "reference", spacing, origin, direction)
     seg = _as_grid(segmentation, "segmentation", spacing, origin, direction)
-    return _core.evaluate(ref.data, ref.spacing, ref.origin, ref.direction,
-                          seg.data, seg.spacing, seg.origin, seg.direction)
+    result = _core.evaluate(ref.data, ref.spacing, ref.origin, ref.direction,
+                            seg.data, seg.spacing, seg.origin, seg.direction,
+                            math.nan if label is None else float(label))
+    for line in result["warnings"]:
+        warnings.warn(line, SMSMWarning, stacklevel=2)
+    return result

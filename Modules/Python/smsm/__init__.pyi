@@ -12,7 +12,8 @@ __version__: str
 PathLike = Union[str, os.PathLike[str]]
 ImageLike = Union[nibabel.spatialimages.SpatialImage, PathLike, np.ndarray]
 ArrayLike3 = Union[float, Sequence[float], np.ndarray]
-Progress = Optional[Callable[[float], Any]]
+# Called with (fraction done, stage name); a callable of one argument gets the fraction alone.
+Progress = Optional[Callable[..., Any]]
 
 class SMSMWarning(UserWarning):
     """A warning of the library (for example: the adaptation hit its iteration cap)."""
@@ -182,6 +183,7 @@ def phantom(kind: str = ...,
             another_patient: bool = ...) -> Phantom:
     """Makes a synthetic phantom with exact ground truth (smsm phantom)."""
 
-def evaluate(reference: ImageLike, segmentation: ImageLike, *, spacing: Optional[ArrayLike3] = ...,
-             origin: Optional[ArrayLike3] = ..., direction: Optional[np.ndarray] = ...) -> Dict[str, float]:
-    """Dice, Jaccard and surface distances against a reference (smsm evaluate)."""
+def evaluate(reference: ImageLike, segmentation: ImageLike, label: Optional[int] = ..., *,
+             spacing: Optional[ArrayLike3] = ..., origin: Optional[ArrayLike3] = ...,
+             direction: Optional[np.ndarray] = ...) -> Dict[str, Any]:
+    """Dice, Jaccard and surface distances against a reference (smsm evaluate), of one label or per label."""

@@ -5,6 +5,8 @@ import numpy as np
 
 __version__: str
 
+def take_warnings() -> List[str]: ...
+
 class Model:
     """A Stable Mass-Spring Model held in memory."""
     @staticmethod
@@ -54,4 +56,4 @@ def segment(model: Model, image: np.ndarray, spacing: np.ndarray, origin: np.nda
 def phantom(params: Dict[str, Any], another_patient: bool) -> Dict[str, Any]: ...
 def evaluate(reference: np.ndarray, reference_spacing: np.ndarray, reference_origin: np.ndarray,
              reference_direction: np.ndarray, segmentation: np.ndarray, spacing: np.ndarray, origin: np.ndarray,
-             direction: np.ndarray) -> Dict[str, Any]: ...
+             direction: np.ndarray, label: float) -> Dict[str, Any]: ...

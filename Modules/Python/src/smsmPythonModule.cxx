@@ -34,6 +34,7 @@
 #include <exception>
 #include <fstream>
 #include <limits>
+#include <functional>
 #include <mutex>
 #include <sstream>
 #include <string>
@@ -153,11 +154,6 @@ MakeImage(const FloatArray & data, const Grid & grid)
   return image;
 }
 
-MaskType::Pointer
-MakeMask(const FloatArray & data, const Grid & grid)
-{
-  return itk::SMSMNonZeroMask(MakeImage(data, grid));
-}
 
 /** The voxels of an image as an [i, j, k] array (copied). */
 template <typename TPixel>
@@ -249,9 +245,11 @@ private:
 class PythonObserver
 {
 public:
-  PythonObserver(itk::ProcessObject * filter, py::object progress)
+  /** `stage` names the part of the work at a fraction done ("region marking", "adaptation", ...). */
+  PythonObserver(itk::ProcessObject * filter, py::object progress, std::function<std::string(double)> stage)
       : m_Filter(filter)
       , m_Progress(std::move(progress))
+      , m_Stage(std::move(stage))
   {
     const auto onProgress = [this](const itk::EventObject &) { this->Observe(true); };
     const auto onIteration = [this](const itk::EventObject &) { this->Observe(false); };
@@ -313,7 +311,8 @@ private:
       }
       if (call)
       {
-        m_Progress(static_cast<double>(m_Filter->GetProgress()));
+        const double fraction = static_cast<double>(m_Filter->GetProgress());
+        m_Progress(fraction, m_Stage(fraction));
       }
     }
     catch (...)
@@ -325,6 +324,7 @@ private:
 
   itk::ProcessObject *                  m_Filter;
   py::object                            m_Progress;
+  std::function<std::string(double)>    m_Stage;
   std::exception_ptr                    m_PythonError;
   std::mutex                            m_Mutex;
   std::chrono::steady_clock::time_point m_LastCheck{};
@@ -534,6 +534,21 @@ SaveModel(PyModel & m, const std::string & path)
   m.file = path;
 }
 
+/** ITK's warnings, collected by the module's output window until the package takes them. */
+std::vector<std::string> &
+LibraryWarnings()
+{
+  static std::vector<std::string> lines;
+  return lines;
+}
+
+std::mutex &
+LibraryWarningsMutex()
+{
+  static std::mutex mutex;
+  return mutex;
+}
+
 PyModel
 CopyModel(const PyModel & m)
 {
@@ -687,7 +702,11 @@ Generate(const FloatArray &  segmentationData,
     {
       generator->SetNumberOfWorkUnits(static_cast<itk::ThreadIdType>(threads));
     }
-    PythonObserver observer(generator, progress);
+    GeneratorType * const running = generator;
+    PythonObserver        observer(generator, progress, [running](double) {
+      const std::string step = running->GetCurrentStep();
+      return step.empty() ? std::string("generate") : step;
+    });
     observer.Run();
   }
   PyModel result;
@@ -959,7 +978,11 @@ Segment(const PyModel &     model,
     {
       filter->SetNumberOfWorkUnits(static_cast<itk::ThreadIdType>(threads));
     }
-    PythonObserver observer(filter, progress);
+    // The registration filter's progress: up to 0.1 the placement and the sensors' set-up, then the iterations
+    // up to 0.9, then the voxelisation of the deformed surface (itkSMSMRegistrationFilter.hxx).
+    PythonObserver observer(filter, progress, [](double fraction) {
+      return std::string(fraction < 0.1 ? "placement" : (fraction < 0.9 ? "adaptation" : "voxelisation"));
+    });
     try
     {
       observer.Run();
@@ -1015,13 +1038,13 @@ Segment(const PyModel &     model,
     py::dict automatic;
     automatic["transform"] = matrix;
     automatic["transform_class"] = std::string(found.transform->GetNameOfClass());
-    automatic["metric"] = found.metric;
-    automatic["rest_metric"] = found.restMetric;
+    automatic["mutual_information"] = -found.metric;
+    automatic["rest_mutual_information"] = -found.restMetric;
     automatic["scale"] = found.scale;
     automatic["rotation_degrees"] = found.rotationDegrees;
     automatic["centre_shift_mm"] = found.centreShift;
     automatic["overlap"] = found.overlap;
-    automatic["context_metric"] = found.contextMetric;
+    automatic["context_mutual_information"] = -found.contextMetric;
     automatic["trusted"] = found.trusted;
     automatic["fallback"] = found.fallback.empty() ? py::object(py::none()) : py::object(py::str(found.fallback));
     automatic["seconds"] = found.seconds;
@@ -1200,24 +1223,40 @@ Evaluate(const FloatArray &  referenceData,
          const FloatArray &  segmentationData,
          const DoubleArray & spacing,
          const DoubleArray & origin,
-         const DoubleArray & direction)
+         const DoubleArray & direction,
+         double              label)
 {
-  const auto reference = MakeMask(referenceData, GridFromPython(referenceSpacing, referenceOrigin, referenceDirection));
-  const auto segmentation = MakeMask(segmentationData, GridFromPython(spacing, origin, direction));
-  itk::SMSMSegmentationMetrics metrics;
+  const auto reference =
+    MakeImage(referenceData, GridFromPython(referenceSpacing, referenceOrigin, referenceDirection));
+  const auto               segmentation = MakeImage(segmentationData, GridFromPython(spacing, origin, direction));
+  itk::SMSMLabelEvaluation evaluation;
   {
     py::gil_scoped_release release;
-    metrics = itk::ComputeSMSMSegmentationMetrics(reference, segmentation);
+    evaluation = itk::SMSMEvaluateSegmentation(reference, segmentation, label);
   }
-  py::dict result;
-  result["dice"] = metrics.dice;
-  result["jaccard"] = metrics.jaccard;
-  result["hausdorff_mm"] = metrics.hausdorff;
-  result["hausdorff95_mm"] = metrics.hausdorff95;
-  result["mean_surface_distance_mm"] = metrics.meanSurfaceDistance;
-  result["reference_voxels"] = metrics.referenceVoxels;
-  result["segmentation_voxels"] = metrics.segmentationVoxels;
-  result["intersection_voxels"] = metrics.intersectionVoxels;
+  const auto metricsDict = [](const itk::SMSMSegmentationMetrics & metrics) {
+    py::dict result;
+    result["dice"] = metrics.dice;
+    result["jaccard"] = metrics.jaccard;
+    result["hausdorff_mm"] = metrics.hausdorff;
+    result["hausdorff95_mm"] = metrics.hausdorff95;
+    result["mean_surface_distance_mm"] = metrics.meanSurfaceDistance;
+    result["reference_voxels"] = metrics.referenceVoxels;
+    result["segmentation_voxels"] = metrics.segmentationVoxels;
+    result["intersection_voxels"] = metrics.intersectionVoxels;
+    return result;
+  };
+  py::dict result = metricsDict(evaluation.metrics);
+  result["label"] = std::isnan(evaluation.label) ? py::object(py::none()) : py::object(py::float_(evaluation.label));
+  py::list perLabel;
+  for (const auto & entry : evaluation.perLabel)
+  {
+    py::dict one = metricsDict(entry.second);
+    one["label"] = entry.first;
+    perLabel.append(one);
+  }
+  result["per_label"] = perLabel;
+  result["warnings"] = evaluation.warnings;
   return result;
 }
 } // namespace
@@ -1228,6 +1267,25 @@ PYBIND11_MODULE(_core, m)
             "functions of the smsm package, which take nibabel images, files and NumPy arrays.";
   m.attr("__version__") = SMSM_VERSION;
   itk::SMSMSetImageReadInterruptCheck(&PythonSignalPending);
+  // ITK's warnings (itkWarningMacro) are collected as one-line texts, from any thread, and the package raises
+  // them as Python warnings (smsm.SMSMWarning) when the call that caused them returns (take_warnings).
+  {
+    auto window = itk::SMSMOneLineOutputWindow::New();
+    window->SetCallback([](const std::string & line) {
+      const std::lock_guard<std::mutex> lock(LibraryWarningsMutex());
+      LibraryWarnings().push_back(line);
+    });
+    itk::OutputWindow::SetInstance(window);
+  }
+  m.def(
+    "take_warnings",
+    []() {
+      const std::lock_guard<std::mutex> lock(LibraryWarningsMutex());
+      std::vector<std::string>          lines;
+      lines.swap(LibraryWarnings());
+      return lines;
+    },
+    "The ITK warnings collected since the last call, one line each (and forgets them).");
 
   // Errors of the library carry the message the smsm program prints (after "smsm: error: ").
   py::register_exception_translator([](std::exception_ptr p) {
@@ -1422,5 +1480,7 @@ PYBIND11_MODULE(_core, m)
         py::arg("spacing"),
         py::arg("origin"),
         py::arg("direction"),
-        "Dice, Jaccard and surface distances of a segmentation against a reference.");
+        py::arg("label"),
+        "Dice, Jaccard and surface distances of a segmentation against a reference (label NaN: every non-zero "
+        "voxel; per label for two label maps).");
 }

@@ -1,4 +1,6 @@
 """smsm.segment: the same voxels as `smsm segment`, images in every form, RAS/LPS, placement, progress."""
+import json
+
 import numpy as np
 import nibabel
 import pytest
@@ -148,6 +150,44 @@ def test_progress_of_generate(data):
     assert all(0.0 <= f <= 1.0 for f in fractions)
 
 
+def test_progress_gives_the_fraction_and_the_stage(data, model, patient, capsys):
+    calls = []
+    smsm.segment(model, patient, progress=lambda fraction, stage: calls.append((fraction, stage)))
+    stages = [stage for _, stage in calls]
+    # The stages in their order, each where its fractions are.
+    assert stages[0] == "placement" and "adaptation" in stages and stages[-1] == "voxelisation"
+    assert [s for i, s in enumerate(stages) if i == 0 or stages[i - 1] != s] == ["placement", "adaptation",
+                                                                                  "voxelisation"]
+    assert all((f < 0.1) == (s == "placement") for f, s in calls)
+    steps = []
+    smsm.generate(data / "sample" / "segmentation.nii.gz", data / "sample" / "image.nii.gz",
+                  progress=lambda fraction, step: steps.append(step))
+    for step in ("region marking", "sensor thinning (object)", "surface mesh", "assembly"):
+        assert step in steps, steps
+    # progress=print prints the fraction and the stage, not bare numbers.
+    smsm.segment(model, patient, iterations=5, progress=print)
+    lines = capsys.readouterr().out.splitlines()
+    assert lines and all(len(line.split(" ", 1)) == 2 for line in lines), lines[:5]
+    assert lines[-1] == "1.0 voxelisation", lines[-1]
+
+
+def test_itk_warnings_become_python_warnings_not_raw_text(data, capfd):
+    # Without a sample image the generator warns through ITK (itkWarningMacro): a Python warning of one line,
+    # and nothing of ITK's own text (source path, line, address) on the terminal.
+    capfd.readouterr()
+    with pytest.warns(smsm.SMSMWarning, match="^No sample intensity image") as caught:
+        smsm.generate(data / "sample" / "segmentation.nii.gz")
+    texts = [str(w.message) for w in caught if "intensity image" in str(w.message)]
+    assert len(texts) == 1 and "\n" not in texts[0] and "0x" not in texts[0] and ".hxx" not in texts[0], texts
+    err = capfd.readouterr().err
+    assert "WARNING: In" not in err and ".hxx" not in err, err
+    # The command line says the same in one line of its own.
+    cli = run_cli("generate", data / "sample" / "segmentation.nii.gz", "-o", data / "no-image-model.vtp",
+                  quiet=False)
+    assert "WARNING: In" not in cli.stderr and ".hxx" not in cli.stderr, cli.stderr
+    assert "smsm: warning: " + texts[0] in cli.stderr.splitlines(), cli.stderr
+
+
 def test_exception_in_progress_stops_and_is_raised(model, patient):
     calls = []
 
@@ -171,7 +211,7 @@ def test_the_model_places_itself_by_default(model, patient, truth):
     assert placed.placement == "auto"
     found = placed.automatic_placement
     assert found["transform"].shape == (4, 4) and np.array_equal(found["transform"][3], [0, 0, 0, 1])
-    assert found["overlap"] > 0.9 and found["metric"] < found["rest_metric"]
+    assert found["overlap"] > 0.9 and found["mutual_information"] > found["rest_mutual_information"]
     assert dice(voxels(placed.segmentation), voxels(truth)) > 0.9
     again = smsm.segment(model, patient, initial_transform=found["transform"], iterations=0)
     start = smsm.segment(model, patient, iterations=0)
@@ -205,5 +245,33 @@ def test_quality_and_status_are_reported_as_by_the_cli(data, model, patient, tmp
                              tmp_path / "cli.nii.gz", "--json", quiet=False).stdout)
     assert cli["status"] == result.status
     assert abs(cli["quality"]["score"] - quality["score"]) < 1e-6
+    # Warnings are a list of lines, as in Python; outputs not asked for are null.
+    assert cli["warnings"] == result.warnings
+    assert cli["output_model"] is None and cli["output_transform"] is None
+    # The placement's mutual information has the sign and name the text and Python use (higher is better).
+    found = cli["automatic_placement"]
+    assert "metric" not in found and found["mutual_information"] > 0.0
+    # (The command line's model is its own file's, so the values agree to the placement's tolerance only.)
+    assert abs(found["mutual_information"] - result.automatic_placement["mutual_information"]) < 1e-2
     placed = smsm.segment(model, patient, iterations=0)
     assert placed.status == "placed only" and not placed.converged
+
+
+def test_evaluate_a_label_of_a_label_map_as_the_cli_does(data):
+    regions = data / "sample" / "regions.nii.gz"  # 1 wall, 2 blood pool
+    wall = data / "sample" / "segmentation.nii.gz"  # binary: the wall
+    with pytest.warns(smsm.SMSMWarning, match="reference has 2 labels \\(1, 2\\) but the segmentation is a binary"):
+        whole = smsm.evaluate(regions, wall)
+    assert whole["dice"] < 1.0 and whole["label"] is None and len(whole["warnings"]) == 1
+    one = smsm.evaluate(regions, wall, label=1)
+    assert one["dice"] == 1.0 and one["label"] == 1.0 and one["warnings"] == [] and one["per_label"] == []
+    cli = json.loads(run_cli("--json", "evaluate", regions, wall, "--label", 1).stdout)
+    for key in ("dice", "hausdorff95_mm", "reference_voxels", "label", "per_label", "warnings"):
+        assert cli[key] == one[key], key
+    maps = smsm.evaluate(regions, nibabel.load(regions))
+    assert [entry["label"] for entry in maps["per_label"]] == [1.0, 2.0]
+    assert all(entry["dice"] == 1.0 for entry in maps["per_label"])
+    with pytest.raises(RuntimeError, match="Label 5 is not in the reference, which has 2 labels \\(1, 2\\)"):
+        smsm.evaluate(regions, wall, label=5)
+    with pytest.raises(ValueError, match="label"):
+        smsm.evaluate(regions, wall, label=1.5)

@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstddef>
 #include <functional>
+#include <limits>
 #include <set>
 #include <sstream>
 #include <string>
@@ -28,18 +29,30 @@ namespace itk
 
 namespace SMSMBinaryInputDetail
 {
-/** "1, 2, 3" for the first values of a list, with ", ..." when the list was cut. */
+/** The labels of a segmentation for a message: all of them when there are few ("3 labels (1, 2, 3)"), else
+ * their count and range ("725 labels, from 1 to 1725"); `more` when the scan stopped counting at the first value
+ * past its limit (values then holds the limit plus that one; lowest and highest still span every label). */
 inline std::string
-JoinValues(const std::vector<double> & values, std::size_t maxShown, bool more)
+DescribeLabels(const std::vector<double> & values, bool more, double lowest, double highest)
 {
-  std::ostringstream out;
-  for (std::size_t i = 0; i < values.size() && i < maxShown; ++i)
+  constexpr std::size_t listed = 24;
+  std::ostringstream    out;
+  if (more)
   {
-    out << (i ? ", " : "") << values[i];
+    out << "more than " << (values.size() - 1) << " distinct values, from " << lowest << " to " << highest;
   }
-  if (more || values.size() > maxShown)
+  else if (values.size() > listed)
   {
-    out << ", ...";
+    out << values.size() << " labels, from " << values.front() << " to " << values.back();
+  }
+  else
+  {
+    out << values.size() << (values.size() == 1 ? " label (" : " labels (");
+    for (std::size_t i = 0; i < values.size(); ++i)
+    {
+      out << (i ? ", " : "") << values[i];
+    }
+    out << ")";
   }
   return out.str();
 }
@@ -160,17 +173,19 @@ SMSMScanSegmentation(const TImage *                      input,
   // distinct non-zero values in the order they appear (enough: merging slice after slice needs at most
   // maxLabels + 1 values not seen before, and at most that many of a slice's first values were seen before),
   // its counts and its bounding boxes. A voxel equal to the previous one needs no check.
-  constexpr std::size_t maxLabels = 64;
+  constexpr std::size_t maxLabels = 4096;
   struct Slice
   {
-    bool                invalid{ false };
-    double              invalidValue{ 0.0 };
-    std::size_t         invalidAt[2]{ 0, 0 }; // x, y
-    std::vector<double> values;
-    std::size_t         nonZero{ 0 };
-    std::size_t         object{ 0 };
-    std::size_t         nonZeroLower[2]{ 0, 0 }, nonZeroUpper[2]{ 0, 0 }; // x, y
-    std::size_t         labelLower[2]{ 0, 0 }, labelUpper[2]{ 0, 0 };
+    bool             invalid{ false };
+    double           invalidValue{ 0.0 };
+    std::size_t      invalidAt[2]{ 0, 0 }; // x, y
+    std::set<double> values;
+    double           lowest{ std::numeric_limits<double>::infinity() };
+    double           highest{ -std::numeric_limits<double>::infinity() };
+    std::size_t      nonZero{ 0 };
+    std::size_t      object{ 0 };
+    std::size_t      nonZeroLower[2]{ 0, 0 }, nonZeroUpper[2]{ 0, 0 }; // x, y
+    std::size_t      labelLower[2]{ 0, 0 }, labelUpper[2]{ 0, 0 };
   };
   std::vector<Slice> slices(nz);
   const auto         scanSlice = [&](std::size_t z) {
@@ -196,10 +211,14 @@ SMSMScanSegmentation(const TImage *                      input,
       }
       haveLast = true;
       last = v;
-      if (v != 0.0 && out.values.size() <= maxLabels &&
-          std::find(out.values.begin(), out.values.end(), v) == out.values.end())
+      if (v != 0.0)
       {
-        out.values.push_back(v);
+        out.lowest = std::min(out.lowest, v);
+        out.highest = std::max(out.highest, v);
+        if (out.values.size() <= maxLabels)
+        {
+          out.values.insert(v);
+        }
       }
       return true;
     };
@@ -267,6 +286,8 @@ SMSMScanSegmentation(const TImage *                      input,
 
   std::set<double> labels;
   bool             moreLabels = false;
+  double           lowest = std::numeric_limits<double>::infinity();
+  double           highest = -std::numeric_limits<double>::infinity();
   std::size_t      numberOfObjectVoxels = 0;
   std::size_t      numberOfNonZero = 0;
   std::size_t      nonZeroLower[3]{ nx, ny, nz }, nonZeroUpper[3]{ 0, 0, 0 };
@@ -300,9 +321,11 @@ SMSMScanSegmentation(const TImage *                      input,
                                << ", so it is not a binary or label image (labels are integers, 0 = background)."
                                   " Threshold it into a mask first.");
     }
-    for (std::size_t i = 0; i < slice.values.size() && !moreLabels; ++i)
+    lowest = std::min(lowest, slice.lowest);
+    highest = std::max(highest, slice.highest);
+    for (auto value = slice.values.begin(); value != slice.values.end() && !moreLabels; ++value)
     {
-      labels.insert(slice.values[i]);
+      labels.insert(*value);
       moreLabels = labels.size() > maxLabels;
     }
     numberOfNonZero += slice.nonZero;
@@ -328,10 +351,9 @@ SMSMScanSegmentation(const TImage *                      input,
   {
     if (labelList.size() > 1)
     {
-      itkGenericExceptionMacro(<< who << ": the segmentation has " << (moreLabels ? "more than " : "")
-                               << (moreLabels ? maxLabels : labelList.size()) << " labels ("
-                               << SMSMBinaryInputDetail::JoinValues(labelList, 12, moreLabels)
-                               << "); choose one with SetInputObjectLabel / --label.");
+      itkGenericExceptionMacro(<< who << ": the segmentation has "
+                               << SMSMBinaryInputDetail::DescribeLabels(labelList, moreLabels, lowest, highest)
+                               << "; choose one with SetInputObjectLabel / --label.");
     }
     scan.label = labelList.front();
     scan.objectVoxels = numberOfNonZero;
@@ -340,8 +362,9 @@ SMSMScanSegmentation(const TImage *                      input,
   }
   else if (numberOfObjectVoxels == 0)
   {
-    itkGenericExceptionMacro(<< who << ": label " << objectLabel << " is not in the segmentation; its labels are "
-                             << SMSMBinaryInputDetail::JoinValues(labelList, 12, moreLabels) << ".");
+    itkGenericExceptionMacro(<< who << ": label " << objectLabel << " is not in the segmentation, which has "
+                             << SMSMBinaryInputDetail::DescribeLabels(labelList, moreLabels, lowest, highest)
+                             << "; choose one of them with SetInputObjectLabel / --label.");
   }
   else
   {
