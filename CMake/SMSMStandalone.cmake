@@ -18,7 +18,7 @@ include(${ITK_USE_FILE})
 include_directories(SYSTEM ${ITK_INCLUDE_DIRS})
 
 find_package(VTK 9.1 REQUIRED COMPONENTS
-  CommonCore CommonDataModel CommonExecutionModel IOXML IOImage FiltersCore FiltersGeneral FiltersModeling
+  CommonCore CommonDataModel CommonExecutionModel IOXML IOImage IOGeometry IOPLY FiltersCore FiltersGeneral FiltersModeling
   FiltersSources ImagingCore ImagingGeneral RenderingCore RenderingOpenGL2 RenderingFreeType InteractionStyle
   RenderingAnnotation)
 find_package(CGAL 5.5 REQUIRED)

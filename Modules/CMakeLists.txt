@@ -97,6 +97,10 @@ if(SMSM_BUILD_TESTING)
       add_executable(${test_name} ${test_source})
       target_include_directories(${test_name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/Core/test ${SMSM_PRIVATE_INCLUDE_DIRS})
       target_link_libraries(${test_name} PRIVATE StableMassSpringModels GTest::gtest GTest::gtest_main)
+      if(test_name STREQUAL "itkSMSMSurfaceFileGTest")
+        # Reads the exported surfaces back with VTK's own readers.
+        target_link_libraries(${test_name} PRIVATE ${VTK_LIBRARIES})
+      endif()
       target_compile_options(${test_name} PRIVATE ${SMSM_WARNING_FLAGS})
       target_compile_definitions(${test_name} PRIVATE SMSM_EXECUTABLE="$<TARGET_FILE:smsm>"
                                  SMSM_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/${part}/test/Input")

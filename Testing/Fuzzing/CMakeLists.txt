@@ -67,7 +67,7 @@ if(NOT _detection MATCHES "ITK_COMPILER_INFO_Clang_CXX")
   include_directories(BEFORE SYSTEM ${SMSM_ITK_SHADOW_DIR})
 endif()
 include_directories(SYSTEM ${ITK_INCLUDE_DIRS})
-find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel CommonExecutionModel IOXML)
+find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel CommonExecutionModel IOXML IOGeometry IOPLY)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(ZLIB REQUIRED)
 

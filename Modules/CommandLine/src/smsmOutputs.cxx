@@ -267,6 +267,8 @@ Extensions(FileKind kind)
       return { ".nii.gz", ".nii", ".nrrd", ".nhdr", ".mha", ".mhd" };
     case FileKind::Model:
       return { ".vtp" };
+    case FileKind::Surface:
+      return { ".stl", ".obj", ".ply", ".vtp" };
     case FileKind::Png:
       return { ".png" };
     case FileKind::Json:
@@ -286,6 +288,8 @@ KindName(FileKind kind)
       return "an image";
     case FileKind::Model:
       return "a model";
+    case FileKind::Surface:
+      return "a surface";
     case FileKind::Png:
       return "a PNG picture";
     case FileKind::Json:

@@ -25,10 +25,11 @@ namespace smsm
 /** What a file holds: decides the accepted extensions. */
 enum class FileKind
 {
-  Image, // .nii, .nii.gz, .nrrd, .nhdr, .mha, .mhd
-  Model, // .vtp
-  Png,   // .png
-  Json,  // .json
+  Image,   // .nii, .nii.gz, .nrrd, .nhdr, .mha, .mhd
+  Model,   // .vtp
+  Surface, // .stl, .obj, .ply, .vtp
+  Png,     // .png
+  Json,    // .json
   Any
 };
 

@@ -13,6 +13,7 @@
 #include "itkSMSMImageIO.h"
 #include "itkSMSMLandmarkFile.h"
 #include "itkSMSMRegistrationFilter.h"
+#include "itkSMSMSurfaceFile.h"
 #include "itkSMSMTransformFile.h"
 #include "itkStableMassSpringModelFileReader.h"
 #include "itkStableMassSpringModelFileWriter.h"
@@ -39,6 +40,8 @@ struct SegmentOptions
   std::string              seriesUID;
   std::string              output;
   std::string              outputModel;
+  std::string              outputSurface;
+  std::string              surfaceCoordinates{ "lps" };
   std::string              initialTransform;
   std::string              placement;
   bool                     placementAffine{ false };
@@ -96,9 +99,15 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
   }
   const std::string segmentationFile = outputs.AddOutput(options.output, smsm::FileKind::Image, "--output");
   const std::string modelFile = outputs.AddOutput(options.outputModel, smsm::FileKind::Model, "--output-model");
+  const std::string surfaceFile = outputs.AddOutput(options.outputSurface, smsm::FileKind::Surface, "--output-surface");
   const std::string transformFile =
     outputs.AddOutput(options.outputTransform, smsm::FileKind::Any, "--output-transform");
   auto model = itk::ReadStableMassSpringModel(options.model);
+  if (!options.outputSurface.empty() && model->GetFaces().empty())
+  {
+    throw smsm::CommandError("--output-surface: the model '" + options.model +
+                             "' has no surface (it was generated without one); leave --output-surface out.");
+  }
   if (placement.empty())
   {
     placement = placementGiven ? "none" : (model->HasPlacementImage() ? "auto" : "none");
@@ -300,6 +309,11 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
     {
       itk::WriteStableMassSpringModel(filter->GetOutputModel(), modelFile);
     }
+    if (!surfaceFile.empty())
+    {
+      itk::SMSMWriteSurface(
+        *filter->GetOutputModel(), surfaceFile, itk::SMSMCoordinatesFromString(options.surfaceCoordinates));
+    }
     if (!transformFile.empty())
     {
       FilterType::TransformType::ConstPointer transform = found.transform.GetPointer();
@@ -326,6 +340,7 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
     };
     out << "{\n  \"segmentation\": " << smsm::JsonString(options.output)
         << ",\n  \"output_model\": " << fileOrNull(options.outputModel)
+        << ",\n  \"output_surface\": " << fileOrNull(options.outputSurface)
         << ",\n  \"iterations\": " << filter->GetNumberOfIterationsRun()
         << ",\n  \"converged\": " << (filter->GetConverged() ? "true" : "false")
         << ",\n  \"status\": " << smsm::JsonString(filter->GetStatus())
@@ -429,6 +444,16 @@ SMSM_REGISTER_COMMAND(40, [](CLI::App & app, const smsm::GlobalOptions & global)
   sub->add_option("--series-uid", options->seriesUID, "DICOM series to read from an IMAGE folder with several");
   sub->add_option("-o,--output", options->output, "Output segmentation image")->required();
   sub->add_option("--output-model", options->outputModel, "Write the deformed model (.vtp)");
+  sub->add_option("--output-surface",
+                  options->outputSurface,
+                  "Write the deformed model's closed surface for other tools (.stl, .obj, .ply or .vtp; see smsm "
+                  "export)");
+  sub
+    ->add_option("--surface-coordinates",
+                 options->surfaceCoordinates,
+                 "World coordinates of --output-surface: lps (the default, ITK's) or ras (x and y negated)")
+    ->capture_default_str()
+    ->check(CLI::IsMember({ "lps", "ras" }, CLI::ignore_case));
   auto * initialTransform = sub->add_option(
     "--initial-transform", options->initialTransform, "ITK transform file mapping model points to image points");
   sub

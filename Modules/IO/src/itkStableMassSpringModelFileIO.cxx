@@ -9,6 +9,7 @@
 #include "itkStableMassSpringModelFileWriter.h"
 
 #include "itkSMSMFileWrite.h"
+#include "itkSMSMSurfaceFile.h"
 
 #include "itksys/SystemTools.hxx"
 
@@ -19,6 +20,9 @@
 #include <vtkIntArray.h>
 #include <vtkLogger.h>
 #include <vtkNew.h>
+#include <vtkOBJWriter.h>
+#include <vtkPLYWriter.h>
+#include <vtkSTLWriter.h>
 #include <vtkOutputWindow.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
@@ -33,10 +37,13 @@
 #include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <mutex>
 #include <set>
@@ -1588,6 +1595,168 @@ WriteStableMassSpringModel(const StableMassSpringModel * model, const std::strin
   writer->SetInput(model);
   writer->SetFileName(fileName);
   writer->Write();
+}
+
+SMSMCoordinates
+SMSMCoordinatesFromString(const std::string & text)
+{
+  const std::string lower = itksys::SystemTools::LowerCase(text);
+  if (lower == "lps")
+  {
+    return SMSMCoordinates::LPS;
+  }
+  if (lower == "ras")
+  {
+    return SMSMCoordinates::RAS;
+  }
+  itkGenericExceptionMacro("Unknown coordinates '" << text << "'; give lps (ITK's, the default) or ras.");
+}
+
+SMSMSurfaceMesh
+SMSMExtractSurface(const StableMassSpringModel & model, SMSMCoordinates coordinates)
+{
+  const auto & faces = model.GetFaces();
+  const auto & masses = model.GetMasses();
+  if (faces.empty())
+  {
+    itkGenericExceptionMacro("The model has no surface (no faces; it was generated without one): nothing to "
+                             "export. Generate it again with a surface.");
+  }
+  constexpr std::size_t    unused = static_cast<std::size_t>(-1);
+  std::vector<std::size_t> renumbered(masses.size(), unused);
+  for (const auto & face : faces)
+  {
+    for (const auto m : { face.a, face.b, face.c })
+    {
+      if (static_cast<std::size_t>(m) >= masses.size())
+      {
+        itkGenericExceptionMacro("The model's face over mass " << m << " refers to a mass that does not exist (it has "
+                                                               << masses.size() << ")");
+      }
+      renumbered[m] = 0;
+    }
+  }
+  const double    sign = coordinates == SMSMCoordinates::RAS ? -1.0 : 1.0;
+  SMSMSurfaceMesh mesh;
+  for (std::size_t m = 0; m < masses.size(); ++m)
+  {
+    if (renumbered[m] != unused)
+    {
+      renumbered[m] = mesh.points.size();
+      const auto & p = masses[m].position;
+      mesh.points.push_back({ { sign * p[0], sign * p[1], p[2] } });
+    }
+  }
+  mesh.triangles.reserve(faces.size());
+  for (const auto & face : faces)
+  {
+    mesh.triangles.push_back({ { renumbered[face.a], renumbered[face.b], renumbered[face.c] } });
+  }
+  return mesh;
+}
+
+void
+SMSMWriteSurface(const StableMassSpringModel & model, const std::string & fileName, SMSMCoordinates coordinates)
+{
+  const std::string extension = itksys::SystemTools::LowerCase(itksys::SystemTools::GetFilenameLastExtension(fileName));
+  if (extension != ".stl" && extension != ".obj" && extension != ".ply" && extension != ".vtp")
+  {
+    itkGenericExceptionMacro("Cannot write surface '" << fileName
+                                                      << "': give a name ending in .stl, .obj, .ply or .vtp.");
+  }
+  const SMSMSurfaceMesh mesh = SMSMExtractSurface(model, coordinates);
+  const std::string     space = coordinates == SMSMCoordinates::RAS ? "SPACE=RAS" : "SPACE=LPS";
+  vtkNew<vtkPoints>     points;
+  points->SetDataTypeToDouble();
+  points->SetNumberOfPoints(static_cast<vtkIdType>(mesh.points.size()));
+  for (std::size_t i = 0; i < mesh.points.size(); ++i)
+  {
+    points->SetPoint(static_cast<vtkIdType>(i), mesh.points[i].data());
+  }
+  vtkNew<vtkCellArray> triangles;
+  for (const auto & t : mesh.triangles)
+  {
+    const vtkIdType ids[3] = { static_cast<vtkIdType>(t[0]),
+                               static_cast<vtkIdType>(t[1]),
+                               static_cast<vtkIdType>(t[2]) };
+    triangles->InsertNextCell(3, ids);
+  }
+  vtkNew<vtkPolyData> polyData;
+  polyData->SetPoints(points);
+  polyData->SetPolys(triangles);
+
+  // The VTP writer writes into memory; the STL, OBJ and PLY writers write a file, into a private temporary folder
+  // that is read back. Either way the user's file is written by SMSMWriteFileContents.
+  std::string contents;
+  std::string messages;
+  bool        ok = false;
+  const auto  writeThroughTemporary = [&](auto & writer) {
+    std::string folder = (std::filesystem::temp_directory_path() / "smsm-surface-XXXXXX").string();
+    if (::mkdtemp(folder.data()) == nullptr)
+    {
+      itkGenericExceptionMacro("Cannot write surface '" << fileName
+                                                        << "': no temporary folder: " << std::strerror(errno));
+    }
+    const std::string temporary = folder + "/surface" + extension;
+    writer->SetFileName(temporary.c_str());
+    {
+      ScopedOutputCapture capture;
+      ok = writer->Write() == 1 && writer->GetErrorCode() == 0;
+      messages = capture.Text();
+    }
+    std::ifstream in(temporary, std::ios::binary);
+    contents.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    ok = ok && !in.bad();
+    std::error_code ignored;
+    std::filesystem::remove_all(folder, ignored);
+  };
+  if (extension == ".stl")
+  {
+    vtkNew<vtkSTLWriter> writer;
+    writer->SetInputData(polyData);
+    writer->SetFileTypeToBinary();
+    writer->SetHeader(space.c_str());
+    writeThroughTemporary(writer);
+  }
+  else if (extension == ".obj")
+  {
+    vtkNew<vtkOBJWriter> writer;
+    writer->SetInputData(polyData);
+    writeThroughTemporary(writer);
+  }
+  else if (extension == ".ply")
+  {
+    vtkNew<vtkPLYWriter> writer;
+    writer->SetInputData(polyData);
+    writer->SetFileTypeToBinary();
+    writer->AddComment(space);
+    writeThroughTemporary(writer);
+  }
+  else
+  {
+    vtkNew<vtkStringArray> spaceArray;
+    spaceArray->SetName("SPACE");
+    spaceArray->InsertNextValue(space.substr(6));
+    polyData->GetFieldData()->AddArray(spaceArray);
+    vtkNew<vtkXMLPolyDataWriter> writer;
+    writer->SetInputData(polyData);
+    writer->SetDataModeToBinary();
+    writer->SetCompressorTypeToZLib();
+    writer->WriteToOutputStringOn();
+    {
+      ScopedOutputCapture capture;
+      ok = writer->Write() == 1 && writer->GetErrorCode() == 0;
+      messages = capture.Text();
+    }
+    contents = writer->GetOutputString();
+  }
+  if (!ok || contents.empty())
+  {
+    itkGenericExceptionMacro("Cannot write surface '"
+                             << fileName
+                             << "': " << (messages.empty() ? std::string("VTK's writer failed") : FirstLine(messages)));
+  }
+  SMSMWriteFileContents(fileName, contents, "surface");
 }
 
 } // end namespace itk

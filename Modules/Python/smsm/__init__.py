@@ -413,6 +413,28 @@ class Model:
         """
         self._core.save(os.fspath(path))
 
+    def surface(self, path: Optional[PathLike] = None, coordinates: str = "lps") -> Tuple[np.ndarray, np.ndarray]:
+        """The model's closed surface for other tools (``smsm export``): its triangles alone, no masses or springs.
+
+        Args:
+            path: also write the surface to this file: .stl (binary), .obj, .ply (binary) or .vtp, chosen by the
+                extension (``smsm export MODEL -o path``). None: only return it.
+            coordinates: 'lps' (the default: ITK's and the model file's, and what 3D Slicer assumes for a model
+                file) or 'ras' (x and y negated: Slicer's scene, FreeSurfer, nibabel's affines).
+
+        Returns:
+            (points, triangles): the masses the faces use, shape (N, 3), float64, mm, in the chosen coordinates,
+            and their triangles, shape (F, 3), int64 indices into points, counter-clockwise seen from outside.
+
+        Raises:
+            ValueError: coordinates other than 'lps' or 'ras'.
+            RuntimeError: the model has no surface, the extension is not one of those above, or the file cannot
+                be written (the message of ``smsm export``).
+        """
+        if not isinstance(coordinates, str) or coordinates.lower() not in ("lps", "ras"):
+            raise ValueError(f"coordinates: give 'lps' or 'ras' (not {coordinates!r})")
+        return self._core.surface(coordinates.lower(), "" if path is None else os.fspath(path))
+
     def copy(self) -> "Model":
         """A deep copy of the model."""
         return Model(self._core.copy(), self.generation_details)

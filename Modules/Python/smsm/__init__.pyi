@@ -27,6 +27,8 @@ class Model:
         """Reads a model file (.vtp)."""
     def save(self, path: PathLike) -> None:
         """Writes the model file (.vtp)."""
+    def surface(self, path: Optional[PathLike] = ..., coordinates: str = ...) -> Tuple[np.ndarray, np.ndarray]:
+        """The closed surface (points (N, 3) mm, triangles (F, 3)) in 'lps' or 'ras'; also written to path."""
     def copy(self) -> Model:
         """A deep copy."""
     @property

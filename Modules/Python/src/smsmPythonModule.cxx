@@ -21,6 +21,7 @@
 #include "itkSMSMLandmarkFile.h"
 #include "itkSMSMPhantom.h"
 #include "itkSMSMRegistrationFilter.h"
+#include "itkSMSMSurfaceFile.h"
 #include "itkSMSMSegmentationMetrics.h"
 #include "itkSMSMTransformFile.h"
 #include "itkStableMassSpringModelFileReader.h"
@@ -532,6 +533,42 @@ SaveModel(PyModel & m, const std::string & path)
     itk::WriteStableMassSpringModel(m.model, path);
   }
   m.file = path;
+}
+
+/** The model's closed surface (points (N, 3) float64 mm, triangles (F, 3) int64) in "lps" or "ras"; written to
+ * `path` as well when it is not empty (.stl, .obj, .ply or .vtp; itk::SMSMWriteSurface). */
+py::tuple
+Surface(const PyModel & m, const std::string & coordinates, const std::string & path)
+{
+  const itk::SMSMCoordinates convention = itk::SMSMCoordinatesFromString(coordinates);
+  itk::SMSMSurfaceMesh       mesh;
+  {
+    py::gil_scoped_release release;
+    mesh = itk::SMSMExtractSurface(*m.model, convention);
+    if (!path.empty())
+    {
+      itk::SMSMWriteSurface(*m.model, path, convention);
+    }
+  }
+  py::array_t<double>       points({ static_cast<py::ssize_t>(mesh.points.size()), py::ssize_t{ 3 } });
+  py::array_t<std::int64_t> triangles({ static_cast<py::ssize_t>(mesh.triangles.size()), py::ssize_t{ 3 } });
+  auto                      p = points.mutable_unchecked<2>();
+  auto                      t = triangles.mutable_unchecked<2>();
+  for (std::size_t i = 0; i < mesh.points.size(); ++i)
+  {
+    for (py::ssize_t c = 0; c < 3; ++c)
+    {
+      p(i, c) = mesh.points[i][c];
+    }
+  }
+  for (std::size_t i = 0; i < mesh.triangles.size(); ++i)
+  {
+    for (py::ssize_t c = 0; c < 3; ++c)
+    {
+      t(i, c) = static_cast<std::int64_t>(mesh.triangles[i][c]);
+    }
+  }
+  return py::make_tuple(points, triangles);
 }
 
 /** ITK's warnings, collected by the module's output window until the package takes them. */
@@ -1306,6 +1343,12 @@ PYBIND11_MODULE(_core, m)
     .def_static("load", &LoadModel, py::arg("path"), "Reads a model file (.vtp).")
     .def("save", &SaveModel, py::arg("path"), "Writes the model file (.vtp); validates the model first.")
     .def("copy", &CopyModel, "A deep copy.")
+    .def("surface",
+         &Surface,
+         py::arg("coordinates"),
+         py::arg("path"),
+         "The closed surface: (points (N, 3) mm, triangles (F, 3)) in 'lps' or 'ras'; also written to path unless it "
+         "is empty.")
     .def_property_readonly(
       "file", [](const PyModel & model) { return model.file; }, "The file read or last written ('' if none).")
     .def("info", &ModelInfo, "The statistics of `smsm info --json`, as a dict.")

@@ -115,3 +115,31 @@ def test_generation_details(model):
     assert details["profiles"] is True
     regions = np.asarray(details["regions"].dataobj)
     assert set(np.unique(regions)) == {0, 1, 2}  # background, wall, blood pool (hull)
+
+
+def test_surface_is_the_closed_triangle_mesh_in_lps_or_ras(model, tmp_path):
+    points, triangles = model.surface()
+    assert points.dtype == np.float64 and points.shape[1] == 3
+    assert triangles.dtype == np.int64 and triangles.shape == model.faces.shape
+    assert triangles.min() == 0 and triangles.max() == len(points) - 1
+    # The surface masses unchanged (LPS, the model's frame), renumbered in their order.
+    used = np.unique(model.faces)
+    np.testing.assert_array_equal(points, model.masses[used])
+    np.testing.assert_array_equal(used[triangles], model.faces)
+    # Closed: every edge is shared by exactly two triangles, once in each direction (consistent orientation).
+    edges = np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]], triangles[:, [2, 0]]])
+    directed = {tuple(e) for e in edges.tolist()}
+    assert len(directed) == len(edges) and all((b, a) in directed for a, b in directed)
+    ras, ras_triangles = model.surface(coordinates="RAS")
+    np.testing.assert_array_equal(ras, points * [-1.0, -1.0, 1.0])
+    np.testing.assert_array_equal(ras_triangles, triangles)
+    # Written too: a binary STL of 50 bytes per triangle after its 84-byte header, which names the frame.
+    path = tmp_path / "surface.stl"
+    model.surface(path, coordinates="ras")
+    content = path.read_bytes()
+    assert len(content) == 84 + 50 * len(triangles) and content.startswith(b"SPACE=RAS")
+    with pytest.raises(ValueError, match="coordinates"):
+        model.surface(coordinates="xyz")
+    with pytest.raises(RuntimeError, match=r"\.stl, \.obj, \.ply or \.vtp"):
+        model.surface(tmp_path / "surface.png")
+    assert not (tmp_path / "surface.png").exists()
