@@ -280,7 +280,7 @@ TEST_F(BadInputCommand, InterruptedCommandsLeaveNothing)
 
 TEST_F(BadInputCommand, SuccessfulCommandsLeaveOnlyTheirOutputs)
 {
-  ASSERT_EQ(RunSmsm("render-slices ph/image.nii.gz -o slices.png --width 64 --height 32").exitCode, 0);
+  ASSERT_EQ(RunSmsm("render-slices ph/image.nii.gz -o slices.png --width 200 --height 100").exitCode, 0);
   ASSERT_EQ(RunSmsm("phantom cartilage -o ph2 --size 24 --spacing 3").exitCode, 0);
   const auto            after = Snapshot(Folder());
   std::set<std::string> added;
