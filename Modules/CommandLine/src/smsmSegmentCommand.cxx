@@ -13,6 +13,7 @@
 #include "itkSMSMImageIO.h"
 #include "itkSMSMLandmarkFile.h"
 #include "itkSMSMRegistrationFilter.h"
+#include "itkSMSMSurfaceFile.h"
 #include "itkSMSMTransformFile.h"
 #include "itkStableMassSpringModelFileReader.h"
 #include "itkStableMassSpringModelFileWriter.h"
@@ -39,6 +40,8 @@ struct SegmentOptions
   std::string              seriesUID;
   std::string              output;
   std::string              outputModel;
+  std::string              outputSurface;
+  std::string              surfaceCoordinates{ "lps" };
   std::string              initialTransform;
   std::string              placement;
   bool                     placementAffine{ false };
@@ -57,7 +60,6 @@ struct SegmentOptions
   double                   maximumScaleChange{ -1.0 };
   double                   profileCorrelation{ -2.0 };
   bool                     noProfiles{ false };
-  bool                     json{ false };
 };
 
 void
@@ -97,9 +99,15 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
   }
   const std::string segmentationFile = outputs.AddOutput(options.output, smsm::FileKind::Image, "--output");
   const std::string modelFile = outputs.AddOutput(options.outputModel, smsm::FileKind::Model, "--output-model");
+  const std::string surfaceFile = outputs.AddOutput(options.outputSurface, smsm::FileKind::Surface, "--output-surface");
   const std::string transformFile =
     outputs.AddOutput(options.outputTransform, smsm::FileKind::Any, "--output-transform");
   auto model = itk::ReadStableMassSpringModel(options.model);
+  if (!options.outputSurface.empty() && model->GetFaces().empty())
+  {
+    throw smsm::CommandError("--output-surface: the model '" + options.model +
+                             "' has no surface (it was generated without one); leave --output-surface out.");
+  }
   if (placement.empty())
   {
     placement = placementGiven ? "none" : (model->HasPlacementImage() ? "auto" : "none");
@@ -301,6 +309,11 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
     {
       itk::WriteStableMassSpringModel(filter->GetOutputModel(), modelFile);
     }
+    if (!surfaceFile.empty())
+    {
+      itk::SMSMWriteSurface(
+        *filter->GetOutputModel(), surfaceFile, itk::SMSMCoordinatesFromString(options.surfaceCoordinates));
+    }
     if (!transformFile.empty())
     {
       FilterType::TransformType::ConstPointer transform = found.transform.GetPointer();
@@ -318,11 +331,16 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
   outputs.Commit();
   const auto &   spacing = image->GetSpacing();
   const double   volume = voxels * spacing[0] * spacing[1] * spacing[2];
-  std::ostream & out = smsm::Out(global, options.json);
-  if (options.json)
+  std::ostream & out = smsm::Out(global, global.json);
+  if (global.json)
   {
+    // Outputs not asked for are null; the warnings one string each (also with --quiet).
+    const auto fileOrNull = [](const std::string & file) {
+      return file.empty() ? std::string("null") : smsm::JsonString(file);
+    };
     out << "{\n  \"segmentation\": " << smsm::JsonString(options.output)
-        << ",\n  \"output_model\": " << smsm::JsonString(options.outputModel)
+        << ",\n  \"output_model\": " << fileOrNull(options.outputModel)
+        << ",\n  \"output_surface\": " << fileOrNull(options.outputSurface)
         << ",\n  \"iterations\": " << filter->GetNumberOfIterationsRun()
         << ",\n  \"converged\": " << (filter->GetConverged() ? "true" : "false")
         << ",\n  \"status\": " << smsm::JsonString(filter->GetStatus())
@@ -332,13 +350,13 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
     if (found.transform)
     {
       out << ",\n  \"automatic_placement\": {\"transform\": " << smsm::JsonString(found.transform->GetNameOfClass())
-          << ", \"metric\": " << smsm::JsonNumber(found.metric)
-          << ", \"rest_metric\": " << smsm::JsonNumber(found.restMetric)
+          << ", \"mutual_information\": " << smsm::JsonNumber(-found.metric)
+          << ", \"rest_mutual_information\": " << smsm::JsonNumber(-found.restMetric)
           << ", \"scale\": " << smsm::JsonNumber(found.scale)
           << ", \"rotation_degrees\": " << smsm::JsonNumber(found.rotationDegrees)
           << ", \"centre_shift_mm\": " << smsm::JsonNumber(found.centreShift)
           << ", \"overlap\": " << smsm::JsonNumber(found.overlap)
-          << ", \"context_metric\": " << smsm::JsonNumber(found.contextMetric)
+          << ", \"context_mutual_information\": " << smsm::JsonNumber(-found.contextMetric)
           << ", \"trusted\": " << (found.trusted ? "true" : "false")
           << ", \"fallback\": " << (found.fallback.empty() ? "null" : smsm::JsonString(found.fallback))
           << ", \"seconds\": " << smsm::JsonNumber(found.seconds) << "}";
@@ -358,10 +376,21 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
       out << (r ? ", " : "") << smsm::JsonString(quality.reasons[r]);
     }
     out << "]}";
-    out << ",\n  \"output_transform\": " << smsm::JsonString(options.outputTransform)
+    out << ",\n  \"output_transform\": " << fileOrNull(options.outputTransform)
         << ",\n  \"torsion_frame\": " << smsm::JsonString(itk::ToString(filter->GetTorsionFrame()))
         << ",\n  \"segmented_voxels\": " << voxels << ",\n  \"segmented_volume_mm3\": " << smsm::JsonNumber(volume)
-        << ",\n  \"warnings\": " << smsm::JsonString(filter->GetWarnings()) << "\n}\n";
+        << ",\n  \"warnings\": [";
+    std::istringstream warnings(filter->GetWarnings());
+    bool               first = true;
+    for (std::string line; std::getline(warnings, line);)
+    {
+      if (!line.empty())
+      {
+        out << (first ? "" : ", ") << smsm::JsonString(line);
+        first = false;
+      }
+    }
+    out << "]\n}\n";
     return;
   }
   std::istringstream warnings(filter->GetWarnings());
@@ -415,6 +444,16 @@ SMSM_REGISTER_COMMAND(40, [](CLI::App & app, const smsm::GlobalOptions & global)
   sub->add_option("--series-uid", options->seriesUID, "DICOM series to read from an IMAGE folder with several");
   sub->add_option("-o,--output", options->output, "Output segmentation image")->required();
   sub->add_option("--output-model", options->outputModel, "Write the deformed model (.vtp)");
+  sub->add_option("--output-surface",
+                  options->outputSurface,
+                  "Write the deformed model's closed surface for other tools (.stl, .obj, .ply or .vtp; see smsm "
+                  "export)");
+  sub
+    ->add_option("--surface-coordinates",
+                 options->surfaceCoordinates,
+                 "World coordinates of --output-surface: lps (the default, ITK's) or ras (x and y negated)")
+    ->capture_default_str()
+    ->check(CLI::IsMember({ "lps", "ras" }, CLI::ignore_case));
   auto * initialTransform = sub->add_option(
     "--initial-transform", options->initialTransform, "ITK transform file mapping model points to image points");
   sub
@@ -468,6 +507,5 @@ SMSM_REGISTER_COMMAND(40, [](CLI::App & app, const smsm::GlobalOptions & global)
   sub->add_flag("--no-profiles",
                 options->noProfiles,
                 "Ignore the model's learned contour profiles: contour sensors look for edges of their polarity");
-  sub->add_flag("--json", options->json, "Print the summary as JSON");
   sub->callback([options, &global]() { Segment(*options, global); });
 });
