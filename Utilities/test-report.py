@@ -100,6 +100,10 @@ def main():
     with open(os.path.join(work, "summary.json"), "w") as f:
         f.write(summary)
     score = json.loads(summary)["quality"]["score"]
+    # segment --report writes the same kind of page in the same run.
+    direct = os.path.join(work, "segment-report.html")
+    run([smsm, "segment", os.path.join(work, "model.vtp"), os.path.join(work, "patient", "image.nii.gz"),
+         "-o", os.path.join(work, "result-direct.nii.gz"), "--report", direct])
     html = os.path.join(work, "report.html")
     out = run([smsm, "report", os.path.join(work, "patient", "image.nii.gz"), "--segmentation",
                os.path.join(work, "result.nii.gz"), "--reference", os.path.join(work, "patient", "segmentation.nii.gz"),
@@ -125,6 +129,8 @@ def main():
             return 1
         print("test-report: chromium is not installed (apt-get install chromium): the browser checks are skipped")
         return SKIP
+    if '<script type="application/json" id="summary-json">' not in open(direct, encoding="utf-8").read():
+        failures.append("segment --report wrote no summary into its page")
     page = open(html, encoding="utf-8").read()
     # No address outside the page in an element that loads something.
     outside = re.findall(r"""<(?:script|img|link|iframe|source|video|audio)[^>]+(?:src|href)=["']?(?!data:)[a-z]+:""",

@@ -290,7 +290,8 @@ const char * const SummaryScript = R"(
   row(pt, 'placement', s.placement);
   row(pt, 'trusted', p.trusted === undefined ? undefined : String(p.trusted));
   row(pt, 'fallback', p.fallback);
-  row(pt, 'mutual information', p.metric === undefined ? undefined : fixed(-p.metric, 3));
+  row(pt, 'mutual information', p.mutual_information !== undefined ? fixed(p.mutual_information, 3) :
+    (p.metric !== undefined ? fixed(-p.metric, 3) : undefined));
   row(pt, 'scale', fixed(p.scale, 3));
   row(pt, 'rotation (degrees)', fixed(p.rotation_degrees, 1));
   row(pt, 'centre shift (mm)', fixed(p.centre_shift_mm, 1));

@@ -8,6 +8,7 @@
 #include "smsmChecks.h"
 #include "smsmOptions.h"
 #include "smsmOutputs.h"
+#include "smsmReport.h"
 
 #include "itkIdentityTransform.h"
 #include "itkSMSMImageIO.h"
@@ -40,6 +41,7 @@ struct SegmentOptions
   std::string              seriesUID;
   std::string              output;
   std::string              outputModel;
+  std::string              report;
   std::string              outputSurface;
   std::string              surfaceCoordinates{ "lps" };
   std::string              initialTransform;
@@ -102,6 +104,9 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
   const std::string surfaceFile = outputs.AddOutput(options.outputSurface, smsm::FileKind::Surface, "--output-surface");
   const std::string transformFile =
     outputs.AddOutput(options.outputTransform, smsm::FileKind::Any, "--output-transform");
+  // The report is written after the segmentation (it shows the written file): its own transaction, checked now.
+  smsm::OutputTransaction reportOutputs("segment");
+  const std::string       reportFile = reportOutputs.AddOutput(options.report, smsm::FileKind::Html, "--report");
   auto model = itk::ReadStableMassSpringModel(options.model);
   if (!options.outputSurface.empty() && model->GetFaces().empty())
   {
@@ -331,9 +336,10 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
   outputs.Commit();
   const auto &   spacing = image->GetSpacing();
   const double   volume = voxels * spacing[0] * spacing[1] * spacing[2];
-  std::ostream & out = smsm::Out(global, global.json);
-  if (global.json)
+  // The JSON summary: printed with --json, and shown by the report.
+  std::ostringstream summary;
   {
+    std::ostream & out = summary;
     // Outputs not asked for are null; the warnings one string each (also with --quiet).
     const auto fileOrNull = [](const std::string & file) {
       return file.empty() ? std::string("null") : smsm::JsonString(file);
@@ -391,6 +397,24 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
       }
     }
     out << "]\n}\n";
+  }
+  if (!reportFile.empty())
+  {
+    smsm::ReportInputs report;
+    report.image = options.image;
+    report.seriesUID = options.seriesUID;
+    report.segmentation = options.output;
+    report.summary = summary.str();
+    bool viewer = false;
+    reportOutputs.Write([&]() { viewer = smsm::WriteReport(report, reportFile, global); });
+    reportOutputs.Commit();
+    smsm::Verbose(global) << "report -> " << options.report << (viewer ? " (with the viewer)" : " (static pictures)")
+                          << std::endl;
+  }
+  std::ostream & out = smsm::Out(global, global.json);
+  if (global.json)
+  {
+    out << summary.str();
     return;
   }
   std::istringstream warnings(filter->GetWarnings());
@@ -444,6 +468,10 @@ SMSM_REGISTER_COMMAND(40, [](CLI::App & app, const smsm::GlobalOptions & global)
   sub->add_option("--series-uid", options->seriesUID, "DICOM series to read from an IMAGE folder with several");
   sub->add_option("-o,--output", options->output, "Output segmentation image")->required();
   sub->add_option("--output-model", options->outputModel, "Write the deformed model (.vtp)");
+  sub->add_option("--report",
+                  options->report,
+                  "Write a self-contained HTML report of the result (.html; see smsm report): quality, placement, "
+                  "pictures and a viewer");
   sub->add_option("--output-surface",
                   options->outputSurface,
                   "Write the deformed model's closed surface for other tools (.stl, .obj, .ply or .vtp; see smsm "
