@@ -28,3 +28,6 @@ segment_options_per_image: {}
 
 # Threads each smsm process may use (Snakemake never runs more than --cores threads at once).
 threads: 1
+
+# One HTML report per image (OUTPUT/reports/NAME.html), linked from OUTPUT/index.html.
+reports: true

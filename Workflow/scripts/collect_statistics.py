@@ -1,7 +1,7 @@
 """Writes the cohort table (one row per image) from the outputs of the segment and evaluate rules.
 
 Run by Snakemake (rule statistics, `snakemake.input` / `snakemake.params` / `snakemake.output`), or by hand:
-    python3 collect_statistics.py OUTPUT_DIR NAME...   (writes OUTPUT_DIR/statistics.csv)
+    python3 collect_statistics.py OUTPUT_DIR NAME...   (writes OUTPUT_DIR/statistics.csv and index.html)
 Columns: image, iterations, converged, status (converged, not converged, placed only), quality (the score in
 [0, 1]), review (true when the score is below the review threshold: look at this result), placement (auto, rest,
 none), placement_trusted, placement_mutual_information, placement_scale, placement_rotation_degrees,
@@ -158,6 +158,51 @@ def write_table(path, rows):
         raise
 
 
+def html(text):
+    return (str(text).replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;").replace('"', "&quot;"))
+
+
+def write_index(path, rows, reports):
+    """OUTPUT_DIR/index.html: one row per image, the results to review first (lowest quality score first, failed
+    images at the top), each linking to its report when it has one."""
+    def order(r):
+        quality = r.get("quality")
+        return (0 if r.get("error") else 1, quality if isinstance(quality, (int, float)) else -1.0, str(r["image"]))
+
+    folder = os.path.dirname(os.path.abspath(path))
+    lines = ["<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8"><title>SMSM cohort</title>',
+             "<style>body{font-family:sans-serif;margin:1.5em}table{border-collapse:collapse}"
+             "td,th{padding:3px 10px;border-bottom:1px solid #ddd;text-align:left}"
+             "tr.review td{background:#fde2e0}tr.error td{background:#f4c7c3}</style></head><body>",
+             "<h1>SMSM cohort: %d images</h1>" % len(rows),
+             "<p>Sorted by the quality score, lowest first: the results to look at are at the top (red: review, "
+             "dark red: no result). The table is statistics.csv.</p>",
+             "<table><tr><th>image</th><th>quality</th><th>review</th><th>status</th><th>placement trusted</th>"
+             "<th>Dice</th><th>volume (mm&sup3;)</th><th>seconds</th><th>error</th></tr>"]
+    for r in sorted(rows, key=order):
+        report = reports.get(r["image"])
+        name = html(r["image"])
+        if report and os.path.exists(report):
+            name = '<a href="%s">%s</a>' % (html(os.path.relpath(report, folder)), name)
+        kind = "error" if r.get("error") else ("review" if r.get("review") in (True, 1, "True", "true") else "")
+        cells = [name] + [html("" if r.get(c) is None else (("%.3f" % r[c]) if isinstance(r[c], float) else r[c]))
+                          for c in ("quality", "review", "status", "placement_trusted", "dice", "volume_mm3",
+                                    "seconds", "error")]
+        lines.append('<tr class="%s">' % kind + "".join("<td>%s</td>" % c for c in cells) + "</tr>")
+    lines += ["</table>", "</body></html>", ""]
+    temporary = os.path.join(folder, ".writing-%d-%s" % (os.getpid(), os.path.basename(path)))
+    try:
+        with open(temporary, "w", encoding="utf-8", errors="surrogateescape") as f:
+            f.write("\n".join(lines))
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(temporary, path)
+    except BaseException:
+        if os.path.exists(temporary):
+            os.remove(temporary)
+        raise
+
+
 def main_snakemake(sm):
     names = list(sm.params.names)
     evaluations = dict(zip(sm.params.evaluated, sm.input.evaluations))
@@ -168,6 +213,8 @@ def main_snakemake(sm):
     for name, reason in sorted(dict(getattr(sm.params, "skipped", {}) or {}).items()):
         rows.append({**{column: "" for column in COLUMNS}, "image": name, "error": "not processed: " + reason})
     write_table(sm.output[0], rows)
+    if len(sm.output) > 1:
+        write_index(sm.output[1], rows, dict(zip(names, getattr(sm.params, "reports", []) or [])))
 
 
 def main_command_line(argv):
@@ -182,6 +229,8 @@ def main_command_line(argv):
                         os.path.join(out, "benchmarks", "segment-" + name + ".tsv"),
                         evaluation if os.path.exists(evaluation) else None))
     write_table(os.path.join(out, "statistics.csv"), rows)
+    write_index(os.path.join(out, "index.html"), rows,
+                {name: os.path.join(out, "reports", name + ".html") for name in names})
 
 
 if "snakemake" in globals():

@@ -12,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -182,6 +183,24 @@ TEST_F(Workflow, SegmentsAndEvaluatesThreePhantoms)
     }
   }
   ASSERT_EQ(rows.size(), 3u);
+  // The cohort's index page: every image, linked to its report (which exists), the lowest quality score first.
+  {
+    const std::string index = ReadText(m_Directory + "/results/index.html");
+    std::vector<std::pair<std::size_t, double>> order;
+    for (const auto & row : rows)
+    {
+      const std::string name = row[column["image"]];
+      EXPECT_TRUE(itksys::SystemTools::FileExists(m_Directory + "/results/reports/" + name + ".html", true)) << name;
+      const std::size_t at = index.find("<a href=\"reports/" + name + ".html\">" + name + "</a>");
+      ASSERT_NE(at, std::string::npos) << name << " has no link in index.html";
+      order.emplace_back(at, std::atof(row[column["quality"]].c_str()));
+    }
+    std::sort(order.begin(), order.end());
+    for (std::size_t i = 1; i < order.size(); ++i)
+    {
+      EXPECT_LE(order[i - 1].second, order[i].second) << "index.html is not sorted by the quality score";
+    }
+  }
   for (std::size_t r = 0; r < rows.size(); ++r)
   {
     const auto & row = rows[r];
