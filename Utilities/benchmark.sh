@@ -6,6 +6,7 @@
 # Usage: bash Utilities/benchmark.sh [BUILD_DIR] [--mesh3] [--sizes "64 128 256 512"] [--repeats R]
 #        bash Utilities/benchmark.sh --real [--smsm PATH] [--labels "1 3 4 37 45 147 153 196"] [BUILD_DIR]
 #        bash Utilities/benchmark.sh --placement [--smsm PATH] [BUILD_DIR]
+#        bash Utilities/benchmark.sh --skull [--smsm PATH] [--no-scaling] [BUILD_DIR]
 #   BUILD_DIR   build directory (default: build-bench; with --real: build); configured here when needed
 #   --mesh3     also build and run the CGAL Mesh_3 peer (-DSMSM_BENCHMARK_MESH3=ON; ~3 GB of compiler memory)
 #   --sizes     grid sizes (voxels per axis) of the scaling study
@@ -17,7 +18,12 @@
 #               elastix's affine stage on the same pair)
 #   --placement instead: automatic placement on moved phantoms (Utilities/placement-benchmark.py: capture range,
 #               Dice next to the true transform, time) -> Documentation/benchmarks/placement.md
-#   --smsm      (--real) the smsm program to measure (default: BUILD_DIR's smsm, bin/ or Modules/)
+#   --skull     instead: the skull CT with the defaults (Utilities/skull-ct-benchmark.py: Debian's
+#               invesalius-examples, bone at 300 HU as the sample, a moved copy as the target; generate and
+#               segment times, peak memory, Dice, and the growth exponent of segmentation time against the
+#               number of masses at four model sizes) -> Documentation/benchmarks/skull-ct.md; skipped (exit 77)
+#               without the package; --no-scaling measures only the defaults
+#   --smsm      (--real, --placement, --skull) the smsm program to measure (default: BUILD_DIR's smsm, bin/ or Modules/)
 #   --labels    (--real) the labels L to run (default: the eight of issue 16)
 # Installs nothing beyond what Utilities/setup.sh installs (it runs setup.sh when one of those packages is missing).
 # Not run by CI or ctest: it takes minutes, and its times depend on the machine's load.
@@ -33,6 +39,7 @@ real=""
 smsm=""
 labels=""
 build_dir_given=""
+skull_args=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --mesh3) mesh3=ON ;;
@@ -40,9 +47,11 @@ while [ $# -gt 0 ]; do
     --repeats) repeats=$2; shift ;;
     --real) real=1 ;;
     --placement) real=placement ;;
+    --skull) real=skull ;;
+    --no-scaling) skull_args+=(--no-scaling) ;;
     --smsm) smsm=$2; shift ;;
     --labels) labels=$2; shift ;;
-    -h|--help) sed -n '2,24p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,30p' "$0"; exit 0 ;;
     -*) echo "unknown option $1" >&2; exit 2 ;;
     *) build_dir=$1; build_dir_given=1 ;;
   esac
@@ -55,7 +64,9 @@ out="$root/Documentation/benchmarks"
 # The real-MRI benchmark: only an smsm program is needed (built here, only that target, when there is none).
 if [ -n "$real" ]; then
   missing=()
-  for p in mricron-data elastix python3-numpy python3-nibabel; do
+  needed="mricron-data elastix python3-numpy python3-nibabel"
+  [ "$real" = skull ] && needed="invesalius-examples python3-numpy python3-nibabel"
+  for p in $needed; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
   done
   if [ ${#missing[@]} -gt 0 ]; then
@@ -81,6 +92,10 @@ if [ -n "$real" ]; then
   fi
   python=python3
   /usr/bin/python3 -c "import numpy, nibabel" 2>/dev/null && python=/usr/bin/python3
+  if [ "$real" = skull ]; then
+    exec "$python" Utilities/skull-ct-benchmark.py --smsm "$smsm" --out "$out" --work "$build_dir/skull-ct" \
+      --label "commit $(git rev-parse --short HEAD 2>/dev/null || echo unknown)" ${skull_args[@]+"${skull_args[@]}"}
+  fi
   if [ "$real" = placement ]; then
     exec "$python" Utilities/placement-benchmark.py --smsm "$smsm" --out "$out" --work "$build_dir/placement-benchmark"
   fi
