@@ -282,6 +282,9 @@ RunGenerate(const GenerateOptions & o, const smsm::GlobalOptions & global)
         << ", \"mean_degree\": " << smsm::JsonNumber(stats.meanDegree)
         << ", \"sensor_spacing_mm\": " << smsm::JsonNumber(generator->GetEffectiveSensorSpacing())
         << ", \"surface_edge_length_mm\": " << smsm::JsonNumber(generator->GetEffectiveSurfaceEdgeLength())
+        << ", \"surface_mean_edge_length_mm\": " << smsm::JsonNumber(generator->GetSurfaceMeanEdgeLength())
+        << ", \"estimated_segmentation_seconds\": " << smsm::JsonNumber(generator->GetEstimatedSegmentationSeconds())
+        << ", \"estimated_segmentation_mb\": " << smsm::JsonNumber(generator->GetEstimatedSegmentationBytes() / 1e6)
         << ", \"object_thickness_mm\": " << smsm::JsonNumber(generator->GetObjectThickness())
         << ", \"fidelity_dice\": " << smsm::JsonNumber(generator->GetFidelity())
         << ", \"profiles\": " << (model->GetProfileSettings().IsEnabled() ? "true" : "false") << ", \"groups\": [";
@@ -308,10 +311,13 @@ RunGenerate(const GenerateOptions & o, const smsm::GlobalOptions & global)
         << " faces\n";
   }
   out << "detail: sensor spacing " << std::setprecision(2) << generator->GetEffectiveSensorSpacing()
-      << " mm, surface edge " << generator->GetEffectiveSurfaceEdgeLength() << " mm (object thickness "
-      << generator->GetObjectThickness() << " mm); fidelity of the rest surface " << std::setprecision(3)
-      << generator->GetFidelity() << " (Dice against the sample"
+      << " mm, surface edge " << generator->GetEffectiveSurfaceEdgeLength() << " mm (mean "
+      << generator->GetSurfaceMeanEdgeLength() << " mm; object thickness " << generator->GetObjectThickness()
+      << " mm); fidelity of the rest surface " << std::setprecision(3) << generator->GetFidelity()
+      << " (Dice against the sample"
       << (generator->GetFidelity() < 0.95 ? "; below 0.95: give a shorter --surface-edge" : "") << ")\n";
+  out << "estimated segmentation: up to " << std::setprecision(0) << generator->GetEstimatedSegmentationSeconds()
+      << " s, " << generator->GetEstimatedSegmentationBytes() / 1e6 << " MB\n";
   out << "sensor appearance: "
       << (model->GetProfileSettings().IsEnabled() ? "learned from the sample image (contour profiles, local targets)"
                                                   : "none (no sample image, or --no-appearance)")

@@ -131,6 +131,16 @@ PrintInfo(const InfoOptions & options, const smsm::GlobalOptions & global)
                             : "")
         << ")\n";
   }
+  const auto & generation = model->GetGenerationParameters();
+  const auto   meanEdge = generation.find("generator.surface_mean_edge_length_mm");
+  const auto   seconds = generation.find("generator.estimated_segmentation_seconds");
+  const auto   megabytes = generation.find("generator.estimated_segmentation_mb");
+  if (meanEdge != generation.end() && seconds != generation.end() && megabytes != generation.end())
+  {
+    out << "  surface edge: mean " << std::strtod(meanEdge->second.c_str(), nullptr)
+        << " mm; estimated segmentation: up to " << std::strtod(seconds->second.c_str(), nullptr) << " s, "
+        << std::strtod(megabytes->second.c_str(), nullptr) << " MB\n";
+  }
   if (profiles.IsEnabled())
   {
     out << "  appearance: " << profiled << " contour sensors with learned profiles (" << profiles.levels

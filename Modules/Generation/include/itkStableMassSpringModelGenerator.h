@@ -42,14 +42,15 @@ namespace itk
  * volumetric groups) and SurfaceTargetNumberOfFaces or SurfaceEdgeLength (mm) for the surface. By default both
  * follow the object: with T its thickness (SMSMObjectThickness: about 2 V / A, the thickness of a plate, two
  * thirds of a ball's radius) and v the voxel size (geometric mean spacing), the sensor spacing is 2 T clamped to
- * [2 v, 8 mm] and the surface edge 1.5 T clamped to [1.2 v, the sensor spacing]. The generator then measures the
- * rest surface's fidelity (SMSMModelFidelity: Dice of the voxelised rest surface against the object); while it
- * is below 0.95 and the edge is automatic and above 1.2 v, the surface is made again with edges 0.7 times as
- * long, at most 3 times. GetFidelity() gives the final value, which is also stored in the model
- * (generator.fidelity_dice), and a warning says when it stays below 0.95. Explicit values always win. Presets give the
- * paper's two cases: ApplyPreset("ventricle") (wall and blood pool volumetric, wall surface: inner region by convex
- * hull; "white wall, black interior") and ApplyPreset("cartilage") (one volumetric group and its surface). All
- * parameters used are stored in the model (and so in the model file).
+ * [2 v, 8 mm] and the surface edge 1.5 T clamped to [E, the sensor spacing], with E the larger of 1.2 v and the
+ * edge at which the surface would have SurfaceFaceBudget faces (so a large thin object, a skull or a pelvis, gets a
+ * model that segments in seconds). The generator then measures the rest surface's fidelity (SMSMModelFidelity:
+ * Dice of the voxelised rest surface against the object); while it is below 0.95 and the edge is automatic and
+ * above E, the surface is made again with edges 0.7 times as long (not below E), at most 3 times. GetFidelity() gives
+ * the final value, which is also stored in the model (generator.fidelity_dice), and a warning says when it stays below
+ * 0.95. Explicit values always win. Presets give the paper's two cases: ApplyPreset("ventricle") (wall and blood pool
+ * volumetric, wall surface: inner region by convex hull; "white wall, black interior") and ApplyPreset("cartilage")
+ * (one volumetric group and its surface). All parameters used are stored in the model (and so in the model file).
  *
  * Target intensities: given per group (SetObjectIntensity / SetInnerIntensity; a NaN means "not given"), or
  * sampled from the intensity image at each sensor. Without an image and without given intensities, the
@@ -201,6 +202,21 @@ public:
   itkGetConstMacro(ObjectThickness, double);
   itkGetConstMacro(Fidelity, double);
 
+  /** After Update(): the mean edge length of the surface made (mm; 0 without a surface), which is what the surface's
+   * detail really is (the simplification keeps more detail than the target edge where it must), and the estimated
+   * cost of segmenting an image like the sample with the model: seconds on a two-core machine at the default
+   * iteration cap, and peak memory in bytes (see SurfaceFaceBudget). */
+  itkGetConstMacro(SurfaceMeanEdgeLength, double);
+  itkGetConstMacro(EstimatedSegmentationSeconds, double);
+  itkGetConstMacro(EstimatedSegmentationBytes, double);
+
+  /** The largest number of surface faces the automatic surface edge may lead to: the automatic edge, and the
+   * refinement for fidelity, never go below sqrt(1.15 A / (sqrt(3)/4 B)) for a surface of area A (estimated as
+   * 2 V / T from the object's volume and thickness) and this budget B. Default 40000 faces, about 20000 masses: a
+   * few seconds of segmentation. 0: no budget. Explicit SurfaceEdgeLength or SurfaceTargetNumberOfFaces win. */
+  itkSetMacro(SurfaceFaceBudget, SizeValueType);
+  itkGetConstMacro(SurfaceFaceBudget, SizeValueType);
+
   const StepTimes &
   GetStepTimes() const
   {
@@ -241,6 +257,12 @@ private:
   /** The fidelity of a model's rest surface to the object of regions. */
   double
   MeasureFidelity(const ModelType & model, const LabelImageType * regions) const;
+  /** Sets the estimated segmentation time and memory of the model and warns when it will be slow. */
+  void
+  EstimateSegmentationCost(const ModelType & model, const LabelImageType * regions);
+  /** The mean length of the faces' edges (each face's three edges; 0 without faces). */
+  static double
+  MeanFaceEdgeLength(const ModelType & model);
 
   double                           m_InputObjectLabel{ 0.0 };
   InnerRegionEnum                  m_InnerRegionMethod{ InnerRegionEnum::None };
@@ -263,6 +285,11 @@ private:
   double                           m_EffectiveSurfaceEdgeLength{ 0.0 };
   double                           m_ObjectThickness{ 0.0 };
   double                           m_Fidelity{ 0.0 };
+  SizeValueType                    m_SurfaceFaceBudget{ 40000 };
+  double                           m_BudgetSurfaceEdgeLength{ 0.0 };
+  double                           m_SurfaceMeanEdgeLength{ 0.0 };
+  double                           m_EstimatedSegmentationSeconds{ 0.0 };
+  double                           m_EstimatedSegmentationBytes{ 0.0 };
   SMSMVector3                      m_ObjectLower{ 0, 0, 0 };
   SMSMVector3                      m_ObjectUpper{ 0, 0, 0 };
   std::string                      m_ObjectGroupName{ "object" };

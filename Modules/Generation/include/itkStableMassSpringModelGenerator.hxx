@@ -214,11 +214,13 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
   // 3. The surface submodel of the object; with an automatic edge length, made again with shorter edges while
   // its rest surface is not faithful to the object.
   m_Fidelity = 0.0;
+  m_SurfaceMeanEdgeLength = 0.0;
   if (m_GenerateSurface)
   {
-    const bool                  automaticEdge = m_SurfaceTargetNumberOfFaces == 0 && !(m_SurfaceEdgeLength > 0.0);
-    const auto &                spacing = regions->GetSpacing();
-    const double                minimumEdge = 1.2 * std::cbrt(spacing[0] * spacing[1] * spacing[2]);
+    const bool   automaticEdge = m_SurfaceTargetNumberOfFaces == 0 && !(m_SurfaceEdgeLength > 0.0);
+    const auto & spacing = regions->GetSpacing();
+    const double minimumEdge =
+      std::max(1.2 * std::cbrt(spacing[0] * spacing[1] * spacing[2]), m_BudgetSurfaceEdgeLength);
     typename ModelType::Pointer submodel;
     for (unsigned int attempt = 0;; ++attempt)
     {
@@ -247,6 +249,7 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
       }
       m_EffectiveSurfaceEdgeLength = std::max(minimumEdge, 0.7 * m_EffectiveSurfaceEdgeLength);
     }
+    m_SurfaceMeanEdgeLength = MeanFaceEdgeLength(*submodel);
     assembly->AddInput(submodel);
     if (m_Fidelity < 0.95)
     {
@@ -264,6 +267,7 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
 
   ModelType * output = this->GetOutput();
   output->Graft(assembly->GetOutput());
+  this->EstimateSegmentationCost(*output, regions);
   if (intensity && m_LearnAppearance)
   {
     this->SetCurrentStep("sensor appearance");
@@ -379,12 +383,69 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::ChooseDetail(
                                           RegionMarkingFilter<SegmentationType, LabelImageType>::ObjectLabel);
   const double thickness = m_ObjectThickness > 0.0 ? m_ObjectThickness : 8.0;
   m_EffectiveSensorSpacing = m_SensorSpacing > 0.0 ? m_SensorSpacing : std::clamp(2.0 * thickness, 2.0 * voxel, 8.0);
+  // The face budget's edge: the surface's area from the object's volume and thickness (T = 2 V / A).
+  m_BudgetSurfaceEdgeLength = 0.0;
+  if (m_SurfaceFaceBudget > 0 && m_ObjectThickness > 0.0)
+  {
+    SizeValueType objectVoxels = 0;
+    for (ImageRegionConstIterator<LabelImageType> it(regions, objectRegion); !it.IsAtEnd(); ++it)
+    {
+      objectVoxels += it.Get() == RegionMarkingFilter<SegmentationType, LabelImageType>::ObjectLabel;
+    }
+    const double area = 2.0 * static_cast<double>(objectVoxels) * spacing[0] * spacing[1] * spacing[2] / thickness;
+    m_BudgetSurfaceEdgeLength =
+      std::sqrt(1.15 * area / (std::sqrt(3.0) / 4.0 * static_cast<double>(m_SurfaceFaceBudget)));
+  }
   m_EffectiveSurfaceEdgeLength = 0.0;
   if (m_SurfaceTargetNumberOfFaces == 0)
   {
-    m_EffectiveSurfaceEdgeLength = m_SurfaceEdgeLength > 0.0
-                                     ? m_SurfaceEdgeLength
-                                     : std::max(1.2 * voxel, std::min(1.5 * thickness, m_EffectiveSensorSpacing));
+    m_EffectiveSurfaceEdgeLength =
+      m_SurfaceEdgeLength > 0.0
+        ? m_SurfaceEdgeLength
+        : std::max({ 1.2 * voxel, m_BudgetSurfaceEdgeLength, std::min(1.5 * thickness, m_EffectiveSensorSpacing) });
+  }
+}
+
+template <typename TSegmentation, typename TIntensityImage>
+double
+StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::MeanFaceEdgeLength(const ModelType & model)
+{
+  const auto & masses = model.GetMasses();
+  double       sum = 0.0;
+  for (const auto & face : model.GetFaces())
+  {
+    sum += masses[face.a].position.EuclideanDistanceTo(masses[face.b].position) +
+           masses[face.b].position.EuclideanDistanceTo(masses[face.c].position) +
+           masses[face.c].position.EuclideanDistanceTo(masses[face.a].position);
+  }
+  return model.GetNumberOfFaces() > 0 ? sum / (3.0 * static_cast<double>(model.GetNumberOfFaces())) : 0.0;
+}
+
+template <typename TSegmentation, typename TIntensityImage>
+void
+StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::EstimateSegmentationCost(const ModelType &      model,
+                                                                                         const LabelImageType * regions)
+{
+  // Reference costs of the segmentation (SMSMRegistrationFilter with the defaults) on a two-core machine: per
+  // mass and iteration, at the default cap of 1000 iterations; per mass (sensors, profiles, springs, the deformed
+  // model and its voxelisation), and per voxel of an image of the sample's size (the image, its features and the
+  // output).
+  constexpr double secondsPerMassIteration = 1.2e-6;
+  constexpr double iterations = 1000.0;
+  constexpr double bytesPerMass = 3.6e3;
+  constexpr double bytesPerVoxel = 40.0;
+  const double     masses = static_cast<double>(model.GetNumberOfMasses());
+  m_EstimatedSegmentationSeconds = secondsPerMassIteration * iterations * masses;
+  m_EstimatedSegmentationBytes =
+    bytesPerMass * masses +
+    bytesPerVoxel * static_cast<double>(regions->GetLargestPossibleRegion().GetNumberOfPixels());
+  if (m_EstimatedSegmentationSeconds > 60.0)
+  {
+    itkWarningMacro("The model has " << model.GetNumberOfMasses() << " masses: segmenting an image with it may take "
+                                     << std::lround(m_EstimatedSegmentationSeconds) << " s and "
+                                     << std::lround(m_EstimatedSegmentationBytes / 1e6)
+                                     << " MB. For a faster model give a longer surface edge (SurfaceEdgeLength, "
+                                        "--surface-edge), fewer faces or a larger sensor spacing.");
   }
 }
 
@@ -458,6 +519,10 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::RecordParameters
   model->SetGenerationParameter("generator.object_thickness_mm", text(m_ObjectThickness));
   model->SetGenerationParameter("generator.effective_sensor_spacing_mm", text(m_EffectiveSensorSpacing));
   model->SetGenerationParameter("generator.effective_surface_edge_length_mm", text(m_EffectiveSurfaceEdgeLength));
+  model->SetGenerationParameter("generator.surface_face_budget", std::to_string(m_SurfaceFaceBudget));
+  model->SetGenerationParameter("generator.surface_mean_edge_length_mm", text(m_SurfaceMeanEdgeLength));
+  model->SetGenerationParameter("generator.estimated_segmentation_seconds", text(m_EstimatedSegmentationSeconds));
+  model->SetGenerationParameter("generator.estimated_segmentation_mb", text(m_EstimatedSegmentationBytes / 1e6));
   if (m_GenerateSurface)
   {
     model->SetGenerationParameter("generator.fidelity_dice", text(m_Fidelity));
@@ -496,6 +561,10 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::PrintSelf(std::o
   os << indent << "EffectiveSurfaceEdgeLength: " << m_EffectiveSurfaceEdgeLength << std::endl;
   os << indent << "ObjectThickness: " << m_ObjectThickness << std::endl;
   os << indent << "Fidelity: " << m_Fidelity << std::endl;
+  os << indent << "SurfaceFaceBudget: " << m_SurfaceFaceBudget << std::endl;
+  os << indent << "SurfaceMeanEdgeLength: " << m_SurfaceMeanEdgeLength << std::endl;
+  os << indent << "EstimatedSegmentationSeconds: " << m_EstimatedSegmentationSeconds << std::endl;
+  os << indent << "EstimatedSegmentationBytes: " << m_EstimatedSegmentationBytes << std::endl;
   os << indent << "ObjectGroupName: " << m_ObjectGroupName << std::endl;
   os << indent << "InnerGroupName: " << m_InnerGroupName << std::endl;
   os << indent << "Regions: " << m_Regions.GetPointer() << std::endl;

@@ -46,8 +46,11 @@ namespace itk
  *    flat areas get sensors too;
  * -# checks the result: closed, 2-manifold, consistently oriented with outward normals, no degenerate
  *    triangles, no self-intersections, and the same components and Euler characteristics (genus) as the
- *    dense surface. A failing simplification is retried with fewer collapses (up to none), then without
- *    smoothing; if nothing passes, an exception is thrown.
+ *    dense surface. A simplification that intersects itself (a wall thinner than the edges, a sharp rim) is
+ *    repeated with an error bound of a quarter voxel (no collapse moves the surface further than that from the
+ *    planes it merges), and where it still intersects itself the dense surface is kept around the crossings
+ *    (up to three times). A failing simplification is retried with fewer collapses (up to
+ *    none), then without smoothing; if nothing passes, an exception is thrown.
  *
  * The output is a StableMassSpringModel with one sensor group of kind Surface (named GroupName, default
  * "surface-<label>"; sourceLabel = RegionLabel): every mesh vertex is a mass with a contour sensor (Polarity,

@@ -547,6 +547,8 @@ SurfaceSensorMeshFilter<TLabelImage, TIntensityImage>::GenerateData()
   p["dense-faces"] = std::to_string(surface.denseFaces);
   p["target-faces"] = std::to_string(surface.targetFaces);
   p["decimated-faces"] = std::to_string(surface.decimatedFaces);
+  p["simplification-error-bound"] = ToText(surface.errorBound);
+  p["kept-vertices"] = std::to_string(surface.keptVertices);
   p["faces"] = std::to_string(surface.finalFaces);
   p["dense-area"] = ToText(surface.denseArea);
   p["attempts"] = std::to_string(surface.attempts);

@@ -371,7 +371,8 @@ QuadricSimplifier::Initialize()
         break;
       }
     }
-    if (!closed || steps != corners)
+    const bool kept = v < m_Parameters.keptVertices.size() && m_Parameters.keptVertices[v] != 0;
+    if (!closed || steps != corners || kept)
     {
       m_Locked[v] = 1;
       ++m_LockedCount;
@@ -713,6 +714,18 @@ QuadricSimplifier::TryCollapse(HalfedgeIndex h)
   if (m_Locked[a] || m_Locked[b])
   {
     return false;
+  }
+  // The error bound: the root mean square distance of the placement to the planes merged into it (unit-weight
+  // quadrics sum one per plane on their trace).
+  if (m_Parameters.maximumError > 0.0)
+  {
+    const Quadric & qa = m_Quadric[a];
+    const Quadric & qb = m_Quadric[b];
+    const double    planes = qa.a00 + qa.a11 + qa.a22 + qb.a00 + qb.a11 + qb.a22;
+    if (!(planes > 0.0) || m_Cost[h] > m_Parameters.maximumError * m_Parameters.maximumError * planes)
+    {
+      return false;
+    }
   }
   const std::uint32_t c = m_Corner[Prev(h)];
   const std::uint32_t d = m_Corner[Prev(g)];

@@ -15,7 +15,9 @@
 #include "detail/itkSMSMSurfaceMesh.h"
 
 #include <cstddef>
+#include <cstdint>
 #include <functional>
+#include <vector>
 
 namespace itk
 {
@@ -36,6 +38,13 @@ struct SMSMQuadricSimplificationParameters
    * equilateral) below this value, unless the triangles it replaces already had one as poor. 0: no bound (as CGAL's
    * edge_collapse). */
   double minimumTriangleQuality{ 0.0 };
+  /** Largest root mean square distance (mm) of a collapse's placement to the planes of the faces merged into it;
+   * a collapse beyond it is refused, so the simplification stops short of the target where it would move the
+   * surface further than this (sharp rims, thin walls). 0: no bound. */
+  double maximumError{ 0.0 };
+  /** Vertices that stay where they are (a non-zero entry per input point; shorter than the point list: the rest are
+   * free). No edge at a kept vertex is collapsed, so the mesh keeps its input detail there. Empty: none. */
+  std::vector<std::uint8_t> keptVertices;
 };
 
 /** What SMSMSimplifyQuadric() did. */
@@ -47,7 +56,7 @@ struct SMSMQuadricSimplificationReport
   /** Collapses that were tried and refused (topology, normal change or degenerate triangle); an edge can be
    * refused several times. */
   std::size_t rejectedCollapses{ 0 };
-  /** Vertices that never move: on a boundary or at a non-manifold edge or vertex of the input. */
+  /** Vertices that never move: on a boundary or at a non-manifold edge or vertex of the input, or kept. */
   std::size_t lockedVertices{ 0 };
   /** Edge evaluations that placed the vertex on the edge (minimum on the segment) because the 3x3 system was
    * (nearly) singular or its solution far from the edge. */

@@ -26,6 +26,7 @@
 #include <vtkWindowedSincPolyDataFilter.h>
 
 #include "itkConnectedComponentImageFilter.h"
+#include "itkPointsLocator.h"
 #include "detail/itkSMSMUnionFind.h"
 #include "itkSMSMQuadricSimplification.h"
 #include "detail/itkSMSMSurfaceMesh.h"
@@ -53,11 +54,18 @@ using CgalPoint = Kernel::Point_3;
 using CgalMesh = CGAL::Surface_mesh<CgalPoint>;
 using namespace SMSMVectorMath;
 using Tri = std::array<std::uint32_t, 3>;
+using DenseLocator = PointsLocator<VectorContainer<IdentifierType, Point<double, 3>>>;
 
 /** Faces of a target edge length L: kFaceFactor * area / (sqrt(3)/4 L^2). Simplified (non-equilateral)
  * triangles are smaller than equilateral ones of the same mean edge length; 1.3 gives a mean edge length close
  * to (about 0.9 times) L on smooth shapes (measured on spheres and tori in the tests). */
 constexpr double kFaceFactor = 1.15;
+// Rounds of keeping the dense surface around the bounded simplification's self-intersections before it counts as
+// failed.
+constexpr unsigned int kSelfIntersectionRepairRounds = 3;
+// The error bound of the simplification tried when the plain ones intersect themselves, in meshed voxels (the cube
+// root of the meshed voxel's volume).
+constexpr double kErrorBoundInVoxels = 0.25;
 /** The mask is downsampled by floor(L / (kVoxelsPerTargetEdge * spacing)) per axis: the dense surface keeps at
  * least 2.5 (coarse) voxels per target edge, enough for the quadric simplification to place vertices well, while a
  * coarse target on a large volume does not pay for a full-resolution surface. */
@@ -317,6 +325,70 @@ FromCgal(CgalMesh & mesh)
     }
   }
   return out;
+}
+
+/** Marks the vertices of the dense surface that lie within `radius` of a triangle that takes part in a
+ * self-intersection of the simplified surface (within radius of the triangle's circumscribing ball about its
+ * centroid). The next simplification keeps them, so the two sides of a thin wall stay as far apart as the dense
+ * surface has them there, while the rest of the surface is simplified as before. Returns how many vertices were
+ * newly marked. */
+std::size_t
+KeepAroundSelfIntersections(const SMSMTriangleMesh &    simplified,
+                            const DenseLocator &        denseLocator,
+                            double                      radius,
+                            std::vector<std::uint8_t> & kept)
+{
+  CgalMesh mesh;
+  if (!ToCgal(simplified, mesh))
+  {
+    return 0;
+  }
+  std::vector<std::pair<CgalMesh::Face_index, CgalMesh::Face_index>> pairs;
+  CGAL::Polygon_mesh_processing::self_intersections(mesh, std::back_inserter(pairs));
+  std::vector<std::uint32_t> faces;
+  faces.reserve(2 * pairs.size());
+  for (const auto & pair : pairs)
+  {
+    faces.push_back(static_cast<std::uint32_t>(pair.first.idx()));
+    faces.push_back(static_cast<std::uint32_t>(pair.second.idx()));
+  }
+  std::sort(faces.begin(), faces.end());
+  faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+  std::size_t                           marked = 0;
+  DenseLocator::NeighborsIdentifierType neighbours;
+  for (std::uint32_t f : faces)
+  {
+    const Tri & t = simplified.triangles[f];
+    Vec3        centre{ { 0.0, 0.0, 0.0 } };
+    for (std::uint32_t v : t)
+    {
+      for (unsigned int a = 0; a < 3; ++a)
+      {
+        centre[a] += simplified.points[v][a] / 3.0;
+      }
+    }
+    double extent = 0.0;
+    for (std::uint32_t v : t)
+    {
+      extent = std::max(extent, Norm(Sub(simplified.points[v], centre)));
+    }
+    DenseLocator::PointType query;
+    for (unsigned int a = 0; a < 3; ++a)
+    {
+      query[a] = centre[a];
+    }
+    neighbours.clear();
+    denseLocator.FindPointsWithinRadius(query, extent + radius, neighbours);
+    for (const auto id : neighbours)
+    {
+      if (!kept[id])
+      {
+        kept[id] = 1;
+        ++marked;
+      }
+    }
+  }
+  return marked;
 }
 
 /** Conforming longest-edge bisection: the globally longest edge is split at its midpoint and both incident
@@ -703,6 +775,8 @@ SMSMComputeSurfaceMesh(const std::uint8_t *                mask,
     }
   }
   result.downsamplingFactors = grid.factors;
+  const double meshedVoxel = std::cbrt(Norm(columns[0]) * grid.factors[0] * Norm(columns[1]) * grid.factors[1] *
+                                       Norm(columns[2]) * grid.factors[2]);
   lap("downsampling");
   report(0.15);
 
@@ -766,20 +840,78 @@ SMSMComputeSurfaceMesh(const std::uint8_t *                mask,
       SMSMTriangleMesh      mesh;
       SMSMTriangleMeshCheck check;
       std::size_t           decimatedFaces{ 0 };
+      std::size_t           keptVertices{ 0 };
+      double                errorBound{ 0.0 };
       bool                  valid{ false };
     };
-    auto attempt = [&](std::size_t target, bool decimate) {
+    DenseLocator::Pointer denseLocator;
+    auto                  attempt = [&](std::size_t target, bool decimate, bool bounded) {
       Attempt a;
       ++result.attempts;
-      // The simplification returns a new mesh (an abort thrown by tick leaves the dense surface intact).
+      // The simplification returns a new mesh (an abort thrown by tick leaves the dense surface intact). The
+      // self-intersection test runs on the simplified surface: the splitting below bisects triangles at edge
+      // midpoints into a conforming triangulation of the same point set, whose many coplanar neighbours would only
+      // make the exact test slower. A bounded simplification (the two sides of a wall thinner than the edges, a
+      // sharp rim: the plain ones intersected themselves) has an error bound of a quarter of the meshed voxel,
+      // which keeps the detail where the surface bends or folds; where it still intersects itself, the dense
+      // surface is kept around the intersections and the simplification run again.
       SMSMTriangleMesh         simplified;
       const SMSMTriangleMesh * source = &dense;
+      SMSMTriangleMeshCheck    beforeSplitting;
       if (decimate)
       {
-        simplified = SMSMSimplifyQuadric(dense, target, tick);
+        SMSMQuadricSimplificationParameters simplification;
+        simplification.targetFaces = target;
+        if (bounded)
+        {
+          simplification.maximumError = kErrorBoundInVoxels * meshedVoxel;
+          a.errorBound = simplification.maximumError;
+        }
+        for (unsigned int round = 0;; ++round)
+        {
+          simplified = SMSMSimplifyQuadric(dense, simplification, tick);
+          lap("simplification");
+          beforeSplitting = SMSMCheckTriangleMesh(simplified, true);
+          lap("self-intersection test");
+          if (!bounded || !beforeSplitting.selfIntersecting || round == kSelfIntersectionRepairRounds)
+          {
+            break;
+          }
+          tick();
+          if (!denseLocator)
+          {
+            auto points = VectorContainer<IdentifierType, Point<double, 3>>::New();
+            points->Reserve(dense.points.size());
+            for (std::size_t v = 0; v < dense.points.size(); ++v)
+            {
+              points->SetElement(v, Point<double, 3>(dense.points[v].data()));
+            }
+            denseLocator = DenseLocator::New();
+            denseLocator->SetPoints(points);
+            denseLocator->Initialize();
+          }
+          simplification.keptVertices.resize(dense.points.size(), 0);
+          const std::size_t marked = KeepAroundSelfIntersections(
+            simplified, *denseLocator, 0.5 * result.targetEdgeLength, simplification.keptVertices);
+          lap("self-intersection repair");
+          if (marked == 0)
+          {
+            break;
+          }
+          a.keptVertices += marked;
+        }
+        if (a.errorBound > 0.0)
+        {
+          notes << "simplification to " << target << " faces with an error bound of " << a.errorBound << " mm, "
+                << a.keptVertices << " dense vertices kept; ";
+        }
         source = &simplified;
       }
-      lap("simplification");
+      else
+      {
+        beforeSplitting = SMSMCheckTriangleMesh(dense, true);
+        lap("self-intersection test");
+      }
       a.decimatedFaces = source->triangles.size();
       CgalMesh mesh;
       if (!ToCgal(*source, mesh))
@@ -788,11 +920,6 @@ SMSMComputeSurfaceMesh(const std::uint8_t *                mask,
         return a;
       }
       lap("halfedge mesh");
-      // The self-intersection test runs on the simplified surface: the splitting below bisects triangles at edge
-      // midpoints into a conforming triangulation of the same point set, whose many coplanar neighbours would only
-      // make the exact test slower.
-      const SMSMTriangleMeshCheck beforeSplitting = SMSMCheckTriangleMesh(*source, true);
-      lap("self-intersection test");
       tick();
       SplitLongEdges(mesh, result.maximumEdgeLength);
       a.mesh = FromCgal(mesh);
@@ -825,7 +952,16 @@ SMSMComputeSurfaceMesh(const std::uint8_t *                mask,
         }
         undecimatedTried = true;
       }
-      Attempt best = attempt(static_cast<std::size_t>(target), decimate);
+      // Before the dense surface, a bounded simplification to the target.
+      Attempt best;
+      if (!decimate && targetFaces < dense.triangles.size())
+      {
+        best = attempt(targetFaces, true, true);
+      }
+      if (!best.valid)
+      {
+        best = attempt(static_cast<std::size_t>(target), decimate, false);
+      }
       if (!best.valid)
       {
         continue;
@@ -841,7 +977,7 @@ SMSMComputeSurfaceMesh(const std::uint8_t *                mask,
            ++correction)
       {
         decimationTarget *= std::max(0.5, wanted / static_cast<double>(best.mesh.triangles.size()));
-        Attempt corrected = attempt(static_cast<std::size_t>(std::max(4.0, decimationTarget)), true);
+        Attempt corrected = attempt(static_cast<std::size_t>(std::max(4.0, decimationTarget)), true, false);
         if (!corrected.valid)
         {
           break;
@@ -854,6 +990,8 @@ SMSMComputeSurfaceMesh(const std::uint8_t *                mask,
       }
       SMSMTriangleMesh & final = best.mesh;
       result.decimatedFaces = best.decimatedFaces;
+      result.keptVertices = best.keptVertices;
+      result.errorBound = best.errorBound;
       result.finalFaces = final.triangles.size();
       result.check = best.check;
       result.normals.assign(final.points.size(), Vec3{ { 0.0, 0.0, 0.0 } });

@@ -651,3 +651,87 @@ TEST(SMSMQuadricSimplification, NonManifoldAndMisorientedInputIsLockedThere)
     EXPECT_TRUE(found);
   }
 }
+
+TEST(SMSMQuadricSimplification, ErrorBoundStopsWhereTheSurfaceWouldMove)
+{
+  const Vec3   c{ { 0.5, 1.0, -1.5 } };
+  const double R = 10.0;
+  const Mesh   sphere = IcoSphere(5, R, c); // 20480 triangles
+  const Mesh   plain = itk::SMSMSimplifyQuadric(sphere, 100);
+  std::size_t  previousFaces = sphere.triangles.size() + 1;
+  for (double bound : { 0.002, 0.01, 0.05 })
+  {
+    itk::SMSMQuadricSimplificationParameters parameters;
+    parameters.targetFaces = 100;
+    parameters.maximumError = bound;
+    itk::SMSMQuadricSimplificationReport report;
+    const Mesh                           m = itk::SMSMSimplifyQuadric(sphere, parameters, {}, &report);
+    double                               maxRadialError = 0.0;
+    for (const Vec3 & p : m.points)
+    {
+      maxRadialError = std::max(maxRadialError, std::abs(Norm(Sub(p, c)) - R));
+    }
+    std::cout << "sphere, error bound " << bound << " mm: " << m.triangles.size() << " faces, max |r - R| "
+              << maxRadialError << std::endl;
+    EXPECT_FALSE(report.targetReached);
+    EXPECT_GT(m.triangles.size(), 100U);
+    EXPECT_LT(m.triangles.size(), previousFaces); // a looser bound simplifies further
+    EXPECT_LE(maxRadialError, 2.0 * bound);
+    ExpectValidClosed(m, { 2 });
+    previousFaces = m.triangles.size();
+  }
+  // A bound that no collapse reaches changes nothing.
+  itk::SMSMQuadricSimplificationParameters loose;
+  loose.targetFaces = 100;
+  loose.maximumError = 1e9;
+  EXPECT_TRUE(Identical(itk::SMSMSimplifyQuadric(sphere, loose), plain));
+  // Flat faces simplify at no error, so a tight bound still simplifies the faces of a cube.
+  const Mesh                               cube = Cube(12, 1.0);
+  itk::SMSMQuadricSimplificationParameters tight;
+  tight.targetFaces = 12;
+  tight.maximumError = 1e-6;
+  const Mesh simplifiedCube = itk::SMSMSimplifyQuadric(cube, tight);
+  EXPECT_LT(simplifiedCube.triangles.size(), cube.triangles.size() / 4);
+  ExpectValidClosed(simplifiedCube, { 2 });
+}
+
+TEST(SMSMQuadricSimplification, KeptVerticesStayWhereTheyAre)
+{
+  const Vec3                c{ { 0.0, 0.0, 0.0 } };
+  const double              R = 10.0;
+  const Mesh                sphere = IcoSphere(4, R, c); // 5120 triangles
+  std::vector<std::uint8_t> kept(sphere.points.size(), 0);
+  std::size_t               keptCount = 0;
+  for (std::size_t v = 0; v < sphere.points.size(); ++v)
+  {
+    if (sphere.points[v][2] > 0.6 * R)
+    {
+      kept[v] = 1;
+      ++keptCount;
+    }
+  }
+  ASSERT_GT(keptCount, 50U);
+  itk::SMSMQuadricSimplificationParameters parameters;
+  parameters.targetFaces = 200;
+  parameters.keptVertices = kept;
+  itk::SMSMQuadricSimplificationReport report;
+  const Mesh                           m = itk::SMSMSimplifyQuadric(sphere, parameters, {}, &report);
+  EXPECT_EQ(report.lockedVertices, keptCount);
+  ExpectValidClosed(m, { 2 });
+  // Every kept vertex is in the output, bit for bit.
+  std::size_t found = 0;
+  for (std::size_t v = 0; v < sphere.points.size(); ++v)
+  {
+    if (kept[v] && std::any_of(m.points.begin(), m.points.end(), [&](const Vec3 & p) {
+          return std::memcmp(p.data(), sphere.points[v].data(), sizeof(Vec3)) == 0;
+        }))
+    {
+      ++found;
+    }
+  }
+  EXPECT_EQ(found, keptCount);
+  // The free part is simplified to the target as far as the kept cap allows; no kept vertex: the plain result.
+  EXPECT_LT(m.triangles.size(), sphere.triangles.size() / 2);
+  parameters.keptVertices.assign(sphere.points.size(), 0);
+  EXPECT_TRUE(Identical(itk::SMSMSimplifyQuadric(sphere, parameters), itk::SMSMSimplifyQuadric(sphere, 200)));
+}

@@ -257,3 +257,63 @@ TEST(StableMassSpringModelGenerator, BadInput)
   generator->SetIntensityImage(other);
   EXPECT_THROW(generator->Update(), itk::ExceptionObject);
 }
+
+// The face budget bounds the automatic surface detail of a large object and leaves a small one unchanged; the
+// generator reports the surface's real mean edge and the estimated cost of a segmentation.
+TEST(StableMassSpringModelGenerator, SurfaceFaceBudgetBoundsTheAutomaticDetail)
+{
+  itk::SMSMPhantomParameters parameters;
+  parameters.kind = itk::SMSMPhantomKind::Cartilage;
+  parameters.size = { { 80, 80, 80 } };
+  parameters.spacing = { { 0.9, 0.9, 0.9 } };
+  const auto phantom = itk::MakeSMSMPhantom(parameters);
+  auto       make = [&](itk::SizeValueType budget) {
+    auto generator = GeneratorType::New();
+    generator->SetSegmentation(phantom.segmentation);
+    generator->SetIntensityImage(phantom.image);
+    generator->StorePlacementImageOff();
+    generator->SetSurfaceFaceBudget(budget);
+    generator->Update();
+    std::cout << "budget " << budget << ": edge " << generator->GetEffectiveSurfaceEdgeLength() << " mm (mean "
+              << generator->GetSurfaceMeanEdgeLength() << " mm), " << generator->GetOutput()->GetNumberOfFaces()
+              << " faces, " << generator->GetOutput()->GetNumberOfMasses() << " masses, fidelity "
+              << generator->GetFidelity() << ", estimated " << generator->GetEstimatedSegmentationSeconds() << " s, "
+              << generator->GetEstimatedSegmentationBytes() / 1e6 << " MB" << std::endl;
+    return generator;
+  };
+  const auto unbounded = make(0);
+  const auto standard = make(40000);
+  // The phantom is far below the default budget: the same model.
+  EXPECT_EQ(standard->GetEffectiveSurfaceEdgeLength(), unbounded->GetEffectiveSurfaceEdgeLength());
+  EXPECT_EQ(standard->GetOutput()->GetNumberOfFaces(), unbounded->GetOutput()->GetNumberOfFaces());
+  EXPECT_EQ(standard->GetOutput()->GetNumberOfMasses(), unbounded->GetOutput()->GetNumberOfMasses());
+  const std::size_t faces = unbounded->GetOutput()->GetNumberOfFaces();
+  ASSERT_GT(faces, 800U);
+  // Budgets of a fraction of its faces lengthen the automatic edge (as the square root of the budget's ratio: the
+  // area is the same) and coarsen the surface.
+  const auto quarter = make(faces / 4);
+  const auto sixteenth = make(faces / 16);
+  EXPECT_GT(quarter->GetEffectiveSurfaceEdgeLength(), unbounded->GetEffectiveSurfaceEdgeLength());
+  EXPECT_NEAR(sixteenth->GetEffectiveSurfaceEdgeLength() / quarter->GetEffectiveSurfaceEdgeLength(), 2.0, 0.01);
+  EXPECT_LT(quarter->GetOutput()->GetNumberOfFaces(), faces);
+  EXPECT_LT(sixteenth->GetOutput()->GetNumberOfFaces(), quarter->GetOutput()->GetNumberOfFaces() / 2);
+  for (const auto & generator : { unbounded, quarter })
+  {
+    const ModelType * model = generator->GetOutput();
+    double            sum = 0.0;
+    for (const auto & f : model->GetFaces())
+    {
+      const auto & m = model->GetMasses();
+      sum += m[f.a].position.EuclideanDistanceTo(m[f.b].position) +
+             m[f.b].position.EuclideanDistanceTo(m[f.c].position) +
+             m[f.c].position.EuclideanDistanceTo(m[f.a].position);
+    }
+    EXPECT_NEAR(generator->GetSurfaceMeanEdgeLength(), sum / (3.0 * model->GetNumberOfFaces()), 1e-9);
+    EXPECT_NEAR(generator->GetEstimatedSegmentationSeconds(), 1.2e-3 * model->GetNumberOfMasses(), 1e-9);
+    EXPECT_GT(generator->GetEstimatedSegmentationBytes(), 3.6e3 * model->GetNumberOfMasses());
+    EXPECT_EQ(model->GetGenerationParameters().count("generator.surface_mean_edge_length_mm"), 1U);
+    EXPECT_EQ(model->GetGenerationParameters().count("generator.estimated_segmentation_seconds"), 1U);
+    EXPECT_EQ(model->GetGenerationParameters().at("generator.surface_face_budget"),
+              std::to_string(generator->GetSurfaceFaceBudget()));
+  }
+}

@@ -817,3 +817,58 @@ TEST(SurfaceSensorMeshFilter, DenseSurfaceHasTheTopologyOfTheMask)
     EXPECT_EQ(result.check.componentEulerCharacteristics.at(0), 2 * euler);
   }
 }
+
+// A thin shell whose wall thickness varies from a fraction of a voxel to two voxels, so it has holes and walls
+// thinner than the target edge: a plain simplification to the target makes the two sides of the wall cross. The
+// surface must still be simplified (an error-bounded simplification, the dense surface kept only around the
+// remaining crossings), not left at the dense marching-cubes surface.
+TEST(SurfaceSensorMeshFilter, ThinWallsWithHolesAreSimplifiedNotLeftDense)
+{
+  struct Variant
+  {
+    std::size_t n;
+    double      radius;
+    double      period;
+    double      edge;
+  };
+  for (const Variant & variant : { Variant{ 72, 28.0, 3.0, 12.0 }, Variant{ 64, 24.0, 4.0, 10.0 } })
+  {
+    const std::size_t                n = variant.n;
+    const std::array<std::size_t, 3> size{ { n, n, n } };
+    std::vector<std::uint8_t>        mask(n * n * n, 0);
+    const double                     c = (static_cast<double>(n) - 1.0) / 2.0;
+    std::size_t                      voxels = 0;
+    for (std::size_t z = 0; z < n; ++z)
+    {
+      for (std::size_t y = 0; y < n; ++y)
+      {
+        for (std::size_t x = 0; x < n; ++x)
+        {
+          const double r = std::sqrt((x - c) * (x - c) + (y - c) * (y - c) + (z - c) * (z - c));
+          const double thickness = 2.0 * (1.0 + 0.8 * std::sin(static_cast<double>(x) / variant.period) *
+                                                  std::sin(static_cast<double>(y) / variant.period));
+          const bool   inside = r > variant.radius && r < variant.radius + thickness;
+          mask[(z * n + y) * n + x] = inside ? 1 : 0;
+          voxels += inside ? 1 : 0;
+        }
+      }
+    }
+    itk::SMSMSurfaceMeshParameters parameters;
+    parameters.targetEdgeLength = variant.edge;
+    const std::array<double, 9> identity{ { 1, 0, 0, 0, 1, 0, 0, 0, 1 } };
+    const std::array<double, 3> origin{ { 0, 0, 0 } };
+    const auto                  result = itk::SMSMComputeSurfaceMesh(mask.data(), size, identity, origin, parameters);
+    std::cout << "thin shell " << n << "^3, radius " << variant.radius << ", edge " << variant.edge << ": dense "
+              << result.denseFaces << " faces, target " << result.targetFaces << ", final " << result.finalFaces
+              << ", error bound " << result.errorBound << " mm, kept " << result.keptVertices << " dense vertices, "
+              << result.check.components << " components; notes: " << result.notes << std::endl;
+    EXPECT_TRUE(result.check.IsValidClosedSurface());
+    EXPECT_TRUE(result.check.selfIntersectionTested);
+    EXPECT_FALSE(result.check.selfIntersecting);
+    EXPECT_GT(result.errorBound, 0.0); // every plain simplification crossed itself
+    EXPECT_DOUBLE_EQ(result.errorBound, 0.25);
+    EXPECT_LT(result.finalFaces, result.denseFaces / 2); // before: the dense surface itself
+    // The simplified shell encloses the mask's volume (within 10%: the wall is one to four voxels thick).
+    EXPECT_NEAR(result.check.volume, static_cast<double>(voxels), 0.1 * static_cast<double>(voxels));
+  }
+}

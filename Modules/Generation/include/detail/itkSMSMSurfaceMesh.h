@@ -62,6 +62,10 @@ struct SMSMSurfaceMeshResult
   std::size_t denseFaces{ 0 };
   std::size_t decimatedFaces{ 0 };
   std::size_t finalFaces{ 0 };
+  /** The error bound (mm) of a simplification repeated because the first one intersected itself (0: none), and
+   * the vertices of the dense surface kept unsimplified around its remaining self-intersections. */
+  double      errorBound{ 0.0 };
+  std::size_t keptVertices{ 0 };
   /** The face count the simplification aimed at. */
   std::size_t targetFaces{ 0 };
   /** Area of the dense surface (mm^2). */
