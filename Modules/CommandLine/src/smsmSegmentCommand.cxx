@@ -107,7 +107,7 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
   // The report is written after the segmentation (it shows the written file): its own transaction, checked now.
   smsm::OutputTransaction reportOutputs("segment");
   const std::string       reportFile = reportOutputs.AddOutput(options.report, smsm::FileKind::Html, "--report");
-  auto model = itk::ReadStableMassSpringModel(options.model);
+  auto                    model = itk::ReadStableMassSpringModel(options.model);
   if (!options.outputSurface.empty() && model->GetFaces().empty())
   {
     throw smsm::CommandError("--output-surface: the model '" + options.model +
@@ -334,8 +334,8 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
     }
   });
   outputs.Commit();
-  const auto &   spacing = image->GetSpacing();
-  const double   volume = voxels * spacing[0] * spacing[1] * spacing[2];
+  const auto & spacing = image->GetSpacing();
+  const double volume = voxels * spacing[0] * spacing[1] * spacing[2];
   // The JSON summary: printed with --json, and shown by the report.
   std::ostringstream summary;
   {

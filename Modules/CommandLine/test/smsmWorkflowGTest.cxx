@@ -185,7 +185,7 @@ TEST_F(Workflow, SegmentsAndEvaluatesThreePhantoms)
   ASSERT_EQ(rows.size(), 3u);
   // The cohort's index page: every image, linked to its report (which exists), the lowest quality score first.
   {
-    const std::string index = ReadText(m_Directory + "/results/index.html");
+    const std::string                           index = ReadText(m_Directory + "/results/index.html");
     std::vector<std::pair<std::size_t, double>> order;
     for (const auto & row : rows)
     {
