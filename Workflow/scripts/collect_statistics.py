@@ -140,15 +140,14 @@ def row(name, summary_path, segmentation_path, benchmark_path, evaluation_path):
             for k, v in result.items()}
 
 
-def write_table(path, rows):
-    """Writes the table completely or not at all: a full disk raises OSError and leaves no partial file."""
+def write_atomically(path, write, newline=None):
+    """Writes a file completely or not at all: write(f) fills it; a full disk raises OSError and leaves no partial
+    file."""
     os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
     temporary = os.path.join(os.path.dirname(path) or ".", ".writing-%d-%s" % (os.getpid(), os.path.basename(path)))
     try:
-        with open(temporary, "w", newline="", encoding="utf-8", errors="surrogateescape") as f:
-            writer = csv.DictWriter(f, fieldnames=COLUMNS, lineterminator="\n")
-            writer.writeheader()
-            writer.writerows(rows)
+        with open(temporary, "w", newline=newline, encoding="utf-8", errors="surrogateescape") as f:
+            write(f)
             f.flush()
             os.fsync(f.fileno())
         os.replace(temporary, path)
@@ -156,6 +155,15 @@ def write_table(path, rows):
         if os.path.exists(temporary):
             os.remove(temporary)
         raise
+
+
+def write_table(path, rows):
+    def write(f):
+        writer = csv.DictWriter(f, fieldnames=COLUMNS, lineterminator="\n")
+        writer.writeheader()
+        writer.writerows(rows)
+
+    write_atomically(path, write, newline="")
 
 
 def html(text):
@@ -190,17 +198,7 @@ def write_index(path, rows, reports):
                                     "seconds", "error")]
         lines.append('<tr class="%s">' % kind + "".join("<td>%s</td>" % c for c in cells) + "</tr>")
     lines += ["</table>", "</body></html>", ""]
-    temporary = os.path.join(folder, ".writing-%d-%s" % (os.getpid(), os.path.basename(path)))
-    try:
-        with open(temporary, "w", encoding="utf-8", errors="surrogateescape") as f:
-            f.write("\n".join(lines))
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(temporary, path)
-    except BaseException:
-        if os.path.exists(temporary):
-            os.remove(temporary)
-        raise
+    write_atomically(path, lambda f: f.write("\n".join(lines)))
 
 
 def main_snakemake(sm):

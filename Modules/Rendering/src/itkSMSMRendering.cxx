@@ -586,6 +586,32 @@ using FloatImageType = Image<float, 3>;
 using MaskImageType = Image<unsigned char, 3>;
 using PointType = FloatImageType::PointType;
 
+/** Physical (LPS) bounding box of the continuous-index box [lo, hi] of an image (its eight corners mapped). */
+void
+PhysicalBox(const ImageBase<3> * image, const double lo[3], const double hi[3], PointType & lower, PointType & upper)
+{
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    lower[d] = std::numeric_limits<double>::max();
+    upper[d] = std::numeric_limits<double>::lowest();
+  }
+  for (unsigned int corner = 0; corner < 8; ++corner)
+  {
+    ContinuousIndex<double, 3> index;
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      index[d] = (corner >> d) & 1u ? hi[d] : lo[d];
+    }
+    PointType p;
+    image->TransformContinuousIndexToPhysicalPoint(index, p);
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      lower[d] = std::min(lower[d], p[d]);
+      upper[d] = std::max(upper[d], p[d]);
+    }
+  }
+}
+
 /** Physical (LPS) bounding box of the non-zero voxels' centres, widened by half a voxel; false for an empty mask. */
 bool
 Bounds(const MaskImageType * mask, PointType & lower, PointType & upper)
@@ -620,27 +646,15 @@ Bounds(const MaskImageType * mask, PointType & lower, PointType & upper)
   {
     return false;
   }
+  // The index box, half a voxel out.
+  double first[3];
+  double last[3];
   for (unsigned int d = 0; d < 3; ++d)
   {
-    lower[d] = std::numeric_limits<double>::max();
-    upper[d] = std::numeric_limits<double>::lowest();
+    first[d] = region.GetIndex()[d] + static_cast<double>(lo[d]) - 0.5;
+    last[d] = region.GetIndex()[d] + static_cast<double>(hi[d]) + 0.5;
   }
-  // The eight corners of the index box, half a voxel out.
-  for (unsigned int corner = 0; corner < 8; ++corner)
-  {
-    ContinuousIndex<double, 3> index;
-    for (unsigned int d = 0; d < 3; ++d)
-    {
-      index[d] = region.GetIndex()[d] + ((corner >> d) & 1u ? hi[d] + 0.5 : lo[d] - 0.5);
-    }
-    PointType p;
-    mask->TransformContinuousIndexToPhysicalPoint(index, p);
-    for (unsigned int d = 0; d < 3; ++d)
-    {
-      lower[d] = std::min(lower[d], p[d]);
-      upper[d] = std::max(upper[d], p[d]);
-    }
-  }
+  PhysicalBox(mask, first, last, lower, upper);
   return true;
 }
 
@@ -649,26 +663,14 @@ void
 ImageBounds(const FloatImageType * image, PointType & lower, PointType & upper)
 {
   const auto region = image->GetBufferedRegion();
+  double     first[3];
+  double     last[3];
   for (unsigned int d = 0; d < 3; ++d)
   {
-    lower[d] = std::numeric_limits<double>::max();
-    upper[d] = std::numeric_limits<double>::lowest();
+    first[d] = region.GetIndex()[d] - 0.5;
+    last[d] = region.GetIndex()[d] - 0.5 + static_cast<double>(region.GetSize()[d]);
   }
-  for (unsigned int corner = 0; corner < 8; ++corner)
-  {
-    ContinuousIndex<double, 3> index;
-    for (unsigned int d = 0; d < 3; ++d)
-    {
-      index[d] = region.GetIndex()[d] - 0.5 + ((corner >> d) & 1u ? static_cast<double>(region.GetSize()[d]) : 0.0);
-    }
-    PointType p;
-    image->TransformContinuousIndexToPhysicalPoint(index, p);
-    for (unsigned int d = 0; d < 3; ++d)
-    {
-      lower[d] = std::min(lower[d], p[d]);
-      upper[d] = std::max(upper[d], p[d]);
-    }
-  }
+  PhysicalBox(image, first, last, lower, upper);
 }
 
 /** Centroid (physical) of the non-zero voxels; false for an empty mask. */
