@@ -29,7 +29,13 @@
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <cerrno>
+#include <cstring>
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
+#include <vector>
 
 namespace
 {
@@ -73,7 +79,8 @@ Binarize(const ImageType * image)
   return mask;
 }
 
-/** Renders the model through `smsm render` in a child process: it finds or starts a virtual display. */
+/** Renders the model through `smsm render` in a child process: it finds or starts a virtual display. The child
+ * gets its arguments as a vector (no shell), so any character in the output folder's name is only a name. */
 bool
 RenderModelPicture(const std::string & model, const std::string & png, std::string & message)
 {
@@ -83,13 +90,35 @@ RenderModelPicture(const std::string & model, const std::string & png, std::stri
     message = "cannot locate the smsm program";
     return false;
   }
-  const std::string command = "\"" + self + "\" --quiet render \"" + model + "\" -o \"" + png +
-                              "\" --width 900 --height 800 > /dev/null 2> \"" + png + ".log\"";
-  const int     status = std::system(command.c_str());
-  std::ifstream log(png + ".log");
-  std::getline(log, message);
-  std::remove((png + ".log").c_str());
-  return status == 0;
+  const std::string        log = png + ".log";
+  std::vector<std::string> args{ self, "--quiet", "render", model, "-o", png, "--width", "900", "--height", "800" };
+  std::vector<char *>      argv;
+  for (auto & a : args)
+  {
+    argv.push_back(a.data());
+  }
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  pid_t     pid = 0;
+  const int spawned = posix_spawn(&pid, self.c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  int status = -1;
+  if (spawned == 0)
+  {
+    while (waitpid(pid, &status, 0) < 0 && errno == EINTR)
+    {}
+  }
+  std::ifstream in(log);
+  std::getline(in, message);
+  std::remove(log.c_str());
+  if (spawned != 0 && message.empty())
+  {
+    message = "cannot start the smsm program: " + std::string(std::strerror(spawned));
+  }
+  return spawned == 0 && WIFEXITED(status) && WEXITSTATUS(status) == 0;
 }
 
 void

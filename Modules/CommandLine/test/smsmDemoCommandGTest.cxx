@@ -70,3 +70,25 @@ TEST(SmsmDemo, ErrorsAreOneLine)
   result = itk::SMSMTest::RunCommand(std::string(SMSM_EXECUTABLE) + " demo --case liver", folder.Path());
   EXPECT_EQ(result.exitCode, 2) << result.output;
 }
+
+TEST(SmsmDemo, OutputFolderNameIsNeverRunAsCommand)
+{
+  // The demo starts `smsm render` for its model picture, on a file in a staging folder beside the output folder. A
+  // parent folder whose name holds shell syntax must stay a name: the commands in it must not run, and the demo
+  // still writes its files.
+  itk::SMSMTest::TemporaryFolder folder("smsm-demo-name");
+  const std::string              name = "in $(touch injected) `touch injected2` \"; touch injected3; \"";
+  const std::string              parent = folder.File(name);
+  ASSERT_TRUE(itksys::SystemTools::MakeDirectory(parent));
+  // Run from the test's folder with a relative output path, so that a command run by a shell would write there.
+  const auto result = itk::SMSMTest::RunCommand("cd '" + folder.Path() + "' && " + SMSM_EXECUTABLE + " demo -o '" +
+                                                  name + "/out' --size 24 --spacing 5",
+                                                folder.Path());
+  std::cout << result.output;
+  ASSERT_EQ(result.exitCode, 0);
+  EXPECT_TRUE(itksys::SystemTools::FileExists(parent + "/out/model.vtp"));
+  for (const char * file : { "injected", "injected2", "injected3" })
+  {
+    EXPECT_FALSE(itksys::SystemTools::FileExists(folder.File(file))) << file << " was created by the shell";
+  }
+}
