@@ -1,6 +1,6 @@
 # The module's parts. Each part is a folder with include/ (headers, .hxx template bodies), src/
 # (compiled sources; CGAL and VTK live only here) and test/ (GoogleTest files, one executable each).
-set(SMSM_PARTS Core IO Rendering Phantoms Generation Registration)
+set(SMSM_PARTS Core IO Application Rendering Phantoms Generation Registration)
 
 # include/ is the installed API; include/detail/ holds what the installed templates need but users do not call
 # (installed with them, not API); src/ holds private headers of the compiled code (not installed; tests see them).
@@ -20,10 +20,10 @@ if(ITK_SOURCE_DIR)
   itk_module_add_library(StableMassSpringModels ${SMSM_SOURCES})
   target_link_libraries(StableMassSpringModels PRIVATE ${VTK_LIBRARIES} CGAL::CGAL Eigen3::Eigen ${CMAKE_DL_LIBS})
   # The image reading program (itk::SMSMReadImageIsolated), beside the library.
-  add_executable(smsm-image-reader ${CMAKE_CURRENT_SOURCE_DIR}/IO/reader/smsmImageReader.cxx
-                 ${CMAKE_CURRENT_SOURCE_DIR}/IO/src/itkSMSMImageInputCheck.cxx
-                 ${CMAKE_CURRENT_SOURCE_DIR}/IO/src/itkSMSMDicomSeriesCheck.cxx
-                 ${CMAKE_CURRENT_SOURCE_DIR}/IO/src/itkSMSMIsolatedImageRead.cxx)
+  add_executable(smsm-image-reader ${CMAKE_CURRENT_SOURCE_DIR}/Application/reader/smsmImageReader.cxx
+                 ${CMAKE_CURRENT_SOURCE_DIR}/Application/src/itkSMSMImageInputCheck.cxx
+                 ${CMAKE_CURRENT_SOURCE_DIR}/Application/src/itkSMSMDicomSeriesCheck.cxx
+                 ${CMAKE_CURRENT_SOURCE_DIR}/Application/src/itkSMSMIsolatedImageRead.cxx)
   target_link_libraries(smsm-image-reader PRIVATE ${ITK_LIBRARIES} ${CMAKE_DL_LIBS})
   set_target_properties(smsm-image-reader PROPERTIES RUNTIME_OUTPUT_DIRECTORY $<TARGET_FILE_DIR:StableMassSpringModels>)
   return()
@@ -53,13 +53,14 @@ target_compile_options(StableMassSpringModels PRIVATE ${SMSM_WARNING_FLAGS})
 # build tree, in libexec when installed; the library finds it there relative to its own folder.
 file(RELATIVE_PATH _smsm_lib_to_libexec ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBDIR}
      ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBEXECDIR})
-set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/IO/src/itkSMSMIsolatedImageRead.cxx PROPERTIES
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/Application/src/itkSMSMIsolatedImageRead.cxx PROPERTIES
   COMPILE_DEFINITIONS SMSM_IMAGE_READER_FROM_LIBRARY="${_smsm_lib_to_libexec}")
 # It holds the image input code itself and links ITK alone: a reader starts for every image, and loading VTK and
 # CGAL would cost more than the read of a small image.
-add_executable(smsm-image-reader IO/reader/smsmImageReader.cxx IO/src/itkSMSMImageInputCheck.cxx
-               IO/src/itkSMSMDicomSeriesCheck.cxx IO/src/itkSMSMIsolatedImageRead.cxx)
-target_include_directories(smsm-image-reader PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/IO/include)
+add_executable(smsm-image-reader Application/reader/smsmImageReader.cxx Application/src/itkSMSMImageInputCheck.cxx
+               Application/src/itkSMSMDicomSeriesCheck.cxx Application/src/itkSMSMIsolatedImageRead.cxx)
+target_include_directories(smsm-image-reader PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/Application/include
+                           ${CMAKE_CURRENT_SOURCE_DIR}/IO/include)
 target_link_libraries(smsm-image-reader PRIVATE ${ITK_LIBRARIES} ${CMAKE_DL_LIBS})
 target_compile_options(smsm-image-reader PRIVATE ${SMSM_WARNING_FLAGS})
 file(RELATIVE_PATH _smsm_libexec_to_lib ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBEXECDIR}

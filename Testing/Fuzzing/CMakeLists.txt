@@ -77,11 +77,11 @@ set(SMSM_FUZZ_SANITIZERS -fsanitize=address,undefined -fno-omit-frame-pointer -f
 # sources, the model file reader, the landmark file parser and the image input checks.
 file(GLOB SMSM_FUZZ_CORE_SOURCES CONFIGURE_DEPENDS ${SMSM_SOURCE_DIR}/Modules/Core/src/*.cxx)
 set(SMSM_FUZZ_SOURCES ${SMSM_FUZZ_CORE_SOURCES} ${SMSM_SOURCE_DIR}/Modules/IO/src/itkStableMassSpringModelFileIO.cxx
-  ${SMSM_SOURCE_DIR}/Modules/IO/src/itkSMSMLandmarkFile.cxx ${SMSM_SOURCE_DIR}/Modules/IO/src/itkSMSMImageInputCheck.cxx
+  ${SMSM_SOURCE_DIR}/Modules/IO/src/itkSMSMLandmarkFile.cxx ${SMSM_SOURCE_DIR}/Modules/Application/src/itkSMSMImageInputCheck.cxx
   ${SMSM_SOURCE_DIR}/Modules/IO/src/itkSMSMFileWrite.cxx)
 
 add_library(smsm_fuzz_code STATIC ${SMSM_FUZZ_SOURCES})
-foreach(part Core IO)
+foreach(part Core IO Application)
   target_include_directories(smsm_fuzz_code PUBLIC ${SMSM_SOURCE_DIR}/Modules/${part}/include)
 endforeach()
 target_compile_options(smsm_fuzz_code PUBLIC ${SMSM_FUZZ_SANITIZERS} PRIVATE -fsanitize=fuzzer-no-link)

@@ -9,8 +9,8 @@
 // files GDCM asserts on, as a file and in a folder) through evaluate; one of each kind of failure also through
 // evaluate (either input), mark-regions, generate (segmentation and --image), segment and render-slices: exit 1,
 // exactly one line on stderr naming the input, no output file left, the input unchanged.
-#include "../../IO/test/itkSMSMBadImageFiles.h"
-#include "../../IO/test/itkSMSMDicomTestSeries.h"
+#include "../../Application/test/itkSMSMBadImageFiles.h"
+#include "../../Application/test/itkSMSMDicomTestSeries.h"
 
 #include "itksys/SystemTools.hxx"
 

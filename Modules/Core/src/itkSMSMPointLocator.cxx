@@ -4,7 +4,7 @@
  *  Licensed under the Apache License, Version 2.0.
  *
  *=========================================================================*/
-#include "itkSMSMPointLocator.h"
+#include "detail/itkSMSMPointLocator.h"
 
 #include "itkMacro.h"
 

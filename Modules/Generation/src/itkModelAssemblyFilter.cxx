@@ -7,7 +7,7 @@
 #include "itkModelAssemblyFilter.h"
 
 #include "detail/itkSMSMAbort.h"
-#include "itkSMSMPointLocator.h"
+#include "detail/itkSMSMPointLocator.h"
 
 #include <algorithm>
 #include <cmath>

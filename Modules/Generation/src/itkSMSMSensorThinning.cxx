@@ -8,7 +8,7 @@
 
 #include "detail/itkSMSMUnionFind.h"
 
-#include "itkSMSMPointLocator.h"
+#include "detail/itkSMSMPointLocator.h"
 
 #include <algorithm>
 #include <cmath>

@@ -7,7 +7,7 @@
 #include "itkStableMassSpringModelGenerator.h"
 
 #include "itkSMSMPhantom.h"
-#include "itkSMSMPointLocator.h"
+#include "detail/itkSMSMPointLocator.h"
 #include "itkStableMassSpringModelFileReader.h"
 #include "itkStableMassSpringModelFileWriter.h"
 

@@ -8,7 +8,7 @@
 // naming the problem or a correct result. (Model files from a newer format version and springs that reference
 // missing masses are in itkStableMassSpringModelFileIOGTest; collinear landmarks and a model placed outside the
 // image in itkSMSMRegistrationFilterGTest.) Also: the whole pipeline is deterministic.
-#include "../../IO/test/itkSMSMBadImageFiles.h"
+#include "../../Application/test/itkSMSMBadImageFiles.h"
 #include "itkSMSMImageIO.h"
 #include "itkSMSMPhantom.h"
 #include "itkSMSMRegistrationFilter.h"
