@@ -7,7 +7,7 @@
 #ifndef itkSMSMVoxelizeSurface_h
 #define itkSMSMVoxelizeSurface_h
 
-#include "detail/itkSMSMRigidFit.h"
+#include "detail/itkSMSMVectorMath.h"
 #include "itkStableMassSpringModel.h"
 
 #include <array>

@@ -8,7 +8,7 @@
 #define itkSMSMPlacementImage_h
 
 #include "itkImage.h"
-#include "detail/itkSMSMRigidFit.h"
+#include "detail/itkSMSMVectorMath.h"
 #include "itkStableMassSpringModel.h"
 
 namespace itk

@@ -8,7 +8,7 @@
 #define itkSMSMImageBlock_h
 
 #include "itkImageRegionConstIterator.h"
-#include "detail/itkSMSMRigidFit.h"
+#include "detail/itkSMSMVectorMath.h"
 
 #include <algorithm>
 #include <array>

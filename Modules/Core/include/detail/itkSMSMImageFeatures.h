@@ -9,7 +9,7 @@
 
 #include "itkMultiThreaderBase.h"
 #include "detail/itkSMSMImageBlock.h"
-#include "detail/itkSMSMRigidFit.h"
+#include "detail/itkSMSMVectorMath.h"
 
 #include <algorithm>
 #include <array>

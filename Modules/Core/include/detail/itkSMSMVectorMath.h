@@ -12,6 +12,12 @@
 
 namespace itk
 {
+/** A 3-vector and a row-major 3x3 matrix as plain arrays (millimetres for points): the module's internal point and
+ * matrix types, shared by generation and registration. Not API.
+ * \ingroup StableMassSpringModels */
+using SMSMVector3 = std::array<double, 3>;
+using SMSMMatrix3 = std::array<double, 9>;
+
 /** The few 3-vector operations the mesh and dynamics code needs on plain std::array<double, 3> (the module's
  * internal point type: trivially copyable, no ITK template instantiations in hot loops). Not API.
  * \ingroup StableMassSpringModels */

@@ -9,6 +9,8 @@
 
 // This header deliberately includes no ITK and no Eigen header: its implementation uses Eigen 3.4 and
 // must include it before any ITK header (Debian's ITK bundles an older Eigen).
+#include "detail/itkSMSMVectorMath.h"
+
 #include <array>
 #include <cmath>
 #include <cstddef>
@@ -16,10 +18,6 @@
 
 namespace itk
 {
-
-/** A 3-vector and a row-major 3x3 matrix as plain arrays (millimetres for points). */
-using SMSMVector3 = std::array<double, 3>;
-using SMSMMatrix3 = std::array<double, 9>;
 
 /** Root mean square distance of points from their centroid (mm); 0 for no points. */
 inline double
