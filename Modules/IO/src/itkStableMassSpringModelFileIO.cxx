@@ -47,8 +47,8 @@
 #include <map>
 #include <mutex>
 #include <set>
+#include <random>
 #include <sstream>
-#include <unistd.h>
 #include <vector>
 #include <zlib.h>
 
@@ -57,6 +57,32 @@ namespace itk
 namespace
 {
 using ModelType = StableMassSpringModel;
+
+/** Creates a new folder of its own in the system's temporary folder, readable by this user only, and returns its
+ * path: create_directory refuses a name that exists, so two writers never share one. */
+std::string
+PrivateTemporaryFolder(const std::string & fileName)
+{
+  std::error_code             error;
+  const std::filesystem::path base = std::filesystem::temp_directory_path(error);
+  std::random_device          random;
+  for (int attempt = 0; !error && attempt < 100; ++attempt)
+  {
+    const std::filesystem::path folder = base / ("smsm-surface-" + std::to_string(random()));
+    if (std::filesystem::create_directory(folder, error))
+    {
+      std::filesystem::permissions(folder, std::filesystem::perms::owner_all, error);
+      if (!error)
+      {
+        return folder.string();
+      }
+      std::error_code ignored;
+      std::filesystem::remove(folder, ignored);
+    }
+  }
+  itkGenericExceptionMacro("Cannot write surface '" << fileName << "': no temporary folder: "
+                                                    << (error ? error.message() : "every name tried exists"));
+}
 
 constexpr const char *  VersionArray = "SMSMFormatVersion";
 constexpr unsigned char RoleMass = 0;
@@ -1691,12 +1717,7 @@ SMSMWriteSurface(const StableMassSpringModel & model, const std::string & fileNa
   std::string messages;
   bool        ok = false;
   const auto  writeThroughTemporary = [&](auto & writer) {
-    std::string folder = (std::filesystem::temp_directory_path() / "smsm-surface-XXXXXX").string();
-    if (::mkdtemp(folder.data()) == nullptr)
-    {
-      itkGenericExceptionMacro("Cannot write surface '" << fileName
-                                                        << "': no temporary folder: " << std::strerror(errno));
-    }
+    const std::string folder = PrivateTemporaryFolder(fileName);
     const std::string temporary = folder + "/surface" + extension;
     writer->SetFileName(temporary.c_str());
     {
