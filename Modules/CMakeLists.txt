@@ -1,6 +1,9 @@
 # The module's parts. Each part is a folder with include/ (headers, .hxx template bodies), src/
 # (compiled sources; CGAL and VTK live only here) and test/ (GoogleTest files, one executable each).
-set(SMSM_PARTS Core IO Application Rendering Phantoms Generation Registration)
+# SMSMParts.cmake names them and what each one uses; the ITK module library is made of SMSM_MODULE_PARTS, the
+# application library (SMSMApplication) of SMSM_APPLICATION_PARTS.
+include(${CMAKE_CURRENT_SOURCE_DIR}/SMSMParts.cmake)
+set(SMSM_PARTS ${SMSM_MODULE_PARTS} ${SMSM_APPLICATION_PARTS})
 
 # include/ is the installed API; include/detail/ holds what the installed templates need but users do not call
 # (installed with them, not API); src/ holds private headers of the compiled code (not installed; tests see them).
@@ -15,7 +18,8 @@ foreach(part ${SMSM_PARTS})
 endforeach()
 
 if(ITK_SOURCE_DIR)
-  # Inside an ITK build tree: let ITK's macros create, export and install the library.
+  # Inside an ITK build tree: let ITK's macros create, export and install the library. There the parts stay one
+  # library (ITK's module macros make one per module); the standalone build below checks their boundaries.
   include_directories(${SMSM_INCLUDE_DIRS} ${SMSM_PRIVATE_INCLUDE_DIRS})
   itk_module_add_library(StableMassSpringModels ${SMSM_SOURCES})
   target_link_libraries(StableMassSpringModels PRIVATE ${VTK_LIBRARIES} CGAL::CGAL Eigen3::Eigen ${CMAKE_DL_LIBS})
@@ -37,20 +41,65 @@ file(RELATIVE_PATH _smsm_bin_to_lib ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BIND
 set(CMAKE_INSTALL_RPATH "$ORIGIN/${_smsm_bin_to_lib}")
 set(CMAKE_INSTALL_RPATH_USE_LINK_PATH ON)
 
-add_library(StableMassSpringModels SHARED ${SMSM_SOURCES})
-add_library(SMSM::StableMassSpringModels ALIAS StableMassSpringModels)
-set_target_properties(StableMassSpringModels PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
-foreach(dir ${SMSM_INCLUDE_DIRS})
-  target_include_directories(StableMassSpringModels PUBLIC $<BUILD_INTERFACE:${dir}>)
-endforeach()
-target_include_directories(StableMassSpringModels PUBLIC
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/StableMassSpringModels>)
-target_include_directories(StableMassSpringModels PRIVATE ${SMSM_PRIVATE_INCLUDE_DIRS})
+# One object library per part (SMSMCorePart, SMSMIOPart, ...): it compiles with its own include/ and src/ and the
+# include/ of the parts it uses (SMSMParts.cmake), so an include in another direction fails to build. Third-party
+# libraries are given to the parts that use them.
+function(smsm_add_part part)
+  file(GLOB _src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/src/*.cxx)
+  add_library(SMSM${part}Part OBJECT ${_src})
+  target_include_directories(SMSM${part}Part PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/${part}/include>
+                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/${part}/src)
+  set(_uses)
+  foreach(dependency ${SMSM_PART_DEPENDS_${part}})
+    list(APPEND _uses SMSM${dependency}Part)
+  endforeach()
+  target_link_libraries(SMSM${part}Part PUBLIC ${_uses} ${ITK_LIBRARIES} PRIVATE ${ARGN})
+  set_target_properties(SMSM${part}Part PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_compile_options(SMSM${part}Part PRIVATE ${SMSM_WARNING_FLAGS})
+  if(ARGN MATCHES "VTK::")
+    vtk_module_autoinit(TARGETS SMSM${part}Part MODULES ${VTK_LIBRARIES})
+  endif()
+endfunction()
+smsm_add_part(Core)
+smsm_add_part(IO ${VTK_LIBRARIES})
+smsm_add_part(Generation ${VTK_LIBRARIES} CGAL::CGAL Eigen3::Eigen)
+smsm_add_part(Registration Eigen3::Eigen)
+smsm_add_part(Application)
+smsm_add_part(Rendering ${VTK_LIBRARIES})
+smsm_add_part(Phantoms)
+
+# A shared library made of the object libraries of `parts`, with their include/ folders as its interface.
+function(smsm_add_library name)
+  cmake_parse_arguments(_lib "" "EXPORT_NAME" "PARTS" ${ARGN})
+  add_library(${name} SHARED)
+  add_library(SMSM::${_lib_EXPORT_NAME} ALIAS ${name})
+  set_target_properties(${name} PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
+                        EXPORT_NAME ${_lib_EXPORT_NAME})
+  foreach(part ${_lib_PARTS})
+    target_sources(${name} PRIVATE $<TARGET_OBJECTS:SMSM${part}Part>)
+    target_include_directories(${name} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/${part}/include>)
+  endforeach()
+  target_include_directories(${name} PUBLIC $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/StableMassSpringModels>)
+  install(TARGETS ${name} EXPORT StableMassSpringModelsTargets
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  foreach(part ${_lib_PARTS})
+    install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${part}/include/
+      DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/StableMassSpringModels FILES_MATCHING PATTERN "*.h" PATTERN "*.hxx")
+  endforeach()
+endfunction()
+
+# The ITK module library (SMSM::StableMassSpringModels): portable C++17, no process control.
+smsm_add_library(StableMassSpringModels EXPORT_NAME StableMassSpringModels PARTS ${SMSM_MODULE_PARTS})
 target_link_libraries(StableMassSpringModels PUBLIC ${ITK_LIBRARIES}
-  PRIVATE ${VTK_LIBRARIES} CGAL::CGAL Eigen3::Eigen ${CMAKE_DL_LIBS})
-target_compile_options(StableMassSpringModels PRIVATE ${SMSM_WARNING_FLAGS})
-# The image reading program (itk::SMSMReadImageIsolated runs it for every image read): beside the library in the
-# build tree, in libexec when installed; the library finds it there relative to its own folder.
+  PRIVATE ${VTK_LIBRARIES} CGAL::CGAL Eigen3::Eigen)
+# The application library (SMSM::Application): checked image input through the isolated reader (POSIX),
+# rendering, phantoms. The command line and the Python package link it.
+smsm_add_library(SMSMApplication EXPORT_NAME Application PARTS ${SMSM_APPLICATION_PARTS})
+target_link_libraries(SMSMApplication PUBLIC StableMassSpringModels PRIVATE ${VTK_LIBRARIES} ${CMAKE_DL_LIBS})
+# The image reading program (itk::SMSMReadImageIsolated runs it for every image read): beside the libraries in the
+# build tree, in libexec when installed; the application library finds it there relative to its own folder.
 file(RELATIVE_PATH _smsm_lib_to_libexec ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBDIR}
      ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBEXECDIR})
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/Application/src/itkSMSMIsolatedImageRead.cxx PROPERTIES
@@ -67,22 +116,11 @@ file(RELATIVE_PATH _smsm_libexec_to_lib ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_
      ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBDIR})
 set_target_properties(smsm-image-reader PROPERTIES INSTALL_RPATH "$ORIGIN/${_smsm_libexec_to_lib}")
 install(TARGETS smsm-image-reader RUNTIME DESTINATION ${CMAKE_INSTALL_LIBEXECDIR})
-# CGAL translation units are slow to compile; keep their optimisation but not their debug info.
-vtk_module_autoinit(TARGETS StableMassSpringModels MODULES ${VTK_LIBRARIES})
-
-install(TARGETS StableMassSpringModels EXPORT StableMassSpringModelsTargets
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-foreach(dir ${SMSM_INCLUDE_DIRS})
-  install(DIRECTORY ${dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/StableMassSpringModels
-    FILES_MATCHING PATTERN "*.h" PATTERN "*.hxx")
-endforeach()
 
 # The command-line program.
 file(GLOB SMSM_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/CommandLine/src/*.cxx)
 add_executable(smsm ${SMSM_CLI_SOURCES})
-target_link_libraries(smsm PRIVATE StableMassSpringModels CLI11::CLI11 ${VTK_LIBRARIES})
+target_link_libraries(smsm PRIVATE SMSMApplication CLI11::CLI11 ${VTK_LIBRARIES})
 target_compile_options(smsm PRIVATE ${SMSM_WARNING_FLAGS})
 target_compile_definitions(smsm PRIVATE SMSM_VERSION="${PROJECT_VERSION}")
 add_dependencies(smsm smsm-image-reader)
@@ -130,7 +168,7 @@ if(SMSM_BUILD_TESTING)
       get_filename_component(test_name ${test_source} NAME_WE)
       add_executable(${test_name} ${test_source})
       target_include_directories(${test_name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/Core/test ${SMSM_PRIVATE_INCLUDE_DIRS})
-      target_link_libraries(${test_name} PRIVATE StableMassSpringModels GTest::gtest GTest::gtest_main)
+      target_link_libraries(${test_name} PRIVATE SMSMApplication GTest::gtest GTest::gtest_main)
       if(test_name STREQUAL "itkSMSMSurfaceFileGTest")
         # Reads the exported surfaces back with VTK's own readers.
         target_link_libraries(${test_name} PRIVATE ${VTK_LIBRARIES})
@@ -142,6 +180,45 @@ if(SMSM_BUILD_TESTING)
       gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900
                            WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
     endforeach()
+  endforeach()
+endif()
+
+if(SMSM_BUILD_TESTING)
+  # The parts' boundaries: every #include of Modules/*/include, src and reader against SMSMParts.cmake (and no POSIX
+  # call in the module library), and the check itself on small trees with each kind of wrong include.
+  add_test(NAME smsmPartsCheck COMMAND ${CMAKE_COMMAND} -DSMSM_MODULES_DIR=${CMAKE_CURRENT_SOURCE_DIR}
+           -P ${PROJECT_SOURCE_DIR}/CMake/SMSMCheckParts.cmake)
+  add_test(NAME smsmPartsCheckVariants COMMAND ${CMAKE_COMMAND} -DSMSM_MODULES_DIR=${CMAKE_CURRENT_SOURCE_DIR}
+           -DSMSM_WORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/parts-check-test
+           -P ${PROJECT_SOURCE_DIR}/CMake/SMSMCheckPartsTest.cmake)
+  set_tests_properties(smsmPartsCheck smsmPartsCheckVariants PROPERTIES TIMEOUT 120 LABELS parts)
+  # The build refuses an include in another direction: a probe source that includes one header is compiled with the
+  # include folders a part gives to what uses it (its own include/ and those of the parts it uses). Including a
+  # header of a part it does not use must fail for the missing file; one of a part it uses must compile.
+  set(_smsm_probes Generation:Registration:itkSMSMRegistrationFilter.h
+      Registration:Generation:itkRegionMarkingFilter.h Core:IO:itkStableMassSpringModelFileReader.h
+      IO:Application:itkSMSMImageIO.h Registration:Application:itkSMSMIsolatedImageRead.h
+      Application:Rendering:itkSMSMRendering.h
+      Generation:Core:itkSMSMModelFidelity.h Phantoms:IO:itkSMSMFileWrite.h)
+  foreach(probe ${_smsm_probes})
+    string(REPLACE ":" ";" probe ${probe})
+    list(GET probe 0 part)
+    list(GET probe 1 other)
+    list(GET probe 2 header)
+    set(_target smsmProbe${part}Uses${other})
+    set(_source ${CMAKE_CURRENT_BINARY_DIR}/part-probes/${_target}.cxx)
+    file(WRITE ${_source} "#include \"${header}\"\n")
+    add_library(${_target} OBJECT EXCLUDE_FROM_ALL ${_source})
+    target_link_libraries(${_target} PRIVATE SMSM${part}Part)
+    add_test(NAME smsmPartBoundary.${part}.${other}
+             COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target ${_target})
+    set_tests_properties(smsmPartBoundary.${part}.${other} PROPERTIES TIMEOUT 300 LABELS parts
+                         RESOURCE_LOCK smsm_build_tree)
+    smsm_part_uses(${part} _uses)
+    if(NOT other IN_LIST _uses)
+      set_tests_properties(smsmPartBoundary.${part}.${other} PROPERTIES
+                           PASS_REGULAR_EXPRESSION "${header}: No such file or directory")
+    endif()
   endforeach()
 endif()
 

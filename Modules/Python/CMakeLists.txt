@@ -35,7 +35,7 @@ set(SMSM_PYTHON_INSTALL_DIR ${_smsm_python_dir} CACHE STRING
 pybind11_add_module(smsm_python_core MODULE NO_EXTRAS src/smsmPythonModule.cxx)
 set_target_properties(smsm_python_core PROPERTIES OUTPUT_NAME _core
   LIBRARY_OUTPUT_DIRECTORY ${SMSM_PYTHON_BUILD_DIR}/smsm)
-target_link_libraries(smsm_python_core PRIVATE StableMassSpringModels)
+target_link_libraries(smsm_python_core PRIVATE SMSMApplication)
 add_dependencies(smsm_python_core smsm-image-reader) # reads every image
 target_compile_options(smsm_python_core PRIVATE ${SMSM_WARNING_FLAGS})
 target_compile_definitions(smsm_python_core PRIVATE SMSM_VERSION="${PROJECT_VERSION}")

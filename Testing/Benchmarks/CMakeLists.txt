@@ -1,4 +1,4 @@
-# Benchmark programs: every *Benchmark.cxx is one executable, linked to the library (and to Google
+# Benchmark programs: every *Benchmark.cxx is one executable, linked to the libraries (and to Google
 # Benchmark when it was found). They are not tests (nothing here is registered with CTest): run them by
 # hand, e.g. ./Testing/Benchmarks/smsmVolumetricBenchmark [--quick], or run the whole suite with
 # Utilities/benchmark.sh, which writes Documentation/benchmarks/.
@@ -7,7 +7,7 @@ foreach(benchmark_source ${SMSM_BENCHMARK_SOURCES})
   get_filename_component(benchmark_name ${benchmark_source} NAME_WE)
   add_executable(${benchmark_name} ${benchmark_source})
   target_include_directories(${benchmark_name} PRIVATE ${PROJECT_SOURCE_DIR}/Modules/Core/test)
-  target_link_libraries(${benchmark_name} PRIVATE StableMassSpringModels)
+  target_link_libraries(${benchmark_name} PRIVATE SMSMApplication)
   if(TARGET benchmark::benchmark)
     target_link_libraries(${benchmark_name} PRIVATE benchmark::benchmark)
     target_compile_definitions(${benchmark_name} PRIVATE SMSM_HAVE_GOOGLE_BENCHMARK=1)

@@ -23,9 +23,11 @@ fail() {
 }
 
 "$prefix/bin/smsm" --version | grep -q "^smsm " || fail "the installed smsm --version does not print its version"
-# The library the installed program loads is the installed one.
-ldd "$prefix/bin/smsm" | grep "libStableMassSpringModels" | grep -q "$prefix/" ||
-  fail "the installed smsm does not load the installed library: $(ldd "$prefix/bin/smsm" | grep StableMass)"
+# The libraries the installed program loads (the module's and the application's) are the installed ones.
+for library in libStableMassSpringModels libSMSMApplication; do
+  ldd "$prefix/bin/smsm" | grep "$library" | grep -q "$prefix/" ||
+    fail "the installed smsm does not load the installed $library: $(ldd "$prefix/bin/smsm" | grep -E 'StableMass|SMSM')"
+done
 [ -x "$prefix/libexec/smsm-image-reader" ] || fail "no installed smsm-image-reader in $prefix/libexec"
 
 "$prefix/bin/smsm" --quiet phantom lv -o sample --size 32 --spacing 3
@@ -47,8 +49,9 @@ assert smsm.__file__.startswith(prefix), smsm.__file__
 model = smsm.generate("sample/segmentation.nii.gz", "sample/image.nii.gz")
 result = smsm.segment(model, "sample/image.nii.gz", placement="rest", iterations=20)
 with open("/proc/self/maps") as maps:
-    libraries = [line.split()[-1] for line in maps if "libStableMassSpringModels" in line]
-assert libraries and all(path.startswith(prefix) for path in libraries), libraries
+    libraries = [line.split()[-1] for line in maps if "libStableMassSpringModels" in line or "libSMSMApplication" in line]
+assert {"libStableMassSpringModels", "libSMSMApplication"} <= {path.split("/")[-1].split(".")[0] for path in libraries}, libraries
+assert all(path.startswith(prefix) for path in libraries), libraries
 print("installed smsm", smsm.__version__, "from", prefix, ":", model.info()["sensors"], "sensors,",
       result.iterations, "iterations")
 PYTHON
