@@ -192,6 +192,14 @@ if(SMSM_BUILD_TESTING)
            -DSMSM_WORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/parts-check-test
            -P ${PROJECT_SOURCE_DIR}/CMake/SMSMCheckPartsTest.cmake)
   set_tests_properties(smsmPartsCheck smsmPartsCheckVariants PROPERTIES TIMEOUT 120 LABELS parts)
+  # The built module library imports no process function of the C library (ELF shared libraries: nm -D).
+  if(CMAKE_NM AND CMAKE_SYSTEM_NAME STREQUAL "Linux")
+    add_test(NAME smsmModuleLibraryProcessFree COMMAND ${CMAKE_COMMAND} -DSMSM_NM=${CMAKE_NM}
+             -DSMSM_MODULE_LIBRARY=$<TARGET_FILE:StableMassSpringModels>
+             -DSMSM_APPLICATION_LIBRARY=$<TARGET_FILE:SMSMApplication>
+             -P ${PROJECT_SOURCE_DIR}/CMake/SMSMCheckLibrarySymbols.cmake)
+    set_tests_properties(smsmModuleLibraryProcessFree PROPERTIES TIMEOUT 60 LABELS parts)
+  endif()
   # The build refuses an include in another direction: a probe source that includes one header is compiled with the
   # include folders a part gives to what uses it (its own include/ and those of the parts it uses). Including a
   # header of a part it does not use must fail for the missing file; one of a part it uses must compile.
