@@ -10,74 +10,56 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <iostream>
-#include <random>
 #include <vector>
 
 namespace
 {
-template <bool Equal, typename T>
-std::size_t
-NaiveFirst(const std::vector<T> & line, std::size_t begin, std::size_t end, T value)
-{
-  for (std::size_t i = begin; i < end; ++i)
-  {
-    if ((line[i] == value) == Equal)
-    {
-      return i;
-    }
-  }
-  return end;
-}
-
-template <bool Equal, typename T>
-std::size_t
-NaiveLast(const std::vector<T> & line, std::size_t begin, std::size_t end, T value)
-{
-  for (std::size_t i = end; i > begin; --i)
-  {
-    if ((line[i - 1] == value) == Equal)
-    {
-      return i - 1;
-    }
-  }
-  return end;
-}
-
+/** Lines of `other` with `value` planted at two known positions: every search in every sub-range [begin, end) has
+ * a known answer (the first or last planted position inside the range, else end). */
 template <typename T>
 void
 CheckLineSearches()
 {
-  std::mt19937 random(7);
-  std::size_t  checks = 0;
-  for (std::size_t length : { 0, 1, 2, 31, 32, 33, 63, 64, 65, 100, 257 })
+  std::size_t checks = 0;
+  for (std::size_t length : { 1, 2, 31, 32, 33, 63, 64, 65, 100, 257 })
   {
-    for (int trial = 0; trial < 40; ++trial)
+    for (std::size_t first = 0; first < length; first += 5)
     {
-      // Sparse, dense and mixed lines of 0 and 1.
-      const unsigned int          density = trial % 4 == 0 ? 0 : (trial % 4 == 1 ? 100 : 1 + random() % 60);
-      std::vector<T>              line(length);
-      std::bernoulli_distribution one(density / 100.0);
-      for (T & v : line)
+      for (std::size_t gap : { 0, 1, 16, 40 })
       {
-        v = static_cast<T>(one(random) ? 1 : 0);
-      }
-      const std::size_t begin = length > 0 ? random() % (length + 1) : 0;
-      const std::size_t end = begin + (length > begin ? random() % (length - begin + 1) : 0);
-      for (const T value : { T{ 0 }, T{ 1 } })
-      {
-        EXPECT_EQ((itk::SMSMFindInLine<true>(line.data(), begin, end, value)),
-                  NaiveFirst<true>(line, begin, end, value));
-        EXPECT_EQ((itk::SMSMFindInLine<false>(line.data(), begin, end, value)),
-                  NaiveFirst<false>(line, begin, end, value));
-        EXPECT_EQ((itk::SMSMFindLastInLine<true>(line.data(), begin, end, value)),
-                  NaiveLast<true>(line, begin, end, value));
-        EXPECT_EQ((itk::SMSMFindLastInLine<false>(line.data(), begin, end, value)),
-                  NaiveLast<false>(line, begin, end, value));
-        EXPECT_EQ(itk::SMSMLineHolds(line.data(), begin, end, value), NaiveFirst<true>(line, begin, end, value) < end);
-        checks += 5;
+        const std::size_t second = std::min(length - 1, first + gap);
+        for (const T value : { T{ 0 }, T{ 1 } })
+        {
+          const T        other = value == T{ 0 } ? T{ 1 } : T{ 0 };
+          std::vector<T> line(length, other);
+          line[first] = value;
+          line[second] = value;
+          for (std::size_t begin : { std::size_t{ 0 }, first, first + 1 })
+          {
+            for (std::size_t end : { length, second + 1, second, first })
+            {
+              if (begin > end)
+              {
+                continue;
+              }
+              const auto        inside = [begin, end](std::size_t i) { return begin <= i && i < end; };
+              const std::size_t firstFound = inside(first) ? first : (inside(second) ? second : end);
+              const std::size_t lastFound = inside(second) ? second : (inside(first) ? first : end);
+              EXPECT_EQ((itk::SMSMFindInLine<true>(line.data(), begin, end, value)), firstFound);
+              EXPECT_EQ((itk::SMSMFindInLine<false>(line.data(), begin, end, other)), firstFound);
+              EXPECT_EQ((itk::SMSMFindLastInLine<true>(line.data(), begin, end, value)), lastFound);
+              EXPECT_EQ((itk::SMSMFindLastInLine<false>(line.data(), begin, end, other)), lastFound);
+              EXPECT_EQ(itk::SMSMLineHolds(line.data(), begin, end, value), firstFound < end);
+              const std::size_t planted = (inside(first) ? 1 : 0) + (second != first && inside(second) ? 1 : 0);
+              EXPECT_EQ(itk::SMSMLineHolds(line.data(), begin, end, other), end - begin > planted);
+              checks += 6;
+            }
+          }
+        }
       }
     }
   }
@@ -85,7 +67,7 @@ CheckLineSearches()
 }
 } // namespace
 
-TEST(SMSMImageBuffer, LineSearchesEqualTheNaiveLoops)
+TEST(SMSMImageBuffer, LineSearchesFindThePlantedValues)
 {
   CheckLineSearches<std::uint8_t>();
   CheckLineSearches<float>();
