@@ -7,6 +7,7 @@
 #include "detail/itkSMSMModelPlacement.h"
 
 #include "itkMacro.h"
+#include "itkThinPlateSplineKernelTransform.h"
 
 #include <cmath>
 
@@ -64,30 +65,49 @@ SMSMPlaceModel(const StableMassSpringModel &         model,
       *fittedSimilarity = similarity;
     }
     std::vector<SMSMVector3> centres(source.size());
-    std::vector<SMSMVector3> residuals(source.size());
     double                   largest = 0.0;
     for (std::size_t i = 0; i < source.size(); ++i)
     {
       centres[i] = similarity.Apply(source[i]);
       for (unsigned int c = 0; c < 3; ++c)
       {
-        residuals[i][c] = target[i][c] - centres[i][c];
-        largest = std::max(largest, std::abs(residuals[i][c]));
+        largest = std::max(largest, std::abs(target[i][c] - centres[i][c]));
       }
     }
-    SMSMThinPlateSpline spline;
-    const bool          elastic = largest > 1e-9;
+    // The elastic correction: ITK's 3D thin-plate spline (kernel |r|, with an affine part) from the fitted landmarks
+    // to the image landmarks.
+    using SplineType = ThinPlateSplineKernelTransform<double, 3>;
+    auto       spline = SplineType::New();
+    const bool elastic = largest > 1e-9;
     if (elastic)
     {
-      spline.Fit(centres, residuals);
+      auto fitted = SplineType::PointSetType::New();
+      auto wanted = SplineType::PointSetType::New();
+      for (std::size_t i = 0; i < centres.size(); ++i)
+      {
+        for (std::size_t j = 0; j < i; ++j)
+        {
+          if (!(std::hypot(
+                  centres[i][0] - centres[j][0], centres[i][1] - centres[j][1], centres[i][2] - centres[j][2]) > 1e-9))
+          {
+            itkGenericExceptionMacro("Cannot place the model from the landmarks: landmarks "
+                                     << j << " and " << i << " coincide; landmarks must be distinct points.");
+          }
+        }
+        fitted->SetPoint(i, SplineType::InputPointType(centres[i].data()));
+        wanted->SetPoint(i, SplineType::InputPointType(target[i].data()));
+      }
+      spline->SetSourceLandmarks(fitted);
+      spline->SetTargetLandmarks(wanted);
+      spline->ComputeWMatrix();
     }
     for (SMSMVector3 & p : positions)
     {
       p = similarity.Apply(p);
       if (elastic)
       {
-        const SMSMVector3 d = spline.Evaluate(p);
-        p = { p[0] + d[0], p[1] + d[1], p[2] + d[2] };
+        const SplineType::OutputPointType q = spline->TransformPoint(SplineType::InputPointType(p.data()));
+        p = { q[0], q[1], q[2] };
       }
     }
   }

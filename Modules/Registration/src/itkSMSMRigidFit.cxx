@@ -100,30 +100,22 @@ SMSMFitSimilarity(const std::vector<SMSMVector3> & source, const std::vector<SMS
   {
     itkGenericExceptionMacro("Cannot fit a similarity transform: a point has a non-finite coordinate.");
   }
-  const double    n = static_cast<double>(source.size());
-  Eigen::Vector3d mx = Eigen::Vector3d::Zero();
-  Eigen::Vector3d my = Eigen::Vector3d::Zero();
+  Eigen::Matrix3Xd x(3, source.size());
+  Eigen::Matrix3Xd y(3, target.size());
   for (std::size_t i = 0; i < source.size(); ++i)
   {
-    mx += Eigen::Vector3d(source[i][0], source[i][1], source[i][2]);
-    my += Eigen::Vector3d(target[i][0], target[i][1], target[i][2]);
+    x.col(static_cast<Eigen::Index>(i)) = Eigen::Vector3d(source[i][0], source[i][1], source[i][2]);
+    y.col(static_cast<Eigen::Index>(i)) = Eigen::Vector3d(target[i][0], target[i][1], target[i][2]);
   }
-  mx /= n;
-  my /= n;
-  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
-  Eigen::Matrix3d Cx = Eigen::Matrix3d::Zero();
-  double          varianceX = 0.0;
-  for (std::size_t i = 0; i < source.size(); ++i)
-  {
-    const Eigen::Vector3d x = Eigen::Vector3d(source[i][0], source[i][1], source[i][2]) - mx;
-    const Eigen::Vector3d y = Eigen::Vector3d(target[i][0], target[i][1], target[i][2]) - my;
-    H += y * x.transpose();
-    Cx += x * x.transpose();
-    varianceX += x.squaredNorm();
-  }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> spread(Cx);
-  const Eigen::Vector3d                                ev = spread.eigenvalues(); // ascending
-  if (!(ev(2) > 0.0) || ev(1) < 1e-10 * ev(2))
+  // Collinear points leave the rotation about their line undetermined (source) or map a volume onto a line
+  // (target): the second largest eigenvalue of the spread must not vanish.
+  const auto collinear = [](const Eigen::Matrix3Xd & points) {
+    const Eigen::Matrix3Xd                               centred = points.colwise() - points.rowwise().mean();
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> spread(centred * centred.transpose());
+    const Eigen::Vector3d                                ev = spread.eigenvalues(); // ascending
+    return !(ev(2) > 0.0) || ev(1) < 1e-10 * ev(2);
+  };
+  if (collinear(x))
   {
     itkGenericExceptionMacro("Cannot fit a similarity transform: the " << source.size()
                                                                        << " source points are collinear (or coincide), "
@@ -131,125 +123,27 @@ SMSMFitSimilarity(const std::vector<SMSMVector3> & source, const std::vector<SMS
                                                                           "undetermined. Use points that span a plane "
                                                                           "or, better, a volume.");
   }
-  // The target side too: collinear target points map a volume onto a line (issue 17).
+  if (collinear(y))
   {
-    Eigen::Matrix3d Cy = Eigen::Matrix3d::Zero();
-    for (std::size_t i = 0; i < target.size(); ++i)
-    {
-      const Eigen::Vector3d y = Eigen::Vector3d(target[i][0], target[i][1], target[i][2]) - my;
-      Cy += y * y.transpose();
-    }
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> targetSpread(Cy);
-    const Eigen::Vector3d                                tv = targetSpread.eigenvalues(); // ascending
-    if (!(tv(2) > 0.0) || tv(1) < 1e-10 * tv(2))
-    {
-      itkGenericExceptionMacro("Cannot fit a similarity transform: the "
-                               << target.size()
-                               << " target points are collinear (or coincide), so they cannot place a volume. Use "
-                                  "points that span a plane or, better, a volume.");
-    }
+    itkGenericExceptionMacro("Cannot fit a similarity transform: the "
+                             << target.size()
+                             << " target points are collinear (or coincide), so they cannot place a volume. Use "
+                                "points that span a plane or, better, a volume.");
   }
+  const Eigen::Matrix4d   fit = Eigen::umeyama(x, y, estimateScale);
+  const Eigen::Matrix3d   scaledRotation = fit.topLeftCorner<3, 3>();
+  const double            scale = std::cbrt(scaledRotation.determinant());
   SMSMSimilarityTransform result;
-  double                  sv[3];
-  const SMSMMatrix3       R = SMSMNearestRotation(FromEigen(H), sv);
-  const Eigen::Matrix3d   Re = ToEigen(R);
-  double                  scale = 1.0;
-  if (estimateScale)
+  if (!(scale > 0.0) || !std::isfinite(scale))
   {
-    // trace(D S): the smallest singular value counts negatively when a reflection was fixed.
-    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    const double sign = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0.0 ? -1.0 : 1.0;
-    scale = (sv[0] + sv[1] + sign * sv[2]) / varianceX;
-    if (!(scale > 0.0) || !std::isfinite(scale))
-    {
-      itkGenericExceptionMacro("Cannot fit a similarity transform: the fitted scale " << scale
-                                                                                      << " is not positive; the point "
-                                                                                         "pairs do not correspond.");
-    }
+    itkGenericExceptionMacro("Cannot fit a similarity transform: the fitted scale " << scale
+                                                                                    << " is not positive; the point "
+                                                                                       "pairs do not correspond.");
   }
-  const Eigen::Vector3d t = my - scale * Re * mx;
-  result.rotation = R;
-  result.scale = scale;
-  result.translation = { t(0), t(1), t(2) };
+  result.rotation = FromEigen(scaledRotation / scale);
+  result.scale = estimateScale ? scale : 1.0;
+  result.translation = { fit(0, 3), fit(1, 3), fit(2, 3) };
   return result;
-}
-
-void
-SMSMThinPlateSpline::Fit(const std::vector<SMSMVector3> & centres, const std::vector<SMSMVector3> & displacements)
-{
-  if (centres.size() != displacements.size())
-  {
-    itkGenericExceptionMacro("Thin-plate spline: " << centres.size() << " centres but " << displacements.size()
-                                                   << " displacements.");
-  }
-  if (!AllFinite(centres) || !AllFinite(displacements))
-  {
-    itkGenericExceptionMacro("Thin-plate spline: a centre or displacement has a non-finite coordinate.");
-  }
-  const std::size_t n = centres.size();
-  for (std::size_t i = 0; i < n; ++i)
-  {
-    for (std::size_t j = i + 1; j < n; ++j)
-    {
-      const double d =
-        std::hypot(centres[i][0] - centres[j][0], centres[i][1] - centres[j][1], centres[i][2] - centres[j][2]);
-      if (!(d > 1e-9))
-      {
-        itkGenericExceptionMacro("Thin-plate spline: centres " << i << " and " << j
-                                                               << " coincide; landmarks must be distinct points.");
-      }
-    }
-  }
-  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n + 4, n + 4);
-  Eigen::MatrixXd b = Eigen::MatrixXd::Zero(n + 4, 3);
-  for (std::size_t i = 0; i < n; ++i)
-  {
-    for (std::size_t j = 0; j < n; ++j)
-    {
-      A(i, j) = std::hypot(centres[i][0] - centres[j][0], centres[i][1] - centres[j][1], centres[i][2] - centres[j][2]);
-    }
-    A(i, n) = 1.0;
-    A(n, i) = 1.0;
-    for (unsigned int c = 0; c < 3; ++c)
-    {
-      A(i, n + 1 + c) = centres[i][c];
-      A(n + 1 + c, i) = centres[i][c];
-      b(i, c) = displacements[i][c];
-    }
-  }
-  const Eigen::MatrixXd x = A.completeOrthogonalDecomposition().solve(b);
-  m_Centres = centres;
-  m_Weights.assign(n, SMSMVector3{ 0, 0, 0 });
-  for (std::size_t i = 0; i < n; ++i)
-  {
-    m_Weights[i] = { x(i, 0), x(i, 1), x(i, 2) };
-  }
-  for (unsigned int r = 0; r < 4; ++r)
-  {
-    m_Affine[r] = { x(n + r, 0), x(n + r, 1), x(n + r, 2) };
-  }
-}
-
-SMSMVector3
-SMSMThinPlateSpline::Evaluate(const SMSMVector3 & p) const
-{
-  SMSMVector3 d = m_Affine[0];
-  for (unsigned int c = 0; c < 3; ++c)
-  {
-    for (unsigned int k = 0; k < 3; ++k)
-    {
-      d[k] += p[c] * m_Affine[1 + c][k];
-    }
-  }
-  for (std::size_t i = 0; i < m_Centres.size(); ++i)
-  {
-    const double r = std::hypot(p[0] - m_Centres[i][0], p[1] - m_Centres[i][1], p[2] - m_Centres[i][2]);
-    for (unsigned int k = 0; k < 3; ++k)
-    {
-      d[k] += r * m_Weights[i][k];
-    }
-  }
-  return d;
 }
 
 } // end namespace itk

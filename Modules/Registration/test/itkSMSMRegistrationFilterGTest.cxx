@@ -453,6 +453,21 @@ TEST(SMSMRegistrationFilter, Landmarks)
   }
   std::cout << "elastic correction: largest landmark error " << landmarkError << std::endl;
   EXPECT_LT(landmarkError, 1e-6);
+  // A model landmark given twice with two targets: the spline cannot put one point in two places.
+  FilterType::PointListType twiceModel = modelPoints;
+  FilterType::PointListType twiceImage = moved;
+  twiceModel.push_back(modelPoints[0]);
+  twiceImage.push_back(moved[1]);
+  try
+  {
+    itk::SMSMPlaceModel(*model, nullptr, twiceModel, twiceImage);
+    ADD_FAILURE() << "a landmark given twice was accepted";
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    EXPECT_NE(std::string(e.GetDescription()).find("landmarks 0 and 6 coincide"), std::string::npos)
+      << e.GetDescription();
+  }
   // Collinear landmarks and too few pairs throw.
   FilterType::PointListType line;
   for (int i = 0; i < 5; ++i)

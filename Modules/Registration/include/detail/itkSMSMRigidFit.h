@@ -82,7 +82,7 @@ struct SMSMSimilarityTransform
 };
 
 /** Least-squares similarity (or rigid motion when estimateScale is false) mapping source[i] onto target[i]
- * (Umeyama's method, reflections excluded). Throws an itk::ExceptionObject for fewer than 3 pairs, for
+ * (Eigen::umeyama: Umeyama's method, reflections excluded). Throws an itk::ExceptionObject for fewer than 3 pairs, for
  * different counts, for non-finite coordinates, or when the source points are collinear (the rotation
  * about their line would be undetermined).
  *
@@ -94,31 +94,6 @@ SMSMSimilarityTransform
 SMSMFitSimilarity(const std::vector<SMSMVector3> & source,
                   const std::vector<SMSMVector3> & target,
                   bool                             estimateScale = true);
-
-/** \class SMSMThinPlateSpline
- * \brief A 3D thin-plate spline (kernel |r|, with an affine part) that interpolates given displacements
- * at given centres; used for the elastic correction after a landmark similarity fit.
- *
- * For coplanar centres the affine part is rank deficient; the minimum-norm solution is used then.
- * \ingroup StableMassSpringModels */
-class SMSMThinPlateSpline
-{
-public:
-  /** Fits the spline so that Evaluate(centres[i]) == displacements[i]. Throws for different counts or
-   * coincident centres. */
-  void
-  Fit(const std::vector<SMSMVector3> & centres, const std::vector<SMSMVector3> & displacements);
-
-  /** The interpolated displacement at p (zero before Fit()). */
-  SMSMVector3
-  Evaluate(const SMSMVector3 & p) const;
-
-private:
-  std::vector<SMSMVector3> m_Centres;
-  std::vector<SMSMVector3> m_Weights;
-  /** Affine part: displacement = a0 + A p, stored as 4 rows of 3 (a0, then the rows for x, y, z). */
-  std::array<SMSMVector3, 4> m_Affine{};
-};
 
 } // end namespace itk
 
