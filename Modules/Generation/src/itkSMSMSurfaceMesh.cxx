@@ -590,6 +590,178 @@ Describe(const SMSMTriangleMeshCheck & check)
   return os.str();
 }
 
+/** Refuses a mask, geometry or parameters that cannot be meshed. */
+void
+CheckSurfaceMeshInput(const std::uint8_t *               mask,
+                      const std::array<std::size_t, 3> & size,
+                      const std::array<double, 9> &      indexToPhysical,
+                      const std::array<double, 3> &      origin,
+                      const SMSMSurfaceMeshParameters &  parameters)
+{
+  if (mask == nullptr || size[0] == 0 || size[1] == 0 || size[2] == 0)
+  {
+    itkGenericExceptionMacro("Surface meshing: the mask is empty (size " << size[0] << " x " << size[1] << " x "
+                                                                         << size[2] << ").");
+  }
+  for (double v : indexToPhysical)
+  {
+    if (!std::isfinite(v))
+    {
+      itkGenericExceptionMacro("Surface meshing: the index-to-physical matrix is not finite.");
+    }
+  }
+  if (!(std::abs(Determinant(indexToPhysical)) > 0.0) || !std::isfinite(origin[0]) || !std::isfinite(origin[1]) ||
+      !std::isfinite(origin[2]))
+  {
+    itkGenericExceptionMacro("Surface meshing: the image geometry is degenerate (singular direction/spacing matrix or "
+                             "non-finite origin).");
+  }
+  if (parameters.targetNumberOfFaces == 0 &&
+      (!(parameters.targetEdgeLength > 0.0) || !std::isfinite(parameters.targetEdgeLength)))
+  {
+    itkGenericExceptionMacro("Surface meshing: the target edge length is "
+                             << parameters.targetEdgeLength
+                             << " mm; it must be positive and finite (or set a target number of faces).");
+  }
+  if (!(parameters.maximumEdgeLength >= 0.0) || !std::isfinite(parameters.maximumEdgeLength))
+  {
+    itkGenericExceptionMacro("Surface meshing: the maximum edge length is "
+                             << parameters.maximumEdgeLength
+                             << " mm; it must be finite and not negative (0 chooses it automatically).");
+  }
+  if (!(parameters.smoothingPassBand > 0.0) || !(parameters.smoothingPassBand <= 2.0))
+  {
+    itkGenericExceptionMacro("Surface meshing: the smoothing pass band is " << parameters.smoothingPassBand
+                                                                            << "; it must be in (0, 2].");
+  }
+}
+
+/** The bounding box of the mask's foreground, as 0/1 voxels. */
+struct CroppedMask
+{
+  std::vector<std::uint8_t>  voxels;
+  std::array<std::size_t, 3> start; // on the grid of indexToPhysical and origin
+  std::array<std::size_t, 3> size;
+};
+
+/** Crops the mask to its foreground's bounding box; throws when it has no foreground voxel. */
+CroppedMask
+CropToForeground(const std::uint8_t *               mask,
+                 const std::array<std::size_t, 3> & size,
+                 const std::array<std::size_t, 3> & maskStart)
+{
+  const std::size_t          nx = size[0];
+  const std::size_t          nxy = size[0] * size[1];
+  std::array<std::size_t, 3> lo{ { size[0], size[1], size[2] } };
+  std::array<std::size_t, 3> hi{ { 0, 0, 0 } };
+  std::size_t                foreground = 0;
+  auto                       nonzero = [](std::uint8_t v) { return v != 0; };
+  for (std::size_t z = 0; z < size[2]; ++z)
+  {
+    for (std::size_t y = 0; y < size[1]; ++y)
+    {
+      const std::uint8_t * row = mask + z * nxy + y * nx;
+      const std::uint8_t * firstSet = std::find_if(row, row + nx, nonzero);
+      if (firstSet == row + nx)
+      {
+        continue;
+      }
+      const std::size_t last =
+        nx - 1 -
+        static_cast<std::size_t>(
+          std::find_if(std::make_reverse_iterator(row + nx), std::make_reverse_iterator(row), nonzero) -
+          std::make_reverse_iterator(row + nx));
+      ++foreground;
+      lo = { std::min(lo[0], static_cast<std::size_t>(firstSet - row)), std::min(lo[1], y), std::min(lo[2], z) };
+      hi = { std::max(hi[0], last), std::max(hi[1], y), std::max(hi[2], z) };
+    }
+  }
+  if (foreground == 0)
+  {
+    itkGenericExceptionMacro("Surface meshing: the mask has no foreground voxel; there is no surface to mesh.");
+  }
+  const std::array<std::size_t, 3> cropSize{ { hi[0] - lo[0] + 1, hi[1] - lo[1] + 1, hi[2] - lo[2] + 1 } };
+  std::vector<std::uint8_t>        crop(cropSize[0] * cropSize[1] * cropSize[2]);
+  for (std::size_t z = 0; z < cropSize[2]; ++z)
+  {
+    for (std::size_t y = 0; y < cropSize[1]; ++y)
+    {
+      const std::uint8_t * row = mask + (z + lo[2]) * nxy + (y + lo[1]) * nx + lo[0];
+      std::uint8_t *       out = &crop[(z * cropSize[1] + y) * cropSize[0]];
+      for (std::size_t x = 0; x < cropSize[0]; ++x)
+      {
+        out[x] = row[x] ? 1 : 0;
+      }
+    }
+  }
+  // The crop's position on the grid of indexToPhysical and origin.
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    lo[d] += maskStart[d];
+  }
+  return { std::move(crop), lo, cropSize };
+}
+
+/** The surface area of the cropped mask estimated from its voxel faces (the staircase area over
+ * kStaircaseAreaFactor); columns are the physical steps of the three index axes. */
+double
+EstimateSurfaceArea(const std::vector<std::uint8_t> &  crop,
+                    const std::array<std::size_t, 3> & cropSize,
+                    const std::array<Vec3, 3> &        columns)
+{
+  std::array<std::size_t, 3> faceCounts{ { 0, 0, 0 } };
+  const std::size_t          cx = cropSize[0];
+  const std::size_t          cxy = cropSize[0] * cropSize[1];
+  for (std::size_t z = 0; z < cropSize[2]; ++z)
+  {
+    for (std::size_t y = 0; y < cropSize[1]; ++y)
+    {
+      for (std::size_t x = 0; x < cx; ++x)
+      {
+        const std::size_t i = z * cxy + y * cx + x;
+        if (!crop[i])
+        {
+          continue;
+        }
+        faceCounts[0] += (x == 0 || !crop[i - 1]) + (x + 1 == cx || !crop[i + 1]);
+        faceCounts[1] += (y == 0 || !crop[i - cx]) + (y + 1 == cropSize[1] || !crop[i + cx]);
+        faceCounts[2] += (z == 0 || !crop[i - cxy]) + (z + 1 == cropSize[2] || !crop[i + cxy]);
+      }
+    }
+  }
+  return (faceCounts[0] * Norm(Cross(columns[1], columns[2])) + faceCounts[1] * Norm(Cross(columns[0], columns[2])) +
+          faceCounts[2] * Norm(Cross(columns[0], columns[1]))) /
+         kStaircaseAreaFactor;
+}
+
+/** Unit vertex normals: the sum of the (area-weighted) normals of the triangles at each vertex, normalised. */
+std::vector<Vec3>
+VertexNormals(const SMSMTriangleMesh & mesh)
+{
+  std::vector<Vec3> normals;
+  normals.assign(mesh.points.size(), Vec3{ { 0.0, 0.0, 0.0 } });
+  for (const Tri & t : mesh.triangles)
+  {
+    const Vec3 n = Cross(Sub(mesh.points[t[1]], mesh.points[t[0]]), Sub(mesh.points[t[2]], mesh.points[t[0]]));
+    for (std::uint32_t v : t)
+    {
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        normals[v][d] += n[d];
+      }
+    }
+  }
+  for (Vec3 & n : normals)
+  {
+    const double length = Norm(n);
+    if (length > 0.0)
+    {
+      n = { n[0] / length, n[1] / length, n[2] / length };
+    }
+  }
+  return normals;
+}
+
 } // namespace
 
 void
@@ -752,42 +924,7 @@ SMSMComputeSurfaceMesh(const std::uint8_t *                mask,
       progress(lastReported);
     }
   };
-  if (mask == nullptr || size[0] == 0 || size[1] == 0 || size[2] == 0)
-  {
-    itkGenericExceptionMacro("Surface meshing: the mask is empty (size " << size[0] << " x " << size[1] << " x "
-                                                                         << size[2] << ").");
-  }
-  for (double v : indexToPhysical)
-  {
-    if (!std::isfinite(v))
-    {
-      itkGenericExceptionMacro("Surface meshing: the index-to-physical matrix is not finite.");
-    }
-  }
-  if (!(std::abs(Determinant(indexToPhysical)) > 0.0) || !std::isfinite(origin[0]) || !std::isfinite(origin[1]) ||
-      !std::isfinite(origin[2]))
-  {
-    itkGenericExceptionMacro("Surface meshing: the image geometry is degenerate (singular direction/spacing matrix or "
-                             "non-finite origin).");
-  }
-  if (parameters.targetNumberOfFaces == 0 &&
-      (!(parameters.targetEdgeLength > 0.0) || !std::isfinite(parameters.targetEdgeLength)))
-  {
-    itkGenericExceptionMacro("Surface meshing: the target edge length is "
-                             << parameters.targetEdgeLength
-                             << " mm; it must be positive and finite (or set a target number of faces).");
-  }
-  if (!(parameters.maximumEdgeLength >= 0.0) || !std::isfinite(parameters.maximumEdgeLength))
-  {
-    itkGenericExceptionMacro("Surface meshing: the maximum edge length is "
-                             << parameters.maximumEdgeLength
-                             << " mm; it must be finite and not negative (0 chooses it automatically).");
-  }
-  if (!(parameters.smoothingPassBand > 0.0) || !(parameters.smoothingPassBand <= 2.0))
-  {
-    itkGenericExceptionMacro("Surface meshing: the smoothing pass band is " << parameters.smoothingPassBand
-                                                                            << "; it must be in (0, 2].");
-  }
+  CheckSurfaceMeshInput(mask, size, indexToPhysical, origin, parameters);
 
   SMSMSurfaceMeshResult result;
   std::ostringstream    notes;
@@ -800,55 +937,10 @@ SMSMComputeSurfaceMesh(const std::uint8_t *                mask,
   };
 
   // 1. Bounding box of the foreground and the cropped mask.
-  const std::size_t          nx = size[0];
-  const std::size_t          nxy = size[0] * size[1];
-  std::array<std::size_t, 3> lo{ { size[0], size[1], size[2] } };
-  std::array<std::size_t, 3> hi{ { 0, 0, 0 } };
-  std::size_t                foreground = 0;
-  auto                       nonzero = [](std::uint8_t v) { return v != 0; };
-  for (std::size_t z = 0; z < size[2]; ++z)
-  {
-    for (std::size_t y = 0; y < size[1]; ++y)
-    {
-      const std::uint8_t * row = mask + z * nxy + y * nx;
-      const std::uint8_t * firstSet = std::find_if(row, row + nx, nonzero);
-      if (firstSet == row + nx)
-      {
-        continue;
-      }
-      const std::size_t last =
-        nx - 1 -
-        static_cast<std::size_t>(
-          std::find_if(std::make_reverse_iterator(row + nx), std::make_reverse_iterator(row), nonzero) -
-          std::make_reverse_iterator(row + nx));
-      ++foreground;
-      lo = { std::min(lo[0], static_cast<std::size_t>(firstSet - row)), std::min(lo[1], y), std::min(lo[2], z) };
-      hi = { std::max(hi[0], last), std::max(hi[1], y), std::max(hi[2], z) };
-    }
-  }
-  if (foreground == 0)
-  {
-    itkGenericExceptionMacro("Surface meshing: the mask has no foreground voxel; there is no surface to mesh.");
-  }
-  const std::array<std::size_t, 3> cropSize{ { hi[0] - lo[0] + 1, hi[1] - lo[1] + 1, hi[2] - lo[2] + 1 } };
-  std::vector<std::uint8_t>        crop(cropSize[0] * cropSize[1] * cropSize[2]);
-  for (std::size_t z = 0; z < cropSize[2]; ++z)
-  {
-    for (std::size_t y = 0; y < cropSize[1]; ++y)
-    {
-      const std::uint8_t * row = mask + (z + lo[2]) * nxy + (y + lo[1]) * nx + lo[0];
-      std::uint8_t *       out = &crop[(z * cropSize[1] + y) * cropSize[0]];
-      for (std::size_t x = 0; x < cropSize[0]; ++x)
-      {
-        out[x] = row[x] ? 1 : 0;
-      }
-    }
-  }
-  // From here on, lo is the crop's position on the grid of indexToPhysical and origin.
-  for (unsigned int d = 0; d < 3; ++d)
-  {
-    lo[d] += maskStart[d];
-  }
+  CroppedMask                        cropped = CropToForeground(mask, size, maskStart);
+  const std::vector<std::uint8_t> &  crop = cropped.voxels;
+  const std::array<std::size_t, 3> & cropSize = cropped.size;
+  std::array<std::size_t, 3> &       lo = cropped.start;
   lap("crop");
   report(0.05);
 
@@ -858,33 +950,7 @@ SMSMComputeSurfaceMesh(const std::uint8_t *                mask,
   {
     columns[c] = { indexToPhysical[c], indexToPhysical[3 + c], indexToPhysical[6 + c] };
   }
-  double estimatedArea = 0.0;
-  {
-    std::array<std::size_t, 3> faceCounts{ { 0, 0, 0 } };
-    const std::size_t          cx = cropSize[0];
-    const std::size_t          cxy = cropSize[0] * cropSize[1];
-    for (std::size_t z = 0; z < cropSize[2]; ++z)
-    {
-      for (std::size_t y = 0; y < cropSize[1]; ++y)
-      {
-        for (std::size_t x = 0; x < cx; ++x)
-        {
-          const std::size_t i = z * cxy + y * cx + x;
-          if (!crop[i])
-          {
-            continue;
-          }
-          faceCounts[0] += (x == 0 || !crop[i - 1]) + (x + 1 == cx || !crop[i + 1]);
-          faceCounts[1] += (y == 0 || !crop[i - cx]) + (y + 1 == cropSize[1] || !crop[i + cx]);
-          faceCounts[2] += (z == 0 || !crop[i - cxy]) + (z + 1 == cropSize[2] || !crop[i + cxy]);
-        }
-      }
-    }
-    estimatedArea =
-      (faceCounts[0] * Norm(Cross(columns[1], columns[2])) + faceCounts[1] * Norm(Cross(columns[0], columns[2])) +
-       faceCounts[2] * Norm(Cross(columns[0], columns[1]))) /
-      kStaircaseAreaFactor;
-  }
+  const double estimatedArea = EstimateSurfaceArea(crop, cropSize, columns);
   const double sqrt3over4 = std::sqrt(3.0) / 4.0;
   const double estimatedEdge =
     parameters.targetNumberOfFaces > 0
@@ -1155,26 +1221,7 @@ SMSMComputeSurfaceMesh(const std::uint8_t *                mask,
       result.errorBound = best.errorBound;
       result.finalFaces = final.triangles.size();
       result.check = best.check;
-      result.normals.assign(final.points.size(), Vec3{ { 0.0, 0.0, 0.0 } });
-      for (const Tri & t : final.triangles)
-      {
-        const Vec3 n = Cross(Sub(final.points[t[1]], final.points[t[0]]), Sub(final.points[t[2]], final.points[t[0]]));
-        for (std::uint32_t v : t)
-        {
-          for (unsigned int d = 0; d < 3; ++d)
-          {
-            result.normals[v][d] += n[d];
-          }
-        }
-      }
-      for (Vec3 & n : result.normals)
-      {
-        const double length = Norm(n);
-        if (length > 0.0)
-        {
-          n = { n[0] / length, n[1] / length, n[2] / length };
-        }
-      }
+      result.normals = VertexNormals(final);
       result.mesh = std::move(final);
       result.notes = notes.str();
       lap("normals");
