@@ -393,6 +393,22 @@ private:
                       SMSMImageBlock &                 block);
   void
   Warn(const std::string & message);
+  /** The steps of GenerateData. */
+  void
+  ResetResults();
+  void
+  CheckInputs(const ModelType * input, const ImageType * image);
+  std::vector<SMSMVector3>
+  PlaceInitially(const ModelType * input, const ImageType * image);
+  std::vector<double>
+  ComputeSensorWeights(const ModelType & model) const;
+  void
+  WarnAboutTheAdaptation(const ModelType & model,
+                         bool              blockEmpty,
+                         double            gradientPercentile99,
+                         SizeValueType     everActive);
+  void
+  WriteSegmentation(const ModelType & model, const ImageType * image);
 
   typename TransformType::ConstPointer m_InitialTransform;
   PointListType                        m_ModelLandmarks;

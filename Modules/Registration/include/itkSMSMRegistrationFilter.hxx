@@ -232,15 +232,8 @@ SMSMRegistrationFilter<TImage, TSegmentation>::ExtractFeatureBlock(const ImageTy
 
 template <typename TImage, typename TSegmentation>
 void
-SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
+SMSMRegistrationFilter<TImage, TSegmentation>::ResetResults()
 {
-  const auto        start = std::chrono::steady_clock::now();
-  const ModelType * input = this->GetModel();
-  const ImageType * image = this->GetImage();
-  if (input == nullptr || image == nullptr)
-  {
-    itkExceptionMacro("Both a model (SetModel) and an image (SetImage) are needed.");
-  }
   m_Warnings.clear();
   m_Converged = false;
   m_Quality = SMSMSegmentationQuality{};
@@ -251,6 +244,12 @@ SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
   m_LastMaximumDisplacement = 0.0;
   m_SpringEnergy = m_TorsionEnergy = m_IntensityEnergy = m_ContourEnergy = m_KineticEnergy = 0.0;
   m_ActiveContourSensors = m_ActiveIntensitySensors = 0;
+}
+
+template <typename TImage, typename TSegmentation>
+void
+SMSMRegistrationFilter<TImage, TSegmentation>::CheckInputs(const ModelType * input, const ImageType * image)
+{
   if (input->GetNumberOfMasses() == 0)
   {
     itkExceptionMacro("The model has no masses; generate a model first.");
@@ -283,12 +282,12 @@ SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
                                             "example by the background value) before segmenting.");
     }
   }
-  const auto & spacing = image->GetSpacing();
-  const double minimumSpacing = std::min(spacing[0], std::min(spacing[1], spacing[2]));
-  m_EffectiveMaximumStepLength = m_MaximumStepLength > 0.0 ? m_MaximumStepLength : 0.5 * minimumSpacing;
-  m_EffectiveGradientSigma = m_GradientSigma >= 0.0 ? m_GradientSigma : std::cbrt(spacing[0] * spacing[1] * spacing[2]);
+}
 
-  // Placement: the initial transform and the landmarks, or the model's own (automatic) placement.
+template <typename TImage, typename TSegmentation>
+std::vector<SMSMVector3>
+SMSMRegistrationFilter<TImage, TSegmentation>::PlaceInitially(const ModelType * input, const ImageType * image)
+{
   m_AutomaticPlacementResult = SMSMAutomaticPlacementResult{};
   m_UsedAutomaticPlacement = false;
   typename TransformType::ConstPointer transform = m_InitialTransform;
@@ -321,6 +320,7 @@ SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
   m_EffectiveContourSearchDistance = m_ContourSearchDistance;
   if (m_ContourSearchDistance < 0.0)
   {
+    const auto & spacing = image->GetSpacing();
     const double maximumSpacing = std::max(spacing[0], std::max(spacing[1], spacing[2]));
     m_EffectiveContourSearchDistance =
       std::min(6.0, std::max(2.0 * maximumSpacing, 0.5 * SMSMRootMeanSquareRadius(positions)));
@@ -331,20 +331,148 @@ SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
   {
     m_InitialPositions[i] = PointType(positions[i].data());
   }
+  return positions;
+}
 
-  // Sensor weights per mass.
-  std::vector<double> groupWeight(input->GetNumberOfGroups(), 1.0);
+/** The weight of each mass's sensor: its kind's weight times its group's. */
+template <typename TImage, typename TSegmentation>
+std::vector<double>
+SMSMRegistrationFilter<TImage, TSegmentation>::ComputeSensorWeights(const ModelType & model) const
+{
+  std::vector<double> groupWeight(model.GetNumberOfGroups(), 1.0);
   for (const auto & entry : m_GroupWeights)
   {
-    groupWeight[input->FindGroup(entry.first)] = entry.second;
+    groupWeight[model.FindGroup(entry.first)] = entry.second;
   }
-  std::vector<double> sensorWeights(input->GetNumberOfMasses());
+  std::vector<double> sensorWeights(model.GetNumberOfMasses());
   for (std::size_t i = 0; i < sensorWeights.size(); ++i)
   {
-    const ModelType::Mass & mass = input->GetMasses()[i];
+    const ModelType::Mass & mass = model.GetMasses()[i];
     const bool              contour = mass.sensorKind == StableMassSpringModelEnums::SensorKind::Contour;
     sensorWeights[i] = (contour ? m_ContourSensorWeight : m_IntensitySensorWeight) * groupWeight[mass.group];
   }
+  return sensorWeights;
+}
+
+/** Warns when the adaptation did not converge, when the step cap held many steps back, and when no sensor saw
+ * the image. */
+template <typename TImage, typename TSegmentation>
+void
+SMSMRegistrationFilter<TImage, TSegmentation>::WarnAboutTheAdaptation(const ModelType & model,
+                                                                      bool              blockEmpty,
+                                                                      double            gradientPercentile99,
+                                                                      SizeValueType     everActive)
+{
+  if (!m_Converged)
+  {
+    // Name the cause: a model that hardly moves is held back by the integration, not by oscillation.
+    std::ostringstream msg;
+    msg << "The adaptation did not converge within " << m_MaximumNumberOfIterations << " iterations";
+    const bool   still = m_LastMaximumDisplacement < m_ConvergenceTolerance;
+    const double dampingSteps = m_Damping * m_TimeStep;
+    if (still && dampingSteps > 100.0)
+    {
+      msg << ": the model hardly moves (last maximum displacement " << m_LastMaximumDisplacement
+          << " mm) although its forces are not in balance, because the time step (" << m_TimeStep
+          << ") times the damping (" << m_Damping << ") is so large that each step covers only 1/(1 + " << dampingSteps
+          << ") of the way to equilibrium; lower the time step (default 0.05).";
+    }
+    else if (still && m_TimeStep < 1e-3)
+    {
+      msg << ": the model hardly moves (last maximum displacement " << m_LastMaximumDisplacement
+          << " mm) because the time step (" << m_TimeStep << ") is very small; raise the time step (default 0.05).";
+    }
+    else if (still)
+    {
+      msg << ": the model moves slowly (last maximum displacement " << m_LastMaximumDisplacement
+          << " mm) but its forces are not yet in balance; raise the iteration cap.";
+    }
+    else
+    {
+      msg << " (last maximum displacement " << m_LastMaximumDisplacement
+          << " mm); raise the iteration cap or the damping.";
+    }
+    this->Warn(msg.str());
+  }
+  const double clampedShare =
+    static_cast<double>(m_ClampedMassSteps) /
+    std::max<double>(1.0, static_cast<double>(m_NumberOfIterationsRun) * model.GetNumberOfMasses());
+  if (clampedShare > 0.25)
+  {
+    std::ostringstream msg;
+    msg << "The step cap (" << m_EffectiveMaximumStepLength << " mm per iteration) limited "
+        << static_cast<int>(100.0 * clampedShare + 0.5)
+        << "% of the mass steps; the time step may be too large or the damping too small.";
+    this->Warn(msg.str());
+  }
+  if (!blockEmpty && !(gradientPercentile99 > 0.0))
+  {
+    this->Warn("The image has no contrast where the model is (constant intensity): no sensor sees an edge, so "
+               "the model only kept its shape.");
+  }
+  else if (everActive == 0 && !blockEmpty && (m_ContourSensorWeight > 0.0 || m_IntensitySensorWeight > 0.0))
+  {
+    this->Warn("No sensor responded to the image (no edge above the contour threshold, no intensity near the "
+               "sensors' targets): the model only kept its shape.");
+  }
+}
+
+/** Voxelises the deformed model on the image's grid into the segmentation output. */
+template <typename TImage, typename TSegmentation>
+void
+SMSMRegistrationFilter<TImage, TSegmentation>::WriteSegmentation(const ModelType & model, const ImageType * image)
+{
+  SegmentationType * segmentation = this->GetSegmentation();
+  segmentation->SetRegions(segmentation->GetLargestPossibleRegion());
+  segmentation->Allocate();
+  const typename ImageType::RegionType region = image->GetLargestPossibleRegion();
+  SMSMVoxelGrid                        grid;
+  for (unsigned int a = 0; a < 3; ++a)
+  {
+    grid.size[a] = region.GetSize(a);
+  }
+  const auto & spacing = image->GetSpacing();
+  PointType    origin;
+  image->TransformIndexToPhysicalPoint(region.GetIndex(), origin);
+  grid.origin = { origin[0], origin[1], origin[2] };
+  const auto & inverseDirection = image->GetInverseDirection();
+  for (unsigned int r = 0; r < 3; ++r)
+  {
+    for (unsigned int c = 0; c < 3; ++c)
+    {
+      grid.physicalToIndex[3 * r + c] = inverseDirection[r][c] / spacing[r];
+    }
+  }
+  std::vector<unsigned char> mask;
+  SMSMVoxelizeModel(model, grid, mask, m_SurfaceRefinementLevels);
+  ImageRegionIterator<SegmentationType> it(segmentation, region);
+  for (std::size_t v = 0; !it.IsAtEnd(); ++it, ++v)
+  {
+    it.Set(static_cast<typename SegmentationType::PixelType>(mask[v]));
+  }
+}
+
+template <typename TImage, typename TSegmentation>
+void
+SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
+{
+  const auto        start = std::chrono::steady_clock::now();
+  const ModelType * input = this->GetModel();
+  const ImageType * image = this->GetImage();
+  if (input == nullptr || image == nullptr)
+  {
+    itkExceptionMacro("Both a model (SetModel) and an image (SetImage) are needed.");
+  }
+  this->ResetResults();
+  this->CheckInputs(input, image);
+  const auto & spacing = image->GetSpacing();
+  const double minimumSpacing = std::min(spacing[0], std::min(spacing[1], spacing[2]));
+  m_EffectiveMaximumStepLength = m_MaximumStepLength > 0.0 ? m_MaximumStepLength : 0.5 * minimumSpacing;
+  m_EffectiveGradientSigma = m_GradientSigma >= 0.0 ? m_GradientSigma : std::cbrt(spacing[0] * spacing[1] * spacing[2]);
+
+  std::vector<SMSMVector3> positions = this->PlaceInitially(input, image);
+
+  const std::vector<double> sensorWeights = this->ComputeSensorWeights(*input);
 
   // The image block the model can reach, and the coarse-to-fine schedule: one level per learned profile level
   // (coarsest first), a single level for a model without profiles.
@@ -499,58 +627,7 @@ SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
   }
   if (adapt)
   {
-    if (!m_Converged)
-    {
-      // Name the cause: a model that hardly moves is held back by the integration, not by oscillation.
-      std::ostringstream msg;
-      msg << "The adaptation did not converge within " << m_MaximumNumberOfIterations << " iterations";
-      const bool   still = m_LastMaximumDisplacement < m_ConvergenceTolerance;
-      const double dampingSteps = m_Damping * m_TimeStep;
-      if (still && dampingSteps > 100.0)
-      {
-        msg << ": the model hardly moves (last maximum displacement " << m_LastMaximumDisplacement
-            << " mm) although its forces are not in balance, because the time step (" << m_TimeStep
-            << ") times the damping (" << m_Damping << ") is so large that each step covers only 1/(1 + "
-            << dampingSteps << ") of the way to equilibrium; lower the time step (default 0.05).";
-      }
-      else if (still && m_TimeStep < 1e-3)
-      {
-        msg << ": the model hardly moves (last maximum displacement " << m_LastMaximumDisplacement
-            << " mm) because the time step (" << m_TimeStep << ") is very small; raise the time step (default 0.05).";
-      }
-      else if (still)
-      {
-        msg << ": the model moves slowly (last maximum displacement " << m_LastMaximumDisplacement
-            << " mm) but its forces are not yet in balance; raise the iteration cap.";
-      }
-      else
-      {
-        msg << " (last maximum displacement " << m_LastMaximumDisplacement
-            << " mm); raise the iteration cap or the damping.";
-      }
-      this->Warn(msg.str());
-    }
-    const double clampedShare =
-      static_cast<double>(m_ClampedMassSteps) /
-      std::max<double>(1.0, static_cast<double>(m_NumberOfIterationsRun) * input->GetNumberOfMasses());
-    if (clampedShare > 0.25)
-    {
-      std::ostringstream msg;
-      msg << "The step cap (" << m_EffectiveMaximumStepLength << " mm per iteration) limited "
-          << static_cast<int>(100.0 * clampedShare + 0.5)
-          << "% of the mass steps; the time step may be too large or the damping too small.";
-      this->Warn(msg.str());
-    }
-    if (!block.IsEmpty() && !(features.GetGradientMagnitudePercentile99() > 0.0))
-    {
-      this->Warn("The image has no contrast where the model is (constant intensity): no sensor sees an edge, so "
-                 "the model only kept its shape.");
-    }
-    else if (everActive == 0 && !block.IsEmpty() && (m_ContourSensorWeight > 0.0 || m_IntensitySensorWeight > 0.0))
-    {
-      this->Warn("No sensor responded to the image (no edge above the contour threshold, no intensity near the "
-                 "sensors' targets): the model only kept its shape.");
-    }
+    this->WarnAboutTheAdaptation(*input, block.IsEmpty(), features.GetGradientMagnitudePercentile99(), everActive);
   }
 
   // Output model.
@@ -597,34 +674,7 @@ SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
   output->Modified();
   this->UpdateProgress(0.9f);
 
-  // Segmentation on the image's grid.
-  SegmentationType * segmentation = this->GetSegmentation();
-  segmentation->SetRegions(segmentation->GetLargestPossibleRegion());
-  segmentation->Allocate();
-  const typename ImageType::RegionType region = image->GetLargestPossibleRegion();
-  SMSMVoxelGrid                        grid;
-  for (unsigned int a = 0; a < 3; ++a)
-  {
-    grid.size[a] = region.GetSize(a);
-  }
-  PointType origin;
-  image->TransformIndexToPhysicalPoint(region.GetIndex(), origin);
-  grid.origin = { origin[0], origin[1], origin[2] };
-  const auto & inverseDirection = image->GetInverseDirection();
-  for (unsigned int r = 0; r < 3; ++r)
-  {
-    for (unsigned int c = 0; c < 3; ++c)
-    {
-      grid.physicalToIndex[3 * r + c] = inverseDirection[r][c] / spacing[r];
-    }
-  }
-  std::vector<unsigned char> mask;
-  SMSMVoxelizeModel(*output, grid, mask, m_SurfaceRefinementLevels);
-  ImageRegionIterator<SegmentationType> it(segmentation, region);
-  for (std::size_t v = 0; !it.IsAtEnd(); ++it, ++v)
-  {
-    it.Set(static_cast<typename SegmentationType::PixelType>(mask[v]));
-  }
+  this->WriteSegmentation(*output, image);
   m_ElapsedSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   this->UpdateProgress(1.0f);
 }

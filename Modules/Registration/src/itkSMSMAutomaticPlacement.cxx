@@ -880,6 +880,155 @@ CopyOf(const SimilarityType * transform)
   return copy;
 }
 
+/** The winner refined on the tight copy: first its coarse level (when the winner comes from the wide copy),
+ * then two levels. The wide copy vets each step: a refinement that leaves the limits, or that matches the
+ * anatomy around the object worse than the metric's noise allows, is not kept (a low-contrast structure's tight
+ * copy alone can pull the pose onto a look-alike). */
+SimilarityType::Pointer
+RefineOnTightCopy(SimilarityType::Pointer               winner,
+                  const PreparedCopy &                  tight,
+                  const PreparedCopy &                  wide,
+                  bool                                  hasContext,
+                  const FloatImageType *                image,
+                  const SMSMAutomaticPlacementOptions & options)
+{
+  const auto wideMetric = [&](const SimilarityType * t) {
+    return EvaluateMetric(wide.fixed, CropFor(image, wide.fixed, t), wide.regionObject, t);
+  };
+  double     vetted = hasContext ? wideMetric(winner) : 0.0;
+  const auto accept = [&](const SimilarityType * candidate) {
+    if (!WithinBounds(candidate, options))
+    {
+      return false;
+    }
+    if (!hasContext)
+    {
+      return true;
+    }
+    const double value = wideMetric(candidate);
+    if (value <= vetted * (1.0 - options.metricTolerance))
+    {
+      vetted = std::min(vetted, value);
+      return true;
+    }
+    return false;
+  };
+  if (hasContext)
+  {
+    auto start = CopyOf(winner);
+    try
+    {
+      Refine<SimilarityType>(Smooth(tight.fixed, tight.spacing),
+                             Smooth(CropFor(image, tight.fixed, start), tight.spacing),
+                             tight.regionObject,
+                             start.GetPointer(),
+                             { 2 },
+                             { 0.0 },
+                             40,
+                             tight.spacing,
+                             options);
+      if (accept(start))
+      {
+        winner = start;
+      }
+    }
+    catch (const ExceptionObject &)
+    {
+      // keep the wide copy's pose
+    }
+  }
+  auto refined = CopyOf(winner);
+  try
+  {
+    Refine<SimilarityType>(tight.fixed,
+                           CropFor(image, tight.fixed, refined),
+                           tight.regionObject,
+                           refined.GetPointer(),
+                           { 2, 1 },
+                           { tight.spacing, 0.0 },
+                           30,
+                           0.5 * tight.spacing,
+                           options);
+    if (accept(refined))
+    {
+      winner = refined;
+    }
+  }
+  catch (const ExceptionObject &)
+  {
+    // keep the coarse result
+  }
+  return winner;
+}
+
+/** An affine refinement of the similarity `winner`, kept in `result` when it matches at least as well and its scale
+ * is within the limits. */
+void
+RefineAffine(SMSMAutomaticPlacementResult &        result,
+             const SimilarityType *                winner,
+             const PointType &                     centre,
+             const PreparedCopy &                  tight,
+             const FloatImageType *                moving,
+             const SMSMAutomaticPlacementOptions & options)
+{
+  auto affine = AffineType::New();
+  affine->SetCenter(centre);
+  affine->SetMatrix(winner->GetMatrix());
+  affine->SetTranslation(winner->GetTranslation());
+  try
+  {
+    Refine<AffineType>(
+      tight.fixed, moving, tight.regionObject, affine, { 1 }, { 0.0 }, 30, 0.5 * tight.spacing, options);
+    const double value = EvaluateMetric(tight.fixed, moving, tight.regionObject, affine);
+    const double scale = std::cbrt(std::abs(vnl_determinant(affine->GetMatrix().GetVnlMatrix())));
+    if (value <= result.metric && scale >= options.minimumScale && scale <= options.maximumScale)
+    {
+      result.metric = value;
+      result.scale = scale;
+      result.transform = affine.GetPointer();
+    }
+  }
+  catch (const ExceptionObject &)
+  {
+    // keep the similarity
+  }
+}
+
+/** The overlap of the placed object with the image and the strength of the match: a weak or partial placement is
+ * not trusted, with a warning that says why. */
+void
+AssessReliability(SMSMAutomaticPlacementResult & result,
+                  const std::vector<PointType> & objectPoints,
+                  const IndexMap &               fullMap,
+                  bool                           hasContext)
+{
+  std::size_t inside = 0;
+  for (const PointType & p : objectPoints)
+  {
+    inside += fullMap.Inside(result.transform->TransformPoint(p)) ? 1 : 0;
+  }
+  result.overlap = static_cast<double>(inside) / static_cast<double>(objectPoints.size());
+  std::ostringstream text;
+  // The better of the two copies' matches: a structure of little contrast is recognised by its surroundings, one in
+  // a uniform background by itself.
+  const double evidence = std::max(-result.metric, hasContext ? -result.contextMetric : 0.0);
+  if (evidence < WeakMetric)
+  {
+    result.trusted = false;
+    text << "the placement's mutual information is weak (" << evidence << " nats, below " << WeakMetric
+         << "): the image may not show the model's object; check the placement (place only, no iterations) or give "
+            "an initial transform";
+    result.warnings.push_back(text.str());
+  }
+  if (result.overlap < 0.9)
+  {
+    result.trusted = false;
+    text.str("");
+    text << "only " << std::lround(100 * result.overlap) << "% of the model's object lands inside the image";
+    result.warnings.push_back(text.str());
+  }
+}
+
 /** SMSMPlaceAutomatically without the handling of an abort request. */
 SMSMAutomaticPlacementResult
 PlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
@@ -1005,76 +1154,8 @@ PlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
   {
     winner = CopyOf(pose->transform);
     result.atRest = pose->rest;
-    // 4. The winner refined on the tight copy: first its coarse level (when the winner comes from the wide copy),
-    // then two levels. The wide copy vets each step: a refinement that leaves the limits, or that matches the
-    // anatomy around the object worse than the metric's noise allows, is not kept (a low-contrast structure's tight
-    // copy alone can pull the pose onto a look-alike).
-    const auto wideMetric = [&](const SimilarityType * t) {
-      return EvaluateMetric(wide.fixed, CropFor(image, wide.fixed, t), wide.regionObject, t);
-    };
-    double     vetted = hasContext ? wideMetric(winner) : 0.0;
-    const auto accept = [&](const SimilarityType * candidate) {
-      if (!WithinBounds(candidate, options))
-      {
-        return false;
-      }
-      if (!hasContext)
-      {
-        return true;
-      }
-      const double value = wideMetric(candidate);
-      if (value <= vetted * (1.0 - options.metricTolerance))
-      {
-        vetted = std::min(vetted, value);
-        return true;
-      }
-      return false;
-    };
-    if (hasContext)
-    {
-      auto start = CopyOf(winner);
-      try
-      {
-        Refine<SimilarityType>(Smooth(tight.fixed, tight.spacing),
-                               Smooth(CropFor(image, tight.fixed, start), tight.spacing),
-                               tight.regionObject,
-                               start.GetPointer(),
-                               { 2 },
-                               { 0.0 },
-                               40,
-                               tight.spacing,
-                               options);
-        if (accept(start))
-        {
-          winner = start;
-        }
-      }
-      catch (const ExceptionObject &)
-      {
-        // keep the wide copy's pose
-      }
-    }
-    auto refined = CopyOf(winner);
-    try
-    {
-      Refine<SimilarityType>(tight.fixed,
-                             CropFor(image, tight.fixed, refined),
-                             tight.regionObject,
-                             refined.GetPointer(),
-                             { 2, 1 },
-                             { tight.spacing, 0.0 },
-                             30,
-                             0.5 * tight.spacing,
-                             options);
-      if (accept(refined))
-      {
-        winner = refined;
-      }
-    }
-    catch (const ExceptionObject &)
-    {
-      // keep the coarse result
-    }
+    // 4. The winner refined on the tight copy, vetted by the wide copy.
+    winner = RefineOnTightCopy(winner, tight, wide, hasContext, image, options);
   }
   const FloatImageType::ConstPointer moving = CropFor(image, tight.fixed, winner);
   result.metric = EvaluateMetric(tight.fixed, moving, tight.regionObject, winner);
@@ -1090,55 +1171,11 @@ PlaceAutomatically(const StableMassSpringModel::PlacementImage & placement,
   // 5. Optionally an affine refinement.
   if (options.affine)
   {
-    auto affine = AffineType::New();
-    affine->SetCenter(centre);
-    affine->SetMatrix(winner->GetMatrix());
-    affine->SetTranslation(winner->GetTranslation());
-    try
-    {
-      Refine<AffineType>(
-        tight.fixed, moving, tight.regionObject, affine, { 1 }, { 0.0 }, 30, 0.5 * tight.spacing, options);
-      const double value = EvaluateMetric(tight.fixed, moving, tight.regionObject, affine);
-      const double scale = std::cbrt(std::abs(vnl_determinant(affine->GetMatrix().GetVnlMatrix())));
-      if (value <= result.metric && scale >= options.minimumScale && scale <= options.maximumScale)
-      {
-        result.metric = value;
-        result.scale = scale;
-        result.transform = affine.GetPointer();
-      }
-    }
-    catch (const ExceptionObject &)
-    {
-      // keep the similarity
-    }
+    RefineAffine(result, winner, centre, tight, moving, options);
   }
 
   // 6. Reliability.
-  std::size_t inside = 0;
-  for (const PointType & p : objectPoints)
-  {
-    inside += fullMap.Inside(result.transform->TransformPoint(p)) ? 1 : 0;
-  }
-  result.overlap = static_cast<double>(inside) / static_cast<double>(objectPoints.size());
-  std::ostringstream text;
-  // The better of the two copies' matches: a structure of little contrast is recognised by its surroundings, one in
-  // a uniform background by itself.
-  const double evidence = std::max(-result.metric, hasContext ? -result.contextMetric : 0.0);
-  if (evidence < WeakMetric)
-  {
-    result.trusted = false;
-    text << "the placement's mutual information is weak (" << evidence << " nats, below " << WeakMetric
-         << "): the image may not show the model's object; check the placement (place only, no iterations) or give "
-            "an initial transform";
-    result.warnings.push_back(text.str());
-  }
-  if (result.overlap < 0.9)
-  {
-    result.trusted = false;
-    text.str("");
-    text << "only " << std::lround(100 * result.overlap) << "% of the model's object lands inside the image";
-    result.warnings.push_back(text.str());
-  }
+  AssessReliability(result, objectPoints, fullMap, hasContext);
   return result;
 }
 } // namespace
