@@ -6,7 +6,9 @@
  *=========================================================================*/
 #include "detail/itkSMSMImageFeatures.h"
 
+#include "itkImage.h"
 #include "itkMacro.h"
+#include "itkRecursiveGaussianImageFilter.h"
 
 #include <algorithm>
 #include <cmath>
@@ -16,76 +18,53 @@ namespace itk
 
 namespace
 {
+/** Smooths the block in place with ITK's recursive Gaussian (Deriche), sigma in mm, along every axis of at least
+ * four voxels (the filter's minimum) whose sigma is more than a tenth of a voxel. */
 void
-Parallel(MultiThreaderBase * threader, std::size_t n, const std::function<void(std::size_t)> & f)
+SmoothBlock(std::vector<float> &               data,
+            const std::array<std::size_t, 3> & size,
+            const SMSMVector3 &                spacing,
+            double                             sigma,
+            MultiThreaderBase *                threader)
 {
-  if (threader == nullptr || n < 2)
+  using ImageType = Image<float, 3>;
+  using GaussianType = RecursiveGaussianImageFilter<ImageType, ImageType>;
+  auto                   image = ImageType::New();
+  ImageType::SizeType    imageSize;
+  ImageType::SpacingType imageSpacing;
+  for (unsigned int a = 0; a < 3; ++a)
   {
-    for (std::size_t i = 0; i < n; ++i)
+    imageSize[a] = size[a];
+    imageSpacing[a] = spacing[a];
+  }
+  image->SetRegions(imageSize);
+  image->SetSpacing(imageSpacing);
+  image->GetPixelContainer()->SetImportPointer(data.data(), data.size(), false);
+  ImageType::Pointer smoothed = image;
+  for (unsigned int axis = 0; axis < 3; ++axis)
+  {
+    if (!(sigma / spacing[axis] > 0.1) || size[axis] < 4)
     {
-      f(i);
+      continue;
     }
-    return;
-  }
-  threader->ParallelizeArray(
-    0, n, [&f](SizeValueType i) { f(i); }, nullptr);
-}
-
-/** Smooths along one axis with a normalised Gaussian (edge voxels replicated). */
-void
-SmoothAxis(std::vector<float> &               data,
-           const std::array<std::size_t, 3> & size,
-           unsigned int                       axis,
-           double                             sigmaVoxels,
-           MultiThreaderBase *                threader)
-{
-  if (!(sigmaVoxels > 0.1) || size[axis] < 2)
-  {
-    return;
-  }
-  const int           radius = std::max(1, static_cast<int>(std::ceil(4.0 * sigmaVoxels)));
-  std::vector<double> kernel(2 * radius + 1);
-  double              sum = 0.0;
-  for (int k = -radius; k <= radius; ++k)
-  {
-    kernel[k + radius] = std::exp(-0.5 * k * k / (sigmaVoxels * sigmaVoxels));
-    sum += kernel[k + radius];
-  }
-  for (double & k : kernel)
-  {
-    k /= sum;
-  }
-  const std::size_t stride[3] = { 1, size[0], size[0] * size[1] };
-  const std::size_t n = size[axis];
-  // The lines along the axis, indexed by the other two coordinates.
-  const unsigned int a1 = axis == 0 ? 1 : 0;
-  const unsigned int a2 = axis == 2 ? 1 : 2;
-  const std::size_t  lines = size[a1] * size[a2];
-  const std::size_t  r = static_cast<std::size_t>(radius);
-  Parallel(threader, size[a2], [&](std::size_t i2) {
-    // The line with its edge voxels replicated radius times on both sides.
-    std::vector<double> line(n + 2 * r);
-    for (std::size_t i1 = 0; i1 < size[a1]; ++i1)
+    auto gaussian = GaussianType::New();
+    gaussian->SetInput(smoothed);
+    gaussian->SetDirection(axis);
+    gaussian->SetSigma(sigma);
+    gaussian->SetOrder(GaussianOrderEnum::ZeroOrder);
+    gaussian->SetNormalizeAcrossScale(false);
+    if (threader != nullptr)
     {
-      const std::size_t start = i1 * stride[a1] + i2 * stride[a2];
-      for (std::size_t i = 0; i < n; ++i)
-      {
-        line[r + i] = data[start + i * stride[axis]];
-      }
-      std::fill(line.begin(), line.begin() + radius, line[r]);
-      std::fill(line.end() - radius, line.end(), line[r + n - 1]);
-      for (std::size_t i = 0; i < n; ++i)
-      {
-        double acc = 0.0;
-        for (std::size_t k = 0; k <= 2 * r; ++k)
-        {
-          acc += kernel[k] * line[i + k];
-        }
-        data[start + i * stride[axis]] = static_cast<float>(acc);
-      }
+      gaussian->SetNumberOfWorkUnits(threader->GetNumberOfWorkUnits());
     }
-  });
-  (void)lines;
+    gaussian->Update();
+    smoothed = gaussian->GetOutput();
+    smoothed->DisconnectPipeline();
+  }
+  if (smoothed != image)
+  {
+    std::copy(smoothed->GetBufferPointer(), smoothed->GetBufferPointer() + data.size(), data.begin());
+  }
 }
 } // namespace
 
@@ -126,10 +105,7 @@ SMSMImageFeatures::Compute(std::vector<float>                 block,
   }
   if (sigma > 0.0)
   {
-    for (unsigned int axis = 0; axis < 3; ++axis)
-    {
-      SmoothAxis(m_Intensity, m_Size, axis, sigma / spacing[axis], threader);
-    }
+    SmoothBlock(m_Intensity, m_Size, spacing, sigma, threader);
   }
   if (!gradient)
   {
@@ -139,38 +115,50 @@ SMSMImageFeatures::Compute(std::vector<float>                 block,
   const std::size_t   stride[3] = { 1, size[0], size[0] * size[1] };
   const SMSMMatrix3 & M = m_PhysicalToIndex;
   std::vector<float>  magnitude(n);
-  Parallel(threader, size[2], [&](std::size_t z) {
-    for (std::size_t y = 0; y < size[1]; ++y)
-    {
-      for (std::size_t x = 0; x < size[0]; ++x)
+  // Without a threader, one work unit of a new one: the calling thread does the work.
+  MultiThreaderBase::Pointer serial;
+  if (threader == nullptr)
+  {
+    serial = MultiThreaderBase::New();
+    serial->SetNumberOfWorkUnits(1);
+    threader = serial;
+  }
+  threader->ParallelizeArray(
+    0,
+    size[2],
+    [&](SizeValueType z) {
+      for (std::size_t y = 0; y < size[1]; ++y)
       {
-        const std::size_t c[3] = { x, y, z };
-        const std::size_t v = x + y * stride[1] + z * stride[2];
-        double            g[3];
-        for (unsigned int a = 0; a < 3; ++a)
+        for (std::size_t x = 0; x < size[0]; ++x)
         {
-          if (size[a] < 2)
+          const std::size_t c[3] = { x, y, z };
+          const std::size_t v = x + y * stride[1] + z * stride[2];
+          double            g[3];
+          for (unsigned int a = 0; a < 3; ++a)
           {
-            g[a] = 0.0;
-            continue;
+            if (size[a] < 2)
+            {
+              g[a] = 0.0;
+              continue;
+            }
+            const std::size_t lo = c[a] > 0 ? v - stride[a] : v;
+            const std::size_t hi = c[a] + 1 < size[a] ? v + stride[a] : v;
+            const double      h = (c[a] > 0 ? 1.0 : 0.0) + (c[a] + 1 < size[a] ? 1.0 : 0.0);
+            g[a] = (static_cast<double>(m_Intensity[hi]) - m_Intensity[lo]) / h;
           }
-          const std::size_t lo = c[a] > 0 ? v - stride[a] : v;
-          const std::size_t hi = c[a] + 1 < size[a] ? v + stride[a] : v;
-          const double      h = (c[a] > 0 ? 1.0 : 0.0) + (c[a] + 1 < size[a] ? 1.0 : 0.0);
-          g[a] = (static_cast<double>(m_Intensity[hi]) - m_Intensity[lo]) / h;
+          double mag2 = 0.0;
+          for (unsigned int r = 0; r < 3; ++r)
+          {
+            // Physical gradient = M^T g (index = M (p - origin)).
+            const double gp = M[r] * g[0] + M[3 + r] * g[1] + M[6 + r] * g[2];
+            m_Gradient[3 * v + r] = static_cast<float>(gp);
+            mag2 += gp * gp;
+          }
+          magnitude[v] = static_cast<float>(std::sqrt(mag2));
         }
-        double mag2 = 0.0;
-        for (unsigned int r = 0; r < 3; ++r)
-        {
-          // Physical gradient = M^T g (index = M (p - origin)).
-          const double gp = M[r] * g[0] + M[3 + r] * g[1] + M[6 + r] * g[2];
-          m_Gradient[3 * v + r] = static_cast<float>(gp);
-          mag2 += gp * gp;
-        }
-        magnitude[v] = static_cast<float>(std::sqrt(mag2));
       }
-    }
-  });
+    },
+    nullptr);
   const std::size_t k = std::min(n - 1, static_cast<std::size_t>(0.99 * static_cast<double>(n)));
   std::nth_element(magnitude.begin(), magnitude.begin() + k, magnitude.end());
   m_GradientP99 = magnitude[k];

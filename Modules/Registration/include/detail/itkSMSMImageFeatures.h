@@ -27,9 +27,9 @@ namespace itk
  * The block is given as a float buffer (first index fastest) with its geometry: size, the physical
  * position of its first voxel, the spacing, and the matrix that maps a physical offset to a continuous
  * index offset (the inverse of direction * diag(spacing)), so any orientation is honoured. Smoothing is
- * a separable, truncated (4 sigma) and normalised Gaussian with per-axis widths sigma / spacing; the
- * gradient is the central difference of the smoothed block mapped to physical space (M^T g). Points
- * outside the block (beyond half a voxel from its outer voxel centres) are reported as not sampled, so
+ * ITK's recursive Gaussian (RecursiveGaussianImageFilter, Deriche's approximation) of sigma mm along every axis
+ * of at least four voxels; the gradient is the central difference of the smoothed block mapped to physical space (M^T
+ * g). Points outside the block (beyond half a voxel from its outer voxel centres) are reported as not sampled, so
  * sensors ignore image regions they cannot see.
  *
  * Deterministic: the result does not depend on the number of threads.
