@@ -6,12 +6,25 @@
  *=========================================================================*/
 
 // Surface meshing of a binary mask: dense marching-cubes surface (VTK), windowed-sinc smoothing (VTK),
-// quadric-error-metric edge collapse (SMSMSimplifyQuadric, Garland-Heckbert plane quadrics), longest-edge
+// quadric-error-metric edge collapse (CGAL's edge_collapse with Garland-Heckbert plane quadrics), longest-edge
 // bisection, and the checks of the result (CGAL self-intersection test).
+// CGAL's Garland-Heckbert storage copies a default-constructed (uninitialised) Eigen quadric into its vertex
+// property before initialize() sets every entry; GCC warns about that copy inside Eigen's headers.
+#if defined(__GNUC__) && !defined(__clang__)
+#  pragma GCC diagnostic push
+#  pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Surface_mesh.h>
+#include <CGAL/Surface_mesh_simplification/Edge_collapse_visitor_base.h>
+#include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/Bounded_normal_change_filter.h>
+#include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/GarlandHeckbert_plane_policies.h>
+#include <CGAL/Surface_mesh_simplification/edge_collapse.h>
 #include <CGAL/boost/graph/Euler_operations.h>
+#if defined(__GNUC__) && !defined(__clang__)
+#  pragma GCC diagnostic pop
+#endif
 
 #include <vtkCellArray.h>
 #include <vtkCellArrayIterator.h>
@@ -63,6 +76,8 @@ constexpr double kFaceFactor = 1.15;
 // Rounds of keeping the dense surface around the bounded simplification's self-intersections before it counts as
 // failed.
 constexpr unsigned int kSelfIntersectionRepairRounds = 3;
+// A collapse may place its vertex at most this many edge lengths from the edge's midpoint.
+constexpr double kMaximumPlacementDistance = 2.0;
 // The error bound of the simplification tried when the plain ones intersect themselves, in meshed voxels (the cube
 // root of the meshed voxel's volume).
 constexpr double kErrorBoundInVoxels = 0.25;
@@ -327,6 +342,95 @@ FromCgal(CgalMesh & mesh)
   return out;
 }
 
+namespace Simplification = CGAL::Surface_mesh_simplification;
+using GarlandHeckbert = Simplification::GarlandHeckbert_plane_policies<CgalMesh, Kernel>;
+
+/** Refuses a collapse at a kept vertex, one whose placement lies more than kMaximumPlacementDistance edge lengths
+ * from the edge (a nearly singular quadric, which would fold the surface over a neighbour), and one whose placement
+ * lies further than `maximumError` (root mean square) from the planes merged into the edge's two endpoints: the
+ * Garland-Heckbert cost divided by the number of unit-normal planes, the trace of the summed quadric's 3x3 block. */
+class CollapseFilter
+{
+public:
+  using KeptMap = CgalMesh::Property_map<CgalMesh::Vertex_index, bool>;
+
+  CollapseFilter(const GarlandHeckbert & policies, KeptMap kept, double maximumError)
+      : m_Policies(&policies)
+      , m_Kept(kept)
+      , m_MaximumSquaredError(maximumError * maximumError)
+  {}
+
+  template <typename Profile>
+  boost::optional<typename Profile::Point>
+  operator()(const Profile & profile, boost::optional<typename Profile::Point> placement) const
+  {
+    if (!placement || m_Kept[profile.v0()] || m_Kept[profile.v1()] ||
+        CGAL::squared_distance(*placement, CGAL::midpoint(profile.p0(), profile.p1())) >
+          kMaximumPlacementDistance * kMaximumPlacementDistance * CGAL::squared_distance(profile.p0(), profile.p1()))
+    {
+      return boost::none;
+    }
+    if (m_MaximumSquaredError > 0.0)
+    {
+      const GarlandHeckbert::Mat_4 quadric =
+        get(m_Policies->vcm(), profile.v0()) + get(m_Policies->vcm(), profile.v1());
+      const GarlandHeckbert::Col_4 x = GarlandHeckbert::point_to_homogenous_column(*placement);
+      const double                 planes = quadric(0, 0) + quadric(1, 1) + quadric(2, 2);
+      if (planes > 0.0 && x.dot(quadric * x) > m_MaximumSquaredError * planes)
+      {
+        return boost::none;
+      }
+    }
+    return placement;
+  }
+
+private:
+  const GarlandHeckbert * m_Policies;
+  KeptMap                 m_Kept;
+  double                  m_MaximumSquaredError;
+};
+
+/** Stops when a closed mesh has at most `targetFaces` triangles (F = 2E/3). */
+class FaceCountStop
+{
+public:
+  explicit FaceCountStop(std::size_t targetFaces)
+      : m_TargetEdges(3 * targetFaces / 2)
+  {}
+
+  template <typename Profile>
+  bool
+  operator()(const typename Profile::FT &, const Profile &, std::size_t, std::size_t currentEdges) const
+  {
+    return currentEdges <= m_TargetEdges;
+  }
+
+private:
+  std::size_t m_TargetEdges;
+};
+
+/** Calls the abort callback every 1024 collapses. */
+class TickVisitor : public Simplification::Edge_collapse_visitor_base<CgalMesh>
+{
+public:
+  explicit TickVisitor(const std::function<void()> & tick)
+      : m_Tick(&tick)
+  {}
+
+  void
+  OnCollapsed(const Simplification::Edge_profile<CgalMesh> &, CgalMesh::Vertex_index)
+  {
+    if ((++m_Collapses & 1023U) == 0 && *m_Tick)
+    {
+      (*m_Tick)();
+    }
+  }
+
+private:
+  const std::function<void()> * m_Tick;
+  std::size_t                   m_Collapses{ 0 };
+};
+
 /** Marks the vertices of the dense surface that lie within `radius` of a triangle that takes part in a
  * self-intersection of the simplified surface (within radius of the triangle's circumscribing ball about its
  * centroid). The next simplification keeps them, so the two sides of a thin wall stay as far apart as the dense
@@ -486,6 +590,178 @@ Describe(const SMSMTriangleMeshCheck & check)
   return os.str();
 }
 
+/** Refuses a mask, geometry or parameters that cannot be meshed. */
+void
+CheckSurfaceMeshInput(const std::uint8_t *               mask,
+                      const std::array<std::size_t, 3> & size,
+                      const std::array<double, 9> &      indexToPhysical,
+                      const std::array<double, 3> &      origin,
+                      const SMSMSurfaceMeshParameters &  parameters)
+{
+  if (mask == nullptr || size[0] == 0 || size[1] == 0 || size[2] == 0)
+  {
+    itkGenericExceptionMacro("Surface meshing: the mask is empty (size " << size[0] << " x " << size[1] << " x "
+                                                                         << size[2] << ").");
+  }
+  for (double v : indexToPhysical)
+  {
+    if (!std::isfinite(v))
+    {
+      itkGenericExceptionMacro("Surface meshing: the index-to-physical matrix is not finite.");
+    }
+  }
+  if (!(std::abs(Determinant(indexToPhysical)) > 0.0) || !std::isfinite(origin[0]) || !std::isfinite(origin[1]) ||
+      !std::isfinite(origin[2]))
+  {
+    itkGenericExceptionMacro("Surface meshing: the image geometry is degenerate (singular direction/spacing matrix or "
+                             "non-finite origin).");
+  }
+  if (parameters.targetNumberOfFaces == 0 &&
+      (!(parameters.targetEdgeLength > 0.0) || !std::isfinite(parameters.targetEdgeLength)))
+  {
+    itkGenericExceptionMacro("Surface meshing: the target edge length is "
+                             << parameters.targetEdgeLength
+                             << " mm; it must be positive and finite (or set a target number of faces).");
+  }
+  if (!(parameters.maximumEdgeLength >= 0.0) || !std::isfinite(parameters.maximumEdgeLength))
+  {
+    itkGenericExceptionMacro("Surface meshing: the maximum edge length is "
+                             << parameters.maximumEdgeLength
+                             << " mm; it must be finite and not negative (0 chooses it automatically).");
+  }
+  if (!(parameters.smoothingPassBand > 0.0) || !(parameters.smoothingPassBand <= 2.0))
+  {
+    itkGenericExceptionMacro("Surface meshing: the smoothing pass band is " << parameters.smoothingPassBand
+                                                                            << "; it must be in (0, 2].");
+  }
+}
+
+/** The bounding box of the mask's foreground, as 0/1 voxels. */
+struct CroppedMask
+{
+  std::vector<std::uint8_t>  voxels;
+  std::array<std::size_t, 3> start; // on the grid of indexToPhysical and origin
+  std::array<std::size_t, 3> size;
+};
+
+/** Crops the mask to its foreground's bounding box; throws when it has no foreground voxel. */
+CroppedMask
+CropToForeground(const std::uint8_t *               mask,
+                 const std::array<std::size_t, 3> & size,
+                 const std::array<std::size_t, 3> & maskStart)
+{
+  const std::size_t          nx = size[0];
+  const std::size_t          nxy = size[0] * size[1];
+  std::array<std::size_t, 3> lo{ { size[0], size[1], size[2] } };
+  std::array<std::size_t, 3> hi{ { 0, 0, 0 } };
+  std::size_t                foreground = 0;
+  auto                       nonzero = [](std::uint8_t v) { return v != 0; };
+  for (std::size_t z = 0; z < size[2]; ++z)
+  {
+    for (std::size_t y = 0; y < size[1]; ++y)
+    {
+      const std::uint8_t * row = mask + z * nxy + y * nx;
+      const std::uint8_t * firstSet = std::find_if(row, row + nx, nonzero);
+      if (firstSet == row + nx)
+      {
+        continue;
+      }
+      const std::size_t last =
+        nx - 1 -
+        static_cast<std::size_t>(
+          std::find_if(std::make_reverse_iterator(row + nx), std::make_reverse_iterator(row), nonzero) -
+          std::make_reverse_iterator(row + nx));
+      ++foreground;
+      lo = { std::min(lo[0], static_cast<std::size_t>(firstSet - row)), std::min(lo[1], y), std::min(lo[2], z) };
+      hi = { std::max(hi[0], last), std::max(hi[1], y), std::max(hi[2], z) };
+    }
+  }
+  if (foreground == 0)
+  {
+    itkGenericExceptionMacro("Surface meshing: the mask has no foreground voxel; there is no surface to mesh.");
+  }
+  const std::array<std::size_t, 3> cropSize{ { hi[0] - lo[0] + 1, hi[1] - lo[1] + 1, hi[2] - lo[2] + 1 } };
+  std::vector<std::uint8_t>        crop(cropSize[0] * cropSize[1] * cropSize[2]);
+  for (std::size_t z = 0; z < cropSize[2]; ++z)
+  {
+    for (std::size_t y = 0; y < cropSize[1]; ++y)
+    {
+      const std::uint8_t * row = mask + (z + lo[2]) * nxy + (y + lo[1]) * nx + lo[0];
+      std::uint8_t *       out = &crop[(z * cropSize[1] + y) * cropSize[0]];
+      for (std::size_t x = 0; x < cropSize[0]; ++x)
+      {
+        out[x] = row[x] ? 1 : 0;
+      }
+    }
+  }
+  // The crop's position on the grid of indexToPhysical and origin.
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    lo[d] += maskStart[d];
+  }
+  return { std::move(crop), lo, cropSize };
+}
+
+/** The surface area of the cropped mask estimated from its voxel faces (the staircase area over
+ * kStaircaseAreaFactor); columns are the physical steps of the three index axes. */
+double
+EstimateSurfaceArea(const std::vector<std::uint8_t> &  crop,
+                    const std::array<std::size_t, 3> & cropSize,
+                    const std::array<Vec3, 3> &        columns)
+{
+  std::array<std::size_t, 3> faceCounts{ { 0, 0, 0 } };
+  const std::size_t          cx = cropSize[0];
+  const std::size_t          cxy = cropSize[0] * cropSize[1];
+  for (std::size_t z = 0; z < cropSize[2]; ++z)
+  {
+    for (std::size_t y = 0; y < cropSize[1]; ++y)
+    {
+      for (std::size_t x = 0; x < cx; ++x)
+      {
+        const std::size_t i = z * cxy + y * cx + x;
+        if (!crop[i])
+        {
+          continue;
+        }
+        faceCounts[0] += (x == 0 || !crop[i - 1]) + (x + 1 == cx || !crop[i + 1]);
+        faceCounts[1] += (y == 0 || !crop[i - cx]) + (y + 1 == cropSize[1] || !crop[i + cx]);
+        faceCounts[2] += (z == 0 || !crop[i - cxy]) + (z + 1 == cropSize[2] || !crop[i + cxy]);
+      }
+    }
+  }
+  return (faceCounts[0] * Norm(Cross(columns[1], columns[2])) + faceCounts[1] * Norm(Cross(columns[0], columns[2])) +
+          faceCounts[2] * Norm(Cross(columns[0], columns[1]))) /
+         kStaircaseAreaFactor;
+}
+
+/** Unit vertex normals: the sum of the (area-weighted) normals of the triangles at each vertex, normalised. */
+std::vector<Vec3>
+VertexNormals(const SMSMTriangleMesh & mesh)
+{
+  std::vector<Vec3> normals;
+  normals.assign(mesh.points.size(), Vec3{ { 0.0, 0.0, 0.0 } });
+  for (const Tri & t : mesh.triangles)
+  {
+    const Vec3 n = Cross(Sub(mesh.points[t[1]], mesh.points[t[0]]), Sub(mesh.points[t[2]], mesh.points[t[0]]));
+    for (std::uint32_t v : t)
+    {
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        normals[v][d] += n[d];
+      }
+    }
+  }
+  for (Vec3 & n : normals)
+  {
+    const double length = Norm(n);
+    if (length > 0.0)
+    {
+      n = { n[0] / length, n[1] / length, n[2] / length };
+    }
+  }
+  return normals;
+}
+
 } // namespace
 
 void
@@ -540,6 +816,63 @@ SMSMMaskTopology(const std::uint8_t *               mask,
   components = labels->GetObjectCount();
 }
 
+SMSMTriangleMesh
+SMSMSimplifyQuadric(const SMSMTriangleMesh &                    mesh,
+                    const SMSMQuadricSimplificationParameters & parameters,
+                    const std::function<void()> &               tick)
+{
+  for (const Tri & t : mesh.triangles)
+  {
+    for (std::uint32_t v : t)
+    {
+      if (v >= mesh.points.size())
+      {
+        itkGenericExceptionMacro("Quadric simplification: a triangle references point " << v << " of "
+                                                                                        << mesh.points.size() << ".");
+      }
+    }
+  }
+  for (const Vec3 & p : mesh.points)
+  {
+    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
+    {
+      itkGenericExceptionMacro("Quadric simplification: a point coordinate is not finite.");
+    }
+  }
+  CgalMesh cgal;
+  if (!ToCgal(mesh, cgal))
+  {
+    itkGenericExceptionMacro("Quadric simplification: the triangles repeat a point or do not form an oriented "
+                             "2-manifold.");
+  }
+  if (mesh.triangles.size() <= parameters.targetFaces)
+  {
+    return FromCgal(cgal);
+  }
+  // The filter refuses every collapse at a kept vertex; the edges between two kept vertices are also constrained, so
+  // they never enter the queue.
+  auto kept = cgal.add_property_map<CgalMesh::Vertex_index, bool>("v:kept", false).first;
+  for (std::size_t v = 0; v < std::min(parameters.keptVertices.size(), mesh.points.size()); ++v)
+  {
+    kept[CgalMesh::Vertex_index(static_cast<CgalMesh::size_type>(v))] = parameters.keptVertices[v] != 0;
+  }
+  auto keptEdges = cgal.add_property_map<CgalMesh::Edge_index, bool>("e:kept", false).first;
+  for (CgalMesh::Edge_index e : cgal.edges())
+  {
+    keptEdges[e] = kept[cgal.vertex(e, 0)] && kept[cgal.vertex(e, 1)];
+  }
+  const GarlandHeckbert policies(cgal);
+  Simplification::edge_collapse(cgal,
+                                FaceCountStop(parameters.targetFaces),
+                                CGAL::parameters::get_cost(policies.get_cost())
+                                  .get_placement(policies.get_placement())
+                                  .filter(Simplification::Bounded_normal_change_filter<CollapseFilter>(
+                                    CollapseFilter(policies, kept, parameters.maximumError)))
+                                  .edge_is_constrained_map(keptEdges)
+                                  .visitor(TickVisitor(tick)));
+  return FromCgal(cgal);
+}
+
 SMSMTriangleMeshCheck
 SMSMCheckTriangleMesh(const SMSMTriangleMesh & mesh, bool testSelfIntersections)
 {
@@ -591,42 +924,7 @@ SMSMComputeSurfaceMesh(const std::uint8_t *                mask,
       progress(lastReported);
     }
   };
-  if (mask == nullptr || size[0] == 0 || size[1] == 0 || size[2] == 0)
-  {
-    itkGenericExceptionMacro("Surface meshing: the mask is empty (size " << size[0] << " x " << size[1] << " x "
-                                                                         << size[2] << ").");
-  }
-  for (double v : indexToPhysical)
-  {
-    if (!std::isfinite(v))
-    {
-      itkGenericExceptionMacro("Surface meshing: the index-to-physical matrix is not finite.");
-    }
-  }
-  if (!(std::abs(Determinant(indexToPhysical)) > 0.0) || !std::isfinite(origin[0]) || !std::isfinite(origin[1]) ||
-      !std::isfinite(origin[2]))
-  {
-    itkGenericExceptionMacro("Surface meshing: the image geometry is degenerate (singular direction/spacing matrix or "
-                             "non-finite origin).");
-  }
-  if (parameters.targetNumberOfFaces == 0 &&
-      (!(parameters.targetEdgeLength > 0.0) || !std::isfinite(parameters.targetEdgeLength)))
-  {
-    itkGenericExceptionMacro("Surface meshing: the target edge length is "
-                             << parameters.targetEdgeLength
-                             << " mm; it must be positive and finite (or set a target number of faces).");
-  }
-  if (!(parameters.maximumEdgeLength >= 0.0) || !std::isfinite(parameters.maximumEdgeLength))
-  {
-    itkGenericExceptionMacro("Surface meshing: the maximum edge length is "
-                             << parameters.maximumEdgeLength
-                             << " mm; it must be finite and not negative (0 chooses it automatically).");
-  }
-  if (!(parameters.smoothingPassBand > 0.0) || !(parameters.smoothingPassBand <= 2.0))
-  {
-    itkGenericExceptionMacro("Surface meshing: the smoothing pass band is " << parameters.smoothingPassBand
-                                                                            << "; it must be in (0, 2].");
-  }
+  CheckSurfaceMeshInput(mask, size, indexToPhysical, origin, parameters);
 
   SMSMSurfaceMeshResult result;
   std::ostringstream    notes;
@@ -639,55 +937,10 @@ SMSMComputeSurfaceMesh(const std::uint8_t *                mask,
   };
 
   // 1. Bounding box of the foreground and the cropped mask.
-  const std::size_t          nx = size[0];
-  const std::size_t          nxy = size[0] * size[1];
-  std::array<std::size_t, 3> lo{ { size[0], size[1], size[2] } };
-  std::array<std::size_t, 3> hi{ { 0, 0, 0 } };
-  std::size_t                foreground = 0;
-  auto                       nonzero = [](std::uint8_t v) { return v != 0; };
-  for (std::size_t z = 0; z < size[2]; ++z)
-  {
-    for (std::size_t y = 0; y < size[1]; ++y)
-    {
-      const std::uint8_t * row = mask + z * nxy + y * nx;
-      const std::uint8_t * firstSet = std::find_if(row, row + nx, nonzero);
-      if (firstSet == row + nx)
-      {
-        continue;
-      }
-      const std::size_t last =
-        nx - 1 -
-        static_cast<std::size_t>(
-          std::find_if(std::make_reverse_iterator(row + nx), std::make_reverse_iterator(row), nonzero) -
-          std::make_reverse_iterator(row + nx));
-      ++foreground;
-      lo = { std::min(lo[0], static_cast<std::size_t>(firstSet - row)), std::min(lo[1], y), std::min(lo[2], z) };
-      hi = { std::max(hi[0], last), std::max(hi[1], y), std::max(hi[2], z) };
-    }
-  }
-  if (foreground == 0)
-  {
-    itkGenericExceptionMacro("Surface meshing: the mask has no foreground voxel; there is no surface to mesh.");
-  }
-  const std::array<std::size_t, 3> cropSize{ { hi[0] - lo[0] + 1, hi[1] - lo[1] + 1, hi[2] - lo[2] + 1 } };
-  std::vector<std::uint8_t>        crop(cropSize[0] * cropSize[1] * cropSize[2]);
-  for (std::size_t z = 0; z < cropSize[2]; ++z)
-  {
-    for (std::size_t y = 0; y < cropSize[1]; ++y)
-    {
-      const std::uint8_t * row = mask + (z + lo[2]) * nxy + (y + lo[1]) * nx + lo[0];
-      std::uint8_t *       out = &crop[(z * cropSize[1] + y) * cropSize[0]];
-      for (std::size_t x = 0; x < cropSize[0]; ++x)
-      {
-        out[x] = row[x] ? 1 : 0;
-      }
-    }
-  }
-  // From here on, lo is the crop's position on the grid of indexToPhysical and origin.
-  for (unsigned int d = 0; d < 3; ++d)
-  {
-    lo[d] += maskStart[d];
-  }
+  CroppedMask                        cropped = CropToForeground(mask, size, maskStart);
+  const std::vector<std::uint8_t> &  crop = cropped.voxels;
+  const std::array<std::size_t, 3> & cropSize = cropped.size;
+  std::array<std::size_t, 3> &       lo = cropped.start;
   lap("crop");
   report(0.05);
 
@@ -697,33 +950,7 @@ SMSMComputeSurfaceMesh(const std::uint8_t *                mask,
   {
     columns[c] = { indexToPhysical[c], indexToPhysical[3 + c], indexToPhysical[6 + c] };
   }
-  double estimatedArea = 0.0;
-  {
-    std::array<std::size_t, 3> faceCounts{ { 0, 0, 0 } };
-    const std::size_t          cx = cropSize[0];
-    const std::size_t          cxy = cropSize[0] * cropSize[1];
-    for (std::size_t z = 0; z < cropSize[2]; ++z)
-    {
-      for (std::size_t y = 0; y < cropSize[1]; ++y)
-      {
-        for (std::size_t x = 0; x < cx; ++x)
-        {
-          const std::size_t i = z * cxy + y * cx + x;
-          if (!crop[i])
-          {
-            continue;
-          }
-          faceCounts[0] += (x == 0 || !crop[i - 1]) + (x + 1 == cx || !crop[i + 1]);
-          faceCounts[1] += (y == 0 || !crop[i - cx]) + (y + 1 == cropSize[1] || !crop[i + cx]);
-          faceCounts[2] += (z == 0 || !crop[i - cxy]) + (z + 1 == cropSize[2] || !crop[i + cxy]);
-        }
-      }
-    }
-    estimatedArea =
-      (faceCounts[0] * Norm(Cross(columns[1], columns[2])) + faceCounts[1] * Norm(Cross(columns[0], columns[2])) +
-       faceCounts[2] * Norm(Cross(columns[0], columns[1]))) /
-      kStaircaseAreaFactor;
-  }
+  const double estimatedArea = EstimateSurfaceArea(crop, cropSize, columns);
   const double sqrt3over4 = std::sqrt(3.0) / 4.0;
   const double estimatedEdge =
     parameters.targetNumberOfFaces > 0
@@ -994,26 +1221,7 @@ SMSMComputeSurfaceMesh(const std::uint8_t *                mask,
       result.errorBound = best.errorBound;
       result.finalFaces = final.triangles.size();
       result.check = best.check;
-      result.normals.assign(final.points.size(), Vec3{ { 0.0, 0.0, 0.0 } });
-      for (const Tri & t : final.triangles)
-      {
-        const Vec3 n = Cross(Sub(final.points[t[1]], final.points[t[0]]), Sub(final.points[t[2]], final.points[t[0]]));
-        for (std::uint32_t v : t)
-        {
-          for (unsigned int d = 0; d < 3; ++d)
-          {
-            result.normals[v][d] += n[d];
-          }
-        }
-      }
-      for (Vec3 & n : result.normals)
-      {
-        const double length = Norm(n);
-        if (length > 0.0)
-        {
-          n = { n[0] / length, n[1] / length, n[2] / length };
-        }
-      }
+      result.normals = VertexNormals(final);
       result.mesh = std::move(final);
       result.notes = notes.str();
       lap("normals");
