@@ -37,7 +37,7 @@ namespace itk
  * -# maps the surface to physical space (origin, spacing and direction cosines; the orientation is fixed for
  *    direction matrices with a negative determinant);
  * -# simplifies it to the abstraction level with quadric-error-metric edge collapse (Garland-Heckbert plane
- *    quadrics, CGAL's edge_collapse; collapses keep the topology and never flip a face normal): the target is
+ *    quadrics, SMSMSimplifyQuadric; collapses keep the topology and never flip a face normal): the target is
  *    TargetNumberOfFaces, or, when it is 0, the face count of triangles with edges of TargetEdgeLength mm
  *    (1.15 area / (sqrt(3)/4 L^2), which gives a mean edge length of about 0.9 L);
  * -# splits triangles (conforming longest-edge bisection) until no edge is longer than MaximumEdgeLength

@@ -6,25 +6,12 @@
  *=========================================================================*/
 
 // Surface meshing of a binary mask: dense marching-cubes surface (VTK), windowed-sinc smoothing (VTK),
-// quadric-error-metric edge collapse (CGAL's edge_collapse with Garland-Heckbert plane quadrics), longest-edge
+// quadric-error-metric edge collapse (SMSMSimplifyQuadric, Garland-Heckbert plane quadrics), longest-edge
 // bisection, and the checks of the result (CGAL self-intersection test).
-// CGAL's Garland-Heckbert storage copies a default-constructed (uninitialised) Eigen quadric into its vertex
-// property before initialize() sets every entry; GCC warns about that copy inside Eigen's headers.
-#if defined(__GNUC__) && !defined(__clang__)
-#  pragma GCC diagnostic push
-#  pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#endif
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Surface_mesh.h>
-#include <CGAL/Surface_mesh_simplification/Edge_collapse_visitor_base.h>
-#include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/Bounded_normal_change_filter.h>
-#include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/GarlandHeckbert_plane_policies.h>
-#include <CGAL/Surface_mesh_simplification/edge_collapse.h>
 #include <CGAL/boost/graph/Euler_operations.h>
-#if defined(__GNUC__) && !defined(__clang__)
-#  pragma GCC diagnostic pop
-#endif
 
 #include <vtkCellArray.h>
 #include <vtkCellArrayIterator.h>
@@ -76,8 +63,6 @@ constexpr double kFaceFactor = 1.15;
 // Rounds of keeping the dense surface around the bounded simplification's self-intersections before it counts as
 // failed.
 constexpr unsigned int kSelfIntersectionRepairRounds = 3;
-// A collapse may place its vertex at most this many edge lengths from the edge's midpoint.
-constexpr double kMaximumPlacementDistance = 2.0;
 // The error bound of the simplification tried when the plain ones intersect themselves, in meshed voxels (the cube
 // root of the meshed voxel's volume).
 constexpr double kErrorBoundInVoxels = 0.25;
@@ -341,95 +326,6 @@ FromCgal(CgalMesh & mesh)
   }
   return out;
 }
-
-namespace Simplification = CGAL::Surface_mesh_simplification;
-using GarlandHeckbert = Simplification::GarlandHeckbert_plane_policies<CgalMesh, Kernel>;
-
-/** Refuses a collapse at a kept vertex, one whose placement lies more than kMaximumPlacementDistance edge lengths
- * from the edge (a nearly singular quadric, which would fold the surface over a neighbour), and one whose placement
- * lies further than `maximumError` (root mean square) from the planes merged into the edge's two endpoints: the
- * Garland-Heckbert cost divided by the number of unit-normal planes, the trace of the summed quadric's 3x3 block. */
-class CollapseFilter
-{
-public:
-  using KeptMap = CgalMesh::Property_map<CgalMesh::Vertex_index, bool>;
-
-  CollapseFilter(const GarlandHeckbert & policies, KeptMap kept, double maximumError)
-      : m_Policies(&policies)
-      , m_Kept(kept)
-      , m_MaximumSquaredError(maximumError * maximumError)
-  {}
-
-  template <typename Profile>
-  boost::optional<typename Profile::Point>
-  operator()(const Profile & profile, boost::optional<typename Profile::Point> placement) const
-  {
-    if (!placement || m_Kept[profile.v0()] || m_Kept[profile.v1()] ||
-        CGAL::squared_distance(*placement, CGAL::midpoint(profile.p0(), profile.p1())) >
-          kMaximumPlacementDistance * kMaximumPlacementDistance * CGAL::squared_distance(profile.p0(), profile.p1()))
-    {
-      return boost::none;
-    }
-    if (m_MaximumSquaredError > 0.0)
-    {
-      const GarlandHeckbert::Mat_4 quadric =
-        get(m_Policies->vcm(), profile.v0()) + get(m_Policies->vcm(), profile.v1());
-      const GarlandHeckbert::Col_4 x = GarlandHeckbert::point_to_homogenous_column(*placement);
-      const double                 planes = quadric(0, 0) + quadric(1, 1) + quadric(2, 2);
-      if (planes > 0.0 && x.dot(quadric * x) > m_MaximumSquaredError * planes)
-      {
-        return boost::none;
-      }
-    }
-    return placement;
-  }
-
-private:
-  const GarlandHeckbert * m_Policies;
-  KeptMap                 m_Kept;
-  double                  m_MaximumSquaredError;
-};
-
-/** Stops when a closed mesh has at most `targetFaces` triangles (F = 2E/3). */
-class FaceCountStop
-{
-public:
-  explicit FaceCountStop(std::size_t targetFaces)
-      : m_TargetEdges(3 * targetFaces / 2)
-  {}
-
-  template <typename Profile>
-  bool
-  operator()(const typename Profile::FT &, const Profile &, std::size_t, std::size_t currentEdges) const
-  {
-    return currentEdges <= m_TargetEdges;
-  }
-
-private:
-  std::size_t m_TargetEdges;
-};
-
-/** Calls the abort callback every 1024 collapses. */
-class TickVisitor : public Simplification::Edge_collapse_visitor_base<CgalMesh>
-{
-public:
-  explicit TickVisitor(const std::function<void()> & tick)
-      : m_Tick(&tick)
-  {}
-
-  void
-  OnCollapsed(const Simplification::Edge_profile<CgalMesh> &, CgalMesh::Vertex_index)
-  {
-    if ((++m_Collapses & 1023U) == 0 && *m_Tick)
-    {
-      (*m_Tick)();
-    }
-  }
-
-private:
-  const std::function<void()> * m_Tick;
-  std::size_t                   m_Collapses{ 0 };
-};
 
 /** Marks the vertices of the dense surface that lie within `radius` of a triangle that takes part in a
  * self-intersection of the simplified surface (within radius of the triangle's circumscribing ball about its
@@ -814,63 +710,6 @@ SMSMMaskTopology(const std::uint8_t *               mask,
   labels->SetFullyConnected(false);
   labels->Update();
   components = labels->GetObjectCount();
-}
-
-SMSMTriangleMesh
-SMSMSimplifyQuadric(const SMSMTriangleMesh &                    mesh,
-                    const SMSMQuadricSimplificationParameters & parameters,
-                    const std::function<void()> &               tick)
-{
-  for (const Tri & t : mesh.triangles)
-  {
-    for (std::uint32_t v : t)
-    {
-      if (v >= mesh.points.size())
-      {
-        itkGenericExceptionMacro("Quadric simplification: a triangle references point " << v << " of "
-                                                                                        << mesh.points.size() << ".");
-      }
-    }
-  }
-  for (const Vec3 & p : mesh.points)
-  {
-    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
-    {
-      itkGenericExceptionMacro("Quadric simplification: a point coordinate is not finite.");
-    }
-  }
-  CgalMesh cgal;
-  if (!ToCgal(mesh, cgal))
-  {
-    itkGenericExceptionMacro("Quadric simplification: the triangles repeat a point or do not form an oriented "
-                             "2-manifold.");
-  }
-  if (mesh.triangles.size() <= parameters.targetFaces)
-  {
-    return FromCgal(cgal);
-  }
-  // The filter refuses every collapse at a kept vertex; the edges between two kept vertices are also constrained, so
-  // they never enter the queue.
-  auto kept = cgal.add_property_map<CgalMesh::Vertex_index, bool>("v:kept", false).first;
-  for (std::size_t v = 0; v < std::min(parameters.keptVertices.size(), mesh.points.size()); ++v)
-  {
-    kept[CgalMesh::Vertex_index(static_cast<CgalMesh::size_type>(v))] = parameters.keptVertices[v] != 0;
-  }
-  auto keptEdges = cgal.add_property_map<CgalMesh::Edge_index, bool>("e:kept", false).first;
-  for (CgalMesh::Edge_index e : cgal.edges())
-  {
-    keptEdges[e] = kept[cgal.vertex(e, 0)] && kept[cgal.vertex(e, 1)];
-  }
-  const GarlandHeckbert policies(cgal);
-  Simplification::edge_collapse(cgal,
-                                FaceCountStop(parameters.targetFaces),
-                                CGAL::parameters::get_cost(policies.get_cost())
-                                  .get_placement(policies.get_placement())
-                                  .filter(Simplification::Bounded_normal_change_filter<CollapseFilter>(
-                                    CollapseFilter(policies, kept, parameters.maximumError)))
-                                  .edge_is_constrained_map(keptEdges)
-                                  .visitor(TickVisitor(tick)));
-  return FromCgal(cgal);
 }
 
 SMSMTriangleMeshCheck
