@@ -27,10 +27,15 @@ constexpr const char * UnderXvfbVariable = "SMSM_UNDER_XVFB";
 struct RenderOptions
 {
   std::string            input;
+  std::string            colourBy{ "group" };
+  CLI::Option *          labelOption{ nullptr };
+  CLI::Option *          colourOption{ nullptr };
+  CLI::Option *          surfaceOption{ nullptr };
   std::string            output;
   std::string            segmentation;
   std::string            reference;
   std::string            seriesUID;
+  double                 label{ 0.0 };
   std::vector<double>    background;
   itk::SMSMRenderOptions render;
 };
@@ -167,13 +172,96 @@ PrintWritten(const RenderOptions &       options,
                     << ")\n";
 }
 
+/** True when the input of render is a model (.vtp); anything else is read as a segmentation image. */
+bool
+IsModelFile(const std::string & path)
+{
+  return itksys::SystemTools::LowerCase(itksys::SystemTools::GetFilenameLastExtension(path)) == ".vtp";
+}
+
+/** What render drew: one line, or with --json its file, size, input and what it holds. */
+void
+PrintSurfaceWritten(const RenderOptions &             options,
+                    bool                              model,
+                    const itk::SMSMSurfaceRendering & drawn,
+                    const std::vector<double> &       labels,
+                    const smsm::GlobalOptions &       global)
+{
+  if (global.json)
+  {
+    std::ostream & out = smsm::Out(global, true);
+    out << "{\"picture\": " << smsm::JsonString(options.output) << ", \"" << (model ? "model" : "segmentation")
+        << "\": " << smsm::JsonString(options.input) << ", \"width\": " << options.render.width
+        << ", \"height\": " << options.render.height << ", \"triangles\": " << drawn.triangles
+        << ", \"drawn_triangles\": " << drawn.drawnTriangles;
+    if (model)
+    {
+      out << ", \"colour_by\": " << smsm::JsonString(options.colourBy)
+          << ", \"surface_only\": " << (options.render.surfaceOnly ? "true" : "false")
+          << ", \"mass_glyphs\": " << (drawn.massGlyphs ? "true" : "false");
+      if (options.render.colouring != itk::SMSMRenderOptions::Colouring::Group)
+      {
+        out << ", \"colour_range\": [" << smsm::JsonNumber(drawn.minimum) << ", " << smsm::JsonNumber(drawn.maximum)
+            << "]";
+      }
+    }
+    else
+    {
+      out << ", \"labels\": [";
+      for (std::size_t i = 0; i < labels.size(); ++i)
+      {
+        out << (i ? ", " : "") << smsm::JsonNumber(labels[i]);
+      }
+      out << "]";
+    }
+    out << "}" << std::endl;
+    return;
+  }
+  smsm::Out(global) << "wrote " << options.output << " (" << options.render.width << " x " << options.render.height
+                    << ", " << drawn.triangles << " triangles";
+  if (drawn.drawnTriangles != drawn.triangles)
+  {
+    smsm::Out(global) << ", " << drawn.drawnTriangles << " drawn";
+  }
+  if (!model)
+  {
+    smsm::Out(global) << ", " << labels.size() << (labels.size() == 1 ? " label" : " labels");
+  }
+  else if (options.render.colouring != itk::SMSMRenderOptions::Colouring::Group)
+  {
+    smsm::Out(global) << ", " << options.colourBy << " " << drawn.minimum << " to " << drawn.maximum;
+  }
+  smsm::Out(global) << ")\n";
+}
+
 void
 RenderModel(RenderOptions & options, const smsm::GlobalOptions & global)
 {
   ApplyBackground(options);
-  // Read the model first: a bad file is reported without starting a virtual display.
-  const auto declare = [&options](smsm::OutputTransaction & outputs) {
-    outputs.AddInput(options.input, "MODEL");
+  const bool        model = IsModelFile(options.input);
+  const std::string colourBy = itksys::SystemTools::LowerCase(options.colourBy);
+  options.render.colouring = colourBy == "displacement" ? itk::SMSMRenderOptions::Colouring::Displacement
+                             : colourBy == "quality"    ? itk::SMSMRenderOptions::Colouring::Quality
+                                                        : itk::SMSMRenderOptions::Colouring::Group;
+  // A colouring by value is drawn on the surface alone.
+  options.render.surfaceOnly =
+    options.render.surfaceOnly || options.render.colouring != itk::SMSMRenderOptions::Colouring::Group;
+  if (model && options.labelOption->count() > 0)
+  {
+    throw CLI::ValidationError("--label", "draws one label of a segmentation image, not of a model (.vtp)");
+  }
+  if (!model && (options.colourOption->count() > 0 || options.surfaceOption->count() > 0))
+  {
+    throw CLI::ValidationError(options.colourOption->count() > 0 ? "--colour-by" : "--surface-only",
+                               "applies to a model (.vtp); a segmentation is always drawn as its surfaces");
+  }
+  if (options.labelOption->count() > 0)
+  {
+    options.render.label = options.label;
+  }
+  // Read the input first: a bad file is reported without starting a virtual display.
+  const auto declare = [&options, model](smsm::OutputTransaction & outputs) {
+    outputs.AddInput(options.input, model ? "MODEL" : "SEGMENTATION");
     return outputs.AddOutput(options.output, smsm::FileKind::Png, "--output");
   };
   {
@@ -182,13 +270,36 @@ RenderModel(RenderOptions & options, const smsm::GlobalOptions & global)
     smsm::OutputTransaction check("render");
     declare(check);
   }
-  itk::StableMassSpringModel::Pointer model = itk::ReadStableMassSpringModel(options.input);
+  itk::StableMassSpringModel::Pointer modelData;
+  itk::Image<float, 3>::Pointer       segmentation;
+  if (model)
+  {
+    modelData = itk::ReadStableMassSpringModel(options.input);
+  }
+  else
+  {
+    segmentation =
+      itk::SMSMReadImage<itk::Image<float, 3>>(options.input, options.seriesUID, global.allowIrregularSlices);
+  }
+  // Bad input is reported before a virtual display is started.
+  if (model)
+  {
+    itk::SMSMCheckModelForRendering(*modelData, options.render);
+  }
+  else
+  {
+    itk::SMSMCheckSegmentationForRendering(segmentation, options.input, options.render);
+  }
   EnsureDisplay(options.render, global);
-  smsm::OutputTransaction outputs("render");
-  const std::string       pngFile = declare(outputs);
-  outputs.Write([&]() { itk::RenderSMSMModel(*model, pngFile, options.render); });
+  smsm::OutputTransaction   outputs("render");
+  const std::string         pngFile = declare(outputs);
+  itk::SMSMSurfaceRendering drawn;
+  outputs.Write([&]() {
+    drawn = model ? itk::RenderSMSMModel(*modelData, pngFile, options.render)
+                  : itk::RenderSMSMSegmentation(segmentation, options.input, pngFile, options.render);
+  });
   outputs.Commit();
-  PrintWritten(options, "model", global);
+  PrintSurfaceWritten(options, model, drawn, drawn.labels, global);
 }
 
 itk::Image<unsigned char, 3>::Pointer
@@ -271,10 +382,25 @@ SMSM_REGISTER_COMMAND(60, [](CLI::App & app, const smsm::GlobalOptions & global)
   auto       options = std::make_shared<RenderOptions>();
   CLI::App * sub = app.add_subcommand(
     "render",
-    "Render a model to a PNG: masses coloured by sensor group, springs, translucent faces (uses an X "
-    "display, or reruns itself under xvfb-run when there is none)");
-  sub->add_option("MODEL", options->input, "Model file (.vtp)")->required();
+    "Render a model or a segmentation to a PNG in 3D: a model's masses coloured by sensor group, springs and "
+    "translucent faces, or its surface alone, coloured by displacement or quality; a segmentation's surfaces, "
+    "one colour per label (uses an X display, or reruns itself under xvfb-run when there is none)");
+  sub->add_option("INPUT", options->input, "Model file (.vtp), or a segmentation (any ITK image or a DICOM folder)")
+    ->required();
   AddCommonOptions(sub, *options);
+  options->surfaceOption = sub->add_flag(
+    "--surface-only", options->render.surfaceOnly, "Models: the surface alone, without masses and springs");
+  options->colourOption = sub
+                            ->add_option("--colour-by,--color-by",
+                                         options->colourBy,
+                                         "Models: colour by sensor group, or colour the surface by each mass's "
+                                         "displacement from the rest shape (mm) or by its quality (segmented models)")
+                            ->capture_default_str()
+                            ->check(CLI::IsMember({ "group", "displacement", "quality" }, CLI::ignore_case));
+  options->labelOption =
+    sub->add_option("--label", options->label, "Segmentations: draw label N only (default: every label)")
+      ->transform(smsm::InRange(smsm::range::Label));
+  sub->add_option("--series-uid", options->seriesUID, "DICOM series to read from an INPUT folder");
   sub->add_option("--view", options->render.view, "Named view: front, side, top or iso")
     ->capture_default_str()
     ->check(CLI::IsMember({ "front", "side", "top", "iso" }, CLI::ignore_case));

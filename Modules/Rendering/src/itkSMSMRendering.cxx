@@ -7,20 +7,28 @@
 #include "itkSMSMRendering.h"
 
 #include "itkSMSMFileWrite.h"
+#include "itkSMSMSegmentationMetrics.h"
 
 #include "itkContinuousIndex.h"
 #include "itkImageRegionConstIteratorWithIndex.h"
 #include "itkLinearInterpolateImageFunction.h"
 #include "itkMacro.h"
 #include "itksys/SystemTools.hxx"
+#include "vnl/algo/vnl_determinant.h"
+#include "vnl/algo/vnl_svd.h"
 
 #include <vtkActor.h>
+#include <vtkBinnedDecimation.h>
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
+#include <vtkCoordinate.h>
+#include <vtkDiscreteFlyingEdges3D.h>
+#include <vtkDoubleArray.h>
 #include <vtkFreeTypeTools.h>
 #include <vtkGlyph3D.h>
 #include <vtkImageData.h>
+#include <vtkLookupTable.h>
 #include <vtkNew.h>
 #include <vtkOutputWindow.h>
 #include <vtkPNGWriter.h>
@@ -28,9 +36,11 @@
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkPolyDataMapper.h>
+#include <vtkPolyDataNormals.h>
 #include <vtkProperty.h>
 #include <vtkRenderWindow.h>
 #include <vtkRenderer.h>
+#include <vtkScalarBarActor.h>
 #include <vtkSmartPointer.h>
 #include <vtkSphereSource.h>
 #include <vtkTextActor.h>
@@ -325,168 +335,216 @@ SMSMRenderingDisplayAvailable(std::string * reason)
   return connection.Get() != nullptr;
 }
 
-void
-RenderSMSMModel(const StableMassSpringModel & model, const std::string & pngFile, const SMSMRenderOptions & options)
+namespace
 {
-  CheckSize(options);
-  CheckWritable(pngFile);
-  if (model.GetNumberOfMasses() == 0)
+using Vector3 = std::array<double, 3>;
+
+/** Each mass's distance (mm) from its place in the rest shape, after the best rigid fit of the rest shape onto the
+ * masses. The rest shape is what the springs' rest vectors L_ij d_ij describe: the least-squares solution of
+ * X_j - X_i = L_ij d_ij, found by Jacobi-preconditioned conjugate gradients on the springs' graph Laplacian from the
+ * current positions (which keeps each connected component's centroid); the rigid fit is Kabsch's (vnl_svd). */
+std::vector<double>
+DisplacementFromRest(const ModelType & model)
+{
+  const std::size_t    n = model.GetNumberOfMasses();
+  const auto &         masses = model.GetMasses();
+  std::vector<Vector3> x(n);
+  for (std::size_t i = 0; i < n; ++i)
   {
-    itkGenericExceptionMacro("Cannot render the model: it has no masses.");
+    x[i] = { masses[i].position[0], masses[i].position[1], masses[i].position[2] };
   }
-  const std::string view = itksys::SystemTools::LowerCase(options.view);
-  if (!view.empty() && view != "front" && view != "side" && view != "top" && view != "iso")
+  std::vector<double>  degree(n, 0.0);
+  std::vector<Vector3> b(n, Vector3{ 0, 0, 0 });
+  for (const ModelType::Spring & s : model.GetSprings())
   {
-    itkGenericExceptionMacro("Unknown view '" << options.view << "': use front, side, top or iso.");
-  }
-  if (!std::isfinite(options.azimuth) || !std::isfinite(options.elevation))
-  {
-    itkGenericExceptionMacro("The view angles must be finite (azimuth " << options.azimuth << ", elevation "
-                                                                        << options.elevation << ").");
-  }
-  // The connection outlives every VTK object below (declared first, destroyed last). VTK uses it instead of
-  // opening its own, because VTK's X render window aborts the program when XOpenDisplay fails.
-  const XDisplayConnection connection;
-  if (connection.Get() == nullptr)
-  {
-    itkGenericExceptionMacro("Cannot render: no X display (" << connection.Reason()
-                                                             << "): run under xvfb-run (Debian package xvfb), e.g. "
-                                                                "xvfb-run -a smsm render ...");
-  }
-  const std::size_t nm = model.GetNumberOfMasses();
-  const auto &      masses = model.GetMasses();
-  for (std::size_t i = 0; i < nm; ++i)
-  {
-    for (unsigned int d = 0; d < 3; ++d)
+    degree[s.first] += 1.0;
+    degree[s.second] += 1.0;
+    for (unsigned int a = 0; a < 3; ++a)
     {
-      if (!std::isfinite(masses[i].position[d]))
+      b[s.second][a] += s.restLength * s.restDirection[a];
+      b[s.first][a] -= s.restLength * s.restDirection[a];
+    }
+  }
+  const auto apply = [&](const std::vector<Vector3> & v, std::vector<Vector3> & out) {
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      for (unsigned int a = 0; a < 3; ++a)
       {
-        itkGenericExceptionMacro("Cannot render the model: mass " << i << " has a non-finite position.");
+        out[i][a] = degree[i] * v[i][a];
+      }
+    }
+    for (const ModelType::Spring & s : model.GetSprings())
+    {
+      for (unsigned int a = 0; a < 3; ++a)
+      {
+        out[s.first][a] -= v[s.second][a];
+        out[s.second][a] -= v[s.first][a];
+      }
+    }
+  };
+  const auto dot = [n](const std::vector<Vector3> & u, const std::vector<Vector3> & v) {
+    double sum = 0.0;
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      sum += u[i][0] * v[i][0] + u[i][1] * v[i][1] + u[i][2] * v[i][2];
+    }
+    return sum;
+  };
+  std::vector<Vector3> rest = x;
+  std::vector<Vector3> r(n), z(n), p(n), q(n);
+  apply(rest, q);
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    for (unsigned int a = 0; a < 3; ++a)
+    {
+      r[i][a] = b[i][a] - q[i][a];
+      z[i][a] = degree[i] > 0.0 ? r[i][a] / degree[i] : 0.0;
+    }
+  }
+  p = z;
+  double       rz = dot(r, z);
+  const double bb = std::max(dot(b, b), 1e-30);
+  for (std::size_t iteration = 0; iteration < 2000 && dot(r, r) > 1e-20 * bb; ++iteration)
+  {
+    apply(p, q);
+    const double pq = dot(p, q);
+    if (!(pq > 0.0))
+    {
+      break;
+    }
+    const double alpha = rz / pq;
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      for (unsigned int a = 0; a < 3; ++a)
+      {
+        rest[i][a] += alpha * p[i][a];
+        r[i][a] -= alpha * q[i][a];
+        z[i][a] = degree[i] > 0.0 ? r[i][a] / degree[i] : 0.0;
+      }
+    }
+    const double next = dot(r, z);
+    const double beta = next / rz;
+    rz = next;
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      for (unsigned int a = 0; a < 3; ++a)
+      {
+        p[i][a] = z[i][a] + beta * p[i][a];
       }
     }
   }
-
-  // Masses: points coloured by group, drawn as spheres.
-  vtkNew<vtkPoints> points;
-  points->SetDataTypeToDouble();
-  points->SetNumberOfPoints(static_cast<vtkIdType>(nm));
-  vtkNew<vtkUnsignedCharArray> massColours;
-  massColours->SetName("Colours");
-  massColours->SetNumberOfComponents(3);
-  massColours->SetNumberOfTuples(static_cast<vtkIdType>(nm));
-  for (std::size_t i = 0; i < nm; ++i)
+  // Kabsch: the rotation R maximising trace(R^T H), H = sum (x_i - c_x)(X_i - c_X)^T.
+  Vector3 cx{ 0, 0, 0 };
+  Vector3 cr{ 0, 0, 0 };
+  for (std::size_t i = 0; i < n; ++i)
   {
-    points->SetPoint(static_cast<vtkIdType>(i), masses[i].position[0], masses[i].position[1], masses[i].position[2]);
-    const Colour c = SMSMGroupColour(masses[i].group);
-    massColours->SetTypedTuple(static_cast<vtkIdType>(i), c.data());
-  }
-  double                       meanLength = 0.0;
-  std::size_t                  validSprings = 0;
-  vtkNew<vtkCellArray>         lines;
-  vtkNew<vtkUnsignedCharArray> lineColours;
-  lineColours->SetName("Colours");
-  lineColours->SetNumberOfComponents(3);
-  for (const ModelType::Spring & s : model.GetSprings())
-  {
-    if (s.first >= nm || s.second >= nm)
+    for (unsigned int a = 0; a < 3; ++a)
     {
-      continue;
-    }
-    const vtkIdType ids[2] = { s.first, s.second };
-    lines->InsertNextCell(2, ids);
-    const bool   sameGroup = masses[s.first].group == masses[s.second].group;
-    const Colour c = sameGroup ? SMSMGroupColour(masses[s.first].group) : LinkColour;
-    lineColours->InsertNextTypedTuple(c.data());
-    meanLength += masses[s.first].position.EuclideanDistanceTo(masses[s.second].position);
-    ++validSprings;
-  }
-  const auto   box = model.ComputeBoundingBox();
-  const double diagonal = box.first.EuclideanDistanceTo(box.second);
-  double       radius = options.massRadius;
-  if (!(radius > 0.0))
-  {
-    radius = validSprings > 0 ? 0.12 * meanLength / validSprings : 0.01 * diagonal;
-    if (!(radius > 0.0))
-    {
-      radius = 1.0;
+      cx[a] += x[i][a] / static_cast<double>(n);
+      cr[a] += rest[i][a] / static_cast<double>(n);
     }
   }
-
-  vtkNew<vtkPolyData> massData;
-  massData->SetPoints(points);
-  massData->GetPointData()->SetScalars(massColours);
-  vtkNew<vtkSphereSource> sphere;
-  sphere->SetRadius(radius);
-  sphere->SetThetaResolution(16);
-  sphere->SetPhiResolution(12);
-  vtkNew<vtkGlyph3D> glyphs;
-  glyphs->SetInputData(massData);
-  glyphs->SetSourceConnection(sphere->GetOutputPort());
-  glyphs->SetScaleModeToDataScalingOff();
-  glyphs->SetColorModeToColorByScalar();
-  vtkNew<vtkPolyDataMapper> massMapper;
-  massMapper->SetInputConnection(glyphs->GetOutputPort());
-  massMapper->SetScalarModeToUsePointData();
-  massMapper->SetColorModeToDirectScalars();
-  vtkNew<vtkActor> massActor;
-  massActor->SetMapper(massMapper);
-
-  vtkNew<vtkPolyData> springData;
-  springData->SetPoints(points);
-  springData->SetLines(lines);
-  springData->GetCellData()->SetScalars(lineColours);
-  vtkNew<vtkPolyDataMapper> springMapper;
-  springMapper->SetInputData(springData);
-  springMapper->SetScalarModeToUseCellData();
-  springMapper->SetColorModeToDirectScalars();
-  vtkNew<vtkActor> springActor;
-  springActor->SetMapper(springMapper);
-  springActor->GetProperty()->SetLineWidth(1.5f);
-  springActor->GetProperty()->LightingOff();
-
-  vtkNew<vtkCellArray>         polys;
-  vtkNew<vtkUnsignedCharArray> faceColours;
-  faceColours->SetName("Colours");
-  faceColours->SetNumberOfComponents(3);
-  for (const ModelType::Face & f : model.GetFaces())
+  vnl_matrix<double> H(3, 3, 0.0);
+  for (std::size_t i = 0; i < n; ++i)
   {
-    if (f.a >= nm || f.b >= nm || f.c >= nm)
+    for (unsigned int a = 0; a < 3; ++a)
     {
-      continue;
+      for (unsigned int c = 0; c < 3; ++c)
+      {
+        H(a, c) += (x[i][a] - cx[a]) * (rest[i][c] - cr[c]);
+      }
     }
-    const vtkIdType ids[3] = { f.a, f.b, f.c };
-    polys->InsertNextCell(3, ids);
-    const Colour c = SMSMGroupColour(masses[f.a].group);
-    faceColours->InsertNextTypedTuple(c.data());
   }
-  vtkNew<vtkPolyData> faceData;
-  faceData->SetPoints(points);
-  faceData->SetPolys(polys);
-  faceData->GetCellData()->SetScalars(faceColours);
-  vtkNew<vtkPolyDataMapper> faceMapper;
-  faceMapper->SetInputData(faceData);
-  faceMapper->SetScalarModeToUseCellData();
-  faceMapper->SetColorModeToDirectScalars();
-  vtkNew<vtkActor> faceActor;
-  faceActor->SetMapper(faceMapper);
-  faceActor->GetProperty()->SetOpacity(std::min(1.0, std::max(0.0, options.faceOpacity)));
-  faceActor->GetProperty()->BackfaceCullingOff();
-
-  vtkNew<vtkRenderer> renderer;
-  renderer->SetBackground(options.background[0], options.background[1], options.background[2]);
-  renderer->AddActor(massActor);
-  renderer->AddActor(springActor);
-  if (polys->GetNumberOfCells() > 0 && options.faceOpacity > 0.0)
+  const vnl_svd<double> svd(H);
+  vnl_matrix<double>    D(3, 3);
+  D.set_identity();
+  if (vnl_determinant(svd.U() * svd.V().transpose()) < 0.0)
   {
-    renderer->AddActor(faceActor);
+    D(2, 2) = -1.0;
   }
+  const vnl_matrix<double> R = svd.U() * D * svd.V().transpose();
+  std::vector<double>      displacement(n, 0.0);
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    double sum = 0.0;
+    for (unsigned int a = 0; a < 3; ++a)
+    {
+      double fitted = cx[a];
+      for (unsigned int c = 0; c < 3; ++c)
+      {
+        fitted += R(a, c) * (rest[i][c] - cr[c]);
+      }
+      sum += (x[i][a] - fitted) * (x[i][a] - fitted);
+    }
+    displacement[i] = std::sqrt(sum);
+  }
+  return displacement;
+}
 
-  // Text: the title at the top, the groups' legend at the bottom left.
-  const Colour         textColour = TextColourOn(options.background);
-  const int            fontSize = std::max(10, static_cast<int>(std::min(options.width, options.height) / 32));
-  vtkNew<vtkTextActor> title;
+/** A surface of more than SMSMDisplayTriangleLimit triangles merged for display by point binning, with bins of
+ * about two pixels of the picture (a point of the input kept per bin, with its point and cell data). */
+vtkSmartPointer<vtkPolyData>
+ForDisplay(vtkPolyData * surface, const SMSMRenderOptions & options)
+{
+  vtkSmartPointer<vtkPolyData> result = surface;
+  if (static_cast<std::size_t>(surface->GetNumberOfPolys()) <= SMSMDisplayTriangleLimit)
+  {
+    return result;
+  }
+  double bounds[6];
+  surface->GetBounds(bounds);
+  const double diagonal = std::hypot(bounds[1] - bounds[0], bounds[3] - bounds[2], bounds[5] - bounds[4]) + 1e-9;
+  const double bin = diagonal / (0.5 * std::max(options.width, options.height));
+  int          divisions[3];
+  for (unsigned int a = 0; a < 3; ++a)
+  {
+    divisions[a] = std::max(1, static_cast<int>(std::ceil((bounds[2 * a + 1] - bounds[2 * a]) / bin)));
+  }
+  vtkNew<vtkBinnedDecimation> decimation;
+  decimation->SetInputData(surface);
+  decimation->AutoAdjustNumberOfDivisionsOff();
+  decimation->SetNumberOfDivisions(divisions);
+  decimation->SetPointGenerationModeToUseInputPoints();
+  decimation->ProducePointDataOn();
+  decimation->ProduceCellDataOn();
+  decimation->Update();
+  result = decimation->GetOutput();
+  return result;
+}
+
+/** Shaded surfaces: normals averaged at the points. */
+vtkSmartPointer<vtkPolyData>
+WithNormals(vtkPolyData * surface)
+{
+  vtkNew<vtkPolyDataNormals> normals;
+  normals->SetInputData(surface);
+  normals->SplittingOff();
+  normals->ConsistencyOff();
+  normals->ComputeCellNormalsOff();
+  normals->Update();
+  vtkSmartPointer<vtkPolyData> result = normals->GetOutput();
+  return result;
+}
+
+/** The left edge of the colour bar, as a share of the picture's width. */
+constexpr double ColourBarLeft = 0.83;
+
+/** A line of the legend: its text and colour. */
+struct LegendEntry
+{
+  std::string text;
+  Colour      colour;
+};
+
+/** The title at the top and the legend at the bottom left. */
+void
+AddTitleAndLegend(vtkRenderer * renderer, const SMSMRenderOptions & options, const std::vector<LegendEntry> & legend)
+{
+  const Colour textColour = TextColourOn(options.background);
+  const int    fontSize = std::max(10, static_cast<int>(std::min(options.width, options.height) / 32));
   if (!options.title.empty())
   {
+    vtkNew<vtkTextActor> title;
     title->SetInput(options.title.c_str());
     title->GetTextProperty()->SetFontSize(fontSize + 4);
     title->GetTextProperty()->SetColor(textColour[0] / 255.0, textColour[1] / 255.0, textColour[2] / 255.0);
@@ -495,29 +553,70 @@ RenderSMSMModel(const StableMassSpringModel & model, const std::string & pngFile
     title->SetPosition(options.width / 2.0, options.height - 8.0);
     renderer->AddActor2D(title);
   }
-  std::vector<vtkSmartPointer<vtkTextActor>> legend;
-  const ModelType::Statistics                stats = model.ComputeStatistics();
-  for (std::size_t g = 0; g < model.GetNumberOfGroups(); ++g)
+  for (std::size_t g = 0; g < legend.size(); ++g)
   {
-    std::ostringstream text;
-    text << model.GetGroup(static_cast<ModelType::GroupIndexType>(g)).name << " (" << stats.perGroup[g].sensors
-         << " masses)";
-    auto         label = vtkSmartPointer<vtkTextActor>::New();
-    const Colour c = SMSMGroupColour(static_cast<unsigned int>(g));
-    label->SetInput(text.str().c_str());
+    vtkNew<vtkTextActor> label;
+    const Colour &       c = legend[g].colour;
+    label->SetInput(legend[g].text.c_str());
     label->GetTextProperty()->SetFontSize(fontSize);
     label->GetTextProperty()->SetColor(c[0] / 255.0, c[1] / 255.0, c[2] / 255.0);
     label->GetTextProperty()->BoldOn();
-    label->SetPosition(8.0, 8.0 + (model.GetNumberOfGroups() - 1 - g) * (fontSize + 4.0));
+    label->SetPosition(8.0, 8.0 + static_cast<double>(legend.size() - 1 - g) * (fontSize + 4.0));
     renderer->AddActor2D(label);
-    legend.push_back(label);
   }
+}
 
-  // Camera: named view, then azimuth and elevation.
+/** A colour scale over [minimum, maximum] through the hues from lowHue to highHue (0 red, 1/3 green, 2/3 blue), and
+ * its colour bar at the right. */
+vtkSmartPointer<vtkLookupTable>
+AddColourBar(vtkRenderer *             renderer,
+             const SMSMRenderOptions & options,
+             double                    minimum,
+             double                    maximum,
+             double                    lowHue,
+             double                    highHue,
+             const std::string &       title)
+{
+  auto table = vtkSmartPointer<vtkLookupTable>::New();
+  table->SetHueRange(lowHue, highHue);
+  table->SetSaturationRange(1.0, 1.0);
+  table->SetValueRange(1.0, 1.0);
+  table->SetNumberOfTableValues(256);
+  table->SetTableRange(minimum, maximum);
+  table->Build();
+  const Colour              textColour = TextColourOn(options.background);
+  const int                 fontSize = std::max(10, static_cast<int>(std::min(options.width, options.height) / 36));
+  vtkNew<vtkScalarBarActor> bar;
+  bar->SetLookupTable(table);
+  bar->SetTitle(title.c_str());
+  bar->SetNumberOfLabels(5);
+  bar->SetLabelFormat("%.3g");
+  bar->SetUnconstrainedFontSize(true);
+  for (vtkTextProperty * text : { bar->GetTitleTextProperty(), bar->GetLabelTextProperty() })
+  {
+    text->SetColor(textColour[0] / 255.0, textColour[1] / 255.0, textColour[2] / 255.0);
+    text->SetFontSize(fontSize);
+    text->ShadowOff();
+    text->ItalicOff();
+  }
+  bar->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+  bar->GetPositionCoordinate()->SetValue(ColourBarLeft, 0.15);
+  bar->SetWidth(0.1);
+  bar->SetHeight(0.7);
+  renderer->AddActor2D(bar);
+  return table;
+}
+
+/** The camera of a named view (front, side, top, iso), turned further by the azimuth and elevation, looking at the
+ * centre of `bounds`. */
+void
+PlaceCamera(vtkRenderer * renderer, const double bounds[6], const std::string & view, const SMSMRenderOptions & options)
+{
   vtkCamera *  camera = renderer->GetActiveCamera();
-  const double centre[3] = { 0.5 * (box.first[0] + box.second[0]),
-                             0.5 * (box.first[1] + box.second[1]),
-                             0.5 * (box.first[2] + box.second[2]) };
+  const double centre[3] = { 0.5 * (bounds[0] + bounds[1]),
+                             0.5 * (bounds[2] + bounds[3]),
+                             0.5 * (bounds[4] + bounds[5]) };
+  const double diagonal = std::hypot(bounds[1] - bounds[0], bounds[3] - bounds[2], bounds[5] - bounds[4]);
   const double distance = std::max(diagonal, 1.0) * 3.0;
   camera->SetFocalPoint(centre);
   if (view == "side")
@@ -544,16 +643,92 @@ RenderSMSMModel(const StableMassSpringModel & model, const std::string & pngFile
   camera->Azimuth(options.azimuth);
   camera->Elevation(options.elevation);
   camera->OrthogonalizeViewUp();
-  renderer->ResetCamera();
+  renderer->ResetCamera(const_cast<double *>(bounds));
   renderer->ResetCameraClippingRange();
+}
 
+/** Letters at the middle of the picture's edges naming the patient direction (LPS: +x L, -x R, +y P, -y A, +z S,
+ * -z I) that points towards that edge, where it lies within about 25 degrees of the screen's axis. */
+void
+AddOrientationLetters(vtkRenderer * renderer, const SMSMRenderOptions & options, bool colourBar)
+{
+  vtkCamera * camera = renderer->GetActiveCamera();
+  double      up[3];
+  double      forward[3];
+  camera->GetViewUp(up);
+  camera->GetDirectionOfProjection(forward);
+  const double right[3] = { forward[1] * up[2] - forward[2] * up[1],
+                            forward[2] * up[0] - forward[0] * up[2],
+                            forward[0] * up[1] - forward[1] * up[0] };
+  const auto   letter = [](const double v[3], double sign) -> std::string {
+    unsigned int axis = 0;
+    for (unsigned int a = 1; a < 3; ++a)
+    {
+      axis = std::abs(v[a]) > std::abs(v[axis]) ? a : axis;
+    }
+    const double c = sign * v[axis] / std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    if (std::abs(c) < 0.9)
+    {
+      return {};
+    }
+    static const char * positive[3] = { "L", "P", "S" };
+    static const char * negative[3] = { "R", "A", "I" };
+    return c > 0.0 ? positive[axis] : negative[axis];
+  };
+  const Colour textColour = TextColourOn(options.background);
+  const int    fontSize = std::max(10, static_cast<int>(std::min(options.width, options.height) / 28));
+  const double w = options.width;
+  const double h = options.height;
+  const double titleSpace = options.title.empty() ? 0.0 : fontSize + 12.0;
+  struct Edge
+  {
+    const double * direction;
+    double         sign;
+    double         x;
+    double         y;
+    int            horizontal; // 0 left, 1 centre, 2 right
+    int            vertical;   // 0 bottom, 1 centre, 2 top
+  };
+  const double rightEdge = colourBar ? ColourBarLeft * w - 8.0 : w - 8.0;
+  const Edge   edges[4] = { { right, 1.0, rightEdge, h / 2.0, 2, 1 },
+                            { right, -1.0, 8.0, h / 2.0, 0, 1 },
+                            { up, 1.0, w / 2.0, h - 8.0 - titleSpace, 1, 2 },
+                            { up, -1.0, w / 2.0, 8.0, 1, 0 } };
+  for (const Edge & edge : edges)
+  {
+    const std::string text = letter(edge.direction, edge.sign);
+    if (text.empty())
+    {
+      continue;
+    }
+    vtkNew<vtkTextActor> actor;
+    actor->SetInput(text.c_str());
+    vtkTextProperty * property = actor->GetTextProperty();
+    property->SetFontSize(fontSize);
+    property->BoldOn();
+    property->SetColor(textColour[0] / 255.0, textColour[1] / 255.0, textColour[2] / 255.0);
+    property->SetJustification(edge.horizontal);
+    property->SetVerticalJustification(edge.vertical);
+    actor->SetPosition(edge.x, edge.y);
+    renderer->AddActor2D(actor);
+  }
+}
+
+/** Renders the scene off-screen on the display of `connection` and writes the picture as a PNG. */
+void
+RenderToPNG(vtkRenderer *             renderer,
+            void *                    display,
+            const SMSMRenderOptions & options,
+            bool                      depthPeeling,
+            const std::string &       pngFile)
+{
   vtkSmartPointer<vtkRenderWindow> window = vtkSmartPointer<vtkRenderWindow>::New();
-  window->SetDisplayId(connection.Get());
+  window->SetDisplayId(display);
   window->SetOffScreenRendering(1);
   window->SetMultiSamples(0);
   window->SetSize(static_cast<int>(options.width), static_cast<int>(options.height));
   window->AddRenderer(renderer);
-  renderer->SetUseDepthPeeling(polys->GetNumberOfCells() > 0);
+  renderer->SetUseDepthPeeling(depthPeeling);
   window->SetAlphaBitPlanes(1);
   window->Render();
 
@@ -577,6 +752,529 @@ RenderSMSMModel(const StableMassSpringModel & model, const std::string & pngFile
   grab->SetInput(nullptr);
   window->Finalize();
   WritePNGImage(copy, pngFile);
+}
+
+/** The checks every 3D picture makes first: its size, the file, the view and the angles. Returns the view in
+ * lower case. */
+std::string
+CheckSceneOptions(const std::string & pngFile, const SMSMRenderOptions & options)
+{
+  CheckSize(options);
+  CheckWritable(pngFile);
+  const std::string view = itksys::SystemTools::LowerCase(options.view);
+  if (!view.empty() && view != "front" && view != "side" && view != "top" && view != "iso")
+  {
+    itkGenericExceptionMacro("Unknown view '" << options.view << "': use front, side, top or iso.");
+  }
+  if (!std::isfinite(options.azimuth) || !std::isfinite(options.elevation))
+  {
+    itkGenericExceptionMacro("The view angles must be finite (azimuth " << options.azimuth << ", elevation "
+                                                                        << options.elevation << ").");
+  }
+  return view;
+}
+
+/** Throws when no X display can be opened: VTK's X render window would abort the program. */
+void
+CheckConnection(const XDisplayConnection & connection)
+{
+  if (connection.Get() == nullptr)
+  {
+    itkGenericExceptionMacro("Cannot render: no X display (" << connection.Reason()
+                                                             << "): run under xvfb-run (Debian package xvfb), e.g. "
+                                                                "xvfb-run -a smsm render ...");
+  }
+}
+
+/** A thousands-separated count: 12,345. */
+std::string
+Count(std::size_t value)
+{
+  std::string digits = std::to_string(value);
+  for (int i = static_cast<int>(digits.size()) - 3; i > 0; i -= 3)
+  {
+    digits.insert(static_cast<std::size_t>(i), ",");
+  }
+  return digits;
+}
+} // namespace
+
+void
+SMSMCheckModelForRendering(const StableMassSpringModel & model, const SMSMRenderOptions & options)
+{
+  if (model.GetNumberOfMasses() == 0)
+  {
+    itkGenericExceptionMacro("Cannot render the model: it has no masses.");
+  }
+  const bool colourByValue = options.colouring != SMSMRenderOptions::Colouring::Group;
+  const bool surfaceOnly = options.surfaceOnly || colourByValue;
+  if (surfaceOnly && model.GetNumberOfFaces() == 0)
+  {
+    itkGenericExceptionMacro("Cannot draw the surface of the model: it has no faces (a model generated without a "
+                             "surface); draw its masses and springs instead.");
+  }
+  if (options.colouring == SMSMRenderOptions::Colouring::Quality &&
+      model.GetMassQuality().size() != model.GetNumberOfMasses())
+  {
+    itkGenericExceptionMacro("Cannot colour the model by its quality: it stores no per-mass quality. Only a "
+                             "segmented model has one: render the output model of a segmentation.");
+  }
+}
+
+SMSMSurfaceRendering
+RenderSMSMModel(const StableMassSpringModel & model, const std::string & pngFile, const SMSMRenderOptions & options)
+{
+  const std::string view = CheckSceneOptions(pngFile, options);
+  SMSMCheckModelForRendering(model, options);
+  const bool colourByValue = options.colouring != SMSMRenderOptions::Colouring::Group;
+  const bool surfaceOnly = options.surfaceOnly || colourByValue;
+  // The connection outlives every VTK object below (declared first, destroyed last). VTK uses it instead of
+  // opening its own, because VTK's X render window aborts the program when XOpenDisplay fails.
+  const XDisplayConnection connection;
+  CheckConnection(connection);
+  const std::size_t nm = model.GetNumberOfMasses();
+  const auto &      masses = model.GetMasses();
+  for (std::size_t i = 0; i < nm; ++i)
+  {
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      if (!std::isfinite(masses[i].position[d]))
+      {
+        itkGenericExceptionMacro("Cannot render the model: mass " << i << " has a non-finite position.");
+      }
+    }
+  }
+  SMSMSurfaceRendering drawn;
+
+  // Masses: points coloured by group.
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  points->SetNumberOfPoints(static_cast<vtkIdType>(nm));
+  vtkNew<vtkUnsignedCharArray> massColours;
+  massColours->SetName("Colours");
+  massColours->SetNumberOfComponents(3);
+  massColours->SetNumberOfTuples(static_cast<vtkIdType>(nm));
+  for (std::size_t i = 0; i < nm; ++i)
+  {
+    points->SetPoint(static_cast<vtkIdType>(i), masses[i].position[0], masses[i].position[1], masses[i].position[2]);
+    const Colour c = SMSMGroupColour(masses[i].group);
+    massColours->SetTypedTuple(static_cast<vtkIdType>(i), c.data());
+  }
+  const auto   box = model.ComputeBoundingBox();
+  const double bounds[6] = { box.first[0], box.second[0], box.first[1], box.second[1], box.first[2], box.second[2] };
+  const double diagonal = box.first.EuclideanDistanceTo(box.second);
+
+  vtkNew<vtkRenderer> renderer;
+  renderer->SetBackground(options.background[0], options.background[1], options.background[2]);
+
+  // Faces: one colour per group, or a value per mass interpolated over the faces.
+  vtkNew<vtkCellArray>         polys;
+  vtkNew<vtkUnsignedCharArray> faceColours;
+  faceColours->SetName("Colours");
+  faceColours->SetNumberOfComponents(3);
+  for (const ModelType::Face & f : model.GetFaces())
+  {
+    if (f.a >= nm || f.b >= nm || f.c >= nm)
+    {
+      continue;
+    }
+    const vtkIdType ids[3] = { f.a, f.b, f.c };
+    polys->InsertNextCell(3, ids);
+    const Colour c = SMSMGroupColour(masses[f.a].group);
+    faceColours->InsertNextTypedTuple(c.data());
+  }
+  drawn.triangles = static_cast<std::size_t>(polys->GetNumberOfCells());
+  vtkNew<vtkPolyData> faceData;
+  faceData->SetPoints(points);
+  faceData->SetPolys(polys);
+  faceData->GetCellData()->SetScalars(faceColours);
+  vtkSmartPointer<vtkLookupTable> table;
+  if (colourByValue)
+  {
+    std::vector<double> values;
+    std::string         title;
+    if (options.colouring == SMSMRenderOptions::Colouring::Quality)
+    {
+      values.assign(model.GetMassQuality().begin(), model.GetMassQuality().end());
+      drawn.minimum = 0.0;
+      drawn.maximum = 1.0;
+      title = "quality";
+    }
+    else
+    {
+      values = DisplacementFromRest(model);
+      drawn.minimum = 0.0;
+      drawn.maximum = std::max(1e-3, *std::max_element(values.begin(), values.end()));
+      title = "displacement\n(mm)";
+    }
+    vtkNew<vtkDoubleArray> scalars;
+    scalars->SetName("Values");
+    scalars->SetNumberOfTuples(static_cast<vtkIdType>(nm));
+    for (std::size_t i = 0; i < nm; ++i)
+    {
+      scalars->SetValue(static_cast<vtkIdType>(i), values[i]);
+    }
+    faceData->GetPointData()->SetScalars(scalars);
+    // Displacement from blue (none) to red (the largest); quality from red (poor) to green (good).
+    const bool quality = options.colouring == SMSMRenderOptions::Colouring::Quality;
+    table = AddColourBar(
+      renderer, options, drawn.minimum, drawn.maximum, quality ? 0.0 : 0.667, quality ? 0.333 : 0.0, title);
+  }
+  vtkSmartPointer<vtkPolyData> shown = ForDisplay(faceData, options);
+  if (surfaceOnly)
+  {
+    shown = WithNormals(shown);
+  }
+  drawn.drawnTriangles = static_cast<std::size_t>(shown->GetNumberOfPolys());
+  vtkNew<vtkPolyDataMapper> faceMapper;
+  faceMapper->SetInputData(shown);
+  if (colourByValue)
+  {
+    faceMapper->SetLookupTable(table);
+    // Interpolated as values, not as colours, so that the colours between two masses are those of the scale.
+    faceMapper->InterpolateScalarsBeforeMappingOn();
+    faceMapper->SetScalarModeToUsePointData();
+    faceMapper->UseLookupTableScalarRangeOn();
+    faceMapper->SetColorModeToMapScalars();
+  }
+  else
+  {
+    faceMapper->SetScalarModeToUseCellData();
+    faceMapper->SetColorModeToDirectScalars();
+  }
+  vtkNew<vtkActor> faceActor;
+  faceActor->SetMapper(faceMapper);
+  faceActor->GetProperty()->SetOpacity(surfaceOnly ? 1.0 : std::min(1.0, std::max(0.0, options.faceOpacity)));
+  faceActor->GetProperty()->BackfaceCullingOff();
+  if (drawn.triangles > 0 && (surfaceOnly || options.faceOpacity > 0.0))
+  {
+    renderer->AddActor(faceActor);
+  }
+
+  // Masses (spheres, or points for a large model) and springs, unless the surface is drawn alone.
+  vtkNew<vtkPolyData>       massData;
+  vtkNew<vtkSphereSource>   sphere;
+  vtkNew<vtkGlyph3D>        glyphs;
+  vtkNew<vtkPolyDataMapper> massMapper;
+  vtkNew<vtkActor>          massActor;
+  vtkNew<vtkPolyData>       springData;
+  vtkNew<vtkPolyDataMapper> springMapper;
+  vtkNew<vtkActor>          springActor;
+  vtkNew<vtkCellArray>      vertices;
+  if (!surfaceOnly)
+  {
+    double                       meanLength = 0.0;
+    std::size_t                  validSprings = 0;
+    vtkNew<vtkCellArray>         lines;
+    vtkNew<vtkUnsignedCharArray> lineColours;
+    lineColours->SetName("Colours");
+    lineColours->SetNumberOfComponents(3);
+    for (const ModelType::Spring & s : model.GetSprings())
+    {
+      if (s.first >= nm || s.second >= nm)
+      {
+        continue;
+      }
+      const vtkIdType ids[2] = { s.first, s.second };
+      lines->InsertNextCell(2, ids);
+      const bool   sameGroup = masses[s.first].group == masses[s.second].group;
+      const Colour c = sameGroup ? SMSMGroupColour(masses[s.first].group) : LinkColour;
+      lineColours->InsertNextTypedTuple(c.data());
+      meanLength += masses[s.first].position.EuclideanDistanceTo(masses[s.second].position);
+      ++validSprings;
+    }
+    double radius = options.massRadius;
+    if (!(radius > 0.0))
+    {
+      radius = validSprings > 0 ? 0.12 * meanLength / validSprings : 0.01 * diagonal;
+      if (!(radius > 0.0))
+      {
+        radius = 1.0;
+      }
+    }
+    massData->SetPoints(points);
+    massData->GetPointData()->SetScalars(massColours);
+    drawn.massGlyphs = nm <= SMSMMassGlyphLimit;
+    if (drawn.massGlyphs)
+    {
+      sphere->SetRadius(radius);
+      sphere->SetThetaResolution(16);
+      sphere->SetPhiResolution(12);
+      glyphs->SetInputData(massData);
+      glyphs->SetSourceConnection(sphere->GetOutputPort());
+      glyphs->SetScaleModeToDataScalingOff();
+      glyphs->SetColorModeToColorByScalar();
+      massMapper->SetInputConnection(glyphs->GetOutputPort());
+    }
+    else
+    {
+      for (vtkIdType i = 0; i < static_cast<vtkIdType>(nm); ++i)
+      {
+        vertices->InsertNextCell(1, &i);
+      }
+      massData->SetVerts(vertices);
+      massMapper->SetInputData(massData);
+      massActor->GetProperty()->SetPointSize(2.0f);
+    }
+    massMapper->SetScalarModeToUsePointData();
+    massMapper->SetColorModeToDirectScalars();
+    massActor->SetMapper(massMapper);
+    springData->SetPoints(points);
+    springData->SetLines(lines);
+    springData->GetCellData()->SetScalars(lineColours);
+    springMapper->SetInputData(springData);
+    springMapper->SetScalarModeToUseCellData();
+    springMapper->SetColorModeToDirectScalars();
+    springActor->SetMapper(springMapper);
+    springActor->GetProperty()->SetLineWidth(drawn.massGlyphs ? 1.5f : 1.0f);
+    springActor->GetProperty()->LightingOff();
+    renderer->AddActor(massActor);
+    renderer->AddActor(springActor);
+  }
+
+  std::vector<LegendEntry>    legend;
+  const ModelType::Statistics stats = model.ComputeStatistics();
+  for (std::size_t g = 0; g < model.GetNumberOfGroups(); ++g)
+  {
+    if (surfaceOnly && stats.perGroup[g].faces == 0)
+    {
+      continue; // a group without faces is not drawn
+    }
+    std::ostringstream text;
+    text << model.GetGroup(static_cast<ModelType::GroupIndexType>(g)).name << " (" << stats.perGroup[g].sensors
+         << " masses)";
+    legend.push_back({ text.str(), SMSMGroupColour(static_cast<unsigned int>(g)) });
+  }
+  AddTitleAndLegend(renderer, options, colourByValue ? std::vector<LegendEntry>{} : legend);
+  PlaceCamera(renderer, bounds, view, options);
+  AddOrientationLetters(renderer, options, colourByValue);
+  RenderToPNG(renderer, connection.Get(), options, !surfaceOnly && drawn.triangles > 0, pngFile);
+  return drawn;
+}
+
+std::vector<double>
+SMSMCheckSegmentationForRendering(const Image<float, 3> *   segmentation,
+                                  const std::string &       name,
+                                  const SMSMRenderOptions & options)
+{
+  if (segmentation == nullptr || segmentation->GetBufferedRegion().GetNumberOfPixels() == 0)
+  {
+    itkGenericExceptionMacro("Cannot render the segmentation '" << name << "': it has no voxels.");
+  }
+  const SMSMLabelContent content = SMSMLabelsOf(segmentation);
+  if (content.labels.empty())
+  {
+    itkGenericExceptionMacro("Cannot render the segmentation '" << name
+                                                                << "': it is empty (no non-zero voxel), so it has no "
+                                                                   "surface to draw.");
+  }
+  if (!content.integer || content.more)
+  {
+    itkGenericExceptionMacro("Cannot render '" << name << "' as a segmentation: it has " << content.Describe()
+                                               << ", so it looks like an intensity image; give a mask or a label "
+                                                  "map.");
+  }
+  if (std::isfinite(options.label) && !std::binary_search(content.labels.begin(), content.labels.end(), options.label))
+  {
+    itkGenericExceptionMacro("Label " << options.label << " is not in the segmentation '" << name << "', which has "
+                                      << content.Describe() << ".");
+  }
+  return content.labels;
+}
+
+SMSMSurfaceRendering
+RenderSMSMSegmentation(const Image<float, 3> *   segmentation,
+                       const std::string &       name,
+                       const std::string &       pngFile,
+                       const SMSMRenderOptions & options)
+{
+  const std::string view = CheckSceneOptions(pngFile, options);
+  SMSMLabelContent  content;
+  content.labels = SMSMCheckSegmentationForRendering(segmentation, name, options);
+  content.lowest = content.labels.front();
+  content.highest = content.labels.back();
+  SMSMSurfaceRendering drawn;
+  const bool           oneLabel = std::isfinite(options.label);
+  if (oneLabel)
+  {
+    drawn.labels = { options.label };
+  }
+  else if (content.labels.size() <= SMSMRenderOptions::MaximumDrawnLabels)
+  {
+    drawn.labels = content.labels;
+  }
+  else
+  {
+    drawn.labels = { 1.0 };
+  }
+  const XDisplayConnection connection;
+  CheckConnection(connection);
+
+  // The voxels of the labels drawn as values 1..K on the bounding box of those voxels, padded by a voxel so that the
+  // surfaces close at the image's border.
+  using ImageType = Image<float, 3>;
+  const ImageType::RegionType region = segmentation->GetBufferedRegion();
+  const ImageType::SizeType   size = region.GetSize();
+  const float *               voxels = segmentation->GetBufferPointer();
+  const auto                  labelIndex = [&](float v) -> unsigned int {
+    if (v == 0.0f)
+    {
+      return 0;
+    }
+    if (!oneLabel && content.labels.size() > SMSMRenderOptions::MaximumDrawnLabels)
+    {
+      return 1;
+    }
+    const auto it = std::lower_bound(drawn.labels.begin(), drawn.labels.end(), static_cast<double>(v));
+    return it != drawn.labels.end() && *it == v ? static_cast<unsigned int>(it - drawn.labels.begin()) + 1 : 0;
+  };
+  std::array<std::size_t, 3> lower{ { size[0], size[1], size[2] } };
+  std::array<std::size_t, 3> upper{ { 0, 0, 0 } };
+  std::vector<std::size_t>   counts(drawn.labels.size() + 1, 0);
+  float                      last = 0.0f;
+  unsigned int               lastIndex = 0;
+  for (std::size_t z = 0, i = 0; z < size[2]; ++z)
+  {
+    for (std::size_t y = 0; y < size[1]; ++y)
+    {
+      for (std::size_t x = 0; x < size[0]; ++x, ++i)
+      {
+        if (voxels[i] != last)
+        {
+          last = voxels[i];
+          lastIndex = labelIndex(last);
+        }
+        if (lastIndex != 0)
+        {
+          ++counts[lastIndex];
+          lower = { { std::min(lower[0], x), std::min(lower[1], y), std::min(lower[2], z) } };
+          upper = { { std::max(upper[0], x), std::max(upper[1], y), std::max(upper[2], z) } };
+        }
+      }
+    }
+  }
+  int dims[3];
+  for (unsigned int a = 0; a < 3; ++a)
+  {
+    dims[a] = static_cast<int>(upper[a] - lower[a] + 3);
+  }
+  vtkNew<vtkImageData> labels;
+  labels->SetDimensions(dims);
+  labels->SetOrigin(
+    static_cast<double>(lower[0]) - 1.0, static_cast<double>(lower[1]) - 1.0, static_cast<double>(lower[2]) - 1.0);
+  labels->AllocateScalars(VTK_UNSIGNED_CHAR, 1);
+  auto * out = static_cast<unsigned char *>(labels->GetScalarPointer());
+  std::fill_n(out, static_cast<std::size_t>(dims[0]) * dims[1] * dims[2], static_cast<unsigned char>(0));
+  for (std::size_t z = lower[2]; z <= upper[2]; ++z)
+  {
+    for (std::size_t y = lower[1]; y <= upper[1]; ++y)
+    {
+      const float *   row = voxels + (z * size[1] + y) * size[0];
+      unsigned char * target =
+        out + ((z - lower[2] + 1) * static_cast<std::size_t>(dims[1]) + (y - lower[1] + 1)) * dims[0] + 1;
+      for (std::size_t x = lower[0]; x <= upper[0]; ++x)
+      {
+        target[x - lower[0]] = static_cast<unsigned char>(labelIndex(row[x]));
+      }
+    }
+  }
+  vtkNew<vtkDiscreteFlyingEdges3D> contour;
+  contour->SetInputData(labels);
+  contour->GenerateValues(static_cast<int>(drawn.labels.size()), 1.0, static_cast<double>(drawn.labels.size()));
+  contour->ComputeScalarsOn();
+  contour->ComputeNormalsOff();
+  contour->ComputeGradientsOff();
+  contour->Update();
+  vtkPolyData * surface = contour->GetOutput();
+  // From continuous indices to the patient frame (LPS mm): origin + direction (spacing index).
+  vtkPoints *                surfacePoints = surface->GetPoints();
+  const ImageType::PointType origin = segmentation->GetOrigin();
+  const auto &               spacing = segmentation->GetSpacing();
+  const auto &               direction = segmentation->GetDirection();
+  const ImageType::IndexType start = region.GetIndex();
+  vtkNew<vtkPoints>          world;
+  world->SetDataTypeToDouble();
+  const vtkIdType np = surfacePoints != nullptr ? surfacePoints->GetNumberOfPoints() : 0;
+  world->SetNumberOfPoints(np);
+  for (vtkIdType i = 0; i < np; ++i)
+  {
+    double q[3];
+    surfacePoints->GetPoint(i, q);
+    double p[3];
+    for (unsigned int r = 0; r < 3; ++r)
+    {
+      p[r] = origin[r];
+      for (unsigned int c = 0; c < 3; ++c)
+      {
+        p[r] += direction(r, c) * spacing[c] * (q[c] + static_cast<double>(start[c]));
+      }
+    }
+    world->SetPoint(i, p);
+  }
+  vtkNew<vtkPolyData> placed;
+  placed->SetPoints(world);
+  placed->SetPolys(surface->GetPolys());
+  // Each label's colour, from the label number the contour carries at its points.
+  vtkDataArray *               values = surface->GetPointData()->GetScalars();
+  vtkNew<vtkUnsignedCharArray> colours;
+  colours->SetName("Colours");
+  colours->SetNumberOfComponents(3);
+  colours->SetNumberOfTuples(np);
+  for (vtkIdType i = 0; i < np; ++i)
+  {
+    const long   k = values != nullptr ? std::lround(values->GetTuple1(i)) : 1;
+    const Colour c = SMSMGroupColour(static_cast<unsigned int>(std::max(0L, k - 1)));
+    colours->SetTypedTuple(i, c.data());
+  }
+  placed->GetPointData()->SetScalars(colours);
+  drawn.triangles = static_cast<std::size_t>(placed->GetNumberOfPolys());
+  if (drawn.triangles == 0)
+  {
+    itkGenericExceptionMacro("Cannot render the segmentation '" << name << "': its voxels give no surface.");
+  }
+  vtkSmartPointer<vtkPolyData> shown = WithNormals(ForDisplay(placed, options));
+  drawn.drawnTriangles = static_cast<std::size_t>(shown->GetNumberOfPolys());
+  vtkNew<vtkPolyDataMapper> mapper;
+  mapper->SetInputData(shown);
+  mapper->SetScalarModeToUsePointData();
+  mapper->SetColorModeToDirectScalars();
+  vtkNew<vtkActor> actor;
+  actor->SetMapper(mapper);
+  vtkNew<vtkRenderer> renderer;
+  renderer->SetBackground(options.background[0], options.background[1], options.background[2]);
+  renderer->AddActor(actor);
+
+  std::vector<LegendEntry> legend;
+  for (std::size_t k = 0; k < drawn.labels.size(); ++k)
+  {
+    std::ostringstream text;
+    if (!oneLabel && content.labels.size() > SMSMRenderOptions::MaximumDrawnLabels)
+    {
+      text << content.Describe() << ", drawn as one (" << Count(counts[k + 1]) << " voxels)";
+    }
+    else
+    {
+      text << "label " << drawn.labels[k] << " (" << Count(counts[k + 1]) << " voxels)";
+    }
+    legend.push_back({ text.str(), SMSMGroupColour(static_cast<unsigned int>(k)) });
+  }
+  if (legend.size() > 12)
+  {
+    legend.resize(12);
+    legend.push_back(
+      { "... and " + std::to_string(drawn.labels.size() - 12) + " more labels", TextColourOn(options.background) });
+  }
+  AddTitleAndLegend(renderer, options, legend);
+  double bounds[6];
+  shown->GetBounds(bounds);
+  PlaceCamera(renderer, bounds, view, options);
+  AddOrientationLetters(renderer, options, false);
+  RenderToPNG(renderer, connection.Get(), options, false, pngFile);
+  if (drawn.labels.size() == 1 && !oneLabel && content.labels.size() > SMSMRenderOptions::MaximumDrawnLabels)
+  {
+    drawn.labels = content.labels;
+  }
+  return drawn;
 }
 
 // ---------------------------------------------------------------------------------------------------

@@ -391,6 +391,99 @@ TEST(SMSMRendering, ModelRendersWithDisplay)
   EXPECT_THROW(itk::RenderSMSMModel(*model, folder.File("bad.png"), options), itk::ExceptionObject);
 }
 
+/** A UV sphere of radius 50 mm as one surface group: rings x segments masses, two triangles per quad, an edge spring
+ * per mesh edge; anchored. */
+itk::StableMassSpringModel::Pointer
+MakeSphereModel(unsigned int rings, unsigned int segments)
+{
+  using ModelType = itk::StableMassSpringModel;
+  auto                   model = ModelType::New();
+  ModelType::SensorGroup group;
+  group.name = "sphere";
+  group.kind = ModelType::GroupKind::Surface;
+  const auto g = model->AddGroup(group);
+  for (unsigned int r = 0; r < rings; ++r)
+  {
+    const double theta = itk::Math::pi * (r + 0.5) / rings;
+    for (unsigned int s = 0; s < segments; ++s)
+    {
+      const double    phi = 2.0 * itk::Math::pi * s / segments;
+      ModelType::Mass m;
+      m.position[0] = 50.0 * std::sin(theta) * std::cos(phi);
+      m.position[1] = 50.0 * std::sin(theta) * std::sin(phi);
+      m.position[2] = 50.0 * std::cos(theta);
+      m.group = g;
+      m.sensorKind = ModelType::SensorKind::Contour;
+      model->AddMass(m);
+    }
+  }
+  const auto id = [segments](unsigned int r, unsigned int s) {
+    return static_cast<ModelType::MassIndexType>(r * segments + s % segments);
+  };
+  for (unsigned int r = 0; r + 1 < rings; ++r)
+  {
+    for (unsigned int s = 0; s < segments; ++s)
+    {
+      model->AddFace(id(r, s), id(r + 1, s), id(r + 1, s + 1));
+      model->AddFace(id(r, s), id(r + 1, s + 1), id(r, s + 1));
+      model->AddSpring(id(r, s), id(r + 1, s));
+      model->AddSpring(id(r, s), id(r, s + 1));
+      model->AddSpring(id(r, s), id(r + 1, s + 1));
+    }
+  }
+  model->Anchor();
+  return model;
+}
+
+// Runs only with a display; ModelRendersUnderVirtualDisplay runs it under xvfb-run when there is none.
+TEST(SMSMRendering, LargeModelRendersWithDisplay)
+{
+  std::string why;
+  if (!itk::SMSMRenderingDisplayAvailable(&why))
+  {
+    GTEST_SKIP() << "no X display (" << why << "); ModelRendersUnderVirtualDisplay runs this test under xvfb-run";
+  }
+  itk::SMSMTest::TemporaryFolder folder;
+  // 400 x 300 = 120,000 masses and 239,400 triangles: beyond both limits.
+  const auto model = MakeSphereModel(400, 300);
+  ASSERT_GT(model->GetNumberOfMasses(), itk::SMSMMassGlyphLimit);
+  ASSERT_GT(model->GetNumberOfFaces(), itk::SMSMDisplayTriangleLimit);
+  itk::SMSMRenderOptions options;
+  options.width = 300;
+  options.height = 300;
+  options.view = "front";
+  const itk::SMSMSurfaceRendering full = itk::RenderSMSMModel(*model, folder.File("full.png"), options);
+  EXPECT_FALSE(full.massGlyphs);
+  EXPECT_EQ(full.triangles, model->GetNumberOfFaces());
+  // Bins of two pixels: a sphere seen whole in 300 pixels keeps some thousands of triangles.
+  EXPECT_LT(full.drawnTriangles, full.triangles / 4);
+  EXPECT_GT(full.drawnTriangles, 2000u);
+  options.surfaceOnly = true;
+  const itk::SMSMSurfaceRendering surface = itk::RenderSMSMModel(*model, folder.File("surface.png"), options);
+  EXPECT_EQ(surface.drawnTriangles, full.drawnTriangles);
+  // The sphere fills a disc about the centre: every pixel near the centre is drawn, the corners are background.
+  const auto  picture = ReadPNG(folder.File("surface.png"));
+  const auto  white = itk::RGBPixel<unsigned char>(static_cast<unsigned char>(255));
+  std::size_t centre = 0;
+  std::size_t corners = 0;
+  for (unsigned int y = 0; y < 300; ++y)
+  {
+    for (unsigned int x = 0; x < 300; ++x)
+    {
+      itk::SMSMTest::RGBImageType::IndexType index{ { x, y } };
+      const auto &                           p = picture->GetPixel(index);
+      const bool                             drawn = p != white;
+      const double                           r = std::hypot(x - 149.5, y - 149.5);
+      centre += r < 60.0 && drawn;
+      corners += r > 150.0 && drawn;
+    }
+  }
+  std::cout << "drawn " << full.drawnTriangles << " of " << full.triangles << " triangles; centre " << centre
+            << ", corners " << corners << std::endl;
+  EXPECT_GT(centre, static_cast<std::size_t>(0.95 * itk::Math::pi * 60 * 60));
+  EXPECT_LT(corners, 400u);
+}
+
 TEST(SMSMRendering, ModelRendersUnderVirtualDisplay)
 {
   if (itk::SMSMRenderingDisplayAvailable())
@@ -405,10 +498,10 @@ TEST(SMSMRendering, ModelRendersUnderVirtualDisplay)
   char                           self[4096] = { 0 };
   ASSERT_GT(::readlink("/proc/self/exe", self, sizeof(self) - 1), 0);
   const auto result = itk::SMSMTest::RunCommand(std::string("xvfb-run -a -s '-screen 0 1280x1024x24' '") + self +
-                                                  "' --gtest_filter=SMSMRendering.ModelRendersWithDisplay",
+                                                  "' --gtest_filter='SMSMRendering.*ModelRendersWithDisplay'",
                                                 folder.Path());
   std::cout << result.output << std::endl;
   EXPECT_EQ(result.exitCode, 0);
-  EXPECT_NE(result.output.find("[  PASSED  ] 1 test"), std::string::npos);
+  EXPECT_NE(result.output.find("[  PASSED  ] 2 tests"), std::string::npos);
   EXPECT_EQ(result.output.find("SKIPPED"), std::string::npos);
 }
