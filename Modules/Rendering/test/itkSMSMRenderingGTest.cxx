@@ -475,13 +475,14 @@ TEST(SMSMRendering, LargeModelRendersWithDisplay)
       const bool                             drawn = p != white;
       const double                           r = std::hypot(x - 149.5, y - 149.5);
       centre += r < 60.0 && drawn;
-      corners += r > 150.0 && drawn;
+      // The top corners (the orientation letters lie at the middle of the edges, the legend at the bottom left).
+      corners += (x < 40 || x >= 260) && y < 40 && drawn;
     }
   }
   std::cout << "drawn " << full.drawnTriangles << " of " << full.triangles << " triangles; centre " << centre
             << ", corners " << corners << std::endl;
   EXPECT_GT(centre, static_cast<std::size_t>(0.95 * itk::Math::pi * 60 * 60));
-  EXPECT_LT(corners, 400u);
+  EXPECT_EQ(corners, 0u);
 }
 
 TEST(SMSMRendering, ModelRendersUnderVirtualDisplay)
