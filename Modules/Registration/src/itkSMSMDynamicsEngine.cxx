@@ -382,7 +382,6 @@ SMSMDynamicsEngine::Initialize(const ModelType &                model,
   m_Results.assign(n, MassResult{});
   m_ProfileTarget.assign(n, V3{ 0, 0, 0 });
   m_ProfileTargetValid.assign(n, 0);
-  m_SensorSearch.assign(n, SensorSearch{});
   m_ModelRotation = M3{ 1, 0, 0, 0, 1, 0, 0, 0, 1 };
   m_NormalRotation = m_ModelRotation;
 }
@@ -400,29 +399,6 @@ SMSMDynamicsEngine::SetLevel(const Parameters & parameters, const SMSMImageFeatu
   m_Features = (features != nullptr && !features->IsEmpty()) ? features : nullptr;
   this->ComputeSamplingPatterns();
   std::fill(m_ProfileTargetValid.begin(), m_ProfileTargetValid.end(), 0);
-  std::fill(m_SensorSearch.begin(), m_SensorSearch.end(), SensorSearch{});
-}
-
-bool
-SMSMDynamicsEngine::SearchHolds(std::size_t i, const V3 & x, const V3 * n, double resolution)
-{
-  SensorSearch & last = m_SensorSearch[i];
-  const double   reuse = m_Parameters.sensorReuseFraction * resolution;
-  if (last.state == 0 || !(reuse > 0.0) || last.age >= m_Parameters.sensorReuseSteps)
-  {
-    return false;
-  }
-  // A sensor whose mass still moves searches where it is: holding its search would let the mass drift past it.
-  const V3     moved = Sub(x, last.origin);
-  const double step = m_Parameters.timeStep * Norm(m_Velocities[i]);
-  // cos(2 degrees)
-  if (step > m_Parameters.sensorSettledFraction * resolution || Dot(moved, moved) > reuse * reuse ||
-      (n != nullptr && Dot(*n, last.normal) < 0.99939))
-  {
-    return false;
-  }
-  ++last.age;
-  return true;
 }
 
 void
@@ -734,41 +710,30 @@ SMSMDynamicsEngine::ComputeMass(std::size_t i)
   {
     if (m_Kind[i] == 0)
     {
-      SensorSearch & search = m_SensorSearch[i];
-      if (!this->SearchHolds(i, x, nullptr, P.intensitySampleSpacing))
+      double       sumPhi = 0.0;
+      V3           acc{ 0, 0, 0 };
+      const double inv2s2 = 0.5 / (m_Tolerance[i] * m_Tolerance[i]);
+      // Sampled in the feature block's index space: the offsets were mapped there once.
+      const V3 q0 = m_Features->ToContinuousIndex(x);
+      for (std::size_t k = 0; k < m_IntensityOffsets.size(); ++k)
       {
-        double       sumPhi = 0.0;
-        V3           acc{ 0, 0, 0 };
-        const double inv2s2 = 0.5 / (m_Tolerance[i] * m_Tolerance[i]);
-        // Sampled in the feature block's index space: the offsets were mapped there once.
-        const V3 q0 = m_Features->ToContinuousIndex(x);
-        for (std::size_t k = 0; k < m_IntensityOffsets.size(); ++k)
+        const V3 & oq = m_IntensityIndexOffsets[k];
+        double     value;
+        if (m_Features->SampleIntensityAtIndex(V3{ q0[0] + oq[0], q0[1] + oq[1], q0[2] + oq[2] }, value))
         {
-          const V3 & oq = m_IntensityIndexOffsets[k];
-          double     value;
-          if (m_Features->SampleIntensityAtIndex(V3{ q0[0] + oq[0], q0[1] + oq[1], q0[2] + oq[2] }, value))
+          const double d = value - m_Target[i];
+          const double e = d * d * inv2s2;
+          if (e < 40.0) // beyond, phi < 5e-18: nothing to add
           {
-            const double d = value - m_Target[i];
-            const double e = d * d * inv2s2;
-            if (e < 40.0) // beyond, phi < 5e-18: nothing to add
-            {
-              const double phi = std::exp(-e);
-              sumPhi += phi;
-              AddScaled(acc, m_IntensityOffsets[k], phi);
-            }
+            const double phi = std::exp(-e);
+            sumPhi += phi;
+            AddScaled(acc, m_IntensityOffsets[k], phi);
           }
         }
-        search = SensorSearch{ x, V3{ 0, 0, 0 }, x, 0.0, 0, 2 };
-        result.searched = 1;
-        if (sumPhi > 1e-3)
-        {
-          search.point = { x[0] + acc[0] / sumPhi, x[1] + acc[1] / sumPhi, x[2] + acc[2] / sumPhi };
-          search.state = 1;
-        }
       }
-      if (search.state == 1)
+      if (sumPhi > 1e-3)
       {
-        const V3 delta = Sub(search.point, x);
+        const V3 delta{ acc[0] / sumPhi, acc[1] / sumPhi, acc[2] / sumPhi };
         AddScaled(f, delta, w);
         result.energy[2] = 0.5 * w * Dot(delta, delta);
         result.intensityActive = 1;
@@ -776,29 +741,15 @@ SMSMDynamicsEngine::ComputeMass(std::size_t i)
     }
     else if (m_HasProfile[i] && P.profileStep > 0.0 && P.profileLevel < m_ProfileLevels)
     {
-      V3             n = Mul(m_NormalRotation, m_RestNormal[i]);
-      const double   nn = Norm(n);
-      const V3       unit = nn > 0.0 ? V3{ n[0] / nn, n[1] / nn, n[2] / nn } : V3{ 0, 0, 0 };
-      SensorSearch & search = m_SensorSearch[i];
-      if (nn > 0.0 && !this->SearchHolds(i, x, &unit, 0.5 * P.profileStep))
-      {
-        double offset = 0.0;
-        double confidence = 0.0;
-        search = SensorSearch{ x, unit, x, 0.0, 0, 2 };
-        result.searched = 1;
-        if (this->SearchProfile(i, unit, offset, confidence))
-        {
-          search.point = { x[0] + offset * unit[0], x[1] + offset * unit[1], x[2] + offset * unit[2] };
-          search.confidence = confidence;
-          search.state = 1;
-        }
-      }
-      if (nn > 0.0 && search.state == 1)
+      V3           n = Mul(m_NormalRotation, m_RestNormal[i]);
+      const double nn = Norm(n);
+      double       offset = 0.0;
+      double       confidence = 0.0;
+      if (nn > 0.0 && this->SearchProfile(i, V3{ n[0] / nn, n[1] / nn, n[2] / nn }, offset, confidence))
       {
         // The edge found is a point in the image; it is blended with the one of the previous step, so that a
         // mass between two candidate positions settles instead of jumping between them.
-        const double confidence = search.confidence;
-        V3           target = search.point;
+        V3 target{ x[0] + offset * n[0] / nn, x[1] + offset * n[1] / nn, x[2] + offset * n[2] / nn };
         if (m_ProfileTargetValid[i])
         {
           for (unsigned int a = 0; a < 3; ++a)
@@ -826,27 +777,57 @@ SMSMDynamicsEngine::ComputeMass(std::size_t i)
       if (nn > 0.0)
       {
         n = { n[0] / nn, n[1] / nn, n[2] / nn };
-        SensorSearch & search = m_SensorSearch[i];
-        const double   resolution = m_ContourSteps.size() > 1 ? m_ContourSteps[1] - m_ContourSteps[0] : 0.0;
-        double         offset = 0.0;
-        const bool     fresh = !this->SearchHolds(i, x, &n, resolution);
-        if (fresh)
+        const double      Ls = std::max(P.contourSearchDistance, 1e-12);
+        const std::size_t K = m_ContourSteps.size();
+        double            best = P.contourThreshold;
+        std::size_t       bestK = K;
+        double            scores[801];
+        const V3          q0 = m_Features->ToContinuousIndex(x);
+        const V3          dq = m_Features->OffsetToIndex(n);
+        for (std::size_t k = 0; k < K; ++k)
         {
-          double ramp = 0.0;
-          search = SensorSearch{ x, n, x, 0.0, 0, 2 };
-          result.searched = 1;
-          if (this->SearchEdge(i, n, offset, ramp))
+          const double sk = m_ContourSteps[k];
+          V3           g;
+          scores[k] = -1.0;
+          if (!m_Features->SampleGradientAtIndex(V3{ q0[0] + sk * dq[0], q0[1] + sk * dq[1], q0[2] + sk * dq[2] }, g))
           {
-            search.point = { x[0] + offset * n[0], x[1] + offset * n[1], x[2] + offset * n[2] };
-            search.confidence = ramp;
-            search.state = 1;
+            continue;
+          }
+          const double gm = Norm(g);
+          double       score = 0.0;
+          if (gm > 0.0)
+          {
+            const double align = -m_Polarity[i] * Dot(g, n) / gm;
+            if (align > 0.0)
+            {
+              score =
+                gm * AlignmentPower(align, P.contourExponent) / (1.0 + P.contourDistancePenalty * std::abs(sk) / Ls);
+            }
+          }
+          scores[k] = score;
+          if (score > best)
+          {
+            best = score;
+            bestK = k;
           }
         }
-        if (search.state == 1)
+        if (bestK < K)
         {
-          const double ramp = search.confidence;
+          double target = m_ContourSteps[bestK];
+          if (bestK > 0 && bestK + 1 < K && scores[bestK - 1] >= 0.0 && scores[bestK + 1] >= 0.0)
+          {
+            const double denominator = scores[bestK - 1] - 2.0 * scores[bestK] + scores[bestK + 1];
+            if (denominator < 0.0)
+            {
+              const double delta = std::clamp(0.5 * (scores[bestK - 1] - scores[bestK + 1]) / denominator, -0.5, 0.5);
+              target += delta * (m_ContourSteps[1] - m_ContourSteps[0]);
+            }
+          }
+          // Ramp the response in between the threshold and twice the threshold.
+          const double threshold = P.contourThreshold;
+          const double ramp = threshold > 0.0 ? std::min(1.0, (scores[bestK] - threshold) / threshold) : 1.0;
           // The smoothed edge lies sigma^2 H inside the true one on a convex part: aim beyond it.
-          const double target = (fresh ? offset : Dot(Sub(search.point, x), n)) + m_EdgeShift[i] * m_SizeFactor;
+          target += m_EdgeShift[i] * m_SizeFactor;
           AddScaled(f, n, w * ramp * target);
           result.energy[3] = 0.5 * w * ramp * target * target;
           result.contourActive = 1;
@@ -884,64 +865,6 @@ SMSMDynamicsEngine::ComputeMass(std::size_t i)
   // it, mm): guards against declaring convergence while masses still move slowly (heavy damping, a huge
   // time step) or are still accelerating from rest.
   result.drift = m_Stiffness[i] > 0.0 ? Norm(f) / m_Stiffness[i] : 0.0;
-}
-
-bool
-SMSMDynamicsEngine::SearchEdge(std::size_t i, const V3 & n, double & offset, double & ramp) const
-{
-  const Parameters & P = m_Parameters;
-  const V3 &         x = m_Positions[i];
-  const double       Ls = std::max(P.contourSearchDistance, 1e-12);
-  const std::size_t  K = m_ContourSteps.size();
-  double             best = P.contourThreshold;
-  std::size_t        bestK = K;
-  double             scores[801];
-  const V3           q0 = m_Features->ToContinuousIndex(x);
-  const V3           dq = m_Features->OffsetToIndex(n);
-  for (std::size_t k = 0; k < K; ++k)
-  {
-    const double sk = m_ContourSteps[k];
-    V3           g;
-    scores[k] = -1.0;
-    if (!m_Features->SampleGradientAtIndex(V3{ q0[0] + sk * dq[0], q0[1] + sk * dq[1], q0[2] + sk * dq[2] }, g))
-    {
-      continue;
-    }
-    const double gm = Norm(g);
-    double       score = 0.0;
-    if (gm > 0.0)
-    {
-      const double align = -m_Polarity[i] * Dot(g, n) / gm;
-      if (align > 0.0)
-      {
-        score = gm * AlignmentPower(align, P.contourExponent) / (1.0 + P.contourDistancePenalty * std::abs(sk) / Ls);
-      }
-    }
-    scores[k] = score;
-    if (score > best)
-    {
-      best = score;
-      bestK = k;
-    }
-  }
-  if (bestK >= K)
-  {
-    return false;
-  }
-  offset = m_ContourSteps[bestK];
-  if (bestK > 0 && bestK + 1 < K && scores[bestK - 1] >= 0.0 && scores[bestK + 1] >= 0.0)
-  {
-    const double denominator = scores[bestK - 1] - 2.0 * scores[bestK] + scores[bestK + 1];
-    if (denominator < 0.0)
-    {
-      const double delta = std::clamp(0.5 * (scores[bestK - 1] - scores[bestK + 1]) / denominator, -0.5, 0.5);
-      offset += delta * (m_ContourSteps[1] - m_ContourSteps[0]);
-    }
-  }
-  // Ramp the response in between the threshold and twice the threshold.
-  const double threshold = P.contourThreshold;
-  ramp = threshold > 0.0 ? std::min(1.0, (scores[bestK] - threshold) / threshold) : 1.0;
-  return true;
 }
 
 bool
@@ -1105,7 +1028,6 @@ SMSMDynamicsEngine::Step(MultiThreaderBase * threader)
     result.clampedMasses += r.clamped;
     result.activeContourSensors += r.contourActive;
     result.activeIntensitySensors += r.intensityActive;
-    result.sensorSearches += r.searched;
     result.springEnergy += r.energy[0];
     result.torsionEnergy += r.energy[1];
     result.intensityEnergy += r.energy[2];

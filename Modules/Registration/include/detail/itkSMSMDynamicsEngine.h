@@ -78,15 +78,6 @@ namespace itk
  *   integration blow up; only stiff masses are affected, and the equilibrium (the result) does not
  *   depend on the inertia. The damping is implicit, so it is stable for any gamma dt.
  *
- * - Searches that hold: a sensor's search (the profile or edge search along the normal, the intensity ball) finds a
- *   point fixed in the image (the edge y, the phi-weighted centroid) or none. Once the mass has settled (its step
- *   below sensorSettledFraction of the search's resolution), and while it stays within sensorReuseFraction of that
- *   resolution of where it searched last and its normal within 2 degrees, that result is used again for the current
- *   position (the pull y - x), for up to sensorReuseSteps steps. So settled sensors sample the image once in that
- *   many steps, moving ones in every step, and the cost of a step near equilibrium falls towards that of the
- *   springs; the periodic search keeps the equilibrium that of sensors searching where they are. A
- * search resumes as soon as its mass moves on, and every level of a coarse-to-fine schedule starts with fresh searches.
- *
  * Every mass's force is accumulated in a fixed order (its springs in ascending order, its faces in
  * ascending order, its sensor samples in a fixed order) and written only by its own work item, so the
  * result is bit-identical for any number of threads.
@@ -136,15 +127,6 @@ public:
     unsigned int profileSearchSteps{ 0 };
     double       profileMinimumCorrelation{ 0.5 };
     double       profileGain{ 1.0 };
-    /** A settled sensor (its mass's last step shorter than sensorSettledFraction of the search's resolution: the
-     * profile candidates' spacing h / 2, the edge search's sample step, the intensity lattice's spacing) uses what
-     * its last search found (an edge point or an intensity centroid, a fixed point in the image, or that there is
-     * none) instead of searching again, while its mass stays within sensorReuseFraction of that resolution of where it
-     * searched, its normal within 2 degrees of the normal it searched along, and for at most sensorReuseSteps steps.
-     * sensorReuseFraction 0 searches in every step. */
-    double       sensorReuseFraction{ 0.25 };
-    double       sensorSettledFraction{ 0.03 };
-    unsigned int sensorReuseSteps{ 8 };
   };
 
   struct StepResult
@@ -156,8 +138,6 @@ public:
     std::size_t clampedMasses{ 0 };
     std::size_t activeContourSensors{ 0 };
     std::size_t activeIntensitySensors{ 0 };
-    /** Sensors that searched the image in this step (the others used their last search). */
-    std::size_t sensorSearches{ 0 };
     double      springEnergy{ 0.0 };
     double      torsionEnergy{ 0.0 };
     double      intensityEnergy{ 0.0 };
@@ -219,10 +199,6 @@ private:
   ComputeSamplingPatterns();
   void
   BoundSize();
-  /** The edge search of contour sensor i (no learned profile) along its current normal n: the offset (mm) of the best
-   * edge and its ramp in [0, 1]; false when no candidate exceeds the threshold. */
-  bool
-  SearchEdge(std::size_t i, const SMSMVector3 & n, double & offset, double & ramp) const;
   /** The profile search of contour sensor i along its current normal n: the offset (mm) to move by and its
    * confidence in [0, 1]; false when no candidate matches. */
   bool
@@ -257,23 +233,6 @@ private:
   std::vector<std::uint8_t> m_HasProfile;
   unsigned int              m_ProfileHalfLength{ 0 };
   unsigned int              m_ProfileLevels{ 0 };
-  /** Per mass, where its sensor searched the image last (position and normal) and what it found: the point (edge or
-   * intensity centroid, world mm) and its confidence (profile) or ramp (edge search); state 0: no search yet, 1: a
-   * point found, 2: none found. */
-  struct SensorSearch
-  {
-    SMSMVector3   origin;
-    SMSMVector3   normal;
-    SMSMVector3   point;
-    double        confidence;
-    std::uint32_t age; // steps it has been used since
-    std::uint8_t  state;
-  };
-  std::vector<SensorSearch> m_SensorSearch;
-  /** True when the last search of mass i holds at position x with normal n (null: a search without a direction), for
-   * a search of the given resolution (mm; see sensorReuseFraction). */
-  bool
-  SearchHolds(std::size_t i, const SMSMVector3 & x, const SMSMVector3 * n, double resolution);
   /** Per mass, the edge point its profile search found last (blended over steps), and whether it has one. */
   std::vector<SMSMVector3>  m_ProfileTarget;
   std::vector<std::uint8_t> m_ProfileTargetValid;
@@ -333,7 +292,6 @@ private:
     uint8_t clamped;
     uint8_t contourActive;
     uint8_t intensityActive;
-    uint8_t searched;
     float   confidence;
     uint8_t finite;
   };
