@@ -7,6 +7,7 @@
 #include "smsmCommand.h"
 #include "smsmOptions.h"
 #include "smsmOutputs.h"
+#include "smsmSettingOptions.h"
 
 #include "itkMacro.h"
 #include "itkMultiThreaderBase.h"
@@ -108,6 +109,10 @@ CommandNames(const CLI::App & app)
   std::string names;
   for (const CLI::App * sub : app.get_subcommands({}))
   {
+    if (sub->get_group().empty())
+    {
+      continue; // hidden
+    }
     names += (names.empty() ? "" : ", ") + sub->get_name();
   }
   return names;
@@ -282,7 +287,8 @@ main(int argc, char ** argv)
   // paths and addresses; --quiet replaces this window with a silent one.
   {
     auto window = itk::SMSMOneLineOutputWindow::New();
-    window->SetCallback([](const std::string & line) { std::cerr << "smsm: warning: " << line << std::endl; });
+    window->SetCallback(
+      [](const std::string & line) { std::cerr << "smsm: warning: " << smsm::WithOptionNames(line) << std::endl; });
     itk::OutputWindow::SetInstance(window);
   }
   for (auto & entry : smsm::Registry())
@@ -331,7 +337,8 @@ main(int argc, char ** argv)
   }
   catch (const itk::ExceptionObject & e)
   {
-    std::cerr << "smsm: error: " << itk::SMSMOneLineMessage(e.GetDescription()) << std::endl;
+    // The library names settings ("placement = rest"); the program's users know them as options.
+    std::cerr << "smsm: error: " << smsm::WithOptionNames(itk::SMSMOneLineMessage(e.GetDescription())) << std::endl;
     return 1;
   }
   catch (const std::bad_alloc &)

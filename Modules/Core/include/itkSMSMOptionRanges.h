@@ -38,6 +38,7 @@ inline constexpr SMSMNumberRange Damping{ 0, 1e6, false, false };
 inline constexpr SMSMNumberRange TimeStep{ 1e-9, 1e6, false, false }; // the filter's own clamp
 inline constexpr SMSMNumberRange MaximumScaleChange{ 0, 10, false, false };
 inline constexpr SMSMNumberRange ProfileCorrelation{ -1, 0.99, false, false };
+inline constexpr SMSMNumberRange ConvergenceTolerance{ 0, 1e6, false, false }; // mm
 // Generation and region marking.
 inline constexpr SMSMNumberRange Label{ -1e9, 1e9, false, false };
 inline constexpr SMSMNumberRange SensorSpacing{ 0, 1000, true, false }; // mm
@@ -91,8 +92,9 @@ struct SMSMOptionRange
   SMSMNumberRange range;
 };
 
-/** Every numeric setting of the smsm program with its range; the Python package checks its keywords against the
- * same entries. */
+/** The numeric options of the smsm program that are not settings of generation or segmentation (those are in
+ * SMSMGenerationSettings::Table() and SMSMSegmentationSettings::Table()), with their ranges; the Python package
+ * checks its keywords against the same entries. */
 const std::vector<SMSMOptionRange> &
 SMSMOptionRanges();
 

@@ -213,6 +213,14 @@ public:
     {
       return std::size_t{ size[0] } * size[1] * size[2];
     }
+    /** The model file's 16-bit intensity levels: value = offset + scale x level, level 0 the smallest intensity
+     * and 65535 the largest. */
+    std::pair<double, double>
+    GetLevelOffsetAndScale() const;
+    /** Rounds the intensities to those levels, as the model file stores them, so that a model in memory places
+     * itself as the same model read from its file does. */
+    void
+    QuantiseIntensities();
   };
 
   /** A spring between two masses. */
@@ -408,7 +416,8 @@ public:
   {
     return m_ProfileSettings;
   }
-  /** The compact sample copy for automatic placement (see PlacementImage). SetPlacementImage() throws an
+  /** The compact sample copy for automatic placement (see PlacementImage), its intensities rounded to the levels of
+   * the model file (PlacementImage::QuantiseIntensities()). SetPlacementImage() throws an
    * itk::ExceptionObject naming the problem for an inconsistent one (sizes 2-1024 whose product matches the
    * buffers, positive finite spacing, finite origin, orthonormal direction, finite intensities, a mask of 0/1
    * with at least one voxel set); an empty one removes it. */
@@ -427,9 +436,9 @@ public:
   void
   RemovePlacementImage();
   /** The wide sample copy for the global stage of automatic placement: the object with a margin of its own size
-   * (at least 20 mm) on a coarser grid, so that a small structure is found by the anatomy around it. Validated as
-   * SetPlacementImage(); optional (models of format version 3 have none, and placement then searches the tight
-   * copy). An empty one removes it. */
+   * (at least 20 mm) on a coarser grid, so that a small structure is found by the anatomy around it. Validated and
+   * quantised as by SetPlacementImage(); optional (models of format version 3 have none, and placement then searches
+   * the tight copy). An empty one removes it. */
   void
   SetPlacementContext(const PlacementImage & image);
   const PlacementImage &

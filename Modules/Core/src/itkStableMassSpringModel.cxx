@@ -647,6 +647,29 @@ StableMassSpringModel::ValidatePlacementImage(const PlacementImage & image)
   }
 }
 
+std::pair<double, double>
+StableMassSpringModel::PlacementImage::GetLevelOffsetAndScale() const
+{
+  if (intensities.empty())
+  {
+    return { 0.0, 1.0 };
+  }
+  const auto   range = std::minmax_element(intensities.begin(), intensities.end());
+  const double offset = *range.first;
+  return { offset, *range.second > *range.first ? (double{ *range.second } - offset) / 65535.0 : 1.0 };
+}
+
+void
+StableMassSpringModel::PlacementImage::QuantiseIntensities()
+{
+  const auto levels = this->GetLevelOffsetAndScale();
+  for (float & value : intensities)
+  {
+    const double level = std::clamp(std::round((value - levels.first) / levels.second), 0.0, 65535.0);
+    value = static_cast<float>(levels.first + levels.second * level);
+  }
+}
+
 void
 StableMassSpringModel::SetPlacementImage(const PlacementImage & image)
 {
@@ -659,6 +682,7 @@ StableMassSpringModel::SetPlacementImage(const PlacementImage & image)
     itkExceptionMacro("Cannot set the placement image: " << e.GetDescription());
   }
   m_PlacementImage = image.IsEmpty() ? PlacementImage{} : image;
+  m_PlacementImage.QuantiseIntensities();
   this->Modified();
 }
 
@@ -698,6 +722,7 @@ StableMassSpringModel::SetPlacementContext(const PlacementImage & image)
     itkExceptionMacro("Cannot set the placement context: " << e.GetDescription());
   }
   m_PlacementContext = image.IsEmpty() ? PlacementImage{} : image;
+  m_PlacementContext.QuantiseIntensities();
   this->Modified();
 }
 

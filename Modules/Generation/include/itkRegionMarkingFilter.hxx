@@ -384,7 +384,7 @@ RegionMarkingFilter<TInputImage, TOutputImage>::GenerateData()
     itkExceptionMacro("every object component is smaller than the minimum component volume ("
                       << m_MinimumComponentVolume << " mm^3; the largest has "
                       << static_cast<double>(objectCount.largestVoxels) * m_VoxelVolume
-                      << " mm^3), so nothing is left; lower SetMinimumComponentVolume / --min-component.");
+                      << " mm^3), so nothing is left; lower min_component (SetMinimumComponentVolume).");
   }
   this->ProgressOrAbort(0.4);
   // 3. The inner region, then 4. its specks.

@@ -256,7 +256,7 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
       itkWarningMacro("The rest surface's fidelity to the sample is " << m_Fidelity
                                                                       << " (Dice, below 0.95): the model cannot "
                                                                          "segment better than that; give a "
-                                                                         "shorter --surface-edge or more faces.");
+                                                                         "shorter surface_edge or more surface_faces.");
     }
   }
 
@@ -444,8 +444,8 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::EstimateSegmenta
     itkWarningMacro("The model has " << model.GetNumberOfMasses() << " masses: segmenting an image with it may take "
                                      << std::lround(m_EstimatedSegmentationSeconds) << " s and "
                                      << std::lround(m_EstimatedSegmentationBytes / 1e6)
-                                     << " MB. For a faster model give a longer surface edge (SurfaceEdgeLength, "
-                                        "--surface-edge), fewer faces or a larger sensor spacing.");
+                                     << " MB. For a faster model give a longer surface edge (surface_edge), "
+                                        "fewer surface_faces or a larger sensor_spacing.");
   }
 }
 

@@ -184,9 +184,9 @@ AddPlacementArrays(vtkFieldData &                                fieldData,
     return;
   }
   const auto   voxels = static_cast<vtkIdType>(placement.GetNumberOfVoxels());
-  const auto   range = std::minmax_element(placement.intensities.begin(), placement.intensities.end());
-  const double offset = *range.first;
-  const double scale = *range.second > *range.first ? (double{ *range.second } - offset) / 65535.0 : 1.0;
+  const auto   levels = placement.GetLevelOffsetAndScale();
+  const double offset = levels.first;
+  const double scale = levels.second;
   auto         geometry = MakeArray<vtkDoubleArray>((prefix + "Geometry").c_str(), 1, 21);
   for (unsigned int d = 0; d < 3; ++d)
   {

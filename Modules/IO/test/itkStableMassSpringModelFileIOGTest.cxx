@@ -363,6 +363,41 @@ TEST(StableMassSpringModelFileIO, PlacementImageRoundTrips)
   EXPECT_FALSE(itk::ReadStableMassSpringModel(file)->HasPlacementImage());
 }
 
+// A model in memory places itself as its file does: the placement images it holds are the file's, to the bit.
+TEST(StableMassSpringModelFileIO, PlacementImagesInMemoryAreTheFilesOwn)
+{
+  itk::SMSMTest::TemporaryFolder folder;
+  auto                           model = AwkwardModel();
+  ModelType::PlacementImage      placement = SmallPlacementImage();
+  // Intensities that fall between the file's 16-bit levels, and a range far from zero.
+  for (std::size_t i = 0; i < placement.intensities.size(); ++i)
+  {
+    placement.intensities[i] = static_cast<float>(-2500.0 + 1234.567 * std::cos(1.3 * i) + 1e-3 * i);
+  }
+  model->SetPlacementImage(placement);
+  model->SetPlacementContext(placement);
+  const std::string file = folder.File("exact.vtp");
+  itk::WriteStableMassSpringModel(model, file);
+  const auto read = itk::ReadStableMassSpringModel(file);
+  for (const auto * images : { &ModelType::GetPlacementImage, &ModelType::GetPlacementContext })
+  {
+    const auto & inMemory = ((*model).*images)().intensities;
+    const auto & fromFile = ((*read).*images)().intensities;
+    ASSERT_EQ(inMemory.size(), fromFile.size());
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < inMemory.size(); ++i)
+    {
+      differ += inMemory[i] != fromFile[i] ? 1 : 0;
+    }
+    EXPECT_EQ(differ, 0u) << "of " << inMemory.size() << " intensities";
+  }
+  // Writing the read model again gives the same file.
+  const std::string again = folder.File("again.vtp");
+  itk::WriteStableMassSpringModel(read, again);
+  const auto twice = itk::ReadStableMassSpringModel(again);
+  EXPECT_EQ(twice->GetPlacementImage().intensities, read->GetPlacementImage().intensities);
+}
+
 TEST(StableMassSpringModelFileIO, BadPlacementImagesAreRefused)
 {
   ModelType::PlacementImage placement = SmallPlacementImage();

@@ -285,42 +285,21 @@ def _check_ranged(function, name, value):
     return _ranged(function, name)(name, value)
 
 
-_GENERATE_PARAMETERS = {
-    "preset": lambda n, v: _check_choice(n, v, ("ventricle", "lv", "cartilage")),
-    "label": _ranged("generate", "label"),
-    "inner": lambda n, v: _check_choice(n, v, ("none", "fill", "hull")),
-    "sensor_spacing": _ranged("generate", "sensor_spacing"),
-    "inner_spacing": _ranged("generate", "inner_spacing"),
-    "intensity": _ranged("generate", "intensity"),
-    "inner_intensity": _ranged("generate", "inner_intensity"),
-    "tolerance": _ranged("generate", "tolerance"),
-    "prune_factor": _ranged("generate", "prune_factor"),
-    "min_component": _ranged("generate", "min_component"),
-    "surface_faces": _ranged("generate", "surface_faces"),
-    "surface_edge": _ranged("generate", "surface_edge"),
-    "polarity": _ranged("generate", "polarity"),
-    "no_surface": _check_bool,
-    "no_appearance": _check_bool,
-    "frame": lambda n, v: _check_choice(n, v, ("world", "model", "mass")),
-}
+def _setting_check(entry):
+    """The check of one setting of the library's tables (smsm._core.generation_settings(), segmentation_settings()):
+    a number in its range, one of its choices, or True/False."""
+    if entry["kind"] == "choice":
+        return lambda n, v: _check_choice(n, v, tuple(entry["choices"]))
+    if entry["kind"] == "flag":
+        return _check_bool
+    low, high, low_open, whole = entry["minimum"], entry["maximum"], entry["minimum_open"], entry["whole"]
+    return lambda n, v: _check_number(n, v, low, high, low_open=low_open, integer=whole)
 
-_SEGMENT_PARAMETERS = {
-    "iterations": _ranged("segment", "iterations"),
-    "frame": lambda n, v: _check_choice(n, v, ("world", "model", "mass")),
-    "spring_weight": _ranged("segment", "spring_weight"),
-    "torsion_weight": _ranged("segment", "torsion_weight"),
-    "intensity_weight": _ranged("segment", "intensity_weight"),
-    "contour_weight": _ranged("segment", "contour_weight"),
-    "damping": _ranged("segment", "damping"),
-    "time_step": _ranged("segment", "time_step"),
-    "absolute_size": _check_bool,
-    "max_scale_change": _ranged("segment", "max_scale_change"),
-    "profile_correlation": _ranged("segment", "profile_correlation"),
-    "no_profiles": _check_bool,
-    "convergence_tolerance": lambda n, v: _check_number(n, v, 0.0, 1e6),
-    "placement": lambda n, v: _check_choice(n, v, ("auto", "rest", "none")),
-    "placement_affine": _check_bool,
-}
+
+# The keywords of generate and segment, made from the library's settings tables (the smsm program's options are made
+# from the same tables, Documentation/Parameters.md lists them).
+_GENERATE_PARAMETERS = {e["name"]: _setting_check(e) for e in _core.generation_settings()}
+_SEGMENT_PARAMETERS = {e["name"]: _setting_check(e) for e in _core.segmentation_settings()}
 
 
 def _checked_parameters(table, given: Dict[str, Any], command: str) -> Dict[str, Any]:
@@ -587,8 +566,10 @@ def generate(segmentation: ImageLike,
             from the library's table: Documentation/Limits.md): ``inner_spacing`` (mm, > 0),
             ``intensity`` and ``inner_intensity`` (given target intensities), ``tolerance`` (>= 0; 0: from the
             image), ``prune_factor`` (1 to 100), ``min_component`` (mm^3, >= 0, default 10), ``surface_faces``
-            (4 to 1e6, the face limit), ``surface_edge`` (mm, > 0), ``polarity`` (-1, 0 or 1), ``no_surface`` and ``no_appearance``
-            (bool), ``frame`` ('world', 'model' or 'mass').
+            (4 to 1e6, the face limit), ``surface_edge`` (mm, > 0), ``polarity`` (-1, 0 or 1), ``no_surface``,
+            ``no_appearance`` and ``no_placement_image`` (bool), ``frame`` ('world', 'model' or 'mass'). The table
+            of every setting, with its default and range: ``smsm._core.generation_settings()`` and
+            Documentation/Parameters.md.
 
     Returns:
         The model, with :attr:`Model.generation_details`.
@@ -601,6 +582,7 @@ def generate(segmentation: ImageLike,
     """
     given = dict(params, preset=preset, label=label, sensor_spacing=sensor_spacing, inner=inner)
     checked = _checked_parameters(_GENERATE_PARAMETERS, given, "generate")
+    _core.check_settings("generate", checked)
     threads = _checked_threads(threads)
     progress = _checked_progress(progress)
     seg = _as_grid(segmentation, "segmentation", spacing, origin, direction, series_uid)
@@ -707,8 +689,9 @@ def segment(model: Union[Model, PathLike],
             ``placement`` ('auto': the model places itself from its placement image, the default when it has
             one and neither ``initial_transform`` nor ``landmarks`` is given; 'rest': where it lay in the
             sample; 'none': the given transform or landmarks, else rest), ``placement_affine`` (bool: refine
-            an affine after the automatic similarity); and ``convergence_tolerance`` (mm, >= 0; default
-            0.005), which the program does not offer.
+            an affine after the automatic similarity), ``size_invariant`` (bool, the default) and
+            ``convergence_tolerance`` (mm, 0 to 1e6; default 0.005). The table of every setting, with its default
+            and range: ``smsm._core.segmentation_settings()`` and Documentation/Parameters.md.
 
     Returns:
         A :class:`SegmentationResult`.
@@ -720,6 +703,7 @@ def segment(model: Union[Model, PathLike],
         KeyboardInterrupt: Ctrl-C.
     """
     checked = _checked_parameters(_SEGMENT_PARAMETERS, dict(params, iterations=iterations), "segment")
+    _core.check_settings("segment", checked, initial_transform is not None or landmarks is not None)
     threads = _checked_threads(threads)
     progress = _checked_progress(progress)
     if isinstance(model, (str, os.PathLike)):
@@ -750,6 +734,8 @@ def segment(model: Union[Model, PathLike],
                             landmarks, checked, threads, progress)
     finally:
         _issue_library_warnings()
+    if raw["note"]:
+        warnings.warn(raw["note"], SMSMWarning, stacklevel=2)
     for line in raw["warnings"]:
         warnings.warn(line, SMSMWarning, stacklevel=2)
     return SegmentationResult(segmentation=_nifti(raw["segmentation"], grid),

@@ -133,6 +133,7 @@ def generate(segmentation: ImageLike,
              polarity: Optional[int] = ...,
              no_surface: Optional[bool] = ...,
              no_appearance: Optional[bool] = ...,
+             no_placement_image: Optional[bool] = ...,
              frame: Optional[str] = ...) -> Model:
     """Generates a model from one sample segmentation (smsm generate)."""
 
@@ -155,6 +156,7 @@ def segment(model: Union[Model, PathLike],
             contour_weight: Optional[float] = ...,
             damping: Optional[float] = ...,
             time_step: Optional[float] = ...,
+            size_invariant: Optional[bool] = ...,
             absolute_size: Optional[bool] = ...,
             max_scale_change: Optional[float] = ...,
             profile_correlation: Optional[float] = ...,

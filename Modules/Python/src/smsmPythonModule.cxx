@@ -17,7 +17,9 @@
 #include "itkMultiThreaderBase.h"
 #include "itkSMSMImageIO.h"
 #include "itkSMSMMessage.h"
+#include "itkSMSMGenerationSettings.h"
 #include "itkSMSMOptionRanges.h"
+#include "itkSMSMSegmentationSettings.h"
 #include "itkSMSMLandmarkFile.h"
 #include "itkSMSMPhantom.h"
 #include "itkSMSMRegistrationFilter.h"
@@ -332,7 +334,34 @@ private:
 };
 
 // ---------------------------------------------------------------------------------------------------------
-// Parameters: the Python layer checks names and ranges and passes a dict of plain values.
+// Settings: the Python layer checks the kinds of the keywords of a settings table and passes a dict of plain
+// values (float or int for numbers, str for choices, bool for flags); the library validates them.
+
+void
+StoreSettings(itk::SMSMSettings & settings, const py::dict & params)
+{
+  for (const auto & item : params)
+  {
+    const auto name = item.first.cast<std::string>();
+    if (item.second.is_none())
+    {
+      continue;
+    }
+    const itk::SMSMSetting & entry = settings.Entry(name);
+    switch (entry.kind)
+    {
+      case itk::SMSMSetting::Kind::Flag:
+        settings.SetFlag(name, item.second.cast<bool>());
+        break;
+      case itk::SMSMSetting::Kind::Choice:
+        settings.SetChoice(name, item.second.cast<std::string>());
+        break;
+      default:
+        settings.SetNumber(name, item.second.cast<double>());
+        break;
+    }
+  }
+}
 
 bool
 Has(const py::dict & params, const char * key)
@@ -357,6 +386,34 @@ RejectUnknown(const py::dict & params, const std::vector<std::string> & known)
       throw py::value_error("unknown parameter '" + key + "'");
     }
   }
+}
+
+/** The rows of a settings table for the Python layer. */
+py::list
+SettingsTable(const std::vector<itk::SMSMSetting> & table)
+{
+  py::list rows;
+  for (const itk::SMSMSetting & entry : table)
+  {
+    py::dict row;
+    row["name"] = entry.name;
+    row["option"] = itk::SMSMSettingOption(entry.name);
+    row["kind"] = entry.kind == itk::SMSMSetting::Kind::Number
+                    ? "number"
+                    : (entry.kind == itk::SMSMSetting::Kind::Choice ? "choice" : "flag");
+    row["minimum"] = entry.range.minimum;
+    row["maximum"] = entry.range.maximum;
+    row["minimum_open"] = entry.range.minimumOpen;
+    row["whole"] = entry.range.whole;
+    row["choices"] = entry.choices;
+    row["default"] = entry.defaultValue;
+    row["default_text"] = entry.defaultText;
+    row["unit"] = entry.unit;
+    row["documentation"] = entry.documentation;
+    row["excludes"] = entry.excludes;
+    rows.append(row);
+  }
+  return rows;
 }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -641,122 +698,32 @@ ReadImage(const std::string & path, const std::string & seriesUID, bool allowIrr
 // ---------------------------------------------------------------------------------------------------------
 // Generation
 
-py::tuple
-Generate(const FloatArray &  segmentationData,
-         const DoubleArray & spacing,
-         const DoubleArray & origin,
-         const DoubleArray & direction,
-         const py::object &  imageData,
-         const py::dict &    params,
-         int                 threads,
-         const py::object &  progress)
+/** Update() without the GIL, with the threads and the progress callable (named by the generator's step). */
+void
+RunGeneration(GeneratorType * generator, int threads, const py::object & progress)
 {
-  RejectUnknown(params,
-                { "preset",
-                  "label",
-                  "inner",
-                  "sensor_spacing",
-                  "inner_spacing",
-                  "intensity",
-                  "inner_intensity",
-                  "tolerance",
-                  "prune_factor",
-                  "min_component",
-                  "surface_faces",
-                  "surface_edge",
-                  "polarity",
-                  "no_surface",
-                  "no_appearance",
-                  "frame",
-                  "segmentation_file",
-                  "image_file" });
-  const Grid grid = GridFromPython(spacing, origin, direction);
-  auto       generator = GeneratorType::New();
-  generator->SetSegmentation(MakeImage(segmentationData, grid));
-  if (!imageData.is_none())
+  const ThreadScope threadScope(threads);
+  if (threads > 0)
   {
-    generator->SetIntensityImage(MakeImage(imageData.cast<FloatArray>(), grid));
+    generator->SetNumberOfWorkUnits(static_cast<itk::ThreadIdType>(threads));
   }
-  // The order and the defaults of `smsm generate`: the preset first, explicit values after it.
-  const bool preset = Has(params, "preset");
-  if (preset)
-  {
-    generator->ApplyPreset(params["preset"].cast<std::string>());
-  }
-  generator->SetInputObjectLabel(Has(params, "label") ? Number(params, "label") : 0.0);
-  generator->SetMinimumComponentVolume(Has(params, "min_component") ? Number(params, "min_component") : 10.0);
-  if (Has(params, "inner") || !preset)
-  {
-    generator->SetInnerRegionMethod(
-      itk::InnerRegionFromString(Has(params, "inner") ? params["inner"].cast<std::string>() : "none"));
-  }
-  if (Has(params, "sensor_spacing"))
-  {
-    generator->SetSensorSpacing(Number(params, "sensor_spacing"));
-  }
-  if (Has(params, "inner_spacing"))
-  {
-    generator->SetInnerSensorSpacing(Number(params, "inner_spacing"));
-  }
-  if (Has(params, "intensity"))
-  {
-    generator->SetObjectIntensity(Number(params, "intensity"));
-  }
-  if (Has(params, "inner_intensity"))
-  {
-    generator->SetInnerIntensity(Number(params, "inner_intensity"));
-  }
-  generator->SetIntensityTolerance(Has(params, "tolerance") ? Number(params, "tolerance") : 0.0);
-  if (Has(params, "prune_factor"))
-  {
-    generator->SetPruneFactor(Number(params, "prune_factor"));
-  }
-  if (Has(params, "surface_faces"))
-  {
-    generator->SetSurfaceTargetNumberOfFaces(params["surface_faces"].cast<itk::SizeValueType>());
-  }
-  if (Has(params, "surface_edge"))
-  {
-    generator->SetSurfaceEdgeLength(Number(params, "surface_edge"));
-    generator->SetSurfaceTargetNumberOfFaces(0);
-  }
-  if (Has(params, "frame"))
-  {
-    generator->SetTorsionFrame(itk::TorsionFrameFromString(params["frame"].cast<std::string>()));
-  }
-  generator->SetSurfacePolarity(Has(params, "polarity") ? params["polarity"].cast<int>() : 0);
-  if (Has(params, "no_surface") && params["no_surface"].cast<bool>())
-  {
-    generator->GenerateSurfaceOff();
-  }
-  if (Has(params, "no_appearance") && params["no_appearance"].cast<bool>())
-  {
-    generator->LearnAppearanceOff();
-  }
-  {
-    const ThreadScope threadScope(threads);
-    if (threads > 0)
-    {
-      generator->SetNumberOfWorkUnits(static_cast<itk::ThreadIdType>(threads));
-    }
-    GeneratorType * const running = generator;
-    PythonObserver        observer(generator, progress, [running](double) {
-      const std::string step = running->GetCurrentStep();
-      return step.empty() ? std::string("generate") : step;
-    });
-    observer.Run();
-  }
+  PythonObserver observer(generator, progress, [generator](double) {
+    const std::string step = generator->GetCurrentStep();
+    return step.empty() ? std::string("generate") : step;
+  });
+  observer.Run();
+}
+
+/** (model, details, regions) as the Python layer takes them; the model records the files it was made from. */
+py::tuple
+GenerationToPython(GeneratorType * generator, const std::vector<std::pair<std::string, std::string>> & files)
+{
   PyModel result;
   result.model = ModelType::New();
   result.model->DeepCopy(generator->GetOutput());
-  if (Has(params, "segmentation_file"))
+  for (const auto & file : files)
   {
-    result.model->SetGenerationParameter("generator.segmentation_file",
-                                         params["segmentation_file"].cast<std::string>());
-  }
-  if (Has(params, "image_file"))
-  {
-    result.model->SetGenerationParameter("generator.image_file", params["image_file"].cast<std::string>());
+    result.model->SetGenerationParameter("generator." + file.first, file.second);
   }
   py::dict details;
   details["sensor_spacing_mm"] = generator->GetEffectiveSensorSpacing();
@@ -773,6 +740,47 @@ Generate(const FloatArray &  segmentationData,
   const auto * regions = generator->GetRegions();
   py::object   regionArray = regions != nullptr ? py::object(ToArray(regions)) : py::object(py::none());
   return py::make_tuple(result, details, regionArray);
+}
+
+py::tuple
+Generate(const FloatArray &  segmentationData,
+         const DoubleArray & spacing,
+         const DoubleArray & origin,
+         const DoubleArray & direction,
+         const py::object &  imageData,
+         const py::dict &    params,
+         int                 threads,
+         const py::object &  progress)
+{
+  // The files the images came from are recorded in the model; the rest are settings.
+  py::dict                                         settingValues;
+  std::vector<std::pair<std::string, std::string>> files;
+  for (const auto & item : params)
+  {
+    const auto name = item.first.cast<std::string>();
+    if (name == "segmentation_file" || name == "image_file")
+    {
+      files.emplace_back(name, item.second.cast<std::string>());
+    }
+    else
+    {
+      settingValues[item.first] = item.second;
+    }
+  }
+  itk::SMSMGenerationSettings settings;
+  StoreSettings(settings, settingValues);
+  const Grid grid = GridFromPython(spacing, origin, direction);
+  const auto segmentation = MakeImage(segmentationData, grid);
+  settings.CheckModelSize(segmentation.GetPointer());
+  auto generator = GeneratorType::New();
+  generator->SetSegmentation(segmentation);
+  if (!imageData.is_none())
+  {
+    generator->SetIntensityImage(MakeImage(imageData.cast<FloatArray>(), grid));
+  }
+  settings.ApplyTo(generator.GetPointer());
+  RunGeneration(generator, threads, progress);
+  return GenerationToPython(generator, files);
 }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -842,6 +850,84 @@ PointsFromPython(const DoubleArray & points, const char * what)
   return list;
 }
 
+/** The initial transform (a file name or a 4 x 4 matrix), checked against the model and the image. */
+RegistrationType::TransformType::ConstPointer
+InitialTransformFromPython(const py::object & initialTransform, const ModelType & model, const ImageType * image)
+{
+  if (py::isinstance<py::str>(initialTransform))
+  {
+    const auto fileName = initialTransform.cast<std::string>();
+    const auto transform = itk::SMSMReadTransformFile(fileName);
+    itk::SMSMSegmentationSettings::CheckInitialTransform(
+      transform, model, image, "Initial transform '" + fileName + "'");
+    return transform;
+  }
+  const auto transform = MatrixTransform(initialTransform.cast<DoubleArray>());
+  itk::SMSMSegmentationSettings::CheckInitialTransform(transform, model, image, "The initial_transform matrix");
+  return transform;
+}
+
+/** The landmarks (two files or two (n, 3) arrays), checked, on the filter. */
+void
+SetLandmarksFromPython(RegistrationType * filter, const py::object & landmarks)
+{
+  const auto pair = landmarks.cast<py::tuple>();
+  if (pair.size() != 2)
+  {
+    throw py::value_error("landmarks must be a pair (model points, image points)");
+  }
+  RegistrationType::PointListType modelPoints;
+  RegistrationType::PointListType imagePoints;
+  std::string                     modelSource = "The model landmarks";
+  std::string                     imageSource = "the image landmarks";
+  if (py::isinstance<py::str>(pair[0]) && py::isinstance<py::str>(pair[1]))
+  {
+    modelSource = "Landmark file '" + pair[0].cast<std::string>() + "'";
+    imageSource = "Landmark file '" + pair[1].cast<std::string>() + "'";
+    modelPoints = itk::ReadSMSMLandmarks(pair[0].cast<std::string>());
+    imagePoints = itk::ReadSMSMLandmarks(pair[1].cast<std::string>());
+  }
+  else
+  {
+    modelPoints = PointsFromPython(pair[0].cast<DoubleArray>(), "model");
+    imagePoints = PointsFromPython(pair[1].cast<DoubleArray>(), "image");
+  }
+  itk::SMSMSegmentationSettings::CheckLandmarks(modelPoints, imagePoints, modelSource, imageSource);
+  filter->SetLandmarks(modelPoints, imagePoints);
+}
+
+/** Update() without the GIL, with the threads and the progress callable; the warnings are returned, not printed
+ * (ITK's switch is global, so it is restored afterwards). */
+void
+RunSegmentation(RegistrationType * filter, int threads, const py::object & progress)
+{
+  const bool        warningDisplay = itk::Object::GetGlobalWarningDisplay();
+  const ThreadScope threadScope(threads);
+  itk::Object::SetGlobalWarningDisplay(false);
+  if (threads > 0)
+  {
+    filter->SetNumberOfWorkUnits(static_cast<itk::ThreadIdType>(threads));
+  }
+  // The registration filter's progress: up to 0.1 the placement and the sensors' set-up, then the iterations up to
+  // 0.9, then the voxelisation of the deformed surface (itkSMSMRegistrationFilter.hxx).
+  PythonObserver observer(filter, progress, [](double fraction) {
+    return std::string(fraction < 0.1 ? "placement" : (fraction < 0.9 ? "adaptation" : "voxelisation"));
+  });
+  try
+  {
+    observer.Run();
+  }
+  catch (...)
+  {
+    itk::Object::SetGlobalWarningDisplay(warningDisplay);
+    throw;
+  }
+  itk::Object::SetGlobalWarningDisplay(warningDisplay);
+}
+
+py::dict
+SegmentationToPython(RegistrationType * filter, const std::string & placement);
+
 py::dict
 Segment(const PyModel &     model,
         const FloatArray &  imageData,
@@ -854,183 +940,34 @@ Segment(const PyModel &     model,
         int                 threads,
         const py::object &  progress)
 {
-  RejectUnknown(params,
-                { "iterations",
-                  "frame",
-                  "spring_weight",
-                  "torsion_weight",
-                  "intensity_weight",
-                  "contour_weight",
-                  "damping",
-                  "time_step",
-                  "size_invariant",
-                  "absolute_size",
-                  "max_scale_change",
-                  "profile_correlation",
-                  "no_profiles",
-                  "convergence_tolerance",
-                  "placement",
-                  "placement_affine" });
-  const Grid grid = GridFromPython(spacing, origin, direction);
+  itk::SMSMSegmentationSettings settings;
+  StoreSettings(settings, params);
+  const bool given = !initialTransform.is_none() || !landmarks.is_none();
+  const auto placement = settings.ResolvePlacement(given, model.model->HasPlacementImage());
+  const auto image = MakeImage(imageData, GridFromPython(spacing, origin, direction));
   auto       filter = RegistrationType::New();
   filter->SetModel(model.model);
-  // Placement, as `smsm segment --placement`: auto (from the model's placement image; the default when the model
-  // has one and neither a transform nor landmarks are given), rest, or none (the given transform or landmarks,
-  // else the rest position).
-  const bool  placementGiven = !initialTransform.is_none() || !landmarks.is_none();
-  std::string placement = Has(params, "placement") ? params["placement"].cast<std::string>() : std::string();
-  const bool  placementAffine = Has(params, "placement_affine") && params["placement_affine"].cast<bool>();
-  if (!placement.empty() && placement != "none" && placementGiven)
-  {
-    throw py::value_error("placement='" + placement +
-                          "' cannot be combined with initial_transform or landmarks (they give the placement; use "
-                          "placement='none' or leave it out)");
-  }
-  if (placement.empty())
-  {
-    placement = !placementGiven && model.model->HasPlacementImage() ? "auto" : "none";
-  }
-  if (placementAffine && placement != "auto")
-  {
-    throw py::value_error("placement_affine refines the automatic placement only (placement='auto')");
-  }
-  if (placement == "auto")
-  {
-    if (!model.model->HasPlacementImage())
-    {
-      itkGenericExceptionMacro("placement 'auto': the model has no placement image (a model file of format version 1 "
-                               "or 2, or made with --no-placement-image); generate it again, or use placement "
-                               "'rest', an initial transform or landmarks.");
-    }
-    filter->AutomaticPlacementOn();
-    itk::SMSMAutomaticPlacementOptions placementOptions;
-    placementOptions.affine = placementAffine;
-    filter->SetAutomaticPlacementOptions(placementOptions);
-  }
-  filter->SetImage(MakeImage(imageData, grid));
+  filter->SetImage(image);
+  settings.ApplyTo(filter.GetPointer(), placement.placement);
   if (!initialTransform.is_none())
   {
-    if (py::isinstance<py::str>(initialTransform))
-    {
-      const auto fileName = initialTransform.cast<std::string>();
-      filter->SetInitialTransform(itk::SMSMReadTransformFile(fileName));
-    }
-    else
-    {
-      filter->SetInitialTransform(MatrixTransform(initialTransform.cast<DoubleArray>()));
-    }
+    filter->SetInitialTransform(InitialTransformFromPython(initialTransform, *model.model, image));
   }
   if (!landmarks.is_none())
   {
-    const auto pair = landmarks.cast<py::tuple>();
-    if (pair.size() != 2)
-    {
-      throw py::value_error("landmarks must be a pair (model points, image points)");
-    }
-    RegistrationType::PointListType modelPoints;
-    RegistrationType::PointListType imagePoints;
-    if (py::isinstance<py::str>(pair[0]) && py::isinstance<py::str>(pair[1]))
-    {
-      const auto modelFile = pair[0].cast<std::string>();
-      const auto imageFile = pair[1].cast<std::string>();
-      modelPoints = itk::ReadSMSMLandmarks(modelFile);
-      imagePoints = itk::ReadSMSMLandmarks(imageFile);
-      if (modelPoints.size() != imagePoints.size())
-      {
-        itkGenericExceptionMacro("The landmark files hold different numbers of points: "
-                                 << modelPoints.size() << " in '" << modelFile << "', " << imagePoints.size() << " in '"
-                                 << imageFile << "'.");
-      }
-    }
-    else
-    {
-      modelPoints = PointsFromPython(pair[0].cast<DoubleArray>(), "model");
-      imagePoints = PointsFromPython(pair[1].cast<DoubleArray>(), "image");
-      if (modelPoints.size() != imagePoints.size())
-      {
-        throw py::value_error("landmarks: " + std::to_string(modelPoints.size()) + " model points but " +
-                              std::to_string(imagePoints.size()) + " image points; give pairs");
-      }
-    }
-    filter->SetLandmarks(modelPoints, imagePoints);
+    SetLandmarksFromPython(filter, landmarks);
   }
-  if (Has(params, "frame"))
-  {
-    filter->SetTorsionFrame(itk::TorsionFrameFromString(params["frame"].cast<std::string>()));
-  }
-  if (Has(params, "iterations"))
-  {
-    filter->SetMaximumNumberOfIterations(params["iterations"].cast<unsigned int>());
-  }
-  if (Has(params, "spring_weight"))
-  {
-    filter->SetSpringWeight(Number(params, "spring_weight"));
-  }
-  if (Has(params, "torsion_weight"))
-  {
-    filter->SetTorsionWeight(Number(params, "torsion_weight"));
-  }
-  if (Has(params, "intensity_weight"))
-  {
-    filter->SetIntensitySensorWeight(Number(params, "intensity_weight"));
-  }
-  if (Has(params, "contour_weight"))
-  {
-    filter->SetContourSensorWeight(Number(params, "contour_weight"));
-  }
-  if (Has(params, "damping"))
-  {
-    filter->SetDamping(Number(params, "damping"));
-  }
-  if (Has(params, "time_step"))
-  {
-    filter->SetTimeStep(Number(params, "time_step"));
-  }
-  if (Has(params, "absolute_size") && params["absolute_size"].cast<bool>())
-  {
-    filter->SizeInvariantOff();
-  }
-  if (Has(params, "max_scale_change"))
-  {
-    filter->SetMaximumScaleChange(Number(params, "max_scale_change"));
-  }
-  if (Has(params, "profile_correlation"))
-  {
-    filter->SetProfileMinimumCorrelation(Number(params, "profile_correlation"));
-  }
-  if (Has(params, "no_profiles") && params["no_profiles"].cast<bool>())
-  {
-    filter->UseProfilesOff();
-  }
-  if (Has(params, "convergence_tolerance"))
-  {
-    filter->SetConvergenceTolerance(Number(params, "convergence_tolerance"));
-  }
-  {
-    // The warnings are returned instead of printed; ITK's switch is global, so it is restored afterwards.
-    const bool        warningDisplay = itk::Object::GetGlobalWarningDisplay();
-    const ThreadScope threadScope(threads);
-    itk::Object::SetGlobalWarningDisplay(false);
-    if (threads > 0)
-    {
-      filter->SetNumberOfWorkUnits(static_cast<itk::ThreadIdType>(threads));
-    }
-    // The registration filter's progress: up to 0.1 the placement and the sensors' set-up, then the iterations
-    // up to 0.9, then the voxelisation of the deformed surface (itkSMSMRegistrationFilter.hxx).
-    PythonObserver observer(filter, progress, [](double fraction) {
-      return std::string(fraction < 0.1 ? "placement" : (fraction < 0.9 ? "adaptation" : "voxelisation"));
-    });
-    try
-    {
-      observer.Run();
-    }
-    catch (...)
-    {
-      itk::Object::SetGlobalWarningDisplay(warningDisplay);
-      throw;
-    }
-    itk::Object::SetGlobalWarningDisplay(warningDisplay);
-  }
+  RunSegmentation(filter, threads, progress);
+  itk::SMSMSegmentationSettings::CheckSegmentationNotEmpty(filter->GetSegmentation(), "The segmentation");
+  py::dict result = SegmentationToPython(filter, placement.placement);
+  result["note"] = placement.note;
+  return result;
+}
+
+/** The result as the Python layer returns it (SegmentationResult). */
+py::dict
+SegmentationToPython(RegistrationType * filter, const std::string & placement)
+{
   PyModel deformed;
   deformed.model = ModelType::New();
   deformed.model->DeepCopy(filter->GetOutputModel());
@@ -1333,6 +1270,11 @@ PYBIND11_MODULE(_core, m)
         std::rethrow_exception(p);
       }
     }
+    catch (const itk::InvalidArgumentError & e)
+    {
+      // Settings that contradict each other (placement = auto with landmarks): an argument error.
+      PyErr_SetString(PyExc_ValueError, itk::SMSMOneLineMessage(e.GetDescription()).c_str());
+    }
     catch (const itk::ExceptionObject & e)
     {
       PyErr_SetString(PyExc_RuntimeError, itk::SMSMOneLineMessage(e.GetDescription()).c_str());
@@ -1474,10 +1416,59 @@ PYBIND11_MODULE(_core, m)
         row["whole"] = entry.range.whole;
         table.append(row);
       }
+      // The numeric settings of generation and segmentation, from their tables.
+      for (const auto & function : { std::make_pair("generate", &itk::SMSMGenerationSettings::Table()),
+                                     std::make_pair("segment", &itk::SMSMSegmentationSettings::Table()) })
+      {
+        for (const itk::SMSMSetting & entry : *function.second)
+        {
+          if (entry.kind != itk::SMSMSetting::Kind::Number)
+          {
+            continue;
+          }
+          py::dict row;
+          row["command"] = function.first;
+          row["option"] = itk::SMSMSettingOption(entry.name);
+          row["function"] = function.first;
+          row["name"] = entry.name;
+          row["minimum"] = entry.range.minimum;
+          row["maximum"] = entry.range.maximum;
+          row["minimum_open"] = entry.range.minimumOpen;
+          row["whole"] = entry.range.whole;
+          table.append(row);
+        }
+      }
       return table;
     },
     "The ranges of the numeric parameters, shared with the smsm program: a list of dicts (command, option, "
     "function, name, minimum, maximum, minimum_open, whole).");
+  m.def(
+    "generation_settings",
+    []() { return SettingsTable(itk::SMSMGenerationSettings::Table()); },
+    "The settings of smsm.generate (itk::SMSMGenerationSettings::Table()): a list of dicts (name, option, kind, "
+    "minimum, maximum, minimum_open, whole, choices, default, default_text, unit, documentation, excludes).");
+  m.def(
+    "segmentation_settings",
+    []() { return SettingsTable(itk::SMSMSegmentationSettings::Table()); },
+    "The settings of smsm.segment (itk::SMSMSegmentationSettings::Table()), as generation_settings.");
+  m.def(
+    "check_settings",
+    [](const std::string & function, const py::dict & params, bool transformOrLandmarksGiven) {
+      if (function == "generate")
+      {
+        itk::SMSMGenerationSettings settings;
+        StoreSettings(settings, params);
+        settings.Validate();
+        return;
+      }
+      itk::SMSMSegmentationSettings settings;
+      StoreSettings(settings, params);
+      settings.CheckPlacementSettings(transformOrLandmarksGiven);
+    },
+    py::arg("function"),
+    py::arg("params"),
+    py::arg("transform_or_landmarks_given") = false,
+    "Validates the settings of 'generate' or 'segment' before any input is read (ValueError naming the setting).");
   m.def("read_image",
         &ReadImage,
         py::arg("path"),

@@ -147,7 +147,7 @@ SMSMAssessSegmentation(const StableMassSpringModel &        model,
                             "the model drifted from its placement",
                             "the image around the result does not look like the sample around the object",
                             "the model reproduces its own sample poorly (regenerate it with a finer "
-                            "--surface-edge or --sensor-spacing)" };
+                            "surface_edge or sensor_spacing)" };
   for (unsigned int f = 0; f < 6; ++f)
   {
     if (quality.factors[f] < 0.8)

@@ -353,7 +353,7 @@ SMSMScanSegmentation(const TImage *                      input,
     {
       itkGenericExceptionMacro(<< who << ": the segmentation has "
                                << SMSMBinaryInputDetail::DescribeLabels(labelList, moreLabels, lowest, highest)
-                               << "; choose one with SetInputObjectLabel / --label.");
+                               << "; choose one with the label setting (SetInputObjectLabel).");
     }
     scan.label = labelList.front();
     scan.objectVoxels = numberOfNonZero;
@@ -364,7 +364,7 @@ SMSMScanSegmentation(const TImage *                      input,
   {
     itkGenericExceptionMacro(<< who << ": label " << objectLabel << " is not in the segmentation, which has "
                              << SMSMBinaryInputDetail::DescribeLabels(labelList, moreLabels, lowest, highest)
-                             << "; choose one of them with SetInputObjectLabel / --label.");
+                             << "; choose one of them with the label setting (SetInputObjectLabel).");
   }
   else
   {

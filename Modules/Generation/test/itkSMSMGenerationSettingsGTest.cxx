@@ -1,0 +1,188 @@
+/*=========================================================================
+ *
+ *  StableMassSpringModels
+ *  Licensed under the Apache License, Version 2.0.
+ *
+ *=========================================================================*/
+// The generation settings: their defaults are the generator's, values are checked against the table, they are
+// applied after the preset, and a model beyond the limits is refused before the work.
+#include "itkSMSMGenerationSettings.h"
+#include "itkStableMassSpringModelGenerator.h"
+
+#include "itkSMSMMessage.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+namespace
+{
+using ImageType = itk::Image<float, 3>;
+using GeneratorType = itk::StableMassSpringModelGenerator<ImageType, ImageType>;
+using Settings = itk::SMSMGenerationSettings;
+
+std::string
+Message(const std::function<void()> & call)
+{
+  try
+  {
+    call();
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    return itk::SMSMOneLineMessage(e.GetDescription()); // as the front ends show it
+  }
+  return "(no exception)";
+}
+
+/** A cube of side `side` voxels of 1 mm inside an image of `size` voxels. */
+ImageType::Pointer
+Cube(unsigned int size, unsigned int side)
+{
+  auto                image = ImageType::New();
+  ImageType::SizeType extent;
+  extent.Fill(size);
+  image->SetRegions(ImageType::RegionType(extent));
+  image->Allocate(true);
+  ImageType::IndexType index;
+  for (index[2] = 1; index[2] <= static_cast<long>(side); ++index[2])
+  {
+    for (index[1] = 1; index[1] <= static_cast<long>(side); ++index[1])
+    {
+      for (index[0] = 1; index[0] <= static_cast<long>(side); ++index[0])
+      {
+        image->SetPixel(index, 1.0f);
+      }
+    }
+  }
+  return image;
+}
+} // namespace
+
+TEST(SMSMGenerationSettings, DefaultsAreTheGeneratorsOwn)
+{
+  const Settings settings;
+  auto           generator = GeneratorType::New();
+  EXPECT_EQ(settings.GetNumber("label"), generator->GetInputObjectLabel());
+  EXPECT_EQ(settings.GetNumber("min_component"), generator->GetMinimumComponentVolume());
+  EXPECT_EQ(settings.GetNumber("tolerance"), generator->GetIntensityTolerance());
+  EXPECT_EQ(settings.GetNumber("prune_factor"), generator->GetPruneFactor());
+  EXPECT_EQ(settings.GetNumber("polarity"), generator->GetSurfacePolarity());
+  EXPECT_EQ(itk::InnerRegionFromString(settings.GetChoice("inner")), generator->GetInnerRegionMethod());
+  EXPECT_EQ(itk::TorsionFrameFromString(settings.GetChoice("frame")), generator->GetTorsionFrame());
+  EXPECT_EQ(!settings.GetFlag("no_surface"), generator->GetGenerateSurface());
+  EXPECT_EQ(!settings.GetFlag("no_appearance"), generator->GetLearnAppearance());
+  EXPECT_EQ(!settings.GetFlag("no_placement_image"), generator->GetStorePlacementImage());
+  // The defaults that follow the object have none in the table, and the generator's value means "automatic".
+  EXPECT_TRUE(std::isnan(settings.GetNumber("sensor_spacing")));
+  EXPECT_EQ(generator->GetSensorSpacing(), 0.0);
+  EXPECT_EQ(generator->GetSurfaceEdgeLength(), 0.0);
+}
+
+// The preset first, explicit values after it; the flags; the placement image left out.
+TEST(SMSMGenerationSettings, ApplyToSetsThePresetThenTheGivenValues)
+{
+  Settings settings;
+  settings.SetChoice("preset", "ventricle");
+  settings.SetNumber("sensor_spacing", 5.0);
+  settings.SetNumber("surface_edge", 2.5);
+  settings.SetFlag("no_placement_image", true);
+  settings.SetFlag("no_appearance", true);
+  auto generator = GeneratorType::New();
+  settings.ApplyTo(generator.GetPointer());
+  EXPECT_EQ(generator->GetSensorSpacing(), 5.0);
+  EXPECT_EQ(generator->GetSurfaceEdgeLength(), 2.5);
+  EXPECT_EQ(generator->GetSurfaceTargetNumberOfFaces(), 0u);
+  EXPECT_EQ(generator->GetInnerRegionMethod(), itk::InnerRegionFromString("hull")); // the preset's
+  EXPECT_FALSE(generator->GetStorePlacementImage());
+  EXPECT_FALSE(generator->GetLearnAppearance());
+  settings.SetChoice("inner", "fill");
+  settings.SetChoice("frame", "mass");
+  settings.SetNumber("polarity", -1);
+  settings.ApplyTo(generator.GetPointer());
+  EXPECT_EQ(generator->GetInnerRegionMethod(), itk::InnerRegionFromString("fill"));
+  EXPECT_EQ(generator->GetTorsionFrame(), itk::TorsionFrameFromString("mass"));
+  EXPECT_EQ(generator->GetSurfacePolarity(), -1);
+}
+
+TEST(SMSMGenerationSettings, EveryNumberIsCheckedAgainstItsRange)
+{
+  for (const itk::SMSMSetting & entry : Settings::Table())
+  {
+    if (entry.kind != itk::SMSMSetting::Kind::Number)
+    {
+      continue;
+    }
+    const double low = entry.range.minimumOpen ? entry.range.minimum + 1e-6 : entry.range.minimum;
+    for (const double accepted : { low, entry.range.maximum })
+    {
+      Settings settings;
+      settings.SetNumber(entry.name, accepted);
+      EXPECT_NO_THROW(settings.Validate()) << entry.name << " = " << accepted;
+    }
+    // Beyond each end by at least 1 and by the bound's magnitude (-1e30 - 1 is -1e30).
+    const double below = entry.range.minimumOpen ? entry.range.minimum
+                                                 : entry.range.minimum - std::max(1.0, std::fabs(entry.range.minimum));
+    const double above = entry.range.maximum + std::max(1.0, std::fabs(entry.range.maximum));
+    for (const double refused : { below, above })
+    {
+      Settings settings;
+      settings.SetNumber(entry.name, refused);
+      const std::string message = Message([&] { settings.Validate(); });
+      EXPECT_EQ(message.find(entry.name + " = " + itk::SMSMSettingNumber(refused) + " is out of range; give " +
+                             itk::SMSMRangeText(entry.range)),
+                0u)
+        << message;
+    }
+    if (entry.range.whole)
+    {
+      Settings settings;
+      settings.SetNumber(entry.name, std::floor((entry.range.minimum + entry.range.maximum) / 2.0) + 0.5);
+      EXPECT_NE(Message([&] { settings.Validate(); }).find("is not a whole number"), std::string::npos) << entry.name;
+    }
+  }
+}
+
+TEST(SMSMGenerationSettings, SettingsThatExcludeEachOtherAreRefused)
+{
+  Settings settings;
+  settings.SetNumber("surface_faces", 100);
+  settings.SetNumber("surface_edge", 2.0);
+  EXPECT_NE(Message([&] { settings.Validate(); }).find("exclude each other"), std::string::npos);
+  settings.Unset("surface_edge");
+  EXPECT_NO_THROW(settings.Validate());
+  settings.SetFlag("no_surface", true);
+  EXPECT_THROW(settings.Validate(), itk::InvalidArgumentError);
+  settings.SetFlag("no_surface", false); // given, but off
+  EXPECT_NO_THROW(settings.Validate());
+  settings.SetText("label", "1e3");
+  EXPECT_EQ(settings.GetNumber("label"), 1000.0);
+  EXPECT_THROW(settings.SetText("label", "0x10"), itk::InvalidArgumentError);
+}
+
+// A spacing or an edge that would give more sensors or faces than the limits is refused before the work, with
+// the smallest value allowed; the defaults are never refused.
+TEST(SMSMGenerationSettings, ModelsBeyondTheLimitsAreRefusedBeforeTheWork)
+{
+  const auto cube = Cube(24, 20); // 8000 mm^3, 2400 mm^2 of voxel faces (1600 mm^2 of surface estimate)
+  const auto size = Settings::ObjectSize(cube.GetPointer(), 0.0);
+  EXPECT_DOUBLE_EQ(size.first, 8000.0);
+  EXPECT_DOUBLE_EQ(size.second, 2400.0 / 1.5);
+  Settings defaults;
+  EXPECT_NO_THROW(defaults.CheckModelSize(cube.GetPointer()));
+  Settings fine;
+  fine.SetNumber("sensor_spacing", 0.01); // 8e9 sensors
+  const std::string masses = Message([&] { fine.CheckModelSize(cube.GetPointer()); });
+  EXPECT_NE(masses.find("give sensor_spacing (and inner_spacing) of at least 0.2 mm"), std::string::npos) << masses;
+  fine.SetNumber("sensor_spacing", 0.2);
+  EXPECT_NO_THROW(fine.CheckModelSize(cube.GetPointer()));
+  Settings edge;
+  edge.SetNumber("surface_edge", 0.01);
+  const std::string faces = Message([&] { edge.CheckModelSize(cube.GetPointer()); });
+  EXPECT_NE(faces.find("give surface_edge of at least"), std::string::npos) << faces;
+  edge.SetFlag("no_surface", true);
+  edge.Unset("surface_edge");
+  EXPECT_NO_THROW(edge.CheckModelSize(cube.GetPointer()));
+}
