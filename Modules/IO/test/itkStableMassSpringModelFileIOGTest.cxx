@@ -379,10 +379,10 @@ TEST(StableMassSpringModelFileIO, PlacementImagesInMemoryAreTheFilesOwn)
   const std::string file = folder.File("exact.vtp");
   itk::WriteStableMassSpringModel(model, file);
   const auto read = itk::ReadStableMassSpringModel(file);
-  for (const auto * images : { &ModelType::GetPlacementImage, &ModelType::GetPlacementContext })
+  for (const bool context : { false, true })
   {
-    const auto & inMemory = ((*model).*images)().intensities;
-    const auto & fromFile = ((*read).*images)().intensities;
+    const auto & inMemory = (context ? model->GetPlacementContext() : model->GetPlacementImage()).intensities;
+    const auto & fromFile = (context ? read->GetPlacementContext() : read->GetPlacementImage()).intensities;
     ASSERT_EQ(inMemory.size(), fromFile.size());
     std::size_t differ = 0;
     for (std::size_t i = 0; i < inMemory.size(); ++i)

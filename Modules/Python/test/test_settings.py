@@ -160,3 +160,23 @@ def test_the_command_line_names_options_where_the_library_names_settings(data, t
                     "--iterations", "0", quiet=False)
     assert re.search(r"smsm: note: the model has no placement image .*--no-placement-image", noted.stderr), \
         noted.stderr
+
+
+def test_placement_contradictions_are_refused_by_both_with_their_names(data, tmp_path):
+    """placement = auto (or rest) with an initial transform or landmarks, and placement_affine without the automatic
+    placement: a usage error of the program (its options named), a ValueError of Python (the settings named)."""
+    transform = tmp_path / "identity.tfm"
+    transform.write_text("#Insight Transform File V1.0\n#Transform 0\nTransform: AffineTransform_double_3_3\n"
+                         "Parameters: 1 0 0 0 1 0 0 0 1 0 0 0\nFixedParameters: 0 0 0\n")
+    image = data / "patient" / "image.nii.gz"
+    result = run_cli("segment", data / "model.vtp", image, "-o", tmp_path / "s.nii.gz", "--placement", "auto",
+                     "--initial-transform", transform, check=False)
+    assert result.returncode == 2, result.stderr
+    assert "--placement auto cannot be combined with --initial-transform or landmarks" in result.stderr
+    with pytest.raises(ValueError, match="placement = auto cannot be combined with initial_transform or landmarks"):
+        smsm.segment(data / "model.vtp", image, initial_transform=transform, placement="auto")
+    result = run_cli("segment", data / "model.vtp", image, "-o", tmp_path / "s.nii.gz", "--placement", "rest",
+                     "--placement-affine", check=False)
+    assert result.returncode == 2 and "--placement-affine refines the automatic placement only" in result.stderr
+    with pytest.raises(ValueError, match="placement_affine = on refines the automatic placement only"):
+        smsm.segment(data / "model.vtp", image, placement="rest", placement_affine=True)

@@ -124,7 +124,8 @@ SMSMSegmentationSettings::ApplyTo(TFilter * filter, const std::string & placemen
   filter->SetContourSensorWeight(this->GetNumber("contour_weight"));
   filter->SetDamping(this->GetNumber("damping"));
   filter->SetTimeStep(this->GetNumber("time_step"));
-  filter->SetSizeInvariant(!this->GetFlag("absolute_size"));
+  // size_invariant is the default; given off (Python's size_invariant=False) it means absolute_size.
+  filter->SetSizeInvariant(this->GetFlag("size_invariant") && !this->GetFlag("absolute_size"));
   filter->SetMaximumScaleChange(this->GetNumber("max_scale_change"));
   filter->SetProfileMinimumCorrelation(this->GetNumber("profile_correlation"));
   filter->SetUseProfiles(!this->GetFlag("no_profiles"));

@@ -109,6 +109,11 @@ TEST(SMSMSegmentationSettings, ApplyToSetsEveryGivenValue)
   EXPECT_EQ(filter->GetTorsionFrame(), itk::TorsionFrameFromString("world"));
   EXPECT_TRUE(filter->GetAutomaticPlacement());
   EXPECT_TRUE(filter->GetAutomaticPlacementOptions().affine);
+  Settings off;
+  off.SetFlag("size_invariant", false);
+  off.ApplyTo(filter.GetPointer(), "none");
+  EXPECT_FALSE(filter->GetSizeInvariant());
+  EXPECT_FALSE(filter->GetAutomaticPlacement());
 }
 
 // Every number: both ends of its range are accepted, a value beyond either end is refused with one message that
