@@ -5,6 +5,7 @@
  *
  *=========================================================================*/
 #include "smsmCommand.h"
+#include "smsmMultiStructure.h"
 #include "smsmOptions.h"
 #include "smsmOutputs.h"
 
@@ -23,37 +24,38 @@ namespace
 {
 struct GenerateOptions
 {
-  std::string   segmentation;
-  std::string   output;
-  std::string   image;
-  std::string   regions;
-  std::string   seriesUID;
-  std::string   preset;
-  std::string   inner{ "none" };
-  std::string   frame{ "model" };
-  double        label{ 0.0 };
-  double        sensorSpacing{ 0.0 };
-  double        innerSpacing{ 0.0 };
-  double        intensity{ 0.0 };
-  double        innerIntensity{ 0.0 };
-  double        tolerance{ 0.0 };
-  double        pruneFactor{ 1.8 };
-  double        minComponent{ 10.0 };
-  std::size_t   surfaceFaces{ 0 };
-  double        surfaceEdge{ 0.0 };
-  int           polarity{ 0 };
-  bool          noSurface{ false };
-  bool          noAppearance{ false };
-  bool          noPlacementImage{ false };
-  CLI::Option * innerOption{ nullptr };
-  CLI::Option * spacingOption{ nullptr };
-  CLI::Option * innerSpacingOption{ nullptr };
-  CLI::Option * intensityOption{ nullptr };
-  CLI::Option * innerIntensityOption{ nullptr };
-  CLI::Option * pruneOption{ nullptr };
-  CLI::Option * facesOption{ nullptr };
-  CLI::Option * edgeOption{ nullptr };
-  CLI::Option * frameOption{ nullptr };
+  std::string               segmentation;
+  std::string               output;
+  std::string               image;
+  std::string               regions;
+  std::string               seriesUID;
+  std::string               preset;
+  std::string               inner{ "none" };
+  std::string               frame{ "model" };
+  double                    label{ 0.0 };
+  double                    sensorSpacing{ 0.0 };
+  double                    innerSpacing{ 0.0 };
+  double                    intensity{ 0.0 };
+  double                    innerIntensity{ 0.0 };
+  double                    tolerance{ 0.0 };
+  double                    pruneFactor{ 1.8 };
+  double                    minComponent{ 10.0 };
+  std::size_t               surfaceFaces{ 0 };
+  double                    surfaceEdge{ 0.0 };
+  int                       polarity{ 0 };
+  bool                      noSurface{ false };
+  bool                      noAppearance{ false };
+  bool                      noPlacementImage{ false };
+  CLI::Option *             innerOption{ nullptr };
+  CLI::Option *             spacingOption{ nullptr };
+  CLI::Option *             innerSpacingOption{ nullptr };
+  CLI::Option *             intensityOption{ nullptr };
+  CLI::Option *             innerIntensityOption{ nullptr };
+  CLI::Option *             pruneOption{ nullptr };
+  CLI::Option *             facesOption{ nullptr };
+  CLI::Option *             edgeOption{ nullptr };
+  CLI::Option *             frameOption{ nullptr };
+  smsm::StructureSetOptions structures;
 };
 
 /** Volume (mm^3) and a surface area estimate (mm^2: the voxel faces between object and background, over 1.5, the
@@ -233,6 +235,12 @@ RunGenerate(const GenerateOptions & o, const smsm::GlobalOptions & global)
       generatorPointer->AbortGenerateDataOn();
     }
   });
+  if (o.structures.Requested())
+  {
+    smsm::GenerateStructureSet(
+      generator, o.structures, { o.segmentation, o.output, modelFile, regionsFile, readSeconds }, outputs, global);
+    return;
+  }
   try
   {
     generator->Update();
@@ -339,8 +347,10 @@ SMSM_REGISTER_COMMAND(30, [](CLI::App & app, const smsm::GlobalOptions & global)
     ->required();
   sub->add_option("-o,--output", o->output, "Output model file (.vtp)")->required();
   sub->add_option("--image", o->image, "Sample intensity image on the same grid (target intensities, polarity)");
-  sub->add_option("--label", o->label, "Label value of the object in a label image (default: binary input)")
-    ->transform(smsm::InRange(smsm::range::Label));
+  CLI::Option * labelOption =
+    sub->add_option("--label", o->label, "Label value of the object in a label image (default: binary input)")
+      ->transform(smsm::InRange(smsm::range::Label));
+  smsm::AddStructureSetOptions(sub, o->structures, labelOption);
   sub->add_option("--preset", o->preset, "Parameters of a named case; explicit options override them")
     ->check(CLI::IsMember({ "ventricle", "lv", "cartilage" }));
   o->innerOption = sub->add_option("--inner", o->inner, "Inner region: none, fill (holes) or hull (convex hull)")

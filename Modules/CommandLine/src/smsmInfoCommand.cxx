@@ -5,6 +5,7 @@
  *
  *=========================================================================*/
 #include "smsmCommand.h"
+#include "smsmMultiStructure.h"
 #include "smsmOptions.h"
 
 #include "itkStableMassSpringModelFileReader.h"
@@ -70,6 +71,7 @@ PrintInfo(const InfoOptions & options, const smsm::GlobalOptions & global)
         << ", \"consistently_oriented\": " << (surface.consistentlyOriented ? "true" : "false")
         << ", \"components\": " << surface.components << ", \"euler_characteristic\": " << surface.eulerCharacteristic
         << ", \"enclosed_volume_mm3\": " << smsm::JsonNumber(surface.enclosedVolume) << "},\n";
+    smsm::PrintStructures(*model, out, true);
     out << "  \"per_group\": [";
     for (std::size_t g = 0; g < stats.perGroup.size(); ++g)
     {
@@ -103,6 +105,7 @@ PrintInfo(const InfoOptions & options, const smsm::GlobalOptions & global)
       << stats.groups << ", mean degree " << std::fixed << std::setprecision(2) << stats.meanDegree
       << ", links between groups " << stats.interGroupSprings << "\n";
   out << "  torsion frame: " << itk::ToString(model->GetTorsionFrame()) << "\n";
+  smsm::PrintStructures(*model, out, false);
   for (std::size_t g = 0; g < stats.perGroup.size(); ++g)
   {
     const auto & gs = stats.perGroup[g];

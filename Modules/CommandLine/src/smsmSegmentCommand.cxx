@@ -6,6 +6,7 @@
  *=========================================================================*/
 #include "smsmCommand.h"
 #include "smsmChecks.h"
+#include "smsmMultiStructure.h"
 #include "smsmOptions.h"
 #include "smsmOutputs.h"
 #include "smsmReport.h"
@@ -273,6 +274,24 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
       std::cerr << "\r" << std::string(90, ' ') << "\r" << std::flush;
     }
   };
+  if (model->HasStructures())
+  {
+    smsm::SegmentStructureSet(*model,
+                              filter,
+                              { options.model,
+                                options.output,
+                                options.outputModel,
+                                placement,
+                                segmentationFile,
+                                modelFile,
+                                surfaceFile,
+                                options.surfaceCoordinates,
+                                transformFile,
+                                reportFile },
+                              outputs,
+                              global);
+    return;
+  }
   if (placement == "auto")
   {
     const auto & size = model->GetPlacementImage().size;

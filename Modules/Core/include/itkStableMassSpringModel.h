@@ -245,6 +245,18 @@ public:
     int sourceLabel{ 0 };
     /** The parameters used to generate the group, as key/value text. */
     ParameterMap parameters;
+    /** In a model of several structures: the sample's label value of the structure the group belongs to; 0 in a
+     * model of one structure. */
+    int structure{ 0 };
+  };
+
+  /** In a model of several structures: two surface masses of different structures whose surfaces met in the
+   * sample (the first lies within one voxel of the second's structure; the second is the first's nearest surface
+   * mass of that structure). */
+  struct Contact
+  {
+    MassIndexType first{ 0 };
+    MassIndexType second{ 0 };
   };
 
   /** Counts of one group. */
@@ -484,17 +496,39 @@ public:
   SurfaceCheck
   CheckSurface(GroupIndexType group) const;
 
+  /** \name Structures (a model of several structures, see SensorGroup::structure) */
+  ///@{
+  /** The distinct structure labels of the groups, in the order of their first group; empty for a model of one
+   * structure (every group's structure 0). */
+  std::vector<int>
+  GetStructureLabels() const;
+  bool
+  HasStructures() const
+  {
+    return !this->GetStructureLabels().empty();
+  }
+  void
+  SetContacts(const std::vector<Contact> & contacts);
+  const std::vector<Contact> &
+  GetContacts() const
+  {
+    return m_Contacts;
+  }
+  ///@}
+
   /** Throws an itk::ExceptionObject naming the first defect found: a mass, spring or face index out of
    * range, a mass in a group that does not exist, a non-finite position, a non-positive mass value, a
    * self-spring, a duplicate spring, a zero-length spring, a non-finite or non-unit rest direction, a
-   * degenerate face (repeated mass or zero area), a face over masses that are not in one surface group, or an
-   * inconsistent placement image. */
+   * degenerate face (repeated mass or zero area), a face over masses that are not in one surface group, an
+   * inconsistent placement image, a structure label on some groups but not all, or a contact that is not between
+   * surface masses of two different structures. */
   void
   Validate() const;
 
   /** Appends all groups, masses, springs and faces of another model; group and mass indices of the
    * other model are shifted. The other model's placement image (and profile settings) are taken when this model
-   * has none. Returns the index of the other model's first mass in this model. */
+   * has none; its contacts are appended with shifted indices. Returns the index of the other model's first mass in
+   * this model. */
   MassIndexType
   Append(const Self & other);
 
@@ -535,6 +569,7 @@ private:
   PlacementImage           m_PlacementImage;
   PlacementImage           m_PlacementContext;
   std::vector<float>       m_MassQuality;
+  std::vector<Contact>     m_Contacts;
 };
 
 } // end namespace itk

@@ -433,6 +433,30 @@ StableMassSpringModel::Validate() const
                                                                        << "; it must be positive.");
     }
   }
+  const std::size_t structured = static_cast<std::size_t>(
+    std::count_if(m_Groups.begin(), m_Groups.end(), [](const SensorGroup & g) { return g.structure != 0; }));
+  if (structured != 0 && structured != m_Groups.size())
+  {
+    itkExceptionMacro("Invalid model: " << structured << " of its " << m_Groups.size()
+                                        << " sensor groups belong to a structure; in a model of several structures "
+                                           "every group must.");
+  }
+  for (std::size_t c = 0; c < m_Contacts.size(); ++c)
+  {
+    const Contact & contact = m_Contacts[c];
+    if (contact.first >= n || contact.second >= n)
+    {
+      itkExceptionMacro("Invalid model: contact " << c << " joins masses " << contact.first << " and " << contact.second
+                                                  << ", but the model has " << n << " masses.");
+    }
+    const SensorGroup & a = m_Groups[m_Masses[contact.first].group];
+    const SensorGroup & b = m_Groups[m_Masses[contact.second].group];
+    if (a.kind != GroupKind::Surface || b.kind != GroupKind::Surface || a.structure == 0 || a.structure == b.structure)
+    {
+      itkExceptionMacro("Invalid model: contact " << c << " joins masses " << contact.first << " and " << contact.second
+                                                  << ", which are not surface masses of two different structures.");
+    }
+  }
   if (!m_MassQuality.empty() && m_MassQuality.size() != m_Masses.size())
   {
     itkExceptionMacro("Invalid model: it has " << m_MassQuality.size() << " mass quality values for " << m_Masses.size()
@@ -562,6 +586,12 @@ StableMassSpringModel::Append(const Self & other)
     f.c += massOffset;
     m_Faces.push_back(f);
   }
+  for (Contact c : other.m_Contacts)
+  {
+    c.first += massOffset;
+    c.second += massOffset;
+    m_Contacts.push_back(c);
+  }
   this->Modified();
   return massOffset;
 }
@@ -583,6 +613,7 @@ StableMassSpringModel::DeepCopy(const Self * other)
   m_PlacementImage = other->m_PlacementImage;
   m_PlacementContext = other->m_PlacementContext;
   m_MassQuality = other->m_MassQuality;
+  m_Contacts = other->m_Contacts;
   this->Modified();
 }
 
@@ -781,6 +812,28 @@ StableMassSpringModel::Initialize()
   m_PlacementImage = PlacementImage{};
   m_PlacementContext = PlacementImage{};
   m_MassQuality.clear();
+  m_Contacts.clear();
+}
+
+std::vector<int>
+StableMassSpringModel::GetStructureLabels() const
+{
+  std::vector<int> labels;
+  for (const SensorGroup & g : m_Groups)
+  {
+    if (g.structure != 0 && std::find(labels.begin(), labels.end(), g.structure) == labels.end())
+    {
+      labels.push_back(g.structure);
+    }
+  }
+  return labels;
+}
+
+void
+StableMassSpringModel::SetContacts(const std::vector<Contact> & contacts)
+{
+  m_Contacts = contacts;
+  this->Modified();
 }
 
 void
@@ -802,6 +855,8 @@ StableMassSpringModel::PrintSelf(std::ostream & os, Indent indent) const
   os << indent << "Masses: " << m_Masses.size() << std::endl;
   os << indent << "Springs: " << m_Springs.size() << std::endl;
   os << indent << "Faces: " << m_Faces.size() << std::endl;
+  os << indent << "Structures: " << this->GetStructureLabels().size() << ", contacts: " << m_Contacts.size()
+     << std::endl;
   os << indent << "TorsionFrame: " << m_TorsionFrame << std::endl;
   os << indent << "Groups: " << m_Groups.size() << std::endl;
   for (const SensorGroup & g : m_Groups)

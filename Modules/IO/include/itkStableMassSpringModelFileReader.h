@@ -49,7 +49,7 @@ public:
   itkTypeMacro(StableMassSpringModelFileReader, ProcessObject);
 
   /** The newest file format version this reader understands. */
-  static constexpr int FormatVersion = 4;
+  static constexpr int FormatVersion = 5;
 
   itkSetStringMacro(FileName);
   itkGetStringMacro(FileName);

@@ -364,7 +364,10 @@ SMSMModelToPolyData(const StableMassSpringModel & model)
   // Field data: format version, groups, torsion frame, generation parameters.
   const auto ng = static_cast<vtkIdType>(model.GetNumberOfGroups());
   auto       version = MakeArray<vtkIntArray>(VersionArray, 1, 1);
-  version->SetValue(0, StableMassSpringModelFileReader::FormatVersion);
+  // Format version 5 only for a model of several structures, so that readers of version 4 keep reading the files
+  // of one structure.
+  const bool structures = model.HasStructures();
+  version->SetValue(0, structures ? 5 : 4);
   auto groupNames = MakeArray<vtkStringArray>("SMSMGroupNames", 1, ng);
   auto groupKinds = MakeArray<vtkIntArray>("SMSMGroupKinds", 1, ng);
   auto groupLabels = MakeArray<vtkIntArray>("SMSMGroupLabels", 1, ng);
@@ -385,6 +388,23 @@ SMSMModelToPolyData(const StableMassSpringModel & model)
          version, groupNames, groupKinds, groupLabels, groupParameters, frame, generation })
   {
     polyData->GetFieldData()->AddArray(a);
+  }
+  if (structures)
+  {
+    auto groupStructures = MakeArray<vtkIntArray>("SMSMGroupStructures", 1, ng);
+    for (vtkIdType g = 0; g < ng; ++g)
+    {
+      groupStructures->SetValue(g, model.GetGroups()[g].structure);
+    }
+    const auto nk = static_cast<vtkIdType>(model.GetContacts().size());
+    auto       contacts = MakeArray<vtkIntArray>("SMSMContacts", 2, nk);
+    for (vtkIdType c = 0; c < nk; ++c)
+    {
+      const ModelType::Contact & contact = model.GetContacts()[static_cast<std::size_t>(c)];
+      contacts->SetTuple2(c, contact.first, contact.second);
+    }
+    polyData->GetFieldData()->AddArray(groupStructures);
+    polyData->GetFieldData()->AddArray(contacts);
   }
   if (profileSettings.IsEnabled())
   {
@@ -1196,6 +1216,19 @@ ModelFileParser::Read()
   const auto groupKinds = Numbers(*fieldData, "SMSMGroupKinds", Int32, ng);
   const auto groupLabels = Numbers(*fieldData, "SMSMGroupLabels", Int32, ng);
   const auto groupParameters = Strings(*fieldData, "SMSMGroupParameters", ng);
+  // Format version 5: the structure of each group and the contacts, in a model of several structures.
+  const bool structures = FindArray(*fieldData, "SMSMGroupStructures") != nullptr;
+  if (structures != (FindArray(*fieldData, "SMSMContacts") != nullptr))
+  {
+    Corrupt("it has one of SMSMGroupStructures and SMSMContacts without the other");
+  }
+  if (structures && fileVersion < 5)
+  {
+    Corrupt("it has several structures (SMSMGroupStructures), which a version-" + std::to_string(fileVersion) +
+            " file never has");
+  }
+  const auto groupStructures = structures ? Numbers(*fieldData, "SMSMGroupStructures", Int32, ng)
+                                          : std::vector<double>(static_cast<std::size_t>(ng), 0.0);
   for (std::size_t g = 0; g < ng; ++g)
   {
     ModelType::SensorGroup sg;
@@ -1207,6 +1240,11 @@ ModelFileParser::Read()
     sg.kind = static_cast<ModelType::GroupKind>(ToInt(groupKinds[g]));
     sg.sourceLabel = ToInt(groupLabels[g]);
     sg.parameters = DecodeParameters(groupParameters[g]);
+    sg.structure = ToInt(groupStructures[g]);
+    if (structures && sg.structure == 0)
+    {
+      Corrupt("sensor group " + std::to_string(g) + " belongs to structure 0 in a model of several structures");
+    }
     model->AddGroup(sg);
   }
   if (FindArray(*fieldData, "SMSMTorsionFrame") != nullptr)
@@ -1407,6 +1445,28 @@ ModelFileParser::Read()
     faces[f] = ModelType::Face{ massIndex(polys, 3 * f, "face", f),
                                 massIndex(polys, 3 * f + 1, "face", f),
                                 massIndex(polys, 3 * f + 2, "face", f) };
+  }
+  if (structures)
+  {
+    // One contact per surface mass and neighbouring structure: at most 26 (the voxel's neighbours) per mass.
+    const XMLElement *  contactArray = FindArray(*fieldData, "SMSMContacts");
+    const std::uint64_t nk = Count(*contactArray, "NumberOfTuples");
+    if (nk > 26 * nm)
+    {
+      Corrupt("it declares " + std::to_string(nk) + " contacts for " + std::to_string(nm) + " masses");
+    }
+    const auto                      values = Numbers(*fieldData, "SMSMContacts", Int32, nk, 2);
+    std::vector<ModelType::Contact> contacts(static_cast<std::size_t>(nk));
+    for (std::size_t c = 0; c < contacts.size(); ++c)
+    {
+      if (values[2 * c] < 0.0 || values[2 * c + 1] < 0.0)
+      {
+        Corrupt("contact " + std::to_string(c) + " has a negative mass index");
+      }
+      contacts[c] = { static_cast<ModelType::MassIndexType>(values[2 * c]),
+                      static_cast<ModelType::MassIndexType>(values[2 * c + 1]) };
+    }
+    model->SetContacts(contacts);
   }
   model->Modified();
   try

@@ -288,9 +288,10 @@ TEST(StableMassSpringModelFileIO, NewerFormatVersionIsRefused)
   ASSERT_TRUE(std::regex_search(text, versionArray)) << "no SMSMFormatVersion array in the file";
   const std::map<int, std::string> encoded = { { 0, "eJxjYGBgAAAABAAB" }, { 1, "eJxjZGBgAAAACAAC" },
                                                { 2, "eJxjYmBgAAAADAAD" }, { 3, "eJxjZmBgAAAAEAAE" },
-                                               { 4, "eJxjYWBgAAAAFAAF" }, { 5, "eJxjZWBgAAAAGAAG" } };
-  ASSERT_EQ(itk::StableMassSpringModelFileReader::FormatVersion, 4);
-  for (const int version : { 1, 2, 3, 4, 5, 0 })
+                                               { 4, "eJxjYWBgAAAAFAAF" }, { 5, "eJxjZWBgAAAAGAAG" },
+                                               { 6, "eJxjY2BgAAAAHAAH" } };
+  ASSERT_EQ(itk::StableMassSpringModelFileReader::FormatVersion, 5);
+  for (const int version : { 1, 2, 3, 4, 5, 6, 0 })
   {
     const std::string edited =
       std::regex_replace(text,
@@ -300,9 +301,9 @@ TEST(StableMassSpringModelFileIO, NewerFormatVersionIsRefused)
                            encoded.at(version) + "</DataArray>");
     const std::string name = folder.File("version" + std::to_string(version) + ".vtp");
     WriteTextFile(name, edited);
-    if (version >= 1 && version <= 4)
+    if (version >= 1 && version <= 5)
     {
-      // The edit itself is sound: versions 1 (no profiles) to 4 read.
+      // The edit itself is sound: versions 1 (no profiles) to 5 read.
       EXPECT_NO_THROW(itk::ReadStableMassSpringModel(name));
     }
     else
