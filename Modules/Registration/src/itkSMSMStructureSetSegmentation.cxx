@@ -7,8 +7,8 @@
 #include "itkSMSMStructureSetSegmentation.h"
 
 #include "itkImageRegionConstIteratorWithIndex.h"
-#include "itkPointSet.h"
-#include "itkPointsLocator.h"
+#include "itkRegionOfInterestImageFilter.h"
+#include "itkSignedMaurerDistanceMapImageFilter.h"
 #include "itkSMSMStructures.h"
 
 #include <algorithm>
@@ -23,8 +23,7 @@ namespace
 using ModelType = StableMassSpringModel;
 using ImageType = Image<float, 3>;
 using MaskType = Image<unsigned char, 3>;
-using PointSetType = PointSet<float, 3>;
-using LocatorType = PointsLocator<PointSetType::PointsContainer>;
+using DepthType = Image<float, 3>;
 
 /** The image region that holds the given points, grown by two voxels, within the image. */
 ImageRegion<3>
@@ -57,29 +56,31 @@ RegionAround(const ImageBase<3> * image, const std::vector<ModelType::PointType>
   return result;
 }
 
-/** A locator over a structure's deformed surface masses (all its masses when it has no surface). */
-LocatorType::Pointer
-SurfaceLocator(const ModelType & model)
+/** The depth of a structure's voxels: the distance (mm) from each voxel centre inside its mask to the nearest
+ * voxel outside it (ITK's SignedMaurerDistanceMapImageFilter, inside positive), on the mask's region. */
+DepthType::Pointer
+DepthMap(const MaskType * mask, const ImageRegion<3> & region)
 {
-  auto points = PointSetType::PointsContainer::New();
-  for (const ModelType::Mass & m : model.GetMasses())
-  {
-    if (m.sensorKind == ModelType::SensorKind::Contour || model.GetFaces().empty())
-    {
-      points->push_back(m.position);
-    }
-  }
-  auto locator = LocatorType::New();
-  locator->SetPoints(points);
-  locator->Initialize();
-  return locator;
+  auto crop = RegionOfInterestImageFilter<MaskType, MaskType>::New();
+  crop->SetInput(mask);
+  crop->SetRegionOfInterest(region);
+  auto distance = SignedMaurerDistanceMapImageFilter<MaskType, DepthType>::New();
+  distance->SetInput(crop->GetOutput());
+  distance->SetBackgroundValue(0);
+  distance->InsideIsPositiveOn();
+  distance->SquaredDistanceOff();
+  distance->UseImageSpacingOn();
+  distance->SetNumberOfWorkUnits(1);
+  distance->Update();
+  DepthType::Pointer depth = distance->GetOutput();
+  depth->DisconnectPipeline();
+  return depth;
 }
-
 double
-DistanceToNearest(const LocatorType & locator, const ModelType::PointType & p)
+Depth(const DepthType & depth, const ModelType::PointType & x)
 {
-  const auto nearest = locator.FindClosestPoint(p);
-  return p.EuclideanDistanceTo(locator.GetPoints()->ElementAt(nearest));
+  DepthType::IndexType index;
+  return depth.TransformPhysicalPointToIndex(x, index) ? depth.GetPixel(index) : 0.0;
 }
 } // namespace
 
@@ -128,9 +129,9 @@ SMSMSegmentStructureSet(const StableMassSpringModel & set, SMSMStructureFilterTy
   labelMap->Allocate(true);
   auto deformed = StableMassSpringModel::New();
   deformed->DeepCopy(&set);
-  std::vector<float>                  structureQuality(set.GetNumberOfMasses(), 0.0f);
-  std::map<int, LocatorType::Pointer> locators;
-  std::map<int, std::size_t>          indexOf;
+  std::vector<float>                structureQuality(set.GetNumberOfMasses(), 0.0f);
+  std::map<int, DepthType::Pointer> depths;
+  std::map<int, std::size_t>        indexOf;
 
   // 2-3. Each structure adapts alone; its voxels are claimed, and a voxel already claimed goes to the deeper one.
   for (std::size_t s = 0; s < labels.size(); ++s)
@@ -155,13 +156,14 @@ SMSMSegmentStructureSet(const StableMassSpringModel & set, SMSMStructureFilterTy
         ++k;
       }
     }
-    locators[label] = SurfaceLocator(*adapted);
     std::vector<ModelType::PointType> positions;
     for (const ModelType::Mass & m : adapted->GetMasses())
     {
       positions.push_back(m.position);
     }
-    for (ImageRegionConstIteratorWithIndex<MaskType> it(mask, RegionAround(mask, positions)); !it.IsAtEnd(); ++it)
+    const ImageRegion<3> region = RegionAround(mask, positions);
+    depths[label] = DepthMap(mask, region);
+    for (ImageRegionConstIteratorWithIndex<MaskType> it(mask, region); !it.IsAtEnd(); ++it)
     {
       if (it.Get() == 0)
       {
@@ -176,10 +178,11 @@ SMSMSegmentStructureSet(const StableMassSpringModel & set, SMSMStructureFilterTy
         continue;
       }
       ++result.contestedVoxels;
+      // Both depth maps hold the voxel (it is inside both masks, within both regions), found by its position.
       ModelType::PointType x;
       labelMap->TransformIndexToPhysicalPoint(index, x);
-      const double mine = DistanceToNearest(*locators[label], x);
-      const double theirs = DistanceToNearest(*locators[owner], x);
+      const double mine = Depth(*depths[label], x);
+      const double theirs = Depth(*depths[owner], x);
       if (mine > theirs)
       {
         labelMap->SetPixel(index, static_cast<SMSMLabelMapType::PixelType>(label));
@@ -251,20 +254,16 @@ SMSMSegmentStructureSet(const StableMassSpringModel & set, SMSMStructureFilterTy
     const auto &      pb = deformed->GetMasses()[c.second].position;
     const double      rest = set.GetMasses()[c.first].position.EuclideanDistanceTo(set.GetMasses()[c.second].position);
     const double      distance = pa.EuclideanDistanceTo(pb);
-    if (distance > rest + 2.0 * h)
+    if (distance > rest)
     {
       continue;
     }
-    ModelType::PointType middle;
-    for (unsigned int d = 0; d < 3; ++d)
-    {
-      middle[d] = 0.5 * (pa[d] + pb[d]);
-    }
-    const double                      radius = 0.5 * distance + 0.5 * h;
+    // The voxels whose centres lie within half a voxel of the segment between the two masses: the seam.
+    const double                      radius = 0.5 * h;
     std::vector<ModelType::PointType> corners;
-    for (unsigned int corner = 0; corner < 8; ++corner)
+    for (unsigned int corner = 0; corner < 16; ++corner)
     {
-      ModelType::PointType p = middle;
+      ModelType::PointType p = (corner & 8u) ? pa : pb;
       for (unsigned int d = 0; d < 3; ++d)
       {
         p[d] += ((corner >> d) & 1u) ? radius : -radius;
@@ -276,6 +275,8 @@ SMSMSegmentStructureSet(const StableMassSpringModel & set, SMSMStructureFilterTy
     {
       continue;
     }
+    const ModelType::VectorType along = pb - pa;
+    const double                length2 = along.GetSquaredNorm();
     for (ImageRegionConstIteratorWithIndex<SMSMLabelMapType> it(labelMap, ball); !it.IsAtEnd(); ++it)
     {
       if (it.Get() != 0)
@@ -284,7 +285,8 @@ SMSMSegmentStructureSet(const StableMassSpringModel & set, SMSMStructureFilterTy
       }
       ModelType::PointType x;
       labelMap->TransformIndexToPhysicalPoint(it.GetIndex(), x);
-      if (x.EuclideanDistanceTo(middle) > radius || isGap(image->GetPixel(it.GetIndex()), a, b))
+      const double t = length2 > 0.0 ? std::clamp((x - pa) * along / length2, 0.0, 1.0) : 0.0;
+      if (x.EuclideanDistanceTo(pa + along * t) > radius || isGap(image->GetPixel(it.GetIndex()), a, b))
       {
         continue;
       }
