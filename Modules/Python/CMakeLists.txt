@@ -45,7 +45,7 @@ file(RELATIVE_PATH _smsm_python_to_lib ${CMAKE_INSTALL_PREFIX}/${SMSM_PYTHON_INS
 set_target_properties(smsm_python_core PROPERTIES INSTALL_RPATH "$ORIGIN/${_smsm_python_to_lib}")
 
 # The pure-Python files, copied next to the extension (a change re-runs the copy).
-set(SMSM_PYTHON_FILES smsm/__init__.py smsm/__init__.pyi smsm/_core.pyi smsm/py.typed)
+set(SMSM_PYTHON_FILES smsm/__init__.py smsm/_structures.py smsm/__init__.pyi smsm/_core.pyi smsm/py.typed)
 foreach(file ${SMSM_PYTHON_FILES})
   configure_file(${file} ${SMSM_PYTHON_BUILD_DIR}/${file} COPYONLY)
 endforeach()

@@ -8,6 +8,9 @@ none), placement_trusted, placement_mutual_information, placement_scale, placeme
 placement_shift_mm (automatic placement only), seconds, voxels, volume_mm3, dice, hausdorff95_mm (the last two
 empty for images without a reference), error (empty when the image was segmented; else why it was not, and the other
 columns empty; or why its evaluation failed, with dice and hausdorff95_mm empty).
+With a model of several structures (generate_options: --labels ...), one row per image and label: label is the
+structure's sample label value (empty for a model of one structure); its iterations, status, quality, voxels,
+volume and seconds are the structure's, dice and hausdorff95_mm its label's against the reference's same label.
 """
 import csv
 import gzip
@@ -17,7 +20,7 @@ import os
 import struct
 import sys
 
-COLUMNS = ["image", "iterations", "converged", "status", "quality", "review", "placement", "placement_trusted",
+COLUMNS = ["image", "label", "iterations", "converged", "status", "quality", "review", "placement", "placement_trusted",
            "placement_mutual_information", "placement_scale", "placement_rotation_degrees",
            "placement_shift_mm", "seconds", "voxels", "volume_mm3", "dice", "hausdorff95_mm", "error"]
 
@@ -140,6 +143,52 @@ def row(name, summary_path, segmentation_path, benchmark_path, evaluation_path):
             for k, v in result.items()}
 
 
+def rows_of(name, summary_path, segmentation_path, benchmark_path, evaluation_path):
+    """The rows of one image: one, or one per structure of a model of several structures."""
+    try:
+        summary = read_json(summary_path)
+    except (OSError, ValueError):
+        summary = {}
+    structures = summary.get("structures") if isinstance(summary, dict) else None
+    single = row(name, summary_path, segmentation_path, benchmark_path, evaluation_path)
+    if not structures or single.get("error"):
+        return [single]
+    per_label = {}
+    if evaluation_path:
+        try:
+            evaluation = read_json(evaluation_path)
+            per_label = {int(e["label"]): e for e in evaluation.get("per_label", []) or []}
+        except (OSError, ValueError, KeyError, TypeError):
+            per_label = {}
+    rows = []
+    for structure in structures:
+        label = int(structure["label"])
+        result = dict(single)
+        result.update({
+            "label": str(label),
+            "iterations": number(structure.get("iterations")),
+            "converged": number(structure.get("converged")),
+            "status": structure.get("status"),
+            "quality": number(first(structure, "quality.score")),
+            "review": number(first(structure, "quality.review")),
+            "seconds": number(structure.get("seconds")),
+            "voxels": number(structure.get("voxels")),
+            "volume_mm3": number(structure.get("volume_mm3")),
+            "dice": "",
+            "hausdorff95_mm": "",
+        })
+        if evaluation_path and not single.get("error"):
+            measured = per_label.get(label)
+            if measured is None:
+                result["error"] = "evaluate: the reference has no label %d" % label
+            else:
+                result["dice"] = number(measured.get("dice"))
+                h95 = measured.get("hausdorff95_mm")
+                result["hausdorff95_mm"] = number(h95 if h95 is not None else float("inf"))
+        rows.append(result)
+    return rows
+
+
 def write_atomically(path, write, newline=None):
     """Writes a file completely or not at all: write(f) fills it; a full disk raises OSError and leaves no partial
     file."""
@@ -206,8 +255,8 @@ def main_snakemake(sm):
     evaluations = dict(zip(sm.params.evaluated, sm.input.evaluations))
     rows = []
     for i, name in enumerate(names):
-        rows.append(row(name, sm.input.summaries[i], sm.params.segmentations[i], sm.params.benchmarks[i],
-                        evaluations.get(name)))
+        rows.extend(rows_of(name, sm.input.summaries[i], sm.params.segmentations[i], sm.params.benchmarks[i],
+                            evaluations.get(name)))
     for name, reason in sorted(dict(getattr(sm.params, "skipped", {}) or {}).items()):
         rows.append({**{column: "" for column in COLUMNS}, "image": name, "error": "not processed: " + reason})
     write_table(sm.output[0], rows)
@@ -222,10 +271,10 @@ def main_command_line(argv):
     rows = []
     for name in names:
         evaluation = os.path.join(out, "evaluation", name + ".json")
-        rows.append(row(name, os.path.join(out, "segmentations", name + ".json"),
-                        os.path.join(out, "segmentations", name + ".nii.gz"),
-                        os.path.join(out, "benchmarks", "segment-" + name + ".tsv"),
-                        evaluation if os.path.exists(evaluation) else None))
+        rows.extend(rows_of(name, os.path.join(out, "segmentations", name + ".json"),
+                            os.path.join(out, "segmentations", name + ".nii.gz"),
+                            os.path.join(out, "benchmarks", "segment-" + name + ".tsv"),
+                            evaluation if os.path.exists(evaluation) else None))
     write_table(os.path.join(out, "statistics.csv"), rows)
     write_index(os.path.join(out, "index.html"), rows,
                 {name: os.path.join(out, "reports", name + ".html") for name in names})

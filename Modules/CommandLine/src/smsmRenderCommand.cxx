@@ -5,6 +5,7 @@
  *
  *=========================================================================*/
 #include "smsmCommand.h"
+#include "smsmMultiStructure.h"
 #include "smsmOptions.h"
 #include "smsmOutputs.h"
 
@@ -183,6 +184,7 @@ RenderModel(RenderOptions & options, const smsm::GlobalOptions & global)
     declare(check);
   }
   itk::StableMassSpringModel::Pointer model = itk::ReadStableMassSpringModel(options.input);
+  model = itk::SMSMGroupedByStructure(*model); // a model of several structures: coloured by structure
   EnsureDisplay(options.render, global);
   smsm::OutputTransaction outputs("render");
   const std::string       pngFile = declare(outputs);
@@ -225,7 +227,7 @@ RenderSlices(RenderOptions & options, const smsm::GlobalOptions & global)
   itk::Image<unsigned char, 3>::Pointer reference;
   if (!options.segmentation.empty())
   {
-    segmentation = ReadMask(options.segmentation, global);
+    segmentation = smsm::ReadSegmentationForSlices(options.segmentation, global, options.render.segmentationLabels);
   }
   if (!options.reference.empty())
   {

@@ -5,6 +5,7 @@
  *
  *=========================================================================*/
 #include "itkSMSMImageIO.h"
+#include "itkSMSMRendering.h"
 #include "itkSMSMStructureSetPhantom.h"
 #include "itkSMSMTestUtilities.h"
 #include "itkStableMassSpringModelFileReader.h"
@@ -80,6 +81,16 @@ TEST(SMSMMultiStructureCommand, GenerateInfoSegmentEvaluateALabelMap)
   EXPECT_GT(values[11], 0u);
   EXPECT_GT(values[12], 0u);
   EXPECT_GT(values[13], 0u);
+
+  // render-slices draws each structure's outline in its own colour, with a legend.
+  r = Smsm(folder, "render-slices patient.nii.gz -o slices.png --segmentation result.nii.gz --width 600 --height 300");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  const auto picture = itk::SMSMTest::ReadPNG(folder.File("slices.png"));
+  for (unsigned int structure = 0; structure < 3; ++structure)
+  {
+    const auto c = itk::SMSMGroupColour(structure);
+    EXPECT_GT(itk::SMSMTest::CountColour(picture, c[0], c[1], c[2]), 50u) << structure;
+  }
 
   // evaluate compares the two label maps label by label.
   r = Smsm(folder, "evaluate truth.nii.gz result.nii.gz --json");

@@ -42,6 +42,7 @@ import nibabel
 import numpy as np
 
 from . import _core
+from . import _structures
 
 __version__ = _core.__version__
 
@@ -302,6 +303,7 @@ _GENERATE_PARAMETERS = {
     "no_surface": _check_bool,
     "no_appearance": _check_bool,
     "frame": lambda n, v: _check_choice(n, v, ("world", "model", "mass")),
+    "labels": _structures.check_labels,
 }
 
 _SEGMENT_PARAMETERS = {
@@ -588,7 +590,9 @@ def generate(segmentation: ImageLike,
             ``intensity`` and ``inner_intensity`` (given target intensities), ``tolerance`` (>= 0; 0: from the
             image), ``prune_factor`` (1 to 100), ``min_component`` (mm^3, >= 0, default 10), ``surface_faces``
             (4 to 1e6, the face limit), ``surface_edge`` (mm, > 0), ``polarity`` (-1, 0 or 1), ``no_surface`` and ``no_appearance``
-            (bool), ``frame`` ('world', 'model' or 'mass').
+            (bool), ``frame`` ('world', 'model' or 'mass'); ``labels`` (a list of at least two label values of
+            a label image): one model of several structures, a sub-model per label with the contacts the sample
+            shows (``smsm generate --labels``); ``generation_details["structures"]`` then lists them.
 
     Returns:
         The model, with :attr:`Model.generation_details`.
@@ -600,6 +604,7 @@ def generate(segmentation: ImageLike,
         KeyboardInterrupt: Ctrl-C.
     """
     given = dict(params, preset=preset, label=label, sensor_spacing=sensor_spacing, inner=inner)
+    _structures.check_not_both(given)
     checked = _checked_parameters(_GENERATE_PARAMETERS, given, "generate")
     threads = _checked_threads(threads)
     progress = _checked_progress(progress)
@@ -631,7 +636,8 @@ class SegmentationResult:
 
     Attributes:
         segmentation: the binary segmentation (uint8, 1 inside the deformed model's surface) on the input
-            image's grid, with its affine.
+            image's grid, with its affine; for a model of several structures the label map (uint16, the
+            sample's label values, one label per voxel).
         model: the deformed model (the input's springs and faces; only the mass positions differ).
         iterations: the number of adaptation steps run.
         converged: whether the result stopped changing (at the voxel scale) before the iteration cap.
@@ -653,6 +659,11 @@ class SegmentationResult:
             ``context_mutual_information`` (on the model's wide copy), ``trusted`` (False when the placement is
             not to be trusted), ``fallback`` ('rest' when no pose matched and the model started at rest, else
             None) and ``seconds``; None otherwise.
+        structures: for a model of several structures, one dict per structure: ``label``, ``voxels``,
+            ``iterations``, ``converged``, ``status``, ``ceded_voxels`` (inside its surface but given to a
+            neighbour it lies less deep in), ``contact_voxels`` (given to it where it met a neighbour in the
+            sample), ``seconds`` and its ``quality``; ``quality`` above is then the lowest structure's. None for
+            a model of one structure.
     """
 
     segmentation: nibabel.Nifti1Image
@@ -667,6 +678,7 @@ class SegmentationResult:
     automatic_placement: Optional[Dict[str, Any]] = None
     status: str = ""
     quality: Optional[Dict[str, Any]] = None
+    structures: Optional[List[Dict[str, Any]]] = None
 
 
 def segment(model: Union[Model, PathLike],
@@ -763,7 +775,8 @@ def segment(model: Union[Model, PathLike],
                               placement=str(raw["placement"]),
                               automatic_placement=raw["automatic_placement"],
                               status=str(raw["status"]),
-                              quality=dict(raw["quality"]))
+                              quality=dict(raw["quality"]),
+                              structures=raw.get("structures"))
 
 
 # ----------------------------------------------------------------------------------------------------------

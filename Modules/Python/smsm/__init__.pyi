@@ -99,6 +99,7 @@ class SegmentationResult:
     automatic_placement: Optional[Dict[str, Any]]
     status: str
     quality: Optional[Dict[str, Any]]
+    structures: Optional[List[Dict[str, Any]]]
 
 class Phantom:
     """A synthetic phantom with exact ground truth."""

@@ -27,6 +27,7 @@
 #include "itkStableMassSpringModelFileReader.h"
 #include "itkStableMassSpringModelFileWriter.h"
 #include "itkStableMassSpringModelGenerator.h"
+#include "smsmPythonStructures.h"
 
 #include <algorithm>
 #include <chrono>
@@ -258,16 +259,17 @@ public:
     m_Filter->AddObserver(itk::IterationEvent(), onIteration);
   }
 
-  /** Update() without the GIL; then the Python error of the observer, if any, else the filter's exception. */
+  /** Update() (or `work`, which updates the filter) without the GIL; then the Python error of the observer, if any,
+   * else the work's exception. */
   void
-  Run()
+  Run(const std::function<void()> & work = {})
   {
     std::exception_ptr failure;
     {
       py::gil_scoped_release release;
       try
       {
-        m_Filter->Update();
+        work ? work() : m_Filter->Update();
       }
       catch (...)
       {
@@ -669,7 +671,8 @@ Generate(const FloatArray &  segmentationData,
                   "no_appearance",
                   "frame",
                   "segmentation_file",
-                  "image_file" });
+                  "image_file",
+                  "labels" });
   const Grid grid = GridFromPython(spacing, origin, direction);
   auto       generator = GeneratorType::New();
   generator->SetSegmentation(MakeImage(segmentationData, grid));
@@ -733,6 +736,11 @@ Generate(const FloatArray &  segmentationData,
   {
     generator->LearnAppearanceOff();
   }
+  // A model of several structures (labels=[...]): one sub-model per label, assembled (itkSMSMStructureSet.h).
+  const std::vector<int> labels =
+    Has(params, "labels") ? smsm::python::StructureLabels(params["labels"]) : std::vector<int>{};
+  std::vector<itk::SMSMStructureSummary> summaries;
+  ModelType::Pointer                     set;
   {
     const ThreadScope threadScope(threads);
     if (threads > 0)
@@ -744,11 +752,12 @@ Generate(const FloatArray &  segmentationData,
       const std::string step = running->GetCurrentStep();
       return step.empty() ? std::string("generate") : step;
     });
-    observer.Run();
+    observer.Run(labels.empty() ? std::function<void()>{}
+                                : [&]() { set = itk::SMSMGenerateStructureSet(generator, labels, &summaries); });
   }
   PyModel result;
   result.model = ModelType::New();
-  result.model->DeepCopy(generator->GetOutput());
+  result.model->DeepCopy(set ? set.GetPointer() : generator->GetOutput());
   if (Has(params, "segmentation_file"))
   {
     result.model->SetGenerationParameter("generator.segmentation_file",
@@ -770,7 +779,11 @@ Generate(const FloatArray &  segmentationData,
     seconds[py::str(step.first)] = step.second;
   }
   details["seconds"] = seconds;
-  const auto * regions = generator->GetRegions();
+  if (set)
+  {
+    details["structures"] = smsm::python::StructureSummariesToPython(summaries);
+  }
+  const auto * regions = set ? nullptr : generator->GetRegions();
   py::object   regionArray = regions != nullptr ? py::object(ToArray(regions)) : py::object(py::none());
   return py::make_tuple(result, details, regionArray);
 }
@@ -1006,6 +1019,8 @@ Segment(const PyModel &     model,
   {
     filter->SetConvergenceTolerance(Number(params, "convergence_tolerance"));
   }
+  const bool                  structures = model.model->HasStructures();
+  itk::SMSMStructureSetResult setResult;
   {
     // The warnings are returned instead of printed; ITK's switch is global, so it is restored afterwards.
     const bool        warningDisplay = itk::Object::GetGlobalWarningDisplay();
@@ -1022,7 +1037,8 @@ Segment(const PyModel &     model,
     });
     try
     {
-      observer.Run();
+      observer.Run(!structures ? std::function<void()>{}
+                               : [&]() { setResult = itk::SMSMSegmentStructureSet(*model.model, filter); });
     }
     catch (...)
     {
@@ -1033,8 +1049,19 @@ Segment(const PyModel &     model,
   }
   PyModel deformed;
   deformed.model = ModelType::New();
-  deformed.model->DeepCopy(filter->GetOutputModel());
+  deformed.model->DeepCopy(structures ? setResult.deformed.GetPointer() : filter->GetOutputModel());
   py::dict result;
+  if (structures)
+  {
+    // A model of several structures: the label map, and per structure its result (smsmPythonStructures.h).
+    result["segmentation"] = ToArray(setResult.labels.GetPointer());
+    result["model"] = deformed;
+    smsm::python::StructureSetToPython(setResult, result);
+    result["torsion_frame"] = itk::ToString(filter->GetTorsionFrame());
+    result["placement"] = placement;
+    result["automatic_placement"] = smsm::python::PlacementToPython(setResult.placement);
+    return result;
+  }
   result["segmentation"] = ToArray(filter->GetSegmentation());
   result["model"] = deformed;
   result["iterations"] = filter->GetNumberOfIterationsRun();

@@ -46,6 +46,10 @@ struct SMSMRenderOptions
   /** Slice pictures: show the structure (the segmentation and the reference) with a margin of half its extent,
    * at least 10 mm, within the image, rather than the whole image. Without a structure the whole image is shown. */
   bool zoom{ true };
+  /** Slice pictures: the names of the segmentation's values 1, 2, ... when it is a label map of several structures
+   * given as indices (smsm render-slices does so): each value's outline in its own colour (SMSMGroupColour(value -
+   * 1)) and its name in the legend. Empty: one outline of every non-zero voxel. */
+  std::vector<std::string> segmentationLabels;
 };
 
 /** What RenderSMSMSlices() drew. */

@@ -1053,7 +1053,9 @@ RenderSMSMSlices(const Image<float, 3> *         image,
           }
           if (segmentation)
           {
-            segMask[static_cast<std::size_t>(py) * pw + px] = Inside(segmentation, point);
+            MaskImageType::IndexType voxel;
+            segMask[static_cast<std::size_t>(py) * pw + px] =
+              segmentation->TransformPhysicalPointToIndex(point, voxel) ? segmentation->GetPixel(voxel) : 0;
           }
           if (reference)
           {
@@ -1066,9 +1068,15 @@ RenderSMSMSlices(const Image<float, 3> *         image,
       {
         outline(refMask, pw, ph, x0, y0, 2 * thickness, ReferenceColour);
       }
-      if (segmentation)
+      if (segmentation && options.segmentationLabels.empty())
       {
         outline(segMask, pw, ph, x0, y0, thickness, SegmentationColour);
+      }
+      for (std::size_t l = 0; segmentation && l < options.segmentationLabels.size(); ++l)
+      {
+        std::vector<unsigned char> one(segMask.size());
+        std::transform(segMask.begin(), segMask.end(), one.begin(), [l](unsigned char v) { return v == l + 1; });
+        outline(one, pw, ph, x0, y0, thickness, SMSMGroupColour(static_cast<unsigned int>(l)));
       }
       if (!annotate)
       {
@@ -1120,9 +1128,21 @@ RenderSMSMSlices(const Image<float, 3> *         image,
   }
   int       x = 6;
   const int legendY = static_cast<int>(H) - legendBand + 4;
-  if (segmentation)
+  if (segmentation && options.segmentationLabels.empty())
   {
     x += DrawText(canvas, W, H, x, legendY, "segmentation", fontSize, SegmentationColour) + 2 * fontSize;
+  }
+  for (std::size_t l = 0; segmentation && l < options.segmentationLabels.size(); ++l)
+  {
+    x += DrawText(canvas,
+                  W,
+                  H,
+                  x,
+                  legendY,
+                  options.segmentationLabels[l],
+                  fontSize,
+                  SMSMGroupColour(static_cast<unsigned int>(l))) +
+         fontSize;
   }
   if (reference)
   {
