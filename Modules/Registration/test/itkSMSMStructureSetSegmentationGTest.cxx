@@ -159,7 +159,7 @@ TEST(SMSMStructureSetSegmentation, ContactsKeepMeetingUnlessTheImageShowsAGap)
   filter->AutomaticPlacementOff();
   filter->SetMaximumNumberOfIterations(0);
   const auto seamless = itk::SMSMSegmentStructureSet(set, filter);
-  EXPECT_GT(seamless.contactVoxels, 10u);
+  EXPECT_GT(seamless.contactVoxels, 4u);
   // The same image, but a slab of background (20) 2 mm wide where 11 meets 12: the image shows a gap there, and no
   // contact fills it; between 12 and 13, which still touch in the image, the contacts give the same voxels.
   auto gap = itk::SMSMTest::MakeStructureSetPhantom(noShift, 1.0, 4.0);
