@@ -134,7 +134,8 @@ def generate(segmentation: ImageLike,
              polarity: Optional[int] = ...,
              no_surface: Optional[bool] = ...,
              no_appearance: Optional[bool] = ...,
-             frame: Optional[str] = ...) -> Model:
+             frame: Optional[str] = ...,
+             labels: Optional[Sequence[int]] = ...) -> Model:
     """Generates a model from one sample segmentation (smsm generate)."""
 
 def segment(model: Union[Model, PathLike],
