@@ -5,6 +5,7 @@
  *
  *=========================================================================*/
 #include "smsmCommand.h"
+#include "smsmMultiStructure.h"
 #include "smsmOptions.h"
 #include "smsmOutputs.h"
 #include "smsmSettingOptions.h"
@@ -32,6 +33,7 @@ struct GenerateOptions
   std::string seriesUID;
   /** The options of itk::SMSMGenerationSettings::Table(). */
   std::unique_ptr<smsm::SettingOptions> settingOptions;
+  smsm::StructureSetOptions             structures;
 };
 
 using SegmentationType = itk::Image<float, 3>;
@@ -54,10 +56,10 @@ CheckSettings(const GenerateOptions & o)
   return settings;
 }
 
-/** Update(); an interrupt (Ctrl-C or SIGTERM, caught from the start, reading included) stops the generation at its
- * next progress check and ends the command with "interrupted; no output file was written". */
+/** An interrupt (Ctrl-C or SIGTERM, caught from the start, reading included) stops the generation at its next
+ * progress check. */
 void
-RunGenerator(GeneratorType * generator)
+AbortOnInterrupt(GeneratorType * generator)
 {
   generator->AddObserver(itk::ProgressEvent(), [generator](const itk::EventObject &) {
     if (smsm::Interrupted())
@@ -65,6 +67,12 @@ RunGenerator(GeneratorType * generator)
       generator->AbortGenerateDataOn();
     }
   });
+}
+
+/** Update(); an interrupt ends the command with "interrupted; no output file was written". */
+void
+RunGenerator(GeneratorType * generator)
+{
   try
   {
     generator->Update();
@@ -185,6 +193,13 @@ RunGenerate(const GenerateOptions & o, const smsm::GlobalOptions & global)
     generator->SetIntensityImage(image);
   }
   settings.ApplyTo(generator.GetPointer());
+  AbortOnInterrupt(generator);
+  if (o.structures.Requested())
+  {
+    smsm::GenerateStructureSet(
+      generator, o.structures, { o.segmentation, o.output, modelFile, regionsFile, readSeconds }, outputs, global);
+    return;
+  }
   RunGenerator(generator);
   itk::StableMassSpringModel * model = generator->GetOutput();
   model->SetGenerationParameter("generator.segmentation_file", o.segmentation);
@@ -214,6 +229,7 @@ SMSM_REGISTER_COMMAND(30, [](CLI::App & app, const smsm::GlobalOptions & global)
   sub->add_option("-o,--output", o->output, "Output model file (.vtp)")->required();
   sub->add_option("--image", o->image, "Sample intensity image on the same grid (target intensities, polarity)");
   o->settingOptions = std::make_unique<smsm::SettingOptions>(sub, itk::SMSMGenerationSettings::Table());
+  smsm::AddStructureSetOptions(sub, o->structures, o->settingOptions->Option("label"));
   sub->add_option("--regions", o->regions, "Also write the marked region label image");
   sub->add_option("--series-uid", o->seriesUID, "DICOM series to read from a folder with several");
   sub->callback([o, &global]() { RunGenerate(*o, global); });

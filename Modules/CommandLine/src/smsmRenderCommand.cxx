@@ -5,6 +5,7 @@
  *
  *=========================================================================*/
 #include "smsmCommand.h"
+#include "smsmMultiStructure.h"
 #include "smsmOptions.h"
 #include "smsmOutputs.h"
 
@@ -274,7 +275,8 @@ RenderModel(RenderOptions & options, const smsm::GlobalOptions & global)
   itk::Image<float, 3>::Pointer       segmentation;
   if (model)
   {
-    modelData = itk::ReadStableMassSpringModel(options.input);
+    // A model of several structures is coloured by structure.
+    modelData = itk::SMSMGroupedByStructure(*itk::ReadStableMassSpringModel(options.input));
   }
   else
   {
@@ -336,7 +338,7 @@ RenderSlices(RenderOptions & options, const smsm::GlobalOptions & global)
   itk::Image<unsigned char, 3>::Pointer reference;
   if (!options.segmentation.empty())
   {
-    segmentation = ReadMask(options.segmentation, global);
+    segmentation = smsm::ReadSegmentationForSlices(options.segmentation, global, options.render.segmentationLabels);
   }
   if (!options.reference.empty())
   {

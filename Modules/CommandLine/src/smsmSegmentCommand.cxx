@@ -5,6 +5,7 @@
  *
  *=========================================================================*/
 #include "smsmCommand.h"
+#include "smsmMultiStructure.h"
 #include "smsmOptions.h"
 #include "smsmOutputs.h"
 #include "smsmReport.h"
@@ -429,6 +430,24 @@ Segment(const SegmentOptions & options, const smsm::GlobalOptions & global)
   filter->SetGlobalWarningDisplay(false); // warnings are printed in the summary
   const bool progress = smsm::IsTerminal() && !global.quiet;
   ObserveFilter(filter, progress, global);
+  if (model->HasStructures())
+  {
+    smsm::SegmentStructureSet(*model,
+                              filter,
+                              { options.model,
+                                options.output,
+                                options.outputModel,
+                                placement,
+                                files.segmentation,
+                                files.model,
+                                files.surface,
+                                options.surfaceCoordinates,
+                                files.transform,
+                                files.report },
+                              outputs,
+                              global);
+    return;
+  }
   if (placement == "auto")
   {
     const auto & size = model->GetPlacementImage().size;

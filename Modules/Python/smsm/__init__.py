@@ -42,6 +42,7 @@ import nibabel
 import numpy as np
 
 from . import _core
+from . import _structures
 
 __version__ = _core.__version__
 
@@ -300,6 +301,8 @@ def _setting_check(entry):
 # from the same tables, Documentation/Parameters.md lists them).
 _GENERATE_PARAMETERS = {e["name"]: _setting_check(e) for e in _core.generation_settings()}
 _SEGMENT_PARAMETERS = {e["name"]: _setting_check(e) for e in _core.segmentation_settings()}
+# A model of several structures: the labels of its sub-models (not a setting of one structure's generation).
+_GENERATE_PARAMETERS["labels"] = _structures.check_labels
 
 
 def _checked_parameters(table, given: Dict[str, Any], command: str) -> Dict[str, Any]:
@@ -569,7 +572,9 @@ def generate(segmentation: ImageLike,
             (4 to 1e6, the face limit), ``surface_edge`` (mm, > 0), ``polarity`` (-1, 0 or 1), ``no_surface``,
             ``no_appearance`` and ``no_placement_image`` (bool), ``frame`` ('world', 'model' or 'mass'). The table
             of every setting, with its default and range: ``smsm._core.generation_settings()`` and
-            Documentation/Parameters.md.
+            Documentation/Parameters.md; ``labels`` (a list of at least two label values of a label
+            image): one model of several structures, a sub-model per label with the contacts the sample shows
+            (``smsm generate --labels``); ``generation_details["structures"]`` then lists them.
 
     Returns:
         The model, with :attr:`Model.generation_details`.
@@ -581,8 +586,9 @@ def generate(segmentation: ImageLike,
         KeyboardInterrupt: Ctrl-C.
     """
     given = dict(params, preset=preset, label=label, sensor_spacing=sensor_spacing, inner=inner)
+    _structures.check_not_both(given)
     checked = _checked_parameters(_GENERATE_PARAMETERS, given, "generate")
-    _core.check_settings("generate", checked)
+    _core.check_settings("generate", {k: v for k, v in checked.items() if k != "labels"})
     threads = _checked_threads(threads)
     progress = _checked_progress(progress)
     seg = _as_grid(segmentation, "segmentation", spacing, origin, direction, series_uid)
@@ -613,7 +619,8 @@ class SegmentationResult:
 
     Attributes:
         segmentation: the binary segmentation (uint8, 1 inside the deformed model's surface) on the input
-            image's grid, with its affine.
+            image's grid, with its affine; for a model of several structures the label map (uint16, the
+            sample's label values, one label per voxel).
         model: the deformed model (the input's springs and faces; only the mass positions differ).
         iterations: the number of adaptation steps run.
         converged: whether the result stopped changing (at the voxel scale) before the iteration cap.
@@ -635,6 +642,11 @@ class SegmentationResult:
             ``context_mutual_information`` (on the model's wide copy), ``trusted`` (False when the placement is
             not to be trusted), ``fallback`` ('rest' when no pose matched and the model started at rest, else
             None) and ``seconds``; None otherwise.
+        structures: for a model of several structures, one dict per structure: ``label``, ``voxels``,
+            ``iterations``, ``converged``, ``status``, ``ceded_voxels`` (inside its surface but given to a
+            neighbour it lies less deep in), ``contact_voxels`` (given to it where it met a neighbour in the
+            sample), ``seconds`` and its ``quality``; ``quality`` above is then the lowest structure's. None for
+            a model of one structure.
     """
 
     segmentation: nibabel.Nifti1Image
@@ -649,6 +661,7 @@ class SegmentationResult:
     automatic_placement: Optional[Dict[str, Any]] = None
     status: str = ""
     quality: Optional[Dict[str, Any]] = None
+    structures: Optional[List[Dict[str, Any]]] = None
 
 
 def segment(model: Union[Model, PathLike],
@@ -749,7 +762,8 @@ def segment(model: Union[Model, PathLike],
                               placement=str(raw["placement"]),
                               automatic_placement=raw["automatic_placement"],
                               status=str(raw["status"]),
-                              quality=dict(raw["quality"]))
+                              quality=dict(raw["quality"]),
+                              structures=raw.get("structures"))
 
 
 # ----------------------------------------------------------------------------------------------------------

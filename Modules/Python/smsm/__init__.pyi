@@ -99,6 +99,7 @@ class SegmentationResult:
     automatic_placement: Optional[Dict[str, Any]]
     status: str
     quality: Optional[Dict[str, Any]]
+    structures: Optional[List[Dict[str, Any]]]
 
 class Phantom:
     """A synthetic phantom with exact ground truth."""
@@ -134,7 +135,8 @@ def generate(segmentation: ImageLike,
              no_surface: Optional[bool] = ...,
              no_appearance: Optional[bool] = ...,
              no_placement_image: Optional[bool] = ...,
-             frame: Optional[str] = ...) -> Model:
+             frame: Optional[str] = ...,
+             labels: Optional[Sequence[int]] = ...) -> Model:
     """Generates a model from one sample segmentation (smsm generate)."""
 
 def segment(model: Union[Model, PathLike],

@@ -29,6 +29,7 @@
 #include "itkStableMassSpringModelFileReader.h"
 #include "itkStableMassSpringModelFileWriter.h"
 #include "itkStableMassSpringModelGenerator.h"
+#include "smsmPythonStructures.h"
 
 #include <algorithm>
 #include <chrono>
@@ -260,16 +261,17 @@ public:
     m_Filter->AddObserver(itk::IterationEvent(), onIteration);
   }
 
-  /** Update() without the GIL; then the Python error of the observer, if any, else the filter's exception. */
+  /** Update() (or `work`, which updates the filter) without the GIL; then the Python error of the observer, if any,
+   * else the work's exception. */
   void
-  Run()
+  Run(const std::function<void()> & work = {})
   {
     std::exception_ptr failure;
     {
       py::gil_scoped_release release;
       try
       {
-        m_Filter->Update();
+        work ? work() : m_Filter->Update();
       }
       catch (...)
       {
@@ -698,9 +700,13 @@ ReadImage(const std::string & path, const std::string & seriesUID, bool allowIrr
 // ---------------------------------------------------------------------------------------------------------
 // Generation
 
-/** Update() without the GIL, with the threads and the progress callable (named by the generator's step). */
+/** Update() (or `work`) without the GIL, with the threads and the progress callable (named by the generator's
+ * step). */
 void
-RunGeneration(GeneratorType * generator, int threads, const py::object & progress)
+RunGeneration(GeneratorType *               generator,
+              int                           threads,
+              const py::object &            progress,
+              const std::function<void()> & work = {})
 {
   const ThreadScope threadScope(threads);
   if (threads > 0)
@@ -711,16 +717,19 @@ RunGeneration(GeneratorType * generator, int threads, const py::object & progres
     const std::string step = generator->GetCurrentStep();
     return step.empty() ? std::string("generate") : step;
   });
-  observer.Run();
+  observer.Run(work);
 }
 
 /** (model, details, regions) as the Python layer takes them; the model records the files it was made from. */
 py::tuple
-GenerationToPython(GeneratorType * generator, const std::vector<std::pair<std::string, std::string>> & files)
+GenerationToPython(GeneratorType *                                          generator,
+                   const std::vector<std::pair<std::string, std::string>> & files,
+                   const ModelType *                                        set,
+                   const std::vector<itk::SMSMStructureSummary> &           summaries)
 {
   PyModel result;
   result.model = ModelType::New();
-  result.model->DeepCopy(generator->GetOutput());
+  result.model->DeepCopy(set != nullptr ? set : generator->GetOutput());
   for (const auto & file : files)
   {
     result.model->SetGenerationParameter("generator." + file.first, file.second);
@@ -737,7 +746,11 @@ GenerationToPython(GeneratorType * generator, const std::vector<std::pair<std::s
     seconds[py::str(step.first)] = step.second;
   }
   details["seconds"] = seconds;
-  const auto * regions = generator->GetRegions();
+  if (set != nullptr)
+  {
+    details["structures"] = smsm::python::StructureSummariesToPython(summaries);
+  }
+  const auto * regions = set != nullptr ? nullptr : generator->GetRegions();
   py::object   regionArray = regions != nullptr ? py::object(ToArray(regions)) : py::object(py::none());
   return py::make_tuple(result, details, regionArray);
 }
@@ -753,14 +766,20 @@ Generate(const FloatArray &  segmentationData,
          const py::object &  progress)
 {
   // The files the images came from are recorded in the model; the rest are settings.
+  // A model of several structures (labels=[...]): one sub-model per label, assembled (itkSMSMStructureSet.h).
   py::dict                                         settingValues;
   std::vector<std::pair<std::string, std::string>> files;
+  std::vector<int>                                 labels;
   for (const auto & item : params)
   {
     const auto name = item.first.cast<std::string>();
     if (name == "segmentation_file" || name == "image_file")
     {
       files.emplace_back(name, item.second.cast<std::string>());
+    }
+    else if (name == "labels")
+    {
+      labels = smsm::python::StructureLabels(item.second);
     }
     else
     {
@@ -779,8 +798,13 @@ Generate(const FloatArray &  segmentationData,
     generator->SetIntensityImage(MakeImage(imageData.cast<FloatArray>(), grid));
   }
   settings.ApplyTo(generator.GetPointer());
-  RunGeneration(generator, threads, progress);
-  return GenerationToPython(generator, files);
+  std::vector<itk::SMSMStructureSummary> summaries;
+  ModelType::Pointer                     set;
+  RunGeneration(
+    generator, threads, progress, labels.empty() ? std::function<void()>{} : [&]() {
+      set = itk::SMSMGenerateStructureSet(generator, labels, &summaries);
+    });
+  return GenerationToPython(generator, files, set, summaries);
 }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -899,7 +923,10 @@ SetLandmarksFromPython(RegistrationType * filter, const py::object & landmarks)
 /** Update() without the GIL, with the threads and the progress callable; the warnings are returned, not printed
  * (ITK's switch is global, so it is restored afterwards). */
 void
-RunSegmentation(RegistrationType * filter, int threads, const py::object & progress)
+RunSegmentation(RegistrationType *            filter,
+                int                           threads,
+                const py::object &            progress,
+                const std::function<void()> & work = {})
 {
   const bool        warningDisplay = itk::Object::GetGlobalWarningDisplay();
   const ThreadScope threadScope(threads);
@@ -915,7 +942,7 @@ RunSegmentation(RegistrationType * filter, int threads, const py::object & progr
   });
   try
   {
-    observer.Run();
+    observer.Run(work);
   }
   catch (...)
   {
@@ -927,6 +954,24 @@ RunSegmentation(RegistrationType * filter, int threads, const py::object & progr
 
 py::dict
 SegmentationToPython(RegistrationType * filter, const std::string & placement);
+
+/** The result of a model of several structures: the label map, the deformed set, and per structure its result
+ * (smsmPythonStructures.h). */
+py::dict
+StructureSetToPython(RegistrationType * filter, const itk::SMSMStructureSetResult & set, const std::string & placement)
+{
+  PyModel deformed;
+  deformed.model = ModelType::New();
+  deformed.model->DeepCopy(set.deformed.GetPointer());
+  py::dict result;
+  result["segmentation"] = ToArray(set.labels.GetPointer());
+  result["model"] = deformed;
+  smsm::python::StructureSetToPython(set, result);
+  result["torsion_frame"] = itk::ToString(filter->GetTorsionFrame());
+  result["placement"] = placement;
+  result["automatic_placement"] = smsm::python::PlacementToPython(set.placement);
+  return result;
+}
 
 py::dict
 Segment(const PyModel &     model,
@@ -956,6 +1001,14 @@ Segment(const PyModel &     model,
   if (!landmarks.is_none())
   {
     SetLandmarksFromPython(filter, landmarks);
+  }
+  if (model.model->HasStructures())
+  {
+    itk::SMSMStructureSetResult set;
+    RunSegmentation(filter, threads, progress, [&]() { set = itk::SMSMSegmentStructureSet(*model.model, filter); });
+    py::dict result = StructureSetToPython(filter, set, placement.placement);
+    result["note"] = placement.note;
+    return result;
   }
   RunSegmentation(filter, threads, progress);
   itk::SMSMSegmentationSettings::CheckSegmentationNotEmpty(filter->GetSegmentation(), "The segmentation");
