@@ -5,7 +5,8 @@
  *
  *=========================================================================*/
 #include "smsmMultiStructure.h"
-#include "smsmChecks.h"
+
+#include "itkSMSMSegmentationSettings.h"
 #include "smsmOptions.h"
 
 #include "itkIdentityTransform.h"
@@ -228,12 +229,8 @@ SegmentStructureSet(const ModelType &                set,
   {
     ThrowInterrupted("segment");
   }
-  std::size_t voxels = 0;
-  for (const auto & s : result.structures)
-  {
-    voxels += s.voxels;
-  }
-  CheckSegmentationNotEmpty(voxels, files.output);
+  const std::size_t voxels = itk::SMSMSegmentationSettings::CheckSegmentationNotEmpty(
+    result.labels.GetPointer(), "The segmentation for '" + Printable(files.output, 200) + "'");
   outputs.Write([&]() {
     itk::SMSMWriteImage(result.labels.GetPointer(), files.segmentationFile);
     if (!files.modelFile.empty())

@@ -1030,57 +1030,14 @@ SegmentationToPython(RegistrationType * filter, const std::string & placement)
   result["iterations"] = filter->GetNumberOfIterationsRun();
   result["converged"] = filter->GetConverged();
   result["status"] = std::string(filter->GetStatus());
-  const itk::SMSMSegmentationQuality & quality = filter->GetQuality();
-  py::dict                             assessed;
-  assessed["score"] = quality.score;
-  assessed["review"] = quality.review;
-  assessed["review_threshold"] = itk::SMSMSegmentationQuality::ReviewThreshold;
-  assessed["confident_contour_share"] = quality.confidentContourShare;
-  assessed["strain"] = quality.strain;
-  assessed["scale_change"] = quality.scaleChange;
-  assessed["drift"] = quality.drift;
-  assessed["anatomy_match"] = quality.anatomyMatch;
-  assessed["model_fidelity"] =
-    quality.modelFidelity >= 0.0 ? py::object(py::float_(quality.modelFidelity)) : py::none();
-  assessed["reasons"] = quality.reasons;
-  result["quality"] = assessed;
+  result["quality"] = smsm::python::QualityToPython(filter->GetQuality());
   result["seconds"] = filter->GetElapsedSeconds();
   result["max_displacement_mm"] = filter->GetLastMaximumDisplacement();
   result["torsion_frame"] = itk::ToString(filter->GetTorsionFrame());
   result["placement"] = placement;
-  const itk::SMSMAutomaticPlacementResult & found = filter->GetAutomaticPlacementResult();
-  using MatrixOffsetType = itk::MatrixOffsetTransformBase<double, 3, 3>;
-  const auto * linear = dynamic_cast<const MatrixOffsetType *>(found.transform.GetPointer());
-  if (placement == "auto" && linear != nullptr)
-  {
-    DoubleArray matrix({ 4, 4 });
-    auto        m = matrix.mutable_unchecked<2>();
-    for (unsigned int r = 0; r < 4; ++r)
-    {
-      for (unsigned int c = 0; c < 4; ++c)
-      {
-        m(r, c) = r == 3 ? (c == 3 ? 1.0 : 0.0) : (c == 3 ? linear->GetOffset()[r] : linear->GetMatrix()[r][c]);
-      }
-    }
-    py::dict automatic;
-    automatic["transform"] = matrix;
-    automatic["transform_class"] = std::string(found.transform->GetNameOfClass());
-    automatic["mutual_information"] = -found.metric;
-    automatic["rest_mutual_information"] = -found.restMetric;
-    automatic["scale"] = found.scale;
-    automatic["rotation_degrees"] = found.rotationDegrees;
-    automatic["centre_shift_mm"] = found.centreShift;
-    automatic["overlap"] = found.overlap;
-    automatic["context_mutual_information"] = -found.contextMetric;
-    automatic["trusted"] = found.trusted;
-    automatic["fallback"] = found.fallback.empty() ? py::object(py::none()) : py::object(py::str(found.fallback));
-    automatic["seconds"] = found.seconds;
-    result["automatic_placement"] = automatic;
-  }
-  else
-  {
-    result["automatic_placement"] = py::none();
-  }
+  result["automatic_placement"] = placement == "auto"
+                                    ? smsm::python::PlacementToPython(filter->GetAutomaticPlacementResult())
+                                    : py::object(py::none());
   py::list           warnings;
   std::istringstream lines(filter->GetWarnings());
   for (std::string line; std::getline(lines, line);)
