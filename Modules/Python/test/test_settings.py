@@ -77,7 +77,8 @@ def test_the_tables_name_every_setting_once_with_its_option_and_help():
     assert "no_placement_image" in [e["name"] for e in TABLES["generate"]]
     assert "convergence_tolerance" in [e["name"] for e in TABLES["segment"]]
     # Python's keywords are the tables'.
-    assert set(smsm._GENERATE_PARAMETERS) == {e["name"] for e in TABLES["generate"]}
+    # (labels=[...] chooses the structures of a model of several; it is not a setting of one structure's generation.)
+    assert set(smsm._GENERATE_PARAMETERS) - {"labels"} == {e["name"] for e in TABLES["generate"]}
     assert set(smsm._SEGMENT_PARAMETERS) == {e["name"] for e in TABLES["segment"]}
 
 
