@@ -1125,17 +1125,9 @@ InFolder(const std::string & folder, const std::string & name)
   return itksys::SystemTools::FileIsFullPath(name) || folder.empty() ? name : folder + "/" + name;
 }
 
-void
-CheckNrrdHeader(const std::string & fileName)
+/** The fields of a NRRD header that say where its voxels are and how many bytes they take. */
+struct NrrdFields
 {
-  std::ifstream in(fileName, std::ios::binary);
-  std::string   line;
-  if (!std::getline(in, line) || line.compare(0, 4, "NRRD") != 0)
-  {
-    return; // not a NRRD header: ITK says what it is not
-  }
-  const std::string        prefix = "Cannot read image '" + fileName + "': ";
-  const std::string        folder = itksys::SystemTools::GetFilenamePath(fileName);
   long long                dimension = 0;
   std::vector<long long>   sizes;
   unsigned int             elementBytes = 0;
@@ -1144,13 +1136,118 @@ CheckNrrdHeader(const std::string & fileName)
   std::string              dataFileValue;
   long long                byteSkip = 0;
   long long                lineSkip = 0;
-  bool                     ended = false;
+  bool                     ended = false; // a blank line ends the header
+};
+
+/** Refuses a 'spacings' field with a spacing that is not finite and positive. */
+void
+CheckNrrdSpacings(const std::string & value, const std::string & prefix)
+{
+  std::istringstream values(value);
+  std::string        item;
+  for (int axis = 0; values >> item; ++axis)
+  {
+    char *       end = nullptr;
+    const double s = std::strtod(item.c_str(), &end);
+    if (end == item.c_str() || *end != '\0' || !std::isfinite(s) || s <= 0.0)
+    {
+      itkGenericExceptionMacro(<< prefix << "its NRRD spacing along axis " << axis + 1 << " is '" << item
+                               << "'; a spacing must be finite and positive: fix the 'spacings' field.");
+    }
+  }
+}
+
+/** Refuses a 'space directions' field with a vector that is not finite or has length 0. */
+void
+CheckNrrdDirections(const std::string & value, const std::string & prefix)
+{
+  std::size_t at = 0;
+  for (int axis = 0; (at = value.find('(', at)) != std::string::npos; ++axis)
+  {
+    const std::size_t close = value.find(')', at);
+    std::string       vector = value.substr(at + 1, close == std::string::npos ? std::string::npos : close - at - 1);
+    std::replace(vector.begin(), vector.end(), ',', ' ');
+    std::istringstream values(vector);
+    std::string        item;
+    double             norm = 0.0;
+    while (values >> item)
+    {
+      char *       end = nullptr;
+      const double v = std::strtod(item.c_str(), &end);
+      if (end == item.c_str() || !std::isfinite(v))
+      {
+        itkGenericExceptionMacro(<< prefix << "its NRRD space direction of axis " << axis + 1 << " holds '" << item
+                                 << "', not a finite number: fix the 'space directions' field.");
+      }
+      norm += v * v;
+    }
+    if (!(norm > 0.0))
+    {
+      itkGenericExceptionMacro(<< prefix << "its NRRD space direction of axis " << axis + 1
+                               << " has length 0 (a zero spacing): fix the 'space directions' field.");
+    }
+    at = close == std::string::npos ? value.size() : close;
+  }
+}
+
+/** The bytes of one voxel of a NRRD 'type' (0 for a type this check does not know). */
+unsigned int
+NrrdElementBytes(const std::string & type)
+{
+  static const std::pair<std::vector<const char *>, unsigned int> types[] = {
+    { { "signed char", "int8", "int8_t", "uchar", "unsigned char", "uint8", "uint8_t", "char" }, 1 },
+    { { "short",
+        "short int",
+        "signed short",
+        "signed short int",
+        "int16",
+        "int16_t",
+        "ushort",
+        "unsigned short",
+        "unsigned short int",
+        "uint16",
+        "uint16_t" },
+      2 },
+    { { "int", "signed int", "int32", "int32_t", "uint", "unsigned int", "uint32", "uint32_t", "float" }, 4 },
+    { { "longlong",
+        "long long",
+        "long long int",
+        "signed long long",
+        "signed long long int",
+        "int64",
+        "int64_t",
+        "ulonglong",
+        "unsigned long long",
+        "unsigned long long int",
+        "uint64",
+        "uint64_t",
+        "double" },
+      8 },
+  };
+  unsigned int bytes = 0;
+  for (const auto & t : types)
+  {
+    for (const char * name : t.first)
+    {
+      bytes = Lower(type) == name ? t.second : bytes;
+    }
+  }
+  return bytes;
+}
+
+/** Reads the header's fields up to its blank line (or a 'data file: LIST', after which the files follow), checking
+ * spacings, directions and the dimension on the way. */
+NrrdFields
+ReadNrrdFields(std::istream & in, const std::string & prefix)
+{
+  NrrdFields  fields;
+  std::string line;
   for (int lines = 0; lines < 4096 && std::getline(in, line); ++lines)
   {
     line = Trim(line);
     if (line.empty())
     {
-      ended = true;
+      fields.ended = true;
       break;
     }
     const std::size_t colon = line.find(':');
@@ -1166,53 +1263,16 @@ CheckNrrdHeader(const std::string & fileName)
     }
     if (key == "spacings")
     {
-      std::istringstream values(value);
-      std::string        item;
-      for (int axis = 0; values >> item; ++axis)
-      {
-        char *       end = nullptr;
-        const double s = std::strtod(item.c_str(), &end);
-        if (end == item.c_str() || *end != '\0' || !std::isfinite(s) || s <= 0.0)
-        {
-          itkGenericExceptionMacro(<< prefix << "its NRRD spacing along axis " << axis + 1 << " is '" << item
-                                   << "'; a spacing must be finite and positive: fix the 'spacings' field.");
-        }
-      }
+      CheckNrrdSpacings(value, prefix);
     }
     else if (key == "space directions")
     {
-      std::size_t at = 0;
-      for (int axis = 0; (at = value.find('(', at)) != std::string::npos; ++axis)
-      {
-        const std::size_t close = value.find(')', at);
-        std::string vector = value.substr(at + 1, close == std::string::npos ? std::string::npos : close - at - 1);
-        std::replace(vector.begin(), vector.end(), ',', ' ');
-        std::istringstream values(vector);
-        std::string        item;
-        double             norm = 0.0;
-        while (values >> item)
-        {
-          char *       end = nullptr;
-          const double v = std::strtod(item.c_str(), &end);
-          if (end == item.c_str() || !std::isfinite(v))
-          {
-            itkGenericExceptionMacro(<< prefix << "its NRRD space direction of axis " << axis + 1 << " holds '" << item
-                                     << "', not a finite number: fix the 'space directions' field.");
-          }
-          norm += v * v;
-        }
-        if (!(norm > 0.0))
-        {
-          itkGenericExceptionMacro(<< prefix << "its NRRD space direction of axis " << axis + 1
-                                   << " has length 0 (a zero spacing): fix the 'space directions' field.");
-        }
-        at = close == std::string::npos ? value.size() : close;
-      }
+      CheckNrrdDirections(value, prefix);
     }
     else if (key == "dimension")
     {
-      dimension = WholeNumber(value, -1);
-      if (dimension < 1 || dimension > 16)
+      fields.dimension = WholeNumber(value, -1);
+      if (fields.dimension < 1 || fields.dimension > 16)
       {
         itkGenericExceptionMacro(<< prefix << "its NRRD dimension is '" << value
                                  << "', outside 1..16; the header is damaged.");
@@ -1220,117 +1280,159 @@ CheckNrrdHeader(const std::string & fileName)
     }
     else if (key == "sizes")
     {
-      sizes.clear();
+      fields.sizes.clear();
       for (const std::string & word : Words(value))
       {
-        sizes.push_back(WholeNumber(word, -1));
+        fields.sizes.push_back(WholeNumber(word, -1));
       }
     }
     else if (key == "type")
     {
-      static const std::pair<std::vector<const char *>, unsigned int> types[] = {
-        { { "signed char", "int8", "int8_t", "uchar", "unsigned char", "uint8", "uint8_t", "char" }, 1 },
-        { { "short",
-            "short int",
-            "signed short",
-            "signed short int",
-            "int16",
-            "int16_t",
-            "ushort",
-            "unsigned short",
-            "unsigned short int",
-            "uint16",
-            "uint16_t" },
-          2 },
-        { { "int", "signed int", "int32", "int32_t", "uint", "unsigned int", "uint32", "uint32_t", "float" }, 4 },
-        { { "longlong",
-            "long long",
-            "long long int",
-            "signed long long",
-            "signed long long int",
-            "int64",
-            "int64_t",
-            "ulonglong",
-            "unsigned long long",
-            "unsigned long long int",
-            "uint64",
-            "uint64_t",
-            "double" },
-          8 },
-      };
-      elementBytes = 0;
-      for (const auto & t : types)
-      {
-        for (const char * name : t.first)
-        {
-          elementBytes = Lower(value) == name ? t.second : elementBytes;
-        }
-      }
+      fields.elementBytes = NrrdElementBytes(value);
     }
     else if (key == "encoding")
     {
-      encoding = Lower(value);
+      fields.encoding = Lower(value);
     }
     else if (key == "data file" || key == "datafile")
     {
-      dataFile = Words(value);
-      dataFileValue = value;
-      if (!dataFile.empty() && dataFile[0] == "LIST")
+      fields.dataFile = Words(value);
+      fields.dataFileValue = value;
+      if (!fields.dataFile.empty() && fields.dataFile[0] == "LIST")
       {
         break; // the rest of the header names the files
       }
     }
     else if (key == "byte skip")
     {
-      byteSkip = WholeNumber(value, -2);
+      fields.byteSkip = WholeNumber(value, -2);
     }
     else if (key == "line skip")
     {
-      lineSkip = WholeNumber(value, -1);
+      fields.lineSkip = WholeNumber(value, -1);
     }
   }
-  if (dimension < 1 || elementBytes == 0 || static_cast<long long>(sizes.size()) != dimension)
+  return fields;
+}
+
+/** The encoding of a NRRD header's voxels, and the skips it allows. */
+DataEncoding
+NrrdEncoding(const NrrdFields & fields, const std::string & prefix)
+{
+  DataEncoding encoding = DataEncoding::Raw;
+  if (fields.encoding == "gzip" || fields.encoding == "gz")
+  {
+    encoding = DataEncoding::Compressed;
+  }
+  else if (fields.encoding == "ascii" || fields.encoding == "text" || fields.encoding == "txt")
+  {
+    encoding = DataEncoding::Text;
+  }
+  else if (fields.encoding == "hex")
+  {
+    encoding = DataEncoding::Hex;
+  }
+  else if (fields.encoding != "raw")
+  {
+    itkGenericExceptionMacro(<< prefix << "its NRRD encoding '" << fields.encoding
+                             << "' cannot be checked for completeness; store it raw or gzip-compressed.");
+  }
+  const long long byteSkip = fields.byteSkip;
+  const long long lineSkip = fields.lineSkip;
+  if (byteSkip < -1 || lineSkip < 0 || (byteSkip == -1 && encoding != DataEncoding::Raw) ||
+      (byteSkip != 0 && (encoding == DataEncoding::Text || encoding == DataEncoding::Hex)) ||
+      (lineSkip != 0 && encoding != DataEncoding::Raw))
+  {
+    itkGenericExceptionMacro(<< prefix << "its NRRD 'byte skip' (" << byteSkip << ") and 'line skip' (" << lineSkip
+                             << ") cannot be used with its '" << fields.encoding
+                             << "' encoding here; store the voxels without skips.");
+  }
+  return encoding;
+}
+
+/** The voxel files of a 'data file: LIST' header: the rest of the header, one file a line. */
+std::vector<std::string>
+NrrdListedFiles(std::istream & in, const NrrdFields & fields, const std::string & folder, const std::string & prefix)
+{
+  std::vector<std::string> files;
+  const long long subdim = fields.dataFile.size() > 1 ? WholeNumber(fields.dataFile[1], 0) : fields.dimension - 1;
+  for (std::string line; std::getline(in, line);)
+  {
+    line = Trim(line);
+    if (!line.empty())
+    {
+      files.push_back(InFolder(folder, line));
+    }
+  }
+  std::uint64_t expected = 1;
+  for (long long axis = std::max(0LL, subdim); axis < fields.dimension; ++axis)
+  {
+    expected *= static_cast<std::uint64_t>(fields.sizes[static_cast<std::size_t>(axis)]);
+  }
+  if (subdim < 1 || subdim > fields.dimension || files.size() != expected)
+  {
+    itkGenericExceptionMacro(<< prefix << "its NRRD 'data file: LIST' names " << files.size()
+                             << " files, but its sizes need " << expected
+                             << "; the header is damaged or files are missing.");
+  }
+  return files;
+}
+
+/** The offset of the voxels in the one voxel file after the header's 'line skip' lines (and its byte skip). */
+void
+SkipNrrdLines(DataFiles & data, const NrrdFields & fields, const std::string & fileName, const std::string & prefix)
+{
+  for (const std::string & file : data.files)
+  {
+    std::ifstream skip(file, std::ios::binary);
+    skip.seekg(static_cast<std::streamoff>(file == fileName ? data.offset : 0));
+    std::string   ignored;
+    std::uint64_t at = file == fileName ? data.offset : 0;
+    for (long long i = 0; i < fields.lineSkip && std::getline(skip, ignored); ++i)
+    {
+      at += ignored.size() + 1;
+    }
+    if (data.files.size() == 1)
+    {
+      data.offset = at + static_cast<std::uint64_t>(fields.byteSkip > 0 ? fields.byteSkip : 0);
+    }
+  }
+  if (data.files.size() != 1)
+  {
+    itkGenericExceptionMacro(<< prefix
+                             << "its NRRD 'line skip' with several voxel files cannot be checked; "
+                                "store the voxels in one file.");
+  }
+}
+
+void
+CheckNrrdHeader(const std::string & fileName)
+{
+  std::ifstream in(fileName, std::ios::binary);
+  std::string   line;
+  if (!std::getline(in, line) || line.compare(0, 4, "NRRD") != 0)
+  {
+    return; // not a NRRD header: ITK says what it is not
+  }
+  const std::string prefix = "Cannot read image '" + fileName + "': ";
+  const std::string folder = itksys::SystemTools::GetFilenamePath(fileName);
+  const NrrdFields  fields = ReadNrrdFields(in, prefix);
+  if (fields.dimension < 1 || fields.elementBytes == 0 ||
+      static_cast<long long>(fields.sizes.size()) != fields.dimension)
   {
     return; // ITK's reader refuses an incomplete header
   }
-  const std::uint64_t voxels = CheckedVoxelCount(sizes, fileName, "NRRD sizes");
+  const std::uint64_t voxels = CheckedVoxelCount(fields.sizes, fileName, "NRRD sizes");
   DataFiles           data;
-  data.elementBytes = elementBytes;
-  data.neededBytes = voxels * elementBytes;
-  if (encoding == "raw")
-  {
-    data.encoding = DataEncoding::Raw;
-  }
-  else if (encoding == "gzip" || encoding == "gz")
-  {
-    data.encoding = DataEncoding::Compressed;
-  }
-  else if (encoding == "ascii" || encoding == "text" || encoding == "txt")
-  {
-    data.encoding = DataEncoding::Text;
-  }
-  else if (encoding == "hex")
-  {
-    data.encoding = DataEncoding::Hex;
-  }
-  else
-  {
-    itkGenericExceptionMacro(<< prefix << "its NRRD encoding '" << encoding
-                             << "' cannot be checked for completeness; store it raw or gzip-compressed.");
-  }
-  if (byteSkip < -1 || lineSkip < 0 || (byteSkip == -1 && data.encoding != DataEncoding::Raw) ||
-      (byteSkip != 0 && (data.encoding == DataEncoding::Text || data.encoding == DataEncoding::Hex)) ||
-      (lineSkip != 0 && data.encoding != DataEncoding::Raw))
-  {
-    itkGenericExceptionMacro(<< prefix << "its NRRD 'byte skip' (" << byteSkip << ") and 'line skip' (" << lineSkip
-                             << ") cannot be used with its '" << encoding
-                             << "' encoding here; store the voxels without skips.");
-  }
-  data.atEnd = byteSkip == -1;
-  data.offset = static_cast<std::uint64_t>(byteSkip > 0 ? byteSkip : 0);
+  data.elementBytes = fields.elementBytes;
+  data.neededBytes = voxels * fields.elementBytes;
+  data.encoding = NrrdEncoding(fields, prefix);
+  data.atEnd = fields.byteSkip == -1;
+  data.offset = static_cast<std::uint64_t>(fields.byteSkip > 0 ? fields.byteSkip : 0);
+  const auto & dataFile = fields.dataFile;
   if (dataFile.empty())
   {
-    if (!ended)
+    if (!fields.ended)
     {
       return; // no blank line ends the header: ITK's reader says so
     }
@@ -1340,26 +1442,7 @@ CheckNrrdHeader(const std::string & fileName)
   }
   else if (dataFile[0] == "LIST")
   {
-    const long long subdim = dataFile.size() > 1 ? WholeNumber(dataFile[1], 0) : dimension - 1;
-    while (std::getline(in, line))
-    {
-      line = Trim(line);
-      if (!line.empty())
-      {
-        data.files.push_back(InFolder(folder, line));
-      }
-    }
-    std::uint64_t expected = 1;
-    for (long long axis = std::max(0LL, subdim); axis < dimension; ++axis)
-    {
-      expected *= static_cast<std::uint64_t>(sizes[static_cast<std::size_t>(axis)]);
-    }
-    if (subdim < 1 || subdim > dimension || data.files.size() != expected)
-    {
-      itkGenericExceptionMacro(<< prefix << "its NRRD 'data file: LIST' names " << data.files.size()
-                               << " files, but its sizes need " << expected
-                               << "; the header is damaged or files are missing.");
-    }
+    data.files = NrrdListedFiles(in, fields, folder, prefix);
   }
   else if (dataFile.size() >= 4 && dataFile[0].find('%') != std::string::npos)
   {
@@ -1367,31 +1450,11 @@ CheckNrrdHeader(const std::string & fileName)
   }
   else
   {
-    data.files.push_back(InFolder(folder, dataFileValue));
+    data.files.push_back(InFolder(folder, fields.dataFileValue));
   }
-  if (lineSkip > 0)
+  if (fields.lineSkip > 0)
   {
-    for (const std::string & file : data.files)
-    {
-      std::ifstream skip(file, std::ios::binary);
-      skip.seekg(static_cast<std::streamoff>(file == fileName ? data.offset : 0));
-      std::string   ignored;
-      std::uint64_t at = file == fileName ? data.offset : 0;
-      for (long long i = 0; i < lineSkip && std::getline(skip, ignored); ++i)
-      {
-        at += ignored.size() + 1;
-      }
-      if (data.files.size() == 1)
-      {
-        data.offset = at + static_cast<std::uint64_t>(byteSkip > 0 ? byteSkip : 0);
-      }
-    }
-    if (data.files.size() != 1)
-    {
-      itkGenericExceptionMacro(<< prefix
-                               << "its NRRD 'line skip' with several voxel files cannot be checked; "
-                                  "store the voxels in one file.");
-    }
+    SkipNrrdLines(data, fields, fileName, prefix);
   }
   CheckDataFiles(fileName, data, "NRRD", "NRRD data file");
 }

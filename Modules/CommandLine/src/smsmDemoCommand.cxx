@@ -168,33 +168,49 @@ RunDemo(const DemoOptions & o, const smsm::GlobalOptions & global)
   outputs.Write([&]() { DemoSteps(o, global, dir, outputs); });
 }
 
-void
-DemoSteps(const DemoOptions &         o,
-          const smsm::GlobalOptions & global,
-          const std::string &         dir,
-          smsm::OutputTransaction &   outputs)
-{
-  const bool                                  cartilage = o.kind == "cartilage";
-  std::ostream &                              out = smsm::Out(global);
-  std::vector<std::pair<std::string, double>> times;
-  auto                                        start = std::chrono::steady_clock::now();
+using GeneratorType = itk::StableMassSpringModelGenerator<MaskType, ImageType>;
+using RegistrationType = itk::SMSMRegistrationFilter<ImageType, MaskType>;
 
-  // 1. The sample and the "patient": phantoms, or files given on the command line.
+/** What the demo reports: the model, the segmentation, the evaluation and the time of each step. */
+struct DemoResults
+{
+  GeneratorType *                             generator;
+  RegistrationType *                          registration;
+  bool                                        reference;
+  itk::SMSMSegmentationMetrics                smsmMetrics;
+  itk::SMSMSegmentationMetrics                otsuMetrics;
+  std::vector<std::pair<std::string, double>> times;
+  std::string                                 pictures;
+};
+
+/** The sample and the "patient" of the demo. */
+struct DemoInputs
+{
   ImageType::Pointer sampleImage;
   MaskType::Pointer  sampleSegmentation;
   ImageType::Pointer patientImage;
   MaskType::Pointer  patientReference;
+};
+
+/** The sample and the patient: the files given on the command line, or phantoms written into the output folder. */
+DemoInputs
+DemoPhantomsOrFiles(const DemoOptions & o, const smsm::GlobalOptions & global, const std::string & dir)
+{
+  const bool cartilage = o.kind == "cartilage";
+  DemoInputs in;
   if (!o.sampleSegmentation.empty())
   {
-    sampleSegmentation = Binarize(itk::SMSMReadImage<ImageType>(o.sampleSegmentation, "", global.allowIrregularSlices));
+    in.sampleSegmentation =
+      Binarize(itk::SMSMReadImage<ImageType>(o.sampleSegmentation, "", global.allowIrregularSlices));
     if (!o.sampleImage.empty())
     {
-      sampleImage = itk::SMSMReadImage<ImageType>(o.sampleImage, "", global.allowIrregularSlices);
+      in.sampleImage = itk::SMSMReadImage<ImageType>(o.sampleImage, "", global.allowIrregularSlices);
     }
-    patientImage = itk::SMSMReadImage<ImageType>(o.patientImage, "", global.allowIrregularSlices);
+    in.patientImage = itk::SMSMReadImage<ImageType>(o.patientImage, "", global.allowIrregularSlices);
     if (!o.patientReference.empty())
     {
-      patientReference = Binarize(itk::SMSMReadImage<ImageType>(o.patientReference, "", global.allowIrregularSlices));
+      in.patientReference =
+        Binarize(itk::SMSMReadImage<ImageType>(o.patientReference, "", global.allowIrregularSlices));
     }
   }
   else
@@ -226,82 +242,26 @@ DemoSteps(const DemoOptions &         o,
     const auto patientPhantom = itk::MakeSMSMPhantom(patient);
     itk::WriteSMSMPhantom(samplePhantom, dir + "sample");
     itk::WriteSMSMPhantom(patientPhantom, dir + "patient");
-    sampleImage = samplePhantom.image;
-    sampleSegmentation = samplePhantom.segmentation;
-    patientImage = patientPhantom.image;
-    patientReference = patientPhantom.segmentation;
+    in.sampleImage = samplePhantom.image;
+    in.sampleSegmentation = samplePhantom.segmentation;
+    in.patientImage = patientPhantom.image;
+    in.patientReference = patientPhantom.segmentation;
   }
-  times.emplace_back("phantoms / input", Seconds(start));
+  return in;
+}
 
-  // 2. The model, from the sample.
-  start = std::chrono::steady_clock::now();
-  using GeneratorType = itk::StableMassSpringModelGenerator<MaskType, ImageType>;
-  auto generator = GeneratorType::New();
-  generator->ApplyPreset(cartilage ? "cartilage" : "ventricle");
-  generator->SetSegmentation(sampleSegmentation);
-  if (sampleImage)
-  {
-    generator->SetIntensityImage(sampleImage);
-  }
-  generator->Update();
-  itk::StableMassSpringModel::Pointer model = generator->GetOutput();
-  itk::WriteStableMassSpringModel(model, dir + "model.vtp");
-  times.emplace_back("model generation", Seconds(start));
-
-  // 3. The segmentation of the patient: the model placed where it was in the sample, then adapted.
-  start = std::chrono::steady_clock::now();
-  using RegistrationType = itk::SMSMRegistrationFilter<ImageType, MaskType>;
-  auto registration = RegistrationType::New();
-  registration->SetModel(model);
-  registration->SetImage(patientImage);
-  // The filter's defaults suit a patient of another size than the sample (size-invariant rest lengths); the model
-  // finds its place in the patient by itself.
-  registration->SetAutomaticPlacement(model->HasPlacementImage());
-  registration->Update();
-  const itk::SMSMAutomaticPlacementResult & placement = registration->GetAutomaticPlacementResult();
-  MaskType::Pointer                         segmentation = registration->GetSegmentation();
-  itk::WriteStableMassSpringModel(registration->GetOutputModel(), dir + "deformed-model.vtp");
-  itk::SMSMWriteImage(segmentation.GetPointer(), dir + "segmentation.nii.gz");
-  times.emplace_back("segmentation", Seconds(start));
-
-  // 4. The simple method on the same image, and the evaluation.
-  start = std::chrono::steady_clock::now();
-  MaskType::Pointer otsu = itk::SMSMOtsuLargestComponent(patientImage, true);
-  itk::SMSMWriteImage(otsu.GetPointer(), dir + "otsu.nii.gz");
-  itk::SMSMSegmentationMetrics smsmMetrics;
-  itk::SMSMSegmentationMetrics otsuMetrics;
-  if (patientReference)
-  {
-    smsmMetrics = itk::ComputeSMSMSegmentationMetrics(patientReference, segmentation);
-    otsuMetrics = itk::ComputeSMSMSegmentationMetrics(patientReference, otsu);
-  }
-  times.emplace_back("evaluation", Seconds(start));
-
-  // 5. Pictures.
-  std::string pictures;
-  if (!o.noPictures)
-  {
-    start = std::chrono::steady_clock::now();
-    itk::SMSMRenderOptions slices;
-    slices.width = 1200;
-    slices.height = 420;
-    slices.title = "green: SMSM segmentation, magenta: ground truth";
-    itk::RenderSMSMSlices(patientImage, segmentation, patientReference, dir + "overlay.png", slices);
-    std::string message;
-    if (!RenderModelPicture(dir + "model.vtp", dir + "model.png", message))
-    {
-      pictures = "model picture skipped: " + message;
-    }
-    times.emplace_back("pictures", Seconds(start));
-  }
-
-  const auto         stats = model->ComputeStatistics();
-  std::ostringstream report;
+/** The demo's report.json. */
+std::string
+DemoReport(const DemoOptions & o, const DemoResults & r)
+{
+  const auto                                stats = r.generator->GetOutput()->ComputeStatistics();
+  const itk::SMSMAutomaticPlacementResult & placement = r.registration->GetAutomaticPlacementResult();
+  std::ostringstream                        report;
   report << "{\n  \"case\": " << smsm::JsonString(o.kind) << ",\n  \"model\": {\"sensors\": " << stats.sensors
          << ", \"springs\": " << stats.springs << ", \"faces\": " << stats.faces
          << ", \"mean_degree\": " << smsm::JsonNumber(stats.meanDegree)
-         << "},\n  \"segmentation\": {\"iterations\": " << registration->GetNumberOfIterationsRun()
-         << ", \"converged\": " << (registration->GetConverged() ? "true" : "false") << "},\n";
+         << "},\n  \"segmentation\": {\"iterations\": " << r.registration->GetNumberOfIterationsRun()
+         << ", \"converged\": " << (r.registration->GetConverged() ? "true" : "false") << "},\n";
   if (placement.transform)
   {
     report << "  \"placement\": {\"mutual_information\": " << smsm::JsonNumber(-placement.metric)
@@ -310,30 +270,30 @@ DemoSteps(const DemoOptions &         o,
            << ", \"centre_shift_mm\": " << smsm::JsonNumber(placement.centreShift)
            << ", \"seconds\": " << smsm::JsonNumber(placement.seconds) << "},\n";
   }
-  if (patientReference)
+  if (r.reference)
   {
-    report << "  \"smsm\": {\"dice\": " << smsm::JsonNumber(smsmMetrics.dice)
-           << ", \"hausdorff95_mm\": " << smsm::JsonNumber(smsmMetrics.hausdorff95)
-           << ", \"mean_surface_distance_mm\": " << smsm::JsonNumber(smsmMetrics.meanSurfaceDistance) << "},\n";
-    report << "  \"otsu\": {\"dice\": " << smsm::JsonNumber(otsuMetrics.dice)
-           << ", \"hausdorff95_mm\": " << smsm::JsonNumber(otsuMetrics.hausdorff95)
-           << ", \"mean_surface_distance_mm\": " << smsm::JsonNumber(otsuMetrics.meanSurfaceDistance) << "},\n";
+    report << "  \"smsm\": {\"dice\": " << smsm::JsonNumber(r.smsmMetrics.dice)
+           << ", \"hausdorff95_mm\": " << smsm::JsonNumber(r.smsmMetrics.hausdorff95)
+           << ", \"mean_surface_distance_mm\": " << smsm::JsonNumber(r.smsmMetrics.meanSurfaceDistance) << "},\n";
+    report << "  \"otsu\": {\"dice\": " << smsm::JsonNumber(r.otsuMetrics.dice)
+           << ", \"hausdorff95_mm\": " << smsm::JsonNumber(r.otsuMetrics.hausdorff95)
+           << ", \"mean_surface_distance_mm\": " << smsm::JsonNumber(r.otsuMetrics.meanSurfaceDistance) << "},\n";
   }
   report << "  \"seconds\": {";
-  for (std::size_t i = 0; i < times.size(); ++i)
+  for (std::size_t i = 0; i < r.times.size(); ++i)
   {
-    report << (i ? ", " : "") << smsm::JsonString(times[i].first) << ": " << smsm::JsonNumber(times[i].second);
+    report << (i ? ", " : "") << smsm::JsonString(r.times[i].first) << ": " << smsm::JsonNumber(r.times[i].second);
   }
   report << "}\n}\n";
-  itk::SMSMWriteFileContents(dir + "report.json", report.str(), "the report");
-  outputs.Commit();
-  if (global.json)
-  {
-    std::ifstream in(o.output + "/report.json");
-    smsm::Out(global, true) << in.rdbuf();
-    return;
-  }
+  return report.str();
+}
 
+/** The demo's summary on standard output. */
+void
+PrintDemoSummary(std::ostream & out, const DemoOptions & o, const DemoResults & r)
+{
+  const auto                                stats = r.generator->GetOutput()->ComputeStatistics();
+  const itk::SMSMAutomaticPlacementResult & placement = r.registration->GetAutomaticPlacementResult();
   out << "SMSM demo (" << o.kind << "), results in " << o.output << "/\n";
   out << "  model: " << stats.sensors << " sensors, " << stats.springs << " springs, " << stats.faces
       << " faces, mean degree " << std::fixed << std::setprecision(2) << stats.meanDegree << " (";
@@ -343,7 +303,7 @@ DemoSteps(const DemoOptions &         o,
   }
   out << ")\n";
   out << "  generation steps (s):";
-  for (const auto & step : generator->GetStepTimes())
+  for (const auto & step : r.generator->GetStepTimes())
   {
     out << " " << step.first << " " << std::setprecision(3) << step.second << ";";
   }
@@ -353,34 +313,117 @@ DemoSteps(const DemoOptions &         o,
         << " mm, turned " << placement.rotationDegrees << " deg, scaled " << std::setprecision(2) << placement.scale
         << " (mutual information " << -placement.metric << ", " << placement.seconds << " s)";
   }
-  out << "\n  segmentation: " << registration->GetNumberOfIterationsRun() << " iterations, "
-      << (registration->GetConverged() ? "converged" : "not converged") << ", " << std::setprecision(3)
-      << registration->GetElapsedSeconds() << " s\n";
-  if (patientReference)
+  out << "\n  segmentation: " << r.registration->GetNumberOfIterationsRun() << " iterations, "
+      << (r.registration->GetConverged() ? "converged" : "not converged") << ", " << std::setprecision(3)
+      << r.registration->GetElapsedSeconds() << " s\n";
+  if (r.reference)
   {
     out << "  " << std::left << std::setw(20) << "method" << std::right << std::setw(8) << "Dice" << std::setw(16)
         << "95% Hausdorff" << std::setw(20) << "mean surface dist"
         << "\n";
     out << "  " << std::left << std::setw(20) << "SMSM" << std::right << std::setw(8) << std::setprecision(3)
-        << smsmMetrics.dice << std::setw(13) << std::setprecision(2) << smsmMetrics.hausdorff95 << " mm"
-        << std::setw(14) << smsmMetrics.meanSurfaceDistance << " mm\n";
+        << r.smsmMetrics.dice << std::setw(13) << std::setprecision(2) << r.smsmMetrics.hausdorff95 << " mm"
+        << std::setw(14) << r.smsmMetrics.meanSurfaceDistance << " mm\n";
     out << "  " << std::left << std::setw(20) << "Otsu + largest comp." << std::right << std::setw(8)
-        << std::setprecision(3) << otsuMetrics.dice << std::setw(13) << std::setprecision(2) << otsuMetrics.hausdorff95
-        << " mm" << std::setw(14) << otsuMetrics.meanSurfaceDistance << " mm\n";
+        << std::setprecision(3) << r.otsuMetrics.dice << std::setw(13) << std::setprecision(2)
+        << r.otsuMetrics.hausdorff95 << " mm" << std::setw(14) << r.otsuMetrics.meanSurfaceDistance << " mm\n";
   }
   out << "  time per step (s):";
-  for (const auto & t : times)
+  for (const auto & t : r.times)
   {
     out << " " << t.first << " " << std::setprecision(3) << t.second << ";";
   }
   out << "\n";
-  if (!pictures.empty())
+  if (!r.pictures.empty())
   {
-    out << "  " << pictures << "\n";
+    out << "  " << r.pictures << "\n";
   }
   out << "  files: model.vtp, deformed-model.vtp, segmentation.nii.gz, otsu.nii.gz, report.json"
-      << (o.noPictures ? "" : ", overlay.png") << (o.noPictures || !pictures.empty() ? "" : ", model.png")
+      << (o.noPictures ? "" : ", overlay.png") << (o.noPictures || !r.pictures.empty() ? "" : ", model.png")
       << (o.sampleSegmentation.empty() ? ", sample/, patient/" : "") << std::endl;
+}
+
+void
+DemoSteps(const DemoOptions &         o,
+          const smsm::GlobalOptions & global,
+          const std::string &         dir,
+          smsm::OutputTransaction &   outputs)
+{
+  const bool  cartilage = o.kind == "cartilage";
+  DemoResults results{};
+  auto        start = std::chrono::steady_clock::now();
+  // 1. The sample and the "patient": phantoms, or files given on the command line.
+  const DemoInputs in = DemoPhantomsOrFiles(o, global, dir);
+  results.times.emplace_back("phantoms / input", Seconds(start));
+
+  // 2. The model, from the sample.
+  start = std::chrono::steady_clock::now();
+  auto generator = GeneratorType::New();
+  generator->ApplyPreset(cartilage ? "cartilage" : "ventricle");
+  generator->SetSegmentation(in.sampleSegmentation);
+  if (in.sampleImage)
+  {
+    generator->SetIntensityImage(in.sampleImage);
+  }
+  generator->Update();
+  itk::StableMassSpringModel::Pointer model = generator->GetOutput();
+  itk::WriteStableMassSpringModel(model, dir + "model.vtp");
+  results.times.emplace_back("model generation", Seconds(start));
+
+  // 3. The segmentation of the patient: the model placed where it was in the sample, then adapted.
+  start = std::chrono::steady_clock::now();
+  auto registration = RegistrationType::New();
+  registration->SetModel(model);
+  registration->SetImage(in.patientImage);
+  // The filter's defaults suit a patient of another size than the sample (size-invariant rest lengths); the model
+  // finds its place in the patient by itself.
+  registration->SetAutomaticPlacement(model->HasPlacementImage());
+  registration->Update();
+  MaskType::Pointer segmentation = registration->GetSegmentation();
+  itk::WriteStableMassSpringModel(registration->GetOutputModel(), dir + "deformed-model.vtp");
+  itk::SMSMWriteImage(segmentation.GetPointer(), dir + "segmentation.nii.gz");
+  results.times.emplace_back("segmentation", Seconds(start));
+
+  // 4. The simple method on the same image, and the evaluation.
+  start = std::chrono::steady_clock::now();
+  MaskType::Pointer otsu = itk::SMSMOtsuLargestComponent(in.patientImage, true);
+  itk::SMSMWriteImage(otsu.GetPointer(), dir + "otsu.nii.gz");
+  if (in.patientReference)
+  {
+    results.smsmMetrics = itk::ComputeSMSMSegmentationMetrics(in.patientReference, segmentation);
+    results.otsuMetrics = itk::ComputeSMSMSegmentationMetrics(in.patientReference, otsu);
+  }
+  results.times.emplace_back("evaluation", Seconds(start));
+
+  // 5. Pictures.
+  if (!o.noPictures)
+  {
+    start = std::chrono::steady_clock::now();
+    itk::SMSMRenderOptions slices;
+    slices.width = 1200;
+    slices.height = 420;
+    slices.title = "green: SMSM segmentation, magenta: ground truth";
+    itk::RenderSMSMSlices(in.patientImage, segmentation, in.patientReference, dir + "overlay.png", slices);
+    std::string message;
+    if (!RenderModelPicture(dir + "model.vtp", dir + "model.png", message))
+    {
+      results.pictures = "model picture skipped: " + message;
+    }
+    results.times.emplace_back("pictures", Seconds(start));
+  }
+
+  results.generator = generator;
+  results.registration = registration;
+  results.reference = in.patientReference.IsNotNull();
+  itk::SMSMWriteFileContents(dir + "report.json", DemoReport(o, results), "the report");
+  outputs.Commit();
+  if (global.json)
+  {
+    std::ifstream report(o.output + "/report.json");
+    smsm::Out(global, true) << report.rdbuf();
+    return;
+  }
+  PrintDemoSummary(smsm::Out(global), o, results);
 }
 } // namespace
 

@@ -166,6 +166,35 @@ protected:
   GenerateData() override;
 
 private:
+  /** The Delaunay edges and what the steps learn of them: length, leaving the region, kept as a spring. */
+  struct Edges
+  {
+    std::vector<EdgeType> edges;
+    std::vector<double>   length;
+    std::vector<char>     outside;
+    std::vector<char>     kept;
+  };
+
+  /** The steps of GenerateData, in order. */
+  std::vector<PointType>
+  CheckedPositions(const ModelType * input) const;
+  double
+  RegionStep(const LabelImageType * regionImage, LabelPixelType label, const std::vector<PointType> & points) const;
+  void
+  MarkOutsideEdges(const LabelImageType *         regionImage,
+                   LabelPixelType                 label,
+                   double                         step,
+                   const std::vector<PointType> & points,
+                   Edges &                        edges);
+  void
+  PruneEdges(const std::vector<PointType> & points, Edges & edges);
+  void
+  RestoreConnectivity(std::size_t numberOfMasses, Edges & edges);
+  void
+  AddEdgesForDegree(std::size_t numberOfMasses, Edges & edges);
+  void
+  FillOutput(const ModelType * input, const Edges & edges, const LabelImageType * regionImage, LabelPixelType label);
+
   /** True when the segment a-b stays in the region (see the class description). */
   bool
   SegmentInRegion(const LabelImageType * image,

@@ -100,12 +100,42 @@ template <typename TLabelImage>
 void
 DelaunaySpringFilter<TLabelImage>::GenerateData()
 {
-  using namespace DelaunaySpringDetail;
   const ModelType * input = this->GetModel();
   if (input == nullptr)
   {
     itkExceptionMacro("No input model: call SetInput() with the output of SensorCentroidThinningFilter.");
   }
+  m_NumberOfDelaunayEdges = 0;
+  m_NumberOfLongEdgesPruned = 0;
+  m_NumberOfOutsideEdgesPruned = 0;
+  m_NumberOfEdgesRestored = 0;
+  m_NumberOfEdgesAddedForDegree = 0;
+  const std::vector<PointType> points = this->CheckedPositions(input);
+  SMSMUpdateProgressOrAbort(this, 0.0);
+  const LabelImageType * regionImage = this->GetRegionImage();
+  const LabelPixelType   label =
+    m_RegionLabelSet ? m_RegionLabel : static_cast<LabelPixelType>(input->GetGroup(0).sourceLabel);
+  const double step = this->RegionStep(regionImage, label, points);
+
+  Edges edges;
+  edges.edges = SMSMDelaunayEdges(points);
+  m_NumberOfDelaunayEdges = edges.edges.size();
+  SMSMUpdateProgressOrAbort(this, 0.4);
+  this->MarkOutsideEdges(regionImage, label, step, points, edges);
+  SMSMUpdateProgressOrAbort(this, 0.7);
+  this->PruneEdges(points, edges);
+  this->RestoreConnectivity(points.size(), edges);
+  this->AddEdgesForDegree(points.size(), edges);
+  SMSMUpdateProgressOrAbort(this, 0.9);
+  this->FillOutput(input, edges, regionImage, label);
+  this->UpdateProgress(1.0f);
+}
+
+/** The masses' positions: one group of masses without springs or faces, finite and pairwise distinct. */
+template <typename TLabelImage>
+auto
+DelaunaySpringFilter<TLabelImage>::CheckedPositions(const ModelType * input) const -> std::vector<PointType>
+{
   if (input->GetNumberOfGroups() != 1)
   {
     itkExceptionMacro("The input model has " << input->GetNumberOfGroups()
@@ -124,13 +154,6 @@ DelaunaySpringFilter<TLabelImage>::GenerateData()
   {
     itkExceptionMacro("The input model has no masses.");
   }
-  m_NumberOfDelaunayEdges = 0;
-  m_NumberOfLongEdgesPruned = 0;
-  m_NumberOfOutsideEdgesPruned = 0;
-  m_NumberOfEdgesRestored = 0;
-  m_NumberOfEdgesAddedForDegree = 0;
-  SMSMUpdateProgressOrAbort(this, 0.0);
-
   std::vector<PointType> points(n);
   for (std::size_t i = 0; i < n; ++i)
   {
@@ -143,161 +166,208 @@ DelaunaySpringFilter<TLabelImage>::GenerateData()
       }
     }
   }
+  std::vector<std::size_t> order(n);
+  std::iota(order.begin(), order.end(), std::size_t{ 0 });
+  const auto less = [&](std::size_t a, std::size_t b) {
+    return std::lexicographical_compare(points[a].Begin(), points[a].End(), points[b].Begin(), points[b].End()) ||
+           (points[a] == points[b] && a < b);
+  };
+  std::sort(order.begin(), order.end(), less);
+  for (std::size_t k = 1; k < n; ++k)
   {
-    std::vector<std::size_t> order(n);
-    std::iota(order.begin(), order.end(), std::size_t{ 0 });
-    const auto less = [&](std::size_t a, std::size_t b) {
-      return std::lexicographical_compare(points[a].Begin(), points[a].End(), points[b].Begin(), points[b].End()) ||
-             (points[a] == points[b] && a < b);
-    };
-    std::sort(order.begin(), order.end(), less);
-    for (std::size_t k = 1; k < n; ++k)
+    if (points[order[k]] == points[order[k - 1]])
     {
-      if (points[order[k]] == points[order[k - 1]])
-      {
-        itkExceptionMacro("Masses " << order[k - 1] << " and " << order[k] << " are both at " << points[order[k]]
-                                    << "; a spring cannot join coincident masses. Merge them first.");
-      }
+      itkExceptionMacro("Masses " << order[k - 1] << " and " << order[k] << " are both at " << points[order[k]]
+                                  << "; a spring cannot join coincident masses. Merge them first.");
     }
   }
+  return points;
+}
 
-  // Region image and label.
-  const LabelImageType * regionImage = this->GetRegionImage();
-  const LabelPixelType   label =
-    m_RegionLabelSet ? m_RegionLabel : static_cast<LabelPixelType>(input->GetGroup(0).sourceLabel);
-  double step = 0.0;
-  if (regionImage != nullptr)
+/** The sampling step of the in-region test (half the smallest spacing; 0 without a region image), after checking
+ * that some mass lies in the region. */
+template <typename TLabelImage>
+double
+DelaunaySpringFilter<TLabelImage>::RegionStep(const LabelImageType *         regionImage,
+                                              LabelPixelType                 label,
+                                              const std::vector<PointType> & points) const
+{
+  if (regionImage == nullptr)
   {
-    const auto spacing = regionImage->GetSpacing();
-    step = 0.5 * std::min({ spacing[0], spacing[1], spacing[2] });
-    bool any = false;
-    for (std::size_t i = 0; i < n && !any; ++i)
-    {
-      const auto index = regionImage->TransformPhysicalPointToIndex(points[i]);
-      any = regionImage->GetBufferedRegion().IsInside(index) && regionImage->GetPixel(index) == label;
-    }
-    if (!any)
-    {
-      itkExceptionMacro("No mass lies in region label "
-                        << static_cast<typename NumericTraits<LabelPixelType>::PrintType>(label)
-                        << " of the region image; give the region image and label the sensors were made from.");
-    }
+    return 0.0;
   }
+  const auto spacing = regionImage->GetSpacing();
+  bool       any = false;
+  for (std::size_t i = 0; i < points.size() && !any; ++i)
+  {
+    const auto index = regionImage->TransformPhysicalPointToIndex(points[i]);
+    any = regionImage->GetBufferedRegion().IsInside(index) && regionImage->GetPixel(index) == label;
+  }
+  if (!any)
+  {
+    itkExceptionMacro("No mass lies in region label "
+                      << static_cast<typename NumericTraits<LabelPixelType>::PrintType>(label)
+                      << " of the region image; give the region image and label the sensors were made from.");
+  }
+  return 0.5 * std::min({ spacing[0], spacing[1], spacing[2] });
+}
 
-  // Candidates: the Delaunay edges.
-  const std::vector<EdgeType> edges = SMSMDelaunayEdges(points);
-  const std::size_t           m = edges.size();
-  m_NumberOfDelaunayEdges = m;
-  SMSMUpdateProgressOrAbort(this, 0.4);
-  std::vector<double> length(m);
-  std::vector<double> localSpacing(n, std::numeric_limits<double>::infinity());
+/** The edges' lengths, and which edges leave the region (in parallel, every edge alone). */
+template <typename TLabelImage>
+void
+DelaunaySpringFilter<TLabelImage>::MarkOutsideEdges(const LabelImageType *         regionImage,
+                                                    LabelPixelType                 label,
+                                                    double                         step,
+                                                    const std::vector<PointType> & points,
+                                                    Edges &                        edges)
+{
+  const std::size_t m = edges.edges.size();
+  edges.length.resize(m);
   for (std::size_t e = 0; e < m; ++e)
   {
-    length[e] = points[edges[e].first].EuclideanDistanceTo(points[edges[e].second]);
-    localSpacing[edges[e].first] = std::min(localSpacing[edges[e].first], length[e]);
-    localSpacing[edges[e].second] = std::min(localSpacing[edges[e].second], length[e]);
+    edges.length[e] = points[edges.edges[e].first].EuclideanDistanceTo(points[edges.edges[e].second]);
   }
-  std::vector<char> outside(m, 0);
+  edges.outside.assign(m, 0);
+  if (regionImage == nullptr)
+  {
+    return;
+  }
   std::atomic<bool> aborted{ false };
-  if (regionImage != nullptr)
-  {
-    this->GetMultiThreader()->SetNumberOfWorkUnits(this->GetNumberOfWorkUnits());
-    this->GetMultiThreader()->ParallelizeArray(
-      0,
-      m,
-      [&](SizeValueType e) {
-        if ((e & 255U) == 0 && this->GetAbortGenerateData())
-        {
-          aborted = true;
-        }
-        if (aborted.load(std::memory_order_relaxed))
-        {
-          return;
-        }
-        outside[e] =
-          this->SegmentInRegion(regionImage, label, step, points[edges[e].first], points[edges[e].second]) ? 0 : 1;
-      },
-      nullptr);
-  }
-  SMSMUpdateProgressOrAbort(this, 0.7);
+  this->GetMultiThreader()->SetNumberOfWorkUnits(this->GetNumberOfWorkUnits());
+  this->GetMultiThreader()->ParallelizeArray(
+    0,
+    m,
+    [&](SizeValueType e) {
+      if ((e & 255U) == 0 && this->GetAbortGenerateData())
+      {
+        aborted = true;
+      }
+      if (aborted.load(std::memory_order_relaxed))
+      {
+        return;
+      }
+      const auto & edge = edges.edges[e];
+      edges.outside[e] =
+        this->SegmentInRegion(regionImage, label, step, points[edge.first], points[edge.second]) ? 0 : 1;
+    },
+    nullptr);
+}
 
-  std::vector<char> kept(m, 0);
-  const bool        absolute = m_MaximumSpringLength > 0.0;
+/** Keeps the edges no longer than the prune factor times the mean local spacing of their ends (the shortest edge at
+ * each mass) nor than the maximum spring length, and inside the region. */
+template <typename TLabelImage>
+void
+DelaunaySpringFilter<TLabelImage>::PruneEdges(const std::vector<PointType> & points, Edges & edges)
+{
+  const std::size_t   m = edges.edges.size();
+  std::vector<double> localSpacing(points.size(), std::numeric_limits<double>::infinity());
   for (std::size_t e = 0; e < m; ++e)
   {
-    const double local = 0.5 * (localSpacing[edges[e].first] + localSpacing[edges[e].second]);
-    const bool   tooLong = length[e] > m_PruneFactor * local || (absolute && length[e] > m_MaximumSpringLength);
+    localSpacing[edges.edges[e].first] = std::min(localSpacing[edges.edges[e].first], edges.length[e]);
+    localSpacing[edges.edges[e].second] = std::min(localSpacing[edges.edges[e].second], edges.length[e]);
+  }
+  edges.kept.assign(m, 0);
+  const bool absolute = m_MaximumSpringLength > 0.0;
+  for (std::size_t e = 0; e < m; ++e)
+  {
+    const double local = 0.5 * (localSpacing[edges.edges[e].first] + localSpacing[edges.edges[e].second]);
+    const bool   tooLong =
+      edges.length[e] > m_PruneFactor * local || (absolute && edges.length[e] > m_MaximumSpringLength);
     if (tooLong)
     {
       ++m_NumberOfLongEdgesPruned;
     }
-    else if (outside[e])
+    else if (edges.outside[e])
     {
       ++m_NumberOfOutsideEdgesPruned;
     }
-    kept[e] = !tooLong && !outside[e];
+    edges.kept[e] = !tooLong && !edges.outside[e];
   }
+}
 
-  // Connectivity: Kruskal over the pruned edges, inside the region first, then any.
-  SMSMUnionFind sets(n);
-  std::size_t   components = n;
+namespace DelaunaySpringDetail
+{
+/** The order in which pruned edges come back: inside the region first, then the shorter, then by their ends. */
+template <typename TEdges>
+std::vector<std::size_t>
+ByOutsideLength(std::vector<std::size_t> candidates, const TEdges & edges)
+{
+  std::sort(candidates.begin(), candidates.end(), [&](std::size_t a, std::size_t b) {
+    return std::make_tuple(edges.outside[a], edges.length[a], edges.edges[a]) <
+           std::make_tuple(edges.outside[b], edges.length[b], edges.edges[b]);
+  });
+  return candidates;
+}
+} // namespace DelaunaySpringDetail
+
+/** Connectivity: Kruskal over the kept edges, then the pruned ones (inside the region first, shortest first) until
+ * the masses form one component. */
+template <typename TLabelImage>
+void
+DelaunaySpringFilter<TLabelImage>::RestoreConnectivity(std::size_t numberOfMasses, Edges & edges)
+{
+  const std::size_t m = edges.edges.size();
+  SMSMUnionFind     sets(numberOfMasses);
+  std::size_t       components = numberOfMasses;
   for (std::size_t e = 0; e < m; ++e)
   {
-    if (kept[e] && sets.Unite(edges[e].first, edges[e].second))
+    if (edges.kept[e] && sets.Unite(edges.edges[e].first, edges.edges[e].second))
     {
       --components;
     }
   }
-  const auto byOutsideLength = [&](std::size_t a, std::size_t b) {
-    return std::make_tuple(outside[a], length[a], edges[a]) < std::make_tuple(outside[b], length[b], edges[b]);
-  };
-  if (components > 1)
+  if (components <= 1)
   {
-    std::vector<std::size_t> candidates;
-    for (std::size_t e = 0; e < m; ++e)
-    {
-      if (!kept[e])
-      {
-        candidates.push_back(e);
-      }
-    }
-    std::sort(candidates.begin(), candidates.end(), byOutsideLength);
-    for (const std::size_t e : candidates)
-    {
-      if (components == 1)
-      {
-        break;
-      }
-      if (sets.Unite(edges[e].first, edges[e].second))
-      {
-        kept[e] = 1;
-        --components;
-        ++m_NumberOfEdgesRestored;
-      }
-    }
+    return;
   }
-
-  // Minimum degree: the shortest remaining in-region edges of each mass with too few springs.
-  std::vector<unsigned int> degree(n, 0);
-  std::vector<std::size_t>  incidentStart(n + 1, 0);
+  std::vector<std::size_t> candidates;
   for (std::size_t e = 0; e < m; ++e)
   {
-    degree[edges[e].first] += kept[e];
-    degree[edges[e].second] += kept[e];
-    ++incidentStart[edges[e].first + 1];
-    ++incidentStart[edges[e].second + 1];
+    if (!edges.kept[e])
+    {
+      candidates.push_back(e);
+    }
+  }
+  for (const std::size_t e : DelaunaySpringDetail::ByOutsideLength(std::move(candidates), edges))
+  {
+    if (components == 1)
+    {
+      break;
+    }
+    if (sets.Unite(edges.edges[e].first, edges.edges[e].second))
+    {
+      edges.kept[e] = 1;
+      --components;
+      ++m_NumberOfEdgesRestored;
+    }
+  }
+}
+
+/** Minimum degree: the shortest remaining in-region edges of each mass with too few springs. */
+template <typename TLabelImage>
+void
+DelaunaySpringFilter<TLabelImage>::AddEdgesForDegree(std::size_t numberOfMasses, Edges & edges)
+{
+  const std::size_t         m = edges.edges.size();
+  const bool                absolute = m_MaximumSpringLength > 0.0;
+  std::vector<unsigned int> degree(numberOfMasses, 0);
+  std::vector<std::size_t>  incidentStart(numberOfMasses + 1, 0);
+  for (std::size_t e = 0; e < m; ++e)
+  {
+    degree[edges.edges[e].first] += edges.kept[e];
+    degree[edges.edges[e].second] += edges.kept[e];
+    ++incidentStart[edges.edges[e].first + 1];
+    ++incidentStart[edges.edges[e].second + 1];
   }
   std::partial_sum(incidentStart.begin(), incidentStart.end(), incidentStart.begin());
   std::vector<std::size_t> incident(2 * m);
+  std::vector<std::size_t> fill(incidentStart.begin(), incidentStart.end() - 1);
+  for (std::size_t e = 0; e < m; ++e)
   {
-    std::vector<std::size_t> fill(incidentStart.begin(), incidentStart.end() - 1);
-    for (std::size_t e = 0; e < m; ++e)
-    {
-      incident[fill[edges[e].first]++] = e;
-      incident[fill[edges[e].second]++] = e;
-    }
+    incident[fill[edges.edges[e].first]++] = e;
+    incident[fill[edges.edges[e].second]++] = e;
   }
-  for (std::size_t i = 0; i < n && m_MinimumDegree > 0; ++i)
+  for (std::size_t i = 0; i < numberOfMasses && m_MinimumDegree > 0; ++i)
   {
     if (degree[i] >= m_MinimumDegree)
     {
@@ -307,32 +377,40 @@ DelaunaySpringFilter<TLabelImage>::GenerateData()
     for (std::size_t k = incidentStart[i]; k < incidentStart[i + 1]; ++k)
     {
       const std::size_t e = incident[k];
-      if (!kept[e] && !outside[e] && !(absolute && length[e] > m_MaximumSpringLength))
+      if (!edges.kept[e] && !edges.outside[e] && !(absolute && edges.length[e] > m_MaximumSpringLength))
       {
         candidates.push_back(e);
       }
     }
-    std::sort(candidates.begin(), candidates.end(), byOutsideLength);
+    candidates = DelaunaySpringDetail::ByOutsideLength(std::move(candidates), edges);
     for (std::size_t k = 0; k < candidates.size() && degree[i] < m_MinimumDegree; ++k)
     {
       const std::size_t e = candidates[k];
-      kept[e] = 1;
-      ++degree[edges[e].first];
-      ++degree[edges[e].second];
+      edges.kept[e] = 1;
+      ++degree[edges.edges[e].first];
+      ++degree[edges.edges[e].second];
       ++m_NumberOfEdgesAddedForDegree;
     }
   }
-  SMSMUpdateProgressOrAbort(this, 0.9);
+}
 
-  // Output: the input's masses and group, plus the springs, anchored.
+/** The output: the input's masses and group, plus the kept edges as springs, anchored, with the parameters. */
+template <typename TLabelImage>
+void
+DelaunaySpringFilter<TLabelImage>::FillOutput(const ModelType *      input,
+                                              const Edges &          edges,
+                                              const LabelImageType * regionImage,
+                                              LabelPixelType         label)
+{
+  using DelaunaySpringDetail::ToText;
   ModelType * output = this->GetOutput();
   output->DeepCopy(input);
   std::size_t springs = 0;
-  for (std::size_t e = 0; e < m; ++e)
+  for (std::size_t e = 0; e < edges.edges.size(); ++e)
   {
-    if (kept[e])
+    if (edges.kept[e])
     {
-      output->AddSpring(edges[e].first, edges[e].second, m_Stiffness);
+      output->AddSpring(edges.edges[e].first, edges.edges[e].second, m_Stiffness);
       ++springs;
     }
   }
@@ -352,7 +430,6 @@ DelaunaySpringFilter<TLabelImage>::GenerateData()
   parameters["AddedForDegree"] = std::to_string(m_NumberOfEdgesAddedForDegree);
   parameters["Springs"] = std::to_string(springs);
   output->Validate();
-  this->UpdateProgress(1.0f);
 }
 
 template <typename TLabelImage>

@@ -12,6 +12,7 @@
 #include "itkMacro.h"
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cstdint>
 #include <ostream>
@@ -20,6 +21,8 @@
 
 namespace itk
 {
+
+struct SMSMConvexHull3D;
 
 /** \class RegionMarkingFilterEnums
  * \brief Enumerations of RegionMarkingFilter.
@@ -256,6 +259,22 @@ private:
   /** Hull: background voxels whose centre lies inside the object's convex hull. */
   typename MaskImageType::Pointer
   MarkHullRegion(const MaskImageType * object);
+
+  /** The steps of MarkHullRegion: the line ends that shape the object's hull, the facet planes that can bound each
+   * slice of the crop (a fixed third index), and the hull's background voxels on one slice. */
+  std::vector<std::array<double, 3>>
+  HullPoints(const MaskImageType * object) const;
+  std::vector<std::vector<std::array<double, 4>>>
+  HullPlanesBySlice(const MaskImageType * object, const SMSMConvexHull3D & hull) const;
+  void
+  MarkHullSlice(const MaskImageType *                      object,
+                const std::vector<std::array<double, 4>> & planes,
+                SizeValueType                              k,
+                MaskImageType *                            inner) const;
+
+  /** The index of the crop's voxel (i, j, k). */
+  typename MaskImageType::IndexType
+  CropIndex(SizeValueType i, SizeValueType j, SizeValueType k) const;
 
   /** UpdateProgress, then throws ProcessAborted when AbortGenerateData is on. */
   void

@@ -124,24 +124,60 @@ RegionMarkingFilter<TInputImage, TOutputImage>::MarkFilledRegion(const MaskImage
 
 template <typename TInputImage, typename TOutputImage>
 auto
+RegionMarkingFilter<TInputImage, TOutputImage>::CropIndex(SizeValueType i, SizeValueType j, SizeValueType k) const ->
+  typename MaskImageType::IndexType
+{
+  typename MaskImageType::IndexType index = m_LabelledRegion.GetIndex();
+  index[0] += static_cast<IndexValueType>(i);
+  index[1] += static_cast<IndexValueType>(j);
+  index[2] += static_cast<IndexValueType>(k);
+  return index;
+}
+
+template <typename TInputImage, typename TOutputImage>
+auto
 RegionMarkingFilter<TInputImage, TOutputImage>::MarkHullRegion(const MaskImageType * object) ->
   typename MaskImageType::Pointer
 {
+  const std::vector<std::array<double, 3>> points = this->HullPoints(object);
+  this->ProgressOrAbort(0.5);
+  const SMSMConvexHull3D hull = SMSMComputeConvexHull3D(points);
+  m_NumberOfHullPlanes = hull.planes.size();
+  this->ProgressOrAbort(0.6);
+  typename MaskImageType::Pointer inner = this->NewMask();
+  if (hull.dimension < 3 || hull.planes.empty())
+  {
+    return inner; // A flat (or thinner) object encloses no volume.
+  }
+  const auto        slicePlanes = this->HullPlanesBySlice(object, hull);
+  std::atomic<bool> stopped{ false };
+  this->GetMultiThreader()->SetNumberOfWorkUnits(this->GetNumberOfWorkUnits());
+  this->GetMultiThreader()->ParallelizeArray(
+    0,
+    m_LabelledRegion.GetSize(2),
+    [&](SizeValueType k) {
+      if (stopped.load(std::memory_order_relaxed) || this->GetAbortGenerateData())
+      {
+        stopped = true;
+        return;
+      }
+      this->MarkHullSlice(object, slicePlanes[k], k, inner);
+    },
+    nullptr);
+  SMSMThrowIfAborted(this);
+  return inner;
+}
+
+template <typename TInputImage, typename TOutputImage>
+auto
+RegionMarkingFilter<TInputImage, TOutputImage>::HullPoints(const MaskImageType * object) const
+  -> std::vector<std::array<double, 3>>
+{
   // The hull of the object's voxel centres is the hull of the first and last object voxel of each grid line.
-  const auto           crop = m_LabelledRegion;
-  const IndexValueType start0 = this->GetInput()->GetLargestPossibleRegion().GetIndex(0);
-  const IndexValueType s0 = crop.GetIndex(0) - start0; // the crop's first position along the lines
-  const SizeValueType  c0 = crop.GetSize(0);
-  const SizeValueType  c1 = crop.GetSize(1);
-  const SizeValueType  c2 = crop.GetSize(2);
+  const SizeValueType  c0 = m_LabelledRegion.GetSize(0);
+  const SizeValueType  c1 = m_LabelledRegion.GetSize(1);
+  const SizeValueType  c2 = m_LabelledRegion.GetSize(2);
   const std::uint8_t * buffer = object->GetBufferPointer();
-  const auto           indexOf = [&](SizeValueType i, SizeValueType j, SizeValueType k) {
-    typename MaskImageType::IndexType index = crop.GetIndex();
-    index[0] += static_cast<IndexValueType>(i);
-    index[1] += static_cast<IndexValueType>(j);
-    index[2] += static_cast<IndexValueType>(k);
-    return index;
-  };
   // The first and last object voxel of each line (j, k); -1 for an empty line.
   std::vector<std::array<IndexValueType, 2>> ends(c1 * c2, { -1, -1 });
   for (SizeValueType k = 0; k < c2; ++k)
@@ -182,7 +218,7 @@ RegionMarkingFilter<TInputImage, TOutputImage>::MarkHullRegion(const MaskImageTy
   std::vector<std::array<double, 3>> points;
   const auto                         addPoint = [&](IndexValueType i, SizeValueType j, SizeValueType k) {
     typename MaskImageType::PointType p;
-    object->TransformIndexToPhysicalPoint(indexOf(static_cast<SizeValueType>(i), j, k), p);
+    object->TransformIndexToPhysicalPoint(this->CropIndex(static_cast<SizeValueType>(i), j, k), p);
     points.push_back({ p[0], p[1], p[2] });
   };
   for (SizeValueType k = 0; k < c2; ++k)
@@ -200,27 +236,18 @@ RegionMarkingFilter<TInputImage, TOutputImage>::MarkHullRegion(const MaskImageTy
       }
     }
   }
-  this->ProgressOrAbort(0.5);
-  const SMSMConvexHull3D hull = SMSMComputeConvexHull3D(points);
-  m_NumberOfHullPlanes = hull.planes.size();
-  this->ProgressOrAbort(0.6);
-  typename MaskImageType::Pointer inner = this->NewMask();
-  if (hull.dimension < 3 || hull.planes.empty())
-  {
-    return inner; // A flat (or thinner) object encloses no volume.
-  }
-  // On each line p(t) = p0 + t d (t: the first index) the voxels inside every facet's half-space n.x <= c, with a
-  // tolerance so that voxel centres on a facet are inside.
-  const auto &                spacing = object->GetSpacing();
-  const double                tolerance = 1e-6 * std::min({ spacing[0], spacing[1], spacing[2] });
-  const double                parallel = 1e-12 * spacing[0];
-  const auto &                direction = object->GetDirection();
-  const std::array<double, 3> d{ direction[0][0] * spacing[0],
-                                 direction[1][0] * spacing[0],
-                                 direction[2][0] * spacing[0] };
-  std::uint8_t *              innerBuffer = inner->GetBufferPointer();
+  return points;
+}
+
+template <typename TInputImage, typename TOutputImage>
+auto
+RegionMarkingFilter<TInputImage, TOutputImage>::HullPlanesBySlice(const MaskImageType *    object,
+                                                                  const SMSMConvexHull3D & hull) const
+  -> std::vector<std::vector<std::array<double, 4>>>
+{
   // A slice of the crop (a fixed third index) meets only the facets whose vertices lie within a slice of it;
   // the other facets bound the hull away from the slice, so each slice clips against its own planes.
+  const SizeValueType        c2 = m_LabelledRegion.GetSize(2);
   std::vector<SizeValueType> vertexSlice(hull.vertices.size());
   for (std::size_t v = 0; v < hull.vertices.size(); ++v)
   {
@@ -230,7 +257,7 @@ RegionMarkingFilter<TInputImage, TOutputImage>::MarkHullRegion(const MaskImageTy
       p[a] = hull.vertices[v][a];
     }
     const auto index = object->template TransformPhysicalPointToContinuousIndex<double>(p);
-    vertexSlice[v] = static_cast<SizeValueType>(std::lround(index[2]) - crop.GetIndex(2));
+    vertexSlice[v] = static_cast<SizeValueType>(std::lround(index[2]) - m_LabelledRegion.GetIndex(2));
   }
   std::vector<std::array<SizeValueType, 2>> planeSlices(hull.planes.size(), { c2, 0 });
   for (std::size_t t = 0; t < hull.triangles.size(); ++t)
@@ -255,61 +282,67 @@ RegionMarkingFilter<TInputImage, TOutputImage>::MarkHullRegion(const MaskImageTy
       slicePlanes[k].push_back(hull.planes[q]);
     }
   }
-  const auto markSlice = [&](SizeValueType k) {
-    if (slicePlanes[k].empty())
+  return slicePlanes;
+}
+
+template <typename TInputImage, typename TOutputImage>
+void
+RegionMarkingFilter<TInputImage, TOutputImage>::MarkHullSlice(const MaskImageType *                      object,
+                                                              const std::vector<std::array<double, 4>> & planes,
+                                                              SizeValueType                              k,
+                                                              MaskImageType *                            inner) const
+{
+  if (planes.empty())
+  {
+    return; // The slice misses the hull.
+  }
+  // On each line p(t) = p0 + t d (t: the first index) the voxels inside every facet's half-space n.x <= c, with a
+  // tolerance so that voxel centres on a facet are inside.
+  const IndexValueType        start0 = this->GetInput()->GetLargestPossibleRegion().GetIndex(0);
+  const IndexValueType        s0 = m_LabelledRegion.GetIndex(0) - start0; // the crop's first position along lines
+  const SizeValueType         c0 = m_LabelledRegion.GetSize(0);
+  const SizeValueType         c1 = m_LabelledRegion.GetSize(1);
+  const auto &                spacing = object->GetSpacing();
+  const double                tolerance = 1e-6 * std::min({ spacing[0], spacing[1], spacing[2] });
+  const double                parallel = 1e-12 * spacing[0];
+  const auto &                direction = object->GetDirection();
+  const std::array<double, 3> d{ direction[0][0] * spacing[0],
+                                 direction[1][0] * spacing[0],
+                                 direction[2][0] * spacing[0] };
+  const std::uint8_t *        buffer = object->GetBufferPointer();
+  std::uint8_t *              innerBuffer = inner->GetBufferPointer();
+  for (SizeValueType j = 0; j < c1; ++j)
+  {
+    // p0: the centre of the line's voxel at the image's first index along the line.
+    auto index = this->CropIndex(0, j, k);
+    index[0] = start0;
+    typename MaskImageType::PointType p0;
+    object->TransformIndexToPhysicalPoint(index, p0);
+    double tMin = static_cast<double>(s0);
+    double tMax = static_cast<double>(s0 + static_cast<IndexValueType>(c0) - 1);
+    for (const auto & q : planes)
     {
-      return; // The slice misses the hull.
+      const double a = q[0] * d[0] + q[1] * d[1] + q[2] * d[2];
+      const double b = q[3] + tolerance - (q[0] * p0[0] + q[1] * p0[1] + q[2] * p0[2]);
+      if (std::abs(a) <= parallel)
+      {
+        tMax = b < 0.0 ? -1.0 : tMax; // The line runs outside this plane.
+      }
+      else if (a > 0.0)
+      {
+        tMax = std::min(tMax, b / a);
+      }
+      else
+      {
+        tMin = std::max(tMin, b / a);
+      }
     }
-    for (SizeValueType j = 0; j < c1; ++j)
+    const std::size_t row = c0 * (j + c1 * k);
+    for (auto t = static_cast<IndexValueType>(std::ceil(tMin)); t <= static_cast<IndexValueType>(std::floor(tMax)); ++t)
     {
-      // p0: the centre of the line's voxel at the image's first index along the line.
-      auto index = indexOf(0, j, k);
-      index[0] = start0;
-      typename MaskImageType::PointType p0;
-      object->TransformIndexToPhysicalPoint(index, p0);
-      double tMin = static_cast<double>(s0);
-      double tMax = static_cast<double>(s0 + static_cast<IndexValueType>(c0) - 1);
-      for (const auto & q : slicePlanes[k])
-      {
-        const double a = q[0] * d[0] + q[1] * d[1] + q[2] * d[2];
-        const double b = q[3] + tolerance - (q[0] * p0[0] + q[1] * p0[1] + q[2] * p0[2]);
-        if (std::abs(a) <= parallel)
-        {
-          tMax = b < 0.0 ? -1.0 : tMax; // The line runs outside this plane.
-        }
-        else if (a > 0.0)
-        {
-          tMax = std::min(tMax, b / a);
-        }
-        else
-        {
-          tMin = std::max(tMin, b / a);
-        }
-      }
-      const std::size_t row = c0 * (j + c1 * k);
-      for (auto t = static_cast<IndexValueType>(std::ceil(tMin)); t <= static_cast<IndexValueType>(std::floor(tMax));
-           ++t)
-      {
-        innerBuffer[row + static_cast<std::size_t>(t - s0)] = buffer[row + static_cast<std::size_t>(t - s0)] == 0;
-      }
+      innerBuffer[row + static_cast<std::size_t>(t - s0)] = buffer[row + static_cast<std::size_t>(t - s0)] == 0;
     }
-  };
-  std::atomic<bool> stopped{ false };
-  this->GetMultiThreader()->SetNumberOfWorkUnits(this->GetNumberOfWorkUnits());
-  this->GetMultiThreader()->ParallelizeArray(
-    0,
-    c2,
-    [&](SizeValueType k) {
-      if (stopped.load(std::memory_order_relaxed) || this->GetAbortGenerateData())
-      {
-        stopped = true;
-        return;
-      }
-      markSlice(k);
-    },
-    nullptr);
-  SMSMThrowIfAborted(this);
-  return inner;
+  }
 }
 
 template <typename TInputImage, typename TOutputImage>

@@ -88,6 +88,105 @@ CollectGroup(const ModelType & model, ModelType::GroupIndexType group)
   }
   return result;
 }
+
+/** The springs of a model as ordered pairs of masses, so that a link never duplicates a spring. */
+class SpringSet
+{
+public:
+  explicit SpringSet(ModelType * model)
+      : m_Model(model)
+  {
+    for (const auto & s : model->GetSprings())
+    {
+      m_Pairs.emplace(std::min(s.first, s.second), std::max(s.first, s.second));
+    }
+  }
+
+  /** Adds the spring a-b unless a == b or the two are joined already; true when added. */
+  bool
+  Link(IndexType a, IndexType b, double stiffness)
+  {
+    if (a == b || !m_Pairs.emplace(std::min(a, b), std::max(a, b)).second)
+    {
+      return false;
+    }
+    m_Model->AddSpring(a, b, stiffness);
+    return true;
+  }
+
+private:
+  ModelType *                               m_Model;
+  std::set<std::pair<IndexType, IndexType>> m_Pairs;
+};
+
+/** The links of two volumetric groups: every sensor's closest sensor in the other group is a border sensor, linked
+ * to its own closest partner back in the first group when they are at most `adjacency` apart (any distance for 0). */
+std::set<std::pair<IndexType, IndexType>>
+BorderLinks(const ModelType & model, const GroupPoints & a, const GroupPoints & b, double adjacency)
+{
+  const auto &                              masses = model.GetMasses();
+  std::set<std::pair<IndexType, IndexType>> links;
+  for (int direction = 0; direction < 2; ++direction)
+  {
+    const GroupPoints & from = direction == 0 ? a : b;
+    const GroupPoints & to = direction == 0 ? b : a;
+    std::set<IndexType> border; // border sensors of `to` (model indices)
+    for (IndexType m : from.masses)
+    {
+      border.insert(to.masses[to.locator.FindClosest(masses[m].position)]);
+    }
+    for (IndexType s : border)
+    {
+      const IndexType partner = from.masses[from.locator.FindClosest(masses[s].position)];
+      if (masses[s].position.EuclideanDistanceTo(masses[partner].position) <= adjacency || adjacency <= 0.0)
+      {
+        links.emplace(std::min(s, partner), std::max(s, partner));
+      }
+    }
+  }
+  return links;
+}
+
+/** The volumetric group that surface group gs links to: the one with the same source label, else the one whose
+ * sensors are nearest to the surface's on average; the number of groups when there is none. */
+ModelType::GroupIndexType
+SurfacePartner(const ModelType &                model,
+               const std::vector<GroupPoints> & groups,
+               const std::vector<bool> &        volumetric,
+               ModelType::GroupIndexType        gs)
+{
+  const auto numberOfGroups = static_cast<ModelType::GroupIndexType>(groups.size());
+  for (ModelType::GroupIndexType gv = 0; gv < numberOfGroups; ++gv)
+  {
+    if (volumetric[gv] && !groups[gv].masses.empty() &&
+        model.GetGroup(gv).sourceLabel == model.GetGroup(gs).sourceLabel)
+    {
+      return gv;
+    }
+  }
+  const auto &              masses = model.GetMasses();
+  ModelType::GroupIndexType partner = numberOfGroups;
+  double                    best = NumericTraits<double>::max();
+  for (ModelType::GroupIndexType gv = 0; gv < numberOfGroups; ++gv)
+  {
+    if (!volumetric[gv] || groups[gv].masses.empty())
+    {
+      continue;
+    }
+    double sum = 0.0;
+    for (IndexType m : groups[gs].masses)
+    {
+      sum += masses[m].position.EuclideanDistanceTo(
+        masses[groups[gv].masses[groups[gv].locator.FindClosest(masses[m].position)]].position);
+    }
+    if (sum < best)
+    {
+      best = sum;
+      partner = gv;
+    }
+  }
+  return partner;
+}
 } // namespace
 
 ModelAssemblyFilter::ModelAssemblyFilter()
@@ -168,22 +267,7 @@ ModelAssemblyFilter::GenerateData()
     groups[g] = CollectGroup(*output, g);
     volumetric[g] = output->GetGroup(g).kind == ModelType::GroupKind::Volumetric;
   }
-  const auto & masses = output->GetMasses();
-  // Existing springs (the submodels' own), so that links never duplicate a spring.
-  std::set<std::pair<IndexType, IndexType>> springs;
-  for (const auto & s : output->GetSprings())
-  {
-    springs.emplace(std::min(s.first, s.second), std::max(s.first, s.second));
-  }
-  auto link = [&](IndexType a, IndexType b, double stiffness) {
-    const auto key = std::make_pair(std::min(a, b), std::max(a, b));
-    if (a == b || !springs.insert(key).second)
-    {
-      return false;
-    }
-    output->AddSpring(a, b, stiffness);
-    return true;
-  };
+  SpringSet springs(output);
 
   // Volumetric groups: border sensors and their closest partners, for every adjacent pair, in group order.
   const std::size_t steps = numberOfGroups * (numberOfGroups - 1) / 2 + numberOfGroups + 1;
@@ -199,73 +283,22 @@ ModelAssemblyFilter::GenerateData()
       }
       const double adjacency =
         m_AdjacencyDistance > 0.0 ? m_AdjacencyDistance : 2.5 * std::max(groups[ga].spacing, groups[gb].spacing);
-      // closest[x] for every sensor of one group in the other group; a target that is someone's closest is a
-      // border sensor.
-      std::set<std::pair<IndexType, IndexType>> links;
-      for (int direction = 0; direction < 2; ++direction)
+      for (const auto & l : BorderLinks(*output, groups[ga], groups[gb], adjacency))
       {
-        const GroupPoints & from = direction == 0 ? groups[ga] : groups[gb];
-        const GroupPoints & to = direction == 0 ? groups[gb] : groups[ga];
-        std::set<IndexType> border; // border sensors of `to` (model indices)
-        for (IndexType m : from.masses)
-        {
-          border.insert(to.masses[to.locator.FindClosest(masses[m].position)]);
-        }
-        for (IndexType b : border)
-        {
-          const IndexType partner = from.masses[from.locator.FindClosest(masses[b].position)];
-          if (masses[b].position.EuclideanDistanceTo(masses[partner].position) <= adjacency || adjacency <= 0.0)
-          {
-            links.emplace(std::min(b, partner), std::max(b, partner));
-          }
-        }
-      }
-      for (const auto & l : links)
-      {
-        m_NumberOfVolumetricLinks += link(l.first, l.second, m_VolumetricLinkStiffness) ? 1 : 0;
+        m_NumberOfVolumetricLinks += springs.Link(l.first, l.second, m_VolumetricLinkStiffness) ? 1 : 0;
       }
     }
   }
 
   // Surface groups: every surface sensor to the closest sensor of its volumetric group.
+  const auto & masses = output->GetMasses();
   for (ModelType::GroupIndexType gs = 0; gs < numberOfGroups; ++gs)
   {
     if (volumetric[gs] || groups[gs].masses.empty())
     {
       continue;
     }
-    // The volumetric group with the same source label, else the one whose sensors are nearest on average.
-    ModelType::GroupIndexType partner = numberOfGroups;
-    for (ModelType::GroupIndexType gv = 0; gv < numberOfGroups && partner == numberOfGroups; ++gv)
-    {
-      if (volumetric[gv] && !groups[gv].masses.empty() &&
-          output->GetGroup(gv).sourceLabel == output->GetGroup(gs).sourceLabel)
-      {
-        partner = gv;
-      }
-    }
-    if (partner == numberOfGroups)
-    {
-      double best = NumericTraits<double>::max();
-      for (ModelType::GroupIndexType gv = 0; gv < numberOfGroups; ++gv)
-      {
-        if (!volumetric[gv] || groups[gv].masses.empty())
-        {
-          continue;
-        }
-        double sum = 0.0;
-        for (IndexType m : groups[gs].masses)
-        {
-          sum += masses[m].position.EuclideanDistanceTo(
-            masses[groups[gv].masses[groups[gv].locator.FindClosest(masses[m].position)]].position);
-        }
-        if (sum < best)
-        {
-          best = sum;
-          partner = gv;
-        }
-      }
-    }
+    const ModelType::GroupIndexType partner = SurfacePartner(*output, groups, volumetric, gs);
     SMSMUpdateProgressOrAbort(this, static_cast<double>(++step) / static_cast<double>(steps));
     if (partner == numberOfGroups)
     {
@@ -275,7 +308,7 @@ ModelAssemblyFilter::GenerateData()
     for (IndexType m : groups[gs].masses)
     {
       const IndexType closest = groups[partner].masses[groups[partner].locator.FindClosest(masses[m].position)];
-      m_NumberOfSurfaceLinks += link(m, closest, m_SurfaceLinkStiffness) ? 1 : 0;
+      m_NumberOfSurfaceLinks += springs.Link(m, closest, m_SurfaceLinkStiffness) ? 1 : 0;
     }
   }
 

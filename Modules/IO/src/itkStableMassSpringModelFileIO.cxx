@@ -577,6 +577,25 @@ public:
   Read();
 
 private:
+  // The steps of Read(), in order.
+  const XMLElement &
+  CheckHeader(const XMLElement & root, const XMLElement & polyData);
+  bool
+  ReadGroups(ModelType & model, const XMLElement & fieldData, const XMLElement & piece, int fileVersion);
+  void
+  ReadMasses(ModelType & model, const XMLElement & piece);
+  void
+  ReadProfiles(ModelType & model, const XMLElement & fieldData, const XMLElement & pointData, int fileVersion);
+  void
+  ReadPlacementAndQuality(ModelType &        model,
+                          const XMLElement & fieldData,
+                          const XMLElement & pointData,
+                          int                fileVersion);
+  void
+  ReadSpringsAndFaces(ModelType & model, const XMLElement & piece, std::uint64_t springs, std::uint64_t faces);
+  void
+  ReadContacts(ModelType & model, const XMLElement & fieldData);
+
   /** A file that smsm did not write in this form. */
   [[noreturn]] void
   Refuse(const std::string & what) const
@@ -1157,11 +1176,10 @@ ModelFileParser::ReadPlacement(const XMLElement &  fieldData,
   return placement;
 }
 
-ModelType::Pointer
-ModelFileParser::Read()
+/** The <VTKFile> element's declarations checked; the FieldData that holds the model's arrays. */
+const XMLElement &
+ModelFileParser::CheckHeader(const XMLElement & root, const XMLElement & polyData)
 {
-  const XMLElement   root = ParseDocument();
-  const XMLElement & polyData = Required(root, "PolyData");
   const XMLElement * fieldData = nullptr;
   for (const XMLElement & child : polyData.children)
   {
@@ -1190,35 +1208,28 @@ ModelFileParser::Read()
   }
   m_BigEndian = *order == "BigEndian";
   m_HeaderBytes = *header == "UInt64" ? 8 : 4;
+  return *fieldData;
+}
 
-  const std::vector<double> version = Numbers(*fieldData, VersionArray, Int32, 1);
-  const int                 fileVersion = ToInt(version[0]);
-  if (fileVersion > StableMassSpringModelFileReader::FormatVersion || fileVersion < 1)
-  {
-    itkGenericExceptionMacro("Cannot read model file '" << m_Source << "': its format version is " << version[0]
-                                                        << ", but this program reads versions 1 to "
-                                                        << StableMassSpringModelFileReader::FormatVersion
-                                                        << "; update the StableMassSpringModels module.");
-  }
-
-  // Sensor groups, torsion frame and generation parameters. Every group has masses, so there are no more
-  // groups than masses.
-  auto                model = ModelType::New();
-  const XMLElement &  piece = Required(polyData, "Piece");
+/** Sensor groups, torsion frame and generation parameters; true for a model of several structures. Every group has
+ * masses, so there are no more groups than masses. */
+bool
+ModelFileParser::ReadGroups(ModelType & model, const XMLElement & fieldData, const XMLElement & piece, int fileVersion)
+{
   const std::uint64_t nm = Count(piece, "NumberOfPoints");
-  const XMLElement *  names = FindArray(*fieldData, "SMSMGroupNames");
+  const XMLElement *  names = FindArray(fieldData, "SMSMGroupNames");
   const std::uint64_t ng = names ? Count(*names, "NumberOfTuples") : 0;
   if (ng > std::max<std::uint64_t>(nm, 1))
   {
     Corrupt("it declares " + std::to_string(ng) + " sensor groups for " + std::to_string(nm) + " masses");
   }
-  const auto groupNames = Strings(*fieldData, "SMSMGroupNames", ng);
-  const auto groupKinds = Numbers(*fieldData, "SMSMGroupKinds", Int32, ng);
-  const auto groupLabels = Numbers(*fieldData, "SMSMGroupLabels", Int32, ng);
-  const auto groupParameters = Strings(*fieldData, "SMSMGroupParameters", ng);
+  const auto groupNames = Strings(fieldData, "SMSMGroupNames", ng);
+  const auto groupKinds = Numbers(fieldData, "SMSMGroupKinds", Int32, ng);
+  const auto groupLabels = Numbers(fieldData, "SMSMGroupLabels", Int32, ng);
+  const auto groupParameters = Strings(fieldData, "SMSMGroupParameters", ng);
   // Format version 5: the structure of each group and the contacts, in a model of several structures.
-  const bool structures = FindArray(*fieldData, "SMSMGroupStructures") != nullptr;
-  if (structures != (FindArray(*fieldData, "SMSMContacts") != nullptr))
+  const bool structures = FindArray(fieldData, "SMSMGroupStructures") != nullptr;
+  if (structures != (FindArray(fieldData, "SMSMContacts") != nullptr))
   {
     Corrupt("it has one of SMSMGroupStructures and SMSMContacts without the other");
   }
@@ -1227,7 +1238,7 @@ ModelFileParser::Read()
     Corrupt("it has several structures (SMSMGroupStructures), which a version-" + std::to_string(fileVersion) +
             " file never has");
   }
-  const auto groupStructures = structures ? Numbers(*fieldData, "SMSMGroupStructures", Int32, ng)
+  const auto groupStructures = structures ? Numbers(fieldData, "SMSMGroupStructures", Int32, ng)
                                           : std::vector<double>(static_cast<std::size_t>(ng), 0.0);
   for (std::size_t g = 0; g < ng; ++g)
   {
@@ -1245,27 +1256,32 @@ ModelFileParser::Read()
     {
       Corrupt("sensor group " + std::to_string(g) + " belongs to structure 0 in a model of several structures");
     }
-    model->AddGroup(sg);
+    model.AddGroup(sg);
   }
-  if (FindArray(*fieldData, "SMSMTorsionFrame") != nullptr)
+  if (FindArray(fieldData, "SMSMTorsionFrame") != nullptr)
   {
     try
     {
-      model->SetTorsionFrame(TorsionFrameFromString(Strings(*fieldData, "SMSMTorsionFrame", 1)[0]));
+      model.SetTorsionFrame(TorsionFrameFromString(Strings(fieldData, "SMSMTorsionFrame", 1)[0]));
     }
     catch (const ExceptionObject & e)
     {
       Corrupt(e.GetDescription());
     }
   }
-  if (FindArray(*fieldData, "SMSMGenerationParameters") != nullptr)
+  if (FindArray(fieldData, "SMSMGenerationParameters") != nullptr)
   {
-    model->SetGenerationParameters(DecodeParameters(Strings(*fieldData, "SMSMGenerationParameters", 1)[0]));
+    model.SetGenerationParameters(DecodeParameters(Strings(fieldData, "SMSMGenerationParameters", 1)[0]));
   }
+  return structures;
+}
 
-  // Masses: the points and their arrays.
-  const std::uint64_t ns = Count(piece, "NumberOfLines");
-  const std::uint64_t nf = Count(piece, "NumberOfPolys");
+/** Masses: the points and their arrays. */
+void
+ModelFileParser::ReadMasses(ModelType & model, const XMLElement & piece)
+{
+  const std::uint64_t nm = Count(piece, "NumberOfPoints");
+  const std::uint64_t ng = model.GetNumberOfGroups();
   if (Count(piece, "NumberOfVerts") != nm || Count(piece, "NumberOfStrips") != 0)
   {
     Refuse("its <Piece> does not have one vertex per point and no strips");
@@ -1281,7 +1297,7 @@ ModelFileParser::Read()
   const auto         polarity = Numbers(pd, "Polarity", Int32, nm);
   const auto         normals = Numbers(pd, "Normals", Float64, nm, 3);
   const auto         verts = Cells(piece, "Verts", nm, 1);
-  auto &             masses = model->GetMasses();
+  auto &             masses = model.GetMasses();
   masses.resize(static_cast<std::size_t>(nm));
   for (std::size_t i = 0; i < masses.size(); ++i)
   {
@@ -1317,70 +1333,85 @@ ModelFileParser::Read()
     m.intensityTolerance = tolerance[i];
     m.polarity = static_cast<int>(polarity[i]);
   }
+}
 
-  // Format version 2: the contour sensors' learned profiles (optional).
-  if (FindArray(*fieldData, "SMSMProfileSettings") != nullptr)
+/** Format version 2: the contour sensors' learned profiles (optional). */
+void
+ModelFileParser::ReadProfiles(ModelType & model, const XMLElement & fieldData, const XMLElement & pd, int fileVersion)
+{
+  const std::uint64_t nm = model.GetNumberOfMasses();
+  if (FindArray(fieldData, "SMSMProfileSettings") == nullptr)
   {
-    if (fileVersion < 2)
+    return;
+  }
+  if (fileVersion < 2)
+  {
+    Corrupt("it has profile settings (SMSMProfileSettings), which a version-" + std::to_string(fileVersion) +
+            " file never has");
+  }
+  const auto                 values = Numbers(fieldData, "SMSMProfileSettings", Float64, 5);
+  ModelType::ProfileSettings settings;
+  settings.step = values[0];
+  settings.sigma = values[1];
+  settings.intensityScale = values[4];
+  if (!(values[2] >= 1.0 && values[2] <= 32.0 && values[2] == std::floor(values[2])) ||
+      !(values[3] >= 1.0 && values[3] <= 4.0 && values[3] == std::floor(values[3])))
+  {
+    Corrupt("its profile settings give a half length of " + std::to_string(values[2]) + " and " +
+            std::to_string(values[3]) + " levels (whole numbers 1-32 and 1-4)");
+  }
+  settings.halfLength = static_cast<unsigned int>(values[2]);
+  settings.levels = static_cast<unsigned int>(values[3]);
+  try
+  {
+    model.SetProfileSettings(settings);
+  }
+  catch (const ExceptionObject & e)
+  {
+    Corrupt(e.GetDescription());
+  }
+  const unsigned int components = settings.Width() * settings.levels;
+  const auto         profile = Numbers(pd, "ContourProfile", Float64, nm, components);
+  const auto         hasProfile = Numbers(pd, "HasContourProfile", UInt8, nm);
+  for (std::size_t i = 0; i < nm; ++i)
+  {
+    if (hasProfile[i] == 0.0)
     {
-      Corrupt("it has profile settings (SMSMProfileSettings), which a version-" + std::to_string(fileVersion) +
-              " file never has");
+      continue;
     }
-    const auto                 values = Numbers(*fieldData, "SMSMProfileSettings", Float64, 5);
-    ModelType::ProfileSettings settings;
-    settings.step = values[0];
-    settings.sigma = values[1];
-    settings.intensityScale = values[4];
-    if (!(values[2] >= 1.0 && values[2] <= 32.0 && values[2] == std::floor(values[2])) ||
-        !(values[3] >= 1.0 && values[3] <= 4.0 && values[3] == std::floor(values[3])))
+    std::vector<float> & profileValues = model.GetMasses()[i].profile;
+    profileValues.resize(components);
+    for (unsigned int c = 0; c < components; ++c)
     {
-      Corrupt("its profile settings give a half length of " + std::to_string(values[2]) + " and " +
-              std::to_string(values[3]) + " levels (whole numbers 1-32 and 1-4)");
-    }
-    settings.halfLength = static_cast<unsigned int>(values[2]);
-    settings.levels = static_cast<unsigned int>(values[3]);
-    try
-    {
-      model->SetProfileSettings(settings);
-    }
-    catch (const ExceptionObject & e)
-    {
-      Corrupt(e.GetDescription());
-    }
-    const unsigned int components = settings.Width() * settings.levels;
-    const auto         profile = Numbers(pd, "ContourProfile", Float64, nm, components);
-    const auto         hasProfile = Numbers(pd, "HasContourProfile", UInt8, nm);
-    for (std::size_t i = 0; i < nm; ++i)
-    {
-      if (hasProfile[i] == 0.0)
+      const double v = profile[i * components + c];
+      if (!std::isfinite(v))
       {
-        continue;
+        Corrupt("the contour profile of mass " + std::to_string(i) + " has a non-finite value");
       }
-      std::vector<float> & profileValues = masses[i].profile;
-      profileValues.resize(components);
-      for (unsigned int c = 0; c < components; ++c)
-      {
-        const double v = profile[i * components + c];
-        if (!std::isfinite(v))
-        {
-          Corrupt("the contour profile of mass " + std::to_string(i) + " has a non-finite value");
-        }
-        profileValues[c] = static_cast<float>(v);
-      }
+      profileValues[c] = static_cast<float>(v);
     }
   }
+}
 
-  // Format version 3: the compact sample copy for automatic placement (optional); version 4: its wide copy.
-  ModelType::PlacementImage placement = ReadPlacement(*fieldData, "SMSMPlacement", fileVersion, 3);
-  ModelType::PlacementImage context = ReadPlacement(*fieldData, "SMSMPlacementContext", fileVersion, 4);
+/** Format version 3: the compact sample copy for automatic placement (optional); version 4: its wide copy and the
+ * per-mass quality. */
+void
+ModelFileParser::ReadPlacementAndQuality(ModelType &        model,
+                                         const XMLElement & fieldData,
+                                         const XMLElement & pd,
+                                         int                fileVersion)
+{
+  const std::uint64_t       nm = model.GetNumberOfMasses();
+  ModelType::PlacementImage placement = ReadPlacement(fieldData, "SMSMPlacement", fileVersion, 3);
+  ModelType::PlacementImage context = ReadPlacement(fieldData, "SMSMPlacementContext", fileVersion, 4);
   if (placement.IsEmpty() && !context.IsEmpty())
   {
     Corrupt("it has a placement context (SMSMPlacementContextGeometry) but no placement image");
   }
   try
   {
-    model->SetPlacementImage(placement);
-    model->SetPlacementContext(context);
+    model.SetPlacementImage(placement);
+    model.SetPlacementContext(context);
   }
   catch (const ExceptionObject & e)
   {
@@ -1403,10 +1434,15 @@ ModelFileParser::Read()
       }
       quality[i] = static_cast<float>(values[i]);
     }
-    model->SetMassQuality(quality);
+    model.SetMassQuality(quality);
   }
+}
 
-  // Springs (lines) and faces (triangles); cell data covers the vertices, then the lines, then the triangles.
+/** Springs (lines) and faces (triangles); cell data covers the vertices, then the lines, then the triangles. */
+void
+ModelFileParser::ReadSpringsAndFaces(ModelType & model, const XMLElement & piece, std::uint64_t ns, std::uint64_t nf)
+{
+  const std::uint64_t nm = Count(piece, "NumberOfPoints");
   const XMLElement &  cd = Required(piece, "CellData");
   const std::uint64_t nc = nm + ns + nf;
   const auto          restLength = Numbers(cd, "RestLength", Float64, nc);
@@ -1423,7 +1459,7 @@ ModelFileParser::Read()
     }
     return static_cast<ModelType::MassIndexType>(ids[k]);
   };
-  auto & springs = model->GetSprings();
+  auto & springs = model.GetSprings();
   springs.resize(static_cast<std::size_t>(ns));
   for (std::size_t s = 0; s < springs.size(); ++s)
   {
@@ -1438,7 +1474,7 @@ ModelFileParser::Read()
     }
     spring.stiffness = stiffness[c];
   }
-  auto & faces = model->GetFaces();
+  auto & faces = model.GetFaces();
   faces.resize(static_cast<std::size_t>(nf));
   for (std::size_t f = 0; f < faces.size(); ++f)
   {
@@ -1446,27 +1482,62 @@ ModelFileParser::Read()
                                 massIndex(polys, 3 * f + 1, "face", f),
                                 massIndex(polys, 3 * f + 2, "face", f) };
   }
+}
+
+/** Format version 5: the contacts of a model of several structures. One contact per surface mass and neighbouring
+ * structure: at most 26 (the voxel's neighbours) per mass. */
+void
+ModelFileParser::ReadContacts(ModelType & model, const XMLElement & fieldData)
+{
+  const std::uint64_t nm = model.GetNumberOfMasses();
+  const XMLElement *  contactArray = FindArray(fieldData, "SMSMContacts");
+  const std::uint64_t nk = Count(*contactArray, "NumberOfTuples");
+  if (nk > 26 * nm)
+  {
+    Corrupt("it declares " + std::to_string(nk) + " contacts for " + std::to_string(nm) + " masses");
+  }
+  const auto                      values = Numbers(fieldData, "SMSMContacts", Int32, nk, 2);
+  std::vector<ModelType::Contact> contacts(static_cast<std::size_t>(nk));
+  for (std::size_t c = 0; c < contacts.size(); ++c)
+  {
+    if (values[2 * c] < 0.0 || values[2 * c + 1] < 0.0)
+    {
+      Corrupt("contact " + std::to_string(c) + " has a negative mass index");
+    }
+    contacts[c] = { static_cast<ModelType::MassIndexType>(values[2 * c]),
+                    static_cast<ModelType::MassIndexType>(values[2 * c + 1]) };
+  }
+  model.SetContacts(contacts);
+}
+
+ModelType::Pointer
+ModelFileParser::Read()
+{
+  const XMLElement          root = ParseDocument();
+  const XMLElement &        polyData = Required(root, "PolyData");
+  const XMLElement &        fieldData = this->CheckHeader(root, polyData);
+  const std::vector<double> version = Numbers(fieldData, VersionArray, Int32, 1);
+  const int                 fileVersion = ToInt(version[0]);
+  if (fileVersion > StableMassSpringModelFileReader::FormatVersion || fileVersion < 1)
+  {
+    itkGenericExceptionMacro("Cannot read model file '" << m_Source << "': its format version is " << version[0]
+                                                        << ", but this program reads versions 1 to "
+                                                        << StableMassSpringModelFileReader::FormatVersion
+                                                        << "; update the StableMassSpringModels module.");
+  }
+  auto                model = ModelType::New();
+  const XMLElement &  piece = Required(polyData, "Piece");
+  const bool          structures = this->ReadGroups(*model, fieldData, piece, fileVersion);
+  const std::uint64_t springs = Count(piece, "NumberOfLines");
+  const std::uint64_t faces = Count(piece, "NumberOfPolys");
+  this->ReadMasses(*model, piece);
+  const XMLElement & pointData = Required(piece, "PointData");
+  this->ReadProfiles(*model, fieldData, pointData, fileVersion);
+  this->ReadPlacementAndQuality(*model, fieldData, pointData, fileVersion);
+  this->ReadSpringsAndFaces(*model, piece, springs, faces);
   if (structures)
   {
-    // One contact per surface mass and neighbouring structure: at most 26 (the voxel's neighbours) per mass.
-    const XMLElement *  contactArray = FindArray(*fieldData, "SMSMContacts");
-    const std::uint64_t nk = Count(*contactArray, "NumberOfTuples");
-    if (nk > 26 * nm)
-    {
-      Corrupt("it declares " + std::to_string(nk) + " contacts for " + std::to_string(nm) + " masses");
-    }
-    const auto                      values = Numbers(*fieldData, "SMSMContacts", Int32, nk, 2);
-    std::vector<ModelType::Contact> contacts(static_cast<std::size_t>(nk));
-    for (std::size_t c = 0; c < contacts.size(); ++c)
-    {
-      if (values[2 * c] < 0.0 || values[2 * c + 1] < 0.0)
-      {
-        Corrupt("contact " + std::to_string(c) + " has a negative mass index");
-      }
-      contacts[c] = { static_cast<ModelType::MassIndexType>(values[2 * c]),
-                      static_cast<ModelType::MassIndexType>(values[2 * c + 1]) };
-    }
-    model->SetContacts(contacts);
+    this->ReadContacts(*model, fieldData);
   }
   model->Modified();
   try

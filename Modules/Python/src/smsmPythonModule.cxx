@@ -1243,24 +1243,30 @@ Evaluate(const FloatArray &  referenceData,
   result["warnings"] = evaluation.warnings;
   return result;
 }
-} // namespace
-
-PYBIND11_MODULE(_core, m)
+/** A row of option_ranges: where a numeric parameter is given and its range. */
+py::dict
+RangeRow(const std::string &          command,
+         const std::string &          option,
+         const std::string &          function,
+         const std::string &          name,
+         const itk::SMSMNumberRange & range)
 {
-  m.doc() = "The compiled part of the smsm package: the StableMassSpringModels library on plain arrays. Use the "
-            "functions of the smsm package, which take nibabel images, files and NumPy arrays.";
-  m.attr("__version__") = SMSM_VERSION;
-  itk::SMSMSetImageReadInterruptCheck(&PythonSignalPending);
-  // ITK's warnings (itkWarningMacro) are collected as one-line texts, from any thread, and the package raises
-  // them as Python warnings (smsm.SMSMWarning) when the call that caused them returns (take_warnings).
-  {
-    auto window = itk::SMSMOneLineOutputWindow::New();
-    window->SetCallback([](const std::string & line) {
-      const std::lock_guard<std::mutex> lock(LibraryWarningsMutex());
-      LibraryWarnings().push_back(line);
-    });
-    itk::OutputWindow::SetInstance(window);
-  }
+  py::dict row;
+  row["command"] = command;
+  row["option"] = option;
+  row["function"] = function;
+  row["name"] = name;
+  row["minimum"] = range.minimum;
+  row["maximum"] = range.maximum;
+  row["minimum_open"] = range.minimumOpen;
+  row["whole"] = range.whole;
+  return row;
+}
+
+/** ITK's warnings as collected lines (take_warnings) and the library's errors as Python exceptions. */
+void
+BindMessages(py::module_ & m)
+{
   m.def(
     "take_warnings",
     []() {
@@ -1270,6 +1276,7 @@ PYBIND11_MODULE(_core, m)
       return lines;
     },
     "The ITK warnings collected since the last call, one line each (and forgets them).");
+
 
   // Errors of the library carry the message the smsm program prints (after "smsm: error: ").
   py::register_exception_translator([](std::exception_ptr p) {
@@ -1290,7 +1297,12 @@ PYBIND11_MODULE(_core, m)
       PyErr_SetString(PyExc_RuntimeError, itk::SMSMOneLineMessage(e.GetDescription()).c_str());
     }
   });
+}
 
+/** The Model class: a model held in memory, its file and its arrays. */
+void
+BindModel(py::module_ & m)
+{
   py::class_<PyModel>(m, "Model", "A Stable Mass-Spring Model held in memory (see smsm.Model).")
     .def_static("load", &LoadModel, py::arg("path"), "Reads a model file (.vtp).")
     .def("save", &SaveModel, py::arg("path"), "Writes the model file (.vtp); validates the model first.")
@@ -1404,7 +1416,12 @@ PYBIND11_MODULE(_core, m)
       "torsion_frame",
       [](const PyModel & model) { return itk::ToString(model.model->GetTorsionFrame()); },
       "Torsion frame: 'world', 'model' or 'mass'.");
+}
 
+/** The settings tables, their ranges and their check. */
+void
+BindSettings(py::module_ & m)
+{
   m.def(
     "option_ranges",
     []() {
@@ -1415,16 +1432,7 @@ PYBIND11_MODULE(_core, m)
         {
           continue;
         }
-        py::dict row;
-        row["command"] = entry.command;
-        row["option"] = entry.option;
-        row["function"] = entry.pythonFunction;
-        row["name"] = entry.pythonName;
-        row["minimum"] = entry.range.minimum;
-        row["maximum"] = entry.range.maximum;
-        row["minimum_open"] = entry.range.minimumOpen;
-        row["whole"] = entry.range.whole;
-        table.append(row);
+        table.append(RangeRow(entry.command, entry.option, entry.pythonFunction, entry.pythonName, entry.range));
       }
       // The numeric settings of generation and segmentation, from their tables.
       for (const auto & function : { std::make_pair("generate", &itk::SMSMGenerationSettings::Table()),
@@ -1436,16 +1444,8 @@ PYBIND11_MODULE(_core, m)
           {
             continue;
           }
-          py::dict row;
-          row["command"] = function.first;
-          row["option"] = itk::SMSMSettingOption(entry.name);
-          row["function"] = function.first;
-          row["name"] = entry.name;
-          row["minimum"] = entry.range.minimum;
-          row["maximum"] = entry.range.maximum;
-          row["minimum_open"] = entry.range.minimumOpen;
-          row["whole"] = entry.range.whole;
-          table.append(row);
+          table.append(
+            RangeRow(function.first, itk::SMSMSettingOption(entry.name), function.first, entry.name, entry.range));
         }
       }
       return table;
@@ -1479,6 +1479,12 @@ PYBIND11_MODULE(_core, m)
     py::arg("params"),
     py::arg("transform_or_landmarks_given") = false,
     "Validates the settings of 'generate' or 'segment' before any input is read (ValueError naming the setting).");
+}
+
+/** The functions over plain arrays: read_image, generate, segment, phantom, evaluate. */
+void
+BindFunctions(py::module_ & m)
+{
   m.def("read_image",
         &ReadImage,
         py::arg("path"),
@@ -1527,4 +1533,28 @@ PYBIND11_MODULE(_core, m)
         py::arg("label"),
         "Dice, Jaccard and surface distances of a segmentation against a reference (label NaN: every non-zero "
         "voxel; per label for two label maps).");
+}
+
+} // namespace
+
+PYBIND11_MODULE(_core, m)
+{
+  m.doc() = "The compiled part of the smsm package: the StableMassSpringModels library on plain arrays. Use the "
+            "functions of the smsm package, which take nibabel images, files and NumPy arrays.";
+  m.attr("__version__") = SMSM_VERSION;
+  itk::SMSMSetImageReadInterruptCheck(&PythonSignalPending);
+  // ITK's warnings (itkWarningMacro) are collected as one-line texts, from any thread, and the package raises
+  // them as Python warnings (smsm.SMSMWarning) when the call that caused them returns (take_warnings).
+  {
+    auto window = itk::SMSMOneLineOutputWindow::New();
+    window->SetCallback([](const std::string & line) {
+      const std::lock_guard<std::mutex> lock(LibraryWarningsMutex());
+      LibraryWarnings().push_back(line);
+    });
+    itk::OutputWindow::SetInstance(window);
+  }
+  BindMessages(m);
+  BindModel(m);
+  BindSettings(m);
+  BindFunctions(m);
 }

@@ -407,6 +407,18 @@ private:
                          bool              blockEmpty,
                          double            gradientPercentile99,
                          SizeValueType     everActive);
+  SMSMDynamicsEngine::Parameters
+  DynamicsParameters(double minimumSpacing, double gain) const;
+  /** Runs at most `budget` steps of one level, until converged; the sum of the active sensors over the steps. */
+  SizeValueType
+  IterateLevel(SMSMDynamicsEngine & engine,
+               MultiThreaderBase *  threader,
+               unsigned int         budget,
+               double               factor,
+               double               voxelTolerance);
+  /** The deformed model (positions, normals, quality) as the output model. */
+  void
+  MakeOutputModel(const ModelType & input, const ImageType * image, const SMSMDynamicsEngine & engine, bool adapt);
   void
   WriteSegmentation(const ModelType & model, const ImageType * image);
 

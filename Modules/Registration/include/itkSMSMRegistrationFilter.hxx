@@ -470,8 +470,7 @@ SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
   m_EffectiveMaximumStepLength = m_MaximumStepLength > 0.0 ? m_MaximumStepLength : 0.5 * minimumSpacing;
   m_EffectiveGradientSigma = m_GradientSigma >= 0.0 ? m_GradientSigma : std::cbrt(spacing[0] * spacing[1] * spacing[2]);
 
-  std::vector<SMSMVector3> positions = this->PlaceInitially(input, image);
-
+  std::vector<SMSMVector3>  positions = this->PlaceInitially(input, image);
   const std::vector<double> sensorWeights = this->ComputeSensorWeights(*input);
 
   // The image block the model can reach, and the coarse-to-fine schedule: one level per learned profile level
@@ -499,27 +498,9 @@ SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
   }
   SMSMUpdateProgressOrAbort(this, 0.1);
 
-  SMSMDynamicsEngine::Parameters parameters;
-  parameters.springWeight = m_SpringWeight;
-  parameters.torsionWeight = m_TorsionWeight;
-  parameters.damping = m_Damping;
-  parameters.timeStep = m_TimeStep;
-  parameters.frame = this->GetTorsionFrame();
-  parameters.sizeInvariant = m_SizeInvariant;
-  parameters.maximumScaleChange = m_MaximumScaleChange;
-  parameters.scalePrior = m_ScalePrior;
-  parameters.maximumStepLength = m_EffectiveMaximumStepLength;
-  parameters.intensitySensorRadius = m_IntensitySensorRadius;
-  parameters.intensitySampleSpacing = std::max(0.5 * m_IntensitySensorRadius, 0.5 * minimumSpacing);
-  parameters.contourSearchDistance = m_EffectiveContourSearchDistance;
-  parameters.contourSampleStep = std::min(0.5 * minimumSpacing, std::max(m_EffectiveContourSearchDistance / 4.0, 1e-3));
-  parameters.contourExponent = m_ContourExponent;
-  parameters.contourDistancePenalty = m_ContourDistancePenalty;
-  parameters.profileMinimumCorrelation = m_ProfileMinimumCorrelation;
-  parameters.profileGain = gain;
-
-  SMSMDynamicsEngine engine;
-  SMSMImageFeatures  features;
+  SMSMDynamicsEngine::Parameters parameters = this->DynamicsParameters(minimumSpacing, gain);
+  SMSMDynamicsEngine             engine;
+  SMSMImageFeatures              features;
   // The per-step loops are short (tens to hundreds of microseconds): one work unit per thread, because every
   // extra unit costs a hand-off to the pool in every step. The results do not depend on it.
   MultiThreaderBase * threader = this->GetMultiThreader();
@@ -566,73 +547,122 @@ SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
     // The coarser levels get an equal share of the iterations at most; the finest gets what is left.
     const unsigned int budget =
       level == 0 ? m_MaximumNumberOfIterations - m_NumberOfIterationsRun : m_MaximumNumberOfIterations / levels;
-    unsigned int quiet = 0;
-    m_Converged = false;
-    // Converged also when, over a window of ConvergenceWindow steps, no mass moved by more than a tenth of a voxel
-    // (2^l tenths on level l): the result no longer changes at the voxel scale.
-    std::vector<SMSMVector3> windowStart = engine.GetPositions();
-    unsigned int             windowSteps = 0;
-    const double             voxelTolerance = 0.1 * minimumSpacing * factor;
-    for (unsigned int step = 0; step < budget; ++step)
-    {
-      const SMSMDynamicsEngine::StepResult result = engine.Step(threader);
-      const unsigned int                   iteration = ++m_NumberOfIterationsRun;
-      m_CurrentIteration = iteration;
-      m_LastMaximumDisplacement = result.maximumDisplacement;
-      m_SpringEnergy = result.springEnergy;
-      m_TorsionEnergy = result.torsionEnergy;
-      m_IntensityEnergy = result.intensityEnergy;
-      m_ContourEnergy = result.contourEnergy;
-      m_KineticEnergy = result.kineticEnergy;
-      m_ActiveContourSensors = result.activeContourSensors;
-      m_ActiveIntensitySensors = result.activeIntensitySensors;
-      m_ClampedMassSteps += result.clampedMasses;
-      m_ModelRotation = engine.GetModelRotation();
-      everActive += result.activeContourSensors + result.activeIntensitySensors;
-      this->InvokeEvent(IterationEvent());
-      this->UpdateProgress(static_cast<float>(0.1 + 0.8 * iteration / m_MaximumNumberOfIterations));
-      // A coarser level only has to bring the model near: its tolerance grows with its step, 2^l.
-      quiet = result.convergenceMeasure < m_ConvergenceTolerance * factor ? quiet + 1 : 0;
-      if (quiet >= m_ConvergenceSteps)
-      {
-        m_Converged = true;
-        break;
-      }
-      // Below a time step of 1e-3 stillness says nothing (each step moves the masses too little to tell).
-      if (m_ConvergenceTolerance > 0.0 && m_TimeStep >= 1e-3 && ++windowSteps >= m_ConvergenceWindow)
-      {
-        const std::vector<SMSMVector3> & now = engine.GetPositions();
-        double                           moved = 0.0;
-        for (std::size_t i = 0; i < now.size(); ++i)
-        {
-          moved = std::max(
-            moved,
-            std::hypot(now[i][0] - windowStart[i][0], now[i][1] - windowStart[i][1], now[i][2] - windowStart[i][2]));
-        }
-        // Near equilibrium too (convergenceMeasure includes each mass's distance from the equilibrium of its
-        // forces), so that a model held still by a tiny time step does not count as converged.
-        if (moved < voxelTolerance && result.convergenceMeasure < voxelTolerance)
-        {
-          m_Converged = true;
-          break;
-        }
-        windowStart = now;
-        windowSteps = 0;
-      }
-      // An observer of the IterationEvent or the ProgressEvent may abort: the outputs are released and
-      // itk::ProcessAborted is thrown.
-      SMSMThrowIfAborted(this);
-    }
+    everActive += this->IterateLevel(engine, threader, budget, factor, 0.1 * minimumSpacing * factor);
     positions = engine.GetPositions();
   }
   if (adapt)
   {
     this->WarnAboutTheAdaptation(*input, block.IsEmpty(), features.GetGradientMagnitudePercentile99(), everActive);
   }
+  this->MakeOutputModel(*input, image, engine, adapt);
+  this->UpdateProgress(0.9f);
+  this->WriteSegmentation(*this->GetOutputModel(), image);
+  m_ElapsedSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  this->UpdateProgress(1.0f);
+}
 
-  // Output model.
+template <typename TImage, typename TSegmentation>
+SMSMDynamicsEngine::Parameters
+SMSMRegistrationFilter<TImage, TSegmentation>::DynamicsParameters(double minimumSpacing, double gain) const
+{
+  SMSMDynamicsEngine::Parameters parameters;
+  parameters.springWeight = m_SpringWeight;
+  parameters.torsionWeight = m_TorsionWeight;
+  parameters.damping = m_Damping;
+  parameters.timeStep = m_TimeStep;
+  parameters.frame = this->GetTorsionFrame();
+  parameters.sizeInvariant = m_SizeInvariant;
+  parameters.maximumScaleChange = m_MaximumScaleChange;
+  parameters.scalePrior = m_ScalePrior;
+  parameters.maximumStepLength = m_EffectiveMaximumStepLength;
+  parameters.intensitySensorRadius = m_IntensitySensorRadius;
+  parameters.intensitySampleSpacing = std::max(0.5 * m_IntensitySensorRadius, 0.5 * minimumSpacing);
+  parameters.contourSearchDistance = m_EffectiveContourSearchDistance;
+  parameters.contourSampleStep = std::min(0.5 * minimumSpacing, std::max(m_EffectiveContourSearchDistance / 4.0, 1e-3));
+  parameters.contourExponent = m_ContourExponent;
+  parameters.contourDistancePenalty = m_ContourDistancePenalty;
+  parameters.profileMinimumCorrelation = m_ProfileMinimumCorrelation;
+  parameters.profileGain = gain;
+  return parameters;
+}
+
+template <typename TImage, typename TSegmentation>
+SizeValueType
+SMSMRegistrationFilter<TImage, TSegmentation>::IterateLevel(SMSMDynamicsEngine & engine,
+                                                            MultiThreaderBase *  threader,
+                                                            unsigned int         budget,
+                                                            double               factor,
+                                                            double               voxelTolerance)
+{
+  SizeValueType everActive = 0;
+  unsigned int  quiet = 0;
+  m_Converged = false;
+  // Converged also when, over a window of ConvergenceWindow steps, no mass moved by more than a tenth of a voxel
+  // (2^l tenths on level l): the result no longer changes at the voxel scale.
+  std::vector<SMSMVector3> windowStart = engine.GetPositions();
+  unsigned int             windowSteps = 0;
+  for (unsigned int step = 0; step < budget; ++step)
+  {
+    const SMSMDynamicsEngine::StepResult result = engine.Step(threader);
+    const unsigned int                   iteration = ++m_NumberOfIterationsRun;
+    m_CurrentIteration = iteration;
+    m_LastMaximumDisplacement = result.maximumDisplacement;
+    m_SpringEnergy = result.springEnergy;
+    m_TorsionEnergy = result.torsionEnergy;
+    m_IntensityEnergy = result.intensityEnergy;
+    m_ContourEnergy = result.contourEnergy;
+    m_KineticEnergy = result.kineticEnergy;
+    m_ActiveContourSensors = result.activeContourSensors;
+    m_ActiveIntensitySensors = result.activeIntensitySensors;
+    m_ClampedMassSteps += result.clampedMasses;
+    m_ModelRotation = engine.GetModelRotation();
+    everActive += result.activeContourSensors + result.activeIntensitySensors;
+    this->InvokeEvent(IterationEvent());
+    this->UpdateProgress(static_cast<float>(0.1 + 0.8 * iteration / m_MaximumNumberOfIterations));
+    // A coarser level only has to bring the model near: its tolerance grows with its step, 2^l.
+    quiet = result.convergenceMeasure < m_ConvergenceTolerance * factor ? quiet + 1 : 0;
+    if (quiet >= m_ConvergenceSteps)
+    {
+      m_Converged = true;
+      break;
+    }
+    // Below a time step of 1e-3 stillness says nothing (each step moves the masses too little to tell).
+    if (m_ConvergenceTolerance > 0.0 && m_TimeStep >= 1e-3 && ++windowSteps >= m_ConvergenceWindow)
+    {
+      const std::vector<SMSMVector3> & now = engine.GetPositions();
+      double                           moved = 0.0;
+      for (std::size_t i = 0; i < now.size(); ++i)
+      {
+        moved = std::max(
+          moved,
+          std::hypot(now[i][0] - windowStart[i][0], now[i][1] - windowStart[i][1], now[i][2] - windowStart[i][2]));
+      }
+      // Near equilibrium too (convergenceMeasure includes each mass's distance from the equilibrium of its
+      // forces), so that a model held still by a tiny time step does not count as converged.
+      if (moved < voxelTolerance && result.convergenceMeasure < voxelTolerance)
+      {
+        m_Converged = true;
+        break;
+      }
+      windowStart = now;
+      windowSteps = 0;
+    }
+    // An observer of the IterationEvent or the ProgressEvent may abort: the outputs are released and
+    // itk::ProcessAborted is thrown.
+    SMSMThrowIfAborted(this);
+  }
+  return everActive;
+}
+
+template <typename TImage, typename TSegmentation>
+void
+SMSMRegistrationFilter<TImage, TSegmentation>::MakeOutputModel(const ModelType &          input,
+                                                               const ImageType *          image,
+                                                               const SMSMDynamicsEngine & engine,
+                                                               bool                       adapt)
+{
   ModelType * output = this->GetOutputModel();
-  output->DeepCopy(input);
+  output->DeepCopy(&input);
   const std::vector<SMSMVector3> & finalPositions = engine.GetPositions();
   for (std::size_t i = 0; i < finalPositions.size(); ++i)
   {
@@ -656,14 +686,14 @@ SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
     }
   }
   double anatomy = -1.0;
-  if (input->HasPlacementImage())
+  if (input.HasPlacementImage())
   {
     const double copySpacing =
-      input->HasPlacementContext() ? input->GetPlacementContext().spacing[0] : input->GetPlacementImage().spacing[0];
-    anatomy = SMSMResultAnatomyMatch(*input, finalPositions, SMSMDownsampleForPlacement(image, copySpacing));
+      input.HasPlacementContext() ? input.GetPlacementContext().spacing[0] : input.GetPlacementImage().spacing[0];
+    anatomy = SMSMResultAnatomyMatch(input, finalPositions, SMSMDownsampleForPlacement(image, copySpacing));
   }
   m_Quality =
-    SMSMAssessSegmentation(*input,
+    SMSMAssessSegmentation(input,
                            m_PlacedPositions,
                            finalPositions,
                            adapt ? engine.GetContourConfidences() : std::vector<double>(finalPositions.size(), 1.0),
@@ -672,11 +702,6 @@ SMSMRegistrationFilter<TImage, TSegmentation>::GenerateData()
   output->SetMassQuality(m_Quality.massQuality);
   m_Status = !adapt ? "placed only" : (m_Converged ? "converged" : "not converged");
   output->Modified();
-  this->UpdateProgress(0.9f);
-
-  this->WriteSegmentation(*output, image);
-  m_ElapsedSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  this->UpdateProgress(1.0f);
 }
 
 template <typename TImage, typename TSegmentation>

@@ -458,19 +458,11 @@ PhysicalBox(const FloatImageType * image)
   return { lo, hi };
 }
 
-/** The global search: the normalised mutual information (16 bins) of the copy and the image, both smoothed, over
- * at most MaximumSearchPoints voxels of the copy's region, for the object's centre on a lattice over the image and
- * each candidate rotation, best first. A position counts when 70% of the points land inside the image. When the
- * image is large for the copy, the lattice is coarser than two copy voxels: it is searched on images smoothed over
- * half its step, then the best starts again on a fine lattice around them. step returns the final lattice step. */
-std::vector<Candidate>
-GlobalSearch(const PreparedCopy &         copy,
-             const PointType &            centre,
-             const FloatImageType *       image,
-             const std::vector<Matrix3> & rotations,
-             double &                     step)
+/** The voxels of the copy's region that the global search compares: every second voxel along each axis, thinned
+ * evenly to at most MaximumSearchPoints. */
+std::vector<MaskImageType::IndexType>
+SearchIndices(const PreparedCopy & copy)
 {
-  const double                          s = copy.spacing;
   std::vector<MaskImageType::IndexType> searchIndices;
   for (ImageRegionConstIteratorWithIndex<MaskImageType> it(copy.region, copy.region->GetLargestPossibleRegion());
        !it.IsAtEnd();
@@ -492,125 +484,148 @@ GlobalSearch(const PreparedCopy &         copy,
     }
     searchIndices.swap(kept);
   }
-  std::vector<PointType> searchPoints(searchIndices.size());
+  return searchIndices;
+}
+
+/** The histogram bins of one smoothing level of the global search: of every image voxel and of the copy's search
+ * points. */
+struct SearchLevel
+{
+  std::vector<std::uint8_t> movingBins;
+  std::vector<unsigned int> fixedBins;
+};
+
+SearchLevel
+PrepareSearchLevel(const PreparedCopy &                          copy,
+                   const FloatImageType *                        image,
+                   const std::vector<MaskImageType::IndexType> & searchIndices,
+                   double                                        sigma)
+{
+  SearchLevel                   level;
+  const FloatImageType::Pointer fixedSmooth = Smooth(copy.fixed, sigma);
+  const FloatImageType::Pointer movingSmooth = Smooth(image, sigma);
+  const float *                 values = movingSmooth->GetBufferPointer();
+  const std::size_t             count = movingSmooth->GetBufferedRegion().GetNumberOfPixels();
+  // The range from every 7th voxel: a percentile needs no more.
+  std::vector<float> sampled;
+  sampled.reserve(count / 7 + 1);
+  for (std::size_t i = 0; i < count; i += 7)
+  {
+    sampled.push_back(values[i]);
+  }
+  const auto movingRange = Range(std::move(sampled));
+  level.movingBins.resize(count);
+  for (std::size_t i = 0; i < count; ++i)
+  {
+    level.movingBins[i] = static_cast<std::uint8_t>(Bin(values[i], movingRange));
+  }
+  std::vector<float> fixedValues(searchIndices.size());
   for (std::size_t i = 0; i < searchIndices.size(); ++i)
   {
-    copy.region->TransformIndexToPhysicalPoint(searchIndices[i], searchPoints[i]);
+    fixedValues[i] = fixedSmooth->GetPixel(searchIndices[i]);
   }
-  const IndexMap movingMap(image);
-  const long     nx = movingMap.size[0];
-  const long     ny = movingMap.size[1];
-  const long     nz = movingMap.size[2];
-  struct SearchLevel
+  const auto fixedRange = Range(fixedValues);
+  level.fixedBins.resize(fixedValues.size());
+  for (std::size_t i = 0; i < fixedValues.size(); ++i)
   {
-    std::vector<std::uint8_t> movingBins;
-    std::vector<unsigned int> fixedBins;
-  };
-  const auto prepare = [&](double sigma) {
-    SearchLevel                   level;
-    const FloatImageType::Pointer fixedSmooth = Smooth(copy.fixed, sigma);
-    const FloatImageType::Pointer movingSmooth = Smooth(image, sigma);
-    const float *                 values = movingSmooth->GetBufferPointer();
-    const std::size_t             count = movingSmooth->GetBufferedRegion().GetNumberOfPixels();
-    // The range from every 7th voxel: a percentile needs no more.
-    std::vector<float> sampled;
-    sampled.reserve(count / 7 + 1);
-    for (std::size_t i = 0; i < count; i += 7)
+    level.fixedBins[i] = Bin(fixedValues[i], fixedRange);
+  }
+  return level;
+}
+
+/** The normalised mutual information of the search points and the image's bins from their joint histogram, or -1
+ * when fewer than MinimumOverlap of the points land inside the image. */
+double
+SearchScore(const std::vector<unsigned int> & joint, std::size_t inside, std::size_t points)
+{
+  if (inside < MinimumOverlap * points || inside == 0)
+  {
+    return -1.0;
+  }
+  std::vector<unsigned int> marginalA(SearchBins);
+  std::vector<unsigned int> marginalB(SearchBins);
+  for (unsigned int a = 0; a < SearchBins; ++a)
+  {
+    for (unsigned int b = 0; b < SearchBins; ++b)
     {
-      sampled.push_back(values[i]);
+      marginalA[a] += joint[a * SearchBins + b];
+      marginalB[b] += joint[a * SearchBins + b];
     }
-    const auto movingRange = Range(std::move(sampled));
-    level.movingBins.resize(count);
-    for (std::size_t i = 0; i < count; ++i)
+  }
+  const double total = static_cast<double>(inside);
+  const double hab = Entropy(joint, total);
+  return hab > 0.0 ? (Entropy(marginalA, total) + Entropy(marginalB, total)) / hab : 1.0;
+}
+
+/** Appends to out the score of every position of the object's centre for one rotation of the search points. */
+void
+ScanPositions(const SearchLevel &            level,
+              const IndexMap &               movingMap,
+              const std::vector<PointType> & searchPoints,
+              const PointType &              centre,
+              const Matrix3 &                rotation,
+              unsigned int                   r,
+              const std::vector<PointType> & positions,
+              std::vector<Candidate> &       out)
+{
+  const long nx = movingMap.size[0];
+  const long ny = movingMap.size[1];
+  const long nz = movingMap.size[2];
+  // Index offsets of the rotated points relative to the centre's index, rounded to whole voxels (the search
+  // images are smoothed over two voxels at least, so the rounding costs nothing that matters).
+  const std::size_t n = searchPoints.size();
+  std::vector<long> ox(n);
+  std::vector<long> oy(n);
+  std::vector<long> oz(n);
+  std::vector<long> linear(n);
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    const VectorType offset = movingMap.a * (rotation * (searchPoints[i] - centre));
+    ox[i] = std::lround(offset[0]);
+    oy[i] = std::lround(offset[1]);
+    oz[i] = std::lround(offset[2]);
+    linear[i] = (oz[i] * ny + oy[i]) * nx + ox[i];
+  }
+  std::vector<unsigned int> joint(SearchBins * SearchBins);
+  for (const PointType & position : positions)
+  {
+    if (AbortRequested())
     {
-      level.movingBins[i] = static_cast<std::uint8_t>(Bin(values[i], movingRange));
+      return;
     }
-    std::vector<float> fixedValues(searchIndices.size());
-    for (std::size_t i = 0; i < searchIndices.size(); ++i)
-    {
-      fixedValues[i] = fixedSmooth->GetPixel(searchIndices[i]);
-    }
-    const auto fixedRange = Range(fixedValues);
-    level.fixedBins.resize(fixedValues.size());
-    for (std::size_t i = 0; i < fixedValues.size(); ++i)
-    {
-      level.fixedBins[i] = Bin(fixedValues[i], fixedRange);
-    }
-    return level;
-  };
-  // The score of every position of a lattice for one rotation.
-  const auto scan = [&](const SearchLevel &            level,
-                        unsigned int                   r,
-                        const std::vector<PointType> & positions,
-                        std::vector<Candidate> &       out) {
-    // Index offsets of the rotated points relative to the centre's index, rounded to whole voxels (the search
-    // images are smoothed over two voxels at least, so the rounding costs nothing that matters).
-    const std::size_t n = searchPoints.size();
-    std::vector<long> ox(n);
-    std::vector<long> oy(n);
-    std::vector<long> oz(n);
-    std::vector<long> linear(n);
+    const VectorType base = movingMap.a * (position - movingMap.origin);
+    const long       bx = std::lround(base[0]);
+    const long       by = std::lround(base[1]);
+    const long       bz = std::lround(base[2]);
+    const long       bl = (bz * ny + by) * nx + bx;
+    std::fill(joint.begin(), joint.end(), 0u);
+    std::size_t inside = 0;
     for (std::size_t i = 0; i < n; ++i)
     {
-      const VectorType offset = movingMap.a * (rotations[r] * (searchPoints[i] - centre));
-      ox[i] = std::lround(offset[0]);
-      oy[i] = std::lround(offset[1]);
-      oz[i] = std::lround(offset[2]);
-      linear[i] = (oz[i] * ny + oy[i]) * nx + ox[i];
-    }
-    std::vector<unsigned int> joint(SearchBins * SearchBins);
-    std::vector<unsigned int> marginalA(SearchBins);
-    std::vector<unsigned int> marginalB(SearchBins);
-    for (const PointType & position : positions)
-    {
-      if (AbortRequested())
-      {
-        return;
-      }
-      const VectorType base = movingMap.a * (position - movingMap.origin);
-      const long       bx = std::lround(base[0]);
-      const long       by = std::lround(base[1]);
-      const long       bz = std::lround(base[2]);
-      const long       bl = (bz * ny + by) * nx + bx;
-      std::fill(joint.begin(), joint.end(), 0u);
-      std::size_t inside = 0;
-      for (std::size_t i = 0; i < n; ++i)
-      {
-        const long x = bx + ox[i];
-        const long y = by + oy[i];
-        const long z = bz + oz[i];
-        if (x < 0 || y < 0 || z < 0 || x >= nx || y >= ny || z >= nz)
-        {
-          continue;
-        }
-        ++joint[level.fixedBins[i] * SearchBins + level.movingBins[static_cast<std::size_t>(bl + linear[i])]];
-        ++inside;
-      }
-      if (inside < MinimumOverlap * n || inside == 0)
+      const long x = bx + ox[i];
+      const long y = by + oy[i];
+      const long z = bz + oz[i];
+      if (x < 0 || y < 0 || z < 0 || x >= nx || y >= ny || z >= nz)
       {
         continue;
       }
-      std::fill(marginalA.begin(), marginalA.end(), 0u);
-      std::fill(marginalB.begin(), marginalB.end(), 0u);
-      for (unsigned int a = 0; a < SearchBins; ++a)
-      {
-        for (unsigned int b = 0; b < SearchBins; ++b)
-        {
-          marginalA[a] += joint[a * SearchBins + b];
-          marginalB[b] += joint[a * SearchBins + b];
-        }
-      }
-      const double total = static_cast<double>(inside);
-      const double hab = Entropy(joint, total);
-      const double score = hab > 0.0 ? (Entropy(marginalA, total) + Entropy(marginalB, total)) / hab : 1.0;
+      ++joint[level.fixedBins[i] * SearchBins + level.movingBins[static_cast<std::size_t>(bl + linear[i])]];
+      ++inside;
+    }
+    const double score = SearchScore(joint, inside, n);
+    if (score >= 0.0)
+    {
       out.push_back({ score, r, position });
     }
-  };
-  const auto byScore = [](const Candidate & a, const Candidate & b) { return a.score > b.score; };
+  }
+}
 
-  // The lattice of positions of the object's centre: over the image's physical box.
+/** The lattice of positions of the object's centre over the image's physical box: the step grows from fineStep by
+ * 10% until at most MaximumSearchPositions positions remain. */
+std::vector<PointType>
+SearchLattice(const FloatImageType * image, double fineStep, double & step)
+{
   const auto [lo, hi] = PhysicalBox(image);
-  const double fineStep = 2.0 * s;
   step = fineStep;
   std::size_t counts[3];
   for (;;)
@@ -642,75 +657,119 @@ GlobalSearch(const PreparedCopy &         copy,
       }
     }
   }
-  const bool                          twoStages = step > 1.05 * fineStep;
-  const SearchLevel                   fine = prepare(fineStep);
-  const SearchLevel                   coarse = twoStages ? prepare(0.5 * step) : SearchLevel{};
-  std::vector<std::vector<Candidate>> found(rotations.size());
-  MultiThreaderBase::New()->ParallelizeArray(
-    0,
-    static_cast<SizeValueType>(rotations.size()),
-    [&](SizeValueType r) { scan(twoStages ? coarse : fine, static_cast<unsigned int>(r), positions, found[r]); },
-    nullptr);
-  ThrowIfAbortRequested();
-  std::vector<Candidate> candidates;
-  for (const auto & list : found)
+  return positions;
+}
+
+/** The positions of a cube of (2 half + 1)^3 lattice points of the given step around a centre. */
+std::vector<PointType>
+LatticeAround(const PointType & centre, int half, double step)
+{
+  std::vector<PointType> around;
+  for (int z = -half; z <= half; ++z)
   {
-    candidates.insert(candidates.end(), list.begin(), list.end());
+    for (int y = -half; y <= half; ++y)
+    {
+      for (int x = -half; x <= half; ++x)
+      {
+        PointType p = centre;
+        p[0] += x * step;
+        p[1] += y * step;
+        p[2] += z * step;
+        around.push_back(p);
+      }
+    }
   }
-  std::stable_sort(candidates.begin(), candidates.end(), byScore);
-  if (!twoStages)
-  {
-    return candidates;
-  }
-  // The best distinct coarse starts, each searched again on a fine lattice of +-step around it.
-  constexpr std::size_t  FineStarts = 16;
+  return around;
+}
+
+/** At most count candidates, best first, none of the same rotation as a better one within distance. */
+std::vector<Candidate>
+DistinctCandidates(const std::vector<Candidate> & candidates, std::size_t count, double distance)
+{
   std::vector<Candidate> seeds;
   for (const Candidate & c : candidates)
   {
-    if (seeds.size() >= FineStarts)
+    if (seeds.size() >= count)
     {
       break;
     }
     const bool close = std::any_of(seeds.begin(), seeds.end(), [&](const Candidate & other) {
-      return other.rotation == c.rotation && other.centre.EuclideanDistanceTo(c.centre) < 1.5 * step;
+      return other.rotation == c.rotation && other.centre.EuclideanDistanceTo(c.centre) < distance;
     });
     if (!close)
     {
       seeds.push_back(c);
     }
   }
-  const int                           half = std::min(4, static_cast<int>(std::ceil(step / fineStep)));
-  const double                        localStep = step / half;
-  std::vector<std::vector<Candidate>> local(seeds.size());
+  return seeds;
+}
+
+/** Runs scan(k, out) for k in [0, count) in parallel and gives all candidates found, best first (in the order of
+ * k among equal scores, whatever the number of threads). */
+std::vector<Candidate>
+ScanInParallel(std::size_t count, const std::function<void(std::size_t, std::vector<Candidate> &)> & scan)
+{
+  std::vector<std::vector<Candidate>> found(count);
   MultiThreaderBase::New()->ParallelizeArray(
-    0,
-    static_cast<SizeValueType>(seeds.size()),
-    [&](SizeValueType k) {
-      std::vector<PointType> around;
-      for (int z = -half; z <= half; ++z)
-      {
-        for (int y = -half; y <= half; ++y)
-        {
-          for (int x = -half; x <= half; ++x)
-          {
-            PointType p = seeds[k].centre;
-            p[0] += x * localStep;
-            p[1] += y * localStep;
-            p[2] += z * localStep;
-            around.push_back(p);
-          }
-        }
-      }
-      scan(fine, seeds[k].rotation, around, local[k]);
-    },
-    nullptr);
+    0, static_cast<SizeValueType>(count), [&](SizeValueType k) { scan(k, found[k]); }, nullptr);
   ThrowIfAbortRequested();
-  candidates.clear();
-  for (const auto & list : local)
+  std::vector<Candidate> candidates;
+  for (const auto & list : found)
   {
     candidates.insert(candidates.end(), list.begin(), list.end());
   }
-  std::stable_sort(candidates.begin(), candidates.end(), byScore);
+  std::stable_sort(
+    candidates.begin(), candidates.end(), [](const Candidate & a, const Candidate & b) { return a.score > b.score; });
+  return candidates;
+}
+
+/** The global search: the normalised mutual information (16 bins) of the copy and the image, both smoothed, over
+ * at most MaximumSearchPoints voxels of the copy's region, for the object's centre on a lattice over the image and
+ * each candidate rotation, best first. A position counts when 70% of the points land inside the image. When the
+ * image is large for the copy, the lattice is coarser than two copy voxels: it is searched on images smoothed over
+ * half its step, then the best starts again on a fine lattice around them. step returns the final lattice step. */
+std::vector<Candidate>
+GlobalSearch(const PreparedCopy &         copy,
+             const PointType &            centre,
+             const FloatImageType *       image,
+             const std::vector<Matrix3> & rotations,
+             double &                     step)
+{
+  const auto             searchIndices = SearchIndices(copy);
+  std::vector<PointType> searchPoints(searchIndices.size());
+  for (std::size_t i = 0; i < searchIndices.size(); ++i)
+  {
+    copy.region->TransformIndexToPhysicalPoint(searchIndices[i], searchPoints[i]);
+  }
+  const IndexMap movingMap(image);
+  const auto     scan = [&](const SearchLevel &            level,
+                        unsigned int                   r,
+                        const std::vector<PointType> & positions,
+                        std::vector<Candidate> &       out) {
+    ScanPositions(level, movingMap, searchPoints, centre, rotations[r], r, positions, out);
+  };
+
+  const double                 fineStep = 2.0 * copy.spacing;
+  const std::vector<PointType> positions = SearchLattice(image, fineStep, step);
+  const bool                   twoStages = step > 1.05 * fineStep;
+  const SearchLevel            fine = PrepareSearchLevel(copy, image, searchIndices, fineStep);
+  const SearchLevel coarse = twoStages ? PrepareSearchLevel(copy, image, searchIndices, 0.5 * step) : SearchLevel{};
+  std::vector<Candidate> candidates =
+    ScanInParallel(rotations.size(), [&](std::size_t r, std::vector<Candidate> & out) {
+      scan(twoStages ? coarse : fine, static_cast<unsigned int>(r), positions, out);
+    });
+  if (!twoStages)
+  {
+    return candidates;
+  }
+  // The best distinct coarse starts, each searched again on a fine lattice of +-step around it.
+  constexpr std::size_t        FineStarts = 16;
+  const std::vector<Candidate> seeds = DistinctCandidates(candidates, FineStarts, 1.5 * step);
+  const int                    half = std::min(4, static_cast<int>(std::ceil(step / fineStep)));
+  const double                 localStep = step / half;
+  candidates = ScanInParallel(seeds.size(), [&](std::size_t k, std::vector<Candidate> & out) {
+    scan(fine, seeds[k].rotation, LatticeAround(seeds[k].centre, half, localStep), out);
+  });
   step = localStep;
   return candidates;
 }
