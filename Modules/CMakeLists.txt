@@ -231,10 +231,17 @@ if(SMSM_BUILD_TESTING)
 endif()
 
 if(SMSM_BUILD_TESTING)
-  # The real-MRI check (issue 16): two structures of the INIA19 mirror protocol (Utilities/real-mri.py --test,
-  # thresholds at the top of that script). Skipped (exit 77) without mricron-data, numpy or nibabel.
   find_program(SMSM_PYTHON3 python3 HINTS /usr/bin)
   if(SMSM_PYTHON3)
+    # Long functions (issue 25): the production functions over 80 lines are listed; one over 150 lines fails unless
+    # Utilities/long-functions-allowed.txt holds it (then it may not grow). The second test checks the script.
+    add_test(NAME smsmLongFunctions
+             COMMAND ${SMSM_PYTHON3} ${PROJECT_SOURCE_DIR}/Utilities/long-functions.py --limit 150 --allowed
+                     ${PROJECT_SOURCE_DIR}/Utilities/long-functions-allowed.txt)
+    add_test(NAME smsmLongFunctionsCheck COMMAND ${SMSM_PYTHON3} ${PROJECT_SOURCE_DIR}/Utilities/long-functions-test.py)
+    set_tests_properties(smsmLongFunctions smsmLongFunctionsCheck PROPERTIES TIMEOUT 120 LABELS parts)
+    # The real-MRI check (issue 16): two structures of the INIA19 mirror protocol (Utilities/real-mri.py --test,
+    # thresholds at the top of that script). Skipped (exit 77) without mricron-data, numpy or nibabel.
     add_test(NAME smsmRealMRI
              COMMAND ${SMSM_PYTHON3} ${PROJECT_SOURCE_DIR}/Utilities/real-mri.py --test --smsm $<TARGET_FILE:smsm>
                      --work ${CMAKE_CURRENT_BINARY_DIR}/real-mri-test)
