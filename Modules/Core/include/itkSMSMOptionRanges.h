@@ -31,24 +31,9 @@ namespace SMSMRange
 {
 // Global settings.
 inline constexpr SMSMNumberRange Threads{ 0, 1024, false, true };
-// Segmentation (registration).
-inline constexpr SMSMNumberRange Iterations{ 0, 100000000, false, true };
-inline constexpr SMSMNumberRange Weight{ 0, 1e6, false, false }; // spring, torsion, intensity, contour weights
-inline constexpr SMSMNumberRange Damping{ 0, 1e6, false, false };
-inline constexpr SMSMNumberRange TimeStep{ 1e-9, 1e6, false, false }; // the filter's own clamp
-inline constexpr SMSMNumberRange MaximumScaleChange{ 0, 10, false, false };
-inline constexpr SMSMNumberRange ProfileCorrelation{ -1, 0.99, false, false };
-inline constexpr SMSMNumberRange ConvergenceTolerance{ 0, 1e6, false, false }; // mm
-// Generation and region marking.
+// Region marking (the generation settings' own ranges are in their table, SMSMGenerationSettings::Table()).
 inline constexpr SMSMNumberRange Label{ -1e9, 1e9, false, false };
-inline constexpr SMSMNumberRange SensorSpacing{ 0, 1000, true, false }; // mm
-inline constexpr SMSMNumberRange Intensity{ -1e30, 1e30, false, false };
-inline constexpr SMSMNumberRange Tolerance{ 0, 1e30, false, false };
-inline constexpr SMSMNumberRange PruneFactor{ 1, 100, false, false };
 inline constexpr SMSMNumberRange MinimumComponent{ 0, 1e12, false, false }; // mm^3
-inline constexpr SMSMNumberRange Polarity{ -1, 1, false, true };
-inline constexpr SMSMNumberRange SurfaceEdge{ 0, 1000, true, false }; // mm
-inline constexpr SMSMNumberRange SurfaceFaces{ 4, 1e6, false, true }; // = SMSMLimit::MaximumSurfaceFaces
 // Phantoms and the demo.
 inline constexpr SMSMNumberRange Seed{ 0, 4294967295.0, false, true };
 inline constexpr SMSMNumberRange PhantomSize{ 1, 1024, false, true };
@@ -76,8 +61,6 @@ inline constexpr double MaximumSurfaceFaces = 1e6;
 /** Largest number of volumetric sensors (masses) a model may have. */
 inline constexpr double MaximumMasses = 1e6;
 } // namespace SMSMLimit
-
-static_assert(SMSMRange::SurfaceFaces.maximum == SMSMLimit::MaximumSurfaceFaces, "one face limit");
 
 /** One numeric setting as both front ends name it: the smsm command and option ("generate", "--surface-faces";
  * command "" for a global option) and the Python function and keyword ("generate", "surface_faces"; empty when

@@ -12,7 +12,9 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <sstream>
+#include <stdexcept>
 
 namespace itk
 {
@@ -74,6 +76,75 @@ SMSMSettingOption(const std::string & name)
   return option;
 }
 
+std::vector<SMSMSetting>
+SMSMSetting::ParseTable(const std::string & rows)
+{
+  std::vector<std::string> lines;
+  std::istringstream       text(rows);
+  for (std::string line; std::getline(text, line);)
+  {
+    if (!line.empty() && line[0] == ' ' && !lines.empty())
+    {
+      lines.back() += ' ' + line.substr(line.find_first_not_of(' '));
+    }
+    else if (!line.empty())
+    {
+      lines.push_back(line);
+    }
+  }
+  std::vector<SMSMSetting> table;
+  for (const std::string & line : lines)
+  {
+    std::vector<std::string> field;
+    std::istringstream       cells(line);
+    for (std::string cell; std::getline(cells, cell, '|');)
+    {
+      const std::size_t first = cell.find_first_not_of(' ');
+      field.push_back(first == std::string::npos ? std::string()
+                                                 : cell.substr(first, cell.find_last_not_of(' ') + 1 - first));
+    }
+    std::istringstream       kindText(field.size() == 8 ? field[1] : std::string());
+    std::vector<std::string> kind{ std::istream_iterator<std::string>(kindText), std::istream_iterator<std::string>() };
+    std::istringstream       excludesText(field.size() == 8 ? field[6] : std::string());
+    SMSMSetting              entry;
+    entry.excludes.assign(std::istream_iterator<std::string>(excludesText), std::istream_iterator<std::string>());
+    const bool number = kind.size() >= 3 && kind[0] == "number" && kind[1].size() > 1 &&
+                        (kind[1][0] == '[' || kind[1][0] == '(') && kind[2].back() == ']';
+    if (field.size() != 8 || kind.empty() || (kind[0] == "number" && !number))
+    {
+      throw std::logic_error("Malformed settings row: " + line);
+    }
+    entry.name = field[0];
+    entry.defaultValue = field[2];
+    entry.defaultText = field[3];
+    entry.unit = field[4];
+    entry.setter = field[5];
+    entry.documentation = field[7];
+    if (number)
+    {
+      entry.range.minimumOpen = kind[1][0] == '(';
+      const bool parsed = SMSMParseDecimal(kind[1].substr(1, kind[1].size() - 2), entry.range.minimum).empty() &&
+                          SMSMParseDecimal(kind[2].substr(0, kind[2].size() - 1), entry.range.maximum).empty();
+      entry.range.whole = kind.size() > 3 && kind[3] == "whole";
+      if (!parsed)
+      {
+        throw std::logic_error("Malformed range in the settings row: " + line);
+      }
+    }
+    else if (kind[0] == "choice")
+    {
+      entry.kind = Kind::Choice;
+      entry.choices.assign(kind.begin() + 1, kind.end());
+    }
+    else
+    {
+      entry.kind = Kind::Flag;
+    }
+    table.push_back(entry);
+  }
+  return table;
+}
+
 SMSMSettings::SMSMSettings(const std::vector<SMSMSetting> & table)
     : m_Table(&table)
 {}
@@ -102,11 +173,7 @@ SMSMSettings::SetNumber(const std::string & name, double value)
   const SMSMSetting & entry = this->Entry(name);
   if (entry.kind == SMSMSetting::Kind::Choice)
   {
-    {
-      std::ostringstream message;
-      message << name << " takes " << AllowedText(entry) << ", not a number";
-      ThrowInvalid(message.str());
-    }
+    ThrowInvalid(name + " takes " + AllowedText(entry) + ", not a number");
   }
   Value & stored = m_Values[name];
   stored.number = entry.kind == SMSMSetting::Kind::Flag ? (value != 0.0 ? 1.0 : 0.0) : value;
@@ -119,11 +186,7 @@ SMSMSettings::SetChoice(const std::string & name, const std::string & value)
   const SMSMSetting & entry = this->Entry(name);
   if (entry.kind != SMSMSetting::Kind::Choice)
   {
-    {
-      std::ostringstream message;
-      message << name << " takes " << AllowedText(entry) << ", not '" << value << "'";
-      ThrowInvalid(message.str());
-    }
+    ThrowInvalid(name + " takes " + AllowedText(entry) + ", not '" + value + "'");
   }
   m_Values[name].text = Lower(value);
 }
@@ -134,11 +197,7 @@ SMSMSettings::SetFlag(const std::string & name, bool value)
   const SMSMSetting & entry = this->Entry(name);
   if (entry.kind != SMSMSetting::Kind::Flag)
   {
-    {
-      std::ostringstream message;
-      message << name << " takes " << AllowedText(entry) << ", not on or off";
-      ThrowInvalid(message.str());
-    }
+    ThrowInvalid(name + " takes " + AllowedText(entry) + ", not on or off");
   }
   Value & stored = m_Values[name];
   stored.number = value ? 1.0 : 0.0;
@@ -280,11 +339,7 @@ SMSMSettings::Validate() const
       entry.kind == SMSMSetting::Kind::Choice ? Problem(entry, item.second.text) : Problem(entry, item.second.number);
     if (!problem.empty())
     {
-      {
-        std::ostringstream message;
-        message << entry.name << " = " << problem;
-        ThrowInvalid(message.str());
-      }
+      ThrowInvalid(entry.name + " = " + problem);
     }
   }
   for (const auto & item : m_Values)

@@ -14,182 +14,43 @@ namespace itk
 const std::vector<SMSMSetting> &
 SMSMGenerationSettings::Table()
 {
-  using K = SMSMSetting::Kind;
-  namespace r = SMSMRange;
-  const SMSMNumberRange                 none{ 0, 0, false, false };
-  static const std::vector<SMSMSetting> table = {
-    { "preset",
-      K::Choice,
-      none,
-      { "ventricle", "lv", "cartilage" },
-      "",
-      "none",
-      "",
-      "Parameters of a named case (ventricle: hull inner region, spacing 9 mm; cartilage: spacing 4 mm, edge 3 mm); "
-      "explicit settings override them",
-      "ApplyPreset",
-      {} },
-    { "label",
-      K::Number,
-      r::Label,
-      {},
-      "0",
-      "binary input",
-      "",
-      "Label value of the object in a label image; with 0 the segmentation must hold one non-zero value",
-      "SetInputObjectLabel",
-      {} },
-    { "inner",
-      K::Choice,
-      none,
-      { "none", "fill", "hull" },
-      "none",
-      "",
-      "",
-      "Inner region: none, fill (background enclosed by the object) or hull (convex hull minus the object)",
-      "SetInnerRegionMethod",
-      {} },
-    { "min_component",
-      K::Number,
-      r::MinimumComponent,
-      {},
-      "10",
-      "",
-      "mm³",
-      "Remove region components smaller than this",
-      "SetMinimumComponentVolume",
-      {} },
-    { "sensor_spacing",
-      K::Number,
-      r::SensorSpacing,
-      {},
-      "",
-      "from the object's thickness and the voxel size",
-      "mm",
-      "Abstraction level: the centroid neighbourhood radius of the volumetric sensors",
-      "SetSensorSpacing",
-      {} },
-    { "inner_spacing",
-      K::Number,
-      r::SensorSpacing,
-      {},
-      "",
-      "the sensor spacing",
-      "mm",
-      "Neighbourhood radius of the inner group",
-      "SetInnerSensorSpacing",
-      {} },
-    { "intensity",
-      K::Number,
-      r::Intensity,
-      {},
-      "",
-      "sampled from the image",
-      "image units",
-      "Given target intensity of the object sensors",
-      "SetObjectIntensity",
-      {} },
-    { "inner_intensity",
-      K::Number,
-      r::Intensity,
-      {},
-      "",
-      "sampled from the image",
-      "image units",
-      "Given target intensity of the inner sensors",
-      "SetInnerIntensity",
-      {} },
-    { "tolerance",
-      K::Number,
-      r::Tolerance,
-      {},
-      "0",
-      "from the image",
-      "image units",
-      "Intensity sensor tolerance (0: a robust spread of the region's intensities)",
-      "SetIntensityTolerance",
-      {} },
-    { "prune_factor",
-      K::Number,
-      r::PruneFactor,
-      {},
-      "1.8",
-      "",
-      "× local spacing",
-      "Prune Delaunay edges longer than this times the local spacing",
-      "SetPruneFactor",
-      {} },
-    { "surface_faces",
-      K::Number,
-      r::SurfaceFaces,
-      {},
-      "",
-      "from the surface edge",
-      "faces",
-      "Target face count of the surface (at most the face limit of Documentation/Limits.md)",
-      "SetSurfaceTargetNumberOfFaces",
-      { "surface_edge" } },
-    { "surface_edge",
-      K::Number,
-      r::SurfaceEdge,
-      {},
-      "",
-      "from the object's thickness, refined for a fidelity of 0.95",
-      "mm",
-      "Target edge length of the surface",
-      "SetSurfaceEdgeLength",
-      { "surface_faces" } },
-    { "polarity",
-      K::Number,
-      r::Polarity,
-      {},
-      "0",
-      "from the image",
-      "",
-      "Contour polarity: 1 object brighter, -1 darker, 0 from the image",
-      "SetSurfacePolarity",
-      {} },
-    { "no_surface",
-      K::Flag,
-      none,
-      {},
-      "off",
-      "",
-      "",
-      "Volumetric submodels only (a model without a surface cannot segment)",
-      "GenerateSurfaceOff",
-      { "surface_faces", "surface_edge" } },
-    { "no_appearance",
-      K::Flag,
-      none,
-      {},
-      "off",
-      "",
-      "",
-      "Do not learn per-sensor appearance from the image (one target per group, one contour polarity)",
-      "LearnAppearanceOff",
-      {} },
-    { "no_placement_image",
-      K::Flag,
-      none,
-      {},
-      "off",
-      "",
-      "",
-      "Leave out the compact sample copy that lets the model place itself in new images (placement = auto)",
-      "StorePlacementImageOff",
-      {} },
-    { "frame",
-      K::Choice,
-      none,
-      { "world", "model", "mass" },
-      "model",
-      "",
-      "",
-      "Torsion reference frame stored in the model",
-      "SetTorsionFrame",
-      {} },
-  };
+  // One row per setting (SMSMSetting::ParseTable): name | kind | default | default text | unit | setter | excludes |
+  // documentation.
+  static const std::vector<SMSMSetting> table = SMSMSetting::ParseTable(R"(
+preset | choice ventricle lv cartilage | | none | | ApplyPreset | | Parameters of a named case (ventricle: hull inner
+  region, spacing 9 mm; cartilage: spacing 4 mm, edge 3 mm); explicit settings override them
+label | number [-1e9, 1e9] | 0 | binary input | | SetInputObjectLabel | | Label value of the object in a label image;
+  with 0 the segmentation must hold one non-zero value
+inner | choice none fill hull | none | | | SetInnerRegionMethod | | Inner region: none, fill (background enclosed by
+  the object) or hull (convex hull minus the object)
+min_component | number [0, 1e12] | 10 | | mm³ | SetMinimumComponentVolume | | Remove region components smaller than
+  this
+sensor_spacing | number (0, 1000] | | from the object's thickness and the voxel size | mm | SetSensorSpacing | |
+  Abstraction level: the centroid neighbourhood radius of the volumetric sensors
+inner_spacing | number (0, 1000] | | the sensor spacing | mm | SetInnerSensorSpacing | | Neighbourhood radius of the
+  inner group
+intensity | number [-1e30, 1e30] | | sampled from the image | image units | SetObjectIntensity | | Given target
+  intensity of the object sensors
+inner_intensity | number [-1e30, 1e30] | | sampled from the image | image units | SetInnerIntensity | | Given target
+  intensity of the inner sensors
+tolerance | number [0, 1e30] | 0 | from the image | image units | SetIntensityTolerance | | Intensity sensor tolerance
+  (0: a robust spread of the region's intensities)
+prune_factor | number [1, 100] | 1.8 | | × local spacing | SetPruneFactor | | Prune Delaunay edges longer than this
+  times the local spacing
+surface_faces | number [4, 1e6] whole | | from the surface edge | faces | SetSurfaceTargetNumberOfFaces | surface_edge
+  | Target face count of the surface (at most the face limit of Documentation/Limits.md)
+surface_edge | number (0, 1000] | | from the object's thickness, refined for a fidelity of 0.95 | mm |
+  SetSurfaceEdgeLength | surface_faces | Target edge length of the surface
+polarity | number [-1, 1] whole | 0 | from the image | | SetSurfacePolarity | | Contour polarity: 1 object brighter,
+  -1 darker, 0 from the image
+no_surface | flag | off | | | GenerateSurfaceOff | surface_faces surface_edge | Volumetric submodels only (a model
+  without a surface cannot segment)
+no_appearance | flag | off | | | LearnAppearanceOff | | Do not learn per-sensor appearance from the image (one target
+  per group, one contour polarity)
+no_placement_image | flag | off | | | StorePlacementImageOff | | Leave out the compact sample copy that lets the model
+  place itself in new images (placement = auto)
+frame | choice world model mass | model | | | SetTorsionFrame | | Torsion reference frame stored in the model
+)");
   return table;
 }
 

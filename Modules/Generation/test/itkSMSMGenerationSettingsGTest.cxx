@@ -15,7 +15,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace
 {
@@ -185,4 +187,58 @@ TEST(SMSMGenerationSettings, ModelsBeyondTheLimitsAreRefusedBeforeTheWork)
   edge.SetFlag("no_surface", true);
   edge.Unset("surface_edge");
   EXPECT_NO_THROW(edge.CheckModelSize(cube.GetPointer()));
+}
+
+// The tables are text rows (SMSMSetting::ParseTable): every field, a range with an open minimum, whole numbers,
+// choices, excludes, a row continued on the next line; a row without its eight fields is a programming error.
+TEST(SMSMGenerationSettings, TableRowsAreParsed)
+{
+  const auto table = itk::SMSMSetting::ParseTable(R"(
+size | number (0, 2.5e3] whole | 7 | the object's | mm | SetSize | shape colour | The size
+  of the thing
+shape | choice round flat | round | | | SetShape | | The shape
+colour | flag | off | | | ColourOn | | Colour it
+)");
+  ASSERT_EQ(table.size(), 3u);
+  const itk::SMSMSetting & size = table[0];
+  EXPECT_EQ(size.name, "size");
+  EXPECT_EQ(size.kind, itk::SMSMSetting::Kind::Number);
+  EXPECT_EQ(size.range.minimum, 0.0);
+  EXPECT_EQ(size.range.maximum, 2500.0);
+  EXPECT_TRUE(size.range.minimumOpen);
+  EXPECT_TRUE(size.range.whole);
+  EXPECT_EQ(size.defaultValue, "7");
+  EXPECT_EQ(size.defaultText, "the object's");
+  EXPECT_EQ(size.unit, "mm");
+  EXPECT_EQ(size.setter, "SetSize");
+  EXPECT_EQ(size.excludes, (std::vector<std::string>{ "shape", "colour" }));
+  EXPECT_EQ(size.documentation, "The size of the thing");
+  EXPECT_EQ(table[1].kind, itk::SMSMSetting::Kind::Choice);
+  EXPECT_EQ(table[1].choices, (std::vector<std::string>{ "round", "flat" }));
+  EXPECT_FALSE(table[1].range.minimumOpen);
+  EXPECT_EQ(table[2].kind, itk::SMSMSetting::Kind::Flag);
+  EXPECT_EQ(table[2].defaultValue, "off");
+  for (const char * bad : { "size | number [0, 1] | 7 | | mm | SetSize | The size",
+                            "size | number 0, 1 | 7 | | mm | SetSize | | The size",
+                            "size | number [0, x] | 7 | | mm | SetSize | | The size",
+                            "size | | 7 | | mm | SetSize | | The size" })
+  {
+    EXPECT_THROW(itk::SMSMSetting::ParseTable(bad), std::logic_error) << bad;
+  }
+}
+
+// The table's ranges agree with the limits and with the options of smsm mark-regions that take the same values.
+TEST(SMSMGenerationSettings, TableRangesAgreeWithTheLimitsAndTheRegionOptions)
+{
+  const Settings settings;
+  EXPECT_EQ(settings.Entry("surface_faces").range.maximum, itk::SMSMLimit::MaximumSurfaceFaces);
+  for (const auto & pair : { std::make_pair("label", itk::SMSMRange::Label),
+                             std::make_pair("min_component", itk::SMSMRange::MinimumComponent) })
+  {
+    const itk::SMSMNumberRange & range = settings.Entry(pair.first).range;
+    EXPECT_EQ(range.minimum, pair.second.minimum) << pair.first;
+    EXPECT_EQ(range.maximum, pair.second.maximum) << pair.first;
+    EXPECT_EQ(range.minimumOpen, pair.second.minimumOpen) << pair.first;
+    EXPECT_EQ(range.whole, pair.second.whole) << pair.first;
+  }
 }

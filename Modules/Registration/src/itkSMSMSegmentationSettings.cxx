@@ -17,173 +17,39 @@ namespace itk
 const std::vector<SMSMSetting> &
 SMSMSegmentationSettings::Table()
 {
-  using K = SMSMSetting::Kind;
-  namespace r = SMSMRange;
-  const SMSMNumberRange                 none{ 0, 0, false, false };
-  static const std::vector<SMSMSetting> table = {
-    { "placement",
-      K::Choice,
-      none,
-      { "auto", "rest", "none" },
-      "",
-      "auto when the model has a placement image and neither an initial transform nor landmarks are given, else "
-      "none",
-      "",
-      "Where the model starts: auto (it places itself from its placement image), rest (where it lay in the "
-      "sample), none (the initial transform or landmarks, else rest)",
-      "SetAutomaticPlacement",
-      {} },
-    { "placement_affine",
-      K::Flag,
-      none,
-      {},
-      "off",
-      "",
-      "",
-      "Automatic placement: refine an affine transform after the similarity",
-      "SMSMAutomaticPlacementOptions::affine",
-      {} },
-    { "frame",
-      K::Choice,
-      none,
-      { "world", "model", "mass" },
-      "",
-      "the model's",
-      "",
-      "Torsion reference frame: world resists rotation, model follows the whole model, mass each neighbourhood",
-      "SetTorsionFrame",
-      {} },
-    { "iterations",
-      K::Number,
-      r::Iterations,
-      {},
-      "1000",
-      "",
-      "steps",
-      "Maximum number of iterations (0: place and voxelise only)",
-      "SetMaximumNumberOfIterations",
-      {} },
-    { "spring_weight",
-      K::Number,
-      r::Weight,
-      {},
-      "20",
-      "",
-      "",
-      "Spring weight: resistance to changes of size",
-      "SetSpringWeight",
-      {} },
-    { "torsion_weight",
-      K::Number,
-      r::Weight,
-      {},
-      "25",
-      "",
-      "",
-      "Torsion weight: resistance to changes of shape",
-      "SetTorsionWeight",
-      {} },
-    { "intensity_weight",
-      K::Number,
-      r::Weight,
-      {},
-      "6",
-      "",
-      "",
-      "Intensity sensor weight: pull of the volumetric sensors towards their targets",
-      "SetIntensitySensorWeight",
-      {} },
-    { "contour_weight",
-      K::Number,
-      r::Weight,
-      {},
-      "30",
-      "",
-      "",
-      "Contour sensor weight: pull of the surface sensors towards edges",
-      "SetContourSensorWeight",
-      {} },
-    { "damping",
-      K::Number,
-      r::Damping,
-      {},
-      "4",
-      "",
-      "1/time",
-      "Damping (implicit: any value is stable)",
-      "SetDamping",
-      {} },
-    { "time_step",
-      K::Number,
-      r::TimeStep,
-      {},
-      "0.05",
-      "",
-      "",
-      "Integration time step (any value is stable)",
-      "SetTimeStep",
-      {} },
-    { "size_invariant",
-      K::Flag,
-      none,
-      {},
-      "on",
-      "",
-      "",
-      "Rest lengths relative to the current model size (the default)",
-      "SizeInvariantOn",
-      { "absolute_size" } },
-    { "absolute_size",
-      K::Flag,
-      none,
-      {},
-      "off",
-      "",
-      "",
-      "Rest lengths as in the model (it keeps the sample's size; the original SMSM)",
-      "SizeInvariantOff",
-      { "size_invariant" } },
-    { "max_scale_change",
-      K::Number,
-      r::MaximumScaleChange,
-      {},
-      "0.25",
-      "",
-      "",
-      "Size-invariant mode: the model's size stays within 1/(1+B) and 1+B of the sample's",
-      "SetMaximumScaleChange",
-      {} },
-    { "profile_correlation",
-      K::Number,
-      r::ProfileCorrelation,
-      {},
-      "0.5",
-      "",
-      "",
-      "Learned contour profiles: the correlation a candidate edge needs",
-      "SetProfileMinimumCorrelation",
-      {} },
-    { "no_profiles",
-      K::Flag,
-      none,
-      {},
-      "off",
-      "",
-      "",
-      "Ignore the model's learned contour profiles: contour sensors look for edges of their polarity",
-      "UseProfilesOff",
-      {} },
-    { "convergence_tolerance",
-      K::Number,
-      r::ConvergenceTolerance,
-      {},
-      "0.005",
-      "",
-      "mm",
-      "Converged when no mass moved more than this during 5 consecutive steps",
-      "SetConvergenceTolerance",
-      {} },
-  };
+  // One row per setting (SMSMSetting::ParseTable): name | kind | default | default text | unit | setter | excludes |
+  // documentation.
+  static const std::vector<SMSMSetting> table = SMSMSetting::ParseTable(R"(
+placement | choice auto rest none | | auto when the model has a placement image and neither an initial transform nor
+  landmarks are given, else none | | SetAutomaticPlacement | | Where the model starts: auto (it places itself from its
+  placement image), rest (where it lay in the sample), none (the initial transform or landmarks, else rest)
+placement_affine | flag | off | | | SMSMAutomaticPlacementOptions::affine | | Automatic placement: refine an affine
+  transform after the similarity
+frame | choice world model mass | | the model's | | SetTorsionFrame | | Torsion reference frame: world resists
+  rotation, model follows the whole model, mass each neighbourhood
+iterations | number [0, 100000000] whole | 1000 | | steps | SetMaximumNumberOfIterations | | Maximum number of
+  iterations (0: place and voxelise only)
+spring_weight | number [0, 1e6] | 20 | | | SetSpringWeight | | Spring weight: resistance to changes of size
+torsion_weight | number [0, 1e6] | 25 | | | SetTorsionWeight | | Torsion weight: resistance to changes of shape
+intensity_weight | number [0, 1e6] | 6 | | | SetIntensitySensorWeight | | Intensity sensor weight: pull of the
+  volumetric sensors towards their targets
+contour_weight | number [0, 1e6] | 30 | | | SetContourSensorWeight | | Contour sensor weight: pull of the surface
+  sensors towards edges
+damping | number [0, 1e6] | 4 | | 1/time | SetDamping | | Damping (implicit: any value is stable)
+time_step | number [1e-9, 1e6] | 0.05 | | | SetTimeStep | | Integration time step (any value is stable)
+size_invariant | flag | on | | | SizeInvariantOn | absolute_size | Rest lengths relative to the current model size
+  (the default)
+absolute_size | flag | off | | | SizeInvariantOff | size_invariant | Rest lengths as in the model (it keeps the
+  sample's size; the original SMSM)
+max_scale_change | number [0, 10] | 0.25 | | | SetMaximumScaleChange | | Size-invariant mode: the model's size stays
+  within 1/(1+B) and 1+B of the sample's
+profile_correlation | number [-1, 0.99] | 0.5 | | | SetProfileMinimumCorrelation | | Learned contour profiles: the
+  correlation a candidate edge needs
+no_profiles | flag | off | | | UseProfilesOff | | Ignore the model's learned contour profiles: contour sensors look
+  for edges of their polarity
+convergence_tolerance | number [0, 1e6] | 0.005 | | mm | SetConvergenceTolerance | | Converged when no mass moved more
+  than this during 5 consecutive steps
+)");
   return table;
 }
 
