@@ -27,7 +27,8 @@ if(ITK_SOURCE_DIR)
   add_executable(smsm-image-reader ${CMAKE_CURRENT_SOURCE_DIR}/Application/reader/smsmImageReader.cxx
                  ${CMAKE_CURRENT_SOURCE_DIR}/Application/src/itkSMSMImageInputCheck.cxx
                  ${CMAKE_CURRENT_SOURCE_DIR}/Application/src/itkSMSMDicomSeriesCheck.cxx
-                 ${CMAKE_CURRENT_SOURCE_DIR}/Application/src/itkSMSMIsolatedImageRead.cxx)
+                 ${CMAKE_CURRENT_SOURCE_DIR}/Application/src/itkSMSMIsolatedImageRead.cxx
+                 ${CMAKE_CURRENT_SOURCE_DIR}/Core/src/itkSMSMMessage.cxx)
   target_link_libraries(smsm-image-reader PRIVATE ${ITK_LIBRARIES} ${CMAKE_DL_LIBS})
   set_target_properties(smsm-image-reader PROPERTIES RUNTIME_OUTPUT_DIRECTORY $<TARGET_FILE_DIR:StableMassSpringModels>)
   return()
@@ -107,9 +108,10 @@ set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/Application/src/itkSMSMI
 # It holds the image input code itself and links ITK alone: a reader starts for every image, and loading VTK and
 # CGAL would cost more than the read of a small image.
 add_executable(smsm-image-reader Application/reader/smsmImageReader.cxx Application/src/itkSMSMImageInputCheck.cxx
-               Application/src/itkSMSMDicomSeriesCheck.cxx Application/src/itkSMSMIsolatedImageRead.cxx)
+               Application/src/itkSMSMDicomSeriesCheck.cxx Application/src/itkSMSMIsolatedImageRead.cxx
+               Core/src/itkSMSMMessage.cxx)
 target_include_directories(smsm-image-reader PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/Application/include
-                           ${CMAKE_CURRENT_SOURCE_DIR}/IO/include)
+                           ${CMAKE_CURRENT_SOURCE_DIR}/IO/include ${CMAKE_CURRENT_SOURCE_DIR}/Core/include)
 target_link_libraries(smsm-image-reader PRIVATE ${ITK_LIBRARIES} ${CMAKE_DL_LIBS})
 target_compile_options(smsm-image-reader PRIVATE ${SMSM_WARNING_FLAGS})
 file(RELATIVE_PATH _smsm_libexec_to_lib ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBEXECDIR}

@@ -19,6 +19,7 @@
 #include "itkSMSMFileWrite.h"
 #include "itkSMSMImageInputCheck.h"
 #include "itkSMSMIsolatedImageRead.h"
+#include "itkSMSMMessage.h"
 #include "itksys/Directory.hxx"
 #include "itksys/SystemTools.hxx"
 
@@ -46,7 +47,7 @@ namespace SMSMImageInputDetail
 [[noreturn]] inline void
 ThrowLibraryError(const std::string & path, const char * what, const ExceptionObject & e)
 {
-  const std::string reason = SMSMCleanLibraryMessage(e.GetDescription());
+  const std::string reason = SMSMOneLineMessage(e.GetDescription());
   itkGenericExceptionMacro("Cannot read image '" << path << "': " << what
                                                  << (reason.empty() ? std::string() : " (" + reason + ")")
                                                  << "; the file is damaged or not a valid image.");
@@ -491,7 +492,7 @@ SMSMWriteImage(const TImage * image, const std::string & fileName, bool compress
   }
   catch (const ExceptionObject & e)
   {
-    std::string message = SMSMCleanLibraryMessage(e.GetDescription());
+    std::string message = SMSMOneLineMessage(e.GetDescription());
     for (std::size_t at = message.find(temporary); at != std::string::npos; at = message.find(temporary, at + 1))
     {
       message.replace(at, temporary.size(), fileName);

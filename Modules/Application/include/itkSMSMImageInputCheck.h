@@ -145,12 +145,6 @@ SMSMCountNonFiniteVoxels(const double * voxels, std::size_t n);
 void
 SMSMCheckNonFiniteCount(const std::string & fileName, std::uint64_t count, std::uint64_t total);
 
-/** Turns the text of a library exception into a short clause for a one-line message: ITK's "itk::ERROR:
- * Class(0x...):" prefixes, source locations, pointer addresses and NRRD's "trouble" chains are dropped, lines
- * are joined with "; " and the result is cut at about 200 characters. */
-std::string
-SMSMCleanLibraryMessage(const std::string & text);
-
 } // end namespace itk
 
 #endif

@@ -225,7 +225,7 @@ TEST(SMSMImageInput, LibraryMessagesAreCleaned)
   const std::string raw = "/usr/include/ITK-5.2/itkImageFileReader.hxx:123:\nitk::ERROR: NrrdImageIO(0x55d0c2a1b2c0): "
                           "ReadImageInformation: Error reading x.nrrd:\n[nrrd] nrrdLoad: trouble reading \"x.nrrd\"\n"
                           "[nrrd] _nrrdReadNrrdParse_type: couldn't parse type \"flot\"\n";
-  const std::string clean = itk::SMSMCleanLibraryMessage(raw);
+  const std::string clean = itk::SMSMOneLineMessage(raw);
   std::cout << clean << std::endl;
   EXPECT_EQ(clean.find("0x"), std::string::npos);
   EXPECT_EQ(clean.find('\n'), std::string::npos);

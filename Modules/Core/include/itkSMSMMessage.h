@@ -18,8 +18,9 @@ namespace itk
 {
 
 /** An exception's description as one printable line, as the smsm program and the Python package show it: ITK's
- * "ITK ERROR: " and "ClassName(0x...): " prefixes removed wherever they are (also inside a quoted message), other
- * pointer addresses removed, line breaks made spaces, control and binary bytes made
+ * "ITK ERROR: " (or "itk::ERROR: ") and "ClassName(0x...): " prefixes removed wherever they are (also inside a
+ * quoted message), other pointer addresses removed, lines that only give a source location and NRRD's "[nrrd] f:
+ * trouble ..." chains dropped, the other lines joined with spaces, control and binary bytes made
  * '?', a run of more than 20 digits (a huge number printed in full) cut to "..." unless it is part of a DICOM UID
  * (digits and single dots, at least two, at most 64 characters), at most 2000 characters, and no trailing spaces
  * or full stops.

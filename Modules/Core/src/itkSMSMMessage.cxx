@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cctype>
 #include <regex>
+#include <sstream>
 
 namespace itk
 {
@@ -20,11 +21,23 @@ SMSMOneLineMessage(std::string text)
   // is quoted inside another ("Cannot read model: ITK ERROR: StableMassSpringModel(0x55ab...): Invalid model").
   // The prefixes go wherever they are, and so does any other pointer address ("(0x55ab9c3e1210)", 8 or more hex
   // digits: a short "(0x10)" is part of the message).
-  static const std::regex prefixes("ITK (ERROR|WARNING): |[A-Za-z_][A-Za-z0-9_:<>]*\\(0x[0-9A-Fa-f]{8,}\\): ");
+  static const std::regex prefixes("(ITK |itk::)(ERROR|WARNING): |[A-Za-z_][A-Za-z0-9_:<>]*\\(0x[0-9A-Fa-f]{8,}\\): ");
   static const std::regex addresses(" ?\\(0x[0-9A-Fa-f]{8,}\\)");
-  text = std::regex_replace(text, prefixes, "");
+  // Lines that only locate a source ("/usr/include/ITK-5.2/itkImageFileReader.hxx:123:") and NRRD's chain of
+  // "[nrrd] nrrdLoad: trouble reading ..." lines say nothing to a user; the line that says what is wrong stays.
+  static const std::regex location("^\\s*\\S+\\.(h|hxx|cxx|txx):[0-9]+:?\\s*$");
+  static const std::regex trouble("^\\s*\\[[A-Za-z]+\\] [^ ]+: trouble ");
+  std::istringstream      lines(text);
+  std::string             joined;
+  for (std::string line; std::getline(lines, line);)
+  {
+    if (!std::regex_search(line, location) && !std::regex_search(line, trouble))
+    {
+      joined += (joined.empty() ? "" : " ") + line;
+    }
+  }
+  text = std::regex_replace(joined, prefixes, "");
   text = std::regex_replace(text, addresses, "");
-  std::replace(text.begin(), text.end(), '\n', ' ');
   // One printable line: control and binary bytes become '?', runs of more than 20 digits (a huge number printed
   // in full) are cut, except inside a DICOM UID (digits and at least two single dots, at most 64 characters, which
   // the user must be able to copy), and the whole is at most 2000 characters (room for a list of UIDs).
