@@ -431,18 +431,10 @@ SMSMRegistrationFilter<TImage, TSegmentation>::WriteSegmentation(const ModelType
   {
     grid.size[a] = region.GetSize(a);
   }
-  const auto & spacing = image->GetSpacing();
-  PointType    origin;
+  PointType origin;
   image->TransformIndexToPhysicalPoint(region.GetIndex(), origin);
   grid.origin = { origin[0], origin[1], origin[2] };
-  const auto & inverseDirection = image->GetInverseDirection();
-  for (unsigned int r = 0; r < 3; ++r)
-  {
-    for (unsigned int c = 0; c < 3; ++c)
-    {
-      grid.physicalToIndex[3 * r + c] = inverseDirection[r][c] / spacing[r];
-    }
-  }
+  grid.physicalToIndex = SMSMPhysicalToIndexMatrix(image);
   std::vector<unsigned char> mask;
   SMSMVoxelizeModel(model, grid, mask, m_SurfaceRefinementLevels);
   ImageRegionIterator<SegmentationType> it(segmentation, region);

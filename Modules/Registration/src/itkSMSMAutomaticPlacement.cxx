@@ -6,6 +6,8 @@
  *=========================================================================*/
 #include "itkSMSMAutomaticPlacement.h"
 
+#include "detail/itkSMSMImageBlock.h"
+
 #include "itkAffineTransform.h"
 #include "itkImageMaskSpatialObject.h"
 #include "itkImageRegionConstIteratorWithIndex.h"
@@ -160,18 +162,17 @@ struct IndexMap
   PointType origin;
   long      size[3]{ 0, 0, 0 };
   explicit IndexMap(const FloatImageType * image)
+      : origin(image->GetOrigin())
   {
-    Matrix3 scaled;
+    const SMSMMatrix3 matrix = SMSMPhysicalToIndexMatrix(image);
     for (unsigned int r = 0; r < 3; ++r)
     {
       for (unsigned int c = 0; c < 3; ++c)
       {
-        scaled[r][c] = image->GetInverseDirection()[r][c] / image->GetSpacing()[r];
+        a[r][c] = matrix[3 * r + c];
       }
       size[r] = static_cast<long>(image->GetLargestPossibleRegion().GetSize(r));
     }
-    a = scaled;
-    origin = image->GetOrigin();
   }
   bool
   Inside(const PointType & p) const

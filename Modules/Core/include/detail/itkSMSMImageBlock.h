@@ -39,6 +39,25 @@ struct SMSMImageBlock
   }
 };
 
+/** The matrix that maps a physical offset to a continuous index offset of a 3D image, diag(1 / spacing) D^-1, from
+ * ImageBase's inverse direction (ImageBase keeps its own product private): one computation for every grid that the
+ * module walks in index space.
+ * \ingroup StableMassSpringModels */
+template <typename TImage>
+SMSMMatrix3
+SMSMPhysicalToIndexMatrix(const TImage * image)
+{
+  SMSMMatrix3 matrix;
+  for (unsigned int r = 0; r < 3; ++r)
+  {
+    for (unsigned int c = 0; c < 3; ++c)
+    {
+      matrix[3 * r + c] = image->GetInverseDirection()[r][c] / image->GetSpacing()[r];
+    }
+  }
+  return matrix;
+}
+
 /** The voxels of a 3D image (any scalar pixel type) inside the axis-aligned physical box [lower, upper] grown by
  * margin mm, intersected with the image's buffered region (an empty block when they do not meet). The box is
  * mapped to index space through the image's full geometry, so any orientation is honoured.
@@ -51,15 +70,10 @@ SMSMExtractImageBlock(const TImage * image, const SMSMVector3 & lower, const SMS
   using RegionType = typename TImage::RegionType;
   const RegionType imageRegion = image->GetBufferedRegion();
   SMSMImageBlock   block;
-  const auto &     inverseDirection = image->GetInverseDirection();
-  const auto &     spacing = image->GetSpacing();
+  block.physicalToIndex = SMSMPhysicalToIndexMatrix(image);
   for (unsigned int r = 0; r < 3; ++r)
   {
-    block.spacing[r] = spacing[r];
-    for (unsigned int c = 0; c < 3; ++c)
-    {
-      block.physicalToIndex[3 * r + c] = inverseDirection[r][c] / spacing[r];
-    }
+    block.spacing[r] = image->GetSpacing()[r];
   }
   IndexValueType low[3];
   IndexValueType high[3];
