@@ -200,6 +200,7 @@ RunGenerate(const GenerateOptions & o, const smsm::GlobalOptions & global)
       generator, o.structures, { o.segmentation, o.output, modelFile, regionsFile, readSeconds }, outputs, global);
     return;
   }
+  smsm::Verbose(global) << "generating the model from " << o.segmentation << "\n";
   RunGenerator(generator);
   itk::StableMassSpringModel * model = generator->GetOutput();
   model->SetGenerationParameter("generator.segmentation_file", o.segmentation);

@@ -146,7 +146,9 @@ RunPhantom(const PhantomOptions & o, const smsm::GlobalOptions & global)
                                                              { "regions.nii.gz", smsm::FileKind::Image },
                                                              { "parameters.json", smsm::FileKind::Json } },
                                                      "--output");
-  const itk::SMSMPhantom  phantom = itk::MakeSMSMPhantom(p);
+  smsm::Verbose(global) << "making the " << o.kind << " phantom of " << p.size[0] << " x " << p.size[1] << " x "
+                        << p.size[2] << " voxels\n";
+  const itk::SMSMPhantom phantom = itk::MakeSMSMPhantom(p);
   smsm::Verbose(global) << "phantom made; writing " << o.output << "\n";
   outputs.Write([&]() { itk::WriteSMSMPhantom(phantom, folder); });
   outputs.Commit();

@@ -10,11 +10,13 @@
 // ventricle phantom (40^3 voxels of 2 mm) and a model generated from it, made once.
 #include "itkImage.h"
 #include "itkSMSMImageIO.h"
+#include "itkSMSMTestUtilities.h"
 #include "itksys/Directory.hxx"
 #include "itksys/SystemTools.hxx"
 
 #include <gtest/gtest.h>
 
+#include <csignal>
 #include <cstdlib>
 #include <fstream>
 #include <map>
@@ -67,6 +69,32 @@ RunSmsm(const std::string & arguments, const std::string & prefix = "")
   std::cout << "$ " << prefix << "smsm " << arguments << "\n-> exit " << result.exitCode << ": " << result.output
             << (!result.output.empty() && result.output.back() == '\n' ? "" : "\n");
   return result;
+}
+
+/** Runs smsm in the work folder and sends `signal` once its output says `marker` (RunCommandAndSignal); exit code -2
+ * when the command ended before the marker. */
+Result
+RunSmsmAndSignal(const std::string & arguments, const std::string & marker, int signal)
+{
+  const std::string log = "/tmp/smsm-bad-input-cli-" + std::to_string(static_cast<long>(::getpid())) + "-signal.log";
+  const auto        run = itk::SMSMTest::RunCommandAndSignal(
+    "\"" + std::string(SMSM_EXECUTABLE) + "\" " + arguments, Folder(), marker, signal, log);
+  std::remove(log.c_str());
+  Result result;
+  result.exitCode = run.signalled ? run.exitCode : -2;
+  result.output = run.output;
+  std::cout << "$ smsm " << arguments << " (signal " << signal << " at '" << marker << "')\n-> exit " << result.exitCode
+            << ": " << result.output;
+  return result;
+}
+
+/** The output after the line that holds `marker`. */
+std::string
+After(const Result & result, const std::string & marker)
+{
+  const std::size_t at = result.output.find(marker);
+  const std::size_t end = at == std::string::npos ? std::string::npos : result.output.find('\n', at);
+  return end == std::string::npos ? std::string() : result.output.substr(end + 1);
 }
 
 /** Every file under the folder (relative names, recursively), with a checksum of its content (FNV-1a). */
@@ -257,24 +285,23 @@ TEST_F(BadInputCommand, FailingDemoLeavesNothing)
 
 TEST_F(BadInputCommand, InterruptedCommandsLeaveNothing)
 {
-  if (std::system("timeout --version > /dev/null 2>&1") != 0)
-  {
-    GTEST_SKIP() << "no timeout program";
-  }
-  // SIGHUP is handled like SIGTERM: a phantom being made (no polling), and an adaptation (polling).
-  Result phantom = RunSmsm("phantom lv -o big --size 400", "timeout --preserve-status -s HUP 3 ");
+  // SIGHUP is handled like SIGTERM: a phantom being made (no polling), and an adaptation (polling). Each signal is
+  // sent once --verbose says that the work has begun; then one line follows, the message.
+  const std::string making = "making the lv phantom";
+  Result            phantom = RunSmsmAndSignal("phantom lv -o big --size 400 --verbose", making, SIGHUP);
   EXPECT_EQ(phantom.exitCode, 1);
-  EXPECT_TRUE(phantom.Says("interrupted"));
-  EXPECT_EQ(std::count(phantom.output.begin(), phantom.output.end(), '\n'), 1) << phantom.output;
+  EXPECT_EQ(After(phantom, making), "smsm: error: interrupted; no output file was written\n") << phantom.output;
   EXPECT_FALSE(itksys::SystemTools::FileExists(Folder() + "/big"));
-  // With a tiny time step the adaptation takes far longer than the signal's delay.
-  Result segment = RunSmsm(Segment + "-o hup.nii.gz --output-model hup.vtp "
-                                     "--time-step 0.0001 --iterations 100000000",
-                           "timeout --preserve-status -s HUP 3 ");
+  // With a tiny time step the adaptation is still far from its end at the signal.
+  Result segment = RunSmsmAndSignal(Segment + "-o hup.nii.gz --output-model hup.vtp "
+                                              "--time-step 0.0001 --iterations 100000000 --verbose",
+                                    "iteration ",
+                                    SIGHUP);
   EXPECT_EQ(segment.exitCode, 1);
   EXPECT_TRUE(segment.Says("interrupted"));
-  Result term = RunSmsm("phantom lv -o big2 --size 400", "timeout --preserve-status -s TERM 3 ");
+  Result term = RunSmsmAndSignal("phantom lv -o big2 --size 400 --verbose", making, SIGTERM);
   EXPECT_EQ(term.exitCode, 1);
+  EXPECT_TRUE(term.Says("interrupted"));
   ExpectNothingChanged();
 }
 

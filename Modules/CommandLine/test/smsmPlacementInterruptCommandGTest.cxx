@@ -18,86 +18,14 @@
 
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <csignal>
-#include <fcntl.h>
-#include <fstream>
 #include <iostream>
-#include <sstream>
-#include <sys/wait.h>
-#include <thread>
-#include <unistd.h>
 
 namespace
 {
 using ImageType = itk::SMSMPhantomImageType;
 using MaskType = itk::SMSMPhantomLabelImageType;
 
-std::string
-ReadFile(const std::string & file)
-{
-  std::ifstream      in(file);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-/** Runs smsm with `arguments`, stderr to `log`; sends `sig` once `marker` appears in the log. Returns the wait
- * status, or -1 when the command did not end within two minutes after the signal (it is then killed). */
-int
-RunAndSignal(const std::vector<std::string> & arguments, const std::string & log, const std::string & marker, int sig)
-{
-  // The log is created before the child starts, so that no earlier text can be taken for the marker.
-  std::ofstream(log, std::ios::trunc).close();
-  const pid_t child = ::fork();
-  if (child == 0)
-  {
-    const int err = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int null = ::open("/dev/null", O_WRONLY);
-    ::dup2(err, STDERR_FILENO);
-    ::dup2(null, STDOUT_FILENO);
-    std::vector<char *> argv;
-    std::string         program = SMSM_EXECUTABLE;
-    argv.push_back(&program[0]);
-    std::vector<std::string> copy = arguments;
-    for (std::string & a : copy)
-    {
-      argv.push_back(&a[0]);
-    }
-    argv.push_back(nullptr);
-    ::execv(argv[0], argv.data());
-    ::_exit(127);
-  }
-  int        status = 0;
-  bool       signalled = false;
-  const auto start = std::chrono::steady_clock::now();
-  auto       signalTime = start;
-  for (;;)
-  {
-    const pid_t done = ::waitpid(child, &status, WNOHANG);
-    if (done == child)
-    {
-      EXPECT_TRUE(signalled) << "the command ended before the placement started:\n" << ReadFile(log);
-      return status;
-    }
-    const auto now = std::chrono::steady_clock::now();
-    if (!signalled && ReadFile(log).find(marker) != std::string::npos)
-    {
-      ::kill(child, sig);
-      signalled = true;
-      signalTime = now;
-    }
-    // Guards against a hang, not a measure of speed.
-    if ((signalled && now - signalTime > std::chrono::seconds(120)) ||
-        (!signalled && now - start > std::chrono::seconds(300)))
-    {
-      ::kill(child, SIGKILL);
-      ::waitpid(child, &status, 0);
-      return -1;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-}
 } // namespace
 
 TEST(SmsmPlacementInterrupt, SignalDuringThePlacementStopsItAndWritesNothing)
@@ -163,17 +91,18 @@ TEST(SmsmPlacementInterrupt, SignalDuringThePlacementStopsItAndWritesNothing)
   for (const int sig : { SIGINT, SIGTERM })
   {
     SCOPED_TRACE(sig);
-    const std::string log = folder.File("stderr-" + std::to_string(sig) + ".txt");
-    const int         status = RunAndSignal(
-      { "segment", modelFile, imageFile, "-o", out + "/seg.nii.gz", "--output-model", out + "/seg.vtp", "--verbose" },
-      log,
+    const auto result = itk::SMSMTest::RunCommandAndSignal(
+      std::string(SMSM_EXECUTABLE) + " segment '" + modelFile + "' '" + imageFile + "' -o '" + out +
+        "/seg.nii.gz' --output-model '" + out + "/seg.vtp' --verbose",
+      folder.Path(),
       "automatic placement from the model's placement image",
-      sig);
-    const std::string text = ReadFile(log);
+      sig,
+      folder.File("output-" + std::to_string(sig) + ".txt"));
+    const std::string & text = result.output;
     std::cout << text;
-    ASSERT_NE(status, -1) << "the command did not end after the signal";
-    ASSERT_TRUE(WIFEXITED(status)) << "ended by signal " << WTERMSIG(status) << "\n" << text;
-    EXPECT_EQ(WEXITSTATUS(status), 1) << text;
+    ASSERT_TRUE(result.signalled) << "the command ended before the placement started:\n" << text;
+    ASSERT_NE(result.exitCode, -1) << "the command did not end after the signal";
+    EXPECT_EQ(result.exitCode, 1) << text;
     EXPECT_NE(text.find("interrupted; no output file was written"), std::string::npos) << text;
     // It stopped in the placement: the adaptation never reported an iteration.
     EXPECT_EQ(text.find("iteration "), std::string::npos) << text;

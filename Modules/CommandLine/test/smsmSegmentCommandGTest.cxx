@@ -9,10 +9,12 @@
 #include "itkStableMassSpringModelFileWriter.h"
 
 #include "../../Registration/test/smsmRegistrationTestModels.h"
+#include "itkSMSMTestUtilities.h"
 
 #include <gtest/gtest.h>
 #include <itksys/Directory.hxx>
 
+#include <csignal>
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
@@ -147,30 +149,22 @@ TEST(SmsmSegmentCommand, Errors)
   EXPECT_EQ(RunSmsm("segment " + f + "/ball.vtp"), 2);
 }
 
-// SIGINT during the adaptation (a time step so small that the model is still far from equilibrium when the signal
-// comes, 1.5 s after the start): the command stops cleanly with exit code 1 and a message saying so, and leaves
-// neither output file nor a temporary file behind.
+// SIGINT during the adaptation (a time step so small that the model is still far from equilibrium, sent once
+// --verbose reports the first iteration): the command stops cleanly with exit code 1 and a message saying so, and
+// leaves neither output file nor a temporary file behind.
 TEST(SmsmSegmentCommand, InterruptLeavesNoOutput)
 {
   MakeInputs();
-  if (std::system("timeout --version > /dev/null 2>&1") != 0)
-  {
-    GTEST_SKIP() << "no timeout program";
-  }
   const std::string f = Folder() + "/interrupt";
   itksys::SystemTools::MakeDirectory(f);
-  const std::string log = f + "/log.txt";
-  const std::string command = "timeout --preserve-status -s INT 1.5 " + std::string(SMSM_EXECUTABLE) + " segment " +
-                              Folder() + "/ball.vtp " + Folder() + "/ball.nii.gz -o " + f +
-                              "/seg.nii.gz --output-model " + f +
-                              "/out.vtp --time-step 0.0001 --iterations 100000000 > " + log + " 2>&1";
-  const int     status = std::system(command.c_str());
-  std::ifstream in(log);
-  std::string   text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  std::cout << "$ " << command << "\n" << text;
-  ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 1);
-  EXPECT_NE(text.find("interrupted"), std::string::npos);
+  const std::string command = std::string(SMSM_EXECUTABLE) + " segment " + Folder() + "/ball.vtp " + Folder() +
+                              "/ball.nii.gz -o " + f + "/seg.nii.gz --output-model " + f +
+                              "/out.vtp --time-step 0.0001 --iterations 100000000 --verbose";
+  const auto result = itk::SMSMTest::RunCommandAndSignal(command, f, "iteration ", SIGINT, f + "/log.txt");
+  std::cout << "$ " << command << "\n" << result.output;
+  ASSERT_TRUE(result.signalled) << "the adaptation never started";
+  EXPECT_EQ(result.exitCode, 1);
+  EXPECT_NE(result.output.find("interrupted"), std::string::npos);
   EXPECT_FALSE(itksys::SystemTools::FileExists(f + "/seg.nii.gz"));
   EXPECT_FALSE(itksys::SystemTools::FileExists(f + "/out.vtp"));
   itksys::Directory directory;

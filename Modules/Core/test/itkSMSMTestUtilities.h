@@ -14,7 +14,9 @@
 #include "itkRGBPixel.h"
 #include "itksys/SystemTools.hxx"
 
+#include <csignal>
 #include <cstdlib>
+#include <fcntl.h>
 #include <fstream>
 #include <iterator>
 #include <sstream>
@@ -72,6 +74,8 @@ struct CommandResult
 {
   int         exitCode{ -1 };
   std::string output;
+  /** RunCommandAndSignal: the marker came and the signal was sent. */
+  bool signalled{ false };
 };
 
 inline std::string
@@ -91,6 +95,61 @@ RunCommand(const std::string & command, const std::string & folder)
   if (status != -1 && WIFEXITED(status))
   {
     result.exitCode = WEXITSTATUS(status);
+  }
+  result.output = ReadTextFile(log);
+  return result;
+}
+
+/** Runs `command` with /bin/sh (exec: the signal reaches the program itself) in `folder`, its standard output and
+ * error into `log`, and sends `signal` once `marker` appears in that output: at a point the program says it has
+ * reached, so the signal comes during the work that follows the marker whatever the machine's speed, and never
+ * before the program set its handlers. exitCode is the program's exit status, 128 + the signal that ended it, or
+ * -1 when it did not end (it is then killed: a guard against a hang of 5 minutes before the marker and 2 minutes
+ * after it, not a measure of speed). signalled is false when the program ended before the marker. */
+inline CommandResult
+RunCommandAndSignal(const std::string & command,
+                    const std::string & folder,
+                    const std::string & marker,
+                    int                 signal,
+                    const std::string & log)
+{
+  std::ofstream(log, std::ios::trunc).close(); // no earlier text can be taken for the marker
+  const pid_t child = ::fork();
+  if (child == 0)
+  {
+    const int out = ::open(log.c_str(), O_WRONLY | O_TRUNC);
+    if (out < 0 || ::chdir(folder.c_str()) != 0)
+    {
+      ::_exit(127);
+    }
+    ::dup2(out, STDOUT_FILENO);
+    ::dup2(out, STDERR_FILENO);
+    ::execl("/bin/sh", "sh", "-c", ("exec " + command).c_str(), static_cast<char *>(nullptr));
+    ::_exit(127);
+  }
+  CommandResult result;
+  int           status = 0;
+  int           waited = 0; // in steps of 5 ms
+  for (;;)
+  {
+    if (::waitpid(child, &status, WNOHANG) == child)
+    {
+      result.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      break;
+    }
+    if (!result.signalled && ReadTextFile(log).find(marker) != std::string::npos)
+    {
+      ::kill(child, signal);
+      result.signalled = true;
+      waited = 0;
+    }
+    if (++waited > (result.signalled ? 24000 : 60000))
+    {
+      ::kill(child, SIGKILL);
+      ::waitpid(child, &status, 0);
+      break;
+    }
+    ::usleep(5000);
   }
   result.output = ReadTextFile(log);
   return result;

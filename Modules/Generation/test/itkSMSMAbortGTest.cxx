@@ -371,56 +371,28 @@ TEST(SMSMAbort, GenerateCommandLeavesNoFileWhenGenerationFails)
   }
 }
 
-// An interrupt (SIGINT) during `smsm generate`: either the command stopped (exit 1, "interrupted") and left no
-// output file, or the signal came after the model was complete, and then the file is the whole model. There is
-// never a temporary or partial file. Which of the two happens depends on the machine's speed; the test prints it.
-// (timeout --preserve-status reports the command's own status: without it, timeout says 124 whenever it sent the
-// signal, even to a command that had just written its model.)
+// An interrupt (SIGINT) during `smsm generate`, sent once --verbose says the generation has begun: the command
+// stops (exit 1, "interrupted") and leaves neither the model nor a temporary or partial file.
 TEST(SMSMAbort, GenerateCommandInterruptedLeavesNoPartialFile)
 {
   itk::SMSMTest::TemporaryFolder folder("smsm-abort");
   ASSERT_FALSE(folder.Path().empty());
-  if (!itk::SMSMTest::ProgramInPath("timeout"))
-  {
-    GTEST_SKIP() << "no timeout program";
-  }
   const std::string input = folder.File("ventricle.nrrd");
   itk::SMSMWriteImage(Phantom().segmentation.GetPointer(), input);
   const std::string model = folder.File("model.vtp");
-  // A 2 mm sensor spacing: the generation takes a few tenths of a second, so the signal usually comes during it.
+  // A 2 mm sensor spacing: the generation takes far longer than the signal takes to arrive.
   const auto result =
-    itk::SMSMTest::RunCommand("timeout --preserve-status -s INT 0.4 " + std::string(SMSM_EXECUTABLE) + " generate '" +
-                                input + "' -o '" + model + "' --preset ventricle --sensor-spacing 2",
-                              folder.Path());
+    itk::SMSMTest::RunCommandAndSignal(std::string(SMSM_EXECUTABLE) + " generate '" + input + "' -o '" + model +
+                                         "' --preset ventricle --sensor-spacing 2 --verbose",
+                                       folder.Path(),
+                                       "generating the model",
+                                       SIGINT,
+                                       folder.File("output.txt"));
   std::cout << "exit " << result.exitCode << ": " << result.output;
-  if (result.exitCode == 0)
-  {
-    std::cout << "the command finished before the interrupt" << std::endl;
-    EXPECT_TRUE(itksys::SystemTools::FileExists(model));
-  }
-  else if (itksys::SystemTools::FileExists(model))
-  {
-    // The signal came after the model was written (the command's handler was gone): the file must be complete.
-    std::cout << "the interrupt came after the model was written" << std::endl;
-    ModelType::Pointer written;
-    ASSERT_NO_THROW(written = itk::ReadStableMassSpringModel(model));
-    EXPECT_GT(written->GetNumberOfMasses(), 100u);
-    EXPECT_NE(result.output.find("sensors"), std::string::npos) << "no model summary printed";
-  }
-  else
-  {
-    std::cout << "the command was interrupted" << std::endl;
-    if (result.exitCode == 130)
-    {
-      // Only before the command set its handler (the program still loading, on a very busy machine).
-      EXPECT_EQ(result.output.find("sensors"), std::string::npos);
-    }
-    else
-    {
-      EXPECT_EQ(result.exitCode, 1);
-      EXPECT_NE(result.output.find("interrupted"), std::string::npos);
-    }
-  }
+  ASSERT_TRUE(result.signalled) << "the generation never started";
+  EXPECT_EQ(result.exitCode, 1);
+  EXPECT_NE(result.output.find("interrupted"), std::string::npos);
+  EXPECT_FALSE(itksys::SystemTools::FileExists(model));
   itksys::Directory directory;
   directory.Load(folder.Path());
   for (unsigned long i = 0; i < directory.GetNumberOfFiles(); ++i)

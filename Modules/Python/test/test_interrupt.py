@@ -11,19 +11,23 @@ import numpy as np
 
 import smsm
 
-# A segmentation that would run for minutes: convergence never reached (tolerance 0), a high iteration cap.
+# A segmentation that would run for minutes: convergence never reached (tolerance 0), a high iteration cap. It says
+# "segmenting" from its first progress report, so the signal comes while segment runs, whatever the machine's speed.
 CHILD = textwrap.dedent("""
-    import sys, time
+    import sys
     import nibabel, smsm
     model = smsm.Model.load(sys.argv[1])
     image = nibabel.load(sys.argv[2])
-    print("segmenting", flush=True)
-    start = time.monotonic()
+    calls = []
+    def progress(fraction):
+        if not calls:
+            print("segmenting", flush=True)
+        calls.append(fraction)
     try:
-        smsm.segment(model, image, iterations=10000000, convergence_tolerance=0.0)
+        smsm.segment(model, image, iterations=10000000, convergence_tolerance=0.0, progress=progress)
         print("finished", flush=True)
     except KeyboardInterrupt:
-        print(f"KeyboardInterrupt after {time.monotonic() - start:.2f} s", flush=True)
+        print(f"KeyboardInterrupt at {calls[-1]:.6f}", flush=True)
 """)
 
 
@@ -33,17 +37,16 @@ def test_ctrl_c_stops_a_long_segmentation(data):
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=os.environ.copy())
     try:
         assert child.stdout.readline().strip() == "segmenting"
-        time.sleep(1.5)  # well inside the adaptation (about 10^7 iterations at well under a millisecond each)
-        sent = time.monotonic()
         child.send_signal(signal.SIGINT)
-        out, err = child.communicate(timeout=60)
-        stopped = time.monotonic() - sent
+        out, err = child.communicate(timeout=120)  # a guard against a hang, not a measure of speed
     finally:
         if child.poll() is None:
             child.kill()
     assert child.returncode == 0, err
-    assert out.startswith("KeyboardInterrupt after"), (out, err)
-    assert stopped < 5.0
+    words = out.split()
+    assert words[0] == "KeyboardInterrupt", (out, err)
+    # Stopped long before the end of its 10^7 iterations.
+    assert float(words[2]) < 0.5, out
 
 
 def test_segment_releases_the_gil(model, patient):
@@ -94,7 +97,7 @@ def test_concurrent_calls_with_threads_and_progress(model, patient):
 
 
 READ_CHILD = textwrap.dedent("""
-    import gzip, sys
+    import gzip, struct, sys
     import smsm
     # A 448^3 .nii.gz of zeros: a few MB on disk, seconds to read.
     header = bytearray(352)
@@ -103,7 +106,6 @@ READ_CHILD = textwrap.dedent("""
         header[40 + 2 * i:42 + 2 * i] = v.to_bytes(2, "little")
     header[70:72] = (16).to_bytes(2, "little")
     header[72:74] = (32).to_bytes(2, "little")
-    import struct
     header[76:108] = struct.pack("<8f", 1, 1, 1, 1, 1, 1, 1, 1)
     header[108:112] = struct.pack("<f", 352.0)
     header[112:116] = struct.pack("<f", 1.0)
@@ -113,35 +115,48 @@ READ_CHILD = textwrap.dedent("""
         plane = bytes(448 * 448 * 4)
         for _ in range(448):
             out.write(plane)
-    import time
-    start = time.monotonic()
-    smsm.read_image(sys.argv[1])
-    whole = time.monotonic() - start
-    print("reading", flush=True)
-    start = time.monotonic()
     try:
         smsm.read_image(sys.argv[1])
         print("finished", flush=True)
     except KeyboardInterrupt:
-        print(f"KeyboardInterrupt {time.monotonic() - start:.3f} {whole:.3f}", flush=True)
+        print("KeyboardInterrupt", flush=True)
 """)
 
 
+def readers_of(path):
+    """The process ids of the image reading programs (smsm-image-reader) that read `path`."""
+    found = []
+    for entry in os.listdir("/proc"):
+        try:
+            with open(f"/proc/{entry}/cmdline", "rb") as f:
+                cmdline = f.read()
+        except OSError:
+            continue
+        if b"smsm-image-reader" in cmdline and str(path).encode() in cmdline:
+            found.append(int(entry))
+    return found
+
+
 def test_ctrl_c_stops_an_image_read(tmp_path):
-    """Ctrl-C during smsm.read_image raises KeyboardInterrupt inside the read (the reading program is killed)."""
+    """Ctrl-C during smsm.read_image raises KeyboardInterrupt inside the read and kills the reading program. The
+    reading program is stopped (SIGSTOP) before the signal, so the read cannot end by itself: only the interrupt
+    ends it, whatever the machine's speed."""
     path = tmp_path / "slow.nii.gz"
     child = subprocess.Popen([sys.executable, "-c", READ_CHILD, str(path)], stdout=subprocess.PIPE,
                              stderr=subprocess.PIPE, text=True, env=os.environ.copy())
     try:
-        assert child.stdout.readline().strip() == "reading"
-        time.sleep(0.2)
+        readers = []
+        while not readers and child.poll() is None:
+            readers = readers_of(path)
+            time.sleep(0.01)  # waits for the reading program to start
+        assert readers, child.communicate()
+        for reader in readers:
+            os.kill(reader, signal.SIGSTOP)
         child.send_signal(signal.SIGINT)
-        out, err = child.communicate(timeout=60)
+        out, err = child.communicate(timeout=120)  # a guard against a hang, not a measure of speed
     finally:
         if child.poll() is None:
             child.kill()
     assert child.returncode == 0, err
-    words = out.split()
-    assert words[0] == "KeyboardInterrupt", (out, err)
-    # Raised inside the read, not after a whole read returned.
-    assert float(words[1]) < 0.6 * float(words[2]), out
+    assert out.strip() == "KeyboardInterrupt", (out, err)
+    assert not readers_of(path), "the reading program outlived the interrupted read"
