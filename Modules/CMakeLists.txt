@@ -27,7 +27,8 @@ if(ITK_SOURCE_DIR)
   add_executable(smsm-image-reader ${CMAKE_CURRENT_SOURCE_DIR}/Application/reader/smsmImageReader.cxx
                  ${CMAKE_CURRENT_SOURCE_DIR}/Application/src/itkSMSMImageInputCheck.cxx
                  ${CMAKE_CURRENT_SOURCE_DIR}/Application/src/itkSMSMDicomSeriesCheck.cxx
-                 ${CMAKE_CURRENT_SOURCE_DIR}/Application/src/itkSMSMIsolatedImageRead.cxx)
+                 ${CMAKE_CURRENT_SOURCE_DIR}/Application/src/itkSMSMIsolatedImageRead.cxx
+                 ${CMAKE_CURRENT_SOURCE_DIR}/Core/src/itkSMSMMessage.cxx)
   target_link_libraries(smsm-image-reader PRIVATE ${ITK_LIBRARIES} ${CMAKE_DL_LIBS})
   set_target_properties(smsm-image-reader PROPERTIES RUNTIME_OUTPUT_DIRECTORY $<TARGET_FILE_DIR:StableMassSpringModels>)
   return()
@@ -107,9 +108,10 @@ set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/Application/src/itkSMSMI
 # It holds the image input code itself and links ITK alone: a reader starts for every image, and loading VTK and
 # CGAL would cost more than the read of a small image.
 add_executable(smsm-image-reader Application/reader/smsmImageReader.cxx Application/src/itkSMSMImageInputCheck.cxx
-               Application/src/itkSMSMDicomSeriesCheck.cxx Application/src/itkSMSMIsolatedImageRead.cxx)
+               Application/src/itkSMSMDicomSeriesCheck.cxx Application/src/itkSMSMIsolatedImageRead.cxx
+               Core/src/itkSMSMMessage.cxx)
 target_include_directories(smsm-image-reader PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/Application/include
-                           ${CMAKE_CURRENT_SOURCE_DIR}/IO/include)
+                           ${CMAKE_CURRENT_SOURCE_DIR}/IO/include ${CMAKE_CURRENT_SOURCE_DIR}/Core/include)
 target_link_libraries(smsm-image-reader PRIVATE ${ITK_LIBRARIES} ${CMAKE_DL_LIBS})
 target_compile_options(smsm-image-reader PRIVATE ${SMSM_WARNING_FLAGS})
 file(RELATIVE_PATH _smsm_libexec_to_lib ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBEXECDIR}
@@ -231,10 +233,17 @@ if(SMSM_BUILD_TESTING)
 endif()
 
 if(SMSM_BUILD_TESTING)
-  # The real-MRI check (issue 16): two structures of the INIA19 mirror protocol (Utilities/real-mri.py --test,
-  # thresholds at the top of that script). Skipped (exit 77) without mricron-data, numpy or nibabel.
   find_program(SMSM_PYTHON3 python3 HINTS /usr/bin)
   if(SMSM_PYTHON3)
+    # Long functions (issue 25): the production functions over 80 lines are listed; one over 150 lines fails unless
+    # Utilities/long-functions-allowed.txt holds it (then it may not grow). The second test checks the script.
+    add_test(NAME smsmLongFunctions
+             COMMAND ${SMSM_PYTHON3} ${PROJECT_SOURCE_DIR}/Utilities/long-functions.py --limit 150 --allowed
+                     ${PROJECT_SOURCE_DIR}/Utilities/long-functions-allowed.txt)
+    add_test(NAME smsmLongFunctionsCheck COMMAND ${SMSM_PYTHON3} ${PROJECT_SOURCE_DIR}/Utilities/long-functions-test.py)
+    set_tests_properties(smsmLongFunctions smsmLongFunctionsCheck PROPERTIES TIMEOUT 120 LABELS parts)
+    # The real-MRI check (issue 16): two structures of the INIA19 mirror protocol (Utilities/real-mri.py --test,
+    # thresholds at the top of that script). Skipped (exit 77) without mricron-data, numpy or nibabel.
     add_test(NAME smsmRealMRI
              COMMAND ${SMSM_PYTHON3} ${PROJECT_SOURCE_DIR}/Utilities/real-mri.py --test --smsm $<TARGET_FILE:smsm>
                      --work ${CMAKE_CURRENT_BINARY_DIR}/real-mri-test)
