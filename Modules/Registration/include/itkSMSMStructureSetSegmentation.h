@@ -25,17 +25,17 @@ namespace itk
  *    transform; otherwise every structure starts from the filter's initial transform, landmarks or rest position.
  * 2. Each structure adapts alone to its own evidence (its sub-model, SMSMExtractStructure, in the given filter with
  *    its settings), and is voxelised on the image's grid.
- * 3. Claims: a voxel inside several structures' surfaces goes to the one it lies deepest in, the largest distance
- *    d_s(x) from the voxel centre x to the nearest voxel outside the structure's voxelised surface (a signed Maurer
- *    distance map on the structure's box). So no voxel has two labels, and the result does not depend on the order
- *    of the structures.
+ * 3. Claims: a voxel inside several structures' surfaces goes to the one it lies deepest in (d_s(x), the distance
+ *    from the voxel centre x to the nearest voxel centre outside the structure's voxelised surface), and at equal
+ *    depth to the one whose intensities in this image it fits best (SMSMStructureClaim). So no voxel has two labels,
+ *    and the result does not depend on the order of the structures.
  * 4. Contacts: where two surfaces met in the sample (a contact (a, b) between surface masses of structures A and B,
  *    at rest distance r_ab), they keep meeting unless the image shows a gap: when the deformed masses are at most
  *    r_ab apart (not drawn apart by the adaptation), the unclaimed voxels within h / 2 of the segment between them
- *    (h the image's largest spacing) go to the structure of the nearer mass, unless the voxel's intensity I lies more
- * than three robust standard deviations from the median intensity of both structures' voxels in this image (|I - m_A| >
- * 3 s_A and |I - m_B| > 3 s_B, s = 1.4826 times the median absolute deviation: another tissue between them). The
- * formulas are in Documentation/JointSegmentation.md.
+ *    (h the image's largest spacing) go to the structure S of the nearer mass, unless the voxel's intensity I lies more
+ *    than three robust standard deviations from the median intensity of S's voxels in this image (|I - m_S| > 3 s_S,
+ *    s = 1.4826 times the median absolute deviation: a tissue that is not S lies there). The formulas are in
+ *    Documentation/JointSegmentation.md.
  *
  * The filter's image and settings are used; its model input is replaced by each structure in turn, and its
  * automatic placement by the set's transform. An abort (AbortGenerateDataOn from an observer) stops the work with

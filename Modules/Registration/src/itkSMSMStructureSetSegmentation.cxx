@@ -6,9 +6,8 @@
  *=========================================================================*/
 #include "itkSMSMStructureSetSegmentation.h"
 
+#include "detail/itkSMSMStructureClaims.h"
 #include "itkImageRegionConstIteratorWithIndex.h"
-#include "itkRegionOfInterestImageFilter.h"
-#include "itkSignedMaurerDistanceMapImageFilter.h"
 #include "itkSMSMStructures.h"
 
 #include <algorithm>
@@ -23,7 +22,6 @@ namespace
 using ModelType = StableMassSpringModel;
 using ImageType = Image<float, 3>;
 using MaskType = Image<unsigned char, 3>;
-using DepthType = Image<float, 3>;
 
 /** The image region that holds the given points, grown by two voxels, within the image. */
 ImageRegion<3>
@@ -56,32 +54,6 @@ RegionAround(const ImageBase<3> * image, const std::vector<ModelType::PointType>
   return result;
 }
 
-/** The depth of a structure's voxels: the distance (mm) from each voxel centre inside its mask to the nearest
- * voxel outside it (ITK's SignedMaurerDistanceMapImageFilter, inside positive), on the mask's region. */
-DepthType::Pointer
-DepthMap(const MaskType * mask, const ImageRegion<3> & region)
-{
-  auto crop = RegionOfInterestImageFilter<MaskType, MaskType>::New();
-  crop->SetInput(mask);
-  crop->SetRegionOfInterest(region);
-  auto distance = SignedMaurerDistanceMapImageFilter<MaskType, DepthType>::New();
-  distance->SetInput(crop->GetOutput());
-  distance->SetBackgroundValue(0);
-  distance->InsideIsPositiveOn();
-  distance->SquaredDistanceOff();
-  distance->UseImageSpacingOn();
-  distance->SetNumberOfWorkUnits(1);
-  distance->Update();
-  DepthType::Pointer depth = distance->GetOutput();
-  depth->DisconnectPipeline();
-  return depth;
-}
-double
-Depth(const DepthType & depth, const ModelType::PointType & x)
-{
-  DepthType::IndexType index;
-  return depth.TransformPhysicalPointToIndex(x, index) ? depth.GetPixel(index) : 0.0;
-}
 } // namespace
 
 SMSMStructureSetResult
@@ -130,10 +102,11 @@ SMSMSegmentStructureSet(const StableMassSpringModel & set, SMSMStructureFilterTy
   auto deformed = StableMassSpringModel::New();
   deformed->DeepCopy(&set);
   std::vector<float>                structureQuality(set.GetNumberOfMasses(), 0.0f);
-  std::map<int, DepthType::Pointer> depths;
+  std::map<int, SMSMStructureClaim> claims;
   std::map<int, std::size_t>        indexOf;
 
-  // 2-3. Each structure adapts alone; its voxels are claimed, and a voxel already claimed goes to the deeper one.
+  // 2-3. Each structure adapts alone; its voxels are claimed, and a voxel already claimed goes to the deeper one, or
+  // at equal depth to the one whose intensities it fits (SMSMStructureClaim).
   for (std::size_t s = 0; s < labels.size(); ++s)
   {
     const auto          structureStart = std::chrono::steady_clock::now();
@@ -162,7 +135,7 @@ SMSMSegmentStructureSet(const StableMassSpringModel & set, SMSMStructureFilterTy
       positions.push_back(m.position);
     }
     const ImageRegion<3> region = RegionAround(mask, positions);
-    depths[label] = DepthMap(mask, region);
+    claims.emplace(label, SMSMStructureClaim(mask, region, image));
     for (ImageRegionConstIteratorWithIndex<MaskType> it(mask, region); !it.IsAtEnd(); ++it)
     {
       if (it.Get() == 0)
@@ -181,9 +154,7 @@ SMSMSegmentStructureSet(const StableMassSpringModel & set, SMSMStructureFilterTy
       // Both depth maps hold the voxel (it is inside both masks, within both regions), found by its position.
       ModelType::PointType x;
       labelMap->TransformIndexToPhysicalPoint(index, x);
-      const double mine = Depth(*depths[label], x);
-      const double theirs = Depth(*depths[owner], x);
-      if (mine > theirs)
+      if (SMSMStructureClaim::Wins(claims.at(label), claims.at(owner), x, image->GetPixel(index)))
       {
         labelMap->SetPixel(index, static_cast<SMSMLabelMapType::PixelType>(label));
         ++result.structures[indexOf[owner]].ceded;
@@ -236,9 +207,8 @@ SMSMSegmentStructureSet(const StableMassSpringModel & set, SMSMStructureFilterTy
       sigma[s] = 1.4826 * median(values[s]);
     }
   }
-  const auto isGap = [&](double v, std::size_t a, std::size_t b) {
-    return std::abs(v - centre[a]) > 3.0 * sigma[a] && std::abs(v - centre[b]) > 3.0 * sigma[b];
-  };
+  // A seam voxel is given only when its intensity fits the structure it goes to: otherwise the image shows a gap.
+  const auto fits = [&](double v, std::size_t s) { return std::abs(v - centre[s]) <= 3.0 * sigma[s]; };
 
   // 4. Contacts of the sample keep meeting across a thin gap that the image does not show.
   const auto & spacing = image->GetSpacing();
@@ -286,12 +256,16 @@ SMSMSegmentStructureSet(const StableMassSpringModel & set, SMSMStructureFilterTy
       ModelType::PointType x;
       labelMap->TransformIndexToPhysicalPoint(it.GetIndex(), x);
       const double t = length2 > 0.0 ? std::clamp((x - pa) * along / length2, 0.0, 1.0) : 0.0;
-      if (x.EuclideanDistanceTo(pa + along * t) > radius || isGap(image->GetPixel(it.GetIndex()), a, b))
+      if (x.EuclideanDistanceTo(pa + along * t) > radius)
       {
         continue;
       }
       const bool        nearerA = x.EuclideanDistanceTo(pa) <= x.EuclideanDistanceTo(pb);
       const std::size_t to = nearerA ? a : b;
+      if (!fits(image->GetPixel(it.GetIndex()), to))
+      {
+        continue;
+      }
       labelMap->SetPixel(it.GetIndex(), static_cast<SMSMLabelMapType::PixelType>(labels[to]));
       ++result.structures[to].contactVoxels;
       ++result.contactVoxels;

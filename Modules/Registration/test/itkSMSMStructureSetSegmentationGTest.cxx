@@ -4,6 +4,7 @@
  *  Licensed under the Apache License, Version 2.0.
  *
  *=========================================================================*/
+#include "detail/itkSMSMStructureClaims.h"
 #include "itkSMSMStructureSet.h"
 #include "itkSMSMStructureSetPhantom.h"
 #include "itkSMSMStructureSetSegmentation.h"
@@ -138,7 +139,7 @@ TEST(SMSMStructureSetSegmentation, NeighboursSegmentedOneByOneOverlapTogetherThe
   // The same adaptations: the joint run met exactly those voxels and gave each to one structure.
   EXPECT_GT(overlap, 0u);
   EXPECT_EQ(joint.contestedVoxels, overlap);
-  // Giving each contested voxel to the structure it lies deeper in loses nothing against the truth.
+  // Giving each contested voxel to the structure it lies deeper in (or fits better) loses nothing against the truth.
   for (std::size_t s = 0; s < 3; ++s)
   {
     const int label = set.GetStructureLabels()[s];
@@ -209,4 +210,97 @@ TEST(SMSMStructureSetSegmentation, RefusesAModelOfOneStructure)
   const auto   single = itk::SMSMExtractStructure(TheSet(), 12);
   EXPECT_THROW(itk::SMSMSegmentStructureSet(*single, filter), itk::ExceptionObject);
   EXPECT_THROW(itk::SMSMSegmentStructureSet(TheSet(), nullptr), itk::ExceptionObject);
+}
+
+namespace
+{
+/** A 16^3 label image of 0.5 mm voxels with slabs along x: structure A on [xa0, xa1], B on [xb0, xb1] (inclusive), as
+ * masks; intensities 100 + (y mod 3) in A, 200 + (y mod 3) in B, 0 elsewhere. */
+struct TwoSlabs
+{
+  MaskType::Pointer             a;
+  MaskType::Pointer             b;
+  itk::Image<float, 3>::Pointer image;
+};
+TwoSlabs
+MakeTwoSlabs(int xa0, int xa1, int xb0, int xb1)
+{
+  TwoSlabs                       t;
+  itk::Image<float, 3>::SizeType size{ { 16, 16, 16 } };
+  const double                   spacing[3] = { 0.5, 0.5, 0.5 };
+  t.a = MaskType::New();
+  t.b = MaskType::New();
+  t.image = itk::Image<float, 3>::New();
+  for (auto * image : { static_cast<itk::ImageBase<3> *>(t.a),
+                        static_cast<itk::ImageBase<3> *>(t.b),
+                        static_cast<itk::ImageBase<3> *>(t.image) })
+  {
+    image->SetRegions(size);
+    image->SetSpacing(spacing);
+  }
+  t.a->Allocate(true);
+  t.b->Allocate(true);
+  t.image->Allocate(true);
+  for (itk::ImageRegionIterator<MaskType> it(t.a, t.a->GetLargestPossibleRegion()); !it.IsAtEnd(); ++it)
+  {
+    const auto index = it.GetIndex();
+    const bool inner = index[1] >= 2 && index[1] <= 13 && index[2] >= 2 && index[2] <= 13;
+    const bool inA = inner && index[0] >= xa0 && index[0] <= xa1;
+    const bool inB = inner && index[0] >= xb0 && index[0] <= xb1;
+    it.Set(inA ? 1 : 0);
+    t.b->SetPixel(index, inB ? 1 : 0);
+    t.image->SetPixel(index, inA ? 100.0f + index[1] % 3 : (inB ? 200.0f + index[1] % 3 : 0.0f));
+  }
+  return t;
+}
+} // namespace
+
+TEST(SMSMStructureClaims, ABorderVoxelLiesOneVoxelDeep)
+{
+  const auto                      slabs = MakeTwoSlabs(4, 9, 12, 14);
+  const itk::SMSMStructureClaim   claim(slabs.a, slabs.a->GetLargestPossibleRegion(), slabs.image);
+  itk::Image<float, 3>::PointType x;
+  const auto                      at = [&](int i, int j, int k) {
+    slabs.a->TransformIndexToPhysicalPoint(itk::Image<float, 3>::IndexType{ { i, j, k } }, x);
+    return claim.Depth(x);
+  };
+  EXPECT_DOUBLE_EQ(at(4, 8, 8), 0.5); // on the border: one voxel from the outside
+  EXPECT_DOUBLE_EQ(at(6, 8, 8), 1.5);
+  EXPECT_DOUBLE_EQ(at(2, 8, 8), 0.0); // outside
+  EXPECT_NEAR(claim.GetMedian(), 101.0, 1e-9);
+  EXPECT_GT(claim.GetSigma(), 0.0);
+}
+
+TEST(SMSMStructureClaims, TheDeeperWinsAndAtEqualDepthTheBetterIntensityFit)
+{
+  // A on x = 4..8 and B on x = 8..12: the plane x = 8 is in both, on the border of each (equal depth).
+  auto                                  slabs = MakeTwoSlabs(4, 8, 8, 12);
+  const itk::Image<float, 3>::IndexType lens{ { 8, 8, 8 } };
+  itk::Image<float, 3>::PointType       x;
+  slabs.a->TransformIndexToPhysicalPoint(lens, x);
+  const auto claimsWith = [&](float value) {
+    slabs.image->SetPixel(lens, value);
+    return std::make_pair(itk::SMSMStructureClaim(slabs.a, slabs.a->GetLargestPossibleRegion(), slabs.image),
+                          itk::SMSMStructureClaim(slabs.b, slabs.b->GetLargestPossibleRegion(), slabs.image));
+  };
+  {
+    const auto [a, b] = claimsWith(201.0f); // looks like B
+    EXPECT_DOUBLE_EQ(a.Depth(x), b.Depth(x));
+    EXPECT_TRUE(itk::SMSMStructureClaim::Wins(b, a, x, 201.0));
+    EXPECT_FALSE(itk::SMSMStructureClaim::Wins(a, b, x, 201.0)); // whichever claimed it first
+  }
+  {
+    const auto [a, b] = claimsWith(100.0f); // looks like A
+    EXPECT_TRUE(itk::SMSMStructureClaim::Wins(a, b, x, 100.0));
+    EXPECT_FALSE(itk::SMSMStructureClaim::Wins(b, a, x, 100.0));
+  }
+  // A on x = 4..10 and B on 8..12: at x = 8, A is two voxels deeper than B, and A wins even where the voxel looks
+  // like B.
+  auto deep = MakeTwoSlabs(4, 10, 8, 12);
+  deep.image->SetPixel(lens, 201.0f);
+  const itk::SMSMStructureClaim a(deep.a, deep.a->GetLargestPossibleRegion(), deep.image);
+  const itk::SMSMStructureClaim b(deep.b, deep.b->GetLargestPossibleRegion(), deep.image);
+  EXPECT_GT(a.Depth(x), b.Depth(x) + 0.9);
+  EXPECT_TRUE(itk::SMSMStructureClaim::Wins(a, b, x, 201.0));
+  EXPECT_FALSE(itk::SMSMStructureClaim::Wins(b, a, x, 201.0));
 }
