@@ -94,23 +94,29 @@ NeighbourList(const StructureCounts & c)
 }
 } // namespace
 
+itk::SMSMStructureSetSettings
+StructureSetOptions::Settings() const
+{
+  itk::SMSMStructureSetSettings settings;
+  settingOptions->Store(settings);
+  try
+  {
+    settings.ValidateSet();
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    throw CLI::ValidationError(WithOptionNames(e.GetDescription()));
+  }
+  return settings;
+}
+
 void
 AddStructureSetOptions(CLI::App * generate, StructureSetOptions & options, CLI::Option * labelOption)
 {
-  CLI::Option * labels =
-    generate
-      ->add_option("--labels",
-                   options.labels,
-                   "Label values of several structures in a label image (comma-separated): one model of them all")
-      ->delimiter(',')
-      ->check(CLI::Range(1, 65535));
-  CLI::Option * all = generate->add_flag(
-    "--all-labels", options.allLabels, "Every label of the label image (with --min-volume): one model of them all");
-  generate
-    ->add_option("--min-volume", options.minimumVolume, "With --all-labels: leave out labels smaller than this (mm^3)")
-    ->check(CLI::Range(0.0, 1e12))
-    ->needs(all);
-  all->excludes(labels);
+  options.settingOptions = std::make_unique<SettingOptions>(generate, itk::SMSMStructureSetSettings::Table());
+  CLI::Option * labels = options.settingOptions->Option("labels");
+  CLI::Option * all = options.settingOptions->Option("all_labels");
+  options.settingOptions->Option("min_volume")->needs(all);
   if (labelOption != nullptr)
   {
     labels->excludes(labelOption);
@@ -131,17 +137,18 @@ GenerateStructureSet(itk::SMSMStructureGeneratorType * generator,
                                "--regions writes the region image of one structure; leave it out with "
                                "--labels or --all-labels");
   }
-  std::vector<int> labels = options.labels;
-  if (options.allLabels)
+  std::vector<int> labels;
+  try
   {
-    labels = itk::SMSMLabelsInImage(generator->GetSegmentation(), options.minimumVolume);
-    if (labels.size() < 2)
-    {
-      throw CommandError("--all-labels: the segmentation '" + files.segmentation + "' has " +
-                         std::to_string(labels.size()) + " label(s) of at least " + ShortNumber(options.minimumVolume) +
-                         " mm^3; a model of several structures needs two: lower --min-volume, or generate one "
-                         "structure with --label.");
-    }
+    labels = options.Settings().Labels(generator->GetSegmentation());
+  }
+  catch (const CLI::Error &)
+  {
+    throw;
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    throw CommandError("the segmentation '" + files.segmentation + "': " + WithOptionNames(e.GetDescription()));
   }
   std::vector<itk::SMSMStructureSummary> summaries;
   ModelType::Pointer                     set;

@@ -9,31 +9,36 @@
 
 #include "smsmCommand.h"
 #include "smsmOutputs.h"
+#include "smsmSettingOptions.h"
 
 #include "itkSMSMStructureSet.h"
 #include "itkSMSMStructureSetSegmentation.h"
+#include "itkSMSMStructureSetSettings.h"
 
 #include <iosfwd>
+#include <memory>
 #include <string>
 #include <vector>
 
 namespace smsm
 {
-/** generate's options for a model of several structures: --labels L1,L2,... or --all-labels [--min-volume V]. */
+/** generate's options for a model of several structures, made from itk::SMSMStructureSetSettings::Table():
+ * --labels L1,L2,... or --all-labels [--min-volume V]. */
 struct StructureSetOptions
 {
-  std::vector<int> labels;
-  bool             allLabels{ false };
-  double           minimumVolume{ 0.0 };
+  std::unique_ptr<SettingOptions> settingOptions;
+  /** The settings given on the command line (contradictions are usage errors). */
+  itk::SMSMStructureSetSettings
+  Settings() const;
   bool
   Requested() const
   {
-    return !labels.empty() || allLabels;
+    return this->Settings().Requested();
   }
 };
 
-/** Adds --labels, --all-labels and --min-volume to `generate` (they exclude labelOption, the one-structure
- * --label). */
+/** Adds the options of itk::SMSMStructureSetSettings::Table() to `generate` (--labels and --all-labels exclude
+ * labelOption, the one-structure --label). */
 void
 AddStructureSetOptions(CLI::App * generate, StructureSetOptions & options, CLI::Option * labelOption);
 

@@ -11,6 +11,7 @@
 
 #include "itkSMSMGenerationSettings.h"
 #include "itkSMSMSegmentationSettings.h"
+#include "itkSMSMStructureSetSettings.h"
 
 #include <algorithm>
 #include <cctype>
@@ -55,6 +56,22 @@ SettingOptions::SettingOptions(CLI::App * command, const std::vector<itk::SMSMSe
       case itk::SMSMSetting::Kind::Choice:
         added = command->add_option(option, m_Texts[entry.name], SettingHelp(entry))
                   ->check(CLI::IsMember(entry.choices, CLI::ignore_case));
+        break;
+      case itk::SMSMSetting::Kind::List:
+        added = command->add_option(option, m_Texts[entry.name], SettingHelp(entry))
+                  ->check([&table, name = entry.name](const std::string & text) {
+                    itk::SMSMSettings settings(table);
+                    try
+                    {
+                      settings.SetText(name, text);
+                      settings.Validate();
+                    }
+                    catch (const itk::ExceptionObject & e)
+                    {
+                      return WithOptionNames(e.GetDescription());
+                    }
+                    return std::string();
+                  });
         break;
       default:
         added = command->add_option(option, m_Texts[entry.name], SettingHelp(entry))->transform(InRange(entry.range));
@@ -105,7 +122,9 @@ std::vector<std::pair<std::string, itk::SMSMSetting::Kind>>
 SettingNames()
 {
   std::vector<std::pair<std::string, itk::SMSMSetting::Kind>> names;
-  for (const auto * table : { &itk::SMSMGenerationSettings::Table(), &itk::SMSMSegmentationSettings::Table() })
+  for (const auto * table : { &itk::SMSMGenerationSettings::Table(),
+                              &itk::SMSMSegmentationSettings::Table(),
+                              &itk::SMSMStructureSetSettings::Table() })
   {
     for (const itk::SMSMSetting & entry : *table)
     {
@@ -177,9 +196,12 @@ ParametersMarkdown()
 {
   std::ostringstream out;
   out << "<!-- Made by `smsm parameters --markdown` from the library's settings tables "
-         "(itkSMSMGenerationSettings.cxx, itkSMSMSegmentationSettings.cxx); edit the tables, not this block. -->\n"
+         "(itkSMSMGenerationSettings.cxx, itkSMSMStructureSetSettings.cxx, itkSMSMSegmentationSettings.cxx); edit the "
+         "tables, not this block. -->\n"
       << "### Generation settings (`smsm generate`, `smsm.generate`, `itk::SMSMGenerationSettings`)\n\n"
       << itk::SMSMSettings::MarkdownTable(itk::SMSMGenerationSettings::Table()) << "\n"
+      << "### Structure-set settings (`smsm generate`, `smsm.generate`, `itk::SMSMStructureSetSettings`)\n\n"
+      << itk::SMSMSettings::MarkdownTable(itk::SMSMStructureSetSettings::Table()) << "\n"
       << "### Segmentation settings (`smsm segment`, `smsm.segment`, `itk::SMSMSegmentationSettings`)\n\n"
       << itk::SMSMSettings::MarkdownTable(itk::SMSMSegmentationSettings::Table())
       << "<!-- End of the block made by `smsm parameters --markdown`. -->\n";

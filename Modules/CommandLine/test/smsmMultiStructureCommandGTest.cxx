@@ -118,6 +118,9 @@ TEST(SMSMMultiStructureCommand, BadLabelsAndOptionsGetOneLine)
                                      "--labels 11,12 --all-labels",
                                      "--min-volume 5",
                                      "--labels 11,0",
+                                     "--labels 11,2.5",
+                                     "--labels 12",
+                                     "--labels 11,11",
                                      "--labels 11,12 --regions regions.nii.gz" })
   {
     const auto r = Smsm(folder, "generate labels.nii.gz -o set.vtp " + options);
@@ -126,9 +129,7 @@ TEST(SMSMMultiStructureCommand, BadLabelsAndOptionsGetOneLine)
   // Runtime errors: exit 1, one line that names the problem; no model file left.
   const std::map<std::string, std::string> failures = {
     { "--labels 11,99", "label 99" },
-    { "--labels 12", "at least two labels" },
     { "--all-labels --min-volume 1e9", "--all-labels" },
-    { "--labels 11,11", "given twice" },
   };
   for (const auto & failure : failures)
   {

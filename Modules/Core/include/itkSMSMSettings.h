@@ -21,17 +21,18 @@ namespace itk
  * documentation.
  *
  * The name is the Python keyword ("sensor_spacing"); the smsm program's option is the name with dashes
- * ("--sensor-spacing"). A number has a range; a choice its allowed values (compared without case); a flag is off
- * unless given. The default is what the library uses when the setting is not given: a value ("1000"), or, when
- * the default follows the data, words ("from the object's thickness and the voxel size").
- * \ingroup StableMassSpringModels */
+ * ("--sensor-spacing"). A number has a range; a list is numbers of that range ("11,12,13"); a choice its allowed
+ * values (compared without case); a flag is off unless given. The default is what the library uses when the setting is
+ * not given: a value ("1000"), or, when the default follows the data, words ("from the object's thickness and the voxel
+ * size"). \ingroup StableMassSpringModels */
 struct SMSMSetting
 {
   enum class Kind
   {
     Number,
     Choice,
-    Flag
+    Flag,
+    List
   };
   std::string              name;
   Kind                     kind{ Kind::Number };
@@ -80,7 +81,11 @@ public:
   SetChoice(const std::string & name, const std::string & value);
   void
   SetFlag(const std::string & name, bool value);
-  /** Stores a value given as text: a decimal number, a choice, or for a flag "on"/"off". */
+  /** Stores a list (List). */
+  void
+  SetList(const std::string & name, const std::vector<double> & values);
+  /** Stores a value given as text: a decimal number, a choice, for a flag "on"/"off", for a list numbers separated
+   * by commas. */
   void
   SetText(const std::string & name, const std::string & value);
   /** Forgets a value: the default applies again. */
@@ -98,6 +103,9 @@ public:
   /** The flag given, else off. */
   bool
   GetFlag(const std::string & name) const;
+  /** The list given, else empty. */
+  std::vector<double>
+  GetList(const std::string & name) const;
   /** "name = value" for a message, with the value as given. */
   std::string
   Describe(const std::string & name) const;
@@ -126,8 +134,9 @@ public:
 private:
   struct Value
   {
-    double      number{ 0.0 };
-    std::string text;
+    double              number{ 0.0 };
+    std::string         text;
+    std::vector<double> list;
   };
   const std::vector<SMSMSetting> * m_Table;
   std::map<std::string, Value>     m_Values;

@@ -100,7 +100,7 @@ void
 SMSMSettings::SetNumber(const std::string & name, double value)
 {
   const SMSMSetting & entry = this->Entry(name);
-  if (entry.kind == SMSMSetting::Kind::Choice)
+  if (entry.kind == SMSMSetting::Kind::Choice || entry.kind == SMSMSetting::Kind::List)
   {
     {
       std::ostringstream message;
@@ -146,9 +146,43 @@ SMSMSettings::SetFlag(const std::string & name, bool value)
 }
 
 void
+SMSMSettings::SetList(const std::string & name, const std::vector<double> & values)
+{
+  const SMSMSetting & entry = this->Entry(name);
+  if (entry.kind != SMSMSetting::Kind::List)
+  {
+    ThrowInvalid(name + " takes " + AllowedText(entry) + ", not a list");
+  }
+  Value & stored = m_Values[name];
+  stored.list = values;
+  stored.text.clear();
+  for (std::size_t i = 0; i < values.size(); ++i)
+  {
+    stored.text += (i ? "," : "") + SMSMSettingNumber(values[i]);
+  }
+}
+
+void
 SMSMSettings::SetText(const std::string & name, const std::string & value)
 {
   const SMSMSetting & entry = this->Entry(name);
+  if (entry.kind == SMSMSetting::Kind::List)
+  {
+    std::vector<double> values;
+    std::istringstream  items(value);
+    for (std::string item; std::getline(items, item, ',');)
+    {
+      double            number = 0.0;
+      const std::string problem = SMSMParseDecimal(item, number);
+      if (!problem.empty())
+      {
+        ThrowInvalid(name + " = '" + value + "': '" + item + "' " + problem + "; give " + AllowedText(entry));
+      }
+      values.push_back(number);
+    }
+    this->SetList(name, values);
+    return;
+  }
   if (entry.kind == SMSMSetting::Kind::Choice)
   {
     this->SetChoice(name, value);
@@ -218,6 +252,14 @@ SMSMSettings::GetFlag(const std::string & name) const
   return this->GetNumber(name) != 0.0;
 }
 
+std::vector<double>
+SMSMSettings::GetList(const std::string & name) const
+{
+  this->Entry(name);
+  const auto found = m_Values.find(name);
+  return found != m_Values.end() ? found->second.list : std::vector<double>{};
+}
+
 std::string
 SMSMSettings::Describe(const std::string & name) const
 {
@@ -236,6 +278,8 @@ SMSMSettings::AllowedText(const SMSMSetting & entry)
       return "one of " + Joined(entry.choices, ", ");
     case SMSMSetting::Kind::Flag:
       return "on or off";
+    case SMSMSetting::Kind::List:
+      return "numbers separated by commas, each " + SMSMRangeText(entry.range);
     default:
       return SMSMRangeText(entry.range);
   }
@@ -276,8 +320,16 @@ SMSMSettings::Validate() const
   for (const auto & item : m_Values)
   {
     const SMSMSetting & entry = this->Entry(item.first);
-    const std::string   problem =
+    std::string         problem =
       entry.kind == SMSMSetting::Kind::Choice ? Problem(entry, item.second.text) : Problem(entry, item.second.number);
+    if (entry.kind == SMSMSetting::Kind::List)
+    {
+      problem = item.second.list.empty() ? "an empty list; give " + AllowedText(entry) : std::string();
+      for (const double v : item.second.list)
+      {
+        problem = problem.empty() ? SMSMRangeProblem(v, entry.range) : problem;
+      }
+    }
     if (!problem.empty())
     {
       {

@@ -5,6 +5,7 @@
  *
  *=========================================================================*/
 #include "itkSMSMStructureSet.h"
+#include "itkSMSMStructureSetSettings.h"
 #include "itkSMSMStructureSetPhantom.h"
 #include "itkSMSMTestUtilities.h"
 #include "itkStableMassSpringModelFileReader.h"
@@ -195,4 +196,42 @@ TEST(SMSMStructureSet, RefusesWhatIsNotASetOfLabels)
   ExpectThrowWith([&]() { broken->Validate(); }, "not surface masses of two different structures");
   broken->SetContacts({ { first.first, static_cast<ModelType::MassIndexType>(broken->GetNumberOfMasses()) } });
   ExpectThrowWith([&]() { broken->Validate(); }, "contact 0 joins");
+}
+
+TEST(SMSMStructureSetSettings, TheTableChoosesTheLabelsAndRefusesContradictions)
+{
+  const Sample & sample = TheSample();
+  const auto     labelsOf = [&](const std::vector<std::pair<std::string, std::string>> & given) {
+    itk::SMSMStructureSetSettings settings;
+    for (const auto & entry : given)
+    {
+      settings.SetText(entry.first, entry.second);
+    }
+    return settings.Labels(sample.phantom.labels);
+  };
+  EXPECT_EQ(labelsOf({ { "labels", "13,11" } }), (std::vector<int>{ 13, 11 }));
+  EXPECT_EQ(labelsOf({ { "all_labels", "on" } }), (std::vector<int>{ 11, 12, 13 }));
+  EXPECT_EQ(labelsOf({ { "all_labels", "on" }, { "min_volume", std::to_string(sample.summaries[0].volume - 1.0) } }),
+            (std::vector<int>{ 11, 12, 13 }));
+  itk::SMSMStructureSetSettings none;
+  EXPECT_FALSE(none.Requested());
+  EXPECT_FALSE(none.GetFlag("all_labels"));
+  // Settings out of range or contradicting each other: argument errors, naming the setting.
+  for (const auto & bad : std::vector<std::vector<std::pair<std::string, std::string>>>{
+         { { "labels", "11" } },
+         { { "labels", "11,11" } },
+         { { "labels", "11,0" } },
+         { { "labels", "11,2.5" } },
+         { { "labels", "11,70000" } },
+         { { "labels", "11,12" }, { "all_labels", "on" } },
+         { { "min_volume", "5" } },
+         { { "all_labels", "on" }, { "min_volume", "-1" } } })
+  {
+    EXPECT_THROW(labelsOf(bad), itk::InvalidArgumentError) << bad.front().first << " = " << bad.front().second;
+  }
+  itk::SMSMStructureSetSettings text;
+  EXPECT_THROW(text.SetText("labels", "11,x"), itk::InvalidArgumentError);
+  EXPECT_THROW(text.SetNumber("labels", 11.0), itk::InvalidArgumentError);
+  // Fewer than two labels of the minimum volume: what the image holds, not an argument error.
+  ExpectThrowWith([&]() { labelsOf({ { "all_labels", "on" }, { "min_volume", "1e9" } }); }, "needs two");
 }

@@ -294,15 +294,18 @@ def _setting_check(entry):
     if entry["kind"] == "flag":
         return _check_bool
     low, high, low_open, whole = entry["minimum"], entry["maximum"], entry["minimum_open"], entry["whole"]
-    return lambda n, v: _check_number(n, v, low, high, low_open=low_open, integer=whole)
+    number = lambda n, v: _check_number(n, v, low, high, low_open=low_open, integer=whole)
+    if entry["kind"] == "list":
+        return lambda n, v: _structures.check_list(n, v, number)
+    return number
 
 
 # The keywords of generate and segment, made from the library's settings tables (the smsm program's options are made
 # from the same tables, Documentation/Parameters.md lists them).
 _GENERATE_PARAMETERS = {e["name"]: _setting_check(e) for e in _core.generation_settings()}
 _SEGMENT_PARAMETERS = {e["name"]: _setting_check(e) for e in _core.segmentation_settings()}
-# A model of several structures: the labels of its sub-models (not a setting of one structure's generation).
-_GENERATE_PARAMETERS["labels"] = _structures.check_labels
+# A model of several structures: which labels make it (labels, all_labels, min_volume).
+_GENERATE_PARAMETERS.update({e["name"]: _setting_check(e) for e in _core.structure_set_settings()})
 
 
 def _checked_parameters(table, given: Dict[str, Any], command: str) -> Dict[str, Any]:
@@ -573,8 +576,9 @@ def generate(segmentation: ImageLike,
             ``no_appearance`` and ``no_placement_image`` (bool), ``frame`` ('world', 'model' or 'mass'). The table
             of every setting, with its default and range: ``smsm._core.generation_settings()`` and
             Documentation/Parameters.md; ``labels`` (a list of at least two label values of a label
-            image): one model of several structures, a sub-model per label with the contacts the sample shows
-            (``smsm generate --labels``); ``generation_details["structures"]`` then lists them.
+            image), or ``all_labels=True`` with ``min_volume`` (mm^3): one model of several structures, a sub-model
+            per label with the contacts the sample shows (``smsm generate --labels``, their table:
+            ``smsm._core.structure_set_settings()``); ``generation_details["structures"]`` then lists them.
 
     Returns:
         The model, with :attr:`Model.generation_details`.
@@ -588,7 +592,7 @@ def generate(segmentation: ImageLike,
     given = dict(params, preset=preset, label=label, sensor_spacing=sensor_spacing, inner=inner)
     _structures.check_not_both(given)
     checked = _checked_parameters(_GENERATE_PARAMETERS, given, "generate")
-    _core.check_settings("generate", {k: v for k, v in checked.items() if k != "labels"})
+    _core.check_settings("generate", checked)
     threads = _checked_threads(threads)
     progress = _checked_progress(progress)
     seg = _as_grid(segmentation, "segmentation", spacing, origin, direction, series_uid)

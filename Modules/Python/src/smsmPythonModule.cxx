@@ -358,6 +358,9 @@ StoreSettings(itk::SMSMSettings & settings, const py::dict & params)
       case itk::SMSMSetting::Kind::Choice:
         settings.SetChoice(name, item.second.cast<std::string>());
         break;
+      case itk::SMSMSetting::Kind::List:
+        settings.SetList(name, item.second.cast<std::vector<double>>());
+        break;
       default:
         settings.SetNumber(name, item.second.cast<double>());
         break;
@@ -402,7 +405,9 @@ SettingsTable(const std::vector<itk::SMSMSetting> & table)
     row["option"] = itk::SMSMSettingOption(entry.name);
     row["kind"] = entry.kind == itk::SMSMSetting::Kind::Number
                     ? "number"
-                    : (entry.kind == itk::SMSMSetting::Kind::Choice ? "choice" : "flag");
+                    : (entry.kind == itk::SMSMSetting::Kind::Choice
+                         ? "choice"
+                         : (entry.kind == itk::SMSMSetting::Kind::List ? "list" : "flag"));
     row["minimum"] = entry.range.minimum;
     row["maximum"] = entry.range.maximum;
     row["minimum_open"] = entry.range.minimumOpen;
@@ -768,8 +773,8 @@ Generate(const FloatArray &  segmentationData,
   // The files the images came from are recorded in the model; the rest are settings.
   // A model of several structures (labels=[...]): one sub-model per label, assembled (itkSMSMStructureSet.h).
   py::dict                                         settingValues;
+  py::dict                                         structureValues;
   std::vector<std::pair<std::string, std::string>> files;
-  std::vector<int>                                 labels;
   for (const auto & item : params)
   {
     const auto name = item.first.cast<std::string>();
@@ -777,17 +782,20 @@ Generate(const FloatArray &  segmentationData,
     {
       files.emplace_back(name, item.second.cast<std::string>());
     }
-    else if (name == "labels")
+    else if (smsm::python::IsStructureSetSetting(name))
     {
-      labels = smsm::python::StructureLabels(item.second);
+      structureValues[item.first] = item.second;
     }
     else
     {
       settingValues[item.first] = item.second;
     }
   }
-  itk::SMSMGenerationSettings settings;
+  itk::SMSMGenerationSettings   settings;
+  itk::SMSMStructureSetSettings structureSettings;
   StoreSettings(settings, settingValues);
+  StoreSettings(structureSettings, structureValues);
+  structureSettings.ValidateSet();
   const Grid grid = GridFromPython(spacing, origin, direction);
   const auto segmentation = MakeImage(segmentationData, grid);
   settings.CheckModelSize(segmentation.GetPointer());
@@ -798,6 +806,8 @@ Generate(const FloatArray &  segmentationData,
     generator->SetIntensityImage(MakeImage(imageData.cast<FloatArray>(), grid));
   }
   settings.ApplyTo(generator.GetPointer());
+  const std::vector<int> labels =
+    structureSettings.Requested() ? structureSettings.Labels(segmentation.GetPointer()) : std::vector<int>{};
   std::vector<itk::SMSMStructureSummary> summaries;
   ModelType::Pointer                     set;
   RunGeneration(
@@ -1458,6 +1468,11 @@ PYBIND11_MODULE(_core, m)
     "The settings of smsm.generate (itk::SMSMGenerationSettings::Table()): a list of dicts (name, option, kind, "
     "minimum, maximum, minimum_open, whole, choices, default, default_text, unit, documentation, excludes).");
   m.def(
+    "structure_set_settings",
+    []() { return SettingsTable(itk::SMSMStructureSetSettings::Table()); },
+    "The settings of smsm.generate that choose the structures of a model of several "
+    "(itk::SMSMStructureSetSettings::Table()), as generation_settings.");
+  m.def(
     "segmentation_settings",
     []() { return SettingsTable(itk::SMSMSegmentationSettings::Table()); },
     "The settings of smsm.segment (itk::SMSMSegmentationSettings::Table()), as generation_settings.");
@@ -1466,9 +1481,19 @@ PYBIND11_MODULE(_core, m)
     [](const std::string & function, const py::dict & params, bool transformOrLandmarksGiven) {
       if (function == "generate")
       {
+        py::dict generation;
+        py::dict structures;
+        for (const auto & item : params)
+        {
+          (smsm::python::IsStructureSetSetting(item.first.cast<std::string>()) ? structures : generation)[item.first] =
+            item.second;
+        }
         itk::SMSMGenerationSettings settings;
-        StoreSettings(settings, params);
+        StoreSettings(settings, generation);
         settings.Validate();
+        itk::SMSMStructureSetSettings structureSettings;
+        StoreSettings(structureSettings, structures);
+        structureSettings.ValidateSet();
         return;
       }
       itk::SMSMSegmentationSettings settings;

@@ -14,6 +14,7 @@
 #include "itkMatrixOffsetTransformBase.h"
 #include "itkSMSMStructureSet.h"
 #include "itkSMSMStructureSetSegmentation.h"
+#include "itkSMSMStructureSetSettings.h"
 
 #include <sstream>
 #include <string>
@@ -78,16 +79,18 @@ PlacementToPython(const itk::SMSMAutomaticPlacementResult & found)
   return std::move(automatic);
 }
 
-/** The labels given as generate(labels=[...]): whole numbers 1 to 65535, at least two. */
-inline std::vector<int>
-StructureLabels(const pybind11::handle & labels)
+/** True for a keyword of generate that chooses the structures of a model of several (SMSMStructureSetSettings). */
+inline bool
+IsStructureSetSetting(const std::string & name)
 {
-  std::vector<int> result;
-  for (const pybind11::handle item : labels)
+  for (const itk::SMSMSetting & entry : itk::SMSMStructureSetSettings::Table())
   {
-    result.push_back(item.cast<int>());
+    if (entry.name == name)
+    {
+      return true;
+    }
   }
-  return result;
+  return false;
 }
 
 /** The summary of a generated set (generation_details["structures"]). */

@@ -13,8 +13,13 @@ from smsm import _core
 
 from conftest import run_cli, smsm_executable, voxels
 
-TABLES = {"generate": _core.generation_settings(), "segment": _core.segmentation_settings()}
+TABLES = {"generate": _core.generation_settings(), "segment": _core.segmentation_settings(),
+          "structures": _core.structure_set_settings()}
 ENTRIES = [(function, entry) for function, table in TABLES.items() for entry in table]
+# The table of each function's settings; the structure set's settings are generate's too.
+COMMAND = {"generate": "generate", "segment": "segment", "structures": "generate"}
+# Settings that apply only together with another: given with it.
+COMPANIONS = {"min_volume": {"all_labels": True}}
 
 
 def entry_id(item):
@@ -25,14 +30,14 @@ def cli(function, *options):
     """Runs the command with inputs that do not exist: exit 2 when the options are refused, 1 when they are
     accepted (and the missing input is what fails)."""
     inputs = {"generate": ["generate", "no-such-segmentation.nii.gz", "-o", "m.vtp"],
-              "segment": ["segment", "no-such-model.vtp", "no-such-image.nii.gz", "-o", "s.nii.gz"]}[function]
+              "segment": ["segment", "no-such-model.vtp", "no-such-image.nii.gz", "-o", "s.nii.gz"]}[COMMAND[function]]
     return subprocess.run([smsm_executable(), "-q", *inputs, *options], capture_output=True, text=True)
 
 
 def python(function, **settings):
     """Calls the Python function with inputs the library refuses (RuntimeError) once the settings are accepted
     (ValueError when they are not)."""
-    if function == "generate":
+    if COMMAND[function] == "generate":
         smsm.generate(np.zeros((4, 4, 4), dtype=np.uint8), spacing=(1, 1, 1), **settings)
     else:
         smsm.segment("no-such-model.vtp", np.zeros((4, 4, 4)), spacing=(1, 1, 1), **settings)
@@ -45,6 +50,8 @@ def accepted_values(entry):
     if entry["kind"] == "flag":
         return [True]
     low = entry["minimum"] + (1e-6 if entry["minimum_open"] else 0.0)
+    if entry["kind"] == "list":
+        return [[low, entry["maximum"]]]
     return [low, entry["maximum"]]
 
 
@@ -58,14 +65,26 @@ def refused_values(entry):
     values = [low if entry["minimum_open"] else low - max(1.0, abs(low)), high + max(1.0, abs(high))]
     if entry["whole"]:
         values.append(math.floor((low + high) / 2) + 0.5)
+    if entry["kind"] == "list":
+        return [[v, high] for v in values]
     return values
 
 
 def option_arguments(entry, value):
     if entry["kind"] == "flag":
         return [entry["option"]] if value else []
+    if isinstance(value, list):
+        return [entry["option"] + "=" + ",".join("%.17g" % v for v in value)]
     text = value if isinstance(value, str) else ("%.17g" % value)
     return [entry["option"] + "=" + text]
+
+
+def companion_arguments(entry):
+    """The options and keywords of the settings an entry needs beside it."""
+    given = COMPANIONS.get(entry["name"], {})
+    options = [o for name, value in given.items() for o in option_arguments(
+        next(e for table in TABLES.values() for e in table if e["name"] == name), value)]
+    return options, given
 
 
 def test_the_tables_name_every_setting_once_with_its_option_and_help():
@@ -76,9 +95,8 @@ def test_the_tables_name_every_setting_once_with_its_option_and_help():
         assert all(e["documentation"] for e in table)
     assert "no_placement_image" in [e["name"] for e in TABLES["generate"]]
     assert "convergence_tolerance" in [e["name"] for e in TABLES["segment"]]
-    # Python's keywords are the tables'.
-    # (labels=[...] chooses the structures of a model of several; it is not a setting of one structure's generation.)
-    assert set(smsm._GENERATE_PARAMETERS) - {"labels"} == {e["name"] for e in TABLES["generate"]}
+    # Python's keywords are the tables' (generate's and the structure set's for smsm.generate).
+    assert set(smsm._GENERATE_PARAMETERS) == {e["name"] for e in TABLES["generate"] + TABLES["structures"]}
     assert set(smsm._SEGMENT_PARAMETERS) == {e["name"] for e in TABLES["segment"]}
 
 
@@ -86,17 +104,18 @@ def test_the_tables_name_every_setting_once_with_its_option_and_help():
 def test_both_front_ends_accept_and_refuse_the_same_values(item, tmp_path, monkeypatch):
     function, entry = item
     monkeypatch.chdir(tmp_path)
+    options, keywords = companion_arguments(entry)
     for value in accepted_values(entry):
-        result = cli(function, *option_arguments(entry, value))
+        result = cli(function, *option_arguments(entry, value), *options)
         assert result.returncode == 1, (entry["name"], value, result.stderr)
         with pytest.raises(RuntimeError):
-            python(function, **{entry["name"]: value})
+            python(function, **{entry["name"]: value}, **keywords)
     for value in refused_values(entry):
-        result = cli(function, *option_arguments(entry, value))
+        result = cli(function, *option_arguments(entry, value), *options)
         assert result.returncode == 2, (entry["name"], value, result.stderr)
         assert entry["option"] in result.stderr, result.stderr
         with pytest.raises(ValueError, match=entry["name"]):
-            python(function, **{entry["name"]: value})
+            python(function, **{entry["name"]: value}, **keywords)
 
 
 @pytest.mark.parametrize("item", ENTRIES, ids=entry_id)
@@ -104,7 +123,7 @@ def test_both_front_ends_give_the_same_default(item):
     """The command line's help shows the table's default; Python's keyword defaults to None, which leaves the
     library's default (the same table) in place."""
     function, entry = item
-    help_text = " ".join(subprocess.run([smsm_executable(), function, "--help"], capture_output=True,
+    help_text = " ".join(subprocess.run([smsm_executable(), COMMAND[function], "--help"], capture_output=True,
                                         text=True).stdout.split())
     if entry["kind"] != "flag":
         shown = entry["default"] or entry["default_text"] or "none"
@@ -112,7 +131,7 @@ def test_both_front_ends_give_the_same_default(item):
     assert entry["option"] in help_text
 
 
-@pytest.mark.parametrize("function", ["generate", "segment"])
+@pytest.mark.parametrize("function", ["generate", "segment", "structures"])
 def test_settings_that_exclude_each_other_are_refused_by_both(function, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     pairs = {(e["name"], other) for e in TABLES[function] for other in e["excludes"]}

@@ -79,11 +79,17 @@ def test_bad_labels_raise_value_and_runtime_errors(tmp_path):
         smsm.generate(labels, labels=[11])
     with pytest.raises(ValueError, match="not both"):
         smsm.generate(labels, label=11, labels=[11, 12])
-    with pytest.raises(ValueError, match="not a label"):
+    with pytest.raises(ValueError, match="not a whole number"):
         smsm.generate(labels, labels=[11, 2.5])
+    with pytest.raises(ValueError, match="out of range"):
+        smsm.generate(labels, labels=[11, 0])
+    with pytest.raises(ValueError, match="exclude each other"):
+        smsm.generate(labels, labels=[11, 12], all_labels=True)
+    with pytest.raises(ValueError, match="applies with all_labels"):
+        smsm.generate(labels, min_volume=5)
     with pytest.raises(ValueError, match="given twice"):
         smsm.generate(labels, labels=[11, 11])
-    with pytest.raises(ValueError, match="list of label values"):
+    with pytest.raises(ValueError, match="list of numbers"):
         smsm.generate(labels, labels="11,12")
     # What the library refuses: the program's message.
     with pytest.raises(RuntimeError, match="label 99") as raised:
