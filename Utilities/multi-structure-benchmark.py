@@ -266,7 +266,8 @@ def main():
         "- Mean gain of the small structures (under %g mm³, %d labels): %+.3f; of the others (%d): %+.3f."
         % (SMALL, len(small), gain(small), len(large), gain(large)),
         "- Voxels claimed by two structures or more: one-by-one **%d** (%.1f mm³); joint **0** (one label per "
-        "voxel by construction; the set's segment gave %s contested claims to the deeper structure and %s voxels "
+        "voxel by construction; the set's segment gave %s contested claims to the deeper structure, or at equal depth "
+        "to the one whose intensities the voxel fits, and %s voxels "
         "to contacts)." % (overlap_alone, overlap_mm3, summary.get("contested_voxels", "?"),
                             summary.get("contact_voxels", "?")),
         "- Time (wall, both commands, reading included): the set %.1f s (generate %.1f s + segment %.1f s) against "
