@@ -136,7 +136,8 @@ def generate(segmentation: ImageLike,
              no_appearance: Optional[bool] = ...,
              no_placement_image: Optional[bool] = ...,
              frame: Optional[str] = ...,
-             labels: Optional[Sequence[int]] = ...) -> Model:
+             labels: Optional[Sequence[int]] = ..., all_labels: Optional[bool] = ...,
+             min_volume: Optional[float] = ...) -> Model:
     """Generates a model from one sample segmentation (smsm generate)."""
 
 def segment(model: Union[Model, PathLike],
