@@ -51,7 +51,8 @@ struct SMSMSetting
 
   /** A table written one setting a row: "name | kind | default | default text | unit | setter | excludes |
    * documentation". The kind is "number [min, max]" ("(min, max]" for an open minimum, then "whole" for whole
-   * numbers), "choice" and its values, or "flag"; excludes are names separated by spaces. A line that starts with
+   * numbers), "list [min, max]" for numbers separated by commas, each in the range, "choice" and its values, or
+   * "flag"; excludes are names separated by spaces. A line that starts with
    * a space continues the row above it. Throws std::logic_error for a row that does not have these fields. */
   static std::vector<SMSMSetting>
   ParseTable(const std::string & rows);

@@ -108,9 +108,10 @@ SMSMSetting::ParseTable(const std::string & rows)
     std::istringstream       excludesText(field.size() == 8 ? field[6] : std::string());
     SMSMSetting              entry;
     entry.excludes.assign(std::istream_iterator<std::string>(excludesText), std::istream_iterator<std::string>());
-    const bool number = kind.size() >= 3 && kind[0] == "number" && kind[1].size() > 1 &&
-                        (kind[1][0] == '[' || kind[1][0] == '(') && kind[2].back() == ']';
-    if (field.size() != 8 || kind.empty() || (kind[0] == "number" && !number))
+    const bool ranged = !kind.empty() && (kind[0] == "number" || kind[0] == "list");
+    const bool number = ranged && kind.size() >= 3 && kind[1].size() > 1 && (kind[1][0] == '[' || kind[1][0] == '(') &&
+                        kind[2].back() == ']';
+    if (field.size() != 8 || kind.empty() || (ranged && !number))
     {
       throw std::logic_error("Malformed settings row: " + line);
     }
@@ -126,6 +127,7 @@ SMSMSetting::ParseTable(const std::string & rows)
       const bool parsed = SMSMParseDecimal(kind[1].substr(1, kind[1].size() - 2), entry.range.minimum).empty() &&
                           SMSMParseDecimal(kind[2].substr(0, kind[2].size() - 1), entry.range.maximum).empty();
       entry.range.whole = kind.size() > 3 && kind[3] == "whole";
+      entry.kind = kind[0] == "list" ? Kind::List : Kind::Number;
       if (!parsed)
       {
         throw std::logic_error("Malformed range in the settings row: " + line);

@@ -24,42 +24,15 @@ ThrowInvalid(const std::string & message)
 const std::vector<SMSMSetting> &
 SMSMStructureSetSettings::Table()
 {
-  using K = SMSMSetting::Kind;
-  namespace r = SMSMRange;
-  const SMSMNumberRange                 label{ 1, 65535, false, true };
-  const SMSMNumberRange                 none{ 0, 0, false, false };
-  static const std::vector<SMSMSetting> table = {
-    { "labels",
-      K::List,
-      label,
-      {},
-      "",
-      "one structure",
-      "",
-      "Label values of several structures of a label image (at least two): one model of them all",
-      "SMSMGenerateStructureSet",
-      { "all_labels" } },
-    { "all_labels",
-      K::Flag,
-      none,
-      {},
-      "off",
-      "",
-      "",
-      "Every label of the label image of at least the minimum volume: one model of them all",
-      "SMSMLabelsInImage",
-      { "labels" } },
-    { "min_volume",
-      K::Number,
-      r::MinimumComponent,
-      {},
-      "0",
-      "",
-      "mm³",
-      "With every label: leave out labels smaller than this",
-      "SMSMLabelsInImage",
-      {} },
-  };
+  // One row per setting (SMSMSetting::ParseTable): name | kind | default | default text | unit | setter | excludes |
+  // documentation.
+  static const std::vector<SMSMSetting> table = SMSMSetting::ParseTable(R"(
+labels | list [1, 65535] whole | | one structure | | SMSMGenerateStructureSet | all_labels | Label values of several
+  structures of a label image (at least two): one model of them all
+all_labels | flag | off | | | SMSMLabelsInImage | labels | Every label of the label image of at least the minimum
+  volume: one model of them all
+min_volume | number [0, 1e12] | 0 | | mm³ | SMSMLabelsInImage | | With every label: leave out labels smaller than this
+)");
   return table;
 }
 

@@ -198,8 +198,9 @@ size | number (0, 2.5e3] whole | 7 | the object's | mm | SetSize | shape colour 
   of the thing
 shape | choice round flat | round | | | SetShape | | The shape
 colour | flag | off | | | ColourOn | | Colour it
+sizes | list [1, 9] whole | | one size | | SetSizes | | Several sizes
 )");
-  ASSERT_EQ(table.size(), 3u);
+  ASSERT_EQ(table.size(), 4u);
   const itk::SMSMSetting & size = table[0];
   EXPECT_EQ(size.name, "size");
   EXPECT_EQ(size.kind, itk::SMSMSetting::Kind::Number);
@@ -218,7 +219,12 @@ colour | flag | off | | | ColourOn | | Colour it
   EXPECT_FALSE(table[1].range.minimumOpen);
   EXPECT_EQ(table[2].kind, itk::SMSMSetting::Kind::Flag);
   EXPECT_EQ(table[2].defaultValue, "off");
-  for (const char * bad : { "size | number [0, 1] | 7 | | mm | SetSize | The size",
+  EXPECT_EQ(table[3].kind, itk::SMSMSetting::Kind::List);
+  EXPECT_EQ(table[3].range.minimum, 1.0);
+  EXPECT_EQ(table[3].range.maximum, 9.0);
+  EXPECT_TRUE(table[3].range.whole);
+  for (const char * bad : { "sizes | list 1, 9 | | | | SetSizes | | Several sizes",
+                            "size | number [0, 1] | 7 | | mm | SetSize | The size",
                             "size | number 0, 1 | 7 | | mm | SetSize | | The size",
                             "size | number [0, x] | 7 | | mm | SetSize | | The size",
                             "size | | 7 | | mm | SetSize | | The size" })
