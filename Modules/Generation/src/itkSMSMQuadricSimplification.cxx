@@ -131,8 +131,11 @@ public:
       , m_Parameters(parameters)
   {}
 
-  SMSMTriangleMesh
-  Run(const std::function<void()> & tick, SMSMQuadricSimplificationReport & report);
+  /** Simplifies to each of `targets` (descending) in turn and returns the mesh at each. */
+  std::vector<SMSMTriangleMesh>
+  Run(const std::vector<std::size_t> &  targets,
+      const std::function<void()> &     tick,
+      SMSMQuadricSimplificationReport & report);
 
 private:
   void
@@ -897,8 +900,10 @@ QuadricSimplifier::Output() const
   return out;
 }
 
-SMSMTriangleMesh
-QuadricSimplifier::Run(const std::function<void()> & tick, SMSMQuadricSimplificationReport & report)
+std::vector<SMSMTriangleMesh>
+QuadricSimplifier::Run(const std::vector<std::size_t> &  targets,
+                       const std::function<void()> &     tick,
+                       SMSMQuadricSimplificationReport & report)
 {
   const double angle = m_Parameters.maximumNormalChange;
   if (!(angle > 0.0) || !(angle < 180.0))
@@ -911,30 +916,35 @@ QuadricSimplifier::Run(const std::function<void()> & tick, SMSMQuadricSimplifica
   report.inputFaces = m_Input.triangles.size();
   this->Initialize();
   report.lockedVertices = m_LockedCount;
-  const std::size_t target = m_Parameters.targetFaces;
-  while (m_Faces > target && !m_Heap.empty())
+  std::vector<SMSMTriangleMesh> meshes;
+  meshes.reserve(targets.size());
+  for (const std::size_t target : targets)
   {
-    const HalfedgeIndex h = m_Heap.front().edge;
-    this->HeapRemove(h);
-    if (!this->TryCollapse(h))
+    while (m_Faces > target && !m_Heap.empty())
     {
-      ++report.rejectedCollapses;
-      m_Parked[h] = 1;
-      m_HasParkedEdge[m_Corner[h]] = 1;
-      m_HasParkedEdge[this->Target(h)] = 1;
-      continue;
+      const HalfedgeIndex h = m_Heap.front().edge;
+      this->HeapRemove(h);
+      if (!this->TryCollapse(h))
+      {
+        ++report.rejectedCollapses;
+        m_Parked[h] = 1;
+        m_HasParkedEdge[m_Corner[h]] = 1;
+        m_HasParkedEdge[this->Target(h)] = 1;
+        continue;
+      }
+      this->Collapse(h);
+      ++report.collapses;
+      if (tick && (report.collapses & 1023U) == 0)
+      {
+        tick();
+      }
     }
-    this->Collapse(h);
-    ++report.collapses;
-    if (tick && (report.collapses & 1023U) == 0)
-    {
-      tick();
-    }
+    report.outputFaces = m_Faces;
+    report.targetReached = m_Faces <= target;
+    meshes.push_back(this->Output());
   }
-  report.outputFaces = m_Faces;
-  report.targetReached = m_Faces <= target;
   report.fallbackPlacements = m_Fallbacks;
-  return this->Output();
+  return meshes;
 }
 
 } // namespace
@@ -947,7 +957,22 @@ SMSMSimplifyQuadric(const SMSMTriangleMesh &                    mesh,
 {
   SMSMQuadricSimplificationReport local;
   QuadricSimplifier               simplifier(mesh, parameters);
-  return simplifier.Run(tick, report != nullptr ? *report : local);
+  return std::move(simplifier.Run({ parameters.targetFaces }, tick, report != nullptr ? *report : local).front());
+}
+
+std::vector<SMSMTriangleMesh>
+SMSMSimplifyQuadricToTargets(const SMSMTriangleMesh &                    mesh,
+                             const SMSMQuadricSimplificationParameters & parameters,
+                             const std::vector<std::size_t> &            targets,
+                             const std::function<void()> &               tick)
+{
+  if (!std::is_sorted(targets.rbegin(), targets.rend()))
+  {
+    itkGenericExceptionMacro("Quadric simplification: the targets must be given largest first.");
+  }
+  SMSMQuadricSimplificationReport report;
+  QuadricSimplifier               simplifier(mesh, parameters);
+  return simplifier.Run(targets, tick, report);
 }
 
 SMSMTriangleMesh

@@ -107,6 +107,16 @@ SMSMSimplifyQuadric(const SMSMTriangleMesh &                    mesh,
                     const std::function<void()> &               tick = std::function<void()>(),
                     SMSMQuadricSimplificationReport *           report = nullptr);
 
+/** Simplifies as SMSMSimplifyQuadric() with `parameters` (whose targetFaces is ignored) down to each of `targets`
+ * in turn, largest first, in one run: the meshes returned (in the order of `targets`) are those that separate calls
+ * with each target give, since a smaller target only continues the same deterministic sequence of collapses. A
+ * mesher that tries several targets so pays for one simplification instead of one per target. */
+std::vector<SMSMTriangleMesh>
+SMSMSimplifyQuadricToTargets(const SMSMTriangleMesh &                    mesh,
+                             const SMSMQuadricSimplificationParameters & parameters,
+                             const std::vector<std::size_t> &            targets,
+                             const std::function<void()> &               tick = std::function<void()>());
+
 /** The same with the default options and a target face count. */
 SMSMTriangleMesh
 SMSMSimplifyQuadric(const SMSMTriangleMesh &          mesh,

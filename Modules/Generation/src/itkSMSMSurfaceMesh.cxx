@@ -910,6 +910,32 @@ SMSMComputeSurfaceMesh(const std::uint8_t *                mask,
       double                errorBound{ 0.0 };
       bool                  valid{ false };
     };
+    // The plain simplifications to the multiples of the target, made in one run the first time one is needed (each
+    // is the mesh a separate run to its target gives).
+    std::vector<std::size_t>      plainTargets;
+    std::vector<SMSMTriangleMesh> plainMeshes;
+    for (auto m = std::rbegin(multipliers); m != std::rend(multipliers); ++m)
+    {
+      const double target = *m * static_cast<double>(targetFaces);
+      if (*m > 0.0 && target < static_cast<double>(dense.triangles.size()))
+      {
+        plainTargets.push_back(static_cast<std::size_t>(target));
+      }
+    }
+    const auto plainSimplification = [&](std::size_t target) -> const SMSMTriangleMesh * {
+      const auto found = std::find(plainTargets.begin(), plainTargets.end(), target);
+      if (found == plainTargets.end())
+      {
+        return nullptr;
+      }
+      if (plainMeshes.empty())
+      {
+        SMSMQuadricSimplificationParameters simplification;
+        plainMeshes = SMSMSimplifyQuadricToTargets(dense, simplification, plainTargets, tick);
+        lap("simplification");
+      }
+      return &plainMeshes[static_cast<std::size_t>(found - plainTargets.begin())];
+    };
     DenseLocator::Pointer denseLocator;
     auto                  attempt = [&](std::size_t target, bool decimate, bool bounded) {
       Attempt a;
@@ -935,8 +961,16 @@ SMSMComputeSurfaceMesh(const std::uint8_t *                mask,
         }
         for (unsigned int round = 0;; ++round)
         {
-          simplified = SMSMSimplifyQuadric(dense, simplification, tick);
-          lap("simplification");
+          const SMSMTriangleMesh * plain = bounded ? nullptr : plainSimplification(target);
+          if (plain != nullptr)
+          {
+            simplified = *plain;
+          }
+          else
+          {
+            simplified = SMSMSimplifyQuadric(dense, simplification, tick);
+            lap("simplification");
+          }
           beforeSplitting = SMSMCheckTriangleMesh(simplified, true);
           lap("self-intersection test");
           if (!bounded || !beforeSplitting.selfIntersecting || round == kSelfIntersectionRepairRounds)

@@ -381,6 +381,44 @@ TEST(SMSMQuadricSimplification, Deterministic)
   ExpectValidClosed(a, { 2 });
 }
 
+// One run to several targets gives each target's mesh of a separate run, with plain and with bounded collapses.
+TEST(SMSMQuadricSimplification, SeveralTargetsInOneRunAreTheSeparateRuns)
+{
+  Mesh          dense = IcoSphere(4, 6.0, { { 0.0, 0.0, 0.0 } });
+  std::uint32_t state = 777;
+  for (Vec3 & p : dense.points)
+  {
+    state = state * 1664525U + 1013904223U;
+    const double f = 1.0 + 0.02 * (static_cast<double>(state >> 8) / 16777216.0 - 0.5);
+    p = { f * p[0], f * p[1], f * p[2] };
+  }
+  for (const double bound : { 0.0, 0.05 })
+  {
+    itk::SMSMQuadricSimplificationParameters parameters;
+    parameters.maximumError = bound;
+    const std::vector<std::size_t> targets{ 4000, 2400, 1200, 600, 100 };
+    const std::vector<Mesh>        meshes = itk::SMSMSimplifyQuadricToTargets(dense, parameters, targets);
+    ASSERT_EQ(meshes.size(), targets.size());
+    for (std::size_t k = 0; k < targets.size(); ++k)
+    {
+      parameters.targetFaces = targets[k];
+      const Mesh separate = itk::SMSMSimplifyQuadric(dense, parameters);
+      EXPECT_TRUE(Identical(meshes[k], separate)) << "target " << targets[k] << ", bound " << bound;
+      EXPECT_LE(meshes[k].triangles.size(), std::max<std::size_t>(targets[k], meshes.back().triangles.size()));
+      if (k > 0)
+      {
+        EXPECT_LE(meshes[k].triangles.size(), meshes[k - 1].triangles.size());
+      }
+    }
+    if (bound > 0.0)
+    {
+      EXPECT_GT(meshes.back().triangles.size(), 100U) << "the bound stops the collapses before the last target";
+    }
+  }
+  itk::SMSMQuadricSimplificationParameters parameters;
+  EXPECT_THROW(itk::SMSMSimplifyQuadricToTargets(dense, parameters, { 600, 1200 }), itk::ExceptionObject);
+}
+
 TEST(SMSMQuadricSimplification, FlatFacesStayPlanar)
 {
   const double                         h = 5.0;
