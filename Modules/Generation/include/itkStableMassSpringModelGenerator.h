@@ -45,12 +45,14 @@ namespace itk
  * [2 v, 8 mm] and the surface edge 1.5 T clamped to [E, the sensor spacing], with E the larger of 1.2 v and the
  * edge at which the surface would have SurfaceFaceBudget faces (so a large thin object, a skull or a pelvis, gets a
  * model that segments in seconds). The generator then measures the rest surface's fidelity (SMSMModelFidelity:
- * Dice of the voxelised rest surface against the object); while it is below 0.95 and the edge is automatic and
- * above E, the surface is made again with edges 0.7 times as long (not below E), at most 3 times. GetFidelity() gives
- * the final value, which is also stored in the model (generator.fidelity_dice), and a warning says when it stays below
- * 0.95. Explicit values always win. Presets give the paper's two cases: ApplyPreset("ventricle") (wall and blood pool
- * volumetric, wall surface: inner region by convex hull; "white wall, black interior") and ApplyPreset("cartilage")
- * (one volumetric group and its surface). All parameters used are stored in the model (and so in the model file).
+ * Dice of the voxelised rest surface against the object); while it is below 0.95, or the surface had to be simplified
+ * with an error bound because its plain simplification crossed the object's own wall (walls closer than the edges)
+ * and twice its faces stay within SurfaceFaceBudget, and the edge is automatic and above E, the surface is made again
+ * with edges 0.7 times as long (not below E), at most 3 times. GetFidelity() gives the final value, which is also
+ * stored in the model (generator.fidelity_dice), and a warning says when it stays below 0.95. Explicit values always
+ * win. Presets give the paper's two cases: ApplyPreset("ventricle") (wall and blood pool volumetric, wall surface:
+ * inner region by convex hull; "white wall, black interior") and ApplyPreset("cartilage") (one volumetric group and its
+ * surface). All parameters used are stored in the model (and so in the model file).
  *
  * Target intensities: given per group (SetObjectIntensity / SetInnerIntensity; a NaN means "not given"), or
  * sampled from the intensity image at each sensor. Without an image and without given intensities, the

@@ -243,7 +243,16 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
       submodel = surface->GetOutput();
       submodel->DisconnectPipeline();
       m_Fidelity = this->MeasureFidelity(*submodel, regions);
-      if (!automaticEdge || m_Fidelity >= 0.95 || m_EffectiveSurfaceEdgeLength <= minimumEdge || attempt >= 3)
+      // A surface that had to be simplified with an error bound (its plain simplification crossed the object's own
+      // wall: walls closer than the edges) is as coarse as the bound lets it be, which the fidelity does not see but
+      // the segmentation does: such an automatic edge is too long for the object, and is shortened too, as long as
+      // the finer surface (about twice the faces) stays within the face budget.
+      const auto & surfaceParameters = submodel->GetGroup(0).parameters;
+      const auto   bound = surfaceParameters.find("simplification-error-bound");
+      const bool   withinBudget = m_SurfaceFaceBudget == 0 || 2 * submodel->GetNumberOfFaces() <= m_SurfaceFaceBudget;
+      const bool   crossedWall = bound != surfaceParameters.end() && std::stod(bound->second) > 0.0 && withinBudget;
+      if (!automaticEdge || (m_Fidelity >= 0.95 && !crossedWall) || m_EffectiveSurfaceEdgeLength <= minimumEdge ||
+          attempt >= 3)
       {
         break;
       }

@@ -6,6 +6,9 @@
  *=========================================================================*/
 #include "itkStableMassSpringModelGenerator.h"
 
+#include "itkImageFileReader.h"
+#include "itkImageRegionIteratorWithIndex.h"
+#include "itksys/SystemTools.hxx"
 #include "itkSMSMPhantom.h"
 #include "detail/itkSMSMPointLocator.h"
 #include "itkStableMassSpringModelFileReader.h"
@@ -316,4 +319,51 @@ TEST(StableMassSpringModelGenerator, SurfaceFaceBudgetBoundsTheAutomaticDetail)
     EXPECT_EQ(model->GetGenerationParameters().at("generator.surface_face_budget"),
               std::to_string(generator->GetSurfaceFaceBudget()));
   }
+}
+
+// A structure whose walls lie closer than the automatic surface edge: the plain simplification at that edge crosses
+// from one wall to the other, and the error-bounded one that replaces it is as coarse as its bound allows (which
+// the fidelity does not see, but the segmentation does), so the generator shortens the automatic edge until the
+// plain simplification holds. The case: INIA19's NeuroMaps label 55 flipped along its first index axis, the sample
+// of the real-MRI benchmark's mirror protocol (Debian's mricron-data; skipped without it).
+TEST(StableMassSpringModelGenerator, WallsCloserThanTheEdgeShortenTheAutomaticEdge)
+{
+  const std::string atlas = "/usr/share/mricron/templates/inia19-NeuroMaps.nii.gz";
+  if (!itksys::SystemTools::FileExists(atlas, true))
+  {
+    GTEST_SKIP() << atlas << " is not installed (Debian's mricron-data)";
+  }
+  using AtlasType = itk::Image<unsigned short, 3>;
+  auto reader = itk::ImageFileReader<AtlasType>::New();
+  reader->SetFileName(atlas);
+  reader->Update();
+  const AtlasType * labels = reader->GetOutput();
+  auto              sample = LabelImageType::New();
+  sample->CopyInformation(labels);
+  sample->SetRegions(labels->GetLargestPossibleRegion());
+  sample->Allocate(true);
+  const auto size = labels->GetLargestPossibleRegion().GetSize();
+  for (itk::ImageRegionIteratorWithIndex<LabelImageType> it(sample, sample->GetLargestPossibleRegion()); !it.IsAtEnd();
+       ++it)
+  {
+    auto index = it.GetIndex();
+    index[0] = static_cast<itk::IndexValueType>(size[0]) - 1 - index[0];
+    it.Set(labels->GetPixel(index) == 55 ? 1 : 0);
+  }
+  auto generator = GeneratorType::New();
+  generator->SetSegmentation(sample);
+  generator->StorePlacementImageOff();
+  generator->Update();
+  const ModelType * model = generator->GetOutput();
+  const auto &      surface = model->GetGroup(1).parameters;
+  const double      first = std::min(1.5 * generator->GetObjectThickness(), generator->GetEffectiveSensorSpacing());
+  std::cout << "label 55: thickness " << generator->GetObjectThickness() << " mm, edge " << first << " -> "
+            << generator->GetEffectiveSurfaceEdgeLength() << " mm (mean " << generator->GetSurfaceMeanEdgeLength()
+            << " mm), " << model->GetNumberOfFaces() << " faces, error bound "
+            << surface.at("simplification-error-bound") << " mm, fidelity " << generator->GetFidelity() << std::endl;
+  // Before: the first edge (3.25 mm), a surface simplified with an error bound of a quarter voxel, 5,072 faces.
+  EXPECT_LT(generator->GetEffectiveSurfaceEdgeLength(), 0.99 * first);
+  EXPECT_EQ(std::stod(surface.at("simplification-error-bound")), 0.0);
+  EXPECT_GT(model->GetNumberOfFaces(), 8000U);
+  EXPECT_GE(generator->GetFidelity(), 0.95);
 }
