@@ -259,6 +259,11 @@ private:
   /** The fidelity of a model's rest surface to the object of regions. */
   double
   MeasureFidelity(const ModelType & model, const LabelImageType * regions) const;
+
+  /** Whether an automatic surface edge should be shortened: the fidelity (m_Fidelity) is below 0.95, or the surface
+   * needed an error-bounded simplification and a finer one stays within the face budget. */
+  bool
+  NeedsFinerSurface(const ModelType & surface) const;
   /** Sets the estimated segmentation time and memory of the model and warns when it will be slow. */
   void
   EstimateSegmentationCost(const ModelType & model, const LabelImageType * regions);

@@ -243,15 +243,7 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
       submodel = surface->GetOutput();
       submodel->DisconnectPipeline();
       m_Fidelity = this->MeasureFidelity(*submodel, regions);
-      // A surface that had to be simplified with an error bound (its plain simplification crossed the object's own
-      // wall: walls closer than the edges) is as coarse as the bound lets it be, which the fidelity does not see but
-      // the segmentation does: such an automatic edge is too long for the object, and is shortened too, as long as
-      // the finer surface (about twice the faces) stays within the face budget.
-      const auto & surfaceParameters = submodel->GetGroup(0).parameters;
-      const auto   bound = surfaceParameters.find("simplification-error-bound");
-      const bool   withinBudget = m_SurfaceFaceBudget == 0 || 2 * submodel->GetNumberOfFaces() <= m_SurfaceFaceBudget;
-      const bool   crossedWall = bound != surfaceParameters.end() && std::stod(bound->second) > 0.0 && withinBudget;
-      if (!automaticEdge || (m_Fidelity >= 0.95 && !crossedWall) || m_EffectiveSurfaceEdgeLength <= minimumEdge ||
+      if (!automaticEdge || !this->NeedsFinerSurface(*submodel) || m_EffectiveSurfaceEdgeLength <= minimumEdge ||
           attempt >= 3)
       {
         break;
@@ -262,10 +254,10 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::GenerateData()
     assembly->AddInput(submodel);
     if (m_Fidelity < 0.95)
     {
-      itkWarningMacro("The rest surface's fidelity to the sample is " << m_Fidelity
-                                                                      << " (Dice, below 0.95): the model cannot "
-                                                                         "segment better than that; give a "
-                                                                         "shorter surface_edge or more surface_faces.");
+      itkWarningMacro("The rest surface's fidelity to the sample is "
+                      << m_Fidelity
+                      << " (Dice, below 0.95): the model cannot segment better than that; give a shorter surface_edge "
+                         "or more surface_faces.");
     }
   }
 
@@ -456,6 +448,24 @@ StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::EstimateSegmenta
                                      << " MB. For a faster model give a longer surface edge (surface_edge), "
                                         "fewer surface_faces or a larger sensor_spacing.");
   }
+}
+
+template <typename TSegmentation, typename TIntensityImage>
+bool
+StableMassSpringModelGenerator<TSegmentation, TIntensityImage>::NeedsFinerSurface(const ModelType & surface) const
+{
+  if (m_Fidelity < 0.95)
+  {
+    return true;
+  }
+  // A surface that had to be simplified with an error bound (its plain simplification crossed the object's own
+  // wall: walls closer than the edges) is as coarse as the bound lets it be, which the fidelity does not see but
+  // the segmentation does: such an automatic edge is too long for the object, and is shortened too, as long as
+  // the finer surface (about twice the faces) stays within the face budget.
+  const auto & parameters = surface.GetGroup(0).parameters;
+  const auto   bound = parameters.find("simplification-error-bound");
+  const bool   withinBudget = m_SurfaceFaceBudget == 0 || 2 * surface.GetNumberOfFaces() <= m_SurfaceFaceBudget;
+  return bound != parameters.end() && std::stod(bound->second) > 0.0 && withinBudget;
 }
 
 template <typename TSegmentation, typename TIntensityImage>

@@ -658,6 +658,86 @@ VertexNormals(const SMSMTriangleMesh & mesh)
   return normals;
 }
 
+/** The target face count, the target edge and the maximum edge of the simplified surface, from the dense surface's
+ * area and the parameters (a face count, or an edge length), into the result. */
+void
+SetSurfaceTargets(const SMSMSurfaceMeshParameters & parameters, double denseArea, SMSMSurfaceMeshResult & result)
+{
+  const double sqrt3over4 = std::sqrt(3.0) / 4.0;
+  std::size_t  targetFaces = 0;
+  if (parameters.targetNumberOfFaces > 0)
+  {
+    targetFaces = parameters.targetNumberOfFaces;
+    result.targetEdgeLength = std::sqrt(kFaceFactor * denseArea / (sqrt3over4 * targetFaces));
+  }
+  else
+  {
+    result.targetEdgeLength = parameters.targetEdgeLength;
+    const double faces =
+      kFaceFactor * denseArea / (sqrt3over4 * parameters.targetEdgeLength * parameters.targetEdgeLength);
+    targetFaces = static_cast<std::size_t>(std::min(std::round(faces), 1e15));
+  }
+  result.targetFaces = std::max<std::size_t>(targetFaces, 4);
+  // Automatic maximum edge: 1.5 times the target edge; 2 times for a face-count target, so the splitting does
+  // not add many faces to the count asked for.
+  result.maximumEdgeLength = parameters.maximumEdgeLength > 0.0
+                               ? parameters.maximumEdgeLength
+                               : (parameters.targetNumberOfFaces > 0 ? 2.0 : 1.5) * result.targetEdgeLength;
+}
+
+/** One attempt of the mesher: the simplified, split and checked surface. */
+struct Attempt
+{
+  SMSMTriangleMesh      mesh;
+  SMSMTriangleMeshCheck check;
+  std::size_t           decimatedFaces{ 0 };
+  std::size_t           keptVertices{ 0 };
+  double                errorBound{ 0.0 };
+  bool                  valid{ false };
+};
+
+/** The plain simplifications of a dense surface to the multiples of a target face count that are below its face
+ * count, made in one run the first time one is asked for (each is the mesh a separate run to its target gives). */
+class PlainSimplifications
+{
+public:
+  PlainSimplifications(const SMSMTriangleMesh & dense, const std::vector<double> & multipliers, std::size_t targetFaces)
+      : m_Dense(dense)
+  {
+    for (const double m : multipliers)
+    {
+      const double target = m * static_cast<double>(targetFaces);
+      if (m > 0.0 && target < static_cast<double>(dense.triangles.size()))
+      {
+        m_Targets.push_back(static_cast<std::size_t>(target));
+      }
+    }
+  }
+
+  /** The mesh simplified to `target` faces, or nullptr when it is not one of the targets; `made` runs after the
+   * one simplification run. */
+  const SMSMTriangleMesh *
+  Get(std::size_t target, const std::function<void()> & tick, const std::function<void()> & made)
+  {
+    const auto found = std::find(m_Targets.begin(), m_Targets.end(), target);
+    if (found == m_Targets.end())
+    {
+      return nullptr;
+    }
+    if (m_Meshes.empty())
+    {
+      m_Meshes = SMSMSimplifyQuadricToTargets(m_Dense, SMSMQuadricSimplificationParameters(), m_Targets, tick);
+      made();
+    }
+    return &m_Meshes[static_cast<std::size_t>(found - m_Targets.begin())];
+  }
+
+private:
+  const SMSMTriangleMesh &      m_Dense;
+  std::vector<std::size_t>      m_Targets;
+  std::vector<SMSMTriangleMesh> m_Meshes;
+};
+
 } // namespace
 
 void
@@ -878,64 +958,13 @@ SMSMComputeSurfaceMesh(const std::uint8_t *                mask,
     result.denseFaces = dense.triangles.size();
     result.denseArea = denseCheck.area;
     result.smoothingIterations = smoothing;
-    std::size_t targetFaces = 0;
-    if (parameters.targetNumberOfFaces > 0)
-    {
-      targetFaces = parameters.targetNumberOfFaces;
-      result.targetEdgeLength = std::sqrt(kFaceFactor * denseCheck.area / (sqrt3over4 * targetFaces));
-    }
-    else
-    {
-      result.targetEdgeLength = parameters.targetEdgeLength;
-      const double faces =
-        kFaceFactor * denseCheck.area / (sqrt3over4 * parameters.targetEdgeLength * parameters.targetEdgeLength);
-      targetFaces = static_cast<std::size_t>(std::min(std::round(faces), 1e15));
-    }
-    targetFaces = std::max<std::size_t>(targetFaces, 4);
-    result.targetFaces = targetFaces;
-    // Automatic maximum edge: 1.5 times the target edge; 2 times for a face-count target, so the splitting does
-    // not add many faces to the count asked for.
-    result.maximumEdgeLength = parameters.maximumEdgeLength > 0.0
-                                 ? parameters.maximumEdgeLength
-                                 : (parameters.targetNumberOfFaces > 0 ? 2.0 : 1.5) * result.targetEdgeLength;
+    SetSurfaceTargets(parameters, denseCheck.area, result);
+    const std::size_t targetFaces = result.targetFaces;
 
     // One attempt: simplify a copy of the dense surface to `target` faces (none when decimate is false), split
     // long edges, check. Returns whether the result passed every check.
-    struct Attempt
-    {
-      SMSMTriangleMesh      mesh;
-      SMSMTriangleMeshCheck check;
-      std::size_t           decimatedFaces{ 0 };
-      std::size_t           keptVertices{ 0 };
-      double                errorBound{ 0.0 };
-      bool                  valid{ false };
-    };
-    // The plain simplifications to the multiples of the target, made in one run the first time one is needed (each
-    // is the mesh a separate run to its target gives).
-    std::vector<std::size_t>      plainTargets;
-    std::vector<SMSMTriangleMesh> plainMeshes;
-    for (auto m = std::rbegin(multipliers); m != std::rend(multipliers); ++m)
-    {
-      const double target = *m * static_cast<double>(targetFaces);
-      if (*m > 0.0 && target < static_cast<double>(dense.triangles.size()))
-      {
-        plainTargets.push_back(static_cast<std::size_t>(target));
-      }
-    }
-    const auto plainSimplification = [&](std::size_t target) -> const SMSMTriangleMesh * {
-      const auto found = std::find(plainTargets.begin(), plainTargets.end(), target);
-      if (found == plainTargets.end())
-      {
-        return nullptr;
-      }
-      if (plainMeshes.empty())
-      {
-        SMSMQuadricSimplificationParameters simplification;
-        plainMeshes = SMSMSimplifyQuadricToTargets(dense, simplification, plainTargets, tick);
-        lap("simplification");
-      }
-      return &plainMeshes[static_cast<std::size_t>(found - plainTargets.begin())];
-    };
+    PlainSimplifications plain(
+      dense, std::vector<double>(std::rbegin(multipliers), std::rend(multipliers)), targetFaces);
     DenseLocator::Pointer denseLocator;
     auto                  attempt = [&](std::size_t target, bool decimate, bool bounded) {
       Attempt a;
@@ -961,10 +990,11 @@ SMSMComputeSurfaceMesh(const std::uint8_t *                mask,
         }
         for (unsigned int round = 0;; ++round)
         {
-          const SMSMTriangleMesh * plain = bounded ? nullptr : plainSimplification(target);
-          if (plain != nullptr)
+          const SMSMTriangleMesh * plainMesh =
+            bounded ? nullptr : plain.Get(target, tick, [&] { lap("simplification"); });
+          if (plainMesh != nullptr)
           {
-            simplified = *plain;
+            simplified = *plainMesh;
           }
           else
           {
