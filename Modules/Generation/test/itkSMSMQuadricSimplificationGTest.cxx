@@ -357,17 +357,27 @@ TEST(SMSMQuadricSimplification, TorusKeepsGenusOne)
   }
 }
 
-TEST(SMSMQuadricSimplification, Deterministic)
+namespace
 {
-  // A sphere with pseudo-random radial noise (no cost ties): three runs, with and without a tick and a report.
-  Mesh          dense = IcoSphere(4, 6.0, { { 0.0, 0.0, 0.0 } });
-  std::uint32_t state = 12345;
+// A sphere of radius 6 with pseudo-random radial noise of the given relative amplitude (no cost ties).
+Mesh
+NoisySphere(std::uint32_t state, double amplitude)
+{
+  Mesh dense = IcoSphere(4, 6.0, { { 0.0, 0.0, 0.0 } });
   for (Vec3 & p : dense.points)
   {
     state = state * 1664525U + 1013904223U;
-    const double f = 1.0 + 0.01 * (static_cast<double>(state >> 8) / 16777216.0 - 0.5);
+    const double f = 1.0 + amplitude * (static_cast<double>(state >> 8) / 16777216.0 - 0.5);
     p = { f * p[0], f * p[1], f * p[2] };
   }
+  return dense;
+}
+} // namespace
+
+TEST(SMSMQuadricSimplification, Deterministic)
+{
+  // A sphere with pseudo-random radial noise (no cost ties): three runs, with and without a tick and a report.
+  const Mesh                           dense = NoisySphere(12345, 0.01);
   const Mesh                           a = itk::SMSMSimplifyQuadric(dense, 600);
   const Mesh                           b = itk::SMSMSimplifyQuadric(dense, 600);
   itk::SMSMQuadricSimplificationReport report;
@@ -384,14 +394,7 @@ TEST(SMSMQuadricSimplification, Deterministic)
 // One run to several targets gives each target's mesh of a separate run, with plain and with bounded collapses.
 TEST(SMSMQuadricSimplification, SeveralTargetsInOneRunAreTheSeparateRuns)
 {
-  Mesh          dense = IcoSphere(4, 6.0, { { 0.0, 0.0, 0.0 } });
-  std::uint32_t state = 777;
-  for (Vec3 & p : dense.points)
-  {
-    state = state * 1664525U + 1013904223U;
-    const double f = 1.0 + 0.02 * (static_cast<double>(state >> 8) / 16777216.0 - 0.5);
-    p = { f * p[0], f * p[1], f * p[2] };
-  }
+  const Mesh dense = NoisySphere(777, 0.02);
   for (const double bound : { 0.0, 0.05 })
   {
     itk::SMSMQuadricSimplificationParameters parameters;

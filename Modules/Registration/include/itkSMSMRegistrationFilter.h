@@ -171,6 +171,10 @@ public:
   {
     return m_AutomaticPlacementOptions;
   }
+  /** The automatic placement options with an abort poll: each poll fires a ProgressEvent (at most every 10 ms), so
+   * an observer can call AbortGenerateDataOn() during a placement as during the adaptation. */
+  SMSMAutomaticPlacementOptions
+  GetAbortablePlacementOptions();
   /** The automatic placement of the last Update() (its transform is null when none ran). */
   const SMSMAutomaticPlacementResult &
   GetAutomaticPlacementResult() const

@@ -293,21 +293,7 @@ SMSMRegistrationFilter<TImage, TSegmentation>::PlaceInitially(const ModelType * 
   typename TransformType::ConstPointer transform = m_InitialTransform;
   if (m_AutomaticPlacement && m_InitialTransform.IsNull() && m_ModelLandmarks.empty())
   {
-    // The placement polls for an abort: each poll fires a ProgressEvent (at most every 10 ms), so an observer can
-    // call AbortGenerateDataOn() during the placement as during the adaptation.
-    SMSMAutomaticPlacementOptions options = m_AutomaticPlacementOptions;
-    const std::function<bool()>   userRequested = options.abortRequested;
-    auto                          lastEvent = std::chrono::steady_clock::time_point{};
-    options.abortRequested = [this, userRequested, lastEvent]() mutable {
-      const auto now = std::chrono::steady_clock::now();
-      if (now - lastEvent >= std::chrono::milliseconds(10))
-      {
-        lastEvent = now;
-        this->UpdateProgress(this->GetProgress());
-      }
-      return this->GetAbortGenerateData() || (userRequested && userRequested());
-    };
-    m_AutomaticPlacementResult = SMSMFindAutomaticPlacement(*input, image, options);
+    m_AutomaticPlacementResult = SMSMFindAutomaticPlacement(*input, image, this->GetAbortablePlacementOptions());
     m_UsedAutomaticPlacement = true;
     transform = m_AutomaticPlacementResult.transform.GetPointer();
     for (const std::string & warning : m_AutomaticPlacementResult.warnings)
@@ -442,6 +428,25 @@ SMSMRegistrationFilter<TImage, TSegmentation>::WriteSegmentation(const ModelType
   {
     it.Set(static_cast<typename SegmentationType::PixelType>(mask[v]));
   }
+}
+
+template <typename TImage, typename TSegmentation>
+SMSMAutomaticPlacementOptions
+SMSMRegistrationFilter<TImage, TSegmentation>::GetAbortablePlacementOptions()
+{
+  SMSMAutomaticPlacementOptions options = m_AutomaticPlacementOptions;
+  const std::function<bool()>   userRequested = options.abortRequested;
+  auto                          lastEvent = std::chrono::steady_clock::time_point{};
+  options.abortRequested = [this, userRequested, lastEvent]() mutable {
+    const auto now = std::chrono::steady_clock::now();
+    if (now - lastEvent >= std::chrono::milliseconds(10))
+    {
+      lastEvent = now;
+      this->UpdateProgress(this->GetProgress());
+    }
+    return this->GetAbortGenerateData() || (userRequested && userRequested());
+  };
+  return options;
 }
 
 template <typename TImage, typename TSegmentation>

@@ -64,20 +64,7 @@ PlaceSet(const ModelType & set, SMSMStructureFilterType * filter, SMSMStructureS
   {
     return;
   }
-  SMSMAutomaticPlacementOptions options = filter->GetAutomaticPlacementOptions();
-  const auto                    userRequested = options.abortRequested;
-  // Polled often: a ProgressEvent at most every 10 ms lets an observer abort, as in the filter's own placement.
-  auto lastEvent = std::chrono::steady_clock::time_point{};
-  options.abortRequested = [filter, userRequested, lastEvent]() mutable {
-    const auto now = std::chrono::steady_clock::now();
-    if (now - lastEvent >= std::chrono::milliseconds(10))
-    {
-      lastEvent = now;
-      filter->UpdateProgress(filter->GetProgress());
-    }
-    return filter->GetAbortGenerateData() || (userRequested && userRequested());
-  };
-  result.placement = SMSMFindAutomaticPlacement(set, filter->GetImage(), options);
+  result.placement = SMSMFindAutomaticPlacement(set, filter->GetImage(), filter->GetAbortablePlacementOptions());
   result.automaticPlacement = true;
   filter->AutomaticPlacementOff();
   filter->SetInitialTransform(result.placement.transform.GetPointer());
