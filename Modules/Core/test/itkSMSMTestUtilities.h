@@ -4,7 +4,8 @@
  *  Licensed under the Apache License, Version 2.0.
  *
  *=========================================================================*/
-// Test helpers (header only): temporary folders, running the smsm program, reading PNG pictures back.
+// Test helpers (header only): exception messages, temporary folders, running the smsm program, reading PNG pictures
+// back.
 #ifndef itkSMSMTestUtilities_h
 #define itkSMSMTestUtilities_h
 
@@ -12,12 +13,14 @@
 #include "itkImageFileReader.h"
 #include "itkPNGImageIO.h"
 #include "itkRGBPixel.h"
+#include "itkSMSMMessage.h"
 #include "itksys/SystemTools.hxx"
 
 #include <csignal>
 #include <cstdlib>
 #include <fcntl.h>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <sstream>
 #include <string>
@@ -77,6 +80,22 @@ struct CommandResult
   /** RunCommandAndSignal: the marker came and the signal was sent. */
   bool signalled{ false };
 };
+
+/** The one-line message (as the front ends show it) of the itk::ExceptionObject that `call` throws, or "(no
+ * exception)". */
+inline std::string
+ExceptionMessage(const std::function<void()> & call)
+{
+  try
+  {
+    call();
+  }
+  catch (const ExceptionObject & e)
+  {
+    return SMSMOneLineMessage(e.GetDescription());
+  }
+  return "(no exception)";
+}
 
 inline std::string
 ReadTextFile(const std::string & file)

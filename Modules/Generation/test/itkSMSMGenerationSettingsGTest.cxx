@@ -6,6 +6,7 @@
  *=========================================================================*/
 // The generation settings: their defaults are the generator's, values are checked against the table, they are
 // applied after the preset, and a model beyond the limits is refused before the work.
+#include "itkSMSMTestUtilities.h"
 #include "itkSMSMGenerationSettings.h"
 #include "itkStableMassSpringModelGenerator.h"
 
@@ -25,19 +26,7 @@ using ImageType = itk::Image<float, 3>;
 using GeneratorType = itk::StableMassSpringModelGenerator<ImageType, ImageType>;
 using Settings = itk::SMSMGenerationSettings;
 
-std::string
-Message(const std::function<void()> & call)
-{
-  try
-  {
-    call();
-  }
-  catch (const itk::ExceptionObject & e)
-  {
-    return itk::SMSMOneLineMessage(e.GetDescription()); // as the front ends show it
-  }
-  return "(no exception)";
-}
+using itk::SMSMTest::ExceptionMessage;
 
 /** A cube of side `side` voxels of 1 mm inside an image of `size` voxels. */
 ImageType::Pointer
@@ -132,7 +121,7 @@ TEST(SMSMGenerationSettings, EveryNumberIsCheckedAgainstItsRange)
     {
       Settings settings;
       settings.SetNumber(entry.name, refused);
-      const std::string message = Message([&] { settings.Validate(); });
+      const std::string message = ExceptionMessage([&] { settings.Validate(); });
       EXPECT_EQ(message.find(entry.name + " = " + itk::SMSMSettingNumber(refused) + " is out of range; give " +
                              itk::SMSMRangeText(entry.range)),
                 0u)
@@ -142,7 +131,8 @@ TEST(SMSMGenerationSettings, EveryNumberIsCheckedAgainstItsRange)
     {
       Settings settings;
       settings.SetNumber(entry.name, std::floor((entry.range.minimum + entry.range.maximum) / 2.0) + 0.5);
-      EXPECT_NE(Message([&] { settings.Validate(); }).find("is not a whole number"), std::string::npos) << entry.name;
+      EXPECT_NE(ExceptionMessage([&] { settings.Validate(); }).find("is not a whole number"), std::string::npos)
+        << entry.name;
     }
   }
 }
@@ -152,7 +142,7 @@ TEST(SMSMGenerationSettings, SettingsThatExcludeEachOtherAreRefused)
   Settings settings;
   settings.SetNumber("surface_faces", 100);
   settings.SetNumber("surface_edge", 2.0);
-  EXPECT_NE(Message([&] { settings.Validate(); }).find("exclude each other"), std::string::npos);
+  EXPECT_NE(ExceptionMessage([&] { settings.Validate(); }).find("exclude each other"), std::string::npos);
   settings.Unset("surface_edge");
   EXPECT_NO_THROW(settings.Validate());
   settings.SetFlag("no_surface", true);
@@ -176,13 +166,13 @@ TEST(SMSMGenerationSettings, ModelsBeyondTheLimitsAreRefusedBeforeTheWork)
   EXPECT_NO_THROW(defaults.CheckModelSize(cube.GetPointer()));
   Settings fine;
   fine.SetNumber("sensor_spacing", 0.01); // 8e9 sensors
-  const std::string masses = Message([&] { fine.CheckModelSize(cube.GetPointer()); });
+  const std::string masses = ExceptionMessage([&] { fine.CheckModelSize(cube.GetPointer()); });
   EXPECT_NE(masses.find("give sensor_spacing (and inner_spacing) of at least 0.2 mm"), std::string::npos) << masses;
   fine.SetNumber("sensor_spacing", 0.2);
   EXPECT_NO_THROW(fine.CheckModelSize(cube.GetPointer()));
   Settings edge;
   edge.SetNumber("surface_edge", 0.01);
-  const std::string faces = Message([&] { edge.CheckModelSize(cube.GetPointer()); });
+  const std::string faces = ExceptionMessage([&] { edge.CheckModelSize(cube.GetPointer()); });
   EXPECT_NE(faces.find("give surface_edge of at least"), std::string::npos) << faces;
   edge.SetFlag("no_surface", true);
   edge.Unset("surface_edge");

@@ -6,6 +6,7 @@
  *=========================================================================*/
 // The segmentation settings: their defaults are the registration filter's, values are checked against the table,
 // the placement policy and the checks of the placement's inputs.
+#include "itkSMSMTestUtilities.h"
 #include "itkSMSMRegistrationFilter.h"
 #include "itkSMSMSegmentationSettings.h"
 #include "itkSMSMTestModels.h"
@@ -29,19 +30,7 @@ using MaskType = itk::Image<unsigned char, 3>;
 using FilterType = itk::SMSMRegistrationFilter<ImageType, MaskType>;
 using Settings = itk::SMSMSegmentationSettings;
 
-std::string
-Message(const std::function<void()> & call)
-{
-  try
-  {
-    call();
-  }
-  catch (const itk::ExceptionObject & e)
-  {
-    return itk::SMSMOneLineMessage(e.GetDescription()); // as the front ends show it
-  }
-  return "(no exception)";
-}
+using itk::SMSMTest::ExceptionMessage;
 
 itk::StableMassSpringModel::Pointer
 CubeModel()
@@ -140,7 +129,7 @@ TEST(SMSMSegmentationSettings, EveryNumberIsCheckedAgainstItsRange)
     {
       Settings settings;
       settings.SetNumber(entry.name, refused);
-      const std::string message = Message([&] { settings.Validate(); });
+      const std::string message = ExceptionMessage([&] { settings.Validate(); });
       EXPECT_EQ(message.find(entry.name + " = " + itk::SMSMSettingNumber(refused) + " is out of range; give " +
                              itk::SMSMRangeText(entry.range)),
                 0u)
@@ -154,8 +143,9 @@ TEST(SMSMSegmentationSettings, ChoicesAndExclusionsAreChecked)
 {
   Settings settings;
   settings.SetChoice("placement", "sideways");
-  EXPECT_NE(Message([&] { settings.Validate(); }).find("placement = 'sideways' is not allowed; give one of auto"),
-            std::string::npos);
+  EXPECT_NE(
+    ExceptionMessage([&] { settings.Validate(); }).find("placement = 'sideways' is not allowed; give one of auto"),
+    std::string::npos);
   settings.SetChoice("placement", "REST");
   EXPECT_NO_THROW(settings.Validate());
   EXPECT_EQ(settings.GetChoice("placement"), "rest");
@@ -181,7 +171,7 @@ TEST(SMSMSegmentationSettings, PlacementPolicy)
   rest.SetChoice("placement", "rest");
   EXPECT_EQ(rest.ResolvePlacement(false, true).placement, "rest");
   EXPECT_TRUE(rest.ResolvePlacement(false, false).note.empty());
-  const std::string combined = Message([&] { rest.ResolvePlacement(true, true); });
+  const std::string combined = ExceptionMessage([&] { rest.ResolvePlacement(true, true); });
   EXPECT_EQ(combined.find("placement = rest cannot be combined with initial_transform or landmarks"), 0u) << combined;
   EXPECT_THROW(rest.CheckPlacementSettings(true), itk::InvalidArgumentError);
 
@@ -191,7 +181,7 @@ TEST(SMSMSegmentationSettings, PlacementPolicy)
 
   Settings autoOnly;
   autoOnly.SetChoice("placement", "auto");
-  const std::string noImage = Message([&] { autoOnly.ResolvePlacement(false, false); });
+  const std::string noImage = ExceptionMessage([&] { autoOnly.ResolvePlacement(false, false); });
   EXPECT_EQ(noImage.find("placement = auto: the model has no placement image"), 0u) << noImage;
   EXPECT_EQ(noImage.find("--"), std::string::npos) << noImage;
 
@@ -200,7 +190,7 @@ TEST(SMSMSegmentationSettings, PlacementPolicy)
   EXPECT_NO_THROW(affine.CheckPlacementSettings(false));
   EXPECT_THROW(affine.CheckPlacementSettings(true), itk::InvalidArgumentError);
   affine.SetChoice("placement", "rest");
-  EXPECT_NE(Message([&] { affine.CheckPlacementSettings(false); }).find("placement_affine = on refines"),
+  EXPECT_NE(ExceptionMessage([&] { affine.CheckPlacementSettings(false); }).find("placement_affine = on refines"),
             std::string::npos);
 }
 
@@ -212,20 +202,23 @@ TEST(SMSMSegmentationSettings, InitialTransformsThatCannotPlaceTheModelAreRefuse
   EXPECT_NO_THROW(Settings::CheckInitialTransform(identity, *model, image, "Initial transform 'id.tfm'"));
   auto tiny = itk::AffineTransform<double, 3>::New();
   tiny->Scale(0.001);
-  const std::string scaled = Message([&] { Settings::CheckInitialTransform(tiny, *model, image, "Initial 'a'"); });
+  const std::string scaled =
+    ExceptionMessage([&] { Settings::CheckInitialTransform(tiny, *model, image, "Initial 'a'"); });
   EXPECT_EQ(scaled.find("Initial 'a' scales the model by 0.001"), 0u) << scaled;
   auto                                                   far = itk::TranslationTransform<double, 3>::New();
   itk::TranslationTransform<double, 3>::OutputVectorType offset;
   offset.Fill(1000.0);
   far->Translate(offset);
-  EXPECT_NE(Message([&] { Settings::CheckInitialTransform(far, *model, image, "T"); }).find("entirely outside"),
-            std::string::npos);
+  EXPECT_NE(
+    ExceptionMessage([&] { Settings::CheckInitialTransform(far, *model, image, "T"); }).find("entirely outside"),
+    std::string::npos);
   EXPECT_NO_THROW(Settings::CheckInitialTransform(far, *model, nullptr, "T"));
   auto nonFinite = itk::TranslationTransform<double, 3>::New();
   offset.Fill(std::numeric_limits<double>::quiet_NaN());
   nonFinite->Translate(offset);
-  EXPECT_NE(Message([&] { Settings::CheckInitialTransform(nonFinite, *model, image, "T"); }).find("non-finite"),
-            std::string::npos);
+  EXPECT_NE(
+    ExceptionMessage([&] { Settings::CheckInitialTransform(nonFinite, *model, image, "T"); }).find("non-finite"),
+    std::string::npos);
 }
 
 TEST(SMSMSegmentationSettings, LandmarksThatCannotPlaceTheModelAreRefused)
@@ -247,15 +240,16 @@ TEST(SMSMSegmentationSettings, LandmarksThatCannotPlaceTheModelAreRefused)
     same.push_back(p);
   }
   EXPECT_NO_THROW(Settings::CheckLandmarks(spread, spread, "model", "image"));
-  EXPECT_EQ(Message([&] {
+  EXPECT_EQ(ExceptionMessage([&] {
               Settings::CheckLandmarks(spread, line, "M", "Landmark file 'i.csv'");
             }).find("Landmark file 'i.csv': its 5 points are collinear"),
             0u);
-  EXPECT_NE(Message([&] { Settings::CheckLandmarks(same, spread, "M", "I"); }).find("all the same point"),
+  EXPECT_NE(ExceptionMessage([&] { Settings::CheckLandmarks(same, spread, "M", "I"); }).find("all the same point"),
             std::string::npos);
   Points fewer(spread.begin(), spread.begin() + 4);
-  EXPECT_NE(Message([&] { Settings::CheckLandmarks(spread, fewer, "M", "I"); }).find("different numbers of points"),
-            std::string::npos);
+  EXPECT_NE(
+    ExceptionMessage([&] { Settings::CheckLandmarks(spread, fewer, "M", "I"); }).find("different numbers of points"),
+    std::string::npos);
 }
 
 TEST(SMSMSegmentationSettings, AnEmptySegmentationIsRefused)
@@ -265,7 +259,7 @@ TEST(SMSMSegmentationSettings, AnEmptySegmentationIsRefused)
   size.Fill(4);
   mask->SetRegions(MaskType::RegionType(size));
   mask->Allocate(true);
-  EXPECT_NE(Message([&] {
+  EXPECT_NE(ExceptionMessage([&] {
               Settings::CheckSegmentationNotEmpty(mask.GetPointer(), "The segmentation");
             }).find("The segmentation is empty"),
             std::string::npos);
